@@ -1,0 +1,417 @@
+"""A stack of coned disks in series: the massless nodes between them, solved exactly.
+
+Coordinates (seed 000, corrected in ../shared/notes/seed-digest.md): x upward, from the
+unloaded configuration.  Disks are listed top (mass side) first.  The stack's total
+compression is ``D = x_base - x_mass``; disk i is compressed by ``s_i`` with
+``sum(s_i) = D``.  Every disk carries the same force (the nodes are massless):
+
+    P_1(s_1) = P_2(s_2) = ... = P_N(s_N) = F                       (seed 000, Fig. 6)
+
+Stability.  With the potential V = sum U_i(s_i):
+
+* under displacement control of D (the mass held), a configuration is *internally
+  stable* when the Hessian of V in the free coordinates s_1..s_{N-1} is positive
+  definite: J = diag(k_1..k_{N-1}) + k_N 1 1^T;
+* under a dead load F (the mass free, statics), it is stable when every disk's tangent
+  stiffness k_i is positive (the Hessian in s_1..s_N is diag(k_i)).  This is the
+  digest's rule: "both disks must have positive tangent stiffness for the split to be
+  stable; otherwise one disk snaps ahead of the other".
+
+The stack stiffness seen by the mass is dF/dD = 1 / sum(1/k_i).
+
+Snap-through.  A massless node cannot sit on an internally unstable branch.  When the
+branch a configuration is on ends at a fold (J becomes singular), there is no nearby
+solution and the node jumps, at once, to the nearest internally stable solution of the
+same D: ``track_state`` returns that solution with ``snapped=True``.  The stack force
+is discontinuous at that instant and the energy released is lost (the physical node
+would ring at a very high frequency and be damped).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from qzs_drake.physics.coned_disk import ConedDisk
+from qzs_drake.physics.polynomial import real_cubic_roots
+
+
+class NoEquilibriumError(ValueError):
+    """A load that the stack cannot carry in any configuration."""
+
+
+@dataclass(frozen=True)
+class StackState:
+    """One configuration of the stack at total compression ``total_deflection_m``."""
+
+    total_deflection_m: float
+    disk_deflections_m: tuple[float, ...]  # top (mass side) first
+    force_n: float
+    disk_stiffnesses_n_per_m: tuple[float, ...]
+    stack_stiffness_n_per_m: float
+    internally_stable: bool  # stable with the mass held (displacement control)
+    stable_under_dead_load: bool  # stable with the mass free under gravity (statics)
+
+    @property
+    def node_deflections_m(self) -> tuple[float, ...]:
+        """Compression of the stack between each node and the base, top node first.
+
+        Node j (j = 1..N-1) sits between disk j and disk j+1; its position is
+        ``x_base - sum(s_{j+1..N})``.
+        """
+        s = self.disk_deflections_m
+        return tuple(sum(s[j:]) for j in range(1, len(s)))
+
+    @property
+    def classification(self) -> str:
+        if self.stable_under_dead_load:
+            return "stable"
+        if self.internally_stable:
+            return "stable-held"  # stable only while the mass is held
+        return "unstable"
+
+
+def _series_stiffness(ks) -> float:
+    if any(k == 0.0 for k in ks):
+        return 0.0
+    return 1.0 / sum(1.0 / k for k in ks)
+
+
+def _internally_stable(ks) -> bool:
+    n = len(ks)
+    if n == 1:
+        return True
+    J = np.diag(np.asarray(ks[:-1], dtype=float)) + ks[-1]
+    return bool(np.all(np.linalg.eigvalsh(J) > 0.0))
+
+
+class DiskStack:
+    """Coned disks in series, top (mass side) first.  The disks need not be identical."""
+
+    def __init__(self, disks):
+        disks = tuple(disks)
+        if not disks:
+            raise ValueError("DiskStack: needs at least one disk")
+        for i, d in enumerate(disks):
+            if not isinstance(d, ConedDisk):
+                raise TypeError(f"DiskStack: disk {i} is {type(d).__name__}, not ConedDisk")
+        self.disks = disks
+        # Scales for tolerances.
+        self._h_max = max(d.cone_height_m for d in disks)
+        self._force_scale = max(abs(d.force_n(d.cone_height_m)) for d in disks)
+
+    def __len__(self):
+        return len(self.disks)
+
+    def __repr__(self):
+        return f"DiskStack({len(self.disks)} disks, h/t {[round(d.height_to_thickness, 4) for d in self.disks]})"
+
+    # ------------------------------------------------------------ one state
+    def state_from_disk_deflections(self, disk_deflections_m) -> StackState:
+        s = tuple(float(v) for v in disk_deflections_m)
+        ks = tuple(d.stiffness_n_per_m(si) for d, si in zip(self.disks, s))
+        forces = [d.force_n(si) for d, si in zip(self.disks, s)]
+        return StackState(
+            total_deflection_m=sum(s),
+            disk_deflections_m=s,
+            force_n=float(np.mean(forces)),
+            disk_stiffnesses_n_per_m=ks,
+            stack_stiffness_n_per_m=_series_stiffness(ks),
+            internally_stable=_internally_stable(ks),
+            stable_under_dead_load=all(k > 0.0 for k in ks),
+        )
+
+    # ------------------------------------------------------- enumeration
+    def enumerate_states(self, total_deflection_m: float) -> list[StackState]:
+        """Every configuration with total compression D, sorted by force.
+
+        N = 1 is trivial; N = 2 reduces to one cubic, P_1(D - u) = P_2(u), solved exactly.
+        N > 2 is parametrised by the common force F: each disk's cubic is split into its
+        monotone branches, and for every combination of branches the roots of
+        sum_i s_i(F) = D are bracketed on a fine grid and refined.
+        """
+        D = float(total_deflection_m)
+        if not math.isfinite(D):
+            raise ValueError(f"enumerate_states: total_deflection_m must be finite, got {D!r}")
+        n = len(self.disks)
+        if n == 1:
+            return [self.state_from_disk_deflections((D,))]
+        if n == 2:
+            states = [self.state_from_disk_deflections((D - u, u)) for u in self._two_disk_roots(D)]
+        else:
+            states = self._enumerate_by_force(D)
+        return _unique_states(sorted(states, key=lambda st: st.force_n), self._h_max)
+
+    def _two_disk_roots(self, D: float) -> list[float]:
+        top, bottom = self.disks
+        a3, a2, a1, _ = top.polynomial_coefficients()
+        b3, b2, b1, _ = bottom.polynomial_coefficients()
+        # P_top(D - u) - P_bottom(u) as a cubic in u.
+        # (D-u)^3 = D^3 - 3D^2 u + 3 D u^2 - u^3 ; (D-u)^2 = D^2 - 2 D u + u^2
+        c3 = -a3 - b3
+        c2 = 3.0 * a3 * D + a2 - b2
+        c1 = -3.0 * a3 * D * D - 2.0 * a2 * D - a1 - b1
+        c0 = a3 * D ** 3 + a2 * D * D + a1 * D
+        return real_cubic_roots(c3, c2, c1, c0)
+
+    def _enumerate_by_force(self, D: float) -> list[StackState]:
+        span = abs(D) + 3.0 * self._h_max
+        f_lo = min(min(d.force_n(-span), d.force_n(span)) for d in self.disks)
+        f_hi = max(max(d.force_n(-span), d.force_n(span)) for d in self.disks)
+        forces = np.linspace(f_lo, f_hi, 4001)
+        branch_sets = [self._branches(d) for d in self.disks]
+        states = []
+        for combo in itertools.product(*branch_sets):
+            def total(F, combo=combo):
+                vals = [self._deflection_on_branch(d, b, F) for d, b in zip(self.disks, combo)]
+                return None if any(v is None for v in vals) else sum(vals)
+            prev_F, prev_r = None, None
+            for F in forces:
+                t = total(F)
+                r = None if t is None else t - D
+                if r is not None and prev_r is not None and (r == 0.0 or r * prev_r < 0.0):
+                    lo, hi, rlo = prev_F, F, prev_r
+                    for _ in range(80):
+                        mid = 0.5 * (lo + hi)
+                        rm = total(mid)
+                        if rm is None:
+                            break
+                        rm -= D
+                        if rm * rlo <= 0.0:
+                            hi = mid
+                        else:
+                            lo, rlo = mid, rm
+                    Fs = 0.5 * (lo + hi)
+                    s = [self._deflection_on_branch(d, b, Fs) for d, b in zip(self.disks, combo)]
+                    if all(v is not None for v in s):
+                        s[-1] = D - sum(s[:-1])
+                        states.append(self.state_from_disk_deflections(s))
+                prev_F, prev_r = F, r
+        return states
+
+    @staticmethod
+    def _branches(disk: ConedDisk):
+        turns = disk.stationary_deflections_m()
+        if not turns:
+            return [(-math.inf, math.inf)]
+        return [(-math.inf, turns[0]), (turns[0], turns[1]), (turns[1], math.inf)]
+
+    @staticmethod
+    def _deflection_on_branch(disk: ConedDisk, branch, F):
+        lo, hi = branch
+        for s in disk.deflections_at_force_m(F):
+            if lo - 1e-12 <= s <= hi + 1e-12:
+                return s
+        return None
+
+    # ---------------------------------------------------------- tracking
+    def track_state(self, total_deflection_m: float, previous_disk_deflections_m=None,
+                    tol_force_n: float | None = None):
+        """The configuration at D on the branch of ``previous_disk_deflections_m``.
+
+        Newton from the previous split (predictor: share the change in D by compliance).
+        If it converges to a nearby, internally stable configuration, that is the branch.
+        Otherwise the branch has ended at a fold (or there was no previous split): the
+        nearest internally stable configuration among all of them is taken.
+
+        Returns ``(StackState, snapped)``; ``snapped`` is True when the node jumped.
+        """
+        D = float(total_deflection_m)
+        if previous_disk_deflections_m is not None:
+            s = self.newton_split(D, previous_disk_deflections_m, tol_force_n)
+            if s is not None:
+                state = self.state_from_disk_deflections(s)
+                if state.internally_stable:
+                    return state, False
+        candidates = [st for st in self.enumerate_states(D) if st.internally_stable]
+        if not candidates:
+            raise RuntimeError(
+                f"DiskStack.track_state: no internally stable configuration at "
+                f"D = {D * 1e3:.6g} mm for {self!r}")
+        if previous_disk_deflections_m is None:
+            # No history: the configuration with the lowest potential is the natural start.
+            return min(candidates, key=self.potential_energy_j), False
+        prev = np.asarray(previous_disk_deflections_m, dtype=float)
+        best = min(candidates, key=lambda st: float(np.sum((np.asarray(st.disk_deflections_m) - prev) ** 2)))
+        return best, True
+
+    def newton_split(self, D, previous_disk_deflections_m, tol_force_n=None, max_iterations=30):
+        """Disk deflections at D by Newton from a previous split; None if it fails.
+
+        Fails (None) when it does not converge, or when it lands further than a quarter
+        of the largest cone height from the previous split (a different branch).
+        """
+        disks = self.disks
+        n = len(disks)
+        prev = [float(v) for v in previous_disk_deflections_m]
+        if len(prev) != n:
+            raise ValueError(f"newton_split: expected {n} disk deflections, got {len(prev)}")
+        tol = tol_force_n if tol_force_n is not None else 1e-11 * self._force_scale
+        # Predictor: share the change in D in proportion to each disk's compliance.
+        dD = D - sum(prev)
+        ks = [d.stiffness_n_per_m(si) for d, si in zip(disks, prev)]
+        if all(k > 0.0 for k in ks):
+            comp = [1.0 / k for k in ks]
+            total_comp = sum(comp)
+            s = [si + dD * c / total_comp for si, c in zip(prev, comp)]
+        else:
+            s = [si + dD / n for si in prev]
+        s[-1] = D - sum(s[:-1])
+        for _ in range(max_iterations):
+            fN = disks[-1].force_n(s[-1])
+            kN = disks[-1].stiffness_n_per_m(s[-1])
+            r = [disks[i].force_n(s[i]) - fN for i in range(n - 1)]
+            if max(abs(v) for v in r) <= tol:
+                break
+            if n == 2:
+                J = disks[0].stiffness_n_per_m(s[0]) + kN
+                if J == 0.0:
+                    return None
+                s[0] -= r[0] / J
+            else:
+                Jm = np.diag([disks[i].stiffness_n_per_m(s[i]) for i in range(n - 1)]) + kN
+                try:
+                    step = np.linalg.solve(Jm, np.asarray(r))
+                except np.linalg.LinAlgError:
+                    return None
+                for i in range(n - 1):
+                    s[i] -= float(step[i])
+            s[-1] = D - sum(s[:-1])
+        else:
+            return None
+        if max(abs(a - b) for a, b in zip(s, prev)) > 0.25 * self._h_max + abs(dD):
+            return None
+        return s
+
+    def potential_energy_j(self, state: StackState) -> float:
+        """Strain energy sum U_i(s_i) (J); U is the integral of the cubic force law."""
+        total = 0.0
+        for d, s in zip(self.disks, state.disk_deflections_m):
+            c3, c2, c1, _ = d.polynomial_coefficients()
+            total += c3 * s ** 4 / 4.0 + c2 * s ** 3 / 3.0 + c1 * s ** 2 / 2.0
+        return total
+
+    # ------------------------------------------------------------ statics
+    def equilibria_for_load(self, force_n: float) -> list[StackState]:
+        """Every configuration in which the stack carries ``force_n`` (N), by deflection.
+
+        Each disk's cubic P_i(s) = F has 1 or 3 real roots; every combination is an
+        equilibrium.  Each state carries its classification (stable / unstable).
+        Raises NoEquilibriumError (naming the load and the stack's range) if none is
+        stable under the dead load, e.g. a load the stack cannot carry.
+        """
+        F = float(force_n)
+        if not math.isfinite(F):
+            raise ValueError(f"equilibria_for_load: force_n must be finite, got {force_n!r}")
+        root_sets = [d.deflections_at_force_m(F) for d in self.disks]
+        states = [self.state_from_disk_deflections(combo) for combo in itertools.product(*root_sets)]
+        states = _unique_states(sorted(states, key=lambda st: st.total_deflection_m), self._h_max)
+        return states
+
+    def stable_equilibria_for_load(self, force_n: float, max_deflection_m: float | None = None):
+        """Stable equilibria for a dead load, within the usable stroke.
+
+        ``max_deflection_m`` defaults to the stack's flat height (sum of cone heights)
+        plus one cone height: beyond that the disks are inverted far past flat, which a
+        real stack cannot reach (they bottom out on each other or the seats).
+        """
+        if max_deflection_m is None:
+            max_deflection_m = sum(d.cone_height_m for d in self.disks) + self._h_max
+        stable = [st for st in self.equilibria_for_load(force_n)
+                  if st.stable_under_dead_load and 0.0 <= st.total_deflection_m <= max_deflection_m]
+        if not stable:
+            f_max = self.max_force_within_n(max_deflection_m)
+            raise NoEquilibriumError(
+                f"load {force_n:.6g} N: the stack has no stable equilibrium within "
+                f"0..{max_deflection_m * 1e3:.4g} mm deflection (it carries at most "
+                f"{f_max:.6g} N there; {self!r})")
+        return stable
+
+    def max_force_within_n(self, max_deflection_m: float) -> float:
+        D = np.linspace(0.0, max_deflection_m, 400)
+        return max(self.track_path(D)[i].force_n for i in range(len(D)))
+
+    def track_path(self, total_deflections_m):
+        """States along a quasi-static displacement-controlled path (branch-following).
+
+        Running D up then down shows the snap-through hysteresis of non-identical
+        disks or disks with h/t above the zero-stiffness ratio.
+        """
+        states = []
+        prev = None
+        for D in total_deflections_m:
+            st, _ = self.track_state(float(D), prev)
+            states.append(st)
+            prev = st.disk_deflections_m
+        return states
+
+    def force_deflection_branches(self, max_deflection_m: float, n_points: int = 600):
+        """Every branch of the stack's force-deflection relation, parametrised by force.
+
+        Returns a list of dicts with arrays ``deflection_m``, ``force_n``,
+        ``stiffness_n_per_m`` and ``stable`` (under dead load), one per combination of
+        disk branches.  Together they are the whole (possibly multi-valued) curve.
+        """
+        f_top = max(abs(d.force_n(max_deflection_m)) for d in self.disks)
+        f_grid = np.linspace(0.0, 1.2 * max(f_top, self._force_scale), n_points)
+        branch_sets = [self._branches(d) for d in self.disks]
+        out = []
+        for combo in itertools.product(*branch_sets):
+            rows = []
+            for F in f_grid:
+                s = [self._deflection_on_branch(d, b, F) for d, b in zip(self.disks, combo)]
+                if any(v is None for v in s):
+                    continue
+                st = self.state_from_disk_deflections(s)
+                if 0.0 <= st.total_deflection_m <= max_deflection_m:
+                    rows.append(st)
+            if rows:
+                out.append({
+                    "branch": combo,
+                    "deflection_m": np.array([r.total_deflection_m for r in rows]),
+                    "force_n": np.array([r.force_n for r in rows]),
+                    "stiffness_n_per_m": np.array([r.stack_stiffness_n_per_m for r in rows]),
+                    "stable": np.array([r.stable_under_dead_load for r in rows]),
+                })
+        return out
+
+    def qzs_band(self, threshold_n_per_m: float, max_deflection_m: float | None = None,
+                 n_points: int = 2001):
+        """Deflection intervals (m) on the loading path where stack stiffness < threshold.
+
+        Returns a list of dicts ``{deflection_m: (lo, hi), force_n: (lo, hi)}``.  The
+        stiffness is the series stiffness of the branch the loading path is on.
+        """
+        if not threshold_n_per_m > 0:
+            raise ValueError(f"qzs_band: threshold_n_per_m must be > 0, got {threshold_n_per_m!r}")
+        if max_deflection_m is None:
+            max_deflection_m = sum(d.cone_height_m for d in self.disks) + self._h_max
+        D = np.linspace(0.0, max_deflection_m, n_points)
+        states = self.track_path(D)
+        low = np.array([st.stack_stiffness_n_per_m < threshold_n_per_m for st in states])
+        bands = []
+        i = 0
+        while i < len(D):
+            if low[i]:
+                j = i
+                while j + 1 < len(D) and low[j + 1]:
+                    j += 1
+                fs = [states[k].force_n for k in range(i, j + 1)]
+                bands.append({"deflection_m": (float(D[i]), float(D[j])),
+                              "force_n": (float(min(fs)), float(max(fs)))})
+                i = j + 1
+            else:
+                i += 1
+        return bands
+
+
+def _unique_states(states, length_scale):
+    out = []
+    for st in states:
+        if not any(max(abs(a - b) for a, b in zip(st.disk_deflections_m, o.disk_deflections_m))
+                   < 1e-9 * length_scale for o in out):
+            out.append(st)
+    return out
