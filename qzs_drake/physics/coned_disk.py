@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 FORCE_FORMS = ("din", "seed")
 
@@ -101,7 +102,7 @@ class ConedDisk:
         d = self.diameter_ratio
         return (1.0 / math.pi) * ((d - 1.0) / d) ** 2 / ((d + 1.0) / (d - 1.0) - 2.0 / math.log(d))
 
-    @property
+    @cached_property
     def cubic_coefficients(self) -> tuple[float, float]:
         """(A, B) of F(s) = A s (h0 - s)(h0 - s/2) + B s, in N/m^3 and N/m."""
         E, t, De = self.youngs_modulus_pa, self.thickness_m, self.outer_diameter_m

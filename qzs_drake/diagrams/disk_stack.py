@@ -1,0 +1,105 @@
+"""Builders for disk-stack isolator diagrams: source -> plant <- dampers, with loggers.
+
+    base_excitation --base_motion--> disk_stack --stack_kinematics--> damper(s)
+                                         ^                               |
+                                         +--external_force-- [damping_sum] <-+
+
+Every system is named.  Loggers (C++ VectorLogSink) are named ``log_<signal>``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Adder, LogVectorOutput
+
+from qzs_drake.systems.base_excitation import SineBaseExcitation
+from qzs_drake.systems.dampers import dampers_from_spec
+from qzs_drake.systems.disk_stack_plant import DiskStackPlant
+
+LOGGED_SIGNALS = ("base_motion", "mass_state", "mass_acceleration", "stack_kinematics", "node_positions")
+
+
+@dataclass
+class DiskStackDiagram:
+    """The built diagram and handles to its parts."""
+
+    diagram: object
+    plant: object
+    source: object
+    dampers: list = field(default_factory=list)
+    loggers: dict = field(default_factory=dict)
+
+    def log(self, root_context, name):
+        """(times_s, data) of logger ``name`` (e.g. "mass_acceleration") in ``root_context``."""
+        logger = self.loggers[name]
+        log = logger.FindLog(root_context)
+        return log.sample_times(), log.data()
+
+    def clear_logs(self, root_context):
+        for logger in self.loggers.values():
+            logger.FindMutableLog(root_context).Clear()
+
+
+def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m_s2=None,
+                             source=None, dampers=None, extra_dampers=(), log_signals=LOGGED_SIGNALS,
+                             log_period_s=None, export_base_input=False) -> DiskStackDiagram:
+    """Wire a base-excitation source, the disk-stack plant, damper(s) and loggers.
+
+    ``params``: a ``DiskStackParameters`` (``load_disk_stack_parameters("seed-000")``);
+    or give ``stack`` and ``mass_kg`` directly.  ``source``: any system with a
+    ``base_motion`` output (default: a ``SineBaseExcitation`` of zero amplitude, whose
+    amplitude/frequency can be set per context).  ``dampers``: a list of damper systems
+    (default: those of ``params.damping``); ``extra_dampers`` are added to them.
+    ``log_signals``: which plant/source signals to log; ``log_period_s``: logging period
+    (None logs every integrator step).  ``export_base_input=True`` builds no source:
+    the plant's ``base_motion`` input becomes the diagram's input port of that name (for
+    ``Linearize`` about a fixed base, or for driving the diagram from outside).
+    """
+    if params is not None:
+        stack = stack or params.stack
+        mass_kg = mass_kg if mass_kg is not None else params.mass_kg
+        gravity_m_s2 = gravity_m_s2 if gravity_m_s2 is not None else params.gravity_m_s2
+        if dampers is None:
+            dampers = dampers_from_spec(params.damping, mass_kg, gravity_m_s2)
+    if stack is None or mass_kg is None:
+        raise ValueError("build_disk_stack_diagram: give params, or stack and mass_kg")
+    gravity_m_s2 = 9.81 if gravity_m_s2 is None else gravity_m_s2
+    dampers = list(dampers or []) + list(extra_dampers)
+
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("disk_stack", DiskStackPlant(stack, mass_kg, gravity_m_s2))
+    if export_base_input:
+        if source is not None:
+            raise ValueError("build_disk_stack_diagram: give either source or export_base_input=True")
+        builder.ExportInput(plant.GetInputPort("base_motion"), "base_motion")
+    else:
+        source = source if source is not None else SineBaseExcitation(0.0, 1.0)
+        builder.AddNamedSystem("base_excitation", source)
+        builder.Connect(source.GetOutputPort("base_motion"), plant.GetInputPort("base_motion"))
+
+    for i, damper in enumerate(dampers):
+        name = damper.get_name() or ""
+        builder.AddNamedSystem(name if name and not name.startswith("_") and "::" not in name
+                               else f"damper_{i}_{type(damper).__name__}", damper)
+        builder.Connect(plant.GetOutputPort("stack_kinematics"), damper.GetInputPort("stack_kinematics"))
+    if len(dampers) == 1:
+        builder.Connect(dampers[0].GetOutputPort("force"), plant.GetInputPort("external_force"))
+    elif len(dampers) > 1:
+        adder = builder.AddNamedSystem("damping_sum", Adder(len(dampers), 1))
+        for i, damper in enumerate(dampers):
+            builder.Connect(damper.GetOutputPort("force"), adder.get_input_port(i))
+        builder.Connect(adder.get_output_port(), plant.GetInputPort("external_force"))
+
+    loggers = {}
+    for signal in log_signals:
+        if (signal == "node_positions" and len(stack) < 2) or (signal == "base_motion" and source is None):
+            continue
+        port = source.GetOutputPort(signal) if signal == "base_motion" else plant.GetOutputPort(signal)
+        logger = LogVectorOutput(port, builder, log_period_s) if log_period_s else LogVectorOutput(port, builder)
+        logger.set_name(f"log_{signal}")
+        loggers[signal] = logger
+    diagram = builder.Build()
+    diagram.set_name("disk_stack_isolator")
+    return DiskStackDiagram(diagram, plant, source, dampers, loggers)

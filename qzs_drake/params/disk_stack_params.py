@@ -1,0 +1,133 @@
+"""Loader for disk-stack isolator parameter files (schema ``qzs-disk-stack/1``).
+
+The ``stack`` and ``damping`` objects use the same keys as ``meta.json`` of the
+``qzs-measurement/1`` format (../shared/spec/measurement-format.md), so one parser
+serves both.  Example: ``qzs_drake/params/seed-000.json``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from qzs_drake.physics.coned_disk import FORCE_FORMS, ConedDisk
+from qzs_drake.physics.disk_stack import DiskStack
+from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json,
+                                      resolve_parameter_file)
+
+SCHEMA = "qzs-disk-stack/1"
+DAMPING_MODELS = ("none", "viscous", "coulomb", "viscous+coulomb")
+SPRING_KEYS = ("outer_diameter_mm", "inner_diameter_mm", "thickness_mm", "cone_height_mm",
+               "youngs_modulus_gpa", "poisson_ratio")
+
+
+@dataclass(frozen=True)
+class DampingSpec:
+    """Declared damping.  ``mu``: Coulomb friction force = mu * mass * g (seed 000, Fig. 5)."""
+
+    model: str = "viscous"
+    c_n_s_per_m: float = 0.0
+    mu: float = 0.0
+    velocity_scale_m_s: float = 1e-3  # tanh smoothing of sgn(v): tanh(v / velocity_scale)
+
+
+@dataclass(frozen=True)
+class DiskStackParameters:
+    name: str
+    mass_kg: float
+    stack: DiskStack
+    damping: DampingSpec = field(default_factory=DampingSpec)
+    gravity_m_s2: float = 9.81
+    description: str = ""
+    citations: tuple = ()
+
+
+def parse_spring(obj: dict, where: str, force_form: str) -> ConedDisk:
+    check_keys(obj, where, required=SPRING_KEYS[:5], optional=("poisson_ratio",))
+    De = number(obj, "outer_diameter_mm", where, low=0.0)
+    Di = number(obj, "inner_diameter_mm", where, low=0.0)
+    if De <= Di:
+        raise ParameterError(f"{where}: outer_diameter_mm ({De}) must exceed inner_diameter_mm ({Di})")
+    return ConedDisk.from_mm(
+        De, Di,
+        number(obj, "thickness_mm", where, low=0.0),
+        number(obj, "cone_height_mm", where, low=0.0),
+        number(obj, "youngs_modulus_gpa", where, low=0.0, high=1000.0),
+        number(obj, "poisson_ratio", where, low=0.0, low_inclusive=True, high=0.5,
+               high_inclusive=False, default=0.3),
+        force_form)
+
+
+def parse_stack(obj: dict, where: str, force_form: str = "din") -> DiskStack:
+    """``{"arrangement": "series", "springs": [...]}``, top (mass side) first."""
+    if force_form not in FORCE_FORMS:
+        raise ParameterError(f"{where}: force_form must be one of {FORCE_FORMS}, got {force_form!r}")
+    check_keys(obj, where, required=("springs",), optional=("arrangement",))
+    if obj.get("arrangement", "series") != "series":
+        raise ParameterError(f"{where}.arrangement: only 'series' is supported, got {obj['arrangement']!r}")
+    springs = obj["springs"]
+    if not isinstance(springs, list) or not springs:
+        raise ParameterError(f"{where}.springs: expected a non-empty list of disks")
+    return DiskStack([parse_spring(s, f"{where}.springs[{i}]", force_form) for i, s in enumerate(springs)])
+
+
+def parse_damping(obj: dict, where: str) -> DampingSpec:
+    """``{"model": "viscous", "c_n_s_per_mm": 0.05, "mu": 0.0, "velocity_scale_mm_s": 1.0}``."""
+    check_keys(obj, where, required=("model",), optional=("c_n_s_per_mm", "mu", "velocity_scale_mm_s"))
+    model = obj["model"]
+    if model not in DAMPING_MODELS:
+        raise ParameterError(f"{where}.model: must be one of {DAMPING_MODELS}, got {model!r}")
+    c = number(obj, "c_n_s_per_mm", where, low=0.0, low_inclusive=True, high=1e3, default=0.0)
+    mu = number(obj, "mu", where, low=0.0, low_inclusive=True, high=10.0, default=0.0)
+    vs = number(obj, "velocity_scale_mm_s", where, low=0.0, high=1e4, default=1.0)
+    if model in ("viscous", "viscous+coulomb") and "c_n_s_per_mm" not in obj:
+        raise ParameterError(f"{where}: model {model!r} needs c_n_s_per_mm")
+    if model in ("coulomb", "viscous+coulomb") and "mu" not in obj:
+        raise ParameterError(f"{where}: model {model!r} needs mu")
+    return DampingSpec(model=model, c_n_s_per_m=c * 1e3, mu=mu, velocity_scale_m_s=vs * 1e-3)
+
+
+def load_disk_stack_parameters(name_or_path, **overrides) -> DiskStackParameters:
+    """Load a shipped set by name (``"seed-000"``) or any file of schema qzs-disk-stack/1.
+
+    ``overrides`` replace top-level fields after validation, e.g. ``mass_kg=11.2``.
+    """
+    path = resolve_parameter_file(name_or_path, SCHEMA)
+    data = read_json(path)
+    where = str(path)
+    check_keys(data, where, required=("schema", "name", "mass_kg", "stack"),
+               optional=("description", "citations", "gravity_m_s2", "force_form", "damping", "notes"))
+    if data["schema"] != SCHEMA:
+        raise ParameterError(f"{where}: schema must be {SCHEMA!r}, got {data['schema']!r}")
+    force_form = data.get("force_form", "din")
+    params = DiskStackParameters(
+        name=str(data["name"]),
+        mass_kg=number(data, "mass_kg", where, low=0.0, high=1e5),
+        stack=parse_stack(data["stack"], f"{where}: stack", force_form),
+        damping=parse_damping(data["damping"], f"{where}: damping") if "damping" in data else DampingSpec("none"),
+        gravity_m_s2=number(data, "gravity_m_s2", where, low=0.0, high=100.0, default=9.81),
+        description=str(data.get("description", "")),
+        citations=tuple(data.get("citations", ())),
+    )
+    return with_overrides(params, **overrides)
+
+
+def with_overrides(params: DiskStackParameters, mass_kg=None, c_n_s_per_m=None, mu=None):
+    """A copy with the mass and/or damping numbers replaced, each checked."""
+    from dataclasses import replace
+
+    if mass_kg is not None:
+        if not (isinstance(mass_kg, (int, float)) and mass_kg > 0):
+            raise ParameterError(f"mass_kg: must be > 0, got {mass_kg!r}")
+        params = replace(params, mass_kg=float(mass_kg))
+    damping = params.damping
+    if c_n_s_per_m is not None:
+        if not (isinstance(c_n_s_per_m, (int, float)) and c_n_s_per_m >= 0):
+            raise ParameterError(f"c_n_s_per_m: must be >= 0, got {c_n_s_per_m!r}")
+        model = "viscous+coulomb" if damping.model in ("coulomb", "viscous+coulomb") else "viscous"
+        damping = replace(damping, model=model, c_n_s_per_m=float(c_n_s_per_m))
+    if mu is not None:
+        if not (isinstance(mu, (int, float)) and mu >= 0):
+            raise ParameterError(f"mu: must be >= 0, got {mu!r}")
+        model = "viscous+coulomb" if damping.model in ("viscous", "viscous+coulomb") else "coulomb"
+        damping = replace(damping, model=model, mu=float(mu))
+    return replace(params, damping=damping)

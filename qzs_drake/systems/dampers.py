@@ -1,0 +1,150 @@
+"""Damping variants, each its own system.
+
+Every damper has one input ``"stack_kinematics"`` = [D (m), dD/dt (m/s), F_spring (N)]
+(the plant's output of the same name; D is the stack compression, positive when the mass
+moves down relative to the base) and one output ``"force"`` [N]: the force on the mass,
+upward positive.  Compression (dD/dt > 0) is resisted, so every force has the sign of
+dD/dt.  Several dampers in one diagram are summed by an Adder.
+
+Seed 000 Fig. 5: F_d = c (x_b' - x') + mu m g sgn(x_b' - x'), with x_b' - x' = dD/dt.
+sgn is smoothed as tanh(v / v_s) with a stated velocity scale v_s (default 1 mm/s):
+the force reaches 76 % of its Coulomb value at v = v_s and 99.9 % at 4 v_s.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from qzs_drake.params.loading import check_bounds
+
+DEFAULT_VELOCITY_SCALE_M_S = 1e-3
+
+
+def _tanh(T):
+    return math.tanh if T is float else np.tanh
+
+
+def _damper_template(class_name: str, parameter_names: tuple, force_law, doc: str):
+    """Build a TemplateSystem damper from ``force_law(tanh, params, D, Ddot, F_spring)``."""
+
+    @TemplateSystem.define(class_name + "_")
+    def Template(T):
+        class Impl(LeafSystem_[T]):
+            __doc__ = doc
+
+            def _construct(self, *args, converter=None, **kwargs):
+                LeafSystem_[T].__init__(self, converter)
+                values = list(args) + [kwargs.pop(n) for n in parameter_names[len(args):] if n in kwargs]
+                if kwargs:
+                    raise TypeError(f"{class_name}: unexpected argument(s) {sorted(kwargs)}")
+                if len(values) < len(parameter_names):
+                    defaults = {"velocity_scale_m_s": DEFAULT_VELOCITY_SCALE_M_S}
+                    for n in parameter_names[len(values):]:
+                        if n not in defaults:
+                            raise TypeError(f"{class_name}: missing argument {n!r}")
+                        values.append(defaults[n])
+                for n, v in zip(parameter_names, values):
+                    strict = n == "velocity_scale_m_s"
+                    check_bounds(v, f"{class_name}.{n}", low=0.0, low_inclusive=not strict,
+                                 high=0.999 if n == "friction_coefficient" else None)
+                self.parameters = dict(zip(parameter_names, (float(v) for v in values)))
+                self._values = tuple(self.parameters[n] for n in parameter_names)
+                self._tanh = _tanh(T)
+                self._input = self.DeclareVectorInputPort("stack_kinematics", 3)
+                self.DeclareVectorOutputPort("force", 1, self._calc,
+                                             prerequisites_of_calc={self._input.ticket()})
+
+            def _construct_copy(self, other, converter=None):
+                Impl._construct(self, *other._values, converter=converter)
+
+            def force_n(self, deflection_m, deflection_rate_m_s, spring_force_n):
+                """The force law itself (N), for plots and tests."""
+                return force_law(self._tanh, self._values, deflection_m, deflection_rate_m_s, spring_force_n)
+
+            def _calc(self, context, output):
+                u = self._input.Eval(context)
+                output.SetAtIndex(0, force_law(self._tanh, self._values, u[0], u[1], u[2]))
+
+        Impl.__name__ = class_name
+        return Impl
+
+    return Template
+
+
+def _viscous(tanh, p, D, Ddot, F):
+    (c,) = p
+    return c * Ddot
+
+
+def _coulomb(tanh, p, D, Ddot, F):
+    friction_force, vs = p
+    return friction_force * tanh(Ddot / vs)
+
+
+def _viscous_coulomb(tanh, p, D, Ddot, F):
+    c, friction_force, vs = p
+    return c * Ddot + friction_force * tanh(Ddot / vs)
+
+
+def _quadratic(tanh, p, D, Ddot, F):
+    (c2,) = p
+    return c2 * Ddot * abs(Ddot) if not hasattr(Ddot, "value") else c2 * Ddot * Ddot * (1.0 if Ddot.value() >= 0 else -1.0)
+
+
+def _edge_friction(tanh, p, D, Ddot, F):
+    # DIN EN 16984 (friction of a single disc spring, edge friction factor w_R):
+    #   F_R = F / (1 -+ w_R)   (upper sign while loading, lower while unloading).
+    # The part beyond the frictionless spring force, with sgn smoothed by tanh:
+    #   F_R - F = F (1 / (1 - w sigma) - 1),  sigma = tanh(dD/dt / v_s).
+    w, vs = p
+    sigma = tanh(Ddot / vs)
+    return F * (1.0 / (1.0 - w * sigma) - 1.0)
+
+
+ViscousDamper_ = _damper_template(
+    "ViscousDamper", ("c_n_s_per_m",), _viscous,
+    "Linear viscous damper, F = c dD/dt (N); c in N s/m (seed 000 Fig. 5).")
+CoulombDamper_ = _damper_template(
+    "CoulombDamper", ("friction_force_n", "velocity_scale_m_s"), _coulomb,
+    "Coulomb friction smoothed by tanh, F = F_c tanh(dD/dt / v_s) (N).  F_c = mu m g "
+    "(seed 000 Fig. 5); v_s (m/s) is the smoothing velocity scale.")
+ViscousCoulombDamper_ = _damper_template(
+    "ViscousCoulombDamper", ("c_n_s_per_m", "friction_force_n", "velocity_scale_m_s"), _viscous_coulomb,
+    "Viscous plus smoothed Coulomb, F = c dD/dt + F_c tanh(dD/dt / v_s) (N) (seed 000 Fig. 5).")
+QuadraticDamper_ = _damper_template(
+    "QuadraticDamper", ("c2_n_s2_per_m2",), _quadratic,
+    "Quadratic (velocity-squared) damper, F = c2 dD/dt |dD/dt| (N); c2 in N s^2/m^2.")
+SpringEdgeFriction_ = _damper_template(
+    "SpringEdgeFriction", ("friction_coefficient", "velocity_scale_m_s"), _edge_friction,
+    "Friction inside the disks, proportional to the spring force (DIN EN 16984): the stack "
+    "force while loading is F/(1 - w), while unloading F/(1 + w).  Output is the "
+    "friction part F (1/(1 - w tanh(dD/dt / v_s)) - 1) (N); w is the edge-friction factor "
+    "(typically 0.02-0.05), v_s (m/s) the smoothing velocity scale.")
+
+ViscousDamper = ViscousDamper_[None]
+CoulombDamper = CoulombDamper_[None]
+ViscousCoulombDamper = ViscousCoulombDamper_[None]
+QuadraticDamper = QuadraticDamper_[None]
+SpringEdgeFriction = SpringEdgeFriction_[None]
+
+
+def dampers_from_spec(damping, mass_kg: float, gravity_m_s2: float):
+    """Damper systems for a declared ``DampingSpec`` (params.disk_stack_params).
+
+    ``coulomb`` uses F_c = mu m g (seed 000 Fig. 5).  Returns a list (empty for "none").
+    """
+    model = damping.model
+    friction_force = damping.mu * mass_kg * gravity_m_s2
+    if model == "none":
+        return []
+    if model == "viscous":
+        return [ViscousDamper(damping.c_n_s_per_m)]
+    if model == "coulomb":
+        return [CoulombDamper(friction_force, damping.velocity_scale_m_s)]
+    if model == "viscous+coulomb":
+        return [ViscousCoulombDamper(damping.c_n_s_per_m, friction_force, damping.velocity_scale_m_s)]
+    raise ValueError(f"dampers_from_spec: unknown damping model {model!r}")
