@@ -102,15 +102,23 @@ def _design_matrix(t: np.ndarray, frequencies_hz) -> np.ndarray:
 def _least_squares(t, y, frequencies_hz, what="orders"):
     """Coefficients [c, a1, b1, a2, b2, ...] and the residual of y - fit.
 
-    Columns are normalised before solving; a rank-deficient or badly conditioned fit
-    (frequencies the record cannot tell apart) is refused, naming ``what``.
+    Normal equations with one step of iterative refinement (far faster than an SVD of
+    the tall design matrix, and as accurate at the conditioning allowed here).  A fit
+    whose frequencies the record cannot tell apart is refused, naming ``what``.
     """
     A = _design_matrix(t, frequencies_hz)
-    coeffs, _, rank, sv = np.linalg.lstsq(A, y, rcond=None)
-    if rank < A.shape[1] or sv[-1] < 1e-8 * sv[0]:
+    G = A.T @ A
+    eig = np.linalg.eigvalsh(G)
+    # singular-value ratio sqrt(eig_min / eig_max) ~ pi * df * duration for two
+    # frequencies df apart: below 1e-2 the record cannot resolve them (noise amplified
+    # more than 100 times), so the fit is refused.
+    if not eig[0] > 1e-4 * eig[-1]:
         raise ValueError(
             f"{what}: the record ({t.size} samples over {_record_duration_s(t):.6g} s) cannot separate "
             f"the frequencies {[round(float(f), 9) for f in frequencies_hz]} Hz; use a longer record")
+    coeffs = np.linalg.solve(G, A.T @ y)
+    residual = y - A @ coeffs
+    coeffs = coeffs + np.linalg.solve(G, A.T @ residual)
     return coeffs, y - A @ coeffs
 
 
@@ -400,10 +408,10 @@ def amplitude_spectrum(t_s, y, frequency_hz=None, window: str = "hann",
         s = whole_period_slice(t, f)
         t, v = t[s], v[s]
         periods = int(round(t.size * dt * f))
-    if remove_mean:
-        v = v - v.mean()
     n = v.size
     w = np.hanning(n + 1)[:n] if window == "hann" else np.ones(n)  # periodic Hann
+    if remove_mean:  # the window-weighted mean, so the DC bin is exactly zero
+        v = v - np.sum(w * v) / np.sum(w)
     X = np.fft.rfft(v * w)
     amp = np.abs(X) * (2.0 / np.sum(w))
     amp[0] *= 0.5
@@ -553,6 +561,13 @@ def identify_components(t_s, y, frequency_hz, *, relative_threshold: float = 1e-
             lines.pop()
             coeffs, residual = fit([ln[2] for ln in lines])
             break
+    others = [i for i, ln in enumerate(lines) if ln[0] == "other"]
+    for _ in range(2 if others else 0):  # refine "other" frequencies knowing every line
+        for i in others:
+            known = [ln[2] for j, ln in enumerate(lines) if j != i]
+            lines[i] = ("other", None, _refine_frequency(t, v, known, lines[i][2], df))
+    if others:
+        coeffs, residual = fit([ln[2] for ln in lines])
     amps = np.hypot(coeffs[1::2], coeffs[2::2])
     threshold = relative_threshold * float(np.max(amps))
     components = []

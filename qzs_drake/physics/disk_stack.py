@@ -159,38 +159,41 @@ class DiskStack:
 
     def _enumerate_by_force(self, D: float) -> list[StackState]:
         span = abs(D) + 3.0 * self._h_max
-        f_lo = min(min(d.force_n(-span), d.force_n(span)) for d in self.disks)
-        f_hi = max(max(d.force_n(-span), d.force_n(span)) for d in self.disks)
-        forces = np.linspace(f_lo, f_hi, 4001)
-        branch_sets = [self._branches(d) for d in self.disks]
+        tables = [self._branch_tables(d, span) for d in self.disks]
+        f_lo = max(min(t[0][0] for t in tab) for tab in tables)
+        f_hi = min(max(t[0][-1] for t in tab) for tab in tables)
+        ends = [f for tab in tables for f_tab, _ in tab for f in (f_tab[0], f_tab[-1]) if f_lo <= f <= f_hi]
+        forces = np.union1d(np.linspace(f_lo, f_hi, 20001), ends)  # branch ends on the grid
         states = []
-        for combo in itertools.product(*branch_sets):
-            def total(F, combo=combo):
-                vals = [self._deflection_on_branch(d, b, F) for d, b in zip(self.disks, combo)]
-                return None if any(v is None for v in vals) else sum(vals)
-            prev_F, prev_r = None, None
-            for F in forces:
-                t = total(F)
-                r = None if t is None else t - D
-                if r is not None and prev_r is not None and (r == 0.0 or r * prev_r < 0.0):
-                    lo, hi, rlo = prev_F, F, prev_r
-                    for _ in range(80):
-                        mid = 0.5 * (lo + hi)
-                        rm = total(mid)
-                        if rm is None:
-                            break
-                        rm -= D
-                        if rm * rlo <= 0.0:
-                            hi = mid
-                        else:
-                            lo, rlo = mid, rm
-                    Fs = 0.5 * (lo + hi)
-                    s = [self._deflection_on_branch(d, b, Fs) for d, b in zip(self.disks, combo)]
-                    if all(v is not None for v in s):
-                        s[-1] = D - sum(s[:-1])
-                        states.append(self.state_from_disk_deflections(s))
-                prev_F, prev_r = F, r
+        for combo in itertools.product(*tables):
+            inside = np.ones_like(forces, dtype=bool)
+            total = np.zeros_like(forces)
+            for f_tab, s_tab in combo:
+                inside &= (forces >= f_tab[0]) & (forces <= f_tab[-1])
+                total += np.interp(forces, f_tab, s_tab)
+            r = np.where(inside, total - D, np.nan)
+            sign_change = np.flatnonzero((r[:-1] * r[1:] <= 0.0) & np.isfinite(r[:-1]) & np.isfinite(r[1:]))
+            for k in sign_change:
+                w = r[k] / (r[k] - r[k + 1]) if r[k] != r[k + 1] else 0.0
+                F = forces[k] + w * (forces[k + 1] - forces[k])
+                guess = [float(np.interp(F, f_tab, s_tab)) for f_tab, s_tab in combo]
+                guess[-1] = D - sum(guess[:-1])
+                split = self.newton_split(D, guess)
+                if split is not None:
+                    states.append(self.state_from_disk_deflections(split))
         return states
+
+    def _branch_tables(self, disk: ConedDisk, span: float, n: int = 4001):
+        """Each monotone branch of F(s) on [-span, span], as (F ascending, s) tables."""
+        edges = [-span] + [t for t in disk.stationary_deflections_m() if -span < t < span] + [span]
+        tables = []
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            s = np.linspace(lo, hi, n)
+            f = disk.force_n(s)
+            if f[-1] < f[0]:
+                s, f = s[::-1], f[::-1]
+            tables.append((f, s))
+        return tables
 
     @staticmethod
     def _branches(disk: ConedDisk):
@@ -331,8 +334,9 @@ class DiskStack:
         return stable
 
     def max_force_within_n(self, max_deflection_m: float) -> float:
+        """Largest force (N) on any internally stable configuration with 0 <= D <= max."""
         D = np.linspace(0.0, max_deflection_m, 400)
-        return max(self.track_path(D)[i].force_n for i in range(len(D)))
+        return max(st.force_n for d in D for st in self.enumerate_states(d) if st.internally_stable)
 
     def track_path(self, total_deflections_m):
         """States along a quasi-static displacement-controlled path (branch-following).
