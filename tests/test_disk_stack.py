@@ -80,14 +80,18 @@ def test_three_disk_states_satisfy_force_equality():
 
 
 def test_quasi_static_path_shows_snap_through_hysteresis():
-    stack = DiskStack([seed_disk(1.9, "din"), seed_disk(1.9 * 0.97, "din")])
-    D = np.linspace(0.0, 2.5e-3, 400)
+    # Top disk h/t 2.6 on a soft bottom disk: S-shaped split branch with two folds.
+    stack = DiskStack([seed_disk(2.6, "din"), seed_disk(0.8, "din")])
+    D = np.linspace(0.0, 2.86e-3, 400)
     up = stack.track_path(D)
     down = stack.track_path(D[::-1])[::-1]
     f_up = np.array([s.force_n for s in up])
     f_down = np.array([s.force_n for s in down])
     assert np.max(np.abs(f_up - f_down)) > 1.0  # N: loading and unloading paths differ
     assert all(s.internally_stable for s in up + down)
+    snaps_up = [d for d, prev in zip(D[1:], up[:-1])
+                if stack.track_state(d, prev.disk_deflections_m)[1]]
+    assert snaps_up  # the loading path snaps at its fold
 
 
 def test_dead_load_stability_needs_positive_stiffness_in_every_disk():

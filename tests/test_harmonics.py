@@ -137,13 +137,30 @@ def test_steady_state_finds_when_a_decaying_transient_dies_out():
     y = np.sin(2 * math.pi * f * t) + 2.0 * np.exp(-decay * t) * np.cos(2 * math.pi * fn * t)
     ss = steady_state(t, y, f, tolerance=1e-3)
     assert ss.steady and ss.period_multiple == 1 and ss.periodic_at_forcing_period
-    # the transient's period-to-period change is about 2 e^{-decay t}; it falls under the
-    # tolerance (relative to an AC RMS of about 0.7) near t = ln(2 * 2 / 0.7e-3) / decay
-    expected = math.log(2 * 2.0 / (1e-3 * 0.71)) / decay
-    assert ss.settled_time_s == pytest.approx(expected, abs=0.4)
+    # The transient's RMS over the period starting at t_p is about sqrt(2) e^{-decay (t_p + T/2)};
+    # the record's AC RMS is sqrt(1/2 + 4 / (4 * 2 decay) / 4 s).  Settled at the first period
+    # start where their ratio is within the tolerance.
+    ac = math.sqrt(0.5 + 4.0 / (4 * 2 * decay) / 4.0)
+    t_limit = math.log(math.sqrt(2) / (1e-3 * ac)) / decay - 0.5 / f
+    assert ss.settled_time_s == pytest.approx(math.ceil(t_limit * f) / f, abs=1.01 / f)
     # and it is not steady if we only look at the early part
     early = t < 0.8
     assert not steady_state(t[early], y[early], f).steady
+
+
+def test_steady_state_catches_a_slow_transient_that_changes_little_per_period():
+    # 30 Hz forcing, the mean creeping back at 1/s: successive periods differ by
+    # 0.01 (1 - e^{-1/30}) e^{-t} < 3.3e-4 < tolerance x AC RMS, but the record's start
+    # differs from its end by 0.01 (1 - e^{-1}) = 6.3e-3.
+    f = 30.0
+    t = record(1.0)
+    y = np.sin(2 * math.pi * f * t) + 0.01 * np.exp(-1.0 * t)
+    ss = steady_state(t, y, f, tolerance=1e-3)
+    # steady only from where 0.01 (e^{-t} - e^{-29/30}) / sqrt(1/2) <= 1e-3, t = 0.796 s
+    t_limit = -math.log(1e-3 * math.sqrt(0.5) / 0.01 + math.exp(-29 / 30))
+    assert ss.steady and ss.settled_time_s == pytest.approx(math.ceil(t_limit * f) / f, abs=1.01 / f)
+    assert ss.settled_period > 20
+    assert ss.waveform_change[0] == pytest.approx(0.01 * (1 - math.exp(-29 / 30)) / math.sqrt(0.5), rel=0.03)
 
 
 def test_steady_state_recognises_a_period_doubled_response():
@@ -152,7 +169,7 @@ def test_steady_state_recognises_a_period_doubled_response():
     y = np.sin(2 * math.pi * f * t) + 0.3 * np.sin(2 * math.pi * f / 2 * t + 0.2)
     ss = steady_state(t, y, f)
     assert ss.steady and ss.period_multiple == 2 and not ss.periodic_at_forcing_period
-    assert np.all(ss.waveform_change < 1e-6)  # at lag 2
+    assert np.all(ss.waveform_change < 1e-6) and ss.settled_period == 0  # at lag 2
     y3 = np.sin(2 * math.pi * f * t) + 0.3 * np.sin(2 * math.pi * f / 3 * t)
     assert steady_state(t, y3, f).period_multiple == 3
 

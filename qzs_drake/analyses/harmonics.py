@@ -261,18 +261,22 @@ def whole_period_slice(t_s, frequency_hz, multiple_of: int = 1) -> slice:
 class SteadyState:
     """Outcome of :func:`steady_state`.
 
-    ``waveform_change[j]`` compares period j + 1 with period j + 1 - ``period_multiple``
-    (for ``period_multiple`` None, with period j): RMS of the difference of their waveforms
-    divided by the AC RMS of the whole record.  ``amplitude_change`` does the same for
-    the per-period first-harmonic amplitude (relative).
+    ``waveform_change[p]`` compares period p with the *last* period of the record that
+    is a whole number of ``period_multiple`` periods later (for ``period_multiple`` None:
+    with the last period): RMS of the waveform difference over the AC RMS of the whole
+    record.  Comparing with the end of the record, rather than with the next period,
+    also catches a slowly decaying transient that changes little from one period to the
+    next.  ``amplitude_change`` is the same for the per-period first-harmonic amplitude
+    (relative to the largest).  The last ``period_multiple`` periods are references and
+    have no entry.
     """
 
     frequency_hz: float
     tolerance: float
     periods: int  # whole forcing periods examined
     period_amplitudes: np.ndarray  # first-harmonic amplitude of each period, unit of y
-    waveform_change: np.ndarray  # relative, one per compared pair
-    amplitude_change: np.ndarray  # relative, one per compared pair
+    waveform_change: np.ndarray  # relative, one per period but the reference ones
+    amplitude_change: np.ndarray  # relative, likewise
     steady: bool  # periodic at period_multiple forcing periods, within tolerance
     period_multiple: int | None  # 1: periodic at the forcing period; 2, 3: sub-harmonic
     settled_period: int | None  # first period (0-based) of the repeating part
@@ -313,14 +317,16 @@ def steady_state(t_s, y, frequency_hz, tolerance: float = 1e-3, confirm_periods:
     The record is cut into whole forcing periods T = 1/f from its start.  Each period's
     waveform is represented by its least-squares Fourier coefficients (mean and
     harmonics 1..``n_harmonics`` of f, fitted on that period alone: no interpolation, no
-    leakage from the sampling grid).  Successive periods p and p - n are compared: the
-    RMS of the waveform difference (Parseval on the coefficient difference) over the AC
-    RMS of the whole record.  The response is *steady at n forcing periods* when the
-    last ``confirm_periods`` comparisons at lag n are all <= ``tolerance``; the smallest
-    such n in 1..``max_period_multiple`` is reported (n = 1: periodic at the forcing
-    period; n = 2, 3: a period-doubled / period-tripled, i.e. sub-harmonic, response).
-    ``settled_period`` is the first period from which every comparison at that lag
-    stays within tolerance.  Content above ``n_harmonics`` x f is not compared.
+    leakage from the sampling grid).  For a lag n, period p is compared with the last
+    period of the record a multiple of n periods later: the RMS of the waveform
+    difference (Parseval on the coefficient difference) over the AC RMS of the whole
+    record, and the change of the first-harmonic amplitude.  The response is *steady at
+    n forcing periods* when at least ``confirm_periods`` periods, the last ones before
+    the references, are within ``tolerance`` (relative) on both; the smallest such n in
+    1..``max_period_multiple`` is reported (n = 1: periodic at the forcing period; n =
+    2, 3: period-doubled / period-tripled, i.e. sub-harmonic).  ``settled_period`` is
+    the first period from which every comparison stays within tolerance.  Content above
+    ``n_harmonics`` x f is not compared.
     """
     f = _check_frequency(frequency_hz)
     t, v = _check_record(t_s, y)
@@ -338,32 +344,28 @@ def steady_state(t_s, y, frequency_hz, tolerance: float = 1e-3, confirm_periods:
     coeffs = _period_coefficients(t, v, f, periods, float(t[0]), n_harmonics)
     ac_scale = float(np.sqrt(np.mean((v - v.mean()) ** 2)))
     amps = np.hypot(coeffs[:, 1], coeffs[:, 2])
-    amp_scale = max(float(np.max(amps)), 1e-300)
+    amp_scale = float(np.max(amps))
 
     def changes(lag):
+        p = np.arange(periods - lag)
+        ref = periods - lag + (p - (periods - lag)) % lag  # last period in p's phase class
         if ac_scale == 0.0:
-            return np.zeros(periods - lag), np.zeros(periods - lag)
-        w = _coefficient_rms(coeffs[lag:] - coeffs[:-lag]) / ac_scale
-        a = np.abs(amps[lag:] - amps[:-lag]) / amp_scale
+            return np.zeros(p.size), np.zeros(p.size)
+        w = _coefficient_rms(coeffs[p] - coeffs[ref]) / ac_scale
+        a = np.abs(amps[p] - amps[ref]) / amp_scale if amp_scale > 0.0 else np.zeros(p.size)
         return w, a
 
-    found = None
     for lag in range(1, int(max_period_multiple) + 1):
         if periods - lag < confirm_periods:
             break
         w, a = changes(lag)
         ok = (w <= tolerance) & (a <= tolerance)
-        if np.all(ok[-confirm_periods:]):
-            first_ok = int(ok.size - np.argmin(ok[::-1])) if not np.all(ok) else 0
-            found = (lag, w, a, first_ok)
-            break
-    if found is None:
-        w, a = changes(1)
-        return SteadyState(f, float(tolerance), periods, amps, w, a, False, None, None, None)
-    lag, w, a, first_ok = found
-    # comparison j covers periods j + lag and j: the repeating part starts at period j
-    return SteadyState(f, float(tolerance), periods, amps, w, a, True, lag, first_ok,
-                       float(t[0]) + first_ok / f)
+        first_ok = 0 if np.all(ok) else int(ok.size - np.argmin(ok[::-1]))
+        if ok.size - first_ok >= confirm_periods:
+            return SteadyState(f, float(tolerance), periods, amps, w, a, True, lag, first_ok,
+                               float(t[0]) + first_ok / f)
+    w, a = changes(1)
+    return SteadyState(f, float(tolerance), periods, amps, w, a, False, None, None, None)
 
 
 # ------------------------------------------------------------------- spectrum

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qzs_drake.physics.coned_disk import ConedDisk
-from qzs_drake.physics.polynomial import real_cubic_roots
+from qzs_drake.physics.polynomial import real_cubic_roots, real_cubic_roots_closed_form
 
 
 class NoEquilibriumError(ValueError):
@@ -145,17 +145,49 @@ class DiskStack:
             states = self._enumerate_by_force(D)
         return _unique_states(sorted(states, key=lambda st: st.force_n), self._h_max)
 
-    def _two_disk_roots(self, D: float) -> list[float]:
-        top, bottom = self.disks
-        a3, a2, a1, _ = top.polynomial_coefficients()
-        b3, b2, b1, _ = bottom.polynomial_coefficients()
-        # P_top(D - u) - P_bottom(u) as a cubic in u.
+    def _two_disk_cubic(self, D: float):
+        """Coefficients of g(u) = P_top(D - u) - P_bottom(u), u the bottom deflection."""
+        a3, a2, a1, _ = self.disks[0].polynomial_coefficients()
+        b3, b2, b1, _ = self.disks[1].polynomial_coefficients()
         # (D-u)^3 = D^3 - 3D^2 u + 3 D u^2 - u^3 ; (D-u)^2 = D^2 - 2 D u + u^2
-        c3 = -a3 - b3
-        c2 = 3.0 * a3 * D + a2 - b2
-        c1 = -3.0 * a3 * D * D - 2.0 * a2 * D - a1 - b1
-        c0 = a3 * D ** 3 + a2 * D * D + a1 * D
-        return real_cubic_roots(c3, c2, c1, c0)
+        return (-a3 - b3, 3.0 * a3 * D + a2 - b2, -3.0 * a3 * D * D - 2.0 * a2 * D - a1 - b1,
+                a3 * D ** 3 + a2 * D * D + a1 * D)
+
+    def _two_disk_roots(self, D: float) -> list[float]:
+        return real_cubic_roots(*self._two_disk_cubic(D))
+
+    def two_disk_branch(self, D: float, previous_roots=None, previous_index=None):
+        """Branch tracking for two disks by root counting (exact, no step-size heuristic).
+
+        g(u) = P_top(D - u) - P_bottom(u) is a cubic with negative leading coefficient,
+        so with three roots u_0 < u_1 < u_2 the outer two are internally stable
+        (g' < 0, i.e. k_top + k_bottom > 0) and the middle one unstable.  Roots change in
+        number only at folds.  With the same number of roots the branch keeps its index;
+        3 -> 1: the branch survived if the remaining root is nearer its old value than
+        the opposite stable root's, otherwise it ended in a fold and the node snapped;
+        1 -> 3: the continuation is the nearest stable root.
+
+        Returns ``(roots, index, snapped)``; the bottom deflection is ``roots[index]``.
+        """
+        roots = real_cubic_roots_closed_form(*self._two_disk_cubic(D))
+        snapped = False
+        if previous_roots is None:
+            if len(roots) == 1:
+                index = 0
+            else:  # start on the lower-energy stable split
+                index = min((0, 2), key=lambda i: self.potential_energy_j(
+                    self.state_from_disk_deflections((D - roots[i], roots[i]))))
+        elif len(roots) == len(previous_roots):
+            index = previous_index
+        elif len(roots) == 1:
+            index = 0
+            here = previous_roots[previous_index]
+            other = previous_roots[2 - previous_index]
+            snapped = abs(roots[0] - here) > abs(roots[0] - other)
+        else:
+            old = previous_roots[0]
+            index = 0 if abs(roots[0] - old) <= abs(roots[2] - old) else 2
+        return roots, index, snapped
 
     def _enumerate_by_force(self, D: float) -> list[StackState]:
         span = abs(D) + 3.0 * self._h_max
@@ -178,7 +210,7 @@ class DiskStack:
                 F = forces[k] + w * (forces[k + 1] - forces[k])
                 guess = [float(np.interp(F, f_tab, s_tab)) for f_tab, s_tab in combo]
                 guess[-1] = D - sum(guess[:-1])
-                split = self.newton_split(D, guess)
+                split = self.newton_split(D, guess, check_continuity=False)
                 if split is not None:
                     states.append(self.state_from_disk_deflections(split))
         return states
@@ -223,6 +255,15 @@ class DiskStack:
         Returns ``(StackState, snapped)``; ``snapped`` is True when the node jumped.
         """
         D = float(total_deflection_m)
+        if len(self.disks) == 2:
+            prev_roots = prev_index = None
+            if previous_disk_deflections_m is not None:
+                prev_D = float(sum(previous_disk_deflections_m))
+                prev_roots = real_cubic_roots_closed_form(*self._two_disk_cubic(prev_D))
+                u_prev = float(previous_disk_deflections_m[1])
+                prev_index = min(range(len(prev_roots)), key=lambda i: abs(prev_roots[i] - u_prev))
+            roots, index, snapped = self.two_disk_branch(D, prev_roots, prev_index)
+            return self.state_from_disk_deflections((D - roots[index], roots[index])), snapped
         if previous_disk_deflections_m is not None:
             s = self.newton_split(D, previous_disk_deflections_m, tol_force_n)
             if s is not None:
@@ -239,9 +280,10 @@ class DiskStack:
             return min(candidates, key=self.potential_energy_j), False
         prev = np.asarray(previous_disk_deflections_m, dtype=float)
         best = min(candidates, key=lambda st: float(np.sum((np.asarray(st.disk_deflections_m) - prev) ** 2)))
-        return best, True
+        return best, not self.is_continuous_move(prev, best.disk_deflections_m, D)
 
-    def newton_split(self, D, previous_disk_deflections_m, tol_force_n=None, max_iterations=30):
+    def newton_split(self, D, previous_disk_deflections_m, tol_force_n=None, max_iterations=30,
+                     check_continuity=True):
         """Disk deflections at D by Newton from a previous split; None if it fails.
 
         Fails (None) when it does not converge, or when it lands further than a quarter
@@ -285,9 +327,20 @@ class DiskStack:
             s[-1] = D - sum(s[:-1])
         else:
             return None
-        if max(abs(a - b) for a, b in zip(s, prev)) > 0.25 * self._h_max + abs(dD):
+        if check_continuity and not self.is_continuous_move(prev, s, D):
             return None
         return s
+
+    def is_continuous_move(self, previous_disk_deflections_m, disk_deflections_m, D) -> bool:
+        """True if going from the previous split to this one is motion along a branch.
+
+        Along a branch each disk moves at ds_i/dD = (1/k_i) / sum(1/k_j), which is
+        bounded away from a fold; a disk that moves more than 10x the change of D (plus
+        1e-3 cone heights) has jumped to another branch: a snap-through.
+        """
+        dD = abs(D - sum(previous_disk_deflections_m))
+        limit = 10.0 * dD + 1e-3 * self._h_max
+        return all(abs(a - b) <= limit for a, b in zip(disk_deflections_m, previous_disk_deflections_m))
 
     def potential_energy_j(self, state: StackState) -> float:
         """Strain energy sum U_i(s_i) (J); U is the integral of the cubic force law."""

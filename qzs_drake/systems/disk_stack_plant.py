@@ -11,19 +11,20 @@ The state is only the mass: [x (m), v (m/s)].  The node positions are not integr
 (the seed's 1e-6 kg "virtual mass" at the node made the problem stiff and unstable);
 they are solved from force equality in the cache entry ``stack_solution``:
 
-* Float: Newton from the node split of the previous evaluation (same branch), falling
-  back to enumerating every configuration when the branch has ended (a fold); see
-  ``DiskStack.track_state``.
+* Float, two disks: every root of the node cubic is found in closed form and the branch
+  is followed by root counting (``DiskStack.two_disk_branch``): exact, no step-size
+  heuristic.  More disks: Newton from the previous split, falling back to enumerating
+  every configuration when it fails or jumps (``DiskStack.track_state``).
 * AutoDiffXd: the split is solved in float, then one Newton step is taken in T,
       s_T = s - J^{-1} r_T(s; D_T),
   which gives exactly the implicit-function-theorem derivatives ds/dD (r is the force
   mismatch, J its Jacobian), so ``Linearize`` returns the true tangent stiffness.
 
-Branch memory.  The cache value keeps the previous split and uses it as the start of
-the next solve; this is how the solve stays on its branch from step to step.  (A
-rejected integrator trial step also updates it; trial steps are small against the
-distance between branches, so this only matters within a fold, where the node snaps
-anyway.)  ``snap_times_s(context)`` lists the times at which the node snapped.
+Branch memory.  The cache value keeps the previous solution (all node roots and which
+one the node is on) and starts the next solve from it; this is how the solve stays on its
+branch from step to step.  A rejected integrator trial step also updates it; trial steps
+are short against the distance between branches, so this only matters inside a fold,
+where the node snaps anyway.  ``snap_times_s(context)`` lists the snap times.
 
 Snap-through.  When the branch disappears at a fold the massless node jumps at once to
 the nearest internally stable configuration (``DiskStack.track_state``): the stack
@@ -47,7 +48,7 @@ from qzs_drake.physics.disk_stack import DiskStack
 class _StackMemo:
     """Cache value: the node solution, in float and in T, plus the branch memory."""
 
-    __slots__ = ("s_float", "s", "force", "deflection", "deflection_rate", "snaps")
+    __slots__ = ("s_float", "s", "force", "deflection", "deflection_rate", "snaps", "roots", "index")
 
     def __init__(self):
         self.s_float = None  # disk deflections, float (branch memory)
@@ -56,6 +57,8 @@ class _StackMemo:
         self.deflection = 0.0  # m, T
         self.deflection_rate = 0.0  # m/s, T
         self.snaps = []  # times (s) of snap-through events
+        self.roots = None  # two disks: all node solutions at the last D (branch memory)
+        self.index = None  # two disks: which of them the node is on
 
 
 @TemplateSystem.define("DiskStackPlant_")
@@ -84,11 +87,6 @@ def DiskStackPlant_(T):
             self.gravity_m_s2 = float(gravity_m_s2)
             self._n = len(stack)
             self._disks = stack.disks
-            if self._n == 2:
-                a3, a2, a1, _ = stack.disks[0].polynomial_coefficients()
-                b3, b2, b1, _ = stack.disks[1].polynomial_coefficients()
-                h = max(d.cone_height_m for d in stack.disks)
-                self._fast = (a3, a2, a1, b3, b2, b1, 1e-14 * h, 0.25 * h)
             self._state_index = self.DeclareContinuousState(1, 1, 0)
             self._base_port = self.DeclareVectorInputPort("base_motion", 3)
             self._force_port = self.DeclareVectorInputPort("external_force", 1)
@@ -119,54 +117,29 @@ def DiskStackPlant_(T):
             memo.deflection = D
             memo.deflection_rate = base[1] - v
             D_f = D if T is float else D.value()
-            s_f = None
-            if memo.s_float is not None:
-                if self._n == 2:
-                    s_f = self._two_disk_newton(D_f, memo.s_float)
-                else:
+            if self._n == 2:
+                # Exact branch tracking by root counting (DiskStack.two_disk_branch)
+                memo.roots, memo.index, snapped = self.stack.two_disk_branch(D_f, memo.roots, memo.index)
+                u = memo.roots[memo.index]
+                s_f = [D_f - u, u]
+            else:
+                s_f = None
+                if memo.s_float is not None:
                     s_f = self.stack.newton_split(D_f, memo.s_float)
                     if s_f is not None and not self._internally_stable(s_f):
                         s_f = None
-            if s_f is None:
-                state, snapped = self.stack.track_state(D_f, memo.s_float)
-                s_f = list(state.disk_deflections_m)
-                if snapped:
-                    memo.snaps.append(float(context.get_time()) if T is float else context.get_time().value())
+                snapped = False
+                if s_f is None:
+                    state, snapped = self.stack.track_state(D_f, memo.s_float)
+                    s_f = list(state.disk_deflections_m)
+            if snapped:
+                memo.snaps.append(float(context.get_time()) if T is float else context.get_time().value())
             memo.s_float = s_f
             if T is float:
                 memo.s = s_f
             else:
                 memo.s = self._newton_step_in_T(s_f, D)
             memo.force = self._disks[-1].force_n(memo.s[-1])
-
-        def _two_disk_newton(self, D, prev):
-            """Fast float path for two disks: Newton on the bottom deflection u.
-
-            g(u) = P_top(D - u) - P_bottom(u) = 0, from the previous split.  Returns None
-            (fall back to enumeration) on non-convergence, on a jump of more than a
-            quarter cone height, or on an internally unstable result (k_top + k_bottom <= 0).
-            """
-            a3, a2, a1, b3, b2, b1, tol, jump = self._fast
-            u_prev = prev[1]
-            u = u_prev
-            for _ in range(25):
-                w = D - u
-                g = ((a3 * w + a2) * w + a1) * w - ((b3 * u + b2) * u + b1) * u
-                J = (3.0 * a3 * w + 2.0 * a2) * w + a1 + (3.0 * b3 * u + 2.0 * b2) * u + b1
-                if J <= 0.0:
-                    return None
-                step = g / J
-                u += step
-                if abs(step) < tol:
-                    break
-            else:
-                return None
-            if abs(u - u_prev) > jump + abs(D - prev[0] - prev[1]):
-                return None
-            w = D - u
-            if (3.0 * a3 * w + 2.0 * a2) * w + a1 + (3.0 * b3 * u + 2.0 * b2) * u + b1 <= 0.0:
-                return None
-            return [w, u]
 
         def _internally_stable(self, s):
             ks = [d.stiffness_n_per_m(si) for d, si in zip(self._disks, s)]
@@ -260,7 +233,11 @@ def DiskStackPlant_(T):
             ctx.SetContinuousState(np.array([x, 0.0]))
             # Seed the branch memory with the equilibrium split (the cache value is the
             # memo object itself), then invalidate so the next evaluation starts there.
-            self._solution.Eval(ctx).s_float = list(st.disk_deflections_m)
+            memo = self._solution.Eval(ctx)
+            memo.s_float = list(st.disk_deflections_m)
+            if self._n == 2:
+                memo.roots = self.stack._two_disk_roots(st.total_deflection_m)
+                memo.index = min(range(len(memo.roots)), key=lambda i: abs(memo.roots[i] - st.disk_deflections_m[1]))
             ctx.SetContinuousState(np.array([x, 0.0]))
             return x
 

@@ -1,0 +1,279 @@
+"""Stepped-sine sweeps of any Drake model, up and down, each frequency starting from the
+previous frequency's final state (so the jumps of a nonlinear response curve show).
+
+Model-agnostic: a model takes part through a :class:`HarmonicRig` -- a simulator (one
+diagram, one context, reused for every frequency), a function that sets the excitation
+frequency and amplitude in the context, and the two output ports (with an index) whose
+values are the input and output signals.  The disk-stack isolator's rig is
+``qzs_drake.analyses.disk_stack_rig.disk_stack_rig``; the quarter car builds its own.
+
+Per frequency f (period T = 1/f):
+
+1. the excitation is switched to f with phase zero at the current time t0, so every
+   segment starts at the same point of its cycle and lasts a whole number of periods;
+2. settle: the simulator advances ``settle_periods`` periods without sampling (the
+   integrator takes its own steps);
+3. record ``record_periods`` periods, sampled through the context at
+   ``samples_per_period`` uniform times per period (no loggers: only the record's
+   samples shorten the integrator's steps);
+4. steady-state check (:func:`qzs_drake.analyses.harmonics.steady_state`, stated
+   tolerance, every period compared with the record's last): if the record is not steady
+   from its first period, settle twice as long again and record anew, until
+   ``max_periods`` periods have been spent at this frequency;
+5. analyse: transmissibility in dB three ways, output/input first-harmonic phase, the
+   response's spectral components, periodicity at the forcing period.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from qzs_drake.analyses.harmonics import (ComponentAnalysis, SteadyState, Transmissibility,
+                                          first_harmonic, identify_components, steady_state,
+                                          transmissibility_db)
+
+DIRECTIONS = ("up", "down", "both")
+
+
+@dataclass
+class HarmonicRig:
+    """What a stepped-sine sweep needs from a model.
+
+    ``simulator``: a Drake Simulator of the whole diagram; its context is used throughout.
+    ``set_excitation(root_context, frequency_hz, amplitude, phase_zero_time_s)``: from
+    now on excite at ``frequency_hz`` with ``amplitude`` (the rig's own unit, e.g. m
+    0-pk of base displacement), phase zero (the start of a cycle) at
+    ``phase_zero_time_s``.  ``input_port`` / ``output_port``: output ports of any
+    system in the diagram (or of the diagram); element ``input_index`` /
+    ``output_index`` of their value is the signal whose ratio is the transmissibility
+    (same unit, e.g. m/s^2).  ``initialize(root_context)``: put the model at its
+    operating point before the first frequency (e.g. static equilibrium); None leaves
+    the context as it is.  Names and units label reports and plots.
+    """
+
+    simulator: object
+    set_excitation: Callable
+    input_port: object
+    output_port: object
+    input_index: int = 0
+    output_index: int = 0
+    initialize: Callable | None = None
+    input_name: str = "input"
+    output_name: str = "output"
+    signal_unit: str = ""
+    amplitude_unit: str = ""
+    description: str = ""
+    _contexts: tuple = field(default=None, init=False, repr=False)
+
+    def _port_contexts(self):
+        if self._contexts is None:
+            root = self.simulator.get_mutable_context()
+            diagram = self.simulator.get_system()
+            self._contexts = tuple(
+                root if port.get_system() is diagram else port.get_system().GetMyContextFromRoot(root)
+                for port in (self.input_port, self.output_port))
+        return self._contexts
+
+    def sample(self) -> tuple[float, float]:
+        """(input, output) at the simulator's current time."""
+        cin, cout = self._port_contexts()
+        return (float(self.input_port.Eval(cin)[self.input_index]),
+                float(self.output_port.Eval(cout)[self.output_index]))
+
+
+@dataclass(frozen=True)
+class SweepSettings:
+    """How long to settle and record, how densely to sample, how strictly to judge."""
+
+    settle_periods: int = 8
+    record_periods: int = 12
+    samples_per_period: int = 64
+    max_periods: int = 400  # at one frequency, settling and recording together
+    steady_tolerance: float = 1e-3  # relative waveform change (harmonics.steady_state)
+    component_threshold: float = 1e-3  # relative to the largest line (identify_components)
+
+    def __post_init__(self):
+        for name, low in (("settle_periods", 0), ("record_periods", 2), ("samples_per_period", 8),
+                          ("max_periods", 2)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
+                raise ValueError(f"{name}: must be an integer >= {low}, got {v!r}")
+        if self.max_periods < self.settle_periods + self.record_periods:
+            raise ValueError(f"max_periods ({self.max_periods}) must be at least settle_periods + "
+                             f"record_periods ({self.settle_periods + self.record_periods})")
+        for name in ("steady_tolerance", "component_threshold"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and 0.0 < v < 1.0):
+                raise ValueError(f"{name}: must be in (0, 1), got {v!r}")
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One frequency of a sweep."""
+
+    frequency_hz: float
+    direction: str  # "up" or "down"
+    amplitude: float  # excitation amplitude, the rig's unit
+    transmissibility: Transmissibility
+    steady: SteadyState  # of the output over the analysed record
+    components: ComponentAnalysis | None  # of the output
+    periods_simulated: int  # settling and recording at this frequency
+    input_first_harmonic: float  # amplitude, signal unit
+    output_first_harmonic: float
+    record: tuple | None = None  # (t_s, input, output) arrays when kept
+
+    @property
+    def periodic_at_forcing_period(self) -> bool:
+        """Steady at the forcing period (time domain) with no sub-harmonic or other line."""
+        lines_ok = self.components is None or self.components.periodic_at_forcing_period
+        return self.steady.periodic_at_forcing_period and lines_ok
+
+    def as_dict(self) -> dict:
+        return {
+            "frequency_hz": self.frequency_hz,
+            "direction": self.direction,
+            "transmissibility_db": self.transmissibility.as_dict(),
+            "phase_deg": self.transmissibility.phase_deg,
+            "periodic_at_forcing_period": self.periodic_at_forcing_period,
+            "steady": self.steady.steady,
+            "period_multiple": self.steady.period_multiple,
+            "steady_tolerance": self.steady.tolerance,
+            "periods_simulated": self.periods_simulated,
+            "periods_analysed": self.transmissibility.periods,
+            "amplitude": self.amplitude,
+            "input_first_harmonic": self.input_first_harmonic,
+            "output_first_harmonic": self.output_first_harmonic,
+            "components": [] if self.components is None else [c.as_dict() for c in self.components.components],
+        }
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    points: tuple  # SweepPoint, in the order simulated
+    settings: SweepSettings
+    wall_time_s: float
+    simulated_time_s: float
+
+    def direction(self, direction: str) -> list:
+        return [p for p in self.points if p.direction == direction]
+
+    def as_dicts(self) -> list:
+        return [p.as_dict() for p in self.points]
+
+
+def check_frequencies(frequencies_hz, name="frequencies_hz") -> list[float]:
+    """A non-empty list of finite frequencies > 0 (Hz); the error names ``name`` and the entry."""
+    try:
+        values = [float(f) for f in frequencies_hz]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a sequence of frequencies in Hz, got {frequencies_hz!r}") from None
+    if not values:
+        raise ValueError(f"{name}: give at least one frequency")
+    for i, f in enumerate(values):
+        if not math.isfinite(f) or f <= 0.0:
+            raise ValueError(f"{name}[{i}]: every frequency must be finite and > 0 Hz, got {f!r}")
+    return values
+
+
+def stderr_progress(done: int, total: int, point: SweepPoint) -> None:
+    """A one-line progress report on stderr (the default of the sweep app)."""
+    flag = "" if point.periodic_at_forcing_period else "  NOT periodic at f"
+    sys.stderr.write(f"\r[{done:>3}/{total}] {point.direction:>4} {point.frequency_hz:8.3f} Hz  "
+                     f"T1 {point.transmissibility.first_harmonic_db:+8.3f} dB{flag}"
+                     + ("\n" if done == total or flag else ""))
+    sys.stderr.flush()
+
+
+def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplitude,
+                       direction: str = "up", settings: SweepSettings | None = None,
+                       progress: Callable | None = None, keep_records: bool = False,
+                       analyse_components: bool = True) -> SweepResult:
+    """Stepped-sine sweep of ``rig`` (see the module docstring for the procedure).
+
+    ``frequencies_hz``: the frequencies (Hz, each > 0); "up" runs them ascending, "down"
+    descending, "both" up then down, the down sweep starting from the up sweep's final
+    state.  ``amplitude``: excitation amplitude in the rig's unit, or a function of
+    frequency (Hz) giving it (e.g. a constant-acceleration sweep).  The rig is
+    initialised (``rig.initialize``) once, before the first frequency; every later
+    frequency starts from the state the previous one ended in.  ``progress(done,
+    total, point)`` is called after each frequency (``stderr_progress`` prints a line).
+    """
+    freqs = sorted(check_frequencies(frequencies_hz))
+    if direction not in DIRECTIONS:
+        raise ValueError(f"direction: must be one of {DIRECTIONS}, got {direction!r}")
+    settings = settings or SweepSettings()
+    amplitude_of = amplitude if callable(amplitude) else (lambda f, a=amplitude: a)
+    plan = ([("up", f) for f in freqs] if direction in ("up", "both") else []) + \
+           ([("down", f) for f in reversed(freqs)] if direction in ("down", "both") else [])
+    simulator = rig.simulator
+    context = simulator.get_mutable_context()
+    if rig.initialize is not None:
+        rig.initialize(context)
+    simulator.Initialize()
+    t_begin = context.get_time()
+    wall0 = time.perf_counter()
+    points = []
+    for done, (way, f) in enumerate(plan, start=1):
+        amp = float(amplitude_of(f))
+        if not math.isfinite(amp) or amp < 0.0:
+            raise ValueError(f"amplitude: must be finite and >= 0 at {f:g} Hz, got {amp!r}")
+        point = _one_frequency(rig, f, amp, way, settings, keep_records, analyse_components)
+        points.append(point)
+        if progress is not None:
+            progress(done, len(plan), point)
+    return SweepResult(tuple(points), settings, time.perf_counter() - wall0,
+                       float(context.get_time() - t_begin))
+
+
+def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_components) -> SweepPoint:
+    simulator = rig.simulator
+    context = simulator.get_mutable_context()
+    period = 1.0 / f
+    t0 = context.get_time()
+    rig.set_excitation(context, f, amp, t0)
+    spent = 0  # whole periods since t0; the segment always ends on a period boundary
+    settle = s.settle_periods
+    while True:
+        spent += settle
+        simulator.AdvanceTo(t0 + spent * period)
+        t, u, y = _record(rig, t0 + spent * period, period, s.record_periods, s.samples_per_period)
+        spent += s.record_periods
+        ss = steady_state(t, y, f, tolerance=s.steady_tolerance)
+        settle = max(2 * settle, s.record_periods)  # back off: settle longer next time
+        if (ss.steady and ss.settled_period == 0) or spent + settle + s.record_periods > s.max_periods:
+            break
+    tr = transmissibility_db(t, u, y, f)
+    comps = identify_components(t, y, f, relative_threshold=s.component_threshold) if analyse_components else None
+    return SweepPoint(
+        frequency_hz=f, direction=way, amplitude=amp, transmissibility=tr, steady=ss,
+        components=comps, periods_simulated=spent,
+        input_first_harmonic=first_harmonic(t, u, f).amplitude,
+        output_first_harmonic=first_harmonic(t, y, f).amplitude,
+        record=(t, u, y) if keep_records else None)
+
+
+def _record(rig, t_start, period, periods, per_period):
+    """Sample ``periods`` whole periods from ``t_start``: n = periods * per_period samples
+    at t_start + k T / per_period, then advance to the end of the last period."""
+    simulator = rig.simulator
+    n = periods * per_period
+    times = t_start + np.arange(n) * (period / per_period)
+    u = np.empty(n)
+    y = np.empty(n)
+    for k in range(n):
+        if k:
+            simulator.AdvanceTo(times[k])
+        u[k], y[k] = rig.sample()
+    simulator.AdvanceTo(t_start + periods * period)
+    for name, arr in ((rig.input_name, u), (rig.output_name, y)):
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            raise FloatingPointError(f"{name}: non-finite sample at t = {times[bad[0]]:.6g} s "
+                                     f"(the simulation diverged)")
+    return times, u, y

@@ -1,0 +1,231 @@
+"""Loader for quarter-car parameter files (schema ``qzs-quarter-car/1``).
+
+Shipped sets (``qzs_drake/params/{traditional,dmax,paper}.json``) carry their derivation
+and citations in the file.  Keys (units in every name):
+
+    schema, name, description, citations, derivation, notes   (text)
+    sprung_mass_kg, unsprung_mass_kg, gravity_m_s2
+    tyre: {stiffness_n_per_mm, damping_n_s_per_m}
+    motion_ratio              strut compression per unit wheel travel, dL/dz (see below)
+    wheel_travel_limit_mm     usable wheel travel either side of static (seed 001: +/-80 mm)
+    suspension: {"type": "linear", stiffness_n_per_mm, damping_n_s_per_mm, preload_n}
+             or {"type": "oblique_spring", vertical_stiffness_n_per_mm, vertical_preload_n,
+                 oblique_stiffness_n_per_mm, oblique_free_length_mm, half_span_mm,
+                 n_oblique, damping_n_s_per_mm}
+
+Motion-ratio convention (one for both suspension types): ``motion_ratio`` = dL/dz, the
+strut (link) compression per unit of wheel travel relative to the body.  Strut
+compression = MR x wheel travel; wheel force = MR x strut force (virtual work); so wheel
+rate = MR^2 x strut stiffness and wheel damping = MR^2 x strut damping (seed 001 Eq. 24,
+c_t = c (dL/dz)^2).  Every stiffness, damping and preload in a file is a *strut* value,
+as in seed 001's Tables 2-4.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json,
+                                      resolve_parameter_file, shipped_parameter_sets)
+from qzs_drake.physics.oblique_spring import NoEquilibriumError, ObliqueSpringMechanism
+
+SCHEMA = "qzs-quarter-car/1"
+SUSPENSION_TYPES = ("linear", "oblique_spring")
+TEXT_KEYS = ("description", "citations", "derivation", "notes")
+
+
+@dataclass(frozen=True)
+class LinearSuspensionSpec:
+    """Traditional strut: linear spring + linear damper (strut values, SI)."""
+
+    stiffness_n_per_m: float
+    damping_n_s_per_m: float
+    preload_n: float | None = None  # seed's P_v, for reference; the static state follows the load
+
+    type: str = "linear"
+
+
+@dataclass(frozen=True)
+class ObliqueSuspensionSpec:
+    """QZS strut: the oblique-spring mechanism + a linear damper along the strut."""
+
+    mechanism: ObliqueSpringMechanism
+    damping_n_s_per_m: float
+
+    type: str = "oblique_spring"
+
+
+@dataclass(frozen=True)
+class QuarterCarParameters:
+    """A quarter car: two masses, tyre, motion ratio and one suspension (SI inside)."""
+
+    name: str
+    sprung_mass_kg: float
+    unsprung_mass_kg: float
+    tyre_stiffness_n_per_m: float
+    tyre_damping_n_s_per_m: float
+    motion_ratio: float
+    wheel_travel_limit_m: float
+    suspension: object  # LinearSuspensionSpec | ObliqueSuspensionSpec
+    gravity_m_s2: float = 9.81
+    description: str = ""
+    citations: tuple = ()
+    derivation: tuple = ()
+    source_path: str = ""
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def static_wheel_load_n(self) -> float:
+        """Suspension force at the wheel in static equilibrium: m_s g (N)."""
+        return self.sprung_mass_kg * self.gravity_m_s2
+
+    @property
+    def static_strut_load_n(self) -> float:
+        """Strut force in static equilibrium: m_s g / MR (N) (seed 001 Table 3: K_pyld m g)."""
+        return self.static_wheel_load_n / self.motion_ratio
+
+    @property
+    def is_qzs(self) -> bool:
+        return self.suspension.type == "oblique_spring"
+
+
+def _text(value, where):
+    if isinstance(value, str):
+        return (value,)
+    if isinstance(value, list) and all(isinstance(v, str) for v in value):
+        return tuple(value)
+    if isinstance(value, dict) and all(isinstance(v, str) for v in value.values()):
+        return tuple(f"{k}: {v}" for k, v in value.items())
+    raise ParameterError(f"{where}: expected text, a list of strings or an object of strings")
+
+
+def parse_suspension(obj: dict, where: str, motion_ratio: float, wheel_travel_limit_m: float):
+    if not isinstance(obj, dict) or "type" not in obj:
+        raise ParameterError(f"{where}: expected an object with a 'type' of {SUSPENSION_TYPES}")
+    kind = obj["type"]
+    if kind == "linear":
+        check_keys(obj, where, required=("type", "stiffness_n_per_mm", "damping_n_s_per_mm"),
+                   optional=("preload_n", "notes"))
+        return LinearSuspensionSpec(
+            stiffness_n_per_m=number(obj, "stiffness_n_per_mm", where, low=0.0, high=1e4) * 1e3,
+            damping_n_s_per_m=number(obj, "damping_n_s_per_mm", where, low=0.0, low_inclusive=True,
+                                     high=1e3) * 1e3,
+            preload_n=(number(obj, "preload_n", where, low=0.0, low_inclusive=True, high=1e7)
+                       if "preload_n" in obj else None))
+    if kind == "oblique_spring":
+        check_keys(obj, where,
+                   required=("type", "vertical_stiffness_n_per_mm", "vertical_preload_n",
+                             "oblique_stiffness_n_per_mm", "oblique_free_length_mm", "half_span_mm",
+                             "damping_n_s_per_mm"),
+                   optional=("n_oblique", "notes"))
+        L0 = number(obj, "oblique_free_length_mm", where, low=0.0, high=1e4)
+        a = number(obj, "half_span_mm", where, low=0.0, high=1e4)
+        if L0 <= a:
+            raise ParameterError(
+                f"{where}.oblique_free_length_mm: must exceed half_span_mm ({L0} <= {a}); otherwise the "
+                "oblique springs are not compressed when horizontal and give no negative stiffness")
+        n_obl = obj.get("n_oblique", 4)
+        if isinstance(n_obl, bool) or not isinstance(n_obl, int) or not 1 <= n_obl <= 64:
+            raise ParameterError(f"{where}.n_oblique: must be an integer in 1..64, got {n_obl!r}")
+        mech = ObliqueSpringMechanism(
+            vertical_stiffness_n_per_m=number(obj, "vertical_stiffness_n_per_mm", where, low=0.0, high=1e4) * 1e3,
+            vertical_preload_n=number(obj, "vertical_preload_n", where, low=0.0, low_inclusive=True, high=1e7),
+            oblique_stiffness_n_per_m=number(obj, "oblique_stiffness_n_per_mm", where, low=0.0, high=1e4) * 1e3,
+            oblique_free_length_m=L0 * 1e-3, half_span_m=a * 1e-3, n_oblique=n_obl,
+            stroke_limit_m=motion_ratio * wheel_travel_limit_m)
+        damping = number(obj, "damping_n_s_per_mm", where, low=0.0, low_inclusive=True, high=1e3) * 1e3
+        return ObliqueSuspensionSpec(mech, damping)
+    raise ParameterError(f"{where}.type: must be one of {SUSPENSION_TYPES}, got {kind!r}")
+
+
+def check_static_equilibrium(params: QuarterCarParameters, where: str = "") -> None:
+    """Refuse a QZS geometry that has no stable static equilibrium under the load."""
+    if not params.is_qzs:
+        return
+    try:
+        params.suspension.mechanism.static_equilibrium(params.static_strut_load_n)
+    except NoEquilibriumError as exc:
+        prefix = f"{where}: " if where else ""
+        raise ParameterError(
+            f"{prefix}suspension.vertical_preload_n: {exc} (sprung_mass_kg {params.sprung_mass_kg:g}, "
+            f"motion_ratio {params.motion_ratio:g}, wheel_travel_limit_mm "
+            f"{params.wheel_travel_limit_m * 1e3:g})") from None
+
+
+def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterCarParameters:
+    check_keys(data, where,
+               required=("schema", "name", "sprung_mass_kg", "unsprung_mass_kg", "tyre", "motion_ratio",
+                         "suspension"),
+               optional=TEXT_KEYS + ("gravity_m_s2", "wheel_travel_limit_mm"))
+    if data["schema"] != SCHEMA:
+        raise ParameterError(f"{where}: schema must be {SCHEMA!r}, got {data['schema']!r}")
+    tyre = data["tyre"]
+    check_keys(tyre, f"{where}: tyre", required=("stiffness_n_per_mm",), optional=("damping_n_s_per_m", "notes"))
+    mr = number(data, "motion_ratio", where, low=0.0, high=3.0)
+    travel = number(data, "wheel_travel_limit_mm", where, low=0.0, high=1e4, default=80.0) * 1e-3
+    params = QuarterCarParameters(
+        name=str(data["name"]),
+        sprung_mass_kg=number(data, "sprung_mass_kg", where, low=0.0, high=1e5),
+        unsprung_mass_kg=number(data, "unsprung_mass_kg", where, low=0.0, high=1e5),
+        tyre_stiffness_n_per_m=number(tyre, "stiffness_n_per_mm", f"{where}: tyre", low=0.0, high=1e5) * 1e3,
+        tyre_damping_n_s_per_m=number(tyre, "damping_n_s_per_m", f"{where}: tyre", low=0.0,
+                                      low_inclusive=True, high=1e6, default=0.0),
+        motion_ratio=mr,
+        wheel_travel_limit_m=travel,
+        suspension=parse_suspension(data["suspension"], f"{where}: suspension", mr, travel),
+        gravity_m_s2=number(data, "gravity_m_s2", where, low=0.0, high=100.0, default=9.81),
+        description=" ".join(_text(data.get("description", ""), f"{where}: description")),
+        citations=_text(data.get("citations", []), f"{where}: citations"),
+        derivation=_text(data.get("derivation", []), f"{where}: derivation"),
+        source_path=source_path,
+    )
+    check_static_equilibrium(params, where)
+    return params
+
+
+def load_quarter_car_parameters(name_or_path, **overrides) -> QuarterCarParameters:
+    """A shipped set by name ("traditional", "dmax", "paper") or any qzs-quarter-car/1 file.
+
+    ``overrides`` (SI): see :func:`with_overrides`.
+    """
+    path = resolve_parameter_file(name_or_path, SCHEMA)
+    params = parse_quarter_car(read_json(path), str(path), str(path))
+    return with_overrides(params, **overrides) if overrides else params
+
+
+def shipped_quarter_car_sets() -> list[str]:
+    """Names of the shipped qzs-quarter-car/1 sets."""
+    return sorted(shipped_parameter_sets(SCHEMA))
+
+
+def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg=None, unsprung_mass_kg=None,
+                   tyre_stiffness_n_per_m=None, tyre_damping_n_s_per_m=None, motion_ratio=None,
+                   damping_n_s_per_m=None, name=None) -> QuarterCarParameters:
+    """A copy with numbers replaced (SI), each checked; a QZS set is re-checked for equilibrium."""
+    changes = {}
+    for key, value, low_inclusive in (("sprung_mass_kg", sprung_mass_kg, False),
+                                      ("unsprung_mass_kg", unsprung_mass_kg, False),
+                                      ("tyre_stiffness_n_per_m", tyre_stiffness_n_per_m, False),
+                                      ("tyre_damping_n_s_per_m", tyre_damping_n_s_per_m, True),
+                                      ("motion_ratio", motion_ratio, False)):
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or value < 0 or (value == 0 and not low_inclusive):
+            raise ParameterError(f"{key}: must be a finite number {'>=' if low_inclusive else '>'} 0, got {value!r}")
+        changes[key] = float(value)
+    suspension = params.suspension
+    if "motion_ratio" in changes and params.is_qzs:
+        suspension = replace(suspension, mechanism=replace(
+            suspension.mechanism, stroke_limit_m=changes["motion_ratio"] * params.wheel_travel_limit_m))
+    if damping_n_s_per_m is not None:
+        if isinstance(damping_n_s_per_m, bool) or not isinstance(damping_n_s_per_m, (int, float)) \
+                or not math.isfinite(damping_n_s_per_m) or damping_n_s_per_m < 0:
+            raise ParameterError(f"damping_n_s_per_m: must be a finite number >= 0, got {damping_n_s_per_m!r}")
+        suspension = replace(suspension, damping_n_s_per_m=float(damping_n_s_per_m))
+    out = replace(params, suspension=suspension, **changes)
+    if name is not None:
+        out = replace(out, name=str(name))
+    check_static_equilibrium(out)
+    return out

@@ -1,0 +1,111 @@
+"""The Drake plant: AutoDiff linearisation through the implicit node, free vibration
+(seed 000 Appendix G), branch following and snap-through."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.primitives import Linearize
+
+from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
+from qzs_drake.diagrams.simulation import make_simulator
+from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.physics.coned_disk import ConedDisk
+from qzs_drake.physics.disk_stack import DiskStack
+from qzs_drake.systems.base_excitation import SineBaseExcitation
+from qzs_drake.systems.disk_stack_plant import DiskStackPlant
+
+
+def test_plant_converts_to_autodiff_and_derivatives_follow_the_implicit_function():
+    params = load_disk_stack_parameters("seed-000")
+    stack = DiskStack([params.stack.disks[0], params.stack.disks[1].with_changes(cone_height_m=0.6e-3)])
+    plant = DiskStackPlant(stack, 10.7)
+    ad = plant.ToAutoDiffXd()
+    ctx = ad.CreateDefaultContext()
+    D = 0.9e-3
+    ctx.SetContinuousState([AutoDiffXd(-D, [1.0, 0.0]), AutoDiffXd(0.0, [0.0, 1.0])])
+    ad.get_input_port(0).FixValue(ctx, [AutoDiffXd(0.0), AutoDiffXd(0.0), AutoDiffXd(0.0)])
+    force = ad.GetOutputPort("stack_force").Eval(ctx)[0]
+    # dF/dx_mass = -dF/dD = -(series stiffness of the split at D), from the statics
+    (state,) = stack.enumerate_states(D)
+    assert force.value() == pytest.approx(state.force_n, rel=1e-10)
+    assert -force.derivatives()[0] == pytest.approx(state.stack_stiffness_n_per_m, rel=1e-8)
+    nodes = ad.GetOutputPort("node_positions").Eval(ctx)[0]
+    assert nodes.value() == pytest.approx(-state.disk_deflections_m[1], rel=1e-10)
+
+
+def test_linearize_gives_the_seed_stiffness_and_frequency():
+    # Seed 000 Appendix G: k ~ 24.5 N/mm, f_n ~ 7.62 Hz at 10.7 kg (within 1 %)
+    params = load_disk_stack_parameters("seed-000")
+    built = build_disk_stack_diagram(params, dampers=[], log_signals=(), export_base_input=True)
+    x_eq, _ = built.plant.static_equilibrium()
+    ctx = built.diagram.CreateDefaultContext()
+    built.plant.GetMyMutableContextFromRoot(ctx).SetContinuousState([x_eq, 0.0])
+    built.diagram.get_input_port(0).FixValue(ctx, [0.0, 0.0, 0.0])
+    A = np.asarray(Linearize(built.diagram, ctx).A())
+    k = -params.mass_kg * A[1, 0]
+    assert k * 1e-3 == pytest.approx(24.5, rel=0.01)
+    assert math.sqrt(k / params.mass_kg) / (2 * math.pi) == pytest.approx(7.62, rel=0.01)
+
+
+def _free_vibration(offset_m, duration_s=1.0):
+    params = load_disk_stack_parameters("seed-000", c_n_s_per_m=0.0)
+    built = build_disk_stack_diagram(params, dampers=[])
+    sim = make_simulator(built.diagram, accuracy=1e-10, max_step_s=1e-3)
+    ctx = sim.get_mutable_context()
+    x_eq = built.plant.set_static_equilibrium(ctx)
+    built.plant.GetMyMutableContextFromRoot(ctx).SetContinuousState([x_eq + offset_m, 0.0])
+    sim.AdvanceTo(duration_s)
+    _, state = built.log(ctx, "mass_state")
+    _, acc = built.log(ctx, "mass_acceleration")
+    return x_eq, state, acc[0]
+
+
+def test_free_vibration_amplitudes_match_seed_appendix_g():
+    # Seed 000 App. G: from delta_st + 0.001 mm, velocity amplitude 0.047 mm/s and
+    # acceleration amplitude 2.29 mm/s^2 (omega A and omega^2 A with f_n = 7.62 Hz).
+    x_eq, state, acc = _free_vibration(1e-6)
+    assert np.max(np.abs(state[1])) * 1e3 == pytest.approx(0.047, rel=0.03)
+    assert np.max(np.abs(acc)) * 1e3 == pytest.approx(2.29, rel=0.01)
+    assert np.max(state[0]) - x_eq == pytest.approx(1e-6, rel=1e-3)  # undamped: no decay
+
+
+def test_at_rest_at_equilibrium_stays_there():
+    x_eq, state, acc = _free_vibration(0.0, duration_s=0.2)
+    assert np.max(np.abs(state[0] - x_eq)) < 1e-12
+    assert np.max(np.abs(acc)) < 1e-8
+
+
+def test_snap_through_is_handled_and_recorded():
+    # Top disk h/t 2.6 (deep negative-stiffness band) on a soft bottom disk: the
+    # displacement-controlled split has an S-shaped branch with folds at D = 2.34 mm
+    # (loading) and 2.14 mm (unloading).  A very heavy mass without gravity holds the
+    # top still while the base strokes the stack through 0.05..2.85 mm: the node must
+    # snap at each fold, not crash.
+    d1 = ConedDisk.from_mm(34.5, 22.4, 0.5, 1.3, 200.0, 0.3, "din")
+    d2 = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.4, 200.0, 0.3, "din")
+    stack = DiskStack([d1, d2])
+    built = build_disk_stack_diagram(stack=stack, mass_kg=1e9, gravity_m_s2=0.0,
+                                     source=SineBaseExcitation(1.4e-3, 1.0), dampers=[])
+    sim = make_simulator(built.diagram)
+    ctx = sim.get_mutable_context()
+    built.plant.GetMyMutableContextFromRoot(ctx).SetContinuousState([-1.45e-3, 0.0])
+    sim.AdvanceTo(2.0)
+    snaps = built.plant.snap_times_s(ctx)
+    assert len(snaps) >= 4  # two folds per cycle (up and down), two cycles
+    _, kin = built.log(ctx, "stack_kinematics")
+    assert np.all(np.isfinite(kin))
+    # Hysteresis: at the same compression the force differs between loading and unloading
+    t, _ = built.log(ctx, "stack_kinematics")
+    D, Ddot, F = kin
+    mid = np.abs(D - 2.24e-3) < 0.05e-3
+    assert abs(F[mid & (Ddot > 0)].mean() - F[mid & (Ddot < 0)].mean()) > 1.0
+
+
+def test_bad_mass_is_refused_naming_it():
+    params = load_disk_stack_parameters("seed-000")
+    with pytest.raises(ValueError, match="mass_kg"):
+        DiskStackPlant(params.stack, 0.0)
+    with pytest.raises(ValueError, match="mass_kg"):
+        DiskStackPlant(params.stack, -1.0)
