@@ -1,11 +1,11 @@
-"""The disk-stack isolator as a :class:`~qzs_drake.analyses.stepped_sine.HarmonicRig`:
+"""The disk-stack isolator as a :class:`~qzs_drake.analyses.stepped_sine.DrakeHarmonicRig`:
 sine base displacement in, base and mass accelerations out (as the seed's accelerometers)."""
 
 from __future__ import annotations
 
 import math
 
-from qzs_drake.analyses.stepped_sine import HarmonicRig
+from qzs_drake.analyses.stepped_sine import DrakeHarmonicRig
 from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
 from qzs_drake.diagrams.simulation import make_simulator
 from qzs_drake.systems.base_excitation import SineBaseExcitation
@@ -21,7 +21,7 @@ SWEEP_MAX_STEP_S = 1e-2
 
 def disk_stack_rig(params, *, dampers=None, extra_dampers=(), integrator: str = SWEEP_INTEGRATOR,
                    accuracy: float = SWEEP_ACCURACY, max_step_s: float = SWEEP_MAX_STEP_S,
-                   equilibrium: str = "lowest") -> HarmonicRig:
+                   equilibrium: str = "lowest") -> DrakeHarmonicRig:
     """A rig for stepped-sine sweeps of a disk-stack isolator.
 
     ``params``: ``DiskStackParameters`` (``load_disk_stack_parameters``); ``dampers``
@@ -47,11 +47,11 @@ def disk_stack_rig(params, *, dampers=None, extra_dampers=(), integrator: str = 
     def initialize(context):
         plant.set_static_equilibrium(context, base_position_m=0.0, which=equilibrium)
 
-    rig = HarmonicRig(simulator=simulator, set_excitation=set_excitation,
-                      input_port=source.GetOutputPort("base_motion"), input_index=2,
-                      output_port=plant.GetOutputPort("mass_acceleration"), output_index=0,
-                      initialize=initialize, input_name="base_acc_m_s2", output_name="mass_acc_m_s2",
-                      signal_unit="m/s^2", amplitude_unit="m (0-pk base displacement)",
-                      description=f"{getattr(params, 'name', 'disk stack')}: base acceleration -> mass acceleration")
-    rig.diagram = built  # the DiskStackDiagram, for callers who want the parts
-    return rig
+    return DrakeHarmonicRig(
+        simulator=simulator, set_excitation_in_context=set_excitation,
+        input_port=source.GetOutputPort("base_motion"), input_index=2,
+        output_port=plant.GetOutputPort("mass_acceleration"), output_index=0,
+        initialize_context=initialize, input_name="base_acc_m_s2", output_name="mass_acc_m_s2",
+        signal_unit="m/s^2", amplitude_unit="m (0-pk base displacement)",
+        description=f"{getattr(params, 'name', 'disk stack')}: base acceleration -> mass acceleration",
+        parts=built)

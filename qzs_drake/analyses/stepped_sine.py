@@ -1,10 +1,12 @@
 """Stepped-sine sweeps of any Drake model, up and down, each frequency starting from the
 previous frequency's final state (so the jumps of a nonlinear response curve show).
 
-Model-agnostic: a model takes part through a :class:`HarmonicRig` -- a simulator (one
-diagram, one context, reused for every frequency), a function that sets the excitation
-frequency and amplitude in the context, and the two output ports (with an index) whose
-values are the input and output signals.  The disk-stack isolator's rig is
+Model-agnostic: a model takes part through the :class:`HarmonicRig` protocol (set the
+excitation, advance, sample the input and output signals).  :class:`DrakeHarmonicRig`
+implements it for any Drake diagram from a simulator (one diagram, one context, reused
+for every frequency), a function that sets the excitation frequency and amplitude in
+the context, and the two output ports (with an index) whose values are the input and
+output signals.  The disk-stack isolator's rig is
 ``qzs_drake.analyses.disk_stack_rig.disk_stack_rig``; the quarter car builds its own.
 
 Per frequency f (period T = 1/f):
@@ -30,7 +32,7 @@ import math
 import sys
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
@@ -41,50 +43,102 @@ from qzs_drake.analyses.harmonics import (ComponentAnalysis, SteadyState, Transm
 DIRECTIONS = ("up", "down", "both")
 
 
-@dataclass
-class HarmonicRig:
-    """What a stepped-sine sweep needs from a model.
+class HarmonicRig(Protocol):
+    """What a stepped-sine sweep needs from a model: excite, advance, sample.
 
-    ``simulator``: a Drake Simulator of the whole diagram; its context is used throughout.
-    ``set_excitation(root_context, frequency_hz, amplitude, phase_zero_time_s)``: from
-    now on excite at ``frequency_hz`` with ``amplitude`` (the rig's own unit, e.g. m
-    0-pk of base displacement), phase zero (the start of a cycle) at
-    ``phase_zero_time_s``.  ``input_port`` / ``output_port``: output ports of any
-    system in the diagram (or of the diagram); element ``input_index`` /
-    ``output_index`` of their value is the signal whose ratio is the transmissibility
-    (same unit, e.g. m/s^2).  ``initialize(root_context)``: put the model at its
-    operating point before the first frequency (e.g. static equilibrium); None leaves
-    the context as it is.  Names and units label reports and plots.
+    Signals are the rig's *input* (the excitation as measured, e.g. base acceleration)
+    and *output* (the response, same unit); their ratio is the transmissibility.
+    ``DrakeHarmonicRig`` implements this for any Drake diagram; anything else (a scipy
+    model, a test double) can too.
+    """
+
+    input_name: str
+    output_name: str
+
+    def initialize(self) -> None:
+        """Put the model at its operating point (e.g. static equilibrium), ready to run."""
+
+    def time_s(self) -> float:
+        """Current simulation time (s)."""
+
+    def set_excitation(self, frequency_hz: float, amplitude: float, phase_zero_time_s: float) -> None:
+        """From now on excite at ``frequency_hz`` with ``amplitude`` (the rig's unit),
+        phase zero (the start of a cycle) at ``phase_zero_time_s``."""
+
+    def advance_to(self, t_s: float) -> None:
+        """Simulate up to ``t_s`` without sampling."""
+
+    def sample(self, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Simulate through ``times_s`` (increasing, the first one the current time) and
+        return (input, output) sampled at those times; ends at ``times_s[-1]``."""
+
+
+@dataclass
+class DrakeHarmonicRig:
+    """A :class:`HarmonicRig` over one Drake Simulator (one diagram, one context, reused).
+
+    ``set_excitation(root_context, frequency_hz, amplitude, phase_zero_time_s)`` changes
+    the source's parameters in the context.  ``input_port`` / ``output_port``: output
+    ports of any system in the diagram (or of the diagram itself); element
+    ``input_index`` / ``output_index`` of their value is the signal.  Samples are read
+    through the context (``AdvanceTo`` each sample time, then ``Eval``): no loggers, so
+    only the samples themselves shorten the integrator's steps.  ``initialize(root_context)``
+    sets the operating point (None: leave the context as it is).  Names and units label
+    reports and plots.
     """
 
     simulator: object
-    set_excitation: Callable
+    set_excitation_in_context: Callable
     input_port: object
     output_port: object
     input_index: int = 0
     output_index: int = 0
-    initialize: Callable | None = None
+    initialize_context: Callable | None = None
     input_name: str = "input"
     output_name: str = "output"
     signal_unit: str = ""
     amplitude_unit: str = ""
     description: str = ""
+    parts: object = None  # whatever the builder wants to hand back (e.g. the DiskStackDiagram)
     _contexts: tuple = field(default=None, init=False, repr=False)
+
+    @property
+    def context(self):
+        return self.simulator.get_mutable_context()
+
+    def initialize(self) -> None:
+        if self.initialize_context is not None:
+            self.initialize_context(self.context)
+        self.simulator.Initialize()
+
+    def time_s(self) -> float:
+        return float(self.context.get_time())
+
+    def set_excitation(self, frequency_hz, amplitude, phase_zero_time_s) -> None:
+        self.set_excitation_in_context(self.context, frequency_hz, amplitude, phase_zero_time_s)
+
+    def advance_to(self, t_s) -> None:
+        self.simulator.AdvanceTo(t_s)
 
     def _port_contexts(self):
         if self._contexts is None:
-            root = self.simulator.get_mutable_context()
+            root = self.context
             diagram = self.simulator.get_system()
             self._contexts = tuple(
                 root if port.get_system() is diagram else port.get_system().GetMyContextFromRoot(root)
                 for port in (self.input_port, self.output_port))
         return self._contexts
 
-    def sample(self) -> tuple[float, float]:
-        """(input, output) at the simulator's current time."""
-        cin, cout = self._port_contexts()
-        return (float(self.input_port.Eval(cin)[self.input_index]),
-                float(self.output_port.Eval(cout)[self.output_index]))
+    def sample(self, times_s):
+        (cin, cout), sim = self._port_contexts(), self.simulator
+        pin, pout, iin, iout = self.input_port, self.output_port, self.input_index, self.output_index
+        u = np.empty(len(times_s))
+        y = np.empty(len(times_s))
+        for k, t in enumerate(times_s):
+            sim.AdvanceTo(t)
+            u[k] = pin.Eval(cin)[iin]
+            y[k] = pout.Eval(cout)[iout]
+        return u, y
 
 
 @dataclass(frozen=True)
@@ -211,12 +265,8 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
     amplitude_of = amplitude if callable(amplitude) else (lambda f, a=amplitude: a)
     plan = ([("up", f) for f in freqs] if direction in ("up", "both") else []) + \
            ([("down", f) for f in reversed(freqs)] if direction in ("down", "both") else [])
-    simulator = rig.simulator
-    context = simulator.get_mutable_context()
-    if rig.initialize is not None:
-        rig.initialize(context)
-    simulator.Initialize()
-    t_begin = context.get_time()
+    rig.initialize()
+    t_begin = rig.time_s()
     wall0 = time.perf_counter()
     points = []
     for done, (way, f) in enumerate(plan, start=1):
@@ -227,21 +277,18 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
         points.append(point)
         if progress is not None:
             progress(done, len(plan), point)
-    return SweepResult(tuple(points), settings, time.perf_counter() - wall0,
-                       float(context.get_time() - t_begin))
+    return SweepResult(tuple(points), settings, time.perf_counter() - wall0, rig.time_s() - t_begin)
 
 
 def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_components) -> SweepPoint:
-    simulator = rig.simulator
-    context = simulator.get_mutable_context()
     period = 1.0 / f
-    t0 = context.get_time()
-    rig.set_excitation(context, f, amp, t0)
+    t0 = rig.time_s()
+    rig.set_excitation(f, amp, t0)
     spent = 0  # whole periods since t0; the segment always ends on a period boundary
     settle = s.settle_periods
     while True:
         spent += settle
-        simulator.AdvanceTo(t0 + spent * period)
+        rig.advance_to(t0 + spent * period)
         t, u, y = _record(rig, t0 + spent * period, period, s.record_periods, s.samples_per_period)
         spent += s.record_periods
         ss = steady_state(t, y, f, tolerance=s.steady_tolerance)
@@ -261,19 +308,12 @@ def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_com
 def _record(rig, t_start, period, periods, per_period):
     """Sample ``periods`` whole periods from ``t_start``: n = periods * per_period samples
     at t_start + k T / per_period, then advance to the end of the last period."""
-    simulator = rig.simulator
-    n = periods * per_period
-    times = t_start + np.arange(n) * (period / per_period)
-    u = np.empty(n)
-    y = np.empty(n)
-    for k in range(n):
-        if k:
-            simulator.AdvanceTo(times[k])
-        u[k], y[k] = rig.sample()
-    simulator.AdvanceTo(t_start + periods * period)
+    times = t_start + np.arange(periods * per_period) * (period / per_period)
+    u, y = rig.sample(times)
+    rig.advance_to(t_start + periods * period)
     for name, arr in ((rig.input_name, u), (rig.output_name, y)):
-        bad = np.flatnonzero(~np.isfinite(arr))
+        bad = np.flatnonzero(~np.isfinite(np.asarray(arr, dtype=float)))
         if bad.size:
             raise FloatingPointError(f"{name}: non-finite sample at t = {times[bad[0]]:.6g} s "
                                      f"(the simulation diverged)")
-    return times, u, y
+    return times, np.asarray(u, dtype=float), np.asarray(y, dtype=float)

@@ -155,18 +155,25 @@ def SweptSineBaseExcitation_(T):
 SweptSineBaseExcitation = SweptSineBaseExcitation_[None]
 
 
-def integrate_measured_acceleration(time_s, acc_m_s2, highpass_hz=None, highpass_order=4):
+def integrate_measured_acceleration(time_s, acc_m_s2, drift_degree=2):
     """Sampled base acceleration -> drift-free, mutually consistent (x, v, a) samples.
 
-    1. The mean is removed (accelerometers are AC-coupled) and, if ``highpass_hz`` is
-       given, a zero-phase Butterworth-magnitude high-pass |H| = 1/sqrt(1 + (f_c/f)^(2n))
-       is applied in the frequency domain, removing the sub-excitation content that a
-       double integration turns into drift.
-    2. The acceleration is taken as piecewise linear between samples, and integrated
+    1. The mean is removed (accelerometers are AC-coupled).
+    2. The acceleration is taken as piecewise linear between samples and integrated
        exactly: v is piecewise quadratic, x piecewise cubic (C^2).  So v = dx/dt and
-       a = dv/dt hold exactly at every instant, not only at samples.
-    3. Drift: a constant is removed from a and v(0) is chosen so that v has no mean and
-       no linear trend over the record (least squares); x(0) makes x zero-mean.
+       a = dv/dt hold exactly at every instant, not only at the samples.
+    3. Drift (offset and noise integrated twice, unknown initial velocity): a
+       polynomial of degree ``drift_degree`` (default 2: x0 + v0 t + a0 t^2 / 2) is fitted
+       to x by least squares and subtracted from x, its derivatives from v and a
+       (baseline correction).  Over many excitation periods a sinusoid is nearly
+       orthogonal to the polynomial, so the motion itself is barely touched.
+
+    Sensor noise integrated twice still wanders at very low frequency (a random walk
+    that no low-order polynomial removes); a base-excited isolator transmits such slow
+    motion 1:1, so it moves base and mass together and leaves the stack deflection and
+    the mass acceleration unaffected.  A zero-phase high-pass was tried and rejected:
+    its end transients on a record of a partial number of periods, integrated twice,
+    are worse than the wander.
 
     Returns arrays (x_m, v_m_s, a_m_s2) at the sample times.
     """
@@ -183,21 +190,18 @@ def integrate_measured_acceleration(time_s, acc_m_s2, highpass_hz=None, highpass
     dt = float(np.mean(h))
     if np.max(np.abs(h - dt)) > 1e-6 * dt + 1e-12:
         raise ParameterError(f"measured acceleration: time not uniform (step varies by {np.max(np.abs(h - dt)):.3g} s)")
+    if drift_degree not in (0, 1, 2):
+        raise ParameterError(f"drift_degree: must be 0, 1 or 2, got {drift_degree!r}")
     a = a - np.mean(a)
-    if highpass_hz is not None:
-        check_bounds(highpass_hz, "highpass_hz", low=0.0)
-        spec = np.fft.rfft(a)
-        f = np.fft.rfftfreq(a.size, dt)
-        with np.errstate(divide="ignore"):
-            gain = np.where(f > 0, 1.0 / np.sqrt(1.0 + (highpass_hz / np.where(f > 0, f, 1.0)) ** (2 * highpass_order)), 0.0)
-        a = np.fft.irfft(spec * gain, n=a.size)
     v, x = _integrate_piecewise_linear(a, dt)
-    # v(t) = v_raw(t) + v0 - beta (t - t0): least-squares line through v_raw
     tau = t - t[0]
-    slope, intercept = np.polyfit(tau, v, 1)
-    a = a - slope
-    v, x = _integrate_piecewise_linear(a, dt, v0=-intercept)
-    x = x - np.mean(x)
+    scaled = tau / max(tau[-1], dt)  # conditioning
+    poly_scaled = np.polynomial.polynomial.polyfit(scaled, x, drift_degree)
+    poly = [c / max(tau[-1], dt) ** k for k, c in enumerate(poly_scaled)]
+    x = x - sum(c * tau ** k for k, c in enumerate(poly))
+    v = v - sum(k * c * tau ** (k - 1) for k, c in enumerate(poly) if k >= 1)
+    if drift_degree == 2:
+        a = a - 2.0 * poly[2]
     return x, v, a
 
 
@@ -219,9 +223,9 @@ def MeasuredBaseAcceleration_(T):
         """Playback of a measured base acceleration record as consistent base motion.
 
         The samples are turned into (x, v, a) by ``integrate_measured_acceleration``:
-        mean removed, optional zero-phase high-pass (``highpass_hz``), exact integration
-        of the piecewise-linear acceleration, and a least-squares removal of the mean and
-        linear trend of velocity, so there is no drift.  Between samples the output is the
+        mean removed, exact integration of the piecewise-linear acceleration, and a
+        least-squares baseline correction (a quadratic in time fitted to x), so there is
+        no drift.  Between samples the output is the
         exact piecewise cubic / quadratic / linear interpolant, so x, v and a are exact
         derivatives of each other at every time the integrator asks for.
 
@@ -230,12 +234,12 @@ def MeasuredBaseAcceleration_(T):
         polynomial is extended (only meant for a step's worth of overshoot).
         """
 
-        def _construct(self, time_s, base_acc_m_s2, highpass_hz=None, converter=None):
+        def _construct(self, time_s, base_acc_m_s2, drift_degree=2, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._time = np.asarray(time_s, dtype=float)
             self._raw = np.asarray(base_acc_m_s2, dtype=float)
-            self._highpass_hz = highpass_hz
-            x, v, a = integrate_measured_acceleration(self._time, self._raw, highpass_hz)
+            self._drift_degree = drift_degree
+            x, v, a = integrate_measured_acceleration(self._time, self._raw, drift_degree)
             self._x, self._v, self._a = x.tolist(), v.tolist(), a.tolist()
             self._t0 = float(self._time[0])
             self._dt = float((self._time[-1] - self._time[0]) / (self._time.size - 1))
@@ -244,7 +248,7 @@ def MeasuredBaseAcceleration_(T):
                                          prerequisites_of_calc={self.time_ticket()})
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._time, other._raw, other._highpass_hz, converter=converter)
+            Impl._construct(self, other._time, other._raw, other._drift_degree, converter=converter)
 
         @property
         def samples(self):

@@ -1,0 +1,545 @@
+"""Reading and validating a ``qzs-measurement/1`` folder (../shared/spec/measurement-format.md).
+
+A measurement is a folder with ``meta.json``, one CSV per run and optionally ``static.csv``.
+Everything is checked before anything is computed or written; every refusal is a
+:class:`MeasurementError` whose message names the file, the line and/or column (or, in
+``meta.json``, the line and the key path) and what is wrong.
+
+Units: files carry the contract's units (mm, m/s^2, N s/mm, N/mm); the objects returned
+here are SI (m, m/s^2, N s/m, N/m) and say so in their field names.
+
+Read more than the contract (allowed by it): ``stack.force_form`` ("din", default, or
+"seed"; see qzs_drake.physics.coned_disk) and an optional ``direction`` column in
+``static.csv`` (``loading``/``unloading``).  Unknown top-level keys of ``meta.json`` are
+kept as warnings, not refused, so that extra bookkeeping does not stop a calibration.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+
+import numpy as np
+
+from qzs_drake.params.disk_stack_params import DampingSpec, parse_damping, parse_spring
+from qzs_drake.params.loading import ParameterError
+from qzs_drake.physics.coned_disk import FORCE_FORMS
+from qzs_drake.physics.disk_stack import DiskStack
+
+FORMAT = "qzs-measurement/1"
+ACC_COLUMNS = ("base_acc_m_s2", "mass_acc_m_s2")
+DISP_COLUMNS = ("base_disp_mm", "mass_disp_mm")
+STATIC_COLUMNS = ("deflection_mm", "force_n")
+KNOWN_META_KEYS = ("format", "description", "sample_rate_hz", "mass_kg", "gravity_m_s2", "stack",
+                   "spring", "declared_damping", "runs", "static_test")
+# Physical range of each column (absolute value, file units).  Far outside means wrong
+# units (mm/s^2 for m/s^2, um for mm, kN for N) or a broken channel.
+COLUMN_LIMITS = {"time_s": 1e7, "base_acc_m_s2": 1000.0, "mass_acc_m_s2": 1000.0,
+                 "base_disp_mm": 1000.0, "mass_disp_mm": 1000.0,
+                 "deflection_mm": 500.0, "force_n": 1e6}
+MIN_SAMPLES = 16
+
+
+class MeasurementError(ValueError):
+    """Bad measured data.  ``path``, ``line`` (1-based) and ``column`` locate the culprit."""
+
+    def __init__(self, path, message, line=None, column=None):
+        self.path = str(path)
+        self.line = line
+        self.column = column
+        where = self.path
+        if line is not None:
+            where += f": line {line}"
+        if column is not None:
+            where += f", column {column}" if line is not None else f": column {column}"
+        super().__init__(f"{where}: {message}")
+
+
+# --------------------------------------------------------------------- records
+@dataclass(frozen=True)
+class Run:
+    """One run file.  Signals are SI; ``quantity`` says which pair the errors are stated on.
+
+    ``quantity == "acceleration"``: ``base``/``mass`` are the accelerations (m/s^2);
+    ``"displacement"``: the displacements (m, with the file's constant offsets).
+    A file with both pairs states errors on acceleration (contract); the displacements
+    are then kept in ``base_disp_m``/``mass_disp_m`` but not used.
+    """
+
+    file: str
+    frequency_hz: float
+    amplitude_mm_pk_pk: float | None
+    time_s: np.ndarray
+    quantity: str
+    base: np.ndarray
+    mass: np.ndarray
+    base_disp_m: np.ndarray | None = None
+    mass_disp_m: np.ndarray | None = None
+
+    @property
+    def output_column(self) -> str:
+        """Column of the prediction file: ``mass_acc_m_s2`` or ``mass_disp_mm``."""
+        return "mass_acc_m_s2" if self.quantity == "acceleration" else "mass_disp_mm"
+
+    @property
+    def output_scale(self) -> float:
+        """File units per SI unit of the predicted column (1 for m/s^2, 1000 for mm)."""
+        return 1.0 if self.quantity == "acceleration" else 1e3
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.time_s[-1] - self.time_s[0]) * self.time_s.size / (self.time_s.size - 1)
+
+
+@dataclass(frozen=True)
+class StaticTest:
+    """Quasi-static force-deflection test: deflection (m) from the rig's zero, force (N).
+
+    ``loading`` is True for the points of the loading branch (up to the first sample of
+    largest deflection), False for unloading; taken from a ``direction`` column when the
+    file has one.
+    """
+
+    file: str
+    deflection_m: np.ndarray
+    force_n: np.ndarray
+    loading: np.ndarray
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """A validated measurement folder.  What meta.json *declares* (the nominal model):
+
+    ``mass_kg``, ``stack`` (DiskStack, top first) or ``linear_stiffness_n_per_m``, and
+    ``damping`` (DampingSpec, SI).  ``runs`` in meta.json order.
+    """
+
+    root: Path
+    name: str
+    description: str
+    sample_rate_hz: float
+    mass_kg: float
+    gravity_m_s2: float
+    damping: DampingSpec
+    runs: tuple
+    stack: DiskStack | None = None
+    linear_stiffness_n_per_m: float | None = None
+    force_form: str = "din"
+    static_test: StaticTest | None = None
+    warnings: tuple = ()
+    meta: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def rig(self) -> str:
+        return "disk_stack" if self.stack is not None else "linear_spring"
+
+
+# ----------------------------------------------------------- JSON positions
+_WS = re.compile(r"[ \t\n\r]*")
+
+
+def json_value_positions(text: str) -> dict:
+    """Map each value's key path (tuple of keys / list indices) to its character offset.
+
+    Only for text that ``json.loads`` already accepted; used to give meta.json errors a
+    line number.
+    """
+    decoder = json.JSONDecoder()
+    positions = {}
+
+    def skip(i):
+        return _WS.match(text, i).end()
+
+    def value(i, path):
+        i = skip(i)
+        positions[path] = i
+        c = text[i]
+        if c == "{":
+            i = skip(i + 1)
+            if text[i] == "}":
+                return i + 1
+            while True:
+                i = skip(i)
+                key, i = json.decoder.scanstring(text, i + 1)
+                i = skip(i) + 1  # ':'
+                i = skip(value(i, path + (key,)))
+                if text[i] == ",":
+                    i += 1
+                    continue
+                return i + 1  # '}'
+        if c == "[":
+            i = skip(i + 1)
+            if text[i] == "]":
+                return i + 1
+            k = 0
+            while True:
+                i = skip(value(i, path + (k,)))
+                k += 1
+                if text[i] == ",":
+                    i += 1
+                    continue
+                return i + 1  # ']'
+        _, end = decoder.raw_decode(text, i)
+        return end
+
+    value(0, ())
+    return positions
+
+
+class _Meta:
+    """meta.json with line lookup for error messages."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        try:
+            self.text = path.read_text()
+        except FileNotFoundError:
+            raise MeasurementError(path, "no meta.json in the measurement folder") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise MeasurementError(path, f"cannot be read: {exc}") from None
+        try:
+            self.data = json.loads(self.text)
+        except json.JSONDecodeError as exc:
+            raise MeasurementError(path, f"invalid JSON: {exc.msg}", line=exc.lineno,
+                                   column=exc.colno) from None
+        if not isinstance(self.data, dict):
+            raise MeasurementError(path, f"top level must be a JSON object, got {type(self.data).__name__}", line=1)
+        self.positions = json_value_positions(self.text)
+
+    def line(self, keypath) -> int | None:
+        keypath = tuple(keypath)
+        while keypath not in self.positions and keypath:
+            keypath = keypath[:-1]
+        pos = self.positions.get(keypath)
+        return None if pos is None else self.text.count("\n", 0, pos) + 1
+
+    def error(self, keypath, message):
+        name = _keypath_name(keypath)
+        return MeasurementError(self.path, f"{name}: {message}" if name else message, line=self.line(keypath))
+
+    def number(self, obj, keypath, key, low, high, default=None, low_inclusive=False):
+        if key not in obj:
+            if default is not None:
+                return float(default)
+            raise self.error(keypath, f"missing required key {key!r}")
+        value = obj[key]
+        path = tuple(keypath) + (key,)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(path, f"expected a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise self.error(path, f"must be finite, got {value!r}")
+        if (value < low if low_inclusive else value <= low) or value > high:
+            lo = "[" if low_inclusive else "("
+            raise self.error(path, f"{value!r} is out of physical range {lo}{low:g}, {high:g}]")
+        return value
+
+
+def _keypath_name(keypath) -> str:
+    out = ""
+    for k in keypath:
+        out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
+    return out
+
+
+# ------------------------------------------------------------------ reading
+def read_measurement(folder) -> Measurement:
+    """Read and validate a qzs-measurement/1 folder; raise MeasurementError if anything is wrong."""
+    root = Path(folder)
+    if not root.is_dir():
+        raise MeasurementError(root, "not a folder (a measurement is a folder holding meta.json)")
+    meta = _Meta(root / "meta.json")
+    d = meta.data
+    warnings = [f"meta.json line {meta.line((k,))}: unknown key {k!r} ignored"
+                for k in d if k not in KNOWN_META_KEYS]
+    if "format" not in d:
+        raise meta.error((), f"missing required key 'format' (must be {FORMAT!r})")
+    if d["format"] != FORMAT:
+        raise meta.error(("format",), f"must be {FORMAT!r}, got {d['format']!r}")
+    fs = meta.number(d, (), "sample_rate_hz", 0.0, 1e6)
+    mass_kg = meta.number(d, (), "mass_kg", 0.0, 1e4)
+    gravity = meta.number(d, (), "gravity_m_s2", 0.0, 100.0, default=9.81)
+
+    stack, k_lin, force_form = None, None, "din"
+    if ("stack" in d) == ("spring" in d):
+        raise meta.error((), "give exactly one of 'stack' (coned disks) or 'spring' (linear spring)")
+    if "stack" in d:
+        stack, force_form = _read_stack(meta, d["stack"])
+    else:
+        k_lin = _read_linear_spring(meta, d["spring"])
+
+    if "declared_damping" in d:
+        try:
+            damping = parse_damping(d["declared_damping"], "declared_damping")
+        except ParameterError as exc:
+            raise MeasurementError(meta.path, str(exc), line=meta.line(("declared_damping",))) from None
+    else:
+        damping = DampingSpec("none")
+        warnings.append("meta.json: no declared_damping; the declared model has no damping")
+
+    runs_meta = d.get("runs")
+    if not isinstance(runs_meta, list):
+        raise meta.error(("runs",) if "runs" in d else (), "'runs' must be a list of run objects")
+    static_meta = d.get("static_test")
+    if not runs_meta and static_meta is None:
+        raise meta.error(("runs",), "no runs and no static_test: nothing to calibrate")
+    seen = {}
+    runs = []
+    for i, r in enumerate(runs_meta):
+        run_file, freq, amp = _read_run_entry(meta, r, i, fs)
+        if run_file in seen:
+            raise meta.error(("runs", i, "file"), f"{run_file!r} is listed twice (also runs[{seen[run_file]}])")
+        seen[run_file] = i
+        path = root / run_file
+        if not path.is_file():
+            raise MeasurementError(path, f"run file named in meta.json (runs[{i}].file, line "
+                                   f"{meta.line(('runs', i, 'file'))}) does not exist")
+        runs.append(read_run_file(path, run_file, freq, amp, fs))
+
+    static = None
+    if static_meta is not None:
+        static = _read_static_entry(meta, root, static_meta)
+    return Measurement(root=root, name=root.resolve().name, description=str(d.get("description", "")),
+                       sample_rate_hz=fs, mass_kg=mass_kg, gravity_m_s2=gravity, damping=damping,
+                       runs=tuple(runs), stack=stack, linear_stiffness_n_per_m=k_lin,
+                       force_form=force_form, static_test=static, warnings=tuple(warnings), meta=d)
+
+
+def _read_stack(meta: _Meta, obj):
+    if not isinstance(obj, dict):
+        raise meta.error(("stack",), "expected an object with 'springs'")
+    unknown = sorted(set(obj) - {"arrangement", "springs", "force_form"})
+    if unknown:
+        raise meta.error(("stack",), f"unknown key(s) {unknown}; allowed: arrangement, springs, force_form")
+    if obj.get("arrangement", "series") != "series":
+        raise meta.error(("stack", "arrangement"), f"only 'series' is supported, got {obj['arrangement']!r}")
+    force_form = obj.get("force_form", "din")
+    if force_form not in FORCE_FORMS:
+        raise meta.error(("stack", "force_form"), f"must be one of {FORCE_FORMS}, got {force_form!r}")
+    springs = obj.get("springs")
+    if not isinstance(springs, list) or not springs:
+        raise meta.error(("stack", "springs") if "springs" in obj else ("stack",),
+                         "expected a non-empty list of disks, top (mass side) first")
+    disks = []
+    for i, s in enumerate(springs):
+        where = f"stack.springs[{i}]"
+        try:
+            disks.append(parse_spring(s, where, force_form))
+        except (ParameterError, ValueError) as exc:
+            raise MeasurementError(meta.path, str(exc), line=meta.line(("stack", "springs", i))) from None
+    return DiskStack(disks), force_form
+
+
+def _read_linear_spring(meta: _Meta, obj):
+    if not isinstance(obj, dict):
+        raise meta.error(("spring",), "expected {'model': 'linear', 'k_n_per_mm': ...}")
+    unknown = sorted(set(obj) - {"model", "k_n_per_mm"})
+    if unknown:
+        raise meta.error(("spring",), f"unknown key(s) {unknown}; allowed: model, k_n_per_mm")
+    if obj.get("model") != "linear":
+        raise meta.error(("spring", "model"), f"only 'linear' is supported, got {obj.get('model')!r}")
+    return 1e3 * meta.number(obj, ("spring",), "k_n_per_mm", 0.0, 1e6)
+
+
+def _safe_relative(meta: _Meta, keypath, name):
+    if not isinstance(name, str) or not name.strip():
+        raise meta.error(keypath, f"expected a file name, got {name!r}")
+    p = PurePosixPath(name.replace("\\", "/"))
+    if p.is_absolute() or ".." in p.parts or p.name in ("", "meta.json", "report.json"):
+        raise meta.error(keypath, f"{name!r} must be a file name inside the measurement folder")
+    return str(p)
+
+
+def _read_run_entry(meta: _Meta, r, i, fs):
+    where = ("runs", i)
+    if not isinstance(r, dict):
+        raise meta.error(where, "expected an object with 'file' and 'excitation'")
+    for key in ("file", "excitation"):
+        if key not in r:
+            raise meta.error(where, f"missing required key {key!r}")
+    run_file = _safe_relative(meta, where + ("file",), r["file"])
+    ex = r["excitation"]
+    if not isinstance(ex, dict):
+        raise meta.error(where + ("excitation",), "expected an object with kind, frequency_hz, amplitude_mm_pk_pk")
+    if ex.get("kind", "sine") != "sine":
+        raise meta.error(where + ("excitation", "kind"), f"only 'sine' excitation is supported, got {ex.get('kind')!r}")
+    freq = meta.number(ex, where + ("excitation",), "frequency_hz", 0.0, 0.5 * fs)
+    if freq >= 0.5 * fs:
+        raise meta.error(where + ("excitation", "frequency_hz"),
+                         f"{freq:g} Hz is at or above the Nyquist frequency {0.5 * fs:g} Hz")
+    amp = None
+    if "amplitude_mm_pk_pk" in ex:
+        amp = meta.number(ex, where + ("excitation",), "amplitude_mm_pk_pk", 0.0, 1000.0)
+    return run_file, freq, amp
+
+
+def _read_static_entry(meta: _Meta, root: Path, obj):
+    where = ("static_test",)
+    if not isinstance(obj, dict) or "file" not in obj:
+        raise meta.error(where, "expected an object with 'file'")
+    name = _safe_relative(meta, where + ("file",), obj["file"])
+    path = root / name
+    if not path.is_file():
+        raise MeasurementError(path, f"static test file named in meta.json (static_test.file, line "
+                               f"{meta.line(where + ('file',))}) does not exist")
+    return read_static_file(path, name, note=str(obj.get("note", "")))
+
+
+# ------------------------------------------------------------------- CSV
+def read_csv_columns(path: Path, required_any, optional=()):
+    """Parse a comma-separated file with one header line into float columns.
+
+    ``required_any``: a list of alternative column sets; the first set fully present is
+    required (e.g. [("time_s", "base_acc_m_s2", "mass_acc_m_s2"), ("time_s", ...disp)]).
+    Returns (header, {name: array}, raw text lines).  Every defect names line and column.
+    """
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MeasurementError(path, f"cannot be read: {exc}") from None
+    lines = text.splitlines()
+    while lines and not lines[-1].strip():
+        lines.pop()
+    if not lines:
+        raise MeasurementError(path, "empty file (expected a header line and data)", line=1)
+    header = [h.strip() for h in lines[0].split(",")]
+    for j, h in enumerate(header):
+        if not h:
+            raise MeasurementError(path, f"empty column name (field {j + 1} of the header)", line=1)
+        if header.index(h) != j:
+            raise MeasurementError(path, "column name appears twice in the header", line=1, column=h)
+    chosen = next((cols for cols in required_any if all(c in header for c in cols)), None)
+    if chosen is None:
+        options = " or ".join("{" + ", ".join(cols) + "}" for cols in required_any)
+        first = required_any[0]
+        missing = [c for c in first if c not in header]
+        raise MeasurementError(path, f"missing column(s) {missing}: the header has {header}; "
+                               f"needs {options}", line=1)
+    wanted = list(chosen) + [c for c in optional if c in header and c not in chosen]
+    body = lines[1:]
+    if len(body) == 0:
+        raise MeasurementError(path, "no data lines after the header", line=2)
+    n_fields = len(header)
+    idx = [header.index(c) for c in wanted]
+    numeric = [c for c in wanted if c != "direction"]
+    values = {c: np.empty(len(body)) for c in numeric}
+    texts = {c: [] for c in wanted if c == "direction"}
+    for i, line in enumerate(body):
+        fields = line.split(",")
+        if len(fields) != n_fields:
+            raise MeasurementError(path, f"{len(fields)} fields where the header has {n_fields}"
+                                   + (" (empty line)" if not line.strip() else ""), line=i + 2)
+        for c, j in zip(wanted, idx):
+            cell = fields[j].strip()
+            if c in texts:
+                texts[c].append(cell)
+                continue
+            try:
+                v = float(cell)
+            except ValueError:
+                raise MeasurementError(path, f"{cell!r} is not a number", line=i + 2, column=c) from None
+            if not math.isfinite(v):
+                raise MeasurementError(path, f"{cell!r}: NaN or infinite value", line=i + 2, column=c)
+            limit = COLUMN_LIMITS.get(c)
+            if limit is not None and abs(v) > limit:
+                raise MeasurementError(path, f"{v:g} is out of physical range (|value| <= {limit:g} in the "
+                                       f"column's unit; wrong units?)", line=i + 2, column=c)
+            values[c][i] = v
+    out = dict(values)
+    out.update({c: np.array(v) for c, v in texts.items()})
+    return chosen, out, lines
+
+
+def _time_resolution_s(lines, column_index: int) -> float:
+    """Resolution of the printed times (10^-decimals of the first data lines), s."""
+    decimals = 0
+    for line in lines[1:50]:
+        cell = line.split(",")[column_index].strip().lower()
+        if "e" in cell:
+            return 0.0
+        if "." in cell:
+            decimals = max(decimals, len(cell.split(".")[1]))
+    return 10.0 ** (-decimals) if decimals else 1.0
+
+
+def check_time_column(path: Path, t: np.ndarray, sample_rate_hz: float, resolution_s: float):
+    """Strictly increasing and uniform at ``sample_rate_hz`` (to the printed resolution)."""
+    steps = np.diff(t)
+    bad = np.flatnonzero(steps <= 0.0)
+    if bad.size:
+        i = int(bad[0]) + 1
+        raise MeasurementError(path, f"time {t[i]!r} s does not increase (previous line has {t[i - 1]!r} s)",
+                               line=i + 2, column="time_s")
+    dt = 1.0 / sample_rate_hz
+    step_tol = max(0.01 * dt, 1.01 * resolution_s)
+    bad = np.flatnonzero(np.abs(steps - dt) > step_tol)
+    if bad.size:
+        i = int(bad[0]) + 1
+        raise MeasurementError(path, f"non-uniform time: step {steps[i - 1]:.9g} s from the previous line, "
+                               f"but sample_rate_hz {sample_rate_hz:g} (meta.json) means {dt:.9g} s",
+                               line=i + 2, column="time_s")
+    drift = t - (t[0] + dt * np.arange(t.size))
+    drift_tol = max(0.05 * dt, 0.51 * resolution_s + 1e-12)
+    bad = np.flatnonzero(np.abs(drift) > drift_tol)
+    if bad.size:
+        i = int(bad[0])
+        raise MeasurementError(path, f"non-uniform time: {t[i]!r} s is {drift[i]:.3g} s away from "
+                               f"t0 + n / sample_rate_hz (is sample_rate_hz {sample_rate_hz:g} right?)",
+                               line=i + 2, column="time_s")
+
+
+def read_run_file(path: Path, name: str, frequency_hz: float, amplitude_mm_pk_pk, sample_rate_hz: float) -> Run:
+    """One run CSV; checks columns, numbers, ranges, time, and that it spans a period."""
+    acc = ("time_s",) + ACC_COLUMNS
+    disp = ("time_s",) + DISP_COLUMNS
+    chosen, cols, lines = read_csv_columns(path, [acc, disp], optional=DISP_COLUMNS)
+    t = cols["time_s"]
+    if t.size < MIN_SAMPLES:
+        raise MeasurementError(path, f"only {t.size} samples; need at least {MIN_SAMPLES}", line=t.size + 1)
+    header = [h.strip() for h in lines[0].split(",")]
+    check_time_column(path, t, sample_rate_hz, _time_resolution_s(lines, header.index("time_s")))
+    duration = float(t[-1] - t[0]) * t.size / (t.size - 1)
+    if duration * frequency_hz < 1.0:
+        raise MeasurementError(path, f"record spans {duration:.4g} s, less than one period of the "
+                               f"excitation ({1.0 / frequency_hz:.4g} s at {frequency_hz:g} Hz)", column="time_s")
+    base_disp = cols["base_disp_mm"] * 1e-3 if "base_disp_mm" in cols else None
+    mass_disp = cols["mass_disp_mm"] * 1e-3 if "mass_disp_mm" in cols else None
+    if chosen == acc:
+        for c in ACC_COLUMNS:
+            if np.ptp(cols[c]) == 0.0:
+                raise MeasurementError(path, "the signal is constant (dead channel?)", column=c)
+        return Run(name, frequency_hz, amplitude_mm_pk_pk, t, "acceleration",
+                   cols["base_acc_m_s2"], cols["mass_acc_m_s2"], base_disp, mass_disp)
+    for c in DISP_COLUMNS:
+        if np.ptp(cols[c]) == 0.0:
+            raise MeasurementError(path, "the signal is constant (dead channel?)", column=c)
+    return Run(name, frequency_hz, amplitude_mm_pk_pk, t, "displacement", base_disp, mass_disp,
+               base_disp, mass_disp)
+
+
+def read_static_file(path: Path, name: str, note: str = "") -> StaticTest:
+    """static.csv: deflection_mm, force_n (loading first, then unloading); optional direction."""
+    _, cols, _ = read_csv_columns(path, [STATIC_COLUMNS], optional=("direction",))
+    d = cols["deflection_mm"]
+    if d.size < 3:
+        raise MeasurementError(path, f"only {d.size} points; a static test needs at least 3", line=d.size + 1)
+    if "direction" in cols:
+        dirs = cols["direction"]
+        for i, v in enumerate(dirs):
+            if v not in ("loading", "unloading"):
+                raise MeasurementError(path, f"{v!r}: expected 'loading' or 'unloading'", line=i + 2,
+                                       column="direction")
+        loading = dirs == "loading"
+        first_unloading = int(np.argmin(loading)) if not loading.all() else loading.size
+        if loading[first_unloading:].any():
+            i = first_unloading + int(np.argmax(loading[first_unloading:]))
+            raise MeasurementError(path, "a loading point after unloading began (loading first, then "
+                                   "unloading)", line=i + 2, column="direction")
+    else:
+        turn = int(np.argmax(d))  # first sample of the largest deflection ends the loading branch
+        loading = np.arange(d.size) <= turn
+    return StaticTest(name, d * 1e-3, cols["force_n"].copy(), loading, note)
