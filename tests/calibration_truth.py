@@ -74,20 +74,35 @@ class Spring:
         self.disks = tuple(disks) if disks else None
         self.k = k_n_per_m
         self.u = None  # node state (bottom-disk deflection), warm start
+        if self.disks:
+            self.coeffs = [d.coefficients() for d in self.disks]
+            self.identical = len(set(self.disks)) == 1
+
+    def _p(self, i, s):
+        A, B, h = self.coeffs[i]
+        return A * s * (h - s) * (h - 0.5 * s) + B * s
+
+    def _k(self, i, s):
+        A, B, h = self.coeffs[i]
+        return A * (h * h - 3.0 * h * s + 1.5 * s * s) + B
 
     def force(self, D):
         if self.k is not None:
             return self.k * D
-        if len(self.disks) == 1:
-            return disk_force(self.disks[0], D)
-        top, bottom = self.disks
+        n = len(self.disks)
+        if n == 1:
+            return self._p(0, D)
+        if self.identical:
+            # identical disks in series, both on their stable branch: equal split (exact)
+            return self._p(0, D / n)
+        if n != 2:
+            raise NotImplementedError("truth: non-identical stacks of more than two disks")
         u = 0.5 * D if self.u is None or np.shape(self.u) != np.shape(D) else self.u
-        for _ in range(40 if self.u is None else 4):
-            g = disk_force(top, D - u) - disk_force(bottom, u)
-            J = disk_stiffness(top, D - u) + disk_stiffness(bottom, u)
-            u = u + g / J
+        for _ in range(40 if self.u is None else 3):
+            g = self._p(0, D - u) - self._p(1, u)
+            u = u + g / (self._k(0, D - u) + self._k(1, u))
         self.u = u
-        return disk_force(bottom, u)
+        return self._p(1, u)
 
     def static_curve(self, D):
         """Force at each D of an increasing path (the node tracked along it)."""
@@ -100,15 +115,14 @@ class Spring:
 
     def equilibrium(self, load_n):
         """Smallest compression carrying ``load_n`` (bisection on the tracked loading path)."""
-        D = np.linspace(0.0, 0.02 if self.k is None else 2.0 * load_n / self.k, 4001)
         if self.k is not None:
             return load_n / self.k
+        D = np.linspace(0.0, 0.02, 4001)
         F = self.static_curve(D)
         i = int(np.argmax(F >= load_n))
         if F[i] < load_n:
             raise ValueError(f"truth: the stack cannot carry {load_n} N")
         lo, hi = D[i - 1], D[i]
-        self.u = None
         for _ in range(60):
             mid = 0.5 * (lo + hi)
             self.u = None
@@ -218,17 +232,6 @@ def simulate(case: Case):
     Fc = truth.mu_coulomb * m * G
     vt = truth.friction_velocity_m_s
 
-    def accel(t, x, v):
-        xb, vb, ab = _base_motion(t, A, w, phase, harm, 1.0)
-        D = xb - x
-        Dd = vb - v
-        F = spring.force(D)
-        sgn = np.tanh(Dd / vt)
-        Ff = c * Dd + Fc * sgn + truth.c2_n_s2_per_m2 * Dd * np.abs(Dd)
-        if truth.w_edge:
-            Ff = Ff + F * (1.0 / (1.0 - truth.w_edge * sgn) - 1.0)
-        return (F + Ff) / m - G
-
     fs = rig.sample_rate_hz
     n_rec = int(round(rig.record_s * fs))
     n_sub = rig.substeps
@@ -238,28 +241,49 @@ def simulate(case: Case):
         raise ValueError("truth: delay_s must be a multiple of the sub-step")
     n_settle = int(round(rig.settle_s * fs)) * n_sub
     n_total = n_settle + n_rec * n_sub
+    # base motion on the half-step grid (RK4 stage times), precomputed
+    t_half = 0.5 * h * np.arange(2 * n_total + 1)
+    xb_h, vb_h, _ = _base_motion(t_half[:, None], A, w, phase, harm, 1.0)
+    c2, w_edge = truth.c2_n_s2_per_m2, truth.w_edge
+
+    def accel(j, x, v):
+        D = xb_h[j] - x
+        Dd = vb_h[j] - v
+        F = spring.force(D)
+        Ff = c * Dd
+        if Fc or w_edge:
+            sgn = np.tanh(Dd / vt)
+            if Fc:
+                Ff = Ff + Fc * sgn
+            if w_edge:
+                Ff = Ff + F * (1.0 / (1.0 - w_edge * sgn) - 1.0)
+        if c2:
+            Ff = Ff + c2 * Dd * np.abs(Dd)
+        return (F + Ff) * (1.0 / m) - G
+
     x = np.full(R, -D0)
     v = np.zeros(R)
     keep_from = n_settle - delay_steps - 1
     acc_fine = np.empty((n_total + 1 - keep_from, R))
     x_fine = np.empty_like(acc_fine)
-    t = 0.0
+    hh = 0.5 * h
     for i in range(n_total + 1):
-        a1 = accel(t, x, v)
+        a1 = accel(2 * i, x, v)
         if i >= keep_from:
             acc_fine[i - keep_from] = a1
             x_fine[i - keep_from] = x
         if i == n_total:
             break
-        k1x, k1v = v, a1
-        k2x, k2v = v + 0.5 * h * k1v, accel(t + 0.5 * h, x + 0.5 * h * k1x, v + 0.5 * h * k1v)
-        k3x, k3v = v + 0.5 * h * k2v, accel(t + 0.5 * h, x + 0.5 * h * k2x, v + 0.5 * h * k2v)
-        k4x, k4v = v + h * k3v, accel(t + h, x + h * k3x, v + h * k3v)
-        x = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x)
-        v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        t += h
-        if not np.all(np.isfinite(x)):
-            raise FloatingPointError(f"truth: integration diverged at t = {t:.4f} s")
+        v2 = v + hh * a1
+        a2 = accel(2 * i + 1, x + hh * v, v2)
+        v3 = v + hh * a2
+        a3 = accel(2 * i + 1, x + hh * v2, v3)
+        v4 = v + h * a3
+        a4 = accel(2 * i + 2, x + h * v3, v4)
+        x = x + (h / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
+        v = v + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    if not np.all(np.isfinite(x)):
+        raise FloatingPointError("truth: integration diverged")
     idx = n_settle - keep_from + n_sub * np.arange(n_rec)  # fine index of record samples
     t_rec = (n_settle + n_sub * np.arange(n_rec)) * h
     xb, vb, ab = _base_motion(t_rec[:, None], A, w, phase, harm, 1.0)
@@ -284,7 +308,7 @@ def static_curve(case: Case, n_points: int = 24):
     """Truth static test: loading 0 -> D_max, then unloading, DIN EN 16984 edge friction."""
     truth = case.truth
     spring = truth.spring()
-    D_max = 2.6 * sum(d.h0_mm for d in truth.disks) * 1e-3 / 2.0 * 1.2
+    D_max = 1.25e-3 * sum(d.h0_mm for d in truth.disks)  # past flat
     up = np.linspace(0.0, D_max, n_points)
     down = up[::-1]
     F_up = spring.static_curve(up) / (1.0 - truth.w_edge)
@@ -345,7 +369,7 @@ def _stack_case(name, truth_changes=None, declared_damping=None, **kw):
                 declared_damping=declared_damping or {"model": "viscous", "c_n_s_per_mm": C_TRUE}, **kw)
 
 
-def _linear_case(name, truth_changes=None, declared_c=0.003, **kw):
+def _linear_case(name, truth_changes=None, declared_c=0.006, **kw):
     truth = TruthRig(mass_kg=LINEAR_MASS_KG, k_n_per_mm=LINEAR_K, c_n_s_per_mm=declared_c)
     if truth_changes:
         truth = replace(truth, **truth_changes)

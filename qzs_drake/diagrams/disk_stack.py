@@ -79,10 +79,11 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
         builder.AddNamedSystem("base_excitation", source)
         builder.Connect(source.GetOutputPort("base_motion"), plant.GetInputPort("base_motion"))
 
-    for i, damper in enumerate(dampers):
-        name = damper.get_name() or ""
-        builder.AddNamedSystem(name if name and not name.startswith("_") and "::" not in name
-                               else f"damper_{i}_{type(damper).__name__}", damper)
+    used = set()
+    for damper in dampers:
+        name = _system_name(damper, used)
+        used.add(name)
+        builder.AddNamedSystem(name, damper)
         builder.Connect(plant.GetOutputPort("stack_kinematics"), damper.GetInputPort("stack_kinematics"))
     if len(dampers) == 1:
         builder.Connect(dampers[0].GetOutputPort("force"), plant.GetInputPort("external_force"))
@@ -103,3 +104,17 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
     diagram = builder.Build()
     diagram.set_name("disk_stack_isolator")
     return DiskStackDiagram(diagram, plant, source, dampers, loggers)
+
+
+def _system_name(system, used) -> str:
+    """A readable, unique name: the one the user set, else the class name in snake case."""
+    import re
+
+    name = system.get_name()
+    if not name or name.startswith("_") or "::" in name:  # Drake's default names
+        base = type(system).__name__.split("_\U0001d4e3")[0].split("_")[0]
+        name = re.sub(r"(?<!^)(?=[A-Z])", "_", base).lower()
+    candidate, k = name, 2
+    while candidate in used:
+        candidate, k = f"{name}_{k}", k + 1
+    return candidate

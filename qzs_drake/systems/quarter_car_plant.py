@@ -101,35 +101,44 @@ def QuarterCarPlant_(T):
             f = self.tyre_stiffness_n_per_m * c + self.tyre_damping_n_s_per_m * (road_rate_m_s - v_u_m_s)
             return f if _value(f) > 0.0 else 0.0 * f
 
-        def _accelerations(self, context):
-            x = context.get_continuous_state_vector().CopyToVector()
-            road = self._road.Eval(context)
-            F = self._force.Eval(context)[0]
-            Ft = self.tyre_force_n(road[0], road[1], x[1], x[3])
+        # Float speed: GetAtIndex / EvalBasicVector avoid the numpy copies of
+        # CopyToVector / Eval (about 3-5 us each per call); both work for AutoDiffXd.
+        def _accelerations(self, context, x=None):
+            x = context.get_continuous_state_vector() if x is None else x
+            road = self._road.EvalBasicVector(context)
+            F = self._force.EvalBasicVector(context).GetAtIndex(0)
+            Ft = self.tyre_force_n(road.GetAtIndex(0), road.GetAtIndex(1), x.GetAtIndex(1), x.GetAtIndex(3))
             g = self.gravity_m_s2
             return ((F - self.sprung_mass_kg * g) / self.sprung_mass_kg,
                     (Ft - F - self.unsprung_mass_kg * g) / self.unsprung_mass_kg)
 
         def DoCalcTimeDerivatives(self, context, derivatives):
-            x = context.get_continuous_state_vector().CopyToVector()
-            a_s, a_u = self._accelerations(context)
-            derivatives.get_mutable_vector().SetFromVector(np.array([x[2], x[3], a_s, a_u]))
+            x = context.get_continuous_state_vector()
+            a_s, a_u = self._accelerations(context, x)
+            out = derivatives.get_mutable_vector()
+            out.SetAtIndex(0, x.GetAtIndex(2))
+            out.SetAtIndex(1, x.GetAtIndex(3))
+            out.SetAtIndex(2, a_s)
+            out.SetAtIndex(3, a_u)
 
         def _calc_accelerations(self, context, output):
-            output.SetFromVector(np.array(self._accelerations(context)))
+            a_s, a_u = self._accelerations(context)
+            output.SetAtIndex(0, a_s)
+            output.SetAtIndex(1, a_u)
 
         def _calc_motion(self, context, output):
-            x = context.get_continuous_state_vector().CopyToVector()
-            output.SetFromVector(np.array([x[1] - x[0], x[3] - x[2]]))
+            x = context.get_continuous_state_vector()
+            output.SetAtIndex(0, x.GetAtIndex(1) - x.GetAtIndex(0))
+            output.SetAtIndex(1, x.GetAtIndex(3) - x.GetAtIndex(2))
 
         def _calc_travel(self, context, output):
-            x = context.get_continuous_state_vector().CopyToVector()
-            output.SetAtIndex(0, x[1] - x[0])
+            x = context.get_continuous_state_vector()
+            output.SetAtIndex(0, x.GetAtIndex(1) - x.GetAtIndex(0))
 
         def _tyre(self, context):
-            x = context.get_continuous_state_vector().CopyToVector()
-            road = self._road.Eval(context)
-            return self.tyre_force_n(road[0], road[1], x[1], x[3])
+            x = context.get_continuous_state_vector()
+            road = self._road.EvalBasicVector(context)
+            return self.tyre_force_n(road.GetAtIndex(0), road.GetAtIndex(1), x.GetAtIndex(1), x.GetAtIndex(3))
 
         def _calc_dynamic_tyre_load(self, context, output):
             output.SetAtIndex(0, self._tyre(context) - self.static_tyre_force_n)
@@ -175,23 +184,27 @@ def HubDrivenSprungMass_(T):
             Impl._construct(self, *other._args, converter=converter)
 
         def _acc(self, context):
-            return (self._force.Eval(context)[0] - self.static_suspension_force_n) / self.sprung_mass_kg
+            F = self._force.EvalBasicVector(context).GetAtIndex(0)
+            return (F - self.static_suspension_force_n) / self.sprung_mass_kg
 
         def DoCalcTimeDerivatives(self, context, derivatives):
-            x = context.get_continuous_state_vector().CopyToVector()
-            derivatives.get_mutable_vector().SetFromVector(np.array([x[1], self._acc(context)]))
+            out = derivatives.get_mutable_vector()
+            out.SetAtIndex(0, context.get_continuous_state_vector().GetAtIndex(1))
+            out.SetAtIndex(1, self._acc(context))
 
         def _calc_accelerations(self, context, output):
-            output.SetFromVector(np.array([self._acc(context), self._hub.Eval(context)[2]]))
+            output.SetAtIndex(0, self._acc(context))
+            output.SetAtIndex(1, self._hub.EvalBasicVector(context).GetAtIndex(2))
 
         def _calc_motion(self, context, output):
-            x = context.get_continuous_state_vector().CopyToVector()
-            hub = self._hub.Eval(context)
-            output.SetFromVector(np.array([hub[0] - x[0], hub[1] - x[1]]))
+            x = context.get_continuous_state_vector()
+            hub = self._hub.EvalBasicVector(context)
+            output.SetAtIndex(0, hub.GetAtIndex(0) - x.GetAtIndex(0))
+            output.SetAtIndex(1, hub.GetAtIndex(1) - x.GetAtIndex(1))
 
         def _calc_travel(self, context, output):
-            x = context.get_continuous_state_vector().CopyToVector()
-            output.SetAtIndex(0, self._hub.Eval(context)[0] - x[0])
+            x = context.get_continuous_state_vector()
+            output.SetAtIndex(0, self._hub.EvalBasicVector(context).GetAtIndex(0) - x.GetAtIndex(0))
 
     return Impl
 

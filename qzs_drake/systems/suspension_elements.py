@@ -94,23 +94,27 @@ class _SuspensionMixin:
         return self.motion_ratio.wheel_damping(self.damping_n_s_per_m)
 
     def _declare_ports(self):
+        self._mr = self.motion_ratio.ratio
         self._input = self.DeclareVectorInputPort("suspension_motion", 2)
         deps = {self._input.ticket()}
         self.DeclareVectorOutputPort("force", 1, self._calc_force, prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort("strut", 3, self._calc_strut, prerequisites_of_calc=deps)
 
     def _strut(self, context):
-        u = self._input.Eval(context)
-        mr = self.motion_ratio.ratio
-        s = self._s_static + mr * u[0]
-        s_dot = mr * u[1]
+        u = self._input.EvalBasicVector(context)  # GetAtIndex: no numpy copy (float speed)
+        mr = self._mr
+        s = self._s_static + mr * u.GetAtIndex(0)
+        s_dot = mr * u.GetAtIndex(1)
         return s, s_dot, self._spring(s) + self.damping_n_s_per_m * s_dot
 
     def _calc_force(self, context, output):
-        output.SetAtIndex(0, self.motion_ratio.ratio * self._strut(context)[2])
+        output.SetAtIndex(0, self._mr * self._strut(context)[2])
 
     def _calc_strut(self, context, output):
-        output.SetFromVector(np.array(self._strut(context)))
+        s, s_dot, f = self._strut(context)
+        output.SetAtIndex(0, s)
+        output.SetAtIndex(1, s_dot)
+        output.SetAtIndex(2, f)
 
 
 def _check_load(static_wheel_load_n):

@@ -1,0 +1,23 @@
+"""Render a Drake diagram to SVG with Graphviz ``dot`` (Debian package ``graphviz``)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+
+def render_svg(diagram, path, max_depth: int = 1) -> Path:
+    """Write ``path`` (.svg) from ``diagram.GetGraphvizString``; the .dot source beside it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    dot_source = diagram.GetGraphvizString(max_depth=max_depth)
+    dot_path = path.with_suffix(".dot")
+    dot_path.write_text(dot_source)
+    exe = shutil.which("dot")
+    if exe is None:
+        raise RuntimeError("render_svg: Graphviz 'dot' not found; install it (Debian: apt-get install graphviz)")
+    result = subprocess.run([exe, "-Tsvg", str(dot_path), "-o", str(path)], capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"render_svg: dot failed on {dot_path}: {result.stderr.strip()}")
+    return path
