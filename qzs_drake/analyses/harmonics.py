@@ -635,8 +635,35 @@ def _db(ratio_out, ratio_in, what):
     return 20.0 * math.log10(ratio_out / ratio_in)
 
 
+def bandlimited_peak_to_peak(y, upsample: int = 8) -> float:
+    """Peak-to-peak of the periodic, band-limited signal through the samples ``y``.
+
+    ``y``: uniform samples of whole periods.  The spectrum is zero-padded ``upsample``
+    times (exact trigonometric interpolation of a periodic signal whose content lies
+    below half the sampling rate), so the peaks between samples are found: sampled at
+    N points per period a sine's peak-to-peak reads low by up to 1 - cos(pi / N).
+    """
+    v = np.asarray(y, dtype=float)
+    if isinstance(upsample, bool) or not isinstance(upsample, (int, np.integer)) or upsample < 1:
+        raise ValueError(f"upsample: must be an integer >= 1, got {upsample!r}")
+    if upsample == 1:
+        return float(np.ptp(v))
+    n = v.size
+    X = np.fft.rfft(v)
+    if n % 2 == 0:
+        X[-1] *= 0.5  # the Nyquist line splits into +/- halves in the longer transform
+    fine = np.fft.irfft(np.concatenate([X, np.zeros(n * upsample // 2 + 1 - X.size)]), n * upsample) * upsample
+
+    def extreme(j):  # parabola through the neighbours (periodic record: indices wrap)
+        a, b, c = fine[j - 1], fine[j], fine[(j + 1) % fine.size]
+        den = a - 2.0 * b + c
+        return b if den == 0.0 else b - (c - a) ** 2 / (8.0 * den)
+
+    return float(extreme(int(np.argmax(fine))) - extreme(int(np.argmin(fine))))
+
+
 def transmissibility_db(t_s, input_signal, output_signal, frequency_hz,
-                        whole_periods: bool = True) -> Transmissibility:
+                        whole_periods: bool = True, peak_upsample: int = 1) -> Transmissibility:
     """Transmissibility from ``input_signal`` to ``output_signal`` (same unit, e.g. m/s^2).
 
     * first harmonic: 20 log10(A1_out / A1_in), A1 from :func:`first_harmonic`
@@ -648,6 +675,10 @@ def transmissibility_db(t_s, input_signal, output_signal, frequency_hz,
 
     With ``whole_periods`` (default) all three use the last whole number of forcing
     periods of a uniformly sampled record, so RMS and peak-to-peak see whole cycles.
+    ``peak_upsample`` > 1 takes the peak-to-peak values from the band-limited
+    interpolation of the (whole-period, uniform) record
+    (:func:`bandlimited_peak_to_peak`) instead of from the samples alone: use it for
+    coarsely sampled simulations; 1 (default) is the measured-data definition.
     """
     f = _check_frequency(frequency_hz)
     t, u = _check_record(t_s, input_signal, "input_signal")
@@ -664,6 +695,7 @@ def transmissibility_db(t_s, input_signal, output_signal, frequency_hz,
     phase = phase - 360.0 * math.ceil((phase - 180.0) / 360.0)
     return Transmissibility(
         first_harmonic_db=_db(h_out.amplitude, h_in.amplitude, "first-harmonic amplitude"),
-        peak_to_peak_db=_db(float(np.ptp(y)), float(np.ptp(u)), "peak-to-peak value"),
+        peak_to_peak_db=_db(bandlimited_peak_to_peak(y, peak_upsample),
+                            bandlimited_peak_to_peak(u, peak_upsample), "peak-to-peak value"),
         rms_db=_db(rms_out, rms_in, "RMS (mean removed)"),
         phase_deg=phase, periods=periods)

@@ -151,10 +151,11 @@ class SweepSettings:
     max_periods: int = 400  # at one frequency, settling and recording together
     steady_tolerance: float = 1e-3  # relative waveform change (harmonics.steady_state)
     component_threshold: float = 1e-3  # relative to the largest line (identify_components)
+    peak_upsample: int = 8  # peak-to-peak from the band-limited interpolation of the record
 
     def __post_init__(self):
         for name, low in (("settle_periods", 0), ("record_periods", 2), ("samples_per_period", 8),
-                          ("max_periods", 2)):
+                          ("max_periods", 2), ("peak_upsample", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise ValueError(f"{name}: must be an integer >= {low}, got {v!r}")
@@ -295,7 +296,7 @@ def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_com
         settle = max(2 * settle, s.record_periods)  # back off: settle longer next time
         if (ss.steady and ss.settled_period == 0) or spent + settle + s.record_periods > s.max_periods:
             break
-    tr = transmissibility_db(t, u, y, f)
+    tr = transmissibility_db(t, u, y, f, peak_upsample=s.peak_upsample)
     comps = identify_components(t, y, f, relative_threshold=s.component_threshold) if analyse_components else None
     return SweepPoint(
         frequency_hz=f, direction=way, amplitude=amp, transmissibility=tr, steady=ss,

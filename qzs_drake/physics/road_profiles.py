@@ -133,8 +133,9 @@ class HarmonicSpectrumRoad(RoadProfile):
     speed_m_s: float
     duration_s: float
     name: str = "road"
+    fade_in_s: float = 0.0  # cubic fade-in of the time history (not of spatial_profile_m)
 
-    def _eval(self, t_s, derivative: int):
+    def _raw(self, t_s, derivative: int):
         t = np.atleast_1d(np.asarray(t_s, dtype=float))
         x = self.speed_m_s * t
         out = np.zeros_like(x)
@@ -148,18 +149,29 @@ class HarmonicSpectrumRoad(RoadProfile):
                 out[k:k + chunk] = -self.speed_m_s * (np.sin(arg) @ (self.amplitudes_m * w))
         return out if np.ndim(t_s) else float(out[0])
 
+    def _fade(self, t_s):
+        """(w, w') of the fade-in window w = 3 tau^2 - 2 tau^3, tau = t / fade_in_s."""
+        if self.fade_in_s <= 0.0:
+            return 1.0, 0.0
+        tau = np.asarray(t_s, dtype=float) / self.fade_in_s
+        return _smoothstep(tau), _smoothstep_rate(tau) / self.fade_in_s
+
     def displacement_m(self, t_s):
-        return self._eval(t_s, 0)
+        """z_r(t) = w(t) z(V t) (m): the profile, faded in over ``fade_in_s``."""
+        w, _ = self._fade(t_s)
+        return w * self._raw(t_s, 0)
 
     def velocity_m_s(self, t_s):
-        return self._eval(t_s, 1)
+        """z_r'(t) = w z' + w' z (m/s)."""
+        w, wd = self._fade(t_s)
+        return w * self._raw(t_s, 1) + wd * self._raw(t_s, 0)
 
     def max_frequency_hz(self) -> float:
         return float(self.speed_m_s * np.max(self.spatial_frequencies_cycles_per_m))
 
     def spatial_profile_m(self, x_m):
         """z(x) (m) along the road."""
-        return self._eval(np.asarray(x_m, dtype=float) / self.speed_m_s, 0)
+        return self._raw(np.asarray(x_m, dtype=float) / self.speed_m_s, 0)
 
     @property
     def rms_m(self) -> float:
@@ -170,7 +182,7 @@ def iso8608_road(road_class: str = "E", speed_m_s: float = 15.0, length_m: float
                  seed: int = 0, level: str = "mean", n_min_cycles_per_m: float = ISO8608_N_RANGE_CYCLES_PER_M[0],
                  n_max_cycles_per_m: float = ISO8608_N_RANGE_CYCLES_PER_M[1],
                  f_min_hz: float | None = None, f_max_hz: float | None = None,
-                 name: str | None = None) -> HarmonicSpectrumRoad:
+                 fade_in_s: float = 1.0, name: str | None = None) -> HarmonicSpectrumRoad:
     """An ISO 8608 random road of ``length_m`` driven at ``speed_m_s``, seeded random phases.
 
     ``f_min_hz`` / ``f_max_hz`` optionally keep only the harmonics whose temporal frequency
@@ -197,12 +209,12 @@ def iso8608_road(road_class: str = "E", speed_m_s: float = 15.0, length_m: float
     amplitudes = np.sqrt(2.0 * iso8608_psd_m3(n, gd0) * dn)
     phases = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, len(n))
     label = name or f"ISO 8608 class {str(road_class).upper()} at {V:g} m/s"
-    return HarmonicSpectrumRoad(n, amplitudes, phases, V, L / V, label)
+    return HarmonicSpectrumRoad(n, amplitudes, phases, V, L / V, label, _nonnegative("fade_in_s", fade_in_s))
 
 
 def band_limited_road(f_min_hz: float = 1.0, f_max_hz: float = 3.5, road_class: str = "E",
                       speed_m_s: float = 15.0, length_m: float = 250.0, *, seed: int = 0,
-                      level: str = "mean") -> HarmonicSpectrumRoad:
+                      level: str = "mean", fade_in_s: float = 1.0) -> HarmonicSpectrumRoad:
     """An ISO 8608 spectrum kept only between ``f_min_hz`` and ``f_max_hz`` at ``speed_m_s``.
 
     Default: seed 001's 1-3.5 Hz road (Sec. 6), here with class E's spectrum inside the band.
@@ -211,7 +223,7 @@ def band_limited_road(f_min_hz: float = 1.0, f_max_hz: float = 3.5, road_class: 
         raise RoadError(f"f_max_hz ({f_max_hz}) must exceed f_min_hz ({f_min_hz})")
     return iso8608_road(road_class, speed_m_s, length_m, seed=seed, level=level,
                         n_min_cycles_per_m=1e-9, n_max_cycles_per_m=1e9,
-                        f_min_hz=f_min_hz, f_max_hz=f_max_hz,
+                        f_min_hz=f_min_hz, f_max_hz=f_max_hz, fade_in_s=fade_in_s,
                         name=f"{f_min_hz:g}-{f_max_hz:g} Hz band of ISO class {str(road_class).upper()} "
                              f"at {speed_m_s:g} m/s")
 

@@ -1,0 +1,401 @@
+"""The model being calibrated, and its Drake simulation driven by the measured base motion.
+
+``ModelSpec`` is everything the loop can change: mass, stack (or linear spring), viscous c,
+Coulomb mu (F_c = mu m g, seed 000 Fig. 5), DIN EN 16984 edge friction w, quadratic c2,
+and the sensor delay.  ``simulate_run`` builds the diagram
+
+    TrajectorySource (measured base motion, C++) --base_motion--> DiskStackPlant | LinearSpringPlant
+          plant --stack_kinematics--> CombinedDamper --force--> plant.external_force
+
+(two Python blocks: the plant and one damper) and integrates it with Drake's
+error-controlled RK5.  The record's samples are not logged (that would force a step per
+sample); the integrator's dense output (Hermite) gives the state at the record's own
+times, and the model's outputs there follow algebraically (the plant's own equations:
+``mass_acceleration = (F_spring + F_damper) / m - g``).  The sensor delay is the
+relation of :class:`qzs_drake.systems.sensor_delay.SensorDelay`, y(t_k) = u(t_k - delay),
+evaluated on that trajectory.
+
+Input.  Acceleration records: the measured base acceleration is played back
+(``integrate_measured_acceleration``: exact integration of the piecewise-linear samples,
+drift removed), preceded by a run-in of the record's periodic part (its harmonic fit).
+Displacement records: the base displacement's harmonic fit (differentiating laser noise
+twice would swamp the input with noise; what is not periodic at f is dropped).
+
+Initial state.  The record's periodic relative motion z = x_b - x (harmonic fits of the
+measured channels) gives the relative position and velocity at the start of the
+run-in; the mean compression is the model's static deflection.  The run-in (five
+viscous time constants 2 m / c, 1 to 3 s, whole periods) then lets the model settle into
+its own periodic steady state under the measured input's periodic part, so the
+prediction starts in steady state whether or not the model matches the data.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field, replace
+import multiprocessing
+
+import numpy as np
+
+from qzs_drake.analyses.calibration.signals import Periodic, fit_periodic, n_harmonics, uniform_times
+from qzs_drake.physics.disk_stack import DiskStack
+from qzs_drake.systems.combined_damper import combined_force_law
+from qzs_drake.systems.dampers import DEFAULT_VELOCITY_SCALE_M_S
+
+MAX_RUN_IN_S = 3.0
+MIN_RUN_IN_S = 1.0
+DEFAULT_ACCURACY = 1e-8
+
+
+class SimulationError(RuntimeError):
+    """The model could not be simulated for a run: the message says which run, when and why."""
+
+
+# --------------------------------------------------------------------- model
+@dataclass(frozen=True)
+class ModelSpec:
+    """A model of the rig.  SI: kg, m/s^2, N/m, N s/m, N s^2/m^2, s."""
+
+    mass_kg: float
+    gravity_m_s2: float = 9.81
+    stack: DiskStack | None = None
+    linear_stiffness_n_per_m: float | None = None
+    c_n_s_per_m: float = 0.0
+    mu: float = 0.0  # Coulomb: friction force = mu * mass * g
+    edge_friction: float = 0.0  # DIN EN 16984 edge friction factor w
+    c2_n_s2_per_m2: float = 0.0
+    delay_s: float = 0.0  # the mass channel lags the base channel by this
+    velocity_scale_m_s: float = DEFAULT_VELOCITY_SCALE_M_S
+    _cache: dict = field(default_factory=dict, compare=False, repr=False, hash=False)
+
+    def __post_init__(self):
+        if (self.stack is None) == (self.linear_stiffness_n_per_m is None):
+            raise ValueError("ModelSpec: give exactly one of stack or linear_stiffness_n_per_m")
+        for name in ("mass_kg", "velocity_scale_m_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"ModelSpec.{name}: must be finite and > 0, got {v!r}")
+        for name in ("c_n_s_per_m", "mu", "edge_friction", "c2_n_s2_per_m2"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"ModelSpec.{name}: must be finite and >= 0, got {v!r}")
+        if self.edge_friction >= 1.0:
+            raise ValueError(f"ModelSpec.edge_friction: must be < 1, got {self.edge_friction!r}")
+        if not math.isfinite(self.delay_s):
+            raise ValueError(f"ModelSpec.delay_s: must be finite, got {self.delay_s!r}")
+
+    def with_(self, **changes) -> "ModelSpec":
+        return replace(self, _cache={}, **changes)
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state["_cache"] = {}
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+
+    @property
+    def coulomb_force_n(self) -> float:
+        return self.mu * self.mass_kg * self.gravity_m_s2
+
+    @property
+    def damper_parameters(self) -> tuple:
+        """Parameters of CombinedDamper / combined_force_law, in its order."""
+        return (self.c_n_s_per_m, self.coulomb_force_n, self.edge_friction, self.c2_n_s2_per_m2,
+                self.velocity_scale_m_s)
+
+    @property
+    def has_damping(self) -> bool:
+        return any(self.damper_parameters[:4])
+
+    # ----------------------------------------------------------- forces
+    def spring_force_n(self, D_m) -> np.ndarray:
+        """Elastic force of the stack / spring (N) at compressions D (m), vectorised."""
+        D = np.asarray(D_m, dtype=float)
+        if self.stack is None:
+            return self.linear_stiffness_n_per_m * D
+        return stack_force_n(self.stack, D, self._cache)
+
+    def damping_force_n(self, D_m, Ddot_m_s, spring_force_n) -> np.ndarray:
+        """Force of the CombinedDamper (N, on the mass, upward), vectorised."""
+        return combined_force_law(np.tanh, self.damper_parameters, np.asarray(D_m), np.asarray(Ddot_m_s),
+                                  np.asarray(spring_force_n))
+
+    def static_deflection_m(self) -> float:
+        """Compression at static equilibrium under gravity (lowest stable one for a stack)."""
+        load = self.mass_kg * self.gravity_m_s2
+        if self.stack is None:
+            return load / self.linear_stiffness_n_per_m
+        if "static" not in self._cache:
+            self._cache["static"] = self.stack.stable_equilibria_for_load(load)[0].total_deflection_m
+        return self._cache["static"]
+
+    def tangent_stiffness_n_per_m(self, D_m: float) -> float:
+        if self.stack is None:
+            return self.linear_stiffness_n_per_m
+        h = 1e-7
+        return float((self.spring_force_n(D_m + h) - self.spring_force_n(D_m - h)) / (2 * h))
+
+    def run_in_s(self, frequency_hz: float) -> float:
+        """Five viscous time constants 2 m / c, within [1, 3] s, rounded up to whole periods."""
+        tau = 2.0 * self.mass_kg / self.c_n_s_per_m if self.c_n_s_per_m > 0 else math.inf
+        seconds = min(MAX_RUN_IN_S, max(MIN_RUN_IN_S, 5.0 * tau))
+        return math.ceil(seconds * frequency_hz - 1e-9) / frequency_hz
+
+
+def stack_force_n(stack: DiskStack, D, cache=None) -> np.ndarray:
+    """Force (N) of a series stack at compressions D (m), on the loading-path branch.
+
+    One disk: its polynomial.  Two disks: Newton on the bottom-disk deflection u,
+    P_top(D - u) = P_bottom(u) (seed 000 Fig. 6), vectorised, started from the loading
+    path tabulated by ``DiskStack.track_path``.  More disks: ``DiskStack.track_state``
+    point by point from the tabulated split.
+    """
+    D = np.asarray(D, dtype=float)
+    disks = stack.disks
+    if len(disks) == 1:
+        return disks[0].force_n(D)
+    cache = {} if cache is None else cache
+    if "table" not in cache:
+        h_sum = sum(d.cone_height_m for d in disks)
+        grid = np.linspace(-0.5 * h_sum, 3.0 * h_sum, 351)
+        states = stack.track_path(grid)
+        cache["table"] = (grid, np.array([st.disk_deflections_m for st in states]))
+    grid, splits = cache["table"]
+    if len(disks) == 2:
+        top, bottom = disks
+        a3, a2, a1, _ = top.polynomial_coefficients()
+        b3, b2, b1, _ = bottom.polynomial_coefficients()
+        u = np.interp(D, grid, splits[:, 1])
+        for _ in range(30):
+            w = D - u
+            g = ((a3 * w + a2) * w + a1) * w - ((b3 * u + b2) * u + b1) * u
+            J = (3.0 * a3 * w + 2.0 * a2) * w + a1 + (3.0 * b3 * u + 2.0 * b2) * u + b1
+            step = g / J
+            u = u + step
+            if np.all(np.abs(step) < 1e-15):
+                break
+        if np.all(np.isfinite(u)) and np.all(J > 0.0):
+            return ((b3 * u + b2) * u + b1) * u
+    out = np.empty(D.shape)
+    flat = D.reshape(-1)
+    res = out.reshape(-1)
+    for i, Di in enumerate(flat):
+        guess = [np.interp(Di, grid, splits[:, j]) for j in range(len(disks))]
+        st, _ = stack.track_state(float(Di), guess)
+        res[i] = st.force_n
+    return out
+
+
+# ------------------------------------------------------------------- input
+@dataclass(frozen=True)
+class RunInput:
+    """One run, prepared for simulation.  SI.  Times are the record's own."""
+
+    file: str
+    frequency_hz: float
+    quantity: str  # "acceleration" | "displacement"
+    time_s: np.ndarray  # the record's sample times (predictions are made here)
+    ext_time_s: np.ndarray  # uniform grid: run-in, record, tail
+    ext_base_disp_m: np.ndarray
+    ext_base_vel_m_s: np.ndarray
+    relative: Periodic  # periodic z = x_b - x (m), for the initial state
+    base: Periodic  # periodic part of the measured base signal (m/s^2 or m)
+    mass: Periodic  # periodic part of the measured mass signal
+    n_harmonics: int
+
+
+def prepare_run(run, sample_rate_hz: float) -> RunInput:
+    """Harmonic fits of both channels, and the extended base motion to play back."""
+    from qzs_drake.systems.base_excitation import integrate_measured_acceleration
+
+    f = run.frequency_hz
+    K = n_harmonics(f, sample_rate_hz)
+    t = run.time_s
+    base = fit_periodic(t, run.base, f, K)
+    mass = fit_periodic(t, run.mass, f, K)
+    if run.quantity == "acceleration":
+        relative = (base - mass).derivative(-2)
+    else:
+        rel = base - mass
+        relative = Periodic(f, rel.coefficients, 0.0, rel.noise_rms)
+    t0, dt = uniform_times(t, sample_rate_hz)
+    n_pre = int(math.ceil((MAX_RUN_IN_S + 1.0 / f) / dt)) + 2
+    n_post = int(math.ceil(0.05 / dt)) + 2
+    k = np.arange(-n_pre, t.size + n_post)
+    ext_t = t0 + k * dt
+    if run.quantity == "acceleration":
+        acc = np.concatenate([base(ext_t[:n_pre]), run.base, base(ext_t[n_pre + t.size:])])
+        x, v, _ = integrate_measured_acceleration(ext_t - ext_t[0], acc)
+    else:
+        x = base(ext_t) - base.mean
+        v = base(ext_t, 1)
+    return RunInput(run.file, f, run.quantity, np.asarray(t, dtype=float), ext_t, x, v, relative, base, mass, K)
+
+
+# -------------------------------------------------------------- simulation
+def build_model_diagram(spec: ModelSpec, base_trajectory):
+    """(diagram, plant, damper or None) for ``spec`` driven by a base PiecewisePolynomial (m)."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import TrajectorySource
+
+    from qzs_drake.systems.combined_damper import CombinedDamper
+    from qzs_drake.systems.disk_stack_plant import DiskStackPlant
+    from qzs_drake.systems.linear_spring_plant import LinearSpringPlant
+
+    builder = DiagramBuilder()
+    source = builder.AddNamedSystem("measured_base_motion", TrajectorySource(base_trajectory, output_derivative_order=2))
+    if spec.stack is not None:
+        plant = DiskStackPlant(spec.stack, spec.mass_kg, spec.gravity_m_s2)
+    else:
+        plant = LinearSpringPlant(spec.linear_stiffness_n_per_m, spec.mass_kg, spec.gravity_m_s2)
+    builder.AddNamedSystem("plant", plant)
+    builder.Connect(source.get_output_port(), plant.GetInputPort("base_motion"))
+    damper = None
+    if spec.has_damping:
+        damper = builder.AddNamedSystem("damper", CombinedDamper(*spec.damper_parameters))
+        builder.Connect(plant.GetOutputPort("stack_kinematics"), damper.get_input_port())
+        builder.Connect(damper.get_output_port(), plant.GetInputPort("external_force"))
+    builder.ExportOutput(plant.GetOutputPort("mass_acceleration"), "mass_acceleration")
+    builder.ExportOutput(plant.GetOutputPort("mass_state"), "mass_state")
+    return builder.Build(), plant, damper
+
+
+def base_trajectory(run_input: RunInput):
+    from pydrake.trajectories import PiecewisePolynomial
+
+    return PiecewisePolynomial.CubicHermite(run_input.ext_time_s, run_input.ext_base_disp_m[None, :],
+                                            run_input.ext_base_vel_m_s[None, :])
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """The model's mass signal at the record's times (SI: m/s^2 or m) and solver statistics."""
+
+    file: str
+    values: np.ndarray
+    steps: int
+    derivative_evaluations: int
+
+
+def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT_ACCURACY) -> Prediction:
+    """Simulate ``spec`` driven by the run's measured base motion; predict the mass channel."""
+    from qzs_drake.diagrams.simulation import make_simulator
+
+    ri = run_input
+    traj = base_trajectory(ri)
+    diagram, plant, _ = build_model_diagram(spec, traj)
+    query = ri.time_s - spec.delay_s
+    t_start = ri.time_s[0] - spec.run_in_s(ri.frequency_hz) - max(spec.delay_s, 0.0)
+    t_start = max(t_start, float(ri.ext_time_s[0]))
+    t_end = min(float(query[-1]) + 1e-6, float(ri.ext_time_s[-1]))
+    if query[0] < t_start or query[-1] > ri.ext_time_s[-1]:
+        raise SimulationError(f"{ri.file}: delay {spec.delay_s!r} s reaches outside the prepared input")
+    simulator = make_simulator(diagram, "runge_kutta5", accuracy, max_step_s=0.01)
+    context = simulator.get_mutable_context()
+    context.SetTime(t_start)
+    xb = float(traj.value(t_start)[0, 0])
+    vb = float(traj.EvalDerivative(t_start, 1)[0, 0])
+    z0 = float(ri.relative(t_start))
+    zdot0 = float(ri.relative(t_start, 1))
+    try:
+        D_static = spec.static_deflection_m()
+    except ValueError as exc:
+        raise SimulationError(f"{ri.file}: the model has no static equilibrium: {exc}") from None
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    if spec.stack is not None:
+        plant.set_static_equilibrium(context, base_position_m=xb)
+    plant_context.SetContinuousState(np.array([xb - (D_static + z0), vb - zdot0]))
+    integrator = simulator.get_mutable_integrator()
+    try:
+        simulator.Initialize()
+        integrator.StartDenseIntegration()
+        simulator.AdvanceTo(t_end)
+        dense = integrator.StopDenseIntegration()
+    except RuntimeError as exc:
+        raise SimulationError(f"{ri.file}: simulation failed at t = {context.get_time():.6f} s "
+                              f"(record starts at {ri.time_s[0]:.6f} s): {exc}") from None
+    state = dense.vector_values(query)
+    if ri.quantity == "displacement":
+        values = state[0]
+    else:
+        xbq = traj.vector_values(query)[0]
+        vbq = traj.derivative(1).vector_values(query)[0]
+        D = xbq - state[0]
+        Ddot = vbq - state[1]
+        F = spec.spring_force_n(D)
+        values = (F + spec.damping_force_n(D, Ddot, F)) / spec.mass_kg - spec.gravity_m_s2
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        raise SimulationError(f"{ri.file}: the prediction is not finite at t = {ri.time_s[bad[0]]:.6f} s")
+    return Prediction(ri.file, values, integrator.get_num_steps_taken(), integrator.get_num_derivative_evaluations())
+
+
+# ------------------------------------------------------------ parallel
+_WORKER_RUNS = None
+
+
+def _init_worker(run_inputs):
+    global _WORKER_RUNS
+    _WORKER_RUNS = run_inputs
+    import pydrake.systems.analysis  # noqa: F401  (import once per worker, not per task)
+
+
+def _worker_task(args):
+    spec, index, accuracy = args
+    return simulate_run(spec, _WORKER_RUNS[index], accuracy)
+
+
+def available_cores() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class Predictor:
+    """Simulates a model on every run, in parallel processes (independent runs).
+
+    ``jobs``: worker processes (default: the available cores, at most the number of runs);
+    1 simulates in this process.  Use as a context manager so the workers are shut down.
+    """
+
+    def __init__(self, run_inputs, jobs: int | None = None, accuracy: float = DEFAULT_ACCURACY):
+        self.run_inputs = list(run_inputs)
+        self.accuracy = accuracy
+        n = available_cores() if jobs is None else int(jobs)
+        self.jobs = max(1, min(n, len(self.run_inputs)))
+        self._pool = None
+        self.simulations = 0
+        if self.jobs > 1:
+            self._pool = ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_init_worker, initargs=(self.run_inputs,))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
+            self._pool = None
+
+    def predict_many(self, specs_and_runs, accuracy: float | None = None):
+        """Predictions for a list of (spec, run index) pairs, in order."""
+        acc = self.accuracy if accuracy is None else accuracy
+        tasks = [(spec, i, acc) for spec, i in specs_and_runs]
+        self.simulations += len(tasks)
+        if self._pool is None:
+            return [simulate_run(spec, self.run_inputs[i], acc) for spec, i, acc in tasks]
+        # longest runs first would balance better; records are usually equal in length
+        return list(self._pool.map(_worker_task, tasks))
+
+    def predict(self, spec: ModelSpec, runs=None, accuracy: float | None = None):
+        """Predictions of ``spec`` for the runs (indices; default all)."""
+        idx = range(len(self.run_inputs)) if runs is None else runs
+        return self.predict_many([(spec, i) for i in idx], accuracy)

@@ -1,0 +1,256 @@
+"""Ride metrics of a quarter car: statics, linear modes, road and bump runs.
+
+Definitions (seed 001 Sec. 6 and ../shared/notes/seed-digest.md):
+
+* attenuation = a_rms(chassis) / a_rms(wheel), each with its mean removed, over a stated
+  window -- lower is better (seed Fig. 27: A_att = a_RMS,chassis / a_RMS,wheel);
+* comfort: ISO 2631-1 Wk-weighted r.m.s. of the chassis acceleration and its Annex C
+  label (``qzs_drake.analyses.iso2631``);
+* suspension travel: wheel travel relative to the body, from static (r.m.s. and peak);
+* road holding: r.m.s. of the dynamic tyre load F_tyre - F_tyre,static, and the fraction
+  of the time the tyre is off the road;
+* return to equilibrium after a bump: at the end of the record the travel is within
+  ``tolerance`` of its initial (static) value and the body is at rest.
+
+Simulation defaults for time histories: Drake's error-controlled RK5 at accuracy 1e-6,
+logging every 2 ms (the logging period bounds the step).  RK5 needs 6x fewer steps than RK3
+at the same accuracy on ISO class E roads (tyre lift-off and landing); attenuation agrees to 5 digits.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import OutputPortSelection
+from pydrake.systems.primitives import Linearize
+
+from qzs_drake.analyses.iso2631 import comfort_class, weighted_rms
+from qzs_drake.analyses.linearization import modes_from_state_matrix
+from qzs_drake.diagrams.quarter_car import build_quarter_car_diagram, set_rest
+from qzs_drake.diagrams.simulation import make_simulator
+from qzs_drake.physics.road_profiles import BumpRoad, RoadProfile
+from qzs_drake.systems.suspension_elements import suspension_from_params
+
+RIDE_INTEGRATOR = "runge_kutta5"
+RIDE_ACCURACY = 1e-6
+RIDE_LOG_PERIOD_S = 2e-3
+BUMP_WINDOW_S = 3.0  # attenuation window from the bump's start
+RETURN_TOLERANCE_M = 1e-3  # wheel travel from static at the end of a bump record
+
+
+# ----------------------------------------------------------------------- statics
+@dataclass
+class StaticCharacteristics:
+    """Force-deflection and stiffness of one suspension, at the wheel and at the strut."""
+
+    name: str
+    wheel_travel_m: np.ndarray  # from static, compression positive
+    wheel_force_n: np.ndarray
+    wheel_rate_n_per_m: np.ndarray
+    strut_compression_m: np.ndarray  # from the strut's reference (free length / horizontal)
+    strut_force_n: np.ndarray
+    strut_stiffness_n_per_m: np.ndarray
+    static_strut_compression_m: float
+    equilibrium_wheel_rate_n_per_m: float
+    equilibrium_strut_stiffness_n_per_m: float
+    minimum_strut_stiffness_n_per_m: float
+    qzs_band_wheel_travel_m: tuple | None  # where strut stiffness < K_v, from static; None: linear
+    other_stable_equilibria_wheel_travel_m: list = field(default_factory=list)
+
+
+def static_characteristics(params, n_points: int = 321, travel_m: float | None = None) -> StaticCharacteristics:
+    """Static curves over +/- ``travel_m`` of wheel travel about static (default the travel limit)."""
+    susp = suspension_from_params(params)
+    mr = params.motion_ratio
+    span = params.wheel_travel_limit_m if travel_m is None else float(travel_m)
+    d = np.linspace(-span, span, int(n_points))
+    s0 = susp.static_strut_compression_m()
+    s = s0 + mr * d
+    strut_force = np.asarray(susp.strut_force_n(s), dtype=float)
+    strut_k = np.asarray(susp._spring_stiffness(s), dtype=float) * np.ones_like(s)
+    band, others, kmin = None, [], float(np.min(strut_k))
+    if params.is_qzs:
+        mech = params.suspension.mechanism
+        kmin = mech.minimum_stiffness_n_per_m
+        lo, hi = mech.qzs_band(mech.vertical_stiffness_n_per_m)
+        band = ((lo - s0) / mr, (hi - s0) / mr)
+        others = susp.other_stable_equilibria_m
+    return StaticCharacteristics(
+        name=params.name, wheel_travel_m=d, wheel_force_n=mr * strut_force,
+        wheel_rate_n_per_m=mr * mr * strut_k, strut_compression_m=s, strut_force_n=strut_force,
+        strut_stiffness_n_per_m=strut_k, static_strut_compression_m=s0,
+        equilibrium_wheel_rate_n_per_m=susp.equilibrium_wheel_rate_n_per_m,
+        equilibrium_strut_stiffness_n_per_m=float(susp._spring_stiffness(s0)),
+        minimum_strut_stiffness_n_per_m=kmin, qzs_band_wheel_travel_m=band,
+        other_stable_equilibria_wheel_travel_m=list(others))
+
+
+# ------------------------------------------------------------------ linear modes
+@dataclass
+class LinearModes:
+    """Drake ``Linearize`` of the quarter car about its static equilibrium."""
+
+    undamped_frequencies_hz: list  # ascending; from the stiffness block of A (damping ignored)
+    modes: list  # damped modes (linearization.Mode), ascending
+    A: np.ndarray
+
+
+def linear_modes(params) -> LinearModes:
+    """Linearise plant + suspension about rest (road input fixed at 0) with Drake's Linearize.
+
+    A = [[0, I], [-M^-1 K, -M^-1 C]]: the undamped frequencies are sqrt(eig(M^-1 K)) / 2 pi;
+    an unstable (negative) eigenvalue is reported as NaN.
+    """
+    built = build_quarter_car_diagram(params, export_road_input=True, log_signals=())
+    diagram = built.diagram
+    context = diagram.CreateDefaultContext()
+    set_rest(built, context)
+    diagram.get_input_port(0).FixValue(context, np.zeros(2))
+    residual = diagram.EvalTimeDerivatives(context).CopyToVector()
+    if np.max(np.abs(residual)) > 1e-8 * params.gravity_m_s2:
+        raise RuntimeError(f"linear_modes: {params.name} is not at rest in its static state "
+                           f"(residual {residual})")
+    lin = Linearize(diagram, context, input_port_index=diagram.get_input_port(0).get_index(),
+                    output_port_index=OutputPortSelection.kNoOutput)
+    A = np.asarray(lin.A())
+    w2 = np.sort(np.linalg.eigvals(-A[2:, :2]).real)
+    freqs = [math.sqrt(v) / (2.0 * math.pi) if v > 0 else float("nan") for v in w2]
+    return LinearModes(freqs, modes_from_state_matrix(A), A)
+
+
+# --------------------------------------------------------------------- time runs
+@dataclass
+class RideRecord:
+    """Uniformly sampled time history of a quarter-car run (SI)."""
+
+    name: str
+    road_name: str
+    t_s: np.ndarray
+    road_m: np.ndarray
+    z_s_m: np.ndarray
+    z_u_m: np.ndarray
+    v_s_m_s: np.ndarray
+    a_s_m_s2: np.ndarray
+    a_u_m_s2: np.ndarray
+    travel_m: np.ndarray
+    dynamic_tyre_load_n: np.ndarray
+    static_tyre_load_n: float
+
+    @property
+    def sample_rate_hz(self) -> float:
+        return (len(self.t_s) - 1) / (self.t_s[-1] - self.t_s[0])
+
+    def window(self, t_start_s=None, t_end_s=None) -> np.ndarray:
+        lo = -np.inf if t_start_s is None else t_start_s
+        hi = np.inf if t_end_s is None else t_end_s
+        return (self.t_s >= lo - 1e-12) & (self.t_s <= hi + 1e-12)
+
+
+def simulate_ride(params, road: RoadProfile, *, duration_s: float | None = None,
+                  log_period_s: float = RIDE_LOG_PERIOD_S, integrator: str = RIDE_INTEGRATOR,
+                  accuracy: float = RIDE_ACCURACY, road_dt_s: float | None = None) -> RideRecord:
+    """Run the quarter car over ``road`` from rest at static equilibrium."""
+    T = road.duration_s if duration_s is None else float(duration_s)
+    if not (T > 0 and math.isfinite(T)):
+        raise ValueError(f"duration_s: must be > 0, got {duration_s!r}")
+    built = build_quarter_car_diagram(params, road, log_period_s=log_period_s, road_dt_s=road_dt_s,
+                                      log_signals=("road", "state", "accelerations", "suspension_travel",
+                                                   "dynamic_tyre_load"))
+    sim = make_simulator(built.diagram, integrator=integrator, accuracy=accuracy, max_step_s=log_period_s)
+    set_rest(built, sim.get_mutable_context())
+    sim.Initialize()
+    sim.AdvanceTo(T)
+    ctx = sim.get_context()
+    t, road_log = built.log(ctx, "road")
+    _, x = built.log(ctx, "state")
+    _, acc = built.log(ctx, "accelerations")
+    _, travel = built.log(ctx, "suspension_travel")
+    _, tyre = built.log(ctx, "dynamic_tyre_load")
+    return RideRecord(params.name, getattr(road, "name", "road"), np.asarray(t), road_log[0].copy(),
+                      x[0].copy(), x[1].copy(), x[2].copy(), acc[0].copy(), acc[1].copy(), travel[0].copy(),
+                      tyre[0].copy(), built.plant.static_tyre_force_n)
+
+
+def _rms(x) -> float:
+    x = np.asarray(x, dtype=float)
+    return float(np.sqrt(np.mean((x - x.mean()) ** 2)))
+
+
+def attenuation(a_chassis_m_s2, a_wheel_m_s2) -> float:
+    """a_rms(chassis) / a_rms(wheel), means removed (seed 001 Fig. 27).  Lower is better."""
+    den = _rms(a_wheel_m_s2)
+    if den == 0.0:
+        raise ValueError("attenuation: the wheel acceleration is identically zero")
+    return _rms(a_chassis_m_s2) / den
+
+
+@dataclass
+class RideMetrics:
+    attenuation: float  # a_rms chassis / a_rms wheel
+    chassis_acc_rms_m_s2: float
+    wheel_acc_rms_m_s2: float
+    comfort_wk_rms_m_s2: float  # ISO 2631-1 Wk-weighted chassis acceleration
+    comfort_class: str
+    suspension_travel_rms_mm: float  # about static
+    suspension_travel_max_mm: float  # largest |travel| from static
+    tyre_load_rms_n: float  # r.m.s. of the dynamic tyre load
+    tyre_off_road_fraction: float  # share of samples with the tyre unloaded
+    window_s: tuple
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__, window_s=list(self.window_s))
+
+
+def ride_metrics(record: RideRecord, t_start_s: float | None = None, t_end_s: float | None = None) -> RideMetrics:
+    """Metrics of ``record`` over [t_start_s, t_end_s] (default: all of it)."""
+    w = record.window(t_start_s, t_end_s)
+    if np.count_nonzero(w) < 8:
+        raise ValueError(f"ride_metrics: window [{t_start_s}, {t_end_s}] s holds fewer than 8 samples")
+    a_s, a_u = record.a_s_m_s2[w], record.a_u_m_s2[w]
+    aw = weighted_rms(a_s, record.sample_rate_hz)
+    travel = record.travel_m[w]
+    tyre = record.dynamic_tyre_load_n[w]
+    off = float(np.mean(tyre <= -record.static_tyre_load_n * (1.0 - 1e-9)))
+    return RideMetrics(
+        attenuation=attenuation(a_s, a_u), chassis_acc_rms_m_s2=_rms(a_s), wheel_acc_rms_m_s2=_rms(a_u),
+        comfort_wk_rms_m_s2=aw, comfort_class=comfort_class(aw),
+        suspension_travel_rms_mm=float(np.sqrt(np.mean(travel ** 2))) * 1e3,
+        suspension_travel_max_mm=float(np.max(np.abs(travel))) * 1e3,
+        tyre_load_rms_n=float(np.sqrt(np.mean(tyre ** 2))), tyre_off_road_fraction=off,
+        window_s=(float(record.t_s[w][0]), float(record.t_s[w][-1])))
+
+
+# --------------------------------------------------------------------------- bump
+@dataclass
+class BumpResult:
+    metrics: RideMetrics  # over BUMP_WINDOW_S from the bump's start
+    returns_to_equilibrium: bool
+    final_travel_mm: float  # wheel travel from the initial static state at the end
+    final_body_speed_m_s: float
+    other_stable_equilibria_mm: list  # of the suspension under the static load (wheel travel)
+    record: RideRecord
+
+    @property
+    def attenuation(self) -> float:
+        return self.metrics.attenuation
+
+
+def returned_to_equilibrium(record: RideRecord, tolerance_m: float = RETURN_TOLERANCE_M,
+                            speed_tolerance_m_s: float = 1e-3) -> bool:
+    """True when the record ends within ``tolerance_m`` of the initial travel, body at rest."""
+    return bool(abs(record.travel_m[-1] - record.travel_m[0]) <= tolerance_m
+                and abs(record.v_s_m_s[-1]) <= speed_tolerance_m_s)
+
+
+def bump_test(params, amplitude_m: float = 0.05, *, duration_s: float = 10.0, start_s: float = 0.5,
+              window_s: float = BUMP_WINDOW_S, tolerance_m: float = RETURN_TOLERANCE_M, **sim_kwargs) -> BumpResult:
+    """Seed 001's bump (cubic up 0.1 s, flat 0.1 s, cubic down 0.1 s) of ``amplitude_m``."""
+    road = BumpRoad(amplitude_m=amplitude_m, start_s=start_s, duration_s=duration_s,
+                    name=f"bump {amplitude_m * 1e3:g} mm")
+    rec = simulate_ride(params, road, **sim_kwargs)
+    metrics = ride_metrics(rec, start_s, start_s + window_s)
+    others = suspension_from_params(params).other_stable_equilibria_m if params.is_qzs else []
+    return BumpResult(metrics, returned_to_equilibrium(rec, tolerance_m), float(rec.travel_m[-1]) * 1e3,
+                      float(rec.v_s_m_s[-1]), [o * 1e3 for o in others], rec)
