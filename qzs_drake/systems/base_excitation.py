@@ -70,7 +70,7 @@ def SineBaseExcitation_(T):
             return tuple(float(v) if T is float else float(v.value()) for v in vec.CopyToVector())
 
         def _calc(self, context, output):
-            A, f, phi = context.get_numeric_parameter(self._param).get_value()
+            A, f, phi = context.get_numeric_parameter(self._param).CopyToVector()
             w = 2.0 * math.pi * f
             arg = w * context.get_time() + phi
             s, c = self._sin(arg), self._cos(arg)
