@@ -17,8 +17,12 @@ Checks: the two agree within 0.05 dB at every frequency (all three transmissibil
 and the first-harmonic transmissibility is +3.4 dB at 4 Hz and -19.0 dB at 26 Hz (seed
 digest, to its 0.1 dB rounding).  Target: Drake not slower than scipy.
 
-    python benchmarks/sweep_seed000.py [--integrator runge_kutta5] [--accuracy 1e-8]
-                                       [--scipy-atol 1e-6] [--samples-per-period 64]
+    python benchmarks/sweep_seed000.py [--integrator runge_kutta5] [--accuracy 1e-7]
+                                       [--repeat 3] [--no-reference]
+
+Two scipy runs: the issue's literal ``rtol=1e-9`` (solve_ivp's default atol 1e-6, which
+for states of a few mm and mm/s is loose), and the same with ``atol=1e-8``, whose error
+against a tight reference matches Drake's (the "equal accuracy" comparison).
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, disk_stack_rig
+from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, disk_stack_rig
 from qzs_drake.analyses.stepped_sine import SweepSettings, stepped_sine_sweep
 from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 
@@ -166,84 +170,107 @@ class ScipyRig:
         return u, y
 
 
-def drake_sweep(integrator, accuracy, settings):
+def drake_sweep(integrator, accuracy, settings, max_step_s=SWEEP_MAX_STEP_S):
     params = load_disk_stack_parameters("seed-000", mass_kg=MASS_KG, c_n_s_per_m=C_N_S_PER_M)
     d = params.stack.disks[0]
     # the shipped parameter set is the digest's geometry (the scipy model has it written out)
     assert abs(d.outer_diameter_m - DE_M) < 1e-12 and abs(d.cone_height_m - H_M) < 1e-12
     assert d.force_form == "seed" and abs(d.youngs_modulus_pa - E_PA) < 1.0
-    t0 = time.perf_counter()
-    rig = disk_stack_rig(params, integrator=integrator, accuracy=accuracy)
+    t0 = time.process_time()
+    rig = disk_stack_rig(params, integrator=integrator, accuracy=accuracy, max_step_s=max_step_s)
     result = stepped_sine_sweep(rig, FREQUENCIES_HZ, AMPLITUDE_M, "up", settings)
     integ = rig.simulator.get_integrator()
-    return result, time.perf_counter() - t0, integ.get_num_steps_taken(), integ.get_num_derivative_evaluations()
+    return result, time.process_time() - t0, integ.get_num_derivative_evaluations()
 
 
 def scipy_sweep(settings, rtol=1e-9, atol=None):
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     rig = ScipyRig(rtol=rtol, atol=atol)
     result = stepped_sine_sweep(rig, FREQUENCIES_HZ, AMPLITUDE_M, "up", settings)
-    return result, time.perf_counter() - t0, rig.rhs_calls
+    return result, time.process_time() - t0, rig.rhs_calls
 
 
 KEYS = ("first_harmonic", "peak_to_peak", "rms")
 
 
-def compare(a, b):
-    """Max |dB difference| over frequencies, per transmissibility kind."""
+def max_difference_db(a, b):
+    """Max |dB difference| over the frequencies, per transmissibility kind."""
     return {k: max(abs(pa.transmissibility.as_dict()[k] - pb.transmissibility.as_dict()[k])
                    for pa, pb in zip(a.points, b.points)) for k in KEYS}
+
+
+def _fmt(d, digits=4):
+    return ", ".join(f"{k} {v:.{digits}f}" for k, v in d.items())
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--integrator", default=SWEEP_INTEGRATOR)
     ap.add_argument("--accuracy", type=float, default=SWEEP_ACCURACY)
+    ap.add_argument("--max-step-s", type=float, default=SWEEP_MAX_STEP_S)
     ap.add_argument("--scipy-rtol", type=float, default=1e-9)
-    ap.add_argument("--scipy-atol", type=float, default=None, help="default: solve_ivp's own (1e-6)")
+    ap.add_argument("--equal-accuracy-atol", type=float, default=1e-8,
+                    help="atol of a second scipy run, chosen so that its error matches Drake's")
     ap.add_argument("--samples-per-period", type=int, default=SweepSettings().samples_per_period)
-    ap.add_argument("--reference", action="store_true",
-                    help="also run a tight scipy reference (rtol 1e-12, atol 1e-15) and report both errors")
+    ap.add_argument("--repeat", type=int, default=3, help="timed runs of each (best time reported)")
+    ap.add_argument("--no-reference", action="store_true",
+                    help="skip the tight scipy reference (rtol 1e-12, atol 1e-15) used to state each one's error")
     args = ap.parse_args(argv)
     settings = SweepSettings(samples_per_period=args.samples_per_period)
 
-    drake, t_drake, steps, derivs = drake_sweep(args.integrator, args.accuracy, settings)
-    scipy_res, t_scipy, rhs_calls = scipy_sweep(settings, args.scipy_rtol, args.scipy_atol)
+    runs = {"drake": [], "scipy": [], "scipy_eq": []}
+    for _ in range(max(1, args.repeat)):  # interleaved, so machine load hits all alike
+        runs["drake"].append(drake_sweep(args.integrator, args.accuracy, settings, args.max_step_s))
+        runs["scipy"].append(scipy_sweep(settings, args.scipy_rtol, None))
+        runs["scipy_eq"].append(scipy_sweep(settings, args.scipy_rtol, args.equal_accuracy_atol))
+    best = {k: min(v, key=lambda r: r[1]) for k, v in runs.items()}
+    (drake, t_drake, evals), (plain, t_plain, calls), (eq, t_eq, calls_eq) = best["drake"], best["scipy"], best["scipy_eq"]
 
     print(f"seed 000 sweep: m {MASS_KG} kg, c {C_N_S_PER_M / 1e3} N s/mm, {2e3 * AMPLITUDE_M} mm pk-pk, "
-          f"{FREQUENCIES_HZ[0]}:{FREQUENCIES_HZ[-1]}:2 Hz up, {settings.samples_per_period} samples/period")
+          f"{FREQUENCIES_HZ[0]}:{FREQUENCIES_HZ[-1]}:2 Hz up; settle {settings.settle_periods}, record "
+          f"{settings.record_periods} periods at {settings.samples_per_period} samples/period, steady tolerance "
+          f"{settings.steady_tolerance:g}")
+    print(f"columns: Drake, scipy (rtol {args.scipy_rtol:g}, default atol), difference; dB")
     print(f"{'f Hz':>5} | {'Drake T1':>9} {'scipy T1':>9} {'dT1':>8} | {'Drake pp':>9} {'scipy pp':>9} {'dpp':>8} |"
           f" {'Drake rms':>9} {'scipy rms':>9} {'drms':>8} | periodic  periods")
-    for pd, ps in zip(drake.points, scipy_res.points):
+    for pd, ps in zip(drake.points, plain.points):
         a, b = pd.transmissibility.as_dict(), ps.transmissibility.as_dict()
         cells = " | ".join(f"{a[k]:+9.4f} {b[k]:+9.4f} {a[k] - b[k]:+8.4f}" for k in KEYS)
         per = f"{'yes' if pd.periodic_at_forcing_period else 'no':>3}/{'yes' if ps.periodic_at_forcing_period else 'no':<3}"
         print(f"{pd.frequency_hz:5.0f} | {cells} | {per}  {pd.periods_simulated:>3}/{ps.periods_simulated:<3}")
-    diff = compare(drake, scipy_res)
-    atol_txt = "default atol" if args.scipy_atol is None else f"atol {args.scipy_atol:g}"
-    print(f"\nDrake {args.integrator} accuracy {args.accuracy:g}: {t_drake:.2f} s "
-          f"({steps} steps, {derivs} derivative evaluations)")
-    print(f"scipy DOP853 rtol {args.scipy_rtol:g}, {atol_txt}: {t_scipy:.2f} s ({rhs_calls} rhs calls)")
-    print(f"time ratio Drake/scipy: {t_drake / t_scipy:.3f}  (speed-up {t_scipy / t_drake:.2f}x)")
-    print("max |Drake - scipy| dB: " + ", ".join(f"{k} {v:.4f}" for k, v in diff.items()))
+
+    print(f"\nCPU time (time.process_time: robust to other load on the machine), best of "
+          f"{max(1, args.repeat)} interleaved runs, model set-up included:")
+    print(f"  Drake {args.integrator}, accuracy {args.accuracy:g}, max step {args.max_step_s:g} s:  {t_drake:6.2f} s  "
+          f"({evals} derivative evaluations, {sum(p.periods_simulated for p in drake.points)} periods)")
+    print(f"  scipy DOP853 rtol {args.scipy_rtol:g}, default atol: {t_plain:6.2f} s  ({calls} rhs calls, "
+          f"{sum(p.periods_simulated for p in plain.points)} periods)   Drake/scipy time {t_drake / t_plain:.2f}")
+    print(f"  scipy DOP853 rtol {args.scipy_rtol:g}, atol {args.equal_accuracy_atol:g}:  {t_eq:6.2f} s  "
+          f"({calls_eq} rhs calls, {sum(p.periods_simulated for p in eq.points)} periods)   "
+          f"Drake/scipy time {t_drake / t_eq:.2f}")
+    d_plain, d_eq = max_difference_db(drake, plain), max_difference_db(drake, eq)
+    print(f"max |Drake - scipy (default atol)| dB: {_fmt(d_plain)}")
+    print(f"max |Drake - scipy (atol {args.equal_accuracy_atol:g})| dB: {_fmt(d_eq)}")
 
     ok = True
-    if max(diff.values()) > AGREE_DB:
-        print(f"FAIL: Drake and scipy differ by more than {AGREE_DB} dB")
-        ok = False
+    for name, diff in (("scipy (default atol)", d_plain), (f"scipy (atol {args.equal_accuracy_atol:g})", d_eq)):
+        if max(diff.values()) > AGREE_DB:
+            print(f"FAIL: Drake and {name} differ by more than {AGREE_DB} dB")
+            ok = False
     for f, want in DIGEST_DB.items():
-        for name, res in (("Drake", drake), ("scipy", scipy_res)):
+        for name, res in (("Drake", drake), ("scipy", plain)):
             got = next(p for p in res.points if p.frequency_hz == f).transmissibility.first_harmonic_db
             if abs(got - want) > 0.05 + 1e-9:
                 print(f"FAIL: {name} first-harmonic transmissibility at {f:g} Hz is {got:+.3f} dB, digest {want:+.1f}")
                 ok = False
-    if args.reference:
+    if not args.no_reference:
         ref, t_ref, _ = scipy_sweep(settings, 1e-12, 1e-15)
-        print(f"reference scipy rtol 1e-12 atol 1e-15: {t_ref:.2f} s")
-        for name, res in (("Drake", drake), ("scipy", scipy_res)):
-            print(f"  max |{name} - reference| dB: " + ", ".join(f"{k} {v:.5f}" for k, v in compare(res, ref).items()))
-    if t_drake > t_scipy:
-        print("NOTE: Drake was slower than scipy in this run")
+        print(f"error against a scipy reference (rtol 1e-12, atol 1e-15; {t_ref:.1f} s), max over frequencies, dB:")
+        for name, res in (("Drake", drake), ("scipy default atol", plain),
+                          (f"scipy atol {args.equal_accuracy_atol:g}", eq)):
+            print(f"  {name:>22}: {_fmt(max_difference_db(res, ref), 5)}")
+    if t_drake > t_eq:
+        print("NOTE: Drake was slower than scipy at equal accuracy in this run")
     print("OK" if ok else "FAILED")
     return 0 if ok else 1
 

@@ -383,7 +383,7 @@ def cases():
         "none": _stack_case("none"),
         "c_wrong": _stack_case("c_wrong", declared_damping={"model": "viscous", "c_n_s_per_mm": C_TRUE / 2}),
         "coulomb_friction": _stack_case("coulomb_friction", {"mu_coulomb": 0.01},
-                                        rig=Rig(quantity="displacement")),
+                                        rig=Rig(quantity="displacement"), static_test=True),
         "spring_edge_friction": _stack_case("spring_edge_friction", {"w_edge": 0.02}, static_test=True),
         "quadratic_damping": _linear_case("quadratic_damping", {"c2_n_s2_per_m2": 40.0},
                                           rig=Rig(quantity="displacement")),

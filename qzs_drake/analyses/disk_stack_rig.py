@@ -15,7 +15,7 @@ from qzs_drake.systems.base_excitation import SineBaseExcitation
 # max(|x_i|, 1), so for sub-millimetre motion the accuracy acts as an absolute tolerance
 # in m and m/s.
 SWEEP_INTEGRATOR = "runge_kutta5"
-SWEEP_ACCURACY = 1e-8
+SWEEP_ACCURACY = 1e-7
 SWEEP_MAX_STEP_S = 1e-2
 
 

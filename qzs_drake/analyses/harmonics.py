@@ -516,8 +516,10 @@ def identify_components(t_s, y, frequency_hz, *, relative_threshold: float = 1e-
 
     and refit every line jointly by least squares (so amplitudes carry no scalloping or
     leakage).  Stops when the largest remaining peak is below ``relative_threshold`` x
-    the largest line's amplitude.  Lines closer than about two bins (2 / record length)
-    cannot be separated: use a longer record.
+    the largest line's amplitude, or at ``max_components`` lines.  Lines closer than about
+    two bins (2 / record length) cannot be separated: use a longer record.  For noisy
+    (measured) records set ``relative_threshold`` above the noise floor, or noise peaks
+    are listed as "other" lines.
     """
     f = _check_frequency(frequency_hz)
     t, v = _check_record(t_s, y)
@@ -539,13 +541,16 @@ def identify_components(t_s, y, frequency_hz, *, relative_threshold: float = 1e-
         return _least_squares(t, v, freqs, what="identify_components")
 
     coeffs, residual = fit([ln[2] for ln in lines])
-    for _ in range(max_components - 1):
+    blocked = []  # peaks that could not be separated from a listed line
+    for _ in range(2 * max_components):
+        if len(lines) >= max_components:
+            break
         amps = np.hypot(coeffs[1::2], coeffs[2::2])
         threshold = relative_threshold * float(np.max(amps))
         spec = amplitude_spectrum(t, residual, window=window, whole_periods=False)
         a = spec.amplitude.copy()
         a[0] = 0.0
-        for _, _, fl in lines:  # do not pick a line found already again
+        for fl in [ln[2] for ln in lines] + blocked:  # do not pick a line found already again
             a[np.abs(spec.frequency_hz - fl) <= 2.0 * df] = 0.0
         a[spec.frequency_hz >= nyquist - 2.0 * df] = 0.0
         j = int(np.argmax(a))
@@ -555,14 +560,14 @@ def identify_components(t_s, y, frequency_hz, *, relative_threshold: float = 1e-
         if kind == "other":
             f_line = _refine_frequency(t, v, [ln[2] for ln in lines], f_line, df)
         if any(abs(f_line - ln[2]) < 0.5 * df for ln in lines):
-            break  # cannot be separated from a line already listed
-        lines.append((kind, order, f_line))
+            blocked.append(float(spec.frequency_hz[j]))
+            continue
         try:
-            coeffs, residual = fit([ln[2] for ln in lines])
-        except ValueError:
-            lines.pop()
-            coeffs, residual = fit([ln[2] for ln in lines])
-            break
+            coeffs, residual = fit([ln[2] for ln in lines] + [f_line])
+        except ValueError:  # too close to a listed line for this record
+            blocked.append(float(spec.frequency_hz[j]))
+            continue
+        lines.append((kind, order, f_line))
     others = [i for i, ln in enumerate(lines) if ln[0] == "other"]
     for _ in range(2 if others else 0):  # refine "other" frequencies knowing every line
         for i in others:

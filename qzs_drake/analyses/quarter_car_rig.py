@@ -30,13 +30,13 @@ from qzs_drake.analyses.stepped_sine import DrakeHarmonicRig, SweepSettings, ste
 from qzs_drake.diagrams.quarter_car import build_hub_driven_diagram, build_quarter_car_diagram, set_rest
 from qzs_drake.diagrams.simulation import make_simulator
 from qzs_drake.systems.base_excitation import SineBaseExcitation
-from qzs_drake.systems.road_sources import make_harmonic_road_source
+from qzs_drake.systems.road_sources import harmonic_road_sine, make_harmonic_road_source
 
 EXCITATIONS = ("hub", "road")
 SIGNALS = ("displacement", "acceleration")
 SWEEP_INTEGRATOR = "runge_kutta5"
 SWEEP_ACCURACY = 1e-7
-SWEEP_MAX_STEP_S = 1e-2
+SWEEP_MAX_STEP_S = 0.25  # the samples (32 per period) bound the step; a fixed cap would cost 1000 steps per 0.1 Hz period
 # Short settle/record: every frequency starts from the previous one's state, and the
 # steady-state check backs off (settles longer) whenever a record is not yet periodic.
 QUARTER_CAR_SWEEP_SETTINGS = SweepSettings(settle_periods=3, record_periods=4, samples_per_period=32,
@@ -67,7 +67,7 @@ def quarter_car_rig(params, *, excitation: str = "hub", signal: str = "displacem
     else:
         source = make_harmonic_road_source(0.0, 1.0)
         built = build_quarter_car_diagram(params, source=source, log_signals=())
-        sine, plant = source.sine, built.plant
+        sine, plant = harmonic_road_sine(source), built.plant
         port = plant.GetOutputPort("state" if signal == "displacement" else "accelerations")
         pin, iin, pout, iout = port, 1, port, 0
     simulator = make_simulator(built.diagram, integrator=integrator, accuracy=accuracy, max_step_s=max_step_s)
@@ -153,7 +153,7 @@ def resonance(curves) -> dict:
                 xv = -coef[1] / (2.0 * coef[0])
                 if x[0] <= xv <= x[2]:
                     f, peak = float(np.exp(xv)), float(np.polyval(coef, xv))
-        if best is None or peak > best["peak"]:
+        if best is None or peak > best["peak"] * (1.0 + 1e-3):  # within 0.1 %: a tie, keep the first (up)
             best = {"frequency_hz": f, "peak": peak, "direction": c.direction}
     if best is None:
         raise ValueError("resonance: no curves")

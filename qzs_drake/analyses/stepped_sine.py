@@ -19,9 +19,10 @@ Per frequency f (period T = 1/f):
    ``samples_per_period`` uniform times per period (no loggers: only the record's
    samples shorten the integrator's steps);
 4. steady-state check (:func:`qzs_drake.analyses.harmonics.steady_state`, stated
-   tolerance, every period compared with the record's last): if the record is not steady
-   from its first period, settle twice as long again and record anew, until
-   ``max_periods`` periods have been spent at this frequency;
+   tolerance, every period compared with the record's last): if fewer than
+   ``SweepSettings.steady_periods_needed`` periods at the record's end are steady,
+   settle twice as long again and record anew, until ``max_periods`` periods have been
+   spent at this frequency; otherwise only the steady part is analysed;
 5. analyse: transmissibility in dB three ways, output/input first-harmonic phase, the
    response's spectral components, periodicity at the forcing period.
 """
@@ -107,6 +108,7 @@ class DrakeHarmonicRig:
         return self.simulator.get_mutable_context()
 
     def initialize(self) -> None:
+        self._contexts = None  # the simulator's context may have been replaced
         if self.initialize_context is not None:
             self.initialize_context(self.context)
         self.simulator.Initialize()
@@ -147,11 +149,20 @@ class SweepSettings:
 
     settle_periods: int = 8
     record_periods: int = 12
-    samples_per_period: int = 64
+    samples_per_period: int = 16
     max_periods: int = 400  # at one frequency, settling and recording together
     steady_tolerance: float = 1e-3  # relative waveform change (harmonics.steady_state)
     component_threshold: float = 1e-3  # relative to the largest line (identify_components)
     peak_upsample: int = 8  # peak-to-peak from the band-limited interpolation of the record
+    # a record whose last min_steady_periods (or more) are steady is analysed over those;
+    # None: two thirds of record_periods (at least 2)
+    min_steady_periods: int | None = None
+
+    @property
+    def steady_periods_needed(self) -> int:
+        if self.min_steady_periods is not None:
+            return int(self.min_steady_periods)
+        return max(2, math.ceil(2 * self.record_periods / 3))
 
     def __post_init__(self):
         for name, low in (("settle_periods", 0), ("record_periods", 2), ("samples_per_period", 8),
@@ -162,6 +173,11 @@ class SweepSettings:
         if self.max_periods < self.settle_periods + self.record_periods:
             raise ValueError(f"max_periods ({self.max_periods}) must be at least settle_periods + "
                              f"record_periods ({self.settle_periods + self.record_periods})")
+        m = self.min_steady_periods
+        if m is not None and (isinstance(m, bool) or not isinstance(m, (int, np.integer))
+                              or not 2 <= m <= self.record_periods):
+            raise ValueError(f"min_steady_periods: must be an integer in 2..record_periods "
+                             f"({self.record_periods}), got {m!r}")
         for name in ("steady_tolerance", "component_threshold"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0.0 < v < 1.0):
@@ -266,15 +282,19 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
     amplitude_of = amplitude if callable(amplitude) else (lambda f, a=amplitude: a)
     plan = ([("up", f) for f in freqs] if direction in ("up", "both") else []) + \
            ([("down", f) for f in reversed(freqs)] if direction in ("down", "both") else [])
+    amplitudes = {}
+    for f in freqs:  # all checked before anything runs
+        amp = amplitude_of(f)
+        if isinstance(amp, bool) or not isinstance(amp, (int, float, np.floating)) or not math.isfinite(amp) \
+                or amp <= 0.0:
+            raise ValueError(f"amplitude: must be a finite number > 0 at {f:g} Hz, got {amp!r}")
+        amplitudes[f] = float(amp)
     rig.initialize()
     t_begin = rig.time_s()
     wall0 = time.perf_counter()
     points = []
     for done, (way, f) in enumerate(plan, start=1):
-        amp = float(amplitude_of(f))
-        if not math.isfinite(amp) or amp < 0.0:
-            raise ValueError(f"amplitude: must be finite and >= 0 at {f:g} Hz, got {amp!r}")
-        point = _one_frequency(rig, f, amp, way, settings, keep_records, analyse_components)
+        point = _one_frequency(rig, f, amplitudes[f], way, settings, keep_records, analyse_components)
         points.append(point)
         if progress is not None:
             progress(done, len(plan), point)
@@ -294,7 +314,13 @@ def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_com
         spent += s.record_periods
         ss = steady_state(t, y, f, tolerance=s.steady_tolerance)
         settle = max(2 * settle, s.record_periods)  # back off: settle longer next time
-        if (ss.steady and ss.settled_period == 0) or spent + settle + s.record_periods > s.max_periods:
+        steady_part = s.record_periods - ss.settled_period if ss.steady else 0
+        if steady_part >= s.steady_periods_needed:
+            # analyse the steady part only, a whole number of response periods long
+            keep = (steady_part - steady_part % ss.period_multiple) * s.samples_per_period
+            t, u, y = t[-keep:], u[-keep:], y[-keep:]
+            break
+        if spent + settle + s.record_periods > s.max_periods:
             break
     tr = transmissibility_db(t, u, y, f, peak_upsample=s.peak_upsample)
     comps = identify_components(t, y, f, relative_threshold=s.component_threshold) if analyse_components else None

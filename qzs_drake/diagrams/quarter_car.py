@@ -80,7 +80,7 @@ def build_quarter_car_diagram(params, road=None, *, source=None, suspension=None
     ``params``: ``QuarterCarParameters``.  ``road``: a ``RoadProfile`` (played by a C++
     TrajectorySource), or ``source``: any system with a ``road`` output [z_r, z_r'];
     neither: a harmonic road of zero amplitude (settable per context through
-    ``built.source.sine.set_sine``).  ``suspension`` replaces the element built from
+    ``harmonic_road_sine(built.source).set_sine``).  ``suspension`` replaces the element built from
     ``params``.  ``export_road_input=True`` builds no source: the plant's ``road`` input
     becomes the diagram's input port (for ``Linearize``).
     """

@@ -92,7 +92,7 @@ def _viscous_coulomb(tanh, p, D, Ddot, F):
 
 def _quadratic(tanh, p, D, Ddot, F):
     (c2,) = p
-    return c2 * Ddot * abs(Ddot) if not hasattr(Ddot, "value") else c2 * Ddot * Ddot * (1.0 if Ddot.value() >= 0 else -1.0)
+    return c2 * Ddot * abs(Ddot)
 
 
 def _edge_friction(tanh, p, D, Ddot, F):

@@ -48,7 +48,6 @@ def make_road_source(profile: RoadProfile, dt_s: float | None = None, duration_s
     builder.ExportOutput(traj.get_output_port(0), ROAD_PORT)
     diagram = builder.Build()
     diagram.set_name(name)
-    diagram.profile = profile
     return diagram
 
 
@@ -56,8 +55,9 @@ def make_harmonic_road_source(amplitude_m: float = 0.0, frequency_hz: float = 1.
                               name: str = "road_source"):
     """A Diagram with output ``road`` = [A sin(2 pi f t + phi), its rate].
 
-    ``diagram.sine`` is the inner ``SineBaseExcitation``: ``diagram.sine.set_sine(root_context,
-    amplitude_m=..., frequency_hz=...)`` changes the road in a context.
+    ``harmonic_road_sine(diagram)`` is the inner ``SineBaseExcitation``:
+    ``harmonic_road_sine(diagram).set_sine(root_context, amplitude_m=..., frequency_hz=...)``
+    changes the road in a context.
     """
     builder = DiagramBuilder()
     sine = builder.AddNamedSystem("sine", SineBaseExcitation(amplitude_m, frequency_hz, phase_rad))
@@ -66,5 +66,9 @@ def make_harmonic_road_source(amplitude_m: float = 0.0, frequency_hz: float = 1.
     builder.ExportOutput(select.get_output_port(), ROAD_PORT)
     diagram = builder.Build()
     diagram.set_name(name)
-    diagram.sine = sine
     return diagram
+
+
+def harmonic_road_sine(source_diagram):
+    """The ``SineBaseExcitation`` inside a ``make_harmonic_road_source`` diagram."""
+    return source_diagram.GetSubsystemByName("sine")

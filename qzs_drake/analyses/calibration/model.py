@@ -112,12 +112,16 @@ class ModelSpec:
         return any(self.damper_parameters[:4])
 
     # ----------------------------------------------------------- forces
-    def spring_force_n(self, D_m) -> np.ndarray:
-        """Elastic force of the stack / spring (N) at compressions D (m), vectorised."""
+    def spring_force_n(self, D_m, with_stiffness: bool = False):
+        """Elastic force of the stack / spring (N) at compressions D (m), vectorised.
+
+        ``with_stiffness``: (force, tangent stiffness N/m).
+        """
         D = np.asarray(D_m, dtype=float)
         if self.stack is None:
-            return self.linear_stiffness_n_per_m * D
-        return stack_force_n(self.stack, D, self._cache)
+            F = self.linear_stiffness_n_per_m * D
+            return (F, np.full(D.shape, self.linear_stiffness_n_per_m)) if with_stiffness else F
+        return stack_force_n(self.stack, D, self._cache, with_stiffness)
 
     def damping_force_n(self, D_m, Ddot_m_s, spring_force_n) -> np.ndarray:
         """Force of the CombinedDamper (N, on the mass, upward), vectorised."""
@@ -134,10 +138,7 @@ class ModelSpec:
         return self._cache["static"]
 
     def tangent_stiffness_n_per_m(self, D_m: float) -> float:
-        if self.stack is None:
-            return self.linear_stiffness_n_per_m
-        h = 1e-7
-        return float((self.spring_force_n(D_m + h) - self.spring_force_n(D_m - h)) / (2 * h))
+        return float(self.spring_force_n(np.array([D_m]), with_stiffness=True)[1][0])
 
     def run_in_s(self, frequency_hz: float) -> float:
         """Five viscous time constants 2 m / c, within [1, 3] s, rounded up to whole periods."""
@@ -146,22 +147,24 @@ class ModelSpec:
         return math.ceil(seconds * frequency_hz - 1e-9) / frequency_hz
 
 
-def stack_force_n(stack: DiskStack, D, cache=None) -> np.ndarray:
+def stack_force_n(stack: DiskStack, D, cache=None, with_stiffness: bool = False):
     """Force (N) of a series stack at compressions D (m), on the loading-path branch.
 
     One disk: its polynomial.  Two disks: Newton on the bottom-disk deflection u,
     P_top(D - u) = P_bottom(u) (seed 000 Fig. 6), vectorised, started from the loading
     path tabulated by ``DiskStack.track_path``.  More disks: ``DiskStack.track_state``
-    point by point from the tabulated split.
+    point by point from the tabulated split.  ``with_stiffness``: also return the stack
+    stiffness dF/dD = 1 / sum(1/k_i) (N/m).
     """
     D = np.asarray(D, dtype=float)
     disks = stack.disks
     if len(disks) == 1:
-        return disks[0].force_n(D)
+        F = disks[0].force_n(D)
+        return (F, disks[0].stiffness_n_per_m(D)) if with_stiffness else F
     cache = {} if cache is None else cache
     if "table" not in cache:
         h_sum = sum(d.cone_height_m for d in disks)
-        grid = np.linspace(-0.5 * h_sum, 3.0 * h_sum, 351)
+        grid = np.linspace(-0.5 * h_sum, 3.0 * h_sum, 71)
         states = stack.track_path(grid)
         cache["table"] = (grid, np.array([st.disk_deflections_m for st in states]))
     grid, splits = cache["table"]
@@ -169,25 +172,32 @@ def stack_force_n(stack: DiskStack, D, cache=None) -> np.ndarray:
         top, bottom = disks
         a3, a2, a1, _ = top.polynomial_coefficients()
         b3, b2, b1, _ = bottom.polynomial_coefficients()
+        tol = 1e-12 * max(d.cone_height_m for d in disks)
         u = np.interp(D, grid, splits[:, 1])
         for _ in range(30):
             w = D - u
-            g = ((a3 * w + a2) * w + a1) * w - ((b3 * u + b2) * u + b1) * u
-            J = (3.0 * a3 * w + 2.0 * a2) * w + a1 + (3.0 * b3 * u + 2.0 * b2) * u + b1
-            step = g / J
+            kt = (3.0 * a3 * w + 2.0 * a2) * w + a1
+            kb = (3.0 * b3 * u + 2.0 * b2) * u + b1
+            step = (((a3 * w + a2) * w + a1) * w - ((b3 * u + b2) * u + b1) * u) / (kt + kb)
             u = u + step
-            if np.all(np.abs(step) < 1e-15):
+            if np.max(np.abs(step), initial=0.0) < tol:
                 break
-        if np.all(np.isfinite(u)) and np.all(J > 0.0):
-            return ((b3 * u + b2) * u + b1) * u
-    out = np.empty(D.shape)
-    flat = D.reshape(-1)
-    res = out.reshape(-1)
-    for i, Di in enumerate(flat):
+        if np.all(np.isfinite(u)) and np.all(kt + kb > 0.0):
+            F = ((b3 * u + b2) * u + b1) * u
+            if not with_stiffness:
+                return F
+            w = D - u
+            kt = (3.0 * a3 * w + 2.0 * a2) * w + a1
+            kb = (3.0 * b3 * u + 2.0 * b2) * u + b1
+            return F, kt * kb / (kt + kb)
+    F = np.empty(D.shape)
+    K = np.empty(D.shape)
+    for i, Di in enumerate(D.reshape(-1)):
         guess = [np.interp(Di, grid, splits[:, j]) for j in range(len(disks))]
         st, _ = stack.track_state(float(Di), guess)
-        res[i] = st.force_n
-    return out
+        F.reshape(-1)[i] = st.force_n
+        K.reshape(-1)[i] = st.stack_stiffness_n_per_m
+    return (F, K) if with_stiffness else F
 
 
 # ------------------------------------------------------------------- input
@@ -221,7 +231,7 @@ def prepare_run(run, sample_rate_hz: float) -> RunInput:
         relative = (base - mass).derivative(-2)
     else:
         rel = base - mass
-        relative = Periodic(f, rel.coefficients, 0.0, rel.noise_rms)
+        relative = rel.without_mean()
     t0, dt = uniform_times(t, sample_rate_hz)
     n_pre = int(math.ceil((MAX_RUN_IN_S + 1.0 / f) / dt)) + 2
     n_post = int(math.ceil(0.05 / dt)) + 2
@@ -273,23 +283,44 @@ def base_trajectory(run_input: RunInput):
 
 @dataclass(frozen=True)
 class Prediction:
-    """The model's mass signal at the record's times (SI: m/s^2 or m) and solver statistics."""
+    """The model's mass signal at the record's times (SI: m/s^2 or m) and solver statistics.
+
+    ``first_index``: the prediction covers the record's samples from this index on (0 for
+    the whole record; a refit may simulate only the record's last part).
+    """
 
     file: str
     values: np.ndarray
     steps: int
     derivative_evaluations: int
+    first_index: int = 0
 
 
-def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT_ACCURACY) -> Prediction:
-    """Simulate ``spec`` driven by the run's measured base motion; predict the mass channel."""
+def window_start(run_input: RunInput, window_s: float | None) -> int:
+    """First sample of the last max(window_s, 4 periods) of the record (0: all of it)."""
+    if window_s is None:
+        return 0
+    t = run_input.time_s
+    span = max(window_s, 4.0 / run_input.frequency_hz)
+    return int(max(0, np.searchsorted(t, t[-1] - span)))
+
+
+def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT_ACCURACY,
+                 window_s: float | None = None, run_in_s: float | None = None) -> Prediction:
+    """Simulate ``spec`` driven by the run's measured base motion; predict the mass channel.
+
+    ``window_s``: predict only the record's last max(window_s, 4 periods) (refits);
+    ``run_in_s``: run-in before the first predicted sample (default ``spec.run_in_s``).
+    """
     from qzs_drake.diagrams.simulation import make_simulator
 
     ri = run_input
     traj = base_trajectory(ri)
     diagram, plant, _ = build_model_diagram(spec, traj)
-    query = ri.time_s - spec.delay_s
-    t_start = ri.time_s[0] - spec.run_in_s(ri.frequency_hz) - max(spec.delay_s, 0.0)
+    first = window_start(ri, window_s)
+    query = ri.time_s[first:] - spec.delay_s
+    run_in = spec.run_in_s(ri.frequency_hz) if run_in_s is None else run_in_s
+    t_start = ri.time_s[first] - run_in - max(spec.delay_s, 0.0)
     t_start = max(t_start, float(ri.ext_time_s[0]))
     t_end = min(float(query[-1]) + 1e-6, float(ri.ext_time_s[-1]))
     if query[0] < t_start or query[-1] > ri.ext_time_s[-1]:
@@ -330,8 +361,9 @@ def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT
         values = (F + spec.damping_force_n(D, Ddot, F)) / spec.mass_kg - spec.gravity_m_s2
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size:
-        raise SimulationError(f"{ri.file}: the prediction is not finite at t = {ri.time_s[bad[0]]:.6f} s")
-    return Prediction(ri.file, values, integrator.get_num_steps_taken(), integrator.get_num_derivative_evaluations())
+        raise SimulationError(f"{ri.file}: the prediction is not finite at t = {ri.time_s[first + bad[0]]:.6f} s")
+    return Prediction(ri.file, values, integrator.get_num_steps_taken(), integrator.get_num_derivative_evaluations(),
+                      first)
 
 
 # ------------------------------------------------------------ parallel
@@ -345,8 +377,8 @@ def _init_worker(run_inputs):
 
 
 def _worker_task(args):
-    spec, index, accuracy = args
-    return simulate_run(spec, _WORKER_RUNS[index], accuracy)
+    spec, index, accuracy, window_s, run_in_s = args
+    return simulate_run(spec, _WORKER_RUNS[index], accuracy, window_s, run_in_s)
 
 
 def available_cores() -> int:
@@ -385,17 +417,21 @@ class Predictor:
             self._pool.shutdown(cancel_futures=True)
             self._pool = None
 
-    def predict_many(self, specs_and_runs, accuracy: float | None = None):
-        """Predictions for a list of (spec, run index) pairs, in order."""
+    def predict_many(self, specs_and_runs, accuracy: float | None = None, window_s=None, run_in_s=None):
+        """Predictions for a list of (spec, run index) pairs, in order (see simulate_run)."""
         acc = self.accuracy if accuracy is None else accuracy
-        tasks = [(spec, i, acc) for spec, i in specs_and_runs]
+        tasks = [(spec, i, acc, window_s, run_in_s) for spec, i in specs_and_runs]
         self.simulations += len(tasks)
         if self._pool is None:
-            return [simulate_run(spec, self.run_inputs[i], acc) for spec, i, acc in tasks]
-        # longest runs first would balance better; records are usually equal in length
+            return [_simulate_local(self.run_inputs, t) for t in tasks]
         return list(self._pool.map(_worker_task, tasks))
 
     def predict(self, spec: ModelSpec, runs=None, accuracy: float | None = None):
         """Predictions of ``spec`` for the runs (indices; default all)."""
         idx = range(len(self.run_inputs)) if runs is None else runs
         return self.predict_many([(spec, i) for i in idx], accuracy)
+
+
+def _simulate_local(run_inputs, task):
+    spec, index, accuracy, window_s, run_in_s = task
+    return simulate_run(spec, run_inputs[index], accuracy, window_s, run_in_s)

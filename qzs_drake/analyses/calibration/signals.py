@@ -44,6 +44,7 @@ class Periodic:
     coefficients: np.ndarray  # complex, k = 1..K
     mean: float = 0.0
     noise_rms: float = 0.0
+    n_samples: int = 0  # samples the fit was made on (0: not a fit)
 
     @property
     def orders(self) -> np.ndarray:
@@ -62,22 +63,44 @@ class Periodic:
         out = np.real(phase @ c)
         return out + self.mean if derivative == 0 else out
 
+    def _like(self, coefficients, mean) -> "Periodic":
+        return Periodic(self.frequency_hz, coefficients, mean, self.noise_rms, self.n_samples)
+
     def shifted(self, tau_s: float) -> "Periodic":
         """The series of y(t + tau_s)."""
-        return Periodic(self.frequency_hz, self.coefficients * np.exp(1j * self.orders * self.omega * tau_s),
-                        self.mean, self.noise_rms)
+        return self._like(self.coefficients * np.exp(1j * self.orders * self.omega * tau_s), self.mean)
 
     def derivative(self, n: int) -> "Periodic":
+        """The series of the n-th derivative (n < 0: zero-mean integral)."""
         kw = self.orders * self.omega
-        return Periodic(self.frequency_hz, self.coefficients * (1j * kw) ** n, self.mean if n == 0 else 0.0,
-                        self.noise_rms)
+        return self._like(self.coefficients * (1j * kw) ** n, self.mean if n == 0 else 0.0)
+
+    def without_mean(self) -> "Periodic":
+        return self._like(self.coefficients, 0.0)
+
+    @property
+    def coefficient_noise(self) -> float:
+        """Standard deviation of each fitted coefficient's real (or imaginary) part: noise sqrt(2/N)."""
+        return self.noise_rms * math.sqrt(2.0 / self.n_samples) if self.n_samples else 0.0
+
+    def significant(self, n_sigma: float = 3.0) -> "Periodic":
+        """A copy with the harmonics k >= 2 that are not above ``n_sigma`` x noise set to zero.
+
+        Under noise alone |c_k| is Rayleigh with scale sigma_c = noise sqrt(2/N); it exceeds
+        3 sigma_c with probability exp(-4.5) = 1.1 %.  Differentiating twice multiplies
+        each harmonic by (k w)^2, so dropping those that are only noise matters for
+        displacement records.
+        """
+        keep = np.abs(self.coefficients) > n_sigma * self.coefficient_noise
+        keep[0] = True
+        return self._like(np.where(keep, self.coefficients, 0.0), self.mean)
 
     def __sub__(self, other: "Periodic") -> "Periodic":
         c = np.zeros(max(self.coefficients.size, other.coefficients.size), dtype=complex)
         c[: self.coefficients.size] += self.coefficients
         c[: other.coefficients.size] -= other.coefficients
         return Periodic(self.frequency_hz, c, self.mean - other.mean,
-                        math.hypot(self.noise_rms, other.noise_rms))
+                        math.hypot(self.noise_rms, other.noise_rms), min(self.n_samples, other.n_samples))
 
     def first_harmonic_amplitude(self) -> float:
         return float(abs(self.coefficients[0]))
@@ -95,7 +118,7 @@ def fit_periodic(time_s, y, frequency_hz: float, n: int) -> Periodic:
     coeffs = fit.amplitudes * np.exp(1j * fit.phases_rad)
     dof = max(t.size - (2 * n + 1), 1)
     noise = fit.residual_rms * math.sqrt(t.size / dof)
-    return Periodic(float(frequency_hz), coeffs, fit.mean, float(noise))
+    return Periodic(float(frequency_hz), coeffs, fit.mean, float(noise), int(t.size))
 
 
 def uniform_times(time_s, sample_rate_hz: float):

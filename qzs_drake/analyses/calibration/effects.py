@@ -1,0 +1,203 @@
+"""The vocabulary: effects a declared model may lack, and declared parameters that may be wrong.
+
+Names from ../shared/spec/measurement-format.md (``coulomb_friction``,
+``spring_edge_friction``, ``quadratic_damping``, ``mass_offset``, ``spring_mismatch``,
+``sensor_delay``) plus two this project adds (documented in the README):
+
+* ``viscous_damping`` -- viscous damping when the declared model has none (declared
+  ``coulomb``);
+* ``bottoming_contact`` -- the stiff end stop where the disks bottom out against each
+  other or the seats (static tests only: F_c = k_c max(0, D - D_c)^2, a contact
+  stiffening that grows with penetration).
+
+Each candidate is a ``Candidate`` of one or more ``Param``: a value in report units (the
+key says the unit), how to read it from a ModelSpec and how to set it.  ``kind`` is
+"effect" (reported under effects_added) or "refit" (a declared parameter re-estimated,
+reported under parameters_refit).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from qzs_drake.analyses.calibration.model import ModelSpec  # noqa: F401  (the specs these act on)
+from qzs_drake.physics.disk_stack import DiskStack
+
+VOCABULARY = ("coulomb_friction", "spring_edge_friction", "quadratic_damping", "mass_offset",
+              "spring_mismatch", "sensor_delay")
+ADDED_NAMES = ("viscous_damping", "bottoming_contact")
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter in report units.  ``get(spec)``/``set(spec, value)``; bounds; FD step;
+    ``scan``: the (low, high) range searched on a grid before a local fit (the
+    equation-error landscape of some parameters, e.g. a mass that moves the operating
+    point across the flat of the stack, has more than one valley)."""
+
+    key: str
+    get: object = field(repr=False)
+    set: object = field(repr=False)
+    lower: float = -math.inf
+    upper: float = math.inf
+    step: float = 1e-3
+    scan: tuple = ()
+
+
+@dataclass(frozen=True)
+class Candidate:
+    name: str
+    kind: str  # "effect" | "refit"
+    params: tuple
+    description: str = ""
+
+    def values(self, spec: ModelSpec) -> list:
+        return [p.get(spec) for p in self.params]
+
+    def apply(self, spec: ModelSpec, values) -> ModelSpec:
+        for p, v in zip(self.params, values):
+            spec = p.set(spec, float(v))
+        return spec
+
+    def signature_spec(self, spec: ModelSpec):
+        """(spec moved by one step of the first parameter, step) for signature regression."""
+        p = self.params[0]
+        v = p.get(spec)
+        step = p.step if v + p.step <= p.upper else -p.step
+        return p.set(spec, v + step), step
+
+
+def _with_disks(spec, change):
+    disks = [change(i, d) for i, d in enumerate(spec.stack.disks)]
+    return spec.with_(stack=DiskStack(disks))
+
+
+def _mean_cone_height_mm(spec):
+    return 1e3 * sum(d.cone_height_m for d in spec.stack.disks) / len(spec.stack.disks)
+
+
+def _set_cone_height_mm(spec, value):
+    shift = value * 1e-3 - _mean_cone_height_mm(spec) * 1e-3
+    return _with_disks(spec, lambda i, d: d.with_changes(cone_height_m=d.cone_height_m + shift))
+
+
+def _mean_modulus_gpa(spec):
+    return 1e-9 * sum(d.youngs_modulus_pa for d in spec.stack.disks) / len(spec.stack.disks)
+
+
+def _set_modulus_gpa(spec, value):
+    scale = value / _mean_modulus_gpa(spec)
+    return _with_disks(spec, lambda i, d: d.with_changes(youngs_modulus_pa=d.youngs_modulus_pa * scale))
+
+
+def _set_last_disk_height(spec, value):
+    n = len(spec.stack.disks)
+    return _with_disks(spec, lambda i, d: d.with_changes(cone_height_m=value * 1e-3) if i == n - 1 else d)
+
+
+# Stack candidates work on anything with a ``stack`` and ``with_(...)`` (a ModelSpec, or
+# static_fit.StaticState): the dynamic and the static fits share them.
+def cone_height_candidate(declared) -> Candidate:
+    h0 = _mean_cone_height_mm(declared)
+    return Candidate("cone_height_mm", "refit",
+                     (Param("cone_height_mm", _mean_cone_height_mm, _set_cone_height_mm, 0.05, 10.0,
+                            step=0.002, scan=(0.8 * h0, 1.2 * h0)),),
+                     "declared cone height h0 of every disk re-estimated")
+
+
+def modulus_candidate(declared) -> Candidate:
+    E0 = _mean_modulus_gpa(declared)
+    return Candidate("youngs_modulus_gpa", "refit",
+                     (Param("youngs_modulus_gpa", _mean_modulus_gpa, _set_modulus_gpa, 20.0, 400.0,
+                            step=1.0, scan=(0.7 * E0, 1.3 * E0)),),
+                     "declared Young's modulus of every disk re-estimated")
+
+
+def mismatch_candidate(declared) -> Candidate:
+    n = len(declared.stack.disks)
+    hn = declared.stack.disks[-1].cone_height_m * 1e3
+    return Candidate("spring_mismatch", "effect",
+                     (Param(f"disk{n}_cone_height_mm", lambda s: s.stack.disks[-1].cone_height_m * 1e3,
+                            _set_last_disk_height, 0.05, 10.0, step=0.002, scan=(0.8 * hn, 1.2 * hn)),),
+                     "one disk's cone height differs from the others (disk-to-disk variation; in a "
+                     "series stack the order is not identifiable: reported on the bottom disk)")
+
+
+def velocity_scale_param() -> Param:
+    """v_s of the smoothed sgn, tanh(dD/dt / v_s), in mm/s.  Part of every friction effect:
+    while the rig sticks, the smoothed law behaves like a stiff dashpot F_c / v_s, so the
+    data (not a default) must set it."""
+    return Param("velocity_scale_mm_s", lambda s: s.velocity_scale_m_s * 1e3,
+                 lambda s, v: s.with_(velocity_scale_m_s=min(max(v, 0.02), 20.0) * 1e-3), 0.02, 20.0, step=0.02)
+
+
+def edge_friction_candidate(static_only: bool = False) -> Candidate:
+    """``static_only``: w alone (a quasi-static test has no velocity to set v_s)."""
+    w = Param("w", lambda s: s.edge_friction, lambda s, v: s.with_(edge_friction=min(max(v, 0.0), 0.5)),
+              0.0, 0.5, step=1e-3, scan=(0.0, 0.08))
+    return Candidate("spring_edge_friction", "effect", (w,) if static_only else (w, velocity_scale_param()),
+                     "friction in the disks (DIN EN 16984): F/(1 - w) loading, F/(1 + w) unloading, "
+                     "sgn smoothed as tanh(dD/dt / v_s)")
+
+
+def candidates_for(declared: ModelSpec, declared_damping_model: str, velocity_scale_m_s: float,
+                   include_geometry: bool = True, include_edge_friction: bool = True) -> list:
+    """Every candidate for a dynamic calibration of ``declared``.
+
+    ``velocity_scale_m_s``: typical relative velocity amplitude of the runs (m/s), for
+    the scale of the quadratic coefficient's step.  ``include_geometry``: stack/spring
+    refits and spring_mismatch (False when a static test has settled the stack);
+    ``include_edge_friction``: False when a static test shows no loading/unloading split.
+    """
+    m = declared.mass_kg
+    c_ref = max(declared.c_n_s_per_m, 2.0 * 0.02 * math.sqrt(m * max(declared.tangent_stiffness_n_per_m(
+        declared.static_deflection_m()), 1.0)))
+    out = []
+    c_param = Param("c_n_s_per_mm", lambda s: s.c_n_s_per_m * 1e-3,
+                    lambda s, v: s.with_(c_n_s_per_m=max(v, 0.0) * 1e3), 0.0, 1e3, step=0.02 * c_ref * 1e-3,
+                    scan=(0.0, 6.0 * c_ref * 1e-3))
+    if declared_damping_model in ("viscous", "viscous+coulomb"):
+        out.append(Candidate("c_n_s_per_mm", "refit", (c_param,), "declared viscous c re-estimated"))
+    else:
+        out.append(Candidate("viscous_damping", "effect", (c_param,), "viscous damping the declared model lacks"))
+    mu_param = Param("mu", lambda s: s.mu, lambda s, v: s.with_(mu=max(v, 0.0)), 0.0, 1.0, step=1e-3,
+                     scan=(0.0, 0.08))
+    if declared_damping_model in ("coulomb", "viscous+coulomb"):
+        out.append(Candidate("mu", "refit", (mu_param,), "declared Coulomb mu re-estimated"))
+    else:
+        out.append(Candidate("coulomb_friction", "effect", (mu_param, velocity_scale_param()),
+                             "Coulomb friction F = mu m g tanh(dD/dt / v_s) (seed 000 Fig. 5)"))
+    if declared.stack is not None and include_edge_friction:
+        out.append(edge_friction_candidate())
+    c2_step = 0.02 * c_ref / max(velocity_scale_m_s, 1e-6)
+    out.append(Candidate("quadratic_damping", "effect",
+                         (Param("c2_n_s2_per_m2", lambda s: s.c2_n_s2_per_m2,
+                                lambda s, v: s.with_(c2_n_s2_per_m2=max(v, 0.0)), 0.0, math.inf, step=c2_step,
+                                scan=(0.0, 400.0 * c2_step)),),
+                         "velocity-squared damping c2 dD/dt |dD/dt|"))
+    if declared.stack is not None:
+        m0 = declared.mass_kg
+        out.append(Candidate("mass_offset", "effect",
+                             (Param("mass_offset_kg", lambda s, m0=m0: s.mass_kg - m0,
+                                    lambda s, v, m0=m0: s.with_(mass_kg=m0 + v), -0.5 * m0, m0, step=0.002 * m0,
+                                    scan=(-0.25 * m0, 0.25 * m0)),),
+                             "undeclared mass on the stack (changes the operating point and the inertia)"))
+    if include_geometry:
+        if declared.stack is not None:
+            out += [cone_height_candidate(declared), modulus_candidate(declared)]
+            if len(declared.stack.disks) > 1:
+                out.append(mismatch_candidate(declared))
+        else:
+            out.append(Candidate("k_n_per_mm", "refit",
+                                 (Param("k_n_per_mm", lambda s: s.linear_stiffness_n_per_m * 1e-3,
+                                        lambda s, v: s.with_(linear_stiffness_n_per_m=max(v, 1e-6) * 1e3),
+                                        1e-6, 1e6, step=0.002 * declared.linear_stiffness_n_per_m * 1e-3,
+                                        scan=(0.7e-3 * declared.linear_stiffness_n_per_m,
+                                              1.3e-3 * declared.linear_stiffness_n_per_m)),),
+                                 "declared spring stiffness re-estimated"))
+    out.append(Candidate("sensor_delay", "effect",
+                         (Param("delay_ms", lambda s: s.delay_s * 1e3, lambda s, v: s.with_(delay_s=v * 1e-3),
+                                -50.0, 50.0, step=0.05, scan=(-10.0, 10.0)),),
+                         "time skew between the channels (mass channel late when > 0)"))
+    return out

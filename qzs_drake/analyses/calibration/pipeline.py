@@ -1,0 +1,452 @@
+"""The calibration loop: read, simulate the declared model, trace, select, refit, report.
+
+``calibrate(MEASUREMENT_DIR, OUT_DIR)`` is what ``python -m qzs_drake.calibrate`` runs:
+
+1. read and validate the measurement (measurement.read_measurement; nothing is written
+   if it is refused);
+2. simulate the declared model (meta.json as written) driven by the measured base
+   motion, every run in parallel (model.Predictor): ``error_before``;
+3. static test, if any: fit the stack's static model (static_fit.fit_static); what it
+   settles (geometry, edge friction, bottoming) is carried into the dynamic model;
+4. trace the residual (residuals: restoring-force surface, signature regression,
+   describing functions, cross-channel phase) and choose effects by forward selection
+   with held-out runs and a noise-level threshold (selection.forward_selection), each
+   refit with the simulation in the loop (refit.OutputError);
+5. write report.json, the final and the declared model's predictions and the plots,
+   atomically (report.write_atomically).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from qzs_drake.analyses.calibration import report as rep
+from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, candidates_for, cone_height_candidate,
+                                                    edge_friction_candidate, mismatch_candidate, modulus_candidate)
+from qzs_drake.analyses.calibration.errors import run_error, summary
+from qzs_drake.analyses.calibration.measurement import Measurement, read_measurement
+from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, Predictor, prepare_run
+from qzs_drake.analyses.calibration.refit import OutputError
+from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from_inputs, damping_law_fit,
+                                                      describing_functions, phase_delay, signature_regression)
+from qzs_drake.analyses.calibration.selection import (REFIT_RUN_IN_S, REFIT_WINDOW_S, forward_selection,
+                                                      refit_and_score)
+from qzs_drake.analyses.calibration.static_fit import fit_static, hysteresis_split
+from qzs_drake.analyses.harmonics import first_harmonic
+
+UNEXPLAINED_RATIO = 1.5  # a run's NRMSE above this many noise floors is reported as unexplained
+
+
+def declared_spec(m: Measurement) -> ModelSpec:
+    """The nominal model, meta.json as written."""
+    return ModelSpec(mass_kg=m.mass_kg, gravity_m_s2=m.gravity_m_s2, stack=m.stack,
+                     linear_stiffness_n_per_m=m.linear_stiffness_n_per_m, c_n_s_per_m=m.damping.c_n_s_per_m,
+                     mu=m.damping.mu, velocity_scale_m_s=m.damping.velocity_scale_m_s)
+
+
+def spec_summary(spec: ModelSpec) -> dict:
+    out = {"mass_kg": spec.mass_kg, "gravity_m_s2": spec.gravity_m_s2,
+           "c_n_s_per_mm": spec.c_n_s_per_m * 1e-3, "mu": spec.mu, "edge_friction_w": spec.edge_friction,
+           "c2_n_s2_per_m2": spec.c2_n_s2_per_m2, "delay_ms": spec.delay_s * 1e3,
+           "velocity_scale_mm_s": spec.velocity_scale_m_s * 1e3}
+    if spec.stack is not None:
+        out["stack"] = [{"outer_diameter_mm": d.outer_diameter_m * 1e3, "inner_diameter_mm": d.inner_diameter_m * 1e3,
+                         "thickness_mm": d.thickness_m * 1e3, "cone_height_mm": d.cone_height_m * 1e3,
+                         "youngs_modulus_gpa": d.youngs_modulus_pa * 1e-9, "poisson_ratio": d.poisson_ratio,
+                         "force_form": d.force_form} for d in spec.stack.disks]
+        try:
+            D = spec.static_deflection_m()
+            out["static_deflection_mm"] = D * 1e3
+            out["tangent_stiffness_n_per_mm"] = spec.tangent_stiffness_n_per_m(D) * 1e-3
+        except ValueError:
+            pass
+    else:
+        out["k_n_per_mm"] = spec.linear_stiffness_n_per_m * 1e-3
+    return out
+
+
+@dataclass
+class CalibrationResult:
+    report: dict
+    measurement: Measurement
+    spec_before: ModelSpec
+    spec_after: ModelSpec
+    predictions_before: list = field(default_factory=list)  # file units, at the record's times
+    predictions_after: list = field(default_factory=list)
+    static: object = None
+    selection: object = None
+    equation_error: object = None
+    run_inputs: list = field(default_factory=list)
+    diagnostics: dict = field(default_factory=dict)
+
+
+class _Progress:
+    def __init__(self, sink):
+        self.t0 = time.perf_counter()
+        self.sink = sink
+
+    def __call__(self, msg):
+        if self.sink is not None:
+            self.sink(f"[{time.perf_counter() - self.t0:7.1f} s] {msg}")
+
+
+def _stderr(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def calibrate(measurement_dir, out_dir=None, jobs=None, progress=_stderr, plots=True,
+              accuracy: float = DEFAULT_ACCURACY) -> CalibrationResult:
+    """Calibrate the measurement in ``measurement_dir``; write to ``out_dir`` (if given)."""
+    say = _Progress(progress)
+    m = read_measurement(measurement_dir)
+    if out_dir is not None:
+        rep.check_out_dir(out_dir, measurement_dir)
+    say(f"read {m.root}: {len(m.runs)} run(s), {m.rig}, "
+        f"{'static test, ' if m.static_test else ''}{m.runs[0].quantity + ' records' if m.runs else 'no runs'}")
+    for w in m.warnings:
+        say(f"warning: {w}")
+    spec0 = declared_spec(m)
+    try:
+        spec0.static_deflection_m()
+    except ValueError as exc:
+        raise ValueError(f"{m.root / 'meta.json'}: the declared model cannot carry the declared mass: {exc}") from None
+    result = CalibrationResult({}, m, spec0, spec0)
+    static = None
+    if m.static_test is not None and m.stack is not None:
+        say(f"static test {m.static_test.file}: fitting the stack's static model")
+        static = fit_static(m.static_test, m.stack, progress=say)
+        result.static = static
+    if m.runs:
+        _dynamic(m, spec0, static, result, jobs, accuracy, say)
+    result.report = _report(m, result, static, say)
+    if out_dir is not None:
+        rep.write_atomically(Path(out_dir), lambda tmp: _write(tmp, result, plots))
+        say(f"wrote {out_dir}")
+    return result
+
+
+# ------------------------------------------------------------------ dynamics
+def _dynamic(m, spec0, static, result, jobs, accuracy, say):
+    run_inputs = [prepare_run(r, m.sample_rate_hz) for r in m.runs]
+    result.run_inputs = run_inputs
+    ee = EquationError(cycles_from_inputs(run_inputs))
+    result.equation_error = ee
+    with Predictor(run_inputs, jobs=jobs, accuracy=accuracy) as predictor:
+        say(f"simulating the declared model on {len(run_inputs)} run(s) ({predictor.jobs} process(es))")
+        oe = OutputError(predictor, m.runs, run_inputs)
+        (S0, preds0), = oe.evaluate([spec0])
+        result.diagnostics["S_before"] = S0
+        result.diagnostics["n_samples"] = oe.n_samples
+        say(f"declared model: output error S = {S0:.6g} for N = {oe.n_samples} samples (noise floor S ~ N)")
+        spec1, S1, preds1, fixed = spec0, S0, preds0, []
+        include_geometry, include_edge = True, True
+        if static is not None:
+            # the static test settles the stack's structure; its parameters that matter in
+            # the dynamics are refit with the simulation, and stay free in every later refit
+            include_geometry = False
+            spec1 = spec1.with_(stack=static.final.stack)
+            by_name = {c.name: c for c in static_dynamic_candidates(spec0)}
+            for name in static.accepted:
+                if name in by_name:
+                    fixed += list(by_name[name].params)
+            if "spring_edge_friction" in static.accepted:
+                spec1 = spec1.with_(edge_friction=static.final.edge_friction)
+            else:
+                include_edge = False
+            if fixed:
+                say(f"refitting the static test's {', '.join(p.key for p in fixed)} with the simulation")
+                res = refit_and_score(oe, oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S), spec1, fixed, progress=say)
+                spec1, S1, preds1 = res.spec, res.S, res.predictions
+            elif spec1 != spec0:
+                (S1, preds1), = oe.evaluate([spec1])
+            say(f"with the static test's stack: S = {S1:.6g}")
+        z, zd, _ = ee.states(0.0)
+        v_typ = float(np.median(np.max(np.abs(zd), axis=1)))
+        candidates = candidates_for(spec0, m.damping.model, v_typ, include_geometry, include_edge)
+        diag = _diagnostics(m, ee, spec1, preds0, candidates)
+        result.diagnostics.update(diag)
+        say("tracing the residual: signature regression on the declared model's restoring-force residual")
+        for r in diag["signature_regression"]:
+            say(f"  {r['candidate']:22s} held-out share {r['held_out_share']:+.3f} coefficient {r['coefficient']:+.4g}")
+        say("selecting effects (equation error with held-out runs; simulation refit; noise threshold)")
+        sel = forward_selection(ee, oe, spec1, candidates, S1, preds1, fixed_params=fixed, progress=say)
+        result.selection = sel
+        result.spec_after = sel.spec
+        result.diagnostics["S_after"] = sel.S
+        result.diagnostics["simulations"] = predictor.simulations
+        result.diagnostics["jobs"] = predictor.jobs
+        result.predictions_after = [_to_file_units(p.values, r) for p, r in zip(sel.predictions, m.runs)]
+        result.predictions_before = [_to_file_units(p.values, r) for p, r in zip(preds0, m.runs)]
+
+
+def _to_file_units(values, run) -> np.ndarray:
+    """Model signal in the file's unit, as it will be written; displacements get the record's mean."""
+    v = np.asarray(values, dtype=float) * run.output_scale
+    if run.quantity == "displacement":
+        v = v - v.mean() + float(np.mean(run.mass)) * run.output_scale
+    return rep.round_trip(v)
+
+
+def _diagnostics(m, ee, spec, preds_before, candidates) -> dict:
+    reg = signature_regression(ee, spec, candidates)
+    rows = describing_functions(ee, spec)
+    law = damping_law_fit(rows)
+    freqs, dphi = [], []
+    for run, p in zip(m.runs, preds_before):
+        hm = first_harmonic(run.time_s, run.mass, run.frequency_hz)
+        hp = first_harmonic(run.time_s, p.values, run.frequency_hz)
+        freqs.append(run.frequency_hz)
+        dphi.append(math.remainder(hp.phase_rad - hm.phase_rad, 2 * math.pi))
+    fit = phase_delay(freqs, dphi) if len(freqs) >= 2 else {"delay_s": 0.0, "intercept_rad": 0.0, "r2": 0.0}
+    return {"signature_regression": [{k: v for k, v in r.items() if k != "signature"} for r in reg],
+            "describing_functions": rows, "damping_law": law,
+            "phase": {"frequency_hz": freqs, "phase_error_rad": dphi, "fit": fit}}
+
+
+def static_dynamic_candidates(spec):
+    """The static test's candidates whose parameters also act in the dynamic model."""
+    out = [cone_height_candidate(spec), modulus_candidate(spec), edge_friction_candidate()]
+    if len(spec.stack.disks) > 1:
+        out.append(mismatch_candidate(spec))
+    return out
+
+
+# -------------------------------------------------------------------- report
+def _errors(m, predictions):
+    out = []
+    for run, pred in zip(m.runs, predictions):
+        s = run.output_scale
+        out.append(run_error(run.file, run.time_s, run.base * s, run.mass * s, pred, run.frequency_hz, run.quantity))
+    return out
+
+
+def _effect_parameters(name, values, keys, spec_after, spec0):
+    params = dict(zip(keys, values))
+    if name == "coulomb_friction":
+        params["friction_force_n"] = params["mu"] * spec_after.mass_kg * spec_after.gravity_m_s2
+    elif name == "mass_offset":
+        params["mass_kg"] = spec0.mass_kg + params["mass_offset_kg"]
+    elif name == "spring_mismatch":
+        params["declared_cone_height_mm"] = spec0.stack.disks[-1].cone_height_m * 1e3
+    return params
+
+
+def _evidence(name, dec, diag, static):
+    parts = []
+    reg = {r["candidate"]: r for r in diag.get("signature_regression", [])}
+    law = diag.get("damping_law", {})
+    if name in reg:
+        r = reg[name]
+        parts.append(f"regressing the declared model's restoring-force residual on its signature explains "
+                     f"{r['held_out_share']:.0%} of it on held-out runs")
+    if dec is not None and dec.held_out_share is not None:
+        parts.append(f"fitted to the equation error it removes {dec.held_out_share:.0%} of the held-out residual")
+    if name in ("coulomb_friction", "spring_edge_friction") and law:
+        parts.append(f"the equivalent-damping error falls as 1/(w|Z|) across runs (R^2 {law['friction']['r2']:.2f}; "
+                     f"viscous R^2 {law['viscous']['r2']:.2f}), as friction does")
+    if name == "quadratic_damping" and law:
+        parts.append(f"the equivalent-damping error grows with the relative velocity amplitude (R^2 "
+                     f"{law['quadratic']['r2']:.2f}; viscous R^2 {law['viscous']['r2']:.2f})")
+    if name in ("c_n_s_per_mm", "viscous_damping") and law:
+        parts.append(f"the equivalent-damping error is the same at every amplitude and frequency (R^2 "
+                     f"{law['viscous']['r2']:.2f})")
+    if name == "sensor_delay" and "phase" in diag:
+        fit = diag["phase"]["fit"]
+        parts.append(f"the first-harmonic phase error grows linearly with frequency ({fit['delay_s'] * 1e3:.3g} ms "
+                     f"per 2 pi f, R^2 {fit['r2']:.2f}) while the amplitude error does not")
+    if name in ("mass_offset", "cone_height_mm", "youngs_modulus_gpa", "spring_mismatch", "k_n_per_mm"):
+        parts.append("the residual is in phase with the relative displacement (an equivalent-stiffness error that "
+                     "moves the resonance)")
+    if static is not None and name in [s.candidate for s in static.steps if s.accepted]:
+        step = next(s for s in static.steps if s.candidate == name)
+        parts.append(f"the static test's force residual drops from {math.sqrt(step.ssr_before / static.force_n.size):.3g} "
+                     f"to {math.sqrt(step.ssr_after / static.force_n.size):.3g} N rms with it")
+        if name == "spring_edge_friction":
+            h = hysteresis_split(static.deflection_m, static.force_n, static.loading)
+            if h["w"].size:
+                parts.append(f"loading and unloading curves split by {np.mean(h['split_n']):.3g} N on average "
+                             f"(w = split / (2 mean force) = {np.median(h['w']):.3g})")
+    if dec is not None and dec.tested:
+        parts.append(f"in simulation the output error falls from {dec.S_before:.6g} to {dec.S_after:.6g} "
+                     f"(threshold {dec.threshold:.4g})")
+        if dec.note:
+            parts.append(dec.note)
+    return "; ".join(parts) + "."
+
+
+def _report(m, result, static, say) -> dict:
+    spec0, spec1 = result.spec_before, result.spec_after
+    report = {"format": rep.REPORT_FORMAT, "measurement": m.name}
+    diag = result.diagnostics
+    if m.runs:
+        before = _errors(m, result.predictions_before)
+        after = _errors(m, result.predictions_after)
+        report["error_before"] = summary(before)
+    else:
+        before, after = [], []
+        report["error_before"] = summary([])
+    refit, effects, not_added = {}, [], []
+    sel = result.selection
+    accepted = [] if sel is None else sel.accepted
+    if static is not None:
+        dyn = {c.name: c for c in static_dynamic_candidates(spec0)} if (sel is not None and spec0.stack) else {}
+        for name in static.accepted:
+            step = next(s for s in static.steps if s.candidate == name)
+            if name in dyn:
+                cand = dyn[name]
+                keys = [p.key for p in cand.params]
+                values = [p.get(spec1) for p in cand.params]
+                note = "; ".join(f"{k} = {static.params_final[k]:.5g} from the static test alone"
+                                 for k in keys if k in static.params_final)
+                source = "static test + dynamic refit"
+            else:
+                keys = [k for k in static.params_final if _static_key_belongs(name, k)]
+                values = [static.params_final[k] for k in keys]
+                note, source = "", "static test"
+            if step.kind == "refit":
+                refit.update(dict(zip(keys, values)))
+                continue
+            entry = {"effect": name, "parameters": _effect_parameters(name, values, keys, spec1, spec0),
+                     "evidence": _evidence(name, None, diag, static) + (f" ({note})" if note else ""),
+                     "source": source}
+            if name == "bottoming_contact":
+                entry["note"] = ("static test only: the dynamic model has no contact system; the runs' compression "
+                                 "stays below the contact onset" if _runs_below_contact(result, static)
+                                 else "static test only: not in the dynamic model (no contact system)")
+            effects.append(entry)
+    for dec in accepted:
+        c = dec.candidate
+        keys = [p.key for p in c.params]
+        values = [p.get(spec1) for p in c.params]
+        if c.kind == "refit":
+            refit.update(dict(zip(keys, values)))
+        else:
+            effects.append({"effect": c.name, "parameters": _effect_parameters(c.name, values, keys, spec1, spec0),
+                            "standard_errors": dict(zip(keys, dec.std_errors or [])),
+                            "evidence": _evidence(c.name, dec, diag, static), "source": "dynamic runs"})
+    if sel is not None:
+        for dec in sel.decisions:
+            if not dec.accepted:
+                not_added.append(dec.as_dict())
+    if static is not None:
+        for s in static.steps:
+            if not s.accepted:
+                not_added.append({"candidate": s.candidate, "kind": s.kind, "source": "static test",
+                                  "note": f"not added: its gain {(s.ssr_before - s.ssr_after) / s.sigma2:.4g} noise "
+                                          f"units is within the noise (threshold {s.threshold:.4g})"})
+    report["parameters_refit"] = refit
+    report["effects_added"] = effects
+    report["error_after"] = summary(after)
+    runs = []
+    floors = {}
+    for run, ri, b, a in zip(m.runs, result.run_inputs, before, after):
+        floor = ri.mass.noise_rms / float(np.sqrt(np.mean((run.mass - run.mass.mean()) ** 2)))
+        floors[run.file] = floor
+        runs.append({"file": run.file, "error_before_db": b.error_db, "error_after_db": a.error_db,
+                     "nrmse_before": b.nrmse, "nrmse_after": a.nrmse, "noise_floor_nrmse": floor,
+                     "frequency_hz": run.frequency_hz})
+    report["runs"] = runs
+    # ---- beyond the contract
+    if floors:
+        report["noise_floor"] = {"waveform_nrmse": float(np.mean(list(floors.values()))),
+                                 "definition": "RMS of the measured mass signal minus its harmonic fit (dof-corrected) "
+                                               "over its AC RMS: the NRMSE a perfect model would show"}
+    report["effects_not_added"] = not_added
+    unexplained = []
+    for r in runs:
+        if r["nrmse_after"] > UNEXPLAINED_RATIO * r["noise_floor_nrmse"]:
+            unexplained.append(f"{r['file']}: NRMSE after {r['nrmse_after']:.3g} is {r['nrmse_after'] / r['noise_floor_nrmse']:.2g} "
+                               f"x its noise floor {r['noise_floor_nrmse']:.3g}")
+    if static is not None:
+        rms = static.rms_n()
+        if rms > UNEXPLAINED_RATIO * static.noise_n:
+            unexplained.append(f"static test: residual {rms:.3g} N rms above its noise estimate {static.noise_n:.3g} N")
+        report["static_test"] = {
+            "file": static_file(m), "points": int(static.force_n.size),
+            "rms_residual_declared_n": static.rms_n(static.baseline), "rms_residual_final_n": rms,
+            "noise_estimate_n": static.noise_n, "accepted": static.accepted,
+            "parameters": static.params_final, "standard_errors": static.std_errors_final,
+            "steps": [s.as_dict() for s in static.steps]}
+    report["unexplained"] = unexplained
+    report["vocabulary"] = {"contract": list(VOCABULARY), "added_by_this_project": list(ADDED_NAMES)}
+    report["model_before"] = spec_summary(spec0)
+    report["model_after"] = spec_summary(spec1)
+    if m.runs:
+        report["diagnostics"] = {k: diag[k] for k in ("signature_regression", "describing_functions", "damping_law",
+                                                      "phase") if k in diag}
+        report["solver"] = {"integrator": "runge_kutta5", "accuracy": DEFAULT_ACCURACY,
+                            "simulations": diag.get("simulations"), "processes": diag.get("jobs"),
+                            "output_error_before": diag.get("S_before"), "output_error_after": diag.get("S_after"),
+                            "samples": diag.get("n_samples")}
+    report["warnings"] = list(m.warnings)
+    say(f"error before: {report['error_before']}; after: {report['error_after']}")
+    say(f"parameters refit: {refit}; effects added: {[e['effect'] for e in effects]}")
+    return rep.json_ready(report)
+
+
+def static_file(m):
+    return m.static_test.file if m.static_test else None
+
+
+def _static_key_belongs(name, key):
+    if name == "spring_mismatch":
+        return key.startswith("disk") and key.endswith("cone_height_mm")
+    if name == "bottoming_contact":
+        return key.startswith("contact_")
+    if name == "spring_edge_friction":
+        return key == "w"
+    return key == name
+
+
+def _runs_below_contact(result, static) -> bool:
+    if result.equation_error is None:
+        return True
+    z, _, _ = result.equation_error.states(0.0)
+    Dc = static.final.contact_deflection_m - static.final.zero_offset_m
+    try:
+        D0 = result.spec_after.static_deflection_m()
+    except ValueError:
+        return False
+    return bool(D0 + np.max(z) < Dc)
+
+
+# -------------------------------------------------------------------- files
+def _write(tmp: Path, result: CalibrationResult, plots: bool):
+    import json
+
+    m = result.measurement
+    for run, before, after in zip(m.runs, result.predictions_before, result.predictions_after):
+        for folder, values in ((tmp, after), (tmp / "before", before)):
+            path = folder / run.file
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(rep.prediction_csv(run.time_s, values, run.output_column))
+    (tmp / "report.json").write_text(json.dumps(result.report, indent=2) + "\n")
+    if not plots:
+        return
+    if m.runs:
+        rows = result.report["runs"]
+        before_e = _errors(m, result.predictions_before)
+        after_e = _errors(m, result.predictions_after)
+        rep.plot_transmissibility(tmp / "transmissibility.png", [r["frequency_hz"] for r in rows],
+                                  [e.transmissibility_measured for e in before_e],
+                                  [e.transmissibility_model for e in before_e],
+                                  [e.transmissibility_model for e in after_e], m.runs[0].quantity)
+        diag = result.diagnostics
+        rep.plot_signatures(tmp / "residual_signatures.png", diag["signature_regression"],
+                            diag["describing_functions"], diag["phase"])
+        ee = result.equation_error
+        e0, z0, zd0, meas0 = ee.residual_force(result.spec_before)
+        e1, z1, zd1, meas1 = ee.residual_force(result.spec_after)
+        rep.plot_restoring_force(tmp / "restoring_force_surface.png", (z0, zd0, meas0, meas0 - e0),
+                                 (z1, zd1, meas1, meas1 - e1), [r.file for r in m.runs])
+        unit = "mass acceleration (m/s^2)" if m.runs[0].quantity == "acceleration" else "mass displacement (mm)"
+        rep.plot_waveforms(tmp / "waveforms.png", m.runs, result.predictions_before, result.predictions_after,
+                           m.runs[0].output_scale, unit)
+    if result.static is not None:
+        rep.plot_static(tmp / "static.png", result.static)

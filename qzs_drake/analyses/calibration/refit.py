@@ -1,0 +1,174 @@
+"""Refitting parameters with the Drake simulation in the loop (output error).
+
+The objective is the measurement's own likelihood under white sensor noise: for each
+run r, the model's prediction of the mass channel at the record's times (a Drake
+simulation driven by the measured base motion, model.simulate_run) minus the
+measurement, divided by that channel's noise sigma_r (the residual RMS of its
+harmonic fit, signals.fit_periodic):
+
+    S(theta) = sum_r sum_k ((y_model,r(t_k; theta) - y_r(t_k)) / sigma_r)^2
+
+(displacements with their means removed, since the sensors have arbitrary offsets).
+A model that is right up to noise has S close to N = sum_r N_r, the number of samples.
+
+Minimisation: Levenberg-Marquardt (Marquardt 1963) with a forward-difference Jacobian;
+the p perturbed simulations of every run are one parallel batch (model.Predictor).  It
+stops when a step gains less than MIN_GAIN (S counts squared noise standard deviations,
+so smaller gains are within the noise, and near the simulation's own accuracy).
+Bounds are enforced by clipping.  Standard errors come from (J^T J)^-1 at the optimum
+(sigma_r already in the residuals).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from qzs_drake.analyses.calibration.model import ModelSpec
+
+MIN_GAIN = 2.0  # S is a sum of squared noise sigmas: a gain of a few units is within the noise
+
+
+@dataclass
+class RefitResult:
+    spec: ModelSpec
+    values: list  # report units, one per parameter
+    std_errors: list
+    S: float
+    predictions: list  # model.Prediction per run at the optimum
+    iterations: int
+    simulations: int
+    converged: bool
+    history: list  # S after each accepted step
+
+
+class OutputError:
+    """The output-error objective of a measurement, evaluated by simulation.
+
+    ``window_s``/``run_in_s``: score only each record's last max(window_s, 4 periods),
+    after a run-in of ``run_in_s`` (a cheaper objective for the iterations of a refit;
+    a steady-state record repeats itself, so its end carries the same information).
+    """
+
+    def __init__(self, predictor, runs, run_inputs, window_s=None, run_in_s=None):
+        from qzs_drake.analyses.calibration.model import window_start
+
+        self.predictor = predictor
+        self.runs = list(runs)
+        self.run_inputs = list(run_inputs)
+        self.window_s, self.run_in_s = window_s, run_in_s
+        self.sigma = []
+        self.targets = []
+        for run, ri in zip(self.runs, self.run_inputs):
+            y = np.asarray(run.mass, dtype=float)[window_start(ri, window_s):]
+            if run.quantity == "displacement":
+                y = y - y.mean()
+            self.targets.append(y)
+            sigma = ri.mass.noise_rms
+            floor = 1e-6 * float(np.sqrt(np.mean((y - y.mean()) ** 2)))  # a noise-free record
+            self.sigma.append(max(sigma, floor))
+        self.n_samples = int(sum(y.size for y in self.targets))
+
+    def windowed(self, window_s: float, run_in_s: float) -> "OutputError":
+        return OutputError(self.predictor, self.runs, self.run_inputs, window_s, run_in_s)
+
+    def residual(self, predictions) -> np.ndarray:
+        parts = []
+        for run, y, s, p in zip(self.runs, self.targets, self.sigma, predictions):
+            m = p.values - p.values.mean() if run.quantity == "displacement" else p.values
+            parts.append((m - y) / s)
+        return np.concatenate(parts)
+
+    def run_statistics(self, predictions) -> list:
+        """Per run: sum of squared normalised residuals and number of samples."""
+        r = self.residual(predictions)
+        out, i = [], 0
+        for y in self.targets:
+            out.append((float(np.sum(r[i:i + y.size] ** 2)), y.size))
+            i += y.size
+        return out
+
+    def evaluate(self, specs):
+        """[(S, predictions)] for several specs, all simulations in one parallel batch."""
+        n = len(self.runs)
+        preds = self.predictor.predict_many([(spec, i) for spec in specs for i in range(n)],
+                                            window_s=self.window_s, run_in_s=self.run_in_s)
+        out = []
+        for j in range(len(specs)):
+            p = preds[j * n:(j + 1) * n]
+            r = self.residual(p)
+            out.append((float(r @ r), p))
+        return out
+
+    def refit(self, spec: ModelSpec, params, max_iterations: int = 8, start=None, progress=None) -> RefitResult:
+        """Levenberg-Marquardt on ``params`` (effects.Param) from ``spec`` (or ``start`` values)."""
+        params = list(params)
+        x = np.array([p.get(spec) for p in params] if start is None else start, dtype=float)
+        lo = np.array([p.lower for p in params])
+        hi = np.array([p.upper for p in params])
+        steps = np.array([p.step for p in params])
+        x = np.clip(x, lo, hi)
+
+        def make(xv):
+            s = spec
+            for p, v in zip(params, xv):
+                s = p.set(s, float(v))
+            return s
+
+        sims0 = self.predictor.simulations
+        (S, preds), = self.evaluate([make(x)])
+        r = self.residual(preds)
+        lam = 1e-3
+        history = [S]
+        converged = False
+        J = None
+        it = 0
+        for it in range(1, max_iterations + 1):
+            xp = []
+            hs = []
+            for i in range(len(params)):
+                h = max(0.01 * abs(x[i]), 0.1 * steps[i])
+                h = h if x[i] + h <= hi[i] else -h
+                v = x.copy()
+                v[i] += h
+                xp.append(v)
+                hs.append(h)
+            evals = self.evaluate([make(v) for v in xp])
+            J = np.column_stack([(self.residual(p) - r) / h for (_, p), h in zip(evals, hs)])
+            g = J.T @ r
+            A = J.T @ J
+            improved = False
+            for _ in range(4):
+                D = np.diag(np.maximum(np.diag(A), 1e-12))
+                try:
+                    dx = -np.linalg.solve(A + lam * D, g)
+                except np.linalg.LinAlgError:
+                    lam *= 10.0
+                    continue
+                x_new = np.clip(x + dx, lo, hi)
+                (S_new, preds_new), = self.evaluate([make(x_new)])
+                if progress:
+                    progress(f"    LM iteration {it}: S {S_new:.6g} (was {S:.6g}), "
+                             + ", ".join(f"{p.key} = {v:.6g}" for p, v in zip(params, x_new)))
+                if S_new < S:
+                    improved = True
+                    gain = S - S_new
+                    x, S, preds = x_new, S_new, preds_new
+                    r = self.residual(preds)
+                    history.append(S)
+                    lam = max(lam / 10.0, 1e-7)
+                    # a gain below MIN_GAIN noise units (S counts squared noise sigmas) is nothing
+                    if gain < max(MIN_GAIN, 1e-5 * S):
+                        converged = True
+                    break
+                lam *= 10.0
+            if not improved:
+                converged = True  # no step improves S: at a minimum (to the simulation's accuracy)
+                break
+            if converged:
+                break
+        cov_diag = np.diag(np.linalg.pinv(J.T @ J)) if J is not None else np.full(len(params), np.nan)
+        return RefitResult(make(x), [float(v) for v in x], [float(math.sqrt(max(c, 0.0))) for c in cov_diag],
+                           S, preds, it, self.predictor.simulations - sims0, converged, history)

@@ -1,0 +1,268 @@
+"""Writing a calibration's outputs: report.json, prediction CSVs, before/, PNG plots.
+
+Atomic: everything is written into a hidden temporary folder next to OUT_DIR and renamed
+into place at the end, so an error at any point leaves no OUT_DIR (or the previous one,
+untouched).  An existing OUT_DIR is replaced only if it is itself a calibration output
+(holds a report.json of format qzs-calibration-report/1); anything else is refused.
+
+Numbers in the prediction files are written with ``VALUE_FORMAT`` and the report's errors
+are computed from the values *as written* (``format_values`` / ``parse``), so anyone
+recomputing the errors from the files gets the report's numbers to the last digit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+REPORT_FORMAT = "qzs-calibration-report/1"
+TIME_FORMAT = "{:.12g}"
+VALUE_FORMAT = "{:.10g}"
+
+
+class OutputError(ValueError):
+    """OUT_DIR cannot be used (names the path and why)."""
+
+
+def check_out_dir(out_dir, measurement_dir) -> Path:
+    """Refuse an OUT_DIR that would overwrite data; return it as a Path (not created)."""
+    out = Path(out_dir)
+    meas = Path(measurement_dir).resolve()
+    if out.resolve() == meas:
+        raise OutputError(f"{out}: OUT_DIR must not be the measurement folder")
+    if out.exists():
+        if not out.is_dir():
+            raise OutputError(f"{out}: exists and is not a folder")
+        if any(out.iterdir()) and not _is_calibration_output(out):
+            raise OutputError(f"{out}: exists and is not a calibration output (no report.json of format "
+                              f"{REPORT_FORMAT}); refusing to overwrite it")
+    return out
+
+
+def _is_calibration_output(path: Path) -> bool:
+    try:
+        return json.loads((path / "report.json").read_text()).get("format") == REPORT_FORMAT
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def format_values(values) -> list:
+    return [VALUE_FORMAT.format(float(v)) for v in values]
+
+
+def round_trip(values) -> np.ndarray:
+    """The values as they will read back from a prediction file."""
+    return np.array([float(s) for s in format_values(values)])
+
+
+def prediction_csv(time_s, values, column: str) -> str:
+    lines = [f"time_s,{column}"]
+    lines += [f"{TIME_FORMAT.format(float(t))},{v}" for t, v in zip(time_s, format_values(values))]
+    return "\n".join(lines) + "\n"
+
+
+def write_atomically(out_dir: Path, writer) -> Path:
+    """Call ``writer(tmp_folder)`` and move the folder to ``out_dir``; on error remove it."""
+    out = Path(out_dir)
+    parent = out.resolve().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=parent))
+    try:
+        writer(tmp)
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))
+            os.rmdir(old)
+            os.rename(out, old)
+            os.rename(tmp, out)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.rename(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+def json_ready(obj):
+    """Replace numpy scalars/arrays and non-finite floats (-> None) for json.dumps."""
+    if isinstance(obj, dict):
+        return {str(k): json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_ready(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return json_ready(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    return obj
+
+
+# ------------------------------------------------------------------ plots
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_transmissibility(path, freqs, T_meas, T_before, T_after, quantity):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    o = np.argsort(freqs)
+    f = np.asarray(freqs)[o]
+    ax.plot(f, 20 * np.log10(np.asarray(T_meas)[o]), "ko", label="measured")
+    ax.plot(f, 20 * np.log10(np.asarray(T_before)[o]), "s--", color="tab:red", label="declared model (before)")
+    ax.plot(f, 20 * np.log10(np.asarray(T_after)[o]), "^-", color="tab:blue", label="calibrated model (after)")
+    ax.set_xlabel("excitation frequency (Hz)")
+    ax.set_ylabel(f"first-harmonic transmissibility of {quantity} (dB)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_signatures(path, regression, describing, phase):
+    """Residual signatures: held-out shares, Delta C_eq vs relative velocity, phase error vs f."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.0))
+    ax = axes[0]
+    names = [r["candidate"] for r in regression]
+    ax.barh(range(len(names)), [r["held_out_share"] for r in regression], color="tab:gray")
+    ax.set_yticks(range(len(names)))
+    ax.set_yticklabels(names, fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlabel("share of held-out residual explained\n(linear signature regression, declared model)")
+    ax.axvline(0.0, color="k", lw=0.5)
+    ax = axes[1]
+    v = np.array([r["relative_velocity_amplitude_m_s"] for r in describing]) * 1e3
+    dc = np.array([r["c_eq_measured_n_s_per_m"] - r["c_eq_model_n_s_per_m"] for r in describing]) * 1e-3
+    dk = np.array([r["k_eq_measured_n_per_m"] - r["k_eq_model_n_per_m"] for r in describing]) * 1e-3
+    ax.plot(v, dc, "o", label="Delta C_eq (N s/mm)")
+    ax.plot(v, dk / 100.0, "x", label="Delta K_eq / 100 (N/mm)")
+    for r, vi, ci in zip(describing, v, dc):
+        ax.annotate(f"{r['frequency_hz']:g} Hz", (vi, ci), fontsize=7)
+    ax.set_xlabel("relative velocity amplitude (mm/s)")
+    ax.set_ylabel("measured minus declared model")
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.legend(fontsize=8)
+    ax.set_title("describing functions", fontsize=9)
+    ax = axes[2]
+    f = np.asarray(phase["frequency_hz"])
+    ax.plot(f, np.degrees(phase["phase_error_rad"]), "o", label="model minus measured")
+    ff = np.linspace(0, f.max() * 1.05, 50)
+    ax.plot(ff, np.degrees(2 * math.pi * ff * phase["fit"]["delay_s"] + phase["fit"]["intercept_rad"]), "-",
+            label=f"line: delay {phase['fit']['delay_s'] * 1e3:.3g} ms (R^2 {phase['fit']['r2']:.2f})")
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("first-harmonic phase error (deg)")
+    ax.legend(fontsize=8)
+    ax.set_title("cross-channel delay", fontsize=9)
+    for a in axes:
+        a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_restoring_force(path, surface_before, surface_after, files):
+    """Masri-Caughey restoring-force surface: measured m a against (z, dz/dt), with models."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
+    z, zd, measured, model_before = surface_before
+    _, _, _, model_after = surface_after
+    ax = axes[0]
+    sc = None
+    for i in range(z.shape[0]):
+        sc = ax.scatter(z[i] * 1e3, measured[i], c=zd[i] * 1e3, s=3, cmap="coolwarm")
+        ax.plot(z[i] * 1e3, model_after[i], "k-", lw=0.5)
+    if sc is not None:
+        fig.colorbar(sc, ax=ax, label="dz/dt (mm/s)")
+    ax.set_xlabel("relative compression z = D - mean D (mm)")
+    ax.set_ylabel("restoring force m a (N)")
+    ax.set_title("measured (dots, colour = velocity) and calibrated model (lines)", fontsize=9)
+    ax = axes[1]
+    for i in range(z.shape[0]):
+        ax.plot(zd[i] * 1e3, measured[i] - model_before[i], ".", ms=2, label=files[i])
+    ax.set_xlabel("relative velocity dz/dt (mm/s)")
+    ax.set_ylabel("residual force, measured - declared model (N)")
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.legend(fontsize=6, markerscale=4, ncol=2)
+    ax.set_title("residual against velocity: its shape names the damping law", fontsize=9)
+    for a in axes:
+        a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_static(path, fit):
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    d = fit.deflection_m * 1e3
+    ax = axes[0]
+    for mask, label, mk in ((fit.loading, "loading", "o"), (~fit.loading, "unloading", "s")):
+        ax.plot(d[mask], fit.force_n[mask], mk, mfc="none", color="k", label=f"measured, {label}")
+    grid = np.linspace(d.min(), d.max(), 300) * 1e-3
+    for state, label, color in ((fit.baseline, "declared stack (zero fitted)", "tab:red"),
+                                (fit.final, "fitted model", "tab:blue")):
+        for load, ls in ((True, "-"), (False, "--")):
+            ax.plot(grid * 1e3, state.force_n(grid, np.full(grid.size, load)), ls, color=color,
+                    label=f"{label}, {'loading' if load else 'unloading'}")
+    ax.set_xlabel("deflection (mm, rig zero)")
+    ax.set_ylabel("force (N)")
+    ax.legend(fontsize=7)
+    ax = axes[1]
+    ax.plot(d, fit.residual_n(fit.baseline), "o-", color="tab:red", label="declared stack")
+    ax.plot(d, fit.residual_n(), "o-", color="tab:blue", label="fitted model")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("deflection (mm)")
+    ax.set_ylabel("measured - model (N)")
+    ax.legend(fontsize=8)
+    for a in axes:
+        a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_waveforms(path, runs, before, after, scale, unit):
+    plt = _plt()
+    n = len(runs)
+    cols = min(3, n)
+    rows = int(math.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.6 * rows), squeeze=False)
+    for k, run in enumerate(runs):
+        ax = axes[k // cols][k % cols]
+        t = run.time_s
+        T = 1.0 / run.frequency_hz
+        sel = t >= t[-1] - 2.0 * T
+        y = run.mass * scale
+        b, a = before[k], after[k]
+        if run.quantity == "displacement":
+            y, b, a = y - y.mean(), b - b.mean(), a - a.mean()
+        ax.plot(t[sel] - t[sel][0], y[sel], "k.", ms=2, label="measured")
+        ax.plot(t[sel] - t[sel][0], b[sel], "-", color="tab:red", lw=1, label="before")
+        ax.plot(t[sel] - t[sel][0], a[sel], "-", color="tab:blue", lw=1, label="after")
+        ax.set_title(f"{run.file} ({run.frequency_hz:g} Hz)", fontsize=8)
+        ax.set_xlabel("time in the last two periods (s)", fontsize=7)
+        ax.set_ylabel(unit, fontsize=7)
+        ax.tick_params(labelsize=7)
+        if k == 0:
+            ax.legend(fontsize=7)
+    for k in range(n, rows * cols):
+        axes[k // cols][k % cols].axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,246 @@
+"""Tracing the residual: which physics is missing, on arrays (no simulation).
+
+Restoring-force surface (Masri & Caughey 1979, "A nonparametric identification technique
+for nonlinear dynamic problems", J. Appl. Mech. 46:433).  For the base-excited
+single-degree-of-freedom rig, x upward, compression D = x_b - x:
+
+    m (a_mass + g) = F(D, dD/dt)                                  (1)
+
+so the measured mass acceleration, times the mass, *is* the force the stack and dampers
+exert, as a function of the relative state (z = D - mean D, dz/dt) that both measured
+channels give.  Each run's steady state is periodic at f: both channels are replaced by
+their harmonic fits (signals.Periodic; integration is then exact, without drift), and
+the relation (1) is sampled on one period.
+
+* ``EquationError``: the residual force e = m (a + g) - F_model(D, dz/dt) on that grid,
+  divided by m and by the run's RMS mass acceleration (so every run weighs alike), for
+  any ModelSpec.  The mean compression of each run is the model's own: the mean of (1)
+  over a period, mean F_model = m g (a periodic steady state has no mean acceleration).
+  A sensor delay tau (mass channel late) is applied exactly in the harmonic domain:
+  a_true(t) = a_measured(t + tau).
+* ``signature_regression``: the residual of a model regressed on each candidate effect's
+  signature (the change of the residual per unit of the effect's parameter, e.g.
+  tanh(dz/dt / v_s) for Coulomb friction, F_spring tanh(...) for edge friction,
+  |dz/dt| dz/dt for quadratic damping, the jerk for a delay); gives the coefficient, the
+  share of the residual it explains, and the share on held-out runs.
+* ``describing_functions``: equivalent stiffness and damping of the first harmonic,
+  K_eq + i w C_eq = F_1 / Z_1, measured and modelled, per run, against frequency and
+  relative amplitude: viscous error -> constant Delta C_eq; Coulomb or edge friction ->
+  Delta C_eq ~ 4 F_c / (pi w |Z|); quadratic -> Delta C_eq ~ 8 c2 w |Z| / (3 pi)
+  (equivalent linearisation, e.g. Worden & Tomlinson 2001, "Nonlinearity in Structural
+  Dynamics", ch. 2).
+* ``phase_delay``: the cross-channel delay from the phase error of the first harmonic
+  against frequency, Delta phi = 2 pi f tau + const (least squares).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from qzs_drake.analyses.calibration.model import ModelSpec
+from qzs_drake.analyses.calibration.signals import Periodic
+
+GRID_POINTS = 256
+
+
+@dataclass(frozen=True)
+class Cycle:
+    """One run's periodic part: harmonic fits of the two measured channels (SI)."""
+
+    file: str
+    frequency_hz: float
+    quantity: str  # "acceleration" (fits of accelerations) | "displacement" (of displacements)
+    base: Periodic
+    mass: Periodic
+
+    def relative_state(self, delay_s: float = 0.0, n_points: int = GRID_POINTS):
+        """(z m, dz/dt m/s, mass acceleration m/s^2) on one period, the mass channel advanced by delay_s."""
+        t = np.arange(n_points) / (n_points * self.frequency_hz)
+        base = self.base.significant()
+        mass = self.mass.significant()
+        mass = mass.shifted(delay_s) if delay_s else mass
+        if self.quantity == "acceleration":
+            rel = (base - mass).derivative(-2)
+            acc = mass.without_mean()  # AC-coupled: no mean
+        else:
+            rel = (base - mass).without_mean()
+            acc = mass.derivative(2)
+        return rel(t), rel(t, 1), acc(t)
+
+
+def cycles_from_inputs(run_inputs) -> list:
+    return [Cycle(ri.file, ri.frequency_hz, ri.quantity, ri.base, ri.mass) for ri in run_inputs]
+
+
+class EquationError:
+    """Equation error (restoring-force residual) of models on a set of run cycles."""
+
+    def __init__(self, cycles, n_points: int = GRID_POINTS):
+        self.cycles = list(cycles)
+        self.n_points = n_points
+        self._states = {}
+
+    def states(self, delay_s: float):
+        key = round(float(delay_s), 12)
+        if key not in self._states:
+            if len(self._states) > 64:
+                self._states.clear()
+            z, zd, a = zip(*(c.relative_state(delay_s, self.n_points) for c in self.cycles))
+            self._states[key] = (np.array(z), np.array(zd), np.array(a))
+        return self._states[key]
+
+    def mean_deflection_m(self, spec: ModelSpec, z, zdot) -> np.ndarray:
+        """Per run, the mean compression D0 with mean_t F_model(D0 + z, dz/dt) = m g (Newton).
+
+        The slope is the mean spring stiffness (the dampers' dependence on D, through the
+        edge friction's F_spring, is left out of the slope: Newton still converges).
+        """
+        load = spec.mass_kg * spec.gravity_m_s2
+        D0 = np.full(z.shape[0], spec.static_deflection_m())
+        tol = 1e-12 + 1e-10 * abs(float(D0[0]))
+        for _ in range(40):
+            D = D0[:, None] + z
+            F, k = spec.spring_force_n(D, with_stiffness=True)
+            total = F + spec.damping_force_n(D, zdot, F)
+            slope = np.maximum(k.mean(axis=1), 1e-3)
+            step = np.clip((total.mean(axis=1) - load) / slope, -2e-4, 2e-4)
+            D0 = D0 - step
+            if np.max(np.abs(step)) < tol:
+                break
+        return D0
+
+    @staticmethod
+    def _total_force(spec, D, zdot):
+        F = spec.spring_force_n(D)
+        return F + spec.damping_force_n(D, zdot, F)
+
+    def residual_force(self, spec: ModelSpec):
+        """(e in N (runs x points), z, dz/dt, measured restoring force m(a+g) - m g in N)."""
+        z, zd, a = self.states(spec.delay_s)
+        D0 = self.mean_deflection_m(spec, z, zd)
+        model = self._total_force(spec, D0[:, None] + z, zd) - spec.mass_kg * spec.gravity_m_s2
+        measured = spec.mass_kg * a
+        return measured - model, z, zd, measured
+
+    def residuals(self, spec: ModelSpec, runs=None) -> np.ndarray:
+        """Normalised residual (runs x points): e / (m rms(a_measured)) per run."""
+        e, _, _, measured = self.residual_force(spec)
+        scale = np.sqrt(np.mean(measured ** 2, axis=1))[:, None]
+        r = e / scale
+        return r if runs is None else r[list(runs)]
+
+    def cost(self, spec: ModelSpec, runs=None) -> float:
+        """Mean over runs of the mean squared normalised residual."""
+        return float(np.mean(self.residuals(spec, runs) ** 2))
+
+
+# ------------------------------------------------------------ signatures
+def signature_regression(ee: EquationError, spec: ModelSpec, candidates, folds=2) -> list:
+    """Regress the residual of ``spec`` on each candidate's signature.
+
+    ``candidates``: objects with ``name`` and ``signature_spec(spec, step)`` -> (spec
+    with the candidate's parameter moved by one finite step, step size in report units)
+    (selection.Candidate).  For each: the least-squares coefficient (report units, a
+    first-order estimate of the parameter change), the share of the residual sum of
+    squares it removes on all runs, and on held-out runs (fit on the other folds).
+    """
+    r0 = ee.residuals(spec)
+    n_runs = r0.shape[0]
+    fold_of = np.arange(n_runs) % folds
+    out = []
+    for cand in candidates:
+        moved, step = cand.signature_spec(spec)
+        if moved is None:
+            continue
+        sig = (ee.residuals(moved) - r0) / step  # d residual / d parameter
+        coef = -float(np.sum(sig * r0) / max(np.sum(sig * sig), 1e-300))
+        total = float(np.sum(r0 ** 2))
+        share = 1.0 - float(np.sum((r0 + coef * sig) ** 2)) / total
+        held_gain, held_total = 0.0, 0.0
+        for k in range(folds):
+            train, test = fold_of != k, fold_of == k
+            if not train.any() or not test.any():
+                continue
+            ck = -float(np.sum(sig[train] * r0[train]) / max(np.sum(sig[train] ** 2), 1e-300))
+            held_total += float(np.sum(r0[test] ** 2))
+            held_gain += float(np.sum(r0[test] ** 2) - np.sum((r0[test] + ck * sig[test]) ** 2))
+        out.append({"candidate": cand.name, "coefficient": coef, "residual_share": share,
+                    "held_out_share": held_gain / held_total if held_total else 0.0,
+                    "signature": sig})
+    out.sort(key=lambda d: -d["held_out_share"])
+    return out
+
+
+# -------------------------------------------------------- describing functions
+def describing_functions(ee: EquationError, spec: ModelSpec) -> list:
+    """Per run: first-harmonic equivalent stiffness (N/m) and damping (N s/m), measured and model.
+
+    K_eq + i w C_eq = R_1 / Z_1, with R_1, Z_1 the first-harmonic complex amplitudes of
+    the restoring force (model: F_model - m g; measured: m a) and of z (compression).
+    """
+    e, z, zd, measured = ee.residual_force(spec)
+    model = measured - e
+    n = z.shape[1]
+    basis = np.exp(-2j * math.pi * np.arange(n) / n)
+    out = []
+    for i, c in enumerate(ee.cycles):
+        w = 2.0 * math.pi * c.frequency_hz
+        Z1 = 2.0 * np.mean(z[i] * basis)
+        rows = {}
+        for label, force in (("measured", measured[i]), ("model", model[i])):
+            R1 = 2.0 * np.mean(force * basis)
+            H = R1 / Z1  # force on the mass per unit compression: K_eq + i w C_eq
+            rows[label] = (float(H.real), float(H.imag / w))
+        out.append({"file": c.file, "frequency_hz": c.frequency_hz,
+                    "relative_amplitude_m": float(abs(Z1)),
+                    "relative_velocity_amplitude_m_s": float(abs(Z1) * w),
+                    "k_eq_measured_n_per_m": rows["measured"][0], "c_eq_measured_n_s_per_m": rows["measured"][1],
+                    "k_eq_model_n_per_m": rows["model"][0], "c_eq_model_n_s_per_m": rows["model"][1]})
+    return out
+
+
+def damping_law_fit(rows) -> dict:
+    """Which law explains Delta C_eq (measured - model) across runs: shares of variance.
+
+    Regressors (equivalent linearisation): constant (viscous), 1/(w|Z|) (Coulomb/edge
+    friction, coefficient 4 F_c / pi), w|Z| (quadratic, coefficient 8 c2 / (3 pi)).
+    Returns each single-regressor fit's coefficient and R^2.
+    """
+    dc = np.array([r["c_eq_measured_n_s_per_m"] - r["c_eq_model_n_s_per_m"] for r in rows])
+    v = np.array([r["relative_velocity_amplitude_m_s"] for r in rows])
+    laws = {"viscous": np.ones_like(v), "friction": 1.0 / v, "quadratic": v}
+    out = {}
+    ss = float(np.sum(dc ** 2))
+    for name, x in laws.items():
+        coef = float(x @ dc / (x @ x))
+        r2 = 1.0 - float(np.sum((dc - coef * x) ** 2)) / ss if ss > 0 else 0.0
+        out[name] = {"coefficient": coef, "r2": r2}
+    out["implied"] = {"c_n_s_per_m": out["viscous"]["coefficient"],
+                      "friction_force_n": out["friction"]["coefficient"] * math.pi / 4.0,
+                      "c2_n_s2_per_m2": out["quadratic"]["coefficient"] * 3.0 * math.pi / 8.0}
+    return out
+
+
+# -------------------------------------------------------------- delay
+def phase_delay(frequencies_hz, phase_error_rad, weights=None) -> dict:
+    """Least squares of Delta phi_model-minus-measured = 2 pi f tau + b over runs.
+
+    A mass channel that lags by tau makes the measured phase later by 2 pi f tau, so the
+    model leads: Delta phi = +2 pi f tau.  Returns tau (s), b (rad) and the R^2 of the
+    line.  (The intercept absorbs a frequency-independent phase error; a damping error
+    adds a curved, resonance-shaped error instead of a line.)
+    """
+    f = np.asarray(frequencies_hz, dtype=float)
+    p = np.unwrap(np.asarray(phase_error_rad, dtype=float))
+    p = (p + math.pi) % (2 * math.pi) - math.pi
+    w = np.ones_like(f) if weights is None else np.asarray(weights, dtype=float)
+    A = np.column_stack([2 * math.pi * f, np.ones_like(f)])
+    sw = np.sqrt(w)
+    coef, *_ = np.linalg.lstsq(A * sw[:, None], p * sw, rcond=None)
+    fit = A @ coef
+    ss = float(np.sum(w * (p - np.average(p, weights=w)) ** 2))
+    r2 = 1.0 - float(np.sum(w * (p - fit) ** 2)) / ss if ss > 0 else 0.0
+    return {"delay_s": float(coef[0]), "intercept_rad": float(coef[1]), "r2": r2}

@@ -1,0 +1,305 @@
+"""Choosing effects from the vocabulary, with a test against the noise level.
+
+Forward selection, one candidate at a time (effects.candidates_for):
+
+1. Rank (cheap, arrays only).  For every candidate not yet in the model, its parameter
+   is fitted to the restoring-force equation error (residuals.EquationError): a grid
+   scan over a plausible range (the landscape can have several valleys), then a local
+   least-squares fit.  Held-out runs decide the ranking: the parameter is fitted on
+   half of the runs (alternate runs) and the drop of the equation error is measured on
+   the other half, both ways.  A candidate whose held-out share (the fraction of the
+   held-out residual it removes) is below ``MIN_HELD_OUT_SHARE`` is not pursued.
+
+2. Decide (with the simulation).  The best candidate (and the runner-up, when its
+   held-out share is within 10 % of the best: effects that look alike in the
+   equation error, e.g. Coulomb and edge friction at one load) is added to the Drake
+   model and all parameters chosen so far are refit by output error (refit.OutputError).
+   The gain is Delta S, the drop of the noise-normalised output error.  It is added
+   only if
+
+       Delta S > max(p ln N, KAPPA N)
+
+   where N is the number of samples and p the number of new parameters: the first term
+   is the Bayesian information criterion with the noise variance known (Schwarz 1978),
+   the second says that the gain must be more than KAPPA = 1 % of the noise's own sum of
+   squares -- an effect that changes the misfit by less is within the noise, whatever its
+   statistical significance.  Otherwise it is not added, and the report says so with
+   the numbers.  When two contenders' S differ by less than that threshold the data
+   cannot tell them apart; the better is taken and the ambiguity reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from qzs_drake.analyses.calibration.model import ModelSpec
+
+MIN_HELD_OUT_SHARE = 0.05
+REFIT_WINDOW_S = 1.0  # refit iterations score each record's last second (at least 4 periods) ...
+REFIT_RUN_IN_S = 0.5  # ... after this run-in; the decision is made on the whole records
+RUNNER_UP_RATIO = 0.9
+KAPPA = 0.01
+SCAN_POINTS = 25
+MAX_ROUNDS = 4
+
+
+def gain_threshold(n_samples: int, n_new_params: int) -> float:
+    """max(p ln N, KAPPA N): the smallest output-error gain that is not within the noise."""
+    return max(n_new_params * math.log(max(n_samples, 2)), KAPPA * n_samples)
+
+
+# ------------------------------------------------------------ equation error
+def _apply(params, spec, x):
+    for p, v in zip(params, x):
+        spec = p.set(spec, float(v))
+    return spec
+
+
+def ee_fit(ee, spec: ModelSpec, params, runs=None, scan: bool = True):
+    """Fit ``params`` (effects.Param) to the equation error on ``runs``; (spec, cost).
+
+    The first parameter is scanned on a grid over its ``scan`` range (if any) first.
+    """
+    params = list(params)
+    x0 = np.array([p.get(spec) for p in params], dtype=float)
+    if scan and params[0].scan:
+        x0[0] = _scan_start(ee, spec, params, x0, runs)
+    lo = np.array([p.lower for p in params])
+    hi = np.array([p.upper for p in params])
+    x0 = np.clip(x0, lo, hi)
+    scale = np.array([p.step for p in params]) * 10.0
+
+    def fun(x):
+        try:
+            r = ee.residuals(_apply(params, spec, x), runs).ravel()
+        except (ValueError, RuntimeError, FloatingPointError):
+            return np.full(ee_size(ee, runs), 1e3)
+        return np.where(np.isfinite(r), r, 1e3)
+
+    # bounds strictly containing x0 (least_squares needs lo < x0 < hi)
+    lo_b = np.where(np.isfinite(lo), np.minimum(lo, x0 - 1e-12), -np.inf)
+    hi_b = np.where(np.isfinite(hi), np.maximum(hi, x0 + 1e-12), np.inf)
+    res = least_squares(fun, x0, bounds=(lo_b, hi_b), x_scale=scale, diff_step=None, max_nfev=20,
+                        method="trf", xtol=1e-6, ftol=1e-8)
+    fitted = _apply(params, spec, res.x)
+    return fitted, ee.cost(fitted, runs)
+
+
+def scan_grid(lo: float, hi: float, n: int = SCAN_POINTS) -> np.ndarray:
+    """Linear grid over [lo, hi]; from zero, zero and a geometric grid (small values matter too)."""
+    if lo == 0.0 and hi > 0.0:
+        return np.concatenate([[0.0], np.geomspace(hi * 1e-3, hi, n - 1)])
+    return np.linspace(lo, hi, n)
+
+
+def _scan_start(ee, spec, params, x0, runs) -> float:
+    """Best start for the first parameter: grid scan, plus the linearised (signature) estimate."""
+    p = params[0]
+
+    def cost_at(v):
+        x = x0.copy()
+        x[0] = v
+        try:
+            c = ee.cost(_apply(params, spec, x), runs)
+        except (ValueError, RuntimeError, FloatingPointError):
+            return math.inf
+        return c if math.isfinite(c) else math.inf
+
+    trial = list(scan_grid(*p.scan)) + [x0[0]]
+    try:
+        step = p.step if x0[0] + p.step <= p.upper else -p.step
+        r0 = ee.residuals(_apply(params, spec, x0), runs)
+        x1 = x0.copy()
+        x1[0] += step
+        sig = (ee.residuals(_apply(params, spec, x1), runs) - r0) / step
+        trial.append(float(np.clip(x0[0] - np.sum(sig * r0) / max(np.sum(sig * sig), 1e-300), p.lower, p.upper)))
+    except (ValueError, RuntimeError, FloatingPointError):
+        pass
+    costs = [cost_at(v) for v in trial]
+    best = trial[int(np.argmin(costs))]
+    if best == p.lower == 0.0:
+        best = scan_grid(*p.scan)[1]  # start just inside a bound at zero (the fit can come back)
+    return best
+
+
+def ee_size(ee, runs) -> int:
+    n = len(ee.cycles) if runs is None else len(list(runs))
+    return n * ee.n_points
+
+
+def held_out_share(ee, spec: ModelSpec, params, folds: int = 2, start_spec: ModelSpec | None = None) -> float:
+    """Share of the held-out equation error a parameter removes (fit on the other folds).
+
+    ``start_spec``: where each fold's local fit starts (e.g. the all-runs fit, so that the
+    folds need no grid scan of their own).
+    """
+    n = len(ee.cycles)
+    base = spec if start_spec is None else start_spec
+    if n < 2:
+        return 1.0 - ee.cost(ee_fit(ee, base, params, scan=start_spec is None)[0]) / ee.cost(spec)
+    folds = min(folds, n)
+    fold_of = np.arange(n) % folds
+    before, after = 0.0, 0.0
+    for k in range(folds):
+        train = [i for i in range(n) if fold_of[i] != k]
+        test = [i for i in range(n) if fold_of[i] == k]
+        fitted, _ = ee_fit(ee, base, params, runs=train, scan=start_spec is None)
+        before += ee.cost(spec, test) * len(test)
+        after += ee.cost(fitted, test) * len(test)
+    return 1.0 - after / before if before > 0 else 0.0
+
+
+def refit_and_score(oe, oe_fast, spec, params, start=None, progress=None):
+    """Refit ``params`` on the windowed objective, then score the result on whole records.
+
+    Returns the RefitResult with ``S`` and ``predictions`` replaced by the whole-record ones.
+    """
+    res = oe_fast.refit(spec, params, start=start, progress=progress)
+    (S, preds), = oe.evaluate([res.spec])
+    res.S, res.predictions = S, preds
+    return res
+
+
+# -------------------------------------------------------------- decisions
+@dataclass
+class Decision:
+    """What happened to one candidate."""
+
+    candidate: object  # effects.Candidate
+    held_out_share: float | None = None
+    ee_values: list | None = None
+    tested: bool = False
+    accepted: bool = False
+    S_before: float | None = None
+    S_after: float | None = None
+    threshold: float | None = None
+    values: list | None = None
+    std_errors: list | None = None
+    note: str = ""
+
+    @property
+    def gain(self):
+        if self.S_before is None or self.S_after is None:
+            return None
+        return self.S_before - self.S_after
+
+    def as_dict(self) -> dict:
+        c = self.candidate
+        d = {"candidate": c.name, "kind": c.kind, "accepted": self.accepted,
+             "equation_error_held_out_share": _round(self.held_out_share),
+             "tested_in_simulation": self.tested}
+        if self.tested:
+            d.update({"output_error_before": _round(self.S_before), "output_error_after": _round(self.S_after),
+                      "gain": _round(self.gain), "threshold": _round(self.threshold)})
+            d["parameters"] = {p.key: v for p, v in zip(c.params, self.values)}
+            d["standard_errors"] = {p.key: v for p, v in zip(c.params, self.std_errors)}
+        elif self.ee_values is not None:
+            d["equation_error_estimate"] = {p.key: v for p, v in zip(c.params, self.ee_values)}
+        if self.note:
+            d["note"] = self.note
+        return d
+
+
+def _round(v, digits=6):
+    if v is None:
+        return None
+    return float(f"{v:.{digits}g}")
+
+
+@dataclass
+class SelectionResult:
+    spec: ModelSpec
+    S: float
+    predictions: list
+    accepted: list = field(default_factory=list)  # Decisions, in order of acceptance
+    decisions: list = field(default_factory=list)  # every candidate's Decision
+    simulations: int = 0
+
+
+def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predictions_start,
+                      fixed_params=(), progress=print, max_rounds: int = MAX_ROUNDS) -> SelectionResult:
+    """Add candidates one at a time while the simulation's gain exceeds the noise threshold.
+
+    ``fixed_params``: parameters already in the model (e.g. from a static test) that are
+    refit together with every new one.
+    """
+    remaining = list(candidates)
+    accepted = []
+    decisions = {c.name: Decision(c) for c in remaining}
+    S_cur, preds_cur = S_start, predictions_start
+    params_in_model = list(fixed_params)
+    N = oe.n_samples
+    sims0 = oe.predictor.simulations
+    oe_fast = oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S)
+    for _ in range(max_rounds):
+        if not remaining:
+            break
+        ranked = []
+        for cand in remaining:
+            fitted, _ = ee_fit(ee, spec, cand.params)
+            share = held_out_share(ee, spec, cand.params, start_spec=fitted)
+            dec = decisions[cand.name]
+            dec.held_out_share = share
+            dec.ee_values = [p.get(fitted) for p in cand.params]
+            ranked.append((share, cand, fitted))
+            progress(f"  equation error, {cand.name:22s}: held-out share {share:+.3f}, estimate "
+                     + ", ".join(f"{p.key} = {v:.5g}" for p, v in zip(cand.params, dec.ee_values)))
+        ranked.sort(key=lambda r: -r[0])
+        best_share = ranked[0][0]
+        if best_share < MIN_HELD_OUT_SHARE:
+            progress(f"  no candidate removes {MIN_HELD_OUT_SHARE:.0%} of the held-out equation error: stop")
+            break
+        contenders = [ranked[0]] + [r for r in ranked[1:2] if r[0] >= RUNNER_UP_RATIO * best_share]
+        results = []
+        for share, cand, fitted in contenders:
+            params = params_in_model + list(cand.params)
+            start = [p.get(fitted) for p in params]
+            progress(f"  simulation refit with {cand.name} ({', '.join(p.key for p in params)})")
+            res = refit_and_score(oe, oe_fast, spec, params, start, progress)
+            dec = decisions[cand.name]
+            dec.tested = True
+            dec.S_before, dec.S_after = S_cur, res.S
+            dec.threshold = gain_threshold(N, len(cand.params))
+            dec.values = res.values[len(params_in_model):]
+            dec.std_errors = res.std_errors[len(params_in_model):]
+            results.append((res, cand))
+            progress(f"  {cand.name}: S {S_cur:.6g} -> {res.S:.6g} (gain {S_cur - res.S:.6g}, threshold "
+                     f"{dec.threshold:.6g}; N = {N})")
+        results.sort(key=lambda rc: rc[0].S)
+        best_res, best_cand = results[0]
+        dec = decisions[best_cand.name]
+        if dec.gain is not None and dec.gain > dec.threshold:
+            dec.accepted = True
+            if len(results) > 1:
+                other_res, other = results[1]
+                if other_res.S - best_res.S < dec.threshold:
+                    dec.note = (f"{other.name} fits almost as well (S {other_res.S:.6g} against "
+                                f"{best_res.S:.6g}, a difference within the threshold {dec.threshold:.6g}): "
+                                "these data do not tell them apart")
+                    decisions[other.name].note = f"fits almost as well as {best_cand.name}; not added"
+                    remaining.remove(other)
+            accepted.append(dec)
+            remaining.remove(best_cand)
+            spec = best_res.spec
+            S_cur, preds_cur = best_res.S, best_res.predictions
+            params_in_model = params_in_model + list(best_cand.params)
+            # refit values of the parameters accepted earlier move with the new one
+            for earlier in accepted[:-1]:
+                earlier.values = [p.get(spec) for p in earlier.candidate.params]
+        else:
+            for res, cand in results:
+                d = decisions[cand.name]
+                d.note = (f"not added: its gain {d.gain:.6g} is within the noise (threshold {d.threshold:.6g} "
+                          f"= max(p ln N, {KAPPA:g} N), N = {N})")
+            break
+    for d in decisions.values():
+        if not d.tested and not d.note:
+            d.note = ("not added: removes only {:.1%} of the held-out equation error".format(d.held_out_share)
+                      if d.held_out_share is not None and d.held_out_share < MIN_HELD_OUT_SHARE
+                      else "not added: another candidate ranked higher and the selection stopped")
+    return SelectionResult(spec, S_cur, preds_cur, accepted, list(decisions.values()),
+                           oe.predictor.simulations - sims0)

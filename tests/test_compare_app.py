@@ -1,0 +1,88 @@
+"""``python -m qzs_drake.compare``: table, JSON shape, plots, flags, errors."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from qzs_drake.apps.compare import main, parse_road_key
+from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+
+SMALL = ["--n-frequencies", "5", "--f-min-hz", "0.5", "--f-max-hz", "3", "--amplitudes-mm", "5", "25",
+         "--roads", "band_1_3p5hz", "iso_C_25mps", "--road-length-m", "130", "--jobs", "2"]
+
+
+def test_small_run_writes_table_json_and_plots(tmp_path, capsys):
+    user = tmp_path / "softer.json"
+    data = json.loads(Path(load_quarter_car_parameters("dmax").source_path).read_text())
+    data["name"] = "softer"
+    data["suspension"]["damping_n_s_per_mm"] = 0.6
+    user.write_text(json.dumps(data))
+    out, js = tmp_path / "plots", tmp_path / "table.json"
+    assert main(["traditional", "dmax", str(user), *SMALL, "--out", str(out), "--json", str(js)]) == 0
+    captured = capsys.readouterr()
+    assert "traditional" in captured.out and "softer" in captured.out and "bump attenuation" in captured.out
+    assert "[" in captured.err and "done in" in captured.err  # progress lines
+    table = json.loads(js.read_text())
+    assert set(table["models"]) == {"traditional", "dmax", "softer"}
+    for name, m in table["models"].items():
+        assert isinstance(m["equilibrium_stiffness_n_per_mm"], float)
+        f = m["linear_frequencies_hz"]
+        assert len(f) == 2 and f == sorted(f)
+        assert set(m["resonance"]) == {"5", "25"}
+        for r in m["resonance"].values():
+            assert set(r) == {"frequency_hz", "peak", "direction"} and r["direction"] in ("up", "down")
+        assert set(m["road_attenuation"]) == {"band_1_3p5hz", "iso_C_25mps"}
+        assert isinstance(m["bump_attenuation"], float)
+        assert isinstance(m["returns_to_equilibrium_after_bump"], bool)
+        for key in ("comfort_wk_rms_m_s2", "suspension_travel_rms_mm", "tyre_load_rms_n"):
+            assert isinstance(m[key], float) and m[key] > 0
+    assert table["models"]["traditional"]["equilibrium_stiffness_n_per_mm"] == pytest.approx(14.2 * 0.74627 ** 2)
+    names = {p.name for p in out.glob("*.png")}
+    assert {"static_curves.png", "transmissibility_5mm.png", "transmissibility_25mm.png", "bump.png",
+            "road_band_1_3p5hz.png", "road_iso_C_25mps.png"} <= names
+
+
+def test_flags_pick_what_runs(tmp_path, capsys):
+    js = tmp_path / "t.json"
+    assert main(["dmax", "--no-sweep", "--no-roads", "--no-plots", "--json", str(js), "--quiet",
+                 "--out", str(tmp_path / "none")]) == 0
+    m = json.loads(js.read_text())["models"]["dmax"]
+    assert m["resonance"] == {} and m["road_attenuation"] == {} and m["comfort_wk_rms_m_s2"] is None
+    assert isinstance(m["returns_to_equilibrium_after_bump"], bool)
+    assert not (tmp_path / "none").exists()
+    assert capsys.readouterr().err == ""
+
+
+def test_unknown_model_lists_the_known_ones(capsys):
+    assert main(["traditional", "dmin", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "dmin" in err and "dmax" in err and "paper" in err and "traditional" in err
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--roads", "iso_E_0mps"], "speed must be > 0"),
+    (["--roads", "iso_Z_15mps"], "unknown road"),
+    (["--band-class", "Q"], "road_class"),
+    (["--amplitudes-mm", "-5"], "amplitudes-mm"),
+    (["--band-speed-mps", "0"], "band-speed-mps"),
+    (["--road-length-m", "50"], "road-length-m"),
+])
+def test_bad_flags_are_explained(args, match, capsys):
+    assert main(["dmax", *args]) == 2
+    assert match in capsys.readouterr().err
+
+
+def test_road_keys():
+    assert parse_road_key("iso_E_15mps") == {"kind": "iso", "road_class": "E", "speed_m_s": 15.0}
+    assert parse_road_key("iso_c_22p5mps")["speed_m_s"] == 22.5
+    assert parse_road_key("band_1_3p5hz") == {"kind": "band", "f_min_hz": 1.0, "f_max_hz": 3.5}
+
+
+def test_module_entry_point_help():
+    res = subprocess.run([sys.executable, "-m", "qzs_drake.compare", "--help"], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0
+    assert "--no-sweep" in res.stdout and "--json" in res.stdout and "traditional" in res.stdout

@@ -1,0 +1,147 @@
+"""Quarter-car parameter sets and suspension elements: shipped sets and their derivation,
+the motion-ratio convention, static curves, and errors that name the parameter."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from qzs_drake.analyses.ride_metrics import static_characteristics
+from qzs_drake.params.loading import ParameterError
+from qzs_drake.params.quarter_car_params import (load_quarter_car_parameters, shipped_quarter_car_sets,
+                                                 with_overrides)
+from qzs_drake.physics.oblique_spring import NoEquilibriumError, ObliqueSpringMechanism
+from qzs_drake.systems.suspension_elements import (LinearSuspension, MotionRatio, ObliqueSpringSuspension,
+                                                   suspension_from_params)
+
+
+def _element_force(element, d, d_dot):
+    ctx = element.CreateDefaultContext()
+    element.GetInputPort("suspension_motion").FixValue(ctx, [d, d_dot])
+    return element.GetOutputPort("force").Eval(ctx)[0], element.GetOutputPort("strut").Eval(ctx)
+
+
+def test_shipped_sets_and_their_documentation():
+    assert {"traditional", "dmax", "paper"} <= set(shipped_quarter_car_sets())
+    for name in ("traditional", "dmax", "paper"):
+        p = load_quarter_car_parameters(name)
+        assert p.derivation and p.citations and p.description
+        assert 0.1 <= p.unsprung_mass_kg / p.sprung_mass_kg <= 0.2  # digest: m_u/m_s 0.1-0.2
+        assert p.motion_ratio == pytest.approx(1 / 1.34, rel=1e-4)  # Table 3 K_pyld = 1.34
+        assert p.static_strut_load_n == pytest.approx(1.34 * 100 * 9.81, rel=1e-4)
+
+
+def test_table_4_traditional_and_tyre_ratio():
+    p = load_quarter_car_parameters("traditional")
+    assert p.suspension.stiffness_n_per_m == pytest.approx(14.2e3)
+    assert p.suspension.damping_n_s_per_m == pytest.approx(1312.0)
+    wheel_rate = p.motion_ratio ** 2 * p.suspension.stiffness_n_per_m
+    assert p.tyre_stiffness_n_per_m / wheel_rate == pytest.approx(10.0, rel=0.05)  # digest: k_t/k_s ~ 10
+    # seed Eqs. 22 and 24: c_opt = sqrt(m_s k / 2) at the wheel, c = c_opt / (dL/dz)^2 with dL/dz = 0.8
+    assert math.sqrt(100 * 14200 / 2) / 0.8 ** 2 == pytest.approx(1312.0, rel=0.01)
+    # same 92.5 mm static deflection (Table 4)
+    assert p.static_strut_load_n / p.suspension.stiffness_n_per_m * 1e3 == pytest.approx(92.5, abs=0.2)
+
+
+def test_paper_has_the_seed_minimum_stiffness_and_two_wells():
+    p = load_quarter_car_parameters("paper")
+    assert p.suspension.mechanism.minimum_stiffness_n_per_m * 1e-3 == pytest.approx(-4.42, abs=0.01)
+    eqs = p.suspension.mechanism.equilibria_for_load(p.static_strut_load_n)
+    assert [e.stable for e in eqs] == [True, False, True]
+
+
+def test_motion_ratio_convention():
+    mr = MotionRatio(0.75)
+    assert mr.strut_motion(0.02, 0.1) == pytest.approx((0.015, 0.075))
+    assert mr.wheel_force(100.0) == pytest.approx(75.0)  # virtual work: F_w dz = F_s dL
+    assert mr.wheel_rate(1000.0) == pytest.approx(562.5)
+    assert mr.wheel_damping(1000.0) == pytest.approx(562.5)  # seed Eq. 24
+    with pytest.raises(ParameterError, match="motion_ratio"):
+        MotionRatio(0.0)
+
+
+def test_linear_element_force_and_static_state():
+    el = LinearSuspension(14200.0, 1312.0, MotionRatio(0.74627), static_wheel_load_n=981.0)
+    f, strut = _element_force(el, 0.0, 0.0)
+    assert f == pytest.approx(981.0)
+    assert strut[0] == pytest.approx(981.0 / 0.74627 / 14200.0)
+    f2, _ = _element_force(el, 0.01, 0.2)
+    assert f2 - f == pytest.approx(0.74627 ** 2 * (14200.0 * 0.01 + 1312.0 * 0.2))
+
+
+def test_oblique_element_uses_the_exact_law():
+    p = load_quarter_car_parameters("dmax")
+    el = suspension_from_params(p)
+    assert isinstance(el, ObliqueSpringSuspension)
+    mech, mr = p.suspension.mechanism, p.motion_ratio
+    s0 = el.static_strut_compression_m()
+    assert mech.force_n(s0) == pytest.approx(p.static_strut_load_n, rel=1e-12)
+    for d, v in ((0.0, 0.0), (0.03, -0.1), (-0.05, 0.4)):
+        f, strut = _element_force(el, d, v)
+        assert f == pytest.approx(mr * (mech.force_n(s0 + mr * d) + 750.0 * mr * v), rel=1e-12)
+        assert strut[2] * mr == pytest.approx(f)
+    ad = el.ToAutoDiffXd()
+    assert ad.GetInputPort("suspension_motion").size() == 2
+
+
+def test_static_characteristics():
+    sc = static_characteristics(load_quarter_car_parameters("dmax"))
+    mid = len(sc.wheel_travel_m) // 2
+    assert sc.wheel_travel_m[mid] == pytest.approx(0.0, abs=1e-12)
+    assert sc.wheel_force_n[mid] == pytest.approx(981.0, rel=1e-9)
+    slope = np.gradient(sc.wheel_force_n, sc.wheel_travel_m)
+    assert slope[mid] == pytest.approx(sc.equilibrium_wheel_rate_n_per_m, rel=1e-3)
+    lo, hi = sc.qzs_band_wheel_travel_m
+    assert lo < 0 < hi
+    tr = static_characteristics(load_quarter_car_parameters("traditional"))
+    assert tr.qzs_band_wheel_travel_m is None
+    assert np.allclose(tr.wheel_rate_n_per_m, 14200.0 * 0.74627 ** 2)
+
+
+def _write(tmp_path, name, mutate):
+    data = json.loads(Path(load_quarter_car_parameters(name).source_path).read_text())
+    mutate(data)
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+@pytest.mark.parametrize("mutate, match", [
+    (lambda d: d.update(sprung_mass_kg=-100.0), "sprung_mass_kg"),
+    (lambda d: d["tyre"].update(stiffness_n_per_mm=0.0), "stiffness_n_per_mm"),
+    (lambda d: d["suspension"].update(oblique_free_length_mm=50.0), "oblique_free_length_mm"),
+    (lambda d: d["suspension"].update(damping_n_s_per_mm=-1.0), "damping_n_s_per_mm"),
+    (lambda d: d.update(motion_ratio=0.0), "motion_ratio"),
+    (lambda d: d.update(wheel_mass_kg=15.0), "unknown key"),
+    (lambda d: d["suspension"].update(type="air"), "suspension.type"),
+])
+def test_non_physical_parameter_sets_are_refused(tmp_path, mutate, match):
+    with pytest.raises(ParameterError, match=match):
+        load_quarter_car_parameters(_write(tmp_path, "dmax", mutate))
+
+
+def test_qzs_geometry_without_equilibrium_under_the_load(tmp_path):
+    path = _write(tmp_path, "dmax", lambda d: d["suspension"].update(vertical_preload_n=100.0))
+    with pytest.raises(ParameterError, match=r"vertical_preload_n.*no stable static equilibrium"):
+        load_quarter_car_parameters(path)
+    p = load_quarter_car_parameters("dmax")
+    with pytest.raises(ParameterError, match="vertical_preload_n"):
+        with_overrides(p, sprung_mass_kg=250.0)
+    with pytest.raises(NoEquilibriumError):
+        ObliqueSpringSuspension(p.suspension.mechanism, 750.0, 0.74627, static_wheel_load_n=3000.0)
+
+
+def test_unknown_set_lists_the_known_ones():
+    with pytest.raises(ParameterError, match=r"unknown parameter set 'dmin'.*dmax.*paper.*traditional"):
+        load_quarter_car_parameters("dmin")
+
+
+def test_user_file_and_overrides(tmp_path):
+    path = _write(tmp_path, "dmax", lambda d: d.update(name="stiffer", unsprung_mass_kg=20.0))
+    p = load_quarter_car_parameters(path)
+    assert p.name == "stiffer" and p.unsprung_mass_kg == 20.0
+    q = with_overrides(p, damping_n_s_per_m=600.0)
+    assert q.suspension.damping_n_s_per_m == 600.0 and p.suspension.damping_n_s_per_m == 750.0
+    assert isinstance(q.suspension.mechanism, ObliqueSpringMechanism)
