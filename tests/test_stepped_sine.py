@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
 from qzs_drake.analyses.stepped_sine import (DrakeHarmonicRig, SweepSettings, check_frequencies,

@@ -13,9 +13,12 @@ from qzs_drake.systems.base_excitation import SineBaseExcitation
 # Sweep defaults, measured with benchmarks/sweep_seed000.py (seed 000, 11.2 kg,
 # c 0.2 N s/mm, 0.5 mm pk-pk, 4:26:2 Hz).  Drake weighs each state's error against
 # max(|x_i|, 1), so for sub-millimetre motion the accuracy acts as an absolute tolerance
-# in m and m/s.
+# in m and m/s.  At 1e-6 with a 10 ms step cap the sweep's error against a tight
+# reference (scipy DOP853 rtol 1e-12, atol 1e-15) is 0.0002 dB first harmonic, 0.0017 dB
+# peak-to-peak: better than the scipy DOP853 rtol 1e-9 loop (0.0015 / 0.014 dB), in
+# 0.81 x its CPU time.  1e-7 costs about 30 % more evaluations for no useful gain.
 SWEEP_INTEGRATOR = "runge_kutta5"
-SWEEP_ACCURACY = 1e-7
+SWEEP_ACCURACY = 1e-6
 SWEEP_MAX_STEP_S = 1e-2
 
 

@@ -69,7 +69,7 @@ def static_characteristics(params, n_points: int = 321, travel_m: float | None =
     s0 = susp.static_strut_compression_m()
     s = s0 + mr * d
     strut_force = np.asarray(susp.strut_force_n(s), dtype=float)
-    strut_k = np.asarray(susp._spring_stiffness(s), dtype=float) * np.ones_like(s)
+    strut_k = np.asarray(susp.strut_stiffness_n_per_m(s), dtype=float) * np.ones_like(s)
     band, others, kmin = None, [], float(np.min(strut_k))
     if params.is_qzs:
         mech = params.suspension.mechanism
@@ -82,7 +82,7 @@ def static_characteristics(params, n_points: int = 321, travel_m: float | None =
         wheel_rate_n_per_m=mr * mr * strut_k, strut_compression_m=s, strut_force_n=strut_force,
         strut_stiffness_n_per_m=strut_k, static_strut_compression_m=s0,
         equilibrium_wheel_rate_n_per_m=susp.equilibrium_wheel_rate_n_per_m,
-        equilibrium_strut_stiffness_n_per_m=float(susp._spring_stiffness(s0)),
+        equilibrium_strut_stiffness_n_per_m=float(susp.strut_stiffness_n_per_m(s0)),
         minimum_strut_stiffness_n_per_m=kmin, qzs_band_wheel_travel_m=band,
         other_stable_equilibria_wheel_travel_m=list(others))
 

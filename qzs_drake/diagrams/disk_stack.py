@@ -84,13 +84,21 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
         name = _system_name(damper, used)
         used.add(name)
         builder.AddNamedSystem(name, damper)
-        builder.Connect(plant.GetOutputPort("stack_kinematics"), damper.GetInputPort("stack_kinematics"))
+        if damper.HasInputPort("base_motion") and damper.HasInputPort("mass_state"):
+            # C++ dampers (ViscousDamperCpp) read the motions directly
+            builder.Connect(plant.GetOutputPort("mass_state"), damper.GetInputPort("mass_state"))
+            if export_base_input:
+                builder.ConnectInput("base_motion", damper.GetInputPort("base_motion"))
+            else:
+                builder.Connect(source.GetOutputPort("base_motion"), damper.GetInputPort("base_motion"))
+        else:
+            builder.Connect(plant.GetOutputPort("stack_kinematics"), _port(damper, "input", "stack_kinematics"))
     if len(dampers) == 1:
-        builder.Connect(dampers[0].GetOutputPort("force"), plant.GetInputPort("external_force"))
+        builder.Connect(_port(dampers[0], "output", "force"), plant.GetInputPort("external_force"))
     elif len(dampers) > 1:
         adder = builder.AddNamedSystem("damping_sum", Adder(len(dampers), 1))
         for i, damper in enumerate(dampers):
-            builder.Connect(damper.GetOutputPort("force"), adder.get_input_port(i))
+            builder.Connect(_port(damper, "output", "force"), adder.get_input_port(i))
         builder.Connect(adder.get_output_port(), plant.GetInputPort("external_force"))
 
     loggers = {}
@@ -118,3 +126,14 @@ def _system_name(system, used) -> str:
     while candidate in used:
         candidate, k = f"{name}_{k}", k + 1
     return candidate
+
+
+def _port(system, kind, name):
+    """The named port, or the only one (e.g. a C++ MatrixGain used as a damper)."""
+    has = system.HasInputPort if kind == "input" else system.HasOutputPort
+    if has(name):
+        return system.GetInputPort(name) if kind == "input" else system.GetOutputPort(name)
+    count = system.num_input_ports() if kind == "input" else system.num_output_ports()
+    if count != 1:
+        raise ValueError(f"damper {system.get_name()!r}: needs an {kind} port named {name!r}")
+    return system.get_input_port(0) if kind == "input" else system.get_output_port(0)

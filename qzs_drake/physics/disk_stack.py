@@ -102,6 +102,8 @@ class DiskStack:
         # Scales for tolerances.
         self._h_max = max(d.cone_height_m for d in disks)
         self._force_scale = max(abs(d.force_n(d.cone_height_m)) for d in disks)
+        if len(disks) == 2:
+            self._two_coefficients = disks[0].polynomial_coefficients()[:3] + disks[1].polynomial_coefficients()[:3]
 
     def __len__(self):
         return len(self.disks)
@@ -147,8 +149,7 @@ class DiskStack:
 
     def _two_disk_cubic(self, D: float):
         """Coefficients of g(u) = P_top(D - u) - P_bottom(u), u the bottom deflection."""
-        a3, a2, a1, _ = self.disks[0].polynomial_coefficients()
-        b3, b2, b1, _ = self.disks[1].polynomial_coefficients()
+        a3, a2, a1, b3, b2, b1 = self._two_coefficients
         # (D-u)^3 = D^3 - 3D^2 u + 3 D u^2 - u^3 ; (D-u)^2 = D^2 - 2 D u + u^2
         return (-a3 - b3, 3.0 * a3 * D + a2 - b2, -3.0 * a3 * D * D - 2.0 * a2 * D - a1 - b1,
                 a3 * D ** 3 + a2 * D * D + a1 * D)
@@ -169,7 +170,24 @@ class DiskStack:
 
         Returns ``(roots, index, snapped)``; the bottom deflection is ``roots[index]``.
         """
-        roots = real_cubic_roots_closed_form(*self._two_disk_cubic(D))
+        c3, c2, c1, c0 = self._two_disk_cubic(D)
+        if previous_roots is not None and len(previous_roots) == 1:
+            # The common case, kept cheap (simulation hot path): still one root (negative
+            # discriminant), moved a little: Newton from the previous root.
+            disc = (18.0 * c3 * c2 * c1 * c0 - 4.0 * c2 ** 3 * c0 + c2 * c2 * c1 * c1
+                    - 4.0 * c3 * c1 ** 3 - 27.0 * c3 * c3 * c0 * c0)
+            if disc < 0.0:
+                x = previous_roots[0]
+                tol = 1e-12 * abs(x) + 1e-18
+                for _ in range(8):
+                    df = (3.0 * c3 * x + 2.0 * c2) * x + c1
+                    if df == 0.0:
+                        break
+                    step = (((c3 * x + c2) * x + c1) * x + c0) / df
+                    x -= step
+                    if abs(step) <= tol:
+                        return [x], 0, False
+        roots = real_cubic_roots_closed_form(c3, c2, c1, c0)
         snapped = False
         if previous_roots is None:
             if len(roots) == 1:
@@ -472,3 +490,4 @@ def _unique_states(states, length_scale):
                    < 1e-9 * length_scale for o in out):
             out.append(st)
     return out
+

@@ -74,7 +74,9 @@ def SineBaseExcitation_(T):
             w = 2.0 * math.pi * f
             arg = w * context.get_time() + phi
             s, c = self._sin(arg), self._cos(arg)
-            output.SetFromVector(np.array([A * s, A * w * c, -A * w * w * s]))
+            output.SetAtIndex(0, A * s)
+            output.SetAtIndex(1, A * w * c)
+            output.SetAtIndex(2, -A * w * w * s)
 
     return Impl
 

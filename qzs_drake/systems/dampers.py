@@ -142,9 +142,37 @@ def dampers_from_spec(damping, mass_kg: float, gravity_m_s2: float):
     if model == "none":
         return []
     if model == "viscous":
-        return [ViscousDamper(damping.c_n_s_per_m)]
+        return [ViscousDamperCpp(damping.c_n_s_per_m)]
     if model == "coulomb":
         return [CoulombDamper(friction_force, damping.velocity_scale_m_s)]
     if model == "viscous+coulomb":
         return [ViscousCoulombDamper(damping.c_n_s_per_m, friction_force, damping.velocity_scale_m_s)]
     raise ValueError(f"dampers_from_spec: unknown damping model {model!r}")
+
+
+def ViscousDamperCpp(c_n_s_per_m: float):
+    """The same law as ``ViscousDamper``, F = c (v_b - v) (N), built from C++ blocks.
+
+    A Drake Diagram of a Multiplexer and a MatrixGain, with input ports ``base_motion``
+    [x_b, v_b, a_b] and ``mass_state`` [x, v] and output ``force``: it reads the source's
+    and the plant's state outputs directly, so no Python callback runs for damping in the
+    simulation loop (measured: about a third of the cost of a derivative evaluation;
+    benchmarks/sweep_seed000.py).  Scalar-convertible (AutoDiffXd), so ``Linearize``
+    works.  ``build_disk_stack_diagram`` wires it; ``dampers_from_spec`` uses it for
+    "viscous".
+    """
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import MatrixGain, Multiplexer
+
+    check_bounds(c_n_s_per_m, "ViscousDamperCpp.c_n_s_per_m", low=0.0, low_inclusive=True)
+    builder = DiagramBuilder()
+    mux = builder.AddNamedSystem("relative_motion_inputs", Multiplexer([3, 2]))
+    gain = builder.AddNamedSystem("c_times_relative_velocity",
+                                  MatrixGain(np.array([[0.0, c_n_s_per_m, 0.0, 0.0, -c_n_s_per_m]])))
+    builder.Connect(mux.get_output_port(0), gain.get_input_port())
+    builder.ExportInput(mux.get_input_port(0), "base_motion")
+    builder.ExportInput(mux.get_input_port(1), "mass_state")
+    builder.ExportOutput(gain.get_output_port(), "force")
+    diagram = builder.Build()
+    diagram.set_name("viscous_damper")
+    return diagram

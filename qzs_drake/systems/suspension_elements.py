@@ -74,6 +74,10 @@ class _SuspensionMixin:
     def strut_force_n(self, strut_compression_m, strut_rate_m_s=0.0):
         return self._spring(strut_compression_m) + self.damping_n_s_per_m * strut_rate_m_s
 
+    def strut_stiffness_n_per_m(self, strut_compression_m):
+        """Tangent stiffness of the strut's spring (N/m) at a strut compression (m)."""
+        return self._spring_stiffness(strut_compression_m)
+
     def wheel_force_n(self, travel_m, travel_rate_m_s=0.0):
         """Suspension force at the wheel (N) for wheel travel d and rate from static (m, m/s)."""
         mr = self.motion_ratio.ratio

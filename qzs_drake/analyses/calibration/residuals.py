@@ -56,19 +56,41 @@ class Cycle:
     base: Periodic
     mass: Periodic
 
+    def __post_init__(self):
+        object.__setattr__(self, "_basis", {})
+
+    def _grid_basis(self, n_points: int, n_harmonics: int) -> np.ndarray:
+        key = (n_points, n_harmonics)
+        if key not in self._basis:
+            t = np.arange(n_points) / (n_points * self.frequency_hz)
+            k = np.arange(1, n_harmonics + 1)
+            self._basis[key] = np.exp(1j * np.outer(t, k * 2.0 * math.pi * self.frequency_hz))
+        return self._basis[key]
+
     def relative_state(self, delay_s: float = 0.0, n_points: int = GRID_POINTS):
-        """(z m, dz/dt m/s, mass acceleration m/s^2) on one period, the mass channel advanced by delay_s."""
-        t = np.arange(n_points) / (n_points * self.frequency_hz)
-        base = self.base.significant()
-        mass = self.mass.significant()
-        mass = mass.shifted(delay_s) if delay_s else mass
+        """(z m, dz/dt m/s, mass acceleration m/s^2) on one period, the mass channel advanced by delay_s.
+
+        Harmonics that are not significant (signals.Periodic.significant) are dropped first.
+        """
+        base = self.base.significant().coefficients
+        mass = self.mass.significant().coefficients
+        K = max(base.size, mass.size)
+        b = np.zeros(K, complex)
+        mc = np.zeros(K, complex)
+        b[:base.size] = base
+        mc[:mass.size] = mass
+        kw = np.arange(1, K + 1) * 2.0 * math.pi * self.frequency_hz
+        if delay_s:
+            mc = mc * np.exp(1j * kw * delay_s)
+        E = self._grid_basis(n_points, K)
         if self.quantity == "acceleration":
-            rel = (base - mass).derivative(-2)
-            acc = mass.without_mean()  # AC-coupled: no mean
+            z_c = (b - mc) / (1j * kw) ** 2
+            acc_c = mc  # AC-coupled: no mean
         else:
-            rel = (base - mass).without_mean()
-            acc = mass.derivative(2)
-        return rel(t), rel(t, 1), acc(t)
+            z_c = b - mc
+            acc_c = mc * (1j * kw) ** 2
+        M = E @ np.column_stack([z_c, z_c * (1j * kw), acc_c])
+        return M[:, 0].real, M[:, 1].real, M[:, 2].real
 
 
 def cycles_from_inputs(run_inputs) -> list:

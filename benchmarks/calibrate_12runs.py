@@ -1,0 +1,74 @@
+"""Benchmark: calibrate a 12-run, 2 kHz, 4 s-per-run measurement (issue 4, point 9).
+
+    python benchmarks/calibrate_12runs.py [--jobs N] [--keep DIR]
+
+The measurement is the seed-000 experiment's shape: a two-disk stack under 11 kg, runs at
+4:2:26 Hz (12 runs), 0.2 mm pk-pk, accelerometers at 2 kHz, 4 s records, with a static
+test.  The truth (tests/calibration_truth.py, independent of the model) has Coulomb
+friction (mu 0.01) that the declared model lacks, and the declared c is half the true
+one -- so the loop must refit c and add one effect.  Generating the data is not timed;
+the calibration is timed end to end as a user runs it (``python -m qzs_drake.calibrate``
+in a fresh process: imports, worker start-up, simulations, plots, files).
+Target: under 2 minutes on a 2-core machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+import calibration_truth as truth  # noqa: E402
+
+
+def benchmark_case():
+    base = truth._stack_case("benchmark_12runs", {"mu_coulomb": 0.01},
+                             declared_damping={"model": "viscous", "c_n_s_per_mm": truth.C_TRUE / 2},
+                             static_test=True)
+    rig = replace(base.rig, sample_rate_hz=2000.0, record_s=4.0, settle_s=3.0)
+    return replace(base, rig=rig, frequencies_hz=tuple(float(f) for f in range(4, 27, 2)))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--jobs", type=int, default=None)
+    p.add_argument("--keep", help="keep the measurement and the output in this folder")
+    args = p.parse_args(argv)
+    work = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="qzs-bench-"))
+    meas = work / "measurement"
+    out = work / "calibration"
+    t0 = time.perf_counter()
+    truth.write_measurement(benchmark_case(), meas)
+    print(f"generated {meas} in {time.perf_counter() - t0:.1f} s (not timed)")
+    cmd = [sys.executable, "-m", "qzs_drake.calibrate", str(meas), "--out", str(out)]
+    if args.jobs:
+        cmd += ["--jobs", str(args.jobs)]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"})
+    elapsed = time.perf_counter() - t0
+    if proc.returncode != 0:
+        print(proc.stderr[-4000:])
+        raise SystemExit(f"calibration failed with exit status {proc.returncode}")
+    report = json.loads((out / "report.json").read_text())
+    print(proc.stderr.splitlines()[-3] if proc.stderr else "")
+    print(f"calibration of 12 runs x 4 s at 2 kHz: {elapsed:.1f} s wall on {os.cpu_count()} core(s) "
+          f"({report['solver']['simulations']} simulations in {report['solver']['processes']} process(es))")
+    print(f"  error before {report['error_before']}")
+    print(f"  error after  {report['error_after']} (noise floor NRMSE {report['noise_floor']['waveform_nrmse']:.4g})")
+    print(f"  parameters refit {report['parameters_refit']}")
+    print(f"  effects added {[(e['effect'], e['parameters']) for e in report['effects_added']]}")
+    print(f"  target: < 120 s -> {'met' if elapsed < 120 else 'NOT met'}")
+    return 0 if elapsed < 120 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
