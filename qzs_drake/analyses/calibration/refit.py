@@ -11,8 +11,11 @@ harmonic fit, signals.fit_periodic):
 (displacements with their means removed, since the sensors have arbitrary offsets).
 A model that is right up to noise has S close to N = sum_r N_r, the number of samples.
 
-Minimisation: Levenberg-Marquardt (Marquardt 1963) with a forward-difference Jacobian;
-the p perturbed simulations of every run are one parallel batch (model.Predictor).  It
+Minimisation: Levenberg-Marquardt (Marquardt 1963) with a forward-difference Jacobian,
+updated along each step by Broyden's rank-one formula and recomputed only when a step
+fails (Madsen, Nielsen & Tingleff 2004, "Methods for non-linear least squares problems",
+sec. 3.4): an iteration costs one simulation per run instead of p + 1.  The p perturbed
+simulations of every run are one parallel batch (model.Predictor).  It
 stops when a step gains less than MIN_GAIN (S counts squared noise standard deviations,
 so smaller gains are within the noise, and near the simulation's own accuracy).
 Bounds are enforced by clipping.  Standard errors come from (J^T J)^-1 at the optimum
@@ -29,6 +32,7 @@ import numpy as np
 from qzs_drake.analyses.calibration.model import ModelSpec
 
 MIN_GAIN = 2.0  # S is a sum of squared noise sigmas: a gain of a few units is within the noise
+REL_GAIN = 1e-3  # ... and a gain of 0.1 % of S changes no decision (thresholds are >= 1 % of N <= S)
 
 
 @dataclass
@@ -90,6 +94,19 @@ class OutputError:
             i += y.size
         return out
 
+    def _jacobian(self, make, x, r, steps, hi):
+        """Forward differences, all p perturbed simulations of every run in one batch."""
+        xp, hs = [], []
+        for i in range(x.size):
+            h = max(0.01 * abs(x[i]), 0.1 * steps[i])
+            h = h if x[i] + h <= hi[i] else -h
+            v = x.copy()
+            v[i] += h
+            xp.append(v)
+            hs.append(h)
+        evals = self.evaluate([make(v) for v in xp])
+        return np.column_stack([(self.residual(p) - r) / h for (_, p), h in zip(evals, hs)])
+
     def evaluate(self, specs):
         """[(S, predictions)] for several specs, all simulations in one parallel batch."""
         n = len(self.runs)
@@ -125,49 +142,43 @@ class OutputError:
         converged = False
         J = None
         it = 0
+        fresh = False  # is J a finite-difference Jacobian at x (not a Broyden update)?
+        rejected_last = False
         for it in range(1, max_iterations + 1):
-            xp = []
-            hs = []
-            for i in range(len(params)):
-                h = max(0.01 * abs(x[i]), 0.1 * steps[i])
-                h = h if x[i] + h <= hi[i] else -h
-                v = x.copy()
-                v[i] += h
-                xp.append(v)
-                hs.append(h)
-            evals = self.evaluate([make(v) for v in xp])
-            J = np.column_stack([(self.residual(p) - r) / h for (_, p), h in zip(evals, hs)])
+            if J is None or not fresh and it > 1 and rejected_last:
+                J = self._jacobian(make, x, r, steps, hi)
+                fresh = True
             g = J.T @ r
             A = J.T @ J
-            improved = False
-            for _ in range(4):
-                D = np.diag(np.maximum(np.diag(A), 1e-12))
-                try:
-                    dx = -np.linalg.solve(A + lam * D, g)
-                except np.linalg.LinAlgError:
-                    lam *= 10.0
-                    continue
-                x_new = np.clip(x + dx, lo, hi)
-                (S_new, preds_new), = self.evaluate([make(x_new)])
-                if progress:
-                    progress(f"    LM iteration {it}: S {S_new:.6g} (was {S:.6g}), "
-                             + ", ".join(f"{p.key} = {v:.6g}" for p, v in zip(params, x_new)))
-                if S_new < S:
-                    improved = True
-                    gain = S - S_new
-                    x, S, preds = x_new, S_new, preds_new
-                    r = self.residual(preds)
-                    history.append(S)
-                    lam = max(lam / 10.0, 1e-7)
-                    # a gain below MIN_GAIN noise units (S counts squared noise sigmas) is nothing
-                    if gain < max(MIN_GAIN, 1e-5 * S):
-                        converged = True
-                    break
+            D = np.diag(np.maximum(np.diag(A), 1e-12))
+            try:
+                dx = -np.linalg.solve(A + lam * D, g)
+            except np.linalg.LinAlgError:
+                dx = -g / np.maximum(np.diag(D), 1e-12)
+            x_new = np.clip(x + dx, lo, hi)
+            (S_new, preds_new), = self.evaluate([make(x_new)])
+            if progress:
+                progress(f"    LM iteration {it}: S {S_new:.6g} (was {S:.6g}), "
+                         + ", ".join(f"{p.key} = {v:.6g}" for p, v in zip(params, x_new)))
+            r_new = self.residual(preds_new)
+            step = x_new - x
+            if step @ step > 0:  # Broyden's rank-one update of the Jacobian along the step taken
+                J = J + np.outer(r_new - r - J @ step, step) / (step @ step)
+                fresh = False
+            rejected_last = S_new >= S
+            if rejected_last:
                 lam *= 10.0
-            if not improved:
-                converged = True  # no step improves S: at a minimum (to the simulation's accuracy)
-                break
-            if converged:
+                if fresh or lam > 1e6:
+                    converged = True  # a fresh Jacobian and no step that improves S: a minimum
+                    break
+                continue
+            gain = S - S_new
+            x, S, preds, r = x_new, S_new, preds_new, r_new
+            history.append(S)
+            lam = max(lam / 10.0, 1e-7)
+            # a gain within the noise (S counts squared noise sigmas), or tiny against S, ends it
+            if gain < max(MIN_GAIN, REL_GAIN * S):
+                converged = True
                 break
         cov_diag = np.diag(np.linalg.pinv(J.T @ J)) if J is not None else np.full(len(params), np.nan)
         return RefitResult(make(x), [float(v) for v in x], [float(math.sqrt(max(c, 0.0))) for c in cov_diag],

@@ -39,8 +39,8 @@ from scipy.optimize import least_squares
 from qzs_drake.analyses.calibration.model import ModelSpec
 
 MIN_HELD_OUT_SHARE = 0.05
-REFIT_WINDOW_S = 1.0  # refit iterations score each record's last second (at least 4 periods) ...
-REFIT_RUN_IN_S = 0.5  # ... after this run-in; the decision is made on the whole records
+REFIT_WINDOW_S = 0.5  # refit iterations score each record's last 0.5 s (at least 4 periods) ...
+REFIT_RUN_IN_S = 0.3  # ... after this run-in; the decision is made on the whole records
 RUNNER_UP_RATIO = 0.9
 KAPPA = 0.01
 SCAN_POINTS = 25
@@ -240,8 +240,10 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
             break
         ranked = []
         for cand in remaining:
-            fitted, _ = ee_fit(ee, spec, cand.params)
-            share = held_out_share(ee, spec, cand.params, start_spec=fitted)
+            # the candidate's parameter first (it is scanned), then those already in the model
+            joint = list(cand.params) + params_in_model
+            fitted, _ = ee_fit(ee, spec, joint)
+            share = held_out_share(ee, spec, joint, start_spec=fitted)
             dec = decisions[cand.name]
             dec.held_out_share = share
             dec.ee_values = [p.get(fitted) for p in cand.params]
@@ -256,7 +258,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
         contenders = [ranked[0]] + [r for r in ranked[1:2] if r[0] >= RUNNER_UP_RATIO * best_share]
         results = []
         for share, cand, fitted in contenders:
-            params = params_in_model + list(cand.params)
+            params = list(cand.params) + params_in_model
             start = [p.get(fitted) for p in params]
             progress(f"  simulation refit with {cand.name} ({', '.join(p.key for p in params)})")
             res = refit_and_score(oe, oe_fast, spec, params, start, progress)
@@ -264,8 +266,8 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
             dec.tested = True
             dec.S_before, dec.S_after = S_cur, res.S
             dec.threshold = gain_threshold(N, len(cand.params))
-            dec.values = res.values[len(params_in_model):]
-            dec.std_errors = res.std_errors[len(params_in_model):]
+            dec.values = res.values[:len(cand.params)]
+            dec.std_errors = res.std_errors[:len(cand.params)]
             results.append((res, cand))
             progress(f"  {cand.name}: S {S_cur:.6g} -> {res.S:.6g} (gain {S_cur - res.S:.6g}, threshold "
                      f"{dec.threshold:.6g}; N = {N})")

@@ -1,0 +1,30 @@
+"""Build the seed-001 quarter-car diagrams and render them to SVG.
+
+    python diagrams/quarter_car_suspension.py [OUT_DIR]     (default: diagrams/)
+"""
+
+import sys
+from pathlib import Path
+
+from qzs_drake.diagrams.quarter_car import build_hub_driven_diagram, build_quarter_car_diagram
+from qzs_drake.diagrams.render import render_svg
+from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+from qzs_drake.physics.road_profiles import BumpRoad
+
+
+def main(out_dir=None):
+    out = Path(out_dir) if out_dir else Path(__file__).resolve().parent
+    dmax = load_quarter_car_parameters("dmax")
+    # 1. quarter car on the seed's bump road, QZS oblique-spring strut (seed 001 Sec. 6)
+    road = build_quarter_car_diagram(dmax, BumpRoad(0.05))
+    # 2. the seed's harmonic test: wheel hub motion imposed, traditional strut
+    hub = build_hub_driven_diagram(load_quarter_car_parameters("traditional"))
+    paths = [render_svg(road.diagram, out / "quarter_car_dmax_bump.svg"),
+             render_svg(hub.diagram, out / "quarter_car_traditional_hub_driven.svg")]
+    for p in paths:
+        print(p)
+    return paths
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else None)
