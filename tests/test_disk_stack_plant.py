@@ -109,3 +109,17 @@ def test_bad_mass_is_refused_naming_it():
         DiskStackPlant(params.stack, 0.0)
     with pytest.raises(ValueError, match="mass_kg"):
         DiskStackPlant(params.stack, -1.0)
+
+
+def test_three_disk_plant_derivatives_follow_the_implicit_function():
+    disks = [ConedDisk.from_mm(34.5, 22.4, 0.5, h, 200.0) for h in (0.7, 0.6, 0.65)]
+    stack = DiskStack(disks)
+    ad = DiskStackPlant(stack, 10.0).ToAutoDiffXd()
+    ctx = ad.CreateDefaultContext()
+    D = 1.1e-3
+    ctx.SetContinuousState([AutoDiffXd(-D, [1.0]), AutoDiffXd(0.0, [0.0])])
+    ad.get_input_port(0).FixValue(ctx, [AutoDiffXd(0.0), AutoDiffXd(0.0), AutoDiffXd(0.0)])
+    force = ad.GetOutputPort("stack_force").Eval(ctx)[0]
+    (state,) = [st for st in stack.enumerate_states(D) if st.internally_stable]
+    assert force.value() == pytest.approx(state.force_n, rel=1e-9)
+    assert -force.derivatives()[0] == pytest.approx(state.stack_stiffness_n_per_m, rel=1e-7)

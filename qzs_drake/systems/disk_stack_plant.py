@@ -122,16 +122,9 @@ def DiskStackPlant_(T):
                 memo.roots, memo.index, snapped = self.stack.two_disk_branch(D_f, memo.roots, memo.index)
                 u = memo.roots[memo.index]
                 s_f = [D_f - u, u]
-            else:
-                s_f = None
-                if memo.s_float is not None:
-                    s_f = self.stack.newton_split(D_f, memo.s_float)
-                    if s_f is not None and not self._internally_stable(s_f):
-                        s_f = None
-                snapped = False
-                if s_f is None:
-                    state, snapped = self.stack.track_state(D_f, memo.s_float)
-                    s_f = list(state.disk_deflections_m)
+            else:  # Newton from the previous split, enumeration at a fold
+                state, snapped = self.stack.track_state(D_f, memo.s_float)
+                s_f = list(state.disk_deflections_m)
             if snapped:
                 memo.snaps.append(float(context.get_time()) if T is float else context.get_time().value())
             memo.s_float = s_f
@@ -140,15 +133,6 @@ def DiskStackPlant_(T):
             else:
                 memo.s = self._newton_step_in_T(s_f, D)
             memo.force = self._disks[-1].force_n(memo.s[-1])
-
-        def _internally_stable(self, s):
-            ks = [d.stiffness_n_per_m(si) for d, si in zip(self._disks, s)]
-            if self._n == 1:
-                return True
-            if self._n == 2:
-                return ks[0] + ks[1] > 0.0
-            J = np.diag(ks[:-1]) + ks[-1]
-            return bool(np.all(np.linalg.eigvalsh(J) > 0.0))
 
         def _newton_step_in_T(self, s_f, D):
             """One Newton step in T from the float solution: implicit-function derivatives."""
