@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
-from qzs_drake.diagrams.render import render_svg
+from qzs_drake.diagrams.render import render_all
 from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 from qzs_drake.systems.base_excitation import SineBaseExcitation
 from qzs_drake.systems.dampers import SpringEdgeFriction, ViscousCoulombDamper
@@ -22,11 +22,8 @@ def main(out_dir=None):
     mixed = build_disk_stack_diagram(
         params, source=SineBaseExcitation(0.25e-3, 10.0),
         dampers=[ViscousCoulombDamper(200.0, 0.5, 1e-3), SpringEdgeFriction(0.03, 1e-3)])
-    paths = [render_svg(viscous.diagram, out / "disk_stack_viscous.svg"),
-             render_svg(mixed.diagram, out / "disk_stack_mixed_damping.svg")]
-    for p in paths:
-        print(p)
-    return paths
+    return render_all({"disk_stack_viscous.svg": viscous.diagram,
+                       "disk_stack_mixed_damping.svg": mixed.diagram}, out)
 
 
 if __name__ == "__main__":

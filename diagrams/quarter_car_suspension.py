@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from qzs_drake.diagrams.quarter_car import build_hub_driven_diagram, build_quarter_car_diagram
-from qzs_drake.diagrams.render import render_svg
+from qzs_drake.diagrams.render import render_all
 from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
 from qzs_drake.physics.road_profiles import BumpRoad
 
@@ -19,11 +19,8 @@ def main(out_dir=None):
     road = build_quarter_car_diagram(dmax, BumpRoad(0.05))
     # 2. the seed's harmonic test: wheel hub motion imposed, traditional strut
     hub = build_hub_driven_diagram(load_quarter_car_parameters("traditional"))
-    paths = [render_svg(road.diagram, out / "quarter_car_dmax_bump.svg"),
-             render_svg(hub.diagram, out / "quarter_car_traditional_hub_driven.svg")]
-    for p in paths:
-        print(p)
-    return paths
+    return render_all({"quarter_car_dmax_bump.svg": road.diagram,
+                       "quarter_car_traditional_hub_driven.svg": hub.diagram}, out)
 
 
 if __name__ == "__main__":

@@ -21,3 +21,14 @@ def render_svg(diagram, path, max_depth: int = 1) -> Path:
     if result.returncode != 0:
         raise RuntimeError(f"render_svg: dot failed on {dot_path}: {result.stderr.strip()}")
     return path
+
+
+def render_all(diagrams_by_file, out_dir) -> list:
+    """Render ``{file name: diagram}`` into ``out_dir``; print and return the SVG paths.
+
+    The entry point of the scripts in the repository's ``diagrams/`` folder.
+    """
+    paths = [render_svg(diagram, Path(out_dir) / name) for name, diagram in diagrams_by_file.items()]
+    for p in paths:
+        print(p)
+    return paths
