@@ -47,7 +47,7 @@ def main(argv=None):
     meas = work / "measurement"
     out = work / "calibration"
     t0 = time.perf_counter()
-    truth.write_measurement(benchmark_case(), meas)
+    truth.write_measurement(benchmark_case(), meas)  # (folder, runs)
     print(f"generated {meas} in {time.perf_counter() - t0:.1f} s (not timed)")
     cmd = [sys.executable, "-m", "qzs_drake.calibrate", str(meas), "--out", str(out)]
     if args.jobs:

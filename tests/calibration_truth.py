@@ -156,7 +156,13 @@ class TruthRig:
 
 @dataclass(frozen=True)
 class Rig:
-    """Sensors and shaker: how the truth is seen."""
+    """Sensors and shaker: how the truth is seen.
+
+    Accelerometer noise 0.004 m/s^2 rms (white, about 0.4 mg: a general-purpose ICP or a
+    good MEMS sensor over a 500 Hz band), laser displacement noise 0.5 um rms; the shaker's
+    fundamental is off the command by 3 % rms, and its 2nd and 3rd harmonics are 5 % and
+    3 % of the fundamental's acceleration (+-20 %, random phases).
+    """
 
     quantity: str = "acceleration"  # or "displacement"
     acc_noise_m_s2: float = 0.004
@@ -164,8 +170,8 @@ class Rig:
     distortion: tuple = ((2, 0.05), (3, 0.03))  # (order, amplitude relative to the fundamental's acceleration)
     gain_error_rms: float = 0.03
     sample_rate_hz: float = 1000.0
-    record_s: float = 2.5
-    settle_s: float = 3.0
+    record_s: float = 2.0
+    settle_s: float = 2.0
     substeps: int = 2
 
 
@@ -294,12 +300,15 @@ def simulate(case: Case):
                "true_base_acc_m_s2": ab[:, r], "true_mass_acc_m_s2": acc_fine[idx, r]}
         mass_acc = acc_fine[idx - delay_steps, r]
         mass_x = x_fine[idx - delay_steps, r]
+        # clean_mass: the mass channel without its sensor noise (delay included), file units
         if rig.quantity == "acceleration":
             rec["base_acc_m_s2"] = ab[:, r] + rig.acc_noise_m_s2 * rng.standard_normal(n_rec)
+            rec["clean_mass"] = mass_acc
             rec["mass_acc_m_s2"] = mass_acc + rig.acc_noise_m_s2 * rng.standard_normal(n_rec)
         else:
             rec["base_disp_mm"] = 1e3 * xb[:, r] + 3.0 + rig.disp_noise_mm * rng.standard_normal(n_rec)
-            rec["mass_disp_mm"] = 1e3 * mass_x + 7.5 + rig.disp_noise_mm * rng.standard_normal(n_rec)
+            rec["clean_mass"] = 1e3 * mass_x + 7.5
+            rec["mass_disp_mm"] = rec["clean_mass"] + rig.disp_noise_mm * rng.standard_normal(n_rec)
         runs.append(rec)
     return runs
 
@@ -321,7 +330,8 @@ def static_curve(case: Case, n_points: int = 24):
 
 
 # -------------------------------------------------------------------- files
-def write_measurement(case: Case, folder) -> Path:
+def write_measurement(case: Case, folder):
+    """Write the case as a qzs-measurement/1 folder; returns (folder, runs) with the clean signals."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     runs = simulate(case)
@@ -341,6 +351,7 @@ def write_measurement(case: Case, folder) -> Path:
         data = np.column_stack([rec[c] for c in cols])
         fmt = ["%.6f"] + ["%.7g"] * (len(cols) - 1)
         np.savetxt(folder / name, data, delimiter=",", header=",".join(cols), comments="", fmt=fmt)
+        rec["file"] = name
         meta["runs"].append({"file": name, "excitation": {"kind": "sine", "frequency_hz": rec["frequency_hz"],
                                                           "amplitude_mm_pk_pk": case.amplitude_mm_pk_pk}})
     if case.static_test:
@@ -349,7 +360,23 @@ def write_measurement(case: Case, folder) -> Path:
                    header="deflection_mm,force_n", comments="", fmt=["%.5f", "%.4f"])
         meta["static_test"] = {"file": "static.csv", "note": "synthetic, loading then unloading"}
     (folder / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
-    return folder
+    return folder, runs
+
+
+def noise_floor_nrmse(runs, quantity: str) -> float:
+    """Mean over runs of the NRMSE of the noise-free truth against the measurement: the
+    floor a perfect model reaches (computed from the truth, not by the code under test)."""
+    col = "mass_acc_m_s2" if quantity == "acceleration" else "mass_disp_mm"
+    out = []
+    for rec in runs:
+        y = rec[col]
+        clean = rec["clean_mass"]
+        if quantity == "displacement":
+            d = (clean - clean.mean()) - (y - y.mean())
+        else:
+            d = clean - y
+        out.append(np.sqrt(np.mean(d ** 2)) / np.sqrt(np.mean((y - y.mean()) ** 2)))
+    return float(np.mean(out))
 
 
 # -------------------------------------------------------------------- cases
@@ -373,7 +400,9 @@ def _linear_case(name, truth_changes=None, declared_c=0.006, **kw):
     truth = TruthRig(mass_kg=LINEAR_MASS_KG, k_n_per_mm=LINEAR_K, c_n_s_per_mm=declared_c)
     if truth_changes:
         truth = replace(truth, **truth_changes)
-    return Case(name, truth, kw.pop("rig", Rig()), LINEAR_MASS_KG, declared_k_n_per_mm=LINEAR_K,
+    # lightly damped (2 m / c = 0.33 s): a longer settling time than the stack's (0.15 s)
+    rig = replace(kw.pop("rig", Rig()), settle_s=3.0)
+    return Case(name, truth, rig, LINEAR_MASS_KG, declared_k_n_per_mm=LINEAR_K,
                 declared_damping={"model": "viscous", "c_n_s_per_mm": declared_c}, **kw)
 
 

@@ -124,19 +124,32 @@ def mismatch_candidate(declared) -> Candidate:
                      "series stack the order is not identifiable: reported on the bottom disk)")
 
 
-def velocity_scale_param() -> Param:
+def velocity_scale_param(velocity_scale_m_s: float = 0.04) -> Param:
     """v_s of the smoothed sgn, tanh(dD/dt / v_s), in mm/s.  Part of every friction effect:
     while the rig sticks, the smoothed law behaves like a stiff dashpot F_c / v_s, so the
-    data (not a default) must set it."""
+    data (not a default) must set it.  It is kept below a quarter of the typical relative
+    velocity amplitude ``velocity_scale_m_s``: the law then saturates over most of a cycle
+    (it is friction), and cannot stand in for viscous damping (tanh(v/v_s) ~ v/v_s)."""
+    top = max(0.25 * velocity_scale_m_s * 1e3, 0.05)
     return Param("velocity_scale_mm_s", lambda s: s.velocity_scale_m_s * 1e3,
-                 lambda s, v: s.with_(velocity_scale_m_s=min(max(v, 0.02), 20.0) * 1e-3), 0.02, 20.0, step=0.02)
+                 lambda s, v: s.with_(velocity_scale_m_s=min(max(v, 0.02), top) * 1e-3), 0.02, top, step=0.02)
 
 
-def edge_friction_candidate(static_only: bool = False) -> Candidate:
+def mu_param() -> Param:
+    return Param("mu", lambda s: s.mu, lambda s, v: s.with_(mu=max(v, 0.0)), 0.0, 1.0, step=1e-3, scan=(0.0, 0.08))
+
+
+def coulomb_candidate(velocity_scale_m_s: float = 0.04) -> Candidate:
+    return Candidate("coulomb_friction", "effect", (mu_param(), velocity_scale_param(velocity_scale_m_s)),
+                     "Coulomb friction F = mu m g tanh(dD/dt / v_s) (seed 000 Fig. 5)")
+
+
+def edge_friction_candidate(static_only: bool = False, velocity_scale_m_s: float = 0.04) -> Candidate:
     """``static_only``: w alone (a quasi-static test has no velocity to set v_s)."""
     w = Param("w", lambda s: s.edge_friction, lambda s, v: s.with_(edge_friction=min(max(v, 0.0), 0.5)),
               0.0, 0.5, step=1e-3, scan=(0.0, 0.08))
-    return Candidate("spring_edge_friction", "effect", (w,) if static_only else (w, velocity_scale_param()),
+    return Candidate("spring_edge_friction", "effect",
+                     (w,) if static_only else (w, velocity_scale_param(velocity_scale_m_s)),
                      "friction in the disks (DIN EN 16984): F/(1 - w) loading, F/(1 + w) unloading, "
                      "sgn smoothed as tanh(dD/dt / v_s)")
 
@@ -161,15 +174,12 @@ def candidates_for(declared: ModelSpec, declared_damping_model: str, velocity_sc
         out.append(Candidate("c_n_s_per_mm", "refit", (c_param,), "declared viscous c re-estimated"))
     else:
         out.append(Candidate("viscous_damping", "effect", (c_param,), "viscous damping the declared model lacks"))
-    mu_param = Param("mu", lambda s: s.mu, lambda s, v: s.with_(mu=max(v, 0.0)), 0.0, 1.0, step=1e-3,
-                     scan=(0.0, 0.08))
     if declared_damping_model in ("coulomb", "viscous+coulomb"):
-        out.append(Candidate("mu", "refit", (mu_param,), "declared Coulomb mu re-estimated"))
+        out.append(Candidate("mu", "refit", (mu_param(),), "declared Coulomb mu re-estimated"))
     else:
-        out.append(Candidate("coulomb_friction", "effect", (mu_param, velocity_scale_param()),
-                             "Coulomb friction F = mu m g tanh(dD/dt / v_s) (seed 000 Fig. 5)"))
+        out.append(coulomb_candidate(velocity_scale_m_s))
     if declared.stack is not None and include_edge_friction:
-        out.append(edge_friction_candidate())
+        out.append(edge_friction_candidate(velocity_scale_m_s=velocity_scale_m_s))
     c2_step = 0.02 * c_ref / max(velocity_scale_m_s, 1e-6)
     out.append(Candidate("quadratic_damping", "effect",
                          (Param("c2_n_s2_per_m2", lambda s: s.c2_n_s2_per_m2,

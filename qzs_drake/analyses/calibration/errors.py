@@ -55,7 +55,7 @@ def run_error(file: str, time_s, base, mass_measured, mass_model, frequency_hz, 
         raise ValueError(f"{file}: prediction has {y_model.size} samples, the record {t.size}")
     bad = np.flatnonzero(~np.isfinite(y_model))
     if bad.size:
-        raise ValueError(f"{file}: model prediction is not finite at t = {t[bad[0]]!r} s")
+        raise ValueError(f"{file}: model prediction is not finite at t = {float(t[bad[0]])!r} s")
     f = float(frequency_hz)
     base_amp = first_harmonic(t, base, f).amplitude
     meas_amp = first_harmonic(t, y_meas, f).amplitude

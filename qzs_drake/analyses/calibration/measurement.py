@@ -472,7 +472,7 @@ def check_time_column(path: Path, t: np.ndarray, sample_rate_hz: float, resoluti
     bad = np.flatnonzero(steps <= 0.0)
     if bad.size:
         i = int(bad[0]) + 1
-        raise MeasurementError(path, f"time {t[i]!r} s does not increase (previous line has {t[i - 1]!r} s)",
+        raise MeasurementError(path, f"time {float(t[i])!r} s does not increase (previous line has {float(t[i - 1])!r} s)",
                                line=i + 2, column="time_s")
     dt = 1.0 / sample_rate_hz
     step_tol = max(0.01 * dt, 1.01 * resolution_s)
@@ -487,7 +487,7 @@ def check_time_column(path: Path, t: np.ndarray, sample_rate_hz: float, resoluti
     bad = np.flatnonzero(np.abs(drift) > drift_tol)
     if bad.size:
         i = int(bad[0])
-        raise MeasurementError(path, f"non-uniform time: {t[i]!r} s is {drift[i]:.3g} s away from "
+        raise MeasurementError(path, f"non-uniform time: {float(t[i])!r} s is {drift[i]:.3g} s away from "
                                f"t0 + n / sample_rate_hz (is sample_rate_hz {sample_rate_hz:g} right?)",
                                line=i + 2, column="time_s")
 
@@ -531,7 +531,7 @@ def read_static_file(path: Path, name: str, note: str = "") -> StaticTest:
         dirs = cols["direction"]
         for i, v in enumerate(dirs):
             if v not in ("loading", "unloading"):
-                raise MeasurementError(path, f"{v!r}: expected 'loading' or 'unloading'", line=i + 2,
+                raise MeasurementError(path, f"{str(v)!r}: expected 'loading' or 'unloading'", line=i + 2,
                                        column="direction")
         loading = dirs == "loading"
         first_unloading = int(np.argmin(loading)) if not loading.all() else loading.size

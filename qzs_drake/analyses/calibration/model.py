@@ -76,18 +76,20 @@ class ModelSpec:
         for name in ("mass_kg", "velocity_scale_m_s"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"ModelSpec.{name}: must be finite and > 0, got {v!r}")
+                raise ValueError(f"ModelSpec.{name}: must be finite and > 0, got {float(v)!r}")
         for name in ("c_n_s_per_m", "mu", "edge_friction", "c2_n_s2_per_m2"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"ModelSpec.{name}: must be finite and >= 0, got {v!r}")
+                raise ValueError(f"ModelSpec.{name}: must be finite and >= 0, got {float(v)!r}")
         if self.edge_friction >= 1.0:
             raise ValueError(f"ModelSpec.edge_friction: must be < 1, got {self.edge_friction!r}")
         if not math.isfinite(self.delay_s):
             raise ValueError(f"ModelSpec.delay_s: must be finite, got {self.delay_s!r}")
 
     def with_(self, **changes) -> "ModelSpec":
-        return replace(self, _cache={}, **changes)
+        # the stack's tabulated loading path depends on the stack only: keep it if unchanged
+        keep = {"table": self._cache["table"]} if "stack" not in changes and "table" in self._cache else {}
+        return replace(self, _cache=keep, **changes)
 
     def __getstate__(self):
         state = dict(self.__dict__)
@@ -162,6 +164,8 @@ def stack_force_n(stack: DiskStack, D, cache=None, with_stiffness: bool = False)
         F = disks[0].force_n(D)
         return (F, disks[0].stiffness_n_per_m(D)) if with_stiffness else F
     cache = {} if cache is None else cache
+    if len(disks) == 2 and not any(d.stationary_deflections_m() for d in disks):
+        return _monotone_pair_force(disks, D, with_stiffness)
     if "table" not in cache:
         h_sum = sum(d.cone_height_m for d in disks)
         grid = np.linspace(-0.5 * h_sum, 3.0 * h_sum, 71)
@@ -198,6 +202,37 @@ def stack_force_n(stack: DiskStack, D, cache=None, with_stiffness: bool = False)
         F.reshape(-1)[i] = st.force_n
         K.reshape(-1)[i] = st.stack_stiffness_n_per_m
     return (F, K) if with_stiffness else F
+
+
+def _monotone_pair_force(disks, D, with_stiffness):
+    """Two disks whose forces rise monotonically (h0/t below the zero-stiffness ratio): the
+    split P_top(D - u) = P_bottom(u) is unique, g(u) = P_top(D - u) - P_bottom(u) falls
+    monotonically, and Newton safeguarded by bisection on [min(0, D), max(0, D)] finds it."""
+    top, bottom = disks
+    a3, a2, a1, _ = top.polynomial_coefficients()
+    b3, b2, b1, _ = bottom.polynomial_coefficients()
+    lo, hi = np.minimum(D, 0.0), np.maximum(D, 0.0)
+    u = 0.5 * D
+    tol = 1e-13 * max(d.cone_height_m for d in disks)
+    for _ in range(60):
+        w = D - u
+        g = ((a3 * w + a2) * w + a1) * w - ((b3 * u + b2) * u + b1) * u
+        lo = np.where(g > 0, u, lo)  # g > 0: the root is above u
+        hi = np.where(g > 0, hi, u)
+        J = (3.0 * a3 * w + 2.0 * a2) * w + a1 + (3.0 * b3 * u + 2.0 * b2) * u + b1
+        new = u + g / J
+        new = np.where((new > lo) & (new < hi), new, 0.5 * (lo + hi))
+        done = np.max(np.abs(new - u), initial=0.0) < tol
+        u = new
+        if done:
+            break
+    F = ((b3 * u + b2) * u + b1) * u
+    if not with_stiffness:
+        return F
+    w = D - u
+    kt = (3.0 * a3 * w + 2.0 * a2) * w + a1
+    kb = (3.0 * b3 * u + 2.0 * b2) * u + b1
+    return F, kt * kb / (kt + kb)
 
 
 # ------------------------------------------------------------------- input
@@ -265,6 +300,8 @@ def build_model_diagram(spec: ModelSpec, base_trajectory):
     builder.AddNamedSystem("plant", plant)
     builder.Connect(source.get_output_port(), plant.GetInputPort("base_motion"))
     damper = None
+    # (ViscousDamperCpp would take the damper out of Python for viscous-only models, but
+    # measured on these records it makes RK5 take ~40 % more steps and is slower overall)
     if spec.has_damping:
         damper = builder.AddNamedSystem("damper", CombinedDamper(*spec.damper_parameters))
         builder.Connect(plant.GetOutputPort("stack_kinematics"), damper.get_input_port())
@@ -305,6 +342,38 @@ def window_start(run_input: RunInput, window_s: float | None) -> int:
     return int(max(0, np.searchsorted(t, t[-1] - span)))
 
 
+def simulation_window(spec: ModelSpec, ri: RunInput, window_s=None, run_in_s=None):
+    """(first predicted sample, start time, end time, query times) of a simulation.
+
+    The model's output at record time t_k is its mass signal at t_k - delay (sensor delay:
+    the mass channel is late), so the queries are shifted and the run-in starts earlier.
+    """
+    first = window_start(ri, window_s)
+    query = ri.time_s[first:] - spec.delay_s
+    run_in = spec.run_in_s(ri.frequency_hz) if run_in_s is None else run_in_s
+    t_start = max(float(ri.time_s[first] - run_in - max(spec.delay_s, 0.0)), float(ri.ext_time_s[0]))
+    t_end = min(float(query[-1]) + 1e-6, float(ri.ext_time_s[-1]))
+    if query[0] < t_start or query[-1] > ri.ext_time_s[-1]:
+        raise SimulationError(f"{ri.file}: delay {spec.delay_s!r} s reaches outside the prepared input")
+    return first, t_start, t_end, query
+
+
+def set_initial_state(spec: ModelSpec, ri: RunInput, plant, context, traj, t_start: float):
+    """Time t_start; the mass at the static compression plus the record's periodic relative
+    motion there (z, dz/dt from the harmonic fits), the stack's node on its loading branch."""
+    context.SetTime(t_start)
+    xb = float(traj.value(t_start)[0, 0])
+    vb = float(traj.EvalDerivative(t_start, 1)[0, 0])
+    try:
+        D_static = spec.static_deflection_m()
+    except ValueError as exc:
+        raise SimulationError(f"{ri.file}: the model has no static equilibrium: {exc}") from None
+    if spec.stack is not None:
+        plant.set_static_equilibrium(context, base_position_m=xb)
+    plant.GetMyMutableContextFromRoot(context).SetContinuousState(
+        np.array([xb - (D_static + float(ri.relative(t_start))), vb - float(ri.relative(t_start, 1))]))
+
+
 def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT_ACCURACY,
                  window_s: float | None = None, run_in_s: float | None = None) -> Prediction:
     """Simulate ``spec`` driven by the run's measured base motion; predict the mass channel.
@@ -317,29 +386,10 @@ def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT
     ri = run_input
     traj = base_trajectory(ri)
     diagram, plant, _ = build_model_diagram(spec, traj)
-    first = window_start(ri, window_s)
-    query = ri.time_s[first:] - spec.delay_s
-    run_in = spec.run_in_s(ri.frequency_hz) if run_in_s is None else run_in_s
-    t_start = ri.time_s[first] - run_in - max(spec.delay_s, 0.0)
-    t_start = max(t_start, float(ri.ext_time_s[0]))
-    t_end = min(float(query[-1]) + 1e-6, float(ri.ext_time_s[-1]))
-    if query[0] < t_start or query[-1] > ri.ext_time_s[-1]:
-        raise SimulationError(f"{ri.file}: delay {spec.delay_s!r} s reaches outside the prepared input")
+    first, t_start, t_end, query = simulation_window(spec, ri, window_s, run_in_s)
     simulator = make_simulator(diagram, "runge_kutta5", accuracy, max_step_s=0.01)
     context = simulator.get_mutable_context()
-    context.SetTime(t_start)
-    xb = float(traj.value(t_start)[0, 0])
-    vb = float(traj.EvalDerivative(t_start, 1)[0, 0])
-    z0 = float(ri.relative(t_start))
-    zdot0 = float(ri.relative(t_start, 1))
-    try:
-        D_static = spec.static_deflection_m()
-    except ValueError as exc:
-        raise SimulationError(f"{ri.file}: the model has no static equilibrium: {exc}") from None
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    if spec.stack is not None:
-        plant.set_static_equilibrium(context, base_position_m=xb)
-    plant_context.SetContinuousState(np.array([xb - (D_static + z0), vb - zdot0]))
+    set_initial_state(spec, ri, plant, context, traj, t_start)
     integrator = simulator.get_mutable_integrator()
     try:
         simulator.Initialize()
@@ -381,6 +431,13 @@ def _worker_task(args):
     return simulate_run(spec, _WORKER_RUNS[index], accuracy, window_s, run_in_s)
 
 
+def _mp_context():
+    """fork where the platform has it (workers start at once, inherit the imports, and a
+    caller's script needs no ``if __name__ == "__main__"`` guard); spawn elsewhere."""
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+
+
 def available_cores() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -403,7 +460,7 @@ class Predictor:
         self._pool = None
         self.simulations = 0
         if self.jobs > 1:
-            self._pool = ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context("spawn"),
+            self._pool = ProcessPoolExecutor(self.jobs, mp_context=_mp_context(),
                                              initializer=_init_worker, initargs=(self.run_inputs,))
 
     def __enter__(self):

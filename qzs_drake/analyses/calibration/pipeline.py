@@ -28,7 +28,8 @@ import numpy as np
 
 from qzs_drake.analyses.calibration import report as rep
 from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, candidates_for, cone_height_candidate,
-                                                    edge_friction_candidate, mismatch_candidate, modulus_candidate)
+                                                    coulomb_candidate, edge_friction_candidate, mismatch_candidate,
+                                                    modulus_candidate)
 from qzs_drake.analyses.calibration.errors import run_error, summary
 from qzs_drake.analyses.calibration.measurement import Measurement, read_measurement
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, Predictor, prepare_run
@@ -151,24 +152,30 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
             # the dynamics are refit with the simulation, and stay free in every later refit
             include_geometry = False
             spec1 = spec1.with_(stack=static.final.stack)
-            by_name = {c.name: c for c in static_dynamic_candidates(spec0)}
+            by_name = {c.name: c for c in static_dynamic_candidates(spec0, _typical_velocity(ee))}
             for name in static.accepted:
-                if name in by_name:
+                if name in by_name and not (name == "coulomb_friction" and spec0.mu > 0):
                     fixed += list(by_name[name].params)
             if "spring_edge_friction" in static.accepted:
                 spec1 = spec1.with_(edge_friction=static.final.edge_friction)
-            else:
-                include_edge = False
+            if "coulomb_friction" in static.accepted and spec0.mu == 0:
+                # the static test's constant friction force, as mu m g in the dynamic model
+                spec1 = spec1.with_(mu=static.final.friction_force_n / (spec0.mass_kg * spec0.gravity_m_s2))
+            # friction in the disks shows in a static test of the stack: if it is not there (or is
+            # in the model already), it is not a dynamic candidate
+            include_edge = False
             if fixed:
                 say(f"refitting the static test's {', '.join(p.key for p in fixed)} with the simulation")
                 res = refit_and_score(oe, oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S), spec1, fixed, progress=say)
                 spec1, S1, preds1 = res.spec, res.S, res.predictions
-            elif spec1 != spec0:
+            elif static.accepted:
                 (S1, preds1), = oe.evaluate([spec1])
-            say(f"with the static test's stack: S = {S1:.6g}")
-        z, zd, _ = ee.states(0.0)
-        v_typ = float(np.median(np.max(np.abs(zd), axis=1)))
+            if static.accepted:
+                say(f"with the static test's findings ({', '.join(static.accepted)}): S = {S1:.6g}")
+        v_typ = _typical_velocity(ee)
         candidates = candidates_for(spec0, m.damping.model, v_typ, include_geometry, include_edge)
+        if static is not None:
+            candidates = [c for c in candidates if c.name not in static.accepted]
         diag = _diagnostics(m, ee, spec1, preds0, candidates)
         result.diagnostics.update(diag)
         say("tracing the residual: signature regression on the declared model's restoring-force residual")
@@ -209,9 +216,16 @@ def _diagnostics(m, ee, spec, preds_before, candidates) -> dict:
             "phase": {"frequency_hz": freqs, "phase_error_rad": dphi, "fit": fit}}
 
 
-def static_dynamic_candidates(spec):
+def _typical_velocity(ee) -> float:
+    """Median over runs of the relative velocity amplitude (m/s) the harmonic fits give."""
+    _, zd, _ = ee.states(0.0)
+    return float(np.median(np.max(np.abs(zd), axis=1)))
+
+
+def static_dynamic_candidates(spec, velocity_scale_m_s):
     """The static test's candidates whose parameters also act in the dynamic model."""
-    out = [cone_height_candidate(spec), modulus_candidate(spec), edge_friction_candidate()]
+    out = [cone_height_candidate(spec), modulus_candidate(spec),
+           edge_friction_candidate(velocity_scale_m_s=velocity_scale_m_s), coulomb_candidate(velocity_scale_m_s)]
     if len(spec.stack.disks) > 1:
         out.append(mismatch_candidate(spec))
     return out
@@ -228,7 +242,7 @@ def _errors(m, predictions):
 
 def _effect_parameters(name, values, keys, spec_after, spec0):
     params = dict(zip(keys, values))
-    if name == "coulomb_friction":
+    if name == "coulomb_friction" and "mu" in params:
         params["friction_force_n"] = params["mu"] * spec_after.mass_kg * spec_after.gravity_m_s2
     elif name == "mass_offset":
         params["mass_kg"] = spec0.mass_kg + params["mass_offset_kg"]
@@ -295,7 +309,8 @@ def _report(m, result, static, say) -> dict:
     sel = result.selection
     accepted = [] if sel is None else sel.accepted
     if static is not None:
-        dyn = {c.name: c for c in static_dynamic_candidates(spec0)} if (sel is not None and spec0.stack) else {}
+        dyn = ({c.name: c for c in static_dynamic_candidates(spec0, _typical_velocity(result.equation_error))}
+               if (sel is not None and spec0.stack) else {})
         for name in static.accepted:
             step = next(s for s in static.steps if s.candidate == name)
             if name in dyn:
@@ -367,11 +382,19 @@ def _report(m, result, static, say) -> dict:
         rms = static.rms_n()
         if rms > UNEXPLAINED_RATIO * static.noise_n:
             unexplained.append(f"static test: residual {rms:.3g} N rms above its noise estimate {static.noise_n:.3g} N")
+        resid = static.residual_n()
+        worst = np.argsort(-np.abs(resid))[:3]
+        split = hysteresis_split(static.deflection_m, static.force_n, static.loading)
         report["static_test"] = {
             "file": static_file(m), "points": int(static.force_n.size),
             "rms_residual_declared_n": static.rms_n(static.baseline), "rms_residual_final_n": rms,
             "noise_estimate_n": static.noise_n, "accepted": static.accepted,
             "parameters": static.params_final, "standard_errors": static.std_errors_final,
+            "loading_unloading_split_n": float(np.mean(split["split_n"])) if split["split_n"].size else None,
+            "split_implied_w": float(np.median(split["w"])) if split["w"].size else None,
+            "largest_residuals": [{"deflection_mm": float(static.deflection_m[i] * 1e3),
+                                   "branch": "loading" if static.loading[i] else "unloading",
+                                   "residual_n": float(resid[i])} for i in worst],
             "steps": [s.as_dict() for s in static.steps]}
     report["unexplained"] = unexplained
     report["vocabulary"] = {"contract": list(VOCABULARY), "added_by_this_project": list(ADDED_NAMES)}

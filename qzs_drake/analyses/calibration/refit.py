@@ -156,19 +156,28 @@ class OutputError:
             except np.linalg.LinAlgError:
                 dx = -g / np.maximum(np.diag(D), 1e-12)
             x_new = np.clip(x + dx, lo, hi)
+            dx = x_new - x
+            # converged when the linearised model promises a gain within the noise, or a
+            # step far inside the parameters' own uncertainty (sd from (J^T J)^-1)
+            promised = -(g @ dx + 0.5 * dx @ A @ dx)
+            sd = np.sqrt(np.maximum(np.diag(np.linalg.pinv(A)), 0.0))
+            if fresh and (promised < max(MIN_GAIN, REL_GAIN * S) or np.all(np.abs(dx) <= 0.1 * sd)):
+                converged = True
+                break
             (S_new, preds_new), = self.evaluate([make(x_new)])
             if progress:
                 progress(f"    LM iteration {it}: S {S_new:.6g} (was {S:.6g}), "
                          + ", ".join(f"{p.key} = {v:.6g}" for p, v in zip(params, x_new)))
             r_new = self.residual(preds_new)
             step = x_new - x
+            was_fresh = fresh
             if step @ step > 0:  # Broyden's rank-one update of the Jacobian along the step taken
                 J = J + np.outer(r_new - r - J @ step, step) / (step @ step)
                 fresh = False
             rejected_last = S_new >= S
             if rejected_last:
                 lam *= 10.0
-                if fresh or lam > 1e6:
+                if was_fresh or lam > 1e6:
                     converged = True  # a fresh Jacobian and no step that improves S: a minimum
                     break
                 continue

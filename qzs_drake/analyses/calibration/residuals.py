@@ -43,7 +43,7 @@ import numpy as np
 from qzs_drake.analyses.calibration.model import ModelSpec
 from qzs_drake.analyses.calibration.signals import Periodic
 
-GRID_POINTS = 256
+GRID_POINTS = 128
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,18 @@ Forward selection, one candidate at a time (effects.candidates_for):
    least-squares fit.  Held-out runs decide the ranking: the parameter is fitted on
    half of the runs (alternate runs) and the drop of the equation error is measured on
    the other half, both ways.  A candidate whose held-out share (the fraction of the
-   held-out residual it removes) is below ``MIN_HELD_OUT_SHARE`` is not pursued.
+   held-out residual it removes) is not positive is not pursued: its effect does not
+   replicate on runs it was not fitted to.  (The equation error is only a ranking: for
+   displacement records it is dominated by noise differentiated twice, so the share of a
+   real effect can be small.)
 
-2. Decide (with the simulation).  The best candidate (and the runner-up, when its
-   held-out share is within 10 % of the best: effects that look alike in the
-   equation error, e.g. Coulomb and edge friction at one load) is added to the Drake
-   model and all parameters chosen so far are refit by output error (refit.OutputError).
+2. Decide (with the simulation).  If the output error S is already within the threshold
+   below of the noise floor N, no gain can pass and the selection stops.  Otherwise the
+   best candidate (and the runner-up, when its held-out share is within 10 % of the
+   best: effects that look alike in the equation error, e.g. Coulomb and edge friction
+   at one load) is added to the Drake model and all parameters chosen so far are refit
+   by output error (refit.OutputError); if it fails, the next ones in the ranking are
+   tried (at most MAX_TRIALS_PER_ROUND per round).
    The gain is Delta S, the drop of the noise-normalised output error.  It is added
    only if
 
@@ -38,7 +44,8 @@ from scipy.optimize import least_squares
 
 from qzs_drake.analyses.calibration.model import ModelSpec
 
-MIN_HELD_OUT_SHARE = 0.05
+MIN_HELD_OUT_SHARE = 0.0  # a candidate must remove something from the held-out equation error
+MAX_TRIALS_PER_ROUND = 3
 REFIT_WINDOW_S = 0.5  # refit iterations score each record's last 0.5 s (at least 4 periods) ...
 REFIT_RUN_IN_S = 0.3  # ... after this run-in; the decision is made on the whole records
 RUNNER_UP_RATIO = 0.9
@@ -83,7 +90,7 @@ def ee_fit(ee, spec: ModelSpec, params, runs=None, scan: bool = True):
     # bounds strictly containing x0 (least_squares needs lo < x0 < hi)
     lo_b = np.where(np.isfinite(lo), np.minimum(lo, x0 - 1e-12), -np.inf)
     hi_b = np.where(np.isfinite(hi), np.maximum(hi, x0 + 1e-12), np.inf)
-    res = least_squares(fun, x0, bounds=(lo_b, hi_b), x_scale=scale, diff_step=None, max_nfev=20,
+    res = least_squares(fun, x0, bounds=(lo_b, hi_b), x_scale=scale, diff_step=None, max_nfev=15,
                         method="trf", xtol=1e-6, ftol=1e-8)
     fitted = _apply(params, spec, res.x)
     return fitted, ee.cost(fitted, runs)
@@ -131,16 +138,22 @@ def ee_size(ee, runs) -> int:
     return n * ee.n_points
 
 
-def held_out_share(ee, spec: ModelSpec, params, folds: int = 2, start_spec: ModelSpec | None = None) -> float:
-    """Share of the held-out equation error a parameter removes (fit on the other folds).
+def held_out_share(ee, spec: ModelSpec, params, folds: int = 2, start_spec: ModelSpec | None = None,
+                   baseline_params=()) -> float:
+    """Share of the held-out equation error a candidate removes (fit on the other folds).
 
-    ``start_spec``: where each fold's local fit starts (e.g. the all-runs fit, so that the
-    folds need no grid scan of their own).
+    ``params``: the candidate's parameters followed by ``baseline_params``, those already
+    in the model; both are fitted on the training folds, and so is the baseline (the
+    model without the candidate, its parameters refit alone), so the share measures the
+    candidate only.  ``start_spec``: where each fold's local fit starts (e.g. the
+    all-runs fit, so that the folds need no grid scan of their own).
     """
     n = len(ee.cycles)
     base = spec if start_spec is None else start_spec
+    baseline_params = list(baseline_params)
     if n < 2:
-        return 1.0 - ee.cost(ee_fit(ee, base, params, scan=start_spec is None)[0]) / ee.cost(spec)
+        ref = ee_fit(ee, spec, baseline_params, scan=False)[0] if baseline_params else spec
+        return 1.0 - ee.cost(ee_fit(ee, base, params, scan=start_spec is None)[0]) / ee.cost(ref)
     folds = min(folds, n)
     fold_of = np.arange(n) % folds
     before, after = 0.0, 0.0
@@ -148,7 +161,8 @@ def held_out_share(ee, spec: ModelSpec, params, folds: int = 2, start_spec: Mode
         train = [i for i in range(n) if fold_of[i] != k]
         test = [i for i in range(n) if fold_of[i] == k]
         fitted, _ = ee_fit(ee, base, params, runs=train, scan=start_spec is None)
-        before += ee.cost(spec, test) * len(test)
+        ref = ee_fit(ee, spec, baseline_params, runs=train, scan=False)[0] if baseline_params else spec
+        before += ee.cost(ref, test) * len(test)
         after += ee.cost(fitted, test) * len(test)
     return 1.0 - after / before if before > 0 else 0.0
 
@@ -225,7 +239,11 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
     """Add candidates one at a time while the simulation's gain exceeds the noise threshold.
 
     ``fixed_params``: parameters already in the model (e.g. from a static test) that are
-    refit together with every new one.
+    refit together with every new one.  The selection stops when the output error is
+    within the threshold of the noise floor (S - N below it: no gain can pass), when no
+    candidate removes anything from the held-out equation error, or when the best
+    candidates of a round (at most MAX_TRIALS_PER_ROUND, in their equation-error order)
+    all fail the noise test.
     """
     remaining = list(candidates)
     accepted = []
@@ -235,73 +253,95 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
     N = oe.n_samples
     sims0 = oe.predictor.simulations
     oe_fast = oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S)
+    stop_note = ""
     for _ in range(max_rounds):
         if not remaining:
+            break
+        if S_cur - N <= gain_threshold(N, 1):
+            stop_note = (f"not added: the output error is at the noise floor (S {S_cur:.6g} for N = {N} samples); "
+                         "no effect can gain more than the threshold")
+            progress(f"  S = {S_cur:.6g} is within the threshold of the noise floor N = {N}: stop")
             break
         ranked = []
         for cand in remaining:
             # the candidate's parameter first (it is scanned), then those already in the model
             joint = list(cand.params) + params_in_model
             fitted, _ = ee_fit(ee, spec, joint)
-            share = held_out_share(ee, spec, joint, start_spec=fitted)
+            share = held_out_share(ee, spec, joint, start_spec=fitted, baseline_params=params_in_model)
             dec = decisions[cand.name]
             dec.held_out_share = share
             dec.ee_values = [p.get(fitted) for p in cand.params]
             ranked.append((share, cand, fitted))
             progress(f"  equation error, {cand.name:22s}: held-out share {share:+.3f}, estimate "
                      + ", ".join(f"{p.key} = {v:.5g}" for p, v in zip(cand.params, dec.ee_values)))
-        ranked.sort(key=lambda r: -r[0])
-        best_share = ranked[0][0]
-        if best_share < MIN_HELD_OUT_SHARE:
-            progress(f"  no candidate removes {MIN_HELD_OUT_SHARE:.0%} of the held-out equation error: stop")
+        ranked = sorted((r for r in ranked if r[0] > MIN_HELD_OUT_SHARE), key=lambda r: -r[0])
+        if not ranked:
+            progress("  no candidate removes anything from the held-out equation error: stop")
             break
-        contenders = [ranked[0]] + [r for r in ranked[1:2] if r[0] >= RUNNER_UP_RATIO * best_share]
-        results = []
-        for share, cand, fitted in contenders:
-            params = list(cand.params) + params_in_model
-            start = [p.get(fitted) for p in params]
-            progress(f"  simulation refit with {cand.name} ({', '.join(p.key for p in params)})")
-            res = refit_and_score(oe, oe_fast, spec, params, start, progress)
-            dec = decisions[cand.name]
-            dec.tested = True
-            dec.S_before, dec.S_after = S_cur, res.S
-            dec.threshold = gain_threshold(N, len(cand.params))
-            dec.values = res.values[:len(cand.params)]
-            dec.std_errors = res.std_errors[:len(cand.params)]
-            results.append((res, cand))
-            progress(f"  {cand.name}: S {S_cur:.6g} -> {res.S:.6g} (gain {S_cur - res.S:.6g}, threshold "
-                     f"{dec.threshold:.6g}; N = {N})")
-        results.sort(key=lambda rc: rc[0].S)
-        best_res, best_cand = results[0]
-        dec = decisions[best_cand.name]
-        if dec.gain is not None and dec.gain > dec.threshold:
-            dec.accepted = True
-            if len(results) > 1:
-                other_res, other = results[1]
-                if other_res.S - best_res.S < dec.threshold:
-                    dec.note = (f"{other.name} fits almost as well (S {other_res.S:.6g} against "
-                                f"{best_res.S:.6g}, a difference within the threshold {dec.threshold:.6g}): "
-                                "these data do not tell them apart")
-                    decisions[other.name].note = f"fits almost as well as {best_cand.name}; not added"
-                    remaining.remove(other)
-            accepted.append(dec)
-            remaining.remove(best_cand)
-            spec = best_res.spec
-            S_cur, preds_cur = best_res.S, best_res.predictions
-            params_in_model = params_in_model + list(best_cand.params)
-            # refit values of the parameters accepted earlier move with the new one
-            for earlier in accepted[:-1]:
-                earlier.values = [p.get(spec) for p in earlier.candidate.params]
-        else:
+        added = False
+        trials = 0
+        while ranked and trials < MAX_TRIALS_PER_ROUND and not added:
+            best_share = ranked[0][0]
+            contenders = [ranked[0]] + [r for r in ranked[1:2] if r[0] >= RUNNER_UP_RATIO * best_share]
+            ranked = ranked[len(contenders):]
+            trials += len(contenders)
+            results = []
+            for share, cand, fitted in contenders:
+                params = list(cand.params) + params_in_model
+                start = [p.get(fitted) for p in params]
+                progress(f"  simulation refit with {cand.name} ({', '.join(p.key for p in params)})")
+                res = refit_and_score(oe, oe_fast, spec, params, start, progress)
+                dec = decisions[cand.name]
+                dec.tested = True
+                dec.S_before, dec.S_after = S_cur, res.S
+                dec.threshold = gain_threshold(N, len(cand.params))
+                dec.values = res.values[:len(cand.params)]
+                dec.std_errors = res.std_errors[:len(cand.params)]
+                results.append((res, cand))
+                progress(f"  {cand.name}: S {S_cur:.6g} -> {res.S:.6g} (gain {S_cur - res.S:.6g}, threshold "
+                         f"{dec.threshold:.6g}; N = {N})")
+            results.sort(key=lambda rc: rc[0].S)
+            best_res, best_cand = results[0]
+            dec = decisions[best_cand.name]
             for res, cand in results:
                 d = decisions[cand.name]
-                d.note = (f"not added: its gain {d.gain:.6g} is within the noise (threshold {d.threshold:.6g} "
-                          f"= max(p ln N, {KAPPA:g} N), N = {N})")
+                if d.gain <= d.threshold:
+                    d.note = (f"not added: its gain {d.gain:.6g} is within the noise (threshold {d.threshold:.6g} "
+                              f"= max(p ln N, {KAPPA:g} N), N = {N})")
+            if dec.gain > dec.threshold:
+                added = True
+                dec.accepted = True
+                dec.note = ""
+                if len(results) > 1:
+                    other_res, other = results[1]
+                    if other_res.S - best_res.S < dec.threshold:
+                        dec.note = (f"{other.name} fits almost as well (S {other_res.S:.6g} against "
+                                    f"{best_res.S:.6g}, a difference within the threshold {dec.threshold:.6g}): "
+                                    "these data do not tell them apart")
+                        decisions[other.name].note = f"fits almost as well as {best_cand.name}; not added"
+                        remaining.remove(other)
+                    else:
+                        decisions[other.name].note = ""  # tried again in the next round
+                accepted.append(dec)
+                remaining.remove(best_cand)
+                spec = best_res.spec
+                S_cur, preds_cur = best_res.S, best_res.predictions
+                params_in_model = params_in_model + list(best_cand.params)
+                # refit values of the parameters accepted earlier move with the new one
+                for earlier in accepted[:-1]:
+                    earlier.values = [p.get(spec) for p in earlier.candidate.params]
+            else:
+                for _, cand in results:
+                    remaining.remove(cand)
+        if not added:
             break
     for d in decisions.values():
         if not d.tested and not d.note:
-            d.note = ("not added: removes only {:.1%} of the held-out equation error".format(d.held_out_share)
-                      if d.held_out_share is not None and d.held_out_share < MIN_HELD_OUT_SHARE
-                      else "not added: another candidate ranked higher and the selection stopped")
+            if stop_note:
+                d.note = stop_note
+            elif d.held_out_share is not None and d.held_out_share <= MIN_HELD_OUT_SHARE:
+                d.note = f"not added: it removes nothing from the held-out equation error ({d.held_out_share:+.1%})"
+            else:
+                d.note = "not added: candidates ranked higher failed the noise test and the selection stopped"
     return SelectionResult(spec, S_cur, preds_cur, accepted, list(decisions.values()),
                            oe.predictor.simulations - sims0)

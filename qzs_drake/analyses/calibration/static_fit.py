@@ -5,6 +5,7 @@ Model of the measured force at rig deflection d (m):
     D = d - d0                                   (the rig's zero need not be the unloaded height)
     F(d) = F_el(max(D, 0)) / (1 - w sigma)       DIN EN 16984 edge friction, sigma = +1 loading,
                                                  -1 unloading (F/(1-w) up, F/(1+w) down)
+         + F_c sigma                             a constant friction force (coulomb_friction)
          + k_c max(0, D - D_c)^2                 bottoming_contact (this project's name): the
                                                  disks bottom out on each other or the seats
 
@@ -13,7 +14,9 @@ massless node; model.stack_force_n).  d0 is always fitted (a nuisance of the rig
 
 The candidates are tried one at a time (forward selection): every declared parameter the
 seed tuned (cone height h0 and Young's modulus E of all disks), one disk's cone height
-(spring_mismatch), the edge friction w and the contact (D_c, k_c).  The noise variance is
+(spring_mismatch), the edge friction w (split proportional to the force), a constant
+friction force F_c (split 2 F_c at every load: coulomb_friction, e.g. in guides or seats)
+and the contact (D_c, k_c).  The noise variance is
 estimated from the model with every candidate in (sigma^2 = SSR / (n - p)); a candidate is
 added when it lowers SSR / sigma^2 by more than max(p ln n, 0.01 n) (the same rule as the
 dynamic selection, selection.gain_threshold).
@@ -41,17 +44,20 @@ class StaticState:
     stack: DiskStack
     zero_offset_m: float = 0.0
     edge_friction: float = 0.0
+    friction_force_n: float = 0.0  # a constant (Coulomb) friction force in the rig
     contact_deflection_m: float = math.inf
     contact_stiffness_n_per_m2: float = 0.0
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def with_(self, **changes) -> "StaticState":
-        return replace(self, _cache={}, **changes)
+        return replace(self, _cache={} if "stack" in changes else self._cache, **changes)
 
     def force_n(self, deflection_m, loading) -> np.ndarray:
         D = np.asarray(deflection_m, dtype=float) - self.zero_offset_m
         sigma = np.where(np.asarray(loading, dtype=bool), 1.0, -1.0)
         F = stack_force_n(self.stack, np.maximum(D, 0.0), self._cache) / (1.0 - self.edge_friction * sigma)
+        if self.friction_force_n:
+            F = F + self.friction_force_n * sigma * (D > 0)
         if self.contact_stiffness_n_per_m2 > 0 and math.isfinite(self.contact_deflection_m):
             F = F + self.contact_stiffness_n_per_m2 * np.maximum(D - self.contact_deflection_m, 0.0) ** 2
         return F
@@ -74,11 +80,21 @@ def contact_candidate(d_max_m: float, force_scale_n: float) -> Candidate:
         "stiff end stop where the disks bottom out: k_c max(0, D - D_c)^2")
 
 
+def constant_friction_candidate(force_scale_n: float) -> Candidate:
+    """A friction force of constant size (guides, seats): F + F_c sigma -- the static face of
+    ``coulomb_friction`` (whose force is mu m g in the dynamic model)."""
+    return Candidate("coulomb_friction", "effect", (
+        Param("friction_force_n", lambda s: s.friction_force_n, lambda s, v: s.with_(friction_force_n=max(v, 0.0)),
+              0.0, force_scale_n, step=0.01, scan=(0.0, 0.1 * force_scale_n)),),
+        "a constant friction force in the rig: the loading and unloading curves split by 2 F_c at every load")
+
+
 def static_candidates(state: StaticState, d_max_m: float, force_scale_n: float) -> list:
     out = [cone_height_candidate(state), modulus_candidate(state)]
     if len(state.stack.disks) > 1:
         out.append(mismatch_candidate(state))
     out.append(edge_friction_candidate(static_only=True))
+    out.append(constant_friction_candidate(force_scale_n))
     out.append(contact_candidate(d_max_m, force_scale_n))
     return out
 
@@ -136,14 +152,17 @@ class StaticStep:
     parameters: dict
     standard_errors: dict
 
+    sigma2: float = 0.0
+    alternatives: dict = field(default_factory=dict)  # every candidate tried at this step: SSR (N^2)
+    note: str = ""
+
     def as_dict(self):
         return {"candidate": self.candidate, "kind": self.kind, "accepted": self.accepted,
                 "ssr_before_n2": self.ssr_before, "ssr_after_n2": self.ssr_after,
                 "gain_in_noise_units": (self.ssr_before - self.ssr_after) / self.sigma2 if self.sigma2 else None,
                 "threshold_in_noise_units": self.threshold, "parameters": self.parameters,
-                "standard_errors": self.standard_errors}
-
-    sigma2: float = 0.0
+                "standard_errors": self.standard_errors, "alternatives_ssr_n2": self.alternatives,
+                "note": self.note}
 
 
 @dataclass
@@ -172,6 +191,7 @@ class StaticFit:
 
 def fit_static(static_test, declared_stack: DiskStack, progress=print) -> StaticFit:
     """Fit the static model to ``static_test`` (measurement.StaticTest), forward selection."""
+    progress = progress or (lambda msg: None)
     d = np.asarray(static_test.deflection_m, dtype=float)
     F = np.asarray(static_test.force_n, dtype=float)
     loading = np.asarray(static_test.loading, dtype=bool)
@@ -204,8 +224,12 @@ def fit_static(static_test, declared_stack: DiskStack, progress=print) -> Static
         thr = gain_threshold(F.size, len(c.params))
         ok = (ssr - ssr_c) / sigma2 > thr
         keys = [p.key for p in list(c.params) + params_in]
-        steps.append(StaticStep(c.name, c.kind, ok, ssr, ssr_c, thr, dict(zip(keys, vals)), dict(zip(keys, ses)),
-                                sigma2))
+        step = StaticStep(c.name, c.kind, ok, ssr, ssr_c, thr, dict(zip(keys, vals)), dict(zip(keys, ses)),
+                          sigma2, {t[1].name: t[0] for t in trials})
+        if ok and len(trials) > 1 and (trials[1][0] - ssr_c) / sigma2 < thr:
+            step.note = (f"{trials[1][1].name} fits almost as well (SSR {trials[1][0]:.5g} against {ssr_c:.5g} N^2, "
+                         f"a difference within the threshold): these data do not tell them apart")
+        steps.append(step)
         progress(f"  static: best next {c.name}: SSR {ssr:.5g} -> {ssr_c:.5g} N^2, gain "
                  f"{(ssr - ssr_c) / sigma2:.4g} noise units (threshold {thr:.3g}): "
                  f"{'added' if ok else 'not added'}")

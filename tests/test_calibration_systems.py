@@ -1,0 +1,164 @@
+"""The systems the calibration adds (linear-spring plant, combined damper, sensor delay), and
+the calibration's fast prediction path against the same diagram logged sample by sample."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
+
+from qzs_drake.analyses.calibration.measurement import read_measurement
+from qzs_drake.analyses.calibration.model import (ModelSpec, base_trajectory, build_model_diagram, prepare_run,
+                                                  set_initial_state, simulate_run, simulation_window, stack_force_n)
+from qzs_drake.diagrams.simulation import make_simulator
+from qzs_drake.physics.coned_disk import ConedDisk
+from qzs_drake.physics.disk_stack import DiskStack
+from qzs_drake.systems.combined_damper import CombinedDamper
+from qzs_drake.systems.dampers import CoulombDamper, QuadraticDamper, SpringEdgeFriction, ViscousDamper
+from qzs_drake.systems.linear_spring_plant import LinearSpringPlant, LinearSpringPlant_
+from qzs_drake.systems.sensor_delay import SensorDelay
+
+from test_calibration_measurement import write_small
+
+
+def test_combined_damper_is_the_sum_of_the_single_effect_dampers():
+    rng = np.random.default_rng(3)
+    combined = CombinedDamper(120.0, 1.3, 0.025, 900.0, 4e-4)
+    parts = [ViscousDamper(120.0), CoulombDamper(1.3, 4e-4), SpringEdgeFriction(0.025, 4e-4), QuadraticDamper(900.0)]
+    for _ in range(20):
+        D, Dd, F = rng.uniform(0, 2e-3), rng.normal(0, 5e-3), rng.uniform(0, 150)
+        assert combined.force_n(D, Dd, F) == pytest.approx(sum(p.force_n(D, Dd, F) for p in parts), rel=1e-12)
+    ctx = combined.CreateDefaultContext()
+    combined.get_input_port().FixValue(ctx, [1e-3, -2e-3, 100.0])
+    assert combined.get_output_port().Eval(ctx)[0] == pytest.approx(combined.force_n(1e-3, -2e-3, 100.0))
+
+
+def test_linear_spring_plant_equations_ports_and_linearisation():
+    k, m = 1190.0, 1.0
+    plant = LinearSpringPlant(k, m)
+    x_eq, D_eq = plant.static_equilibrium()
+    assert D_eq == pytest.approx(m * 9.81 / k) and x_eq == pytest.approx(-D_eq)
+    ctx = plant.CreateDefaultContext()
+    ctx.SetContinuousState([-0.01, 0.02])
+    plant.GetInputPort("base_motion").FixValue(ctx, [0.001, 0.0, 0.0])
+    plant.GetInputPort("external_force").FixValue(ctx, [0.5])
+    D, Dd = 0.011, -0.02
+    assert plant.GetOutputPort("stack_kinematics").Eval(ctx) == pytest.approx([D, Dd, k * D])
+    deriv = plant.EvalTimeDerivatives(ctx).CopyToVector()
+    assert deriv == pytest.approx([0.02, (k * D + 0.5) / m - 9.81])
+    assert plant.GetOutputPort("mass_acceleration").Eval(ctx)[0] == pytest.approx(deriv[1])
+    assert plant.GetOutputPort("node_positions").size() == 0
+    # AutoDiff: the plant converts, and Drake's Linearize gives f_n = sqrt(k/m)/(2 pi)
+    from pydrake.systems.primitives import Linearize
+
+    ad = LinearSpringPlant_[None](k, m).ToAutoDiffXd()
+    assert ad is not None
+    lin_ctx = plant.CreateDefaultContext()
+    lin_ctx.SetContinuousState([x_eq, 0.0])
+    plant.GetInputPort("base_motion").FixValue(lin_ctx, [0.0, 0.0, 0.0])
+    plant.GetInputPort("external_force").FixValue(lin_ctx, [0.0])
+    lin = Linearize(plant, lin_ctx, input_port_index=plant.GetInputPort("external_force").get_index(),
+                    output_port_index=plant.GetOutputPort("mass_state").get_index())
+    w = np.abs(np.linalg.eigvals(lin.A())).max()  # undamped: eigenvalues +-i w
+    assert w / (2 * math.pi) == pytest.approx(math.sqrt(k / m) / (2 * math.pi), rel=1e-9)
+
+
+def test_sensor_delay_outputs_the_input_delay_seconds_ago():
+    f, tau, period = 7.0, 1.3e-3, 1e-3
+    builder = DiagramBuilder()
+    src = builder.AddSystem(Sine(1.0, 2 * math.pi * f, 0.0, 1))
+    delay = builder.AddSystem(SensorDelay(tau, period))
+    builder.Connect(src.get_output_port(0), delay.get_input_port())
+    log = LogVectorOutput(delay.get_output_port(), builder, period)
+    sim = Simulator(builder.Build())
+    sim.AdvanceTo(0.5)
+    data = log.FindLog(sim.get_context())
+    t, y = data.sample_times(), data.data()[0]
+    sel = t > 0.01
+    expected = np.sin(2 * math.pi * f * (t[sel] - tau))
+    # linear interpolation between 1 ms samples of a 7 Hz sine: error <= (w dt)^2 / 8
+    assert np.max(np.abs(y[sel] - expected)) < (2 * math.pi * f * period) ** 2 / 8 + 1e-9
+    assert np.max(np.abs(y[sel] - np.sin(2 * math.pi * f * t[sel]))) > 0.03  # it is delayed
+
+
+def test_sensor_delay_of_zero_passes_the_input_through():
+    builder = DiagramBuilder()
+    src = builder.AddSystem(ConstantVectorSource([2.5]))
+    delay = builder.AddSystem(SensorDelay(0.0, 1e-3))
+    builder.Connect(src.get_output_port(), delay.get_input_port())
+    diagram = builder.Build()
+    ctx = diagram.CreateDefaultContext()
+    assert delay.get_output_port().Eval(delay.GetMyContextFromRoot(ctx))[0] == 2.5
+
+
+def _logged_prediction(spec, ri, delay_block):
+    """The same model diagram, simulated with a logger at every record sample (slow path)."""
+    traj = base_trajectory(ri)
+    inner, plant, _ = build_model_diagram(spec.with_(delay_s=0.0), traj)
+    builder = DiagramBuilder()
+    builder.AddSystem(inner)
+    port = inner.GetOutputPort("mass_acceleration")
+    dt = float(ri.time_s[1] - ri.time_s[0])
+    if delay_block:
+        delay = builder.AddSystem(SensorDelay(spec.delay_s, dt / 4))
+        builder.Connect(port, delay.get_input_port())
+        port = delay.get_output_port()
+    log = LogVectorOutput(port, builder, dt)
+    diagram = builder.Build()
+    first, t_start, t_end, query = simulation_window(spec, ri)
+    sim = make_simulator(diagram, "runge_kutta5", 1e-9, max_step_s=dt / 4)
+    ctx = sim.get_mutable_context()
+    set_initial_state(spec.with_(delay_s=0.0), ri, plant, ctx, traj, t_start)
+    sim.AdvanceTo(float(ri.time_s[-1]) + 1e-9)
+    data = log.FindLog(ctx)
+    return np.interp(ri.time_s, data.sample_times(), data.data()[0])
+
+
+@pytest.fixture(scope="module")
+def linear_run(tmp_path_factory):
+    m = read_measurement(write_small(tmp_path_factory.mktemp("lin") / "m", spring="linear"))
+    return prepare_run(m.runs[1], m.sample_rate_hz)
+
+
+def test_fast_prediction_path_equals_the_logged_diagram_with_a_sensor_delay_block(linear_run):
+    spec = ModelSpec(mass_kg=1.0, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0, delay_s=1.5e-3)
+    fast = simulate_run(spec, linear_run).values
+    slow = _logged_prediction(spec, linear_run, delay_block=True)
+    sel = linear_run.time_s > linear_run.time_s[0] + 0.05
+    scale = np.sqrt(np.mean(fast ** 2))
+    assert np.max(np.abs(fast[sel] - slow[sel])) < 5e-4 * scale
+
+
+def test_fast_prediction_path_equals_the_plant_output_port_with_friction(tmp_path):
+    m = read_measurement(write_small(tmp_path / "m"))
+    ri = prepare_run(m.runs[0], m.sample_rate_hz)
+    disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
+    spec = ModelSpec(mass_kg=11.0, stack=DiskStack([disk, disk]), c_n_s_per_m=150.0, mu=0.005,
+                     edge_friction=0.02, c2_n_s2_per_m2=2000.0, velocity_scale_m_s=5e-4)
+    fast = simulate_run(spec, ri).values
+    slow = _logged_prediction(spec, ri, delay_block=False)
+    scale = np.sqrt(np.mean(fast ** 2))
+    assert np.max(np.abs(fast - slow)) < 5e-4 * scale
+
+
+def test_vectorised_stack_force_matches_the_stack_physics():
+    a = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
+    b = a.with_changes(cone_height_m=0.60e-3)
+    stack = DiskStack([a, b])
+    D = np.linspace(0.0, 1.6e-3, 41)
+    F, k = stack_force_n(stack, D, with_stiffness=True)
+    states = stack.track_path(D)
+    assert F == pytest.approx([s.force_n for s in states], rel=1e-9, abs=1e-9)
+    assert k == pytest.approx([s.stack_stiffness_n_per_m for s in states], rel=1e-6)
+
+
+@pytest.mark.parametrize("h0_mm", [0.715, 0.75])
+def test_vectorised_stack_force_follows_the_loading_path_of_snapping_disks(h0_mm):
+    """h0/t above the zero-stiffness ratio: the tabulated-branch path, against track_path."""
+    a = ConedDisk.from_mm(34.5, 22.4, 0.5, h0_mm, 200.0)
+    assert a.stationary_deflections_m()  # the disk has a falling branch
+    stack = DiskStack([a, a.with_changes(cone_height_m=(h0_mm - 0.02) * 1e-3)])
+    D = np.linspace(0.0, 2.2e-3, 111)
+    assert stack_force_n(stack, D) == pytest.approx([s.force_n for s in stack.track_path(D)], abs=1e-9)
