@@ -63,7 +63,7 @@ def close(value, target, tol, relative):
     return abs(value - target) <= (tol * abs(target) if relative else tol)
 
 
-SLOW = {"coulomb_friction", "spring_edge_friction", "c_wrong", "spring_mismatch"}
+SLOW = {"coulomb_friction", "spring_edge_friction", "c_wrong", "spring_mismatch", "mass_offset"}
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW else n for n in CASES])
@@ -100,12 +100,16 @@ def test_no_undeclared_effect_leaves_the_model_alone_and_says_why(workdir):
 
 
 def test_gain_within_the_noise_is_refused_in_simulation(workdir, monkeypatch):
-    """Force the best equation-error candidate of the no-effect case into a simulation refit:
-    its gain must fall below the noise threshold and the decision must say so."""
+    """A linear rig with no undeclared effect; the selection is kept from stopping early (at
+    the noise floor, by the equation-error ranking or by the screen), so its candidates are
+    refit in simulation: every gain must fall below the noise threshold, and each decision
+    must say so."""
     from qzs_drake.analyses.calibration import selection
 
-    _, _, folder, _ = run_case("none", workdir)
+    folder, _ = truth.write_measurement(truth._linear_case("linear_none"), workdir / "linear_none")
+    monkeypatch.setattr(selection, "STOP_AT_NOISE_FLOOR", False)
     monkeypatch.setattr(selection, "MIN_HELD_OUT_SHARE", -math.inf)
+    monkeypatch.setattr(selection, "SCREEN_FRACTION", 0.0)
     report = calibrate(folder, None, progress=None).report
     assert report["effects_added"] == [] and report["parameters_refit"] == {}
     tested = [d for d in report["effects_not_added"] if d["tested_in_simulation"]]

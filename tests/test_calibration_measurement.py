@@ -58,6 +58,13 @@ def replace_line(path, line_no, new_text):
     path.write_text("\n".join(lines) + "\n")
 
 
+def set_cell(path, line_no, column, text):
+    """Replace one comma-separated cell (column index) of a file's line (1-based)."""
+    cells = path.read_text().splitlines()[line_no - 1].split(",")
+    cells[column] = text(cells) if callable(text) else text
+    replace_line(path, line_no, ",".join(cells))
+
+
 def refusal(folder):
     with pytest.raises(MeasurementError) as info:
         read_measurement(folder)
@@ -113,35 +120,28 @@ def test_missing_column_names_file_line_and_column(tmp_path):
 def test_non_increasing_time_names_the_line(tmp_path):
     folder = write_small(tmp_path / "m")
     path = folder / "sine_05Hz.csv"
-    prev = path.read_text().splitlines()[8].split(",")[0]
-    replace_line(path, 10, f"{prev},0.1,0.1")
+    set_cell(path, 10, 0, path.read_text().splitlines()[8].split(",")[0])
     err = refusal(folder)
     assert err.line == 10 and err.column == "time_s" and "does not increase" in str(err)
 
 
 def test_non_uniform_time_names_the_line(tmp_path):
     folder = write_small(tmp_path / "m")
-    path = folder / "sine_10Hz.csv"
-    cells = path.read_text().splitlines()[20].split(",")
-    replace_line(path, 21, f"{float(cells[0]) + 0.3 / FS:.6f},{cells[1]},{cells[2]}")
+    set_cell(folder / "sine_10Hz.csv", 21, 0, lambda cells: f"{float(cells[0]) + 0.3 / FS:.6f}")
     err = refusal(folder)
     assert "sine_10Hz.csv" in str(err) and err.line == 21 and "non-uniform" in str(err)
 
 
 def test_nan_names_line_and_column(tmp_path):
     folder = write_small(tmp_path / "m")
-    path = folder / "sine_05Hz.csv"
-    cells = path.read_text().splitlines()[6].split(",")
-    replace_line(path, 7, f"{cells[0]},{cells[1]},nan")
+    set_cell(folder / "sine_05Hz.csv", 7, 2, "nan")
     err = refusal(folder)
     assert err.line == 7 and err.column == "mass_acc_m_s2" and "NaN" in str(err)
 
 
 def test_empty_cell_is_not_a_number(tmp_path):
     folder = write_small(tmp_path / "m")
-    path = folder / "sine_05Hz.csv"
-    cells = path.read_text().splitlines()[3].split(",")
-    replace_line(path, 4, f"{cells[0]},,{cells[2]}")
+    set_cell(folder / "sine_05Hz.csv", 4, 1, "")
     err = refusal(folder)
     assert err.line == 4 and err.column == "base_acc_m_s2"
 
@@ -155,9 +155,7 @@ def test_absent_run_file_named_by_meta_json(tmp_path):
 
 def test_units_out_of_physical_range(tmp_path):
     folder = write_small(tmp_path / "m")
-    path = folder / "sine_05Hz.csv"
-    cells = path.read_text().splitlines()[11].split(",")
-    replace_line(path, 12, f"{cells[0]},{cells[1]},12345.0")  # mm/s^2 written as m/s^2
+    set_cell(folder / "sine_05Hz.csv", 12, 2, "12345.0")  # mm/s^2 written as m/s^2
     err = refusal(folder)
     assert err.line == 12 and err.column == "mass_acc_m_s2" and "physical range" in str(err)
 
@@ -243,9 +241,7 @@ def _cli(*args):
 
 def test_cli_refuses_bad_input_and_writes_nothing(tmp_path):
     folder = write_small(tmp_path / "m")
-    path = folder / "sine_05Hz.csv"
-    cells = path.read_text().splitlines()[6].split(",")
-    replace_line(path, 7, f"{cells[0]},{cells[1]},nan")
+    set_cell(folder / "sine_05Hz.csv", 7, 2, "nan")
     out = tmp_path / "out"
     proc = _cli(folder, "--out", out)
     assert proc.returncode == 2
@@ -291,3 +287,13 @@ def test_error_while_writing_keeps_the_previous_output(tmp_path):
     assert json.loads((out / "report.json").read_text())["format"] == rep.REPORT_FORMAT
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
     shutil.rmtree(out)
+
+
+def test_declared_mass_the_stack_cannot_carry_is_refused_before_anything_runs(tmp_path):
+    folder = write_small(tmp_path / "m")
+    meta = json.loads((folder / "meta.json").read_text())
+    meta["mass_kg"] = 60.0  # the stack carries about 111 N at most near flat
+    (folder / "meta.json").write_text(json.dumps(meta))
+    proc = _cli(folder, "--out", tmp_path / "out")
+    assert proc.returncode == 2 and "meta.json" in proc.stderr and "cannot carry" in proc.stderr
+    assert not (tmp_path / "out").exists()

@@ -162,3 +162,12 @@ def test_vectorised_stack_force_follows_the_loading_path_of_snapping_disks(h0_mm
     stack = DiskStack([a, a.with_changes(cone_height_m=(h0_mm - 0.02) * 1e-3)])
     D = np.linspace(0.0, 2.2e-3, 111)
     assert stack_force_n(stack, D) == pytest.approx([s.force_n for s in stack.track_path(D)], abs=1e-9)
+
+
+def test_a_model_that_cannot_be_simulated_says_which_run_and_why(linear_run):
+    from qzs_drake.analyses.calibration.model import SimulationError
+
+    disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
+    spec = ModelSpec(mass_kg=60.0, stack=DiskStack([disk, disk]), c_n_s_per_m=150.0)
+    with pytest.raises(SimulationError, match=r"sine_10Hz\.csv: the model has no static equilibrium"):
+        simulate_run(spec, linear_run)

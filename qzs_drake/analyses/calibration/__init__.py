@@ -10,11 +10,17 @@ loop, and writes the report (see pipeline).  Modules:
 * signals     -- harmonic (periodic) representation of the measured channels
 * model       -- ModelSpec, the Drake diagram driven by the measured base motion, Predictor
 * residuals   -- restoring-force surface, signature regression, describing functions, delay
-* effects     -- the vocabulary: candidates and their parameters
+* effects     -- the vocabulary: candidates and their parameters (adds viscous_damping and
+                 bottoming_contact to the contract's names)
 * selection   -- forward selection with held-out runs and a noise threshold
 * refit       -- output-error refit with the simulation in the loop
 * static_fit  -- the stack's static model against a force-deflection test
 * report      -- atomic writing of report.json, predictions and plots
+* pipeline    -- the loop itself (calibrate); apps/calibrate.py is its command line
+
+Systems it adds: qzs_drake.systems.linear_spring_plant.LinearSpringPlant (the linear-spring
+rig), systems.combined_damper.CombinedDamper (every damping effect in one Python block),
+systems.sensor_delay.SensorDelay (the sensor_delay effect as a Drake block).
 """
 
 from qzs_drake.analyses.calibration.measurement import MeasurementError, read_measurement  # noqa: F401

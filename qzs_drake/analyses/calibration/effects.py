@@ -98,20 +98,16 @@ def _set_last_disk_height(spec, value):
 
 # Stack candidates work on anything with a ``stack`` and ``with_(...)`` (a ModelSpec, or
 # static_fit.StaticState): the dynamic and the static fits share them.
-def cone_height_candidate(declared) -> Candidate:
-    h0 = _mean_cone_height_mm(declared)
-    return Candidate("cone_height_mm", "refit",
-                     (Param("cone_height_mm", _mean_cone_height_mm, _set_cone_height_mm, 0.05, 10.0,
-                            step=0.002, scan=(0.8 * h0, 1.2 * h0)),),
-                     "declared cone height h0 of every disk re-estimated")
+def _all_disks_candidate(key, getter, setter, lower, upper, step, span, what):
+    """A factory: candidate(declared) refitting one parameter of every disk, scanned +-span."""
+    return lambda declared: Candidate(key, "refit", (Param(key, getter, setter, lower, upper, step=step, scan=(
+        (1 - span) * getter(declared), (1 + span) * getter(declared))),), f"declared {what} of every disk re-estimated")
 
 
-def modulus_candidate(declared) -> Candidate:
-    E0 = _mean_modulus_gpa(declared)
-    return Candidate("youngs_modulus_gpa", "refit",
-                     (Param("youngs_modulus_gpa", _mean_modulus_gpa, _set_modulus_gpa, 20.0, 400.0,
-                            step=1.0, scan=(0.7 * E0, 1.3 * E0)),),
-                     "declared Young's modulus of every disk re-estimated")
+cone_height_candidate = _all_disks_candidate("cone_height_mm", _mean_cone_height_mm, _set_cone_height_mm, 0.05, 10.0,
+                                             0.002, 0.2, "cone height h0")
+modulus_candidate = _all_disks_candidate("youngs_modulus_gpa", _mean_modulus_gpa, _set_modulus_gpa, 20.0, 400.0,
+                                         1.0, 0.3, "Young's modulus E")
 
 
 def mismatch_candidate(declared) -> Candidate:

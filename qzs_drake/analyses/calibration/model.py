@@ -187,13 +187,7 @@ def stack_force_n(stack: DiskStack, D, cache=None, with_stiffness: bool = False)
             if np.max(np.abs(step), initial=0.0) < tol:
                 break
         if np.all(np.isfinite(u)) and np.all(kt + kb > 0.0):
-            F = ((b3 * u + b2) * u + b1) * u
-            if not with_stiffness:
-                return F
-            w = D - u
-            kt = (3.0 * a3 * w + 2.0 * a2) * w + a1
-            kb = (3.0 * b3 * u + 2.0 * b2) * u + b1
-            return F, kt * kb / (kt + kb)
+            return _pair_result(top, bottom, D, u, with_stiffness)
     F = np.empty(D.shape)
     K = np.empty(D.shape)
     for i, Di in enumerate(D.reshape(-1)):
@@ -226,12 +220,16 @@ def _monotone_pair_force(disks, D, with_stiffness):
         u = new
         if done:
             break
-    F = ((b3 * u + b2) * u + b1) * u
+    return _pair_result(top, bottom, D, u, with_stiffness)
+
+
+def _pair_result(top, bottom, D, u, with_stiffness):
+    """Force (and series stiffness k_t k_b / (k_t + k_b)) of a two-disk stack split at u."""
+    F = bottom.force_n(u)
     if not with_stiffness:
         return F
-    w = D - u
-    kt = (3.0 * a3 * w + 2.0 * a2) * w + a1
-    kb = (3.0 * b3 * u + 2.0 * b2) * u + b1
+    kt = top.stiffness_n_per_m(D - u)
+    kb = bottom.stiffness_n_per_m(u)
     return F, kt * kb / (kt + kb)
 
 
@@ -253,6 +251,17 @@ class RunInput:
     n_harmonics: int
 
 
+def _with_noise_of_full_fit(periodic: Periodic, t, y, f, fs) -> Periodic:
+    """The noise of a signal is what is not periodic at f with *every* harmonic up to 0.45 fs:
+    a stick-slip response has content above the K harmonics kept for analysis, and it must
+    not count as noise."""
+    n_all = n_harmonics(f, fs, max_order=10 ** 6, max_frequency_hz=math.inf)
+    if n_all <= periodic.coefficients.size or t.size <= 2 * n_all + 10:
+        return periodic
+    noise = fit_periodic(t, y, f, n_all).noise_rms
+    return Periodic(periodic.frequency_hz, periodic.coefficients, periodic.mean, noise, periodic.n_samples)
+
+
 def prepare_run(run, sample_rate_hz: float) -> RunInput:
     """Harmonic fits of both channels, and the extended base motion to play back."""
     from qzs_drake.systems.base_excitation import integrate_measured_acceleration
@@ -260,8 +269,8 @@ def prepare_run(run, sample_rate_hz: float) -> RunInput:
     f = run.frequency_hz
     K = n_harmonics(f, sample_rate_hz)
     t = run.time_s
-    base = fit_periodic(t, run.base, f, K)
-    mass = fit_periodic(t, run.mass, f, K)
+    base = _with_noise_of_full_fit(fit_periodic(t, run.base, f, K), t, run.base, f, sample_rate_hz)
+    mass = _with_noise_of_full_fit(fit_periodic(t, run.mass, f, K), t, run.mass, f, sample_rate_hz)
     if run.quantity == "acceleration":
         relative = (base - mass).derivative(-2)
     else:
@@ -427,8 +436,7 @@ def _init_worker(run_inputs):
 
 
 def _worker_task(args):
-    spec, index, accuracy, window_s, run_in_s = args
-    return simulate_run(spec, _WORKER_RUNS[index], accuracy, window_s, run_in_s)
+    return _simulate_local(_WORKER_RUNS, args)
 
 
 def _mp_context():
@@ -475,7 +483,9 @@ class Predictor:
             self._pool = None
 
     def predict_many(self, specs_and_runs, accuracy: float | None = None, window_s=None, run_in_s=None):
-        """Predictions for a list of (spec, run index) pairs, in order (see simulate_run)."""
+        """Predictions for a list of (spec, run index) pairs, in order (see simulate_run).
+
+        A simulation that fails gives its SimulationError in its place (not raised)."""
         acc = self.accuracy if accuracy is None else accuracy
         tasks = [(spec, i, acc, window_s, run_in_s) for spec, i in specs_and_runs]
         self.simulations += len(tasks)
@@ -484,11 +494,19 @@ class Predictor:
         return list(self._pool.map(_worker_task, tasks))
 
     def predict(self, spec: ModelSpec, runs=None, accuracy: float | None = None):
-        """Predictions of ``spec`` for the runs (indices; default all)."""
+        """Predictions of ``spec`` for the runs (indices; default all); raises the first failure."""
         idx = range(len(self.run_inputs)) if runs is None else runs
-        return self.predict_many([(spec, i) for i in idx], accuracy)
+        out = self.predict_many([(spec, i) for i in idx], accuracy)
+        for p in out:
+            if isinstance(p, SimulationError):
+                raise p
+        return out
 
 
 def _simulate_local(run_inputs, task):
+    """A Prediction, or the SimulationError (returned, not raised: the caller decides)."""
     spec, index, accuracy, window_s, run_in_s = task
-    return simulate_run(spec, run_inputs[index], accuracy, window_s, run_in_s)
+    try:
+        return simulate_run(spec, run_inputs[index], accuracy, window_s, run_in_s)
+    except SimulationError as exc:
+        return exc

@@ -31,7 +31,7 @@ from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, can
                                                     coulomb_candidate, edge_friction_candidate, mismatch_candidate,
                                                     modulus_candidate)
 from qzs_drake.analyses.calibration.errors import run_error, summary
-from qzs_drake.analyses.calibration.measurement import Measurement, read_measurement
+from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementError, read_measurement
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, Predictor, prepare_run
 from qzs_drake.analyses.calibration.refit import OutputError
 from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from_inputs, damping_law_fit,
@@ -116,7 +116,8 @@ def calibrate(measurement_dir, out_dir=None, jobs=None, progress=_stderr, plots=
     try:
         spec0.static_deflection_m()
     except ValueError as exc:
-        raise ValueError(f"{m.root / 'meta.json'}: the declared model cannot carry the declared mass: {exc}") from None
+        raise MeasurementError(m.root / "meta.json", f"mass_kg: the declared stack cannot carry the declared "
+                               f"mass: {exc}") from None
     result = CalibrationResult({}, m, spec0, spec0)
     static = None
     if m.static_test is not None and m.stack is not None:
@@ -141,7 +142,7 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
     with Predictor(run_inputs, jobs=jobs, accuracy=accuracy) as predictor:
         say(f"simulating the declared model on {len(run_inputs)} run(s) ({predictor.jobs} process(es))")
         oe = OutputError(predictor, m.runs, run_inputs)
-        (S0, preds0), = oe.evaluate([spec0])
+        (S0, preds0), = oe.evaluate([spec0], strict=True)
         result.diagnostics["S_before"] = S0
         result.diagnostics["n_samples"] = oe.n_samples
         say(f"declared model: output error S = {S0:.6g} for N = {oe.n_samples} samples (noise floor S ~ N)")
@@ -169,7 +170,7 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
                 res = refit_and_score(oe, oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S), spec1, fixed, progress=say)
                 spec1, S1, preds1 = res.spec, res.S, res.predictions
             elif static.accepted:
-                (S1, preds1), = oe.evaluate([spec1])
+                (S1, preds1), = oe.evaluate([spec1], strict=True)
             if static.accepted:
                 say(f"with the static test's findings ({', '.join(static.accepted)}): S = {S1:.6g}")
         v_typ = _typical_velocity(ee)
@@ -370,8 +371,11 @@ def _report(m, result, static, say) -> dict:
     # ---- beyond the contract
     if floors:
         report["noise_floor"] = {"waveform_nrmse": float(np.mean(list(floors.values()))),
-                                 "definition": "RMS of the measured mass signal minus its harmonic fit (dof-corrected) "
-                                               "over its AC RMS: the NRMSE a perfect model would show"}
+                                 "definition": "RMS of the measured mass signal minus its fit by every harmonic of f up to "
+                                               "0.45 fs (dof-corrected), over its AC RMS: the NRMSE a perfect model "
+                                               "would show -- an upper estimate when the record holds non-periodic "
+                                               "content that the model reproduces (its response to the base sensor's "
+                                               "noise, aliased stick-slip harmonics)"}
     report["effects_not_added"] = not_added
     unexplained = []
     for r in runs:

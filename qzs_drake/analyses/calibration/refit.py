@@ -29,10 +29,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from qzs_drake.analyses.calibration.model import ModelSpec
+from qzs_drake.analyses.calibration.model import ModelSpec, SimulationError
 
 MIN_GAIN = 2.0  # S is a sum of squared noise sigmas: a gain of a few units is within the noise
-REL_GAIN = 1e-3  # ... and a gain of 0.1 % of S changes no decision (thresholds are >= 1 % of N <= S)
+REL_GAIN = 5e-3  # ... and a gain of 0.5 % of S changes no decision (thresholds are 1 % of N), while an
+#                   error-controlled simulation of a friction model jitters S by about 0.3 %
+
+
+def standard_errors(J: np.ndarray, sigma2: float = 1.0) -> list:
+    """sqrt(diag(sigma2 (J^T J)^-1)), columns scaled first so that parameters of very
+    different magnitude do not make the inverse lose the small ones.  A parameter that
+    takes part in a direction the data do not determine (e.g. onset and stiffness of a
+    contact that only one deflection reaches) gets inf, not the 0 a pseudo-inverse gives."""
+    J = np.asarray(J, dtype=float)
+    norms = np.sqrt(np.sum(J * J, axis=0))
+    norms = np.where(norms > 0, norms, 1.0)
+    Js = J / norms
+    w, V = np.linalg.eigh(Js.T @ Js)
+    singular = w <= 1e-10 * max(w.max(), 1e-300)
+    var = (V[:, ~singular] ** 2 @ (1.0 / w[~singular])) / norms ** 2 * sigma2
+    # a parameter with a share in a direction the data do not see has no finite error
+    lost = np.any(V[:, singular] ** 2 > 1e-6, axis=1) if singular.any() else np.zeros(w.size, bool)
+    return [math.inf if bad else float(math.sqrt(v)) for v, bad in zip(var, lost)]
 
 
 @dataclass
@@ -105,16 +123,34 @@ class OutputError:
             xp.append(v)
             hs.append(h)
         evals = self.evaluate([make(v) for v in xp])
-        return np.column_stack([(self.residual(p) - r) / h for (_, p), h in zip(evals, hs)])
+        cols = []
+        for i, ((S_i, p), h) in enumerate(zip(evals, hs)):
+            if not math.isfinite(S_i):  # the model fails on that side: difference the other way
+                v = x.copy()
+                v[i] -= h
+                (_, p), = self.evaluate([make(v)], strict=True)
+                h = -h
+            cols.append((self.residual(p) - r) / h)
+        return np.column_stack(cols)
 
-    def evaluate(self, specs):
-        """[(S, predictions)] for several specs, all simulations in one parallel batch."""
+    def evaluate(self, specs, strict: bool = False):
+        """[(S, predictions)] for several specs, all simulations in one parallel batch.
+
+        A spec whose simulation fails on some run gets (inf, SimulationError) -- or, with
+        ``strict``, the error is raised (naming the run, the time and the reason).
+        """
         n = len(self.runs)
         preds = self.predictor.predict_many([(spec, i) for spec in specs for i in range(n)],
                                             window_s=self.window_s, run_in_s=self.run_in_s)
         out = []
         for j in range(len(specs)):
             p = preds[j * n:(j + 1) * n]
+            failed = [e for e in p if isinstance(e, SimulationError)]
+            if failed:
+                if strict:
+                    raise failed[0]
+                out.append((math.inf, failed[0]))
+                continue
             r = self.residual(p)
             out.append((float(r @ r), p))
         return out
@@ -135,7 +171,7 @@ class OutputError:
             return s
 
         sims0 = self.predictor.simulations
-        (S, preds), = self.evaluate([make(x)])
+        (S, preds), = self.evaluate([make(x)], strict=True)
         r = self.residual(preds)
         lam = 1e-3
         history = [S]
@@ -160,7 +196,7 @@ class OutputError:
             # converged when the linearised model promises a gain within the noise, or a
             # step far inside the parameters' own uncertainty (sd from (J^T J)^-1)
             promised = -(g @ dx + 0.5 * dx @ A @ dx)
-            sd = np.sqrt(np.maximum(np.diag(np.linalg.pinv(A)), 0.0))
+            sd = np.array(standard_errors(J))
             if fresh and (promised < max(MIN_GAIN, REL_GAIN * S) or np.all(np.abs(dx) <= 0.1 * sd)):
                 converged = True
                 break
@@ -168,6 +204,13 @@ class OutputError:
             if progress:
                 progress(f"    LM iteration {it}: S {S_new:.6g} (was {S:.6g}), "
                          + ", ".join(f"{p.key} = {v:.6g}" for p, v in zip(params, x_new)))
+            if not math.isfinite(S_new):  # the model cannot be simulated there: a shorter step
+                lam *= 10.0
+                rejected_last = True
+                if lam > 1e6:
+                    converged = True
+                    break
+                continue
             r_new = self.residual(preds_new)
             step = x_new - x
             was_fresh = fresh
@@ -189,6 +232,6 @@ class OutputError:
             if gain < max(MIN_GAIN, REL_GAIN * S):
                 converged = True
                 break
-        cov_diag = np.diag(np.linalg.pinv(J.T @ J)) if J is not None else np.full(len(params), np.nan)
-        return RefitResult(make(x), [float(v) for v in x], [float(math.sqrt(max(c, 0.0))) for c in cov_diag],
+        se = standard_errors(J) if J is not None else [math.nan] * len(params)
+        return RefitResult(make(x), [float(v) for v in x], se,
                            S, preds, it, self.predictor.simulations - sims0, converged, history)

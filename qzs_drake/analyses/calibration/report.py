@@ -108,18 +108,25 @@ def json_ready(obj):
 
 
 # ------------------------------------------------------------------ plots
-def _plt():
-    import matplotlib
+def _subplots(nrows=1, ncols=1, figsize=(6.4, 4.0), squeeze=True):
+    """A Figure and its axes without pyplot: no global backend switch, nothing left open
+    (a notebook that calls calibrate keeps its own inline backend)."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, squeeze=squeeze)
 
-    return plt
+
+def _finish(fig, axes, path, dpi=110):
+    """Grid on every axis, tight layout, write the PNG."""
+    for a in np.ravel(axes):
+        a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
 
 
 def plot_transmissibility(path, freqs, T_meas, T_before, T_after, quantity):
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig, ax = _subplots(figsize=(6.4, 4.0))
     o = np.argsort(freqs)
     f = np.asarray(freqs)[o]
     ax.plot(f, 20 * np.log10(np.asarray(T_meas)[o]), "ko", label="measured")
@@ -127,17 +134,13 @@ def plot_transmissibility(path, freqs, T_meas, T_before, T_after, quantity):
     ax.plot(f, 20 * np.log10(np.asarray(T_after)[o]), "^-", color="tab:blue", label="calibrated model (after)")
     ax.set_xlabel("excitation frequency (Hz)")
     ax.set_ylabel(f"first-harmonic transmissibility of {quantity} (dB)")
-    ax.grid(True, alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, ax, path)
 
 
 def plot_signatures(path, regression, describing, phase):
     """Residual signatures: held-out shares, Delta C_eq vs relative velocity, phase error vs f."""
-    plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.0))
+    fig, axes = _subplots(1, 3, figsize=(13, 4.0))
     ax = axes[0]
     names = [r["candidate"] for r in regression]
     ax.barh(range(len(names)), [r["held_out_share"] for r in regression], color="tab:gray")
@@ -169,17 +172,12 @@ def plot_signatures(path, regression, describing, phase):
     ax.set_ylabel("first-harmonic phase error (deg)")
     ax.legend(fontsize=8)
     ax.set_title("cross-channel delay", fontsize=9)
-    for a in axes:
-        a.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, axes, path)
 
 
 def plot_restoring_force(path, surface_before, surface_after, files):
     """Masri-Caughey restoring-force surface: measured m a against (z, dz/dt), with models."""
-    plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
+    fig, axes = _subplots(1, 2, figsize=(12, 4.4))
     z, zd, measured, model_before = surface_before
     _, _, _, model_after = surface_after
     ax = axes[0]
@@ -200,16 +198,11 @@ def plot_restoring_force(path, surface_before, surface_after, files):
     ax.axhline(0.0, color="k", lw=0.5)
     ax.legend(fontsize=6, markerscale=4, ncol=2)
     ax.set_title("residual against velocity: its shape names the damping law", fontsize=9)
-    for a in axes:
-        a.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, axes, path)
 
 
 def plot_static(path, fit):
-    plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    fig, axes = _subplots(1, 2, figsize=(12, 4.2))
     d = fit.deflection_m * 1e3
     ax = axes[0]
     for mask, label, mk in ((fit.loading, "loading", "o"), (~fit.loading, "unloading", "s")):
@@ -230,19 +223,14 @@ def plot_static(path, fit):
     ax.set_xlabel("deflection (mm)")
     ax.set_ylabel("measured - model (N)")
     ax.legend(fontsize=8)
-    for a in axes:
-        a.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, axes, path)
 
 
 def plot_waveforms(path, runs, before, after, scale, unit):
-    plt = _plt()
     n = len(runs)
     cols = min(3, n)
     rows = int(math.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.6 * rows), squeeze=False)
+    fig, axes = _subplots(rows, cols, figsize=(4.2 * cols, 2.6 * rows), squeeze=False)
     for k, run in enumerate(runs):
         ax = axes[k // cols][k % cols]
         t = run.time_s
@@ -263,6 +251,4 @@ def plot_waveforms(path, runs, before, after, scale, unit):
             ax.legend(fontsize=7)
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].axis("off")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _finish(fig, axes, path, dpi=100)

@@ -19,9 +19,15 @@ Forward selection, one candidate at a time (effects.candidates_for):
    best: effects that look alike in the equation error, e.g. Coulomb and edge friction
    at one load) is added to the Drake model and all parameters chosen so far are refit
    by output error (refit.OutputError); if it fails, the next ones in the ranking are
-   tried (at most MAX_TRIALS_PER_ROUND per round).
-   The gain is Delta S, the drop of the noise-normalised output error.  It is added
-   only if
+   tried (at most MAX_TRIALS_PER_ROUND per round).  When the misfit is moderate (S - N
+   below 100 thresholds), each candidate is first screened with one short simulation at
+   its equation-error estimate: the gain there, or the best along the line to it (a
+   secant score test), must reach half the threshold, or the refit is not worth running
+   (and the report says what it promised).
+   The gain is Delta S, the drop of the noise-normalised output error against the same
+   refit model with the candidate's parameter put back to its null value (so that the
+   parameters already in the model, which move in the refit, do not lend it their own
+   improvement).  It is added only if
 
        Delta S > max(p ln N, KAPPA N)
 
@@ -42,15 +48,18 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
-from qzs_drake.analyses.calibration.model import ModelSpec
+from qzs_drake.analyses.calibration.model import ModelSpec, SimulationError
 
 MIN_HELD_OUT_SHARE = 0.0  # a candidate must remove something from the held-out equation error
 MAX_TRIALS_PER_ROUND = 3
+STOP_AT_NOISE_FLOOR = True  # stop when S - N is below the threshold (tests switch it off)
+SCREEN_FRACTION = 0.5  # a candidate whose screened gain is below half the threshold is not refit ...
+SCREEN_BELOW = 100.0  # ... screened only while S - N < 100 thresholds (far above, every candidate promises)
 REFIT_WINDOW_S = 0.5  # refit iterations score each record's last 0.5 s (at least 4 periods) ...
 REFIT_RUN_IN_S = 0.3  # ... after this run-in; the decision is made on the whole records
-RUNNER_UP_RATIO = 0.9
+RUNNER_UP_RATIO = 0.95
 KAPPA = 0.01
-SCAN_POINTS = 25
+SCAN_POINTS = 17
 MAX_ROUNDS = 4
 
 
@@ -66,7 +75,7 @@ def _apply(params, spec, x):
     return spec
 
 
-def ee_fit(ee, spec: ModelSpec, params, runs=None, scan: bool = True):
+def ee_fit(ee, spec: ModelSpec, params, runs=None, scan: bool = True, max_evaluations: int = 15):
     """Fit ``params`` (effects.Param) to the equation error on ``runs``; (spec, cost).
 
     The first parameter is scanned on a grid over its ``scan`` range (if any) first.
@@ -90,7 +99,7 @@ def ee_fit(ee, spec: ModelSpec, params, runs=None, scan: bool = True):
     # bounds strictly containing x0 (least_squares needs lo < x0 < hi)
     lo_b = np.where(np.isfinite(lo), np.minimum(lo, x0 - 1e-12), -np.inf)
     hi_b = np.where(np.isfinite(hi), np.maximum(hi, x0 + 1e-12), np.inf)
-    res = least_squares(fun, x0, bounds=(lo_b, hi_b), x_scale=scale, diff_step=None, max_nfev=15,
+    res = least_squares(fun, x0, bounds=(lo_b, hi_b), x_scale=scale, diff_step=None, max_nfev=max_evaluations,
                         method="trf", xtol=1e-6, ftol=1e-8)
     fitted = _apply(params, spec, res.x)
     return fitted, ee.cost(fitted, runs)
@@ -160,11 +169,35 @@ def held_out_share(ee, spec: ModelSpec, params, folds: int = 2, start_spec: Mode
     for k in range(folds):
         train = [i for i in range(n) if fold_of[i] != k]
         test = [i for i in range(n) if fold_of[i] == k]
-        fitted, _ = ee_fit(ee, base, params, runs=train, scan=start_spec is None)
-        ref = ee_fit(ee, spec, baseline_params, runs=train, scan=False)[0] if baseline_params else spec
+        # folds start from the all-runs fit: a short local refit is enough
+        fitted, _ = ee_fit(ee, base, params, runs=train, scan=start_spec is None, max_evaluations=8)
+        ref = (ee_fit(ee, spec, baseline_params, runs=train, scan=False, max_evaluations=8)[0]
+               if baseline_params else spec)
         before += ee.cost(ref, test) * len(test)
         after += ee.cost(fitted, test) * len(test)
     return 1.0 - after / before if before > 0 else 0.0
+
+
+class _Screen:
+    """One windowed simulation per candidate at its equation-error estimate; the promised gain
+    is the drop of S there or the best along the line to it (1-D Gauss-Newton on the
+    residual vectors: a secant form of the score test), scaled to the whole records."""
+
+    def __init__(self, oe_fast, spec, n_samples):
+        self.oe_fast, self.spec = oe_fast, spec
+        (self.S0, preds), = oe_fast.evaluate([spec], strict=True)
+        self.r0 = oe_fast.residual(preds)
+        self.scale = n_samples / oe_fast.n_samples
+
+    def promise(self, cand, fitted) -> float:
+        trial = cand.apply(self.spec, [p.get(fitted) for p in cand.params])
+        (S1, preds), = self.oe_fast.evaluate([trial])
+        if not math.isfinite(S1):
+            return 0.0  # the model cannot be simulated at the estimate
+        d = self.oe_fast.residual(preds) - self.r0
+        r0 = self.r0
+        line = float((r0 @ d) ** 2 / (d @ d)) if (d @ d) > 0 and (r0 @ d) < 0 else 0.0
+        return max(self.S0 - S1, line) * self.scale
 
 
 def refit_and_score(oe, oe_fast, spec, params, start=None, progress=None):
@@ -173,7 +206,7 @@ def refit_and_score(oe, oe_fast, spec, params, start=None, progress=None):
     Returns the RefitResult with ``S`` and ``predictions`` replaced by the whole-record ones.
     """
     res = oe_fast.refit(spec, params, start=start, progress=progress)
-    (S, preds), = oe.evaluate([res.spec])
+    (S, preds), = oe.evaluate([res.spec], strict=True)
     res.S, res.predictions = S, preds
     return res
 
@@ -194,6 +227,7 @@ class Decision:
     values: list | None = None
     std_errors: list | None = None
     note: str = ""
+    screen_gain: float | None = None
 
     @property
     def gain(self):
@@ -205,7 +239,7 @@ class Decision:
         c = self.candidate
         d = {"candidate": c.name, "kind": c.kind, "accepted": self.accepted,
              "equation_error_held_out_share": _round(self.held_out_share),
-             "tested_in_simulation": self.tested}
+             "screened_gain": _round(self.screen_gain), "tested_in_simulation": self.tested}
         if self.tested:
             d.update({"output_error_before": _round(self.S_before), "output_error_after": _round(self.S_after),
                       "gain": _round(self.gain), "threshold": _round(self.threshold)})
@@ -257,7 +291,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
     for _ in range(max_rounds):
         if not remaining:
             break
-        if S_cur - N <= gain_threshold(N, 1):
+        if STOP_AT_NOISE_FLOOR and S_cur - N <= gain_threshold(N, 1):
             stop_note = (f"not added: the output error is at the noise floor (S {S_cur:.6g} for N = {N} samples); "
                          "no effect can gain more than the threshold")
             progress(f"  S = {S_cur:.6g} is within the threshold of the noise floor N = {N}: stop")
@@ -280,7 +314,20 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
             break
         added = False
         trials = 0
+        screen = _Screen(oe_fast, spec, N) if S_cur - N < SCREEN_BELOW * gain_threshold(N, 1) else None
         while ranked and trials < MAX_TRIALS_PER_ROUND and not added:
+            if screen is not None:
+                share, cand, fitted = ranked[0]
+                promise = screen.promise(cand, fitted)
+                dec = decisions[cand.name]
+                dec.screen_gain = promise
+                thr = gain_threshold(N, len(cand.params))
+                progress(f"  screen {cand.name:22s}: promised gain {promise:.5g} (threshold {thr:.5g})")
+                if promise < SCREEN_FRACTION * thr:
+                    dec.note = (f"not added: a simulation at its equation-error estimate promises a gain of at "
+                                f"most {promise:.4g}, within the noise (threshold {thr:.4g})")
+                    ranked = ranked[1:]
+                    continue
             best_share = ranked[0][0]
             contenders = [ranked[0]] + [r for r in ranked[1:2] if r[0] >= RUNNER_UP_RATIO * best_share]
             ranked = ranked[len(contenders):]
@@ -290,16 +337,30 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                 params = list(cand.params) + params_in_model
                 start = [p.get(fitted) for p in params]
                 progress(f"  simulation refit with {cand.name} ({', '.join(p.key for p in params)})")
-                res = refit_and_score(oe, oe_fast, spec, params, start, progress)
+                try:
+                    res = refit_and_score(oe, oe_fast, spec, params, start, progress)
+                except SimulationError as exc:
+                    # from its equation-error estimate the model cannot be simulated: not added
+                    decisions[cand.name].note = f"not added: the refit could not simulate the model ({exc})"
+                    progress(f"  {cand.name}: refit failed: {exc}")
+                    continue
+                # the gain is the candidate's own: against the refit model with the candidate
+                # put back to its null value (the parameters already in the model keep their
+                # new values, so their own improvement is not counted as the candidate's)
+                (S_null, _), = oe.evaluate([cand.apply(res.spec, cand.values(spec))])
                 dec = decisions[cand.name]
                 dec.tested = True
-                dec.S_before, dec.S_after = S_cur, res.S
+                dec.S_before, dec.S_after = min(S_cur, S_null), res.S
                 dec.threshold = gain_threshold(N, len(cand.params))
                 dec.values = res.values[:len(cand.params)]
                 dec.std_errors = res.std_errors[:len(cand.params)]
                 results.append((res, cand))
-                progress(f"  {cand.name}: S {S_cur:.6g} -> {res.S:.6g} (gain {S_cur - res.S:.6g}, threshold "
+                progress(f"  {cand.name}: S {dec.S_before:.6g} -> {res.S:.6g} (gain {dec.gain:.6g}, threshold "
                          f"{dec.threshold:.6g}; N = {N})")
+            if not results:
+                for _, cand, _ in contenders:
+                    remaining.remove(cand)
+                continue
             results.sort(key=lambda rc: rc[0].S)
             best_res, best_cand = results[0]
             dec = decisions[best_cand.name]

@@ -33,6 +33,7 @@ from scipy.optimize import least_squares
 from qzs_drake.analyses.calibration.effects import (Candidate, Param, cone_height_candidate, edge_friction_candidate,
                                                     mismatch_candidate, modulus_candidate)
 from qzs_drake.analyses.calibration.model import stack_force_n
+from qzs_drake.analyses.calibration.refit import standard_errors
 from qzs_drake.analyses.calibration.selection import gain_threshold
 from qzs_drake.physics.disk_stack import DiskStack
 
@@ -132,12 +133,7 @@ def _fit(state, params, d, F, loading, scan_first=True):
     res = least_squares(resid, x0, bounds=(lo_b, hi_b), x_scale=np.array([p.step for p in params]) * 10,
                         method="trf", max_nfev=200)
     r = res.fun
-    J = res.jac
-    try:
-        cov = np.linalg.pinv(J.T @ J) * float(r @ r) / max(F.size - len(params), 1)
-        se = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    except np.linalg.LinAlgError:
-        se = np.full(len(params), np.nan)
+    se = standard_errors(res.jac, float(r @ r) / max(F.size - len(params), 1))
     return make(res.x), float(r @ r), [float(v) for v in res.x], [float(v) for v in se]
 
 
