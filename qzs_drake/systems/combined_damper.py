@@ -20,7 +20,7 @@ numpy, to evaluate the force on whole arrays.
 from __future__ import annotations
 
 from qzs_drake.params.loading import ParameterError
-from qzs_drake.systems.dampers import _damper_template
+from qzs_drake.systems.dampers import damper_template
 
 PARAMETER_NAMES = ("c_n_s_per_m", "friction_force_n", "edge_friction_coefficient", "c2_n_s2_per_m2",
                    "velocity_scale_m_s")
@@ -42,7 +42,7 @@ def combined_force_law(tanh, p, D, Ddot, F):
     return force
 
 
-_CombinedDamper_ = _damper_template(
+_CombinedDamper_ = damper_template(
     "CombinedDamper", PARAMETER_NAMES, combined_force_law,
     "Viscous + Coulomb + DIN EN 16984 edge friction + quadratic damping in one block "
     "(see qzs_drake.systems.combined_damper).  c in N s/m, F_c in N, w dimensionless "

@@ -28,7 +28,7 @@ def _tanh(T):
     return math.tanh if T is float else np.tanh
 
 
-def _damper_template(class_name: str, parameter_names: tuple, force_law, doc: str):
+def damper_template(class_name: str, parameter_names: tuple, force_law, doc: str):
     """Build a TemplateSystem damper from ``force_law(tanh, params, D, Ddot, F_spring)``."""
 
     @TemplateSystem.define(class_name + "_")
@@ -105,20 +105,20 @@ def _edge_friction(tanh, p, D, Ddot, F):
     return F * (1.0 / (1.0 - w * sigma) - 1.0)
 
 
-ViscousDamper_ = _damper_template(
+ViscousDamper_ = damper_template(
     "ViscousDamper", ("c_n_s_per_m",), _viscous,
     "Linear viscous damper, F = c dD/dt (N); c in N s/m (seed 000 Fig. 5).")
-CoulombDamper_ = _damper_template(
+CoulombDamper_ = damper_template(
     "CoulombDamper", ("friction_force_n", "velocity_scale_m_s"), _coulomb,
     "Coulomb friction smoothed by tanh, F = F_c tanh(dD/dt / v_s) (N).  F_c = mu m g "
     "(seed 000 Fig. 5); v_s (m/s) is the smoothing velocity scale.")
-ViscousCoulombDamper_ = _damper_template(
+ViscousCoulombDamper_ = damper_template(
     "ViscousCoulombDamper", ("c_n_s_per_m", "friction_force_n", "velocity_scale_m_s"), _viscous_coulomb,
     "Viscous plus smoothed Coulomb, F = c dD/dt + F_c tanh(dD/dt / v_s) (N) (seed 000 Fig. 5).")
-QuadraticDamper_ = _damper_template(
+QuadraticDamper_ = damper_template(
     "QuadraticDamper", ("c2_n_s2_per_m2",), _quadratic,
     "Quadratic (velocity-squared) damper, F = c2 dD/dt |dD/dt| (N); c2 in N s^2/m^2.")
-SpringEdgeFriction_ = _damper_template(
+SpringEdgeFriction_ = damper_template(
     "SpringEdgeFriction", ("friction_coefficient", "velocity_scale_m_s"), _edge_friction,
     "Friction inside the disks, proportional to the spring force (DIN EN 16984): the stack "
     "force while loading is F/(1 - w), while unloading F/(1 + w).  Output is the "
