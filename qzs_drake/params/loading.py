@@ -3,6 +3,8 @@ with a message that names the file, the key path and (where JSON gives it) the l
 
 from __future__ import annotations
 
+from qzs_drake.errors import InputError
+
 import json
 import math
 from pathlib import Path
@@ -10,7 +12,7 @@ from pathlib import Path
 PARAMS_DIR = Path(__file__).resolve().parent
 
 
-class ParameterError(ValueError):
+class ParameterError(InputError):
     """A parameter file or value that is not acceptable.  The message names the culprit."""
 
 

@@ -16,6 +16,8 @@ kept as warnings, not refused, so that extra bookkeeping does not stop a calibra
 
 from __future__ import annotations
 
+from qzs_drake.errors import InputError
+
 import json
 import math
 import re
@@ -43,7 +45,7 @@ COLUMN_LIMITS = {"time_s": 1e7, "base_acc_m_s2": 1000.0, "mass_acc_m_s2": 1000.0
 MIN_SAMPLES = 16
 
 
-class MeasurementError(ValueError):
+class MeasurementError(InputError):
     """Bad measured data.  ``path``, ``line`` (1-based) and ``column`` locate the culprit."""
 
     def __init__(self, path, message, line=None, column=None):

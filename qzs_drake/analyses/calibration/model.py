@@ -31,6 +31,8 @@ prediction starts in steady state whether or not the model matches the data.
 
 from __future__ import annotations
 
+from qzs_drake.errors import ComputationError
+
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor
@@ -49,7 +51,7 @@ MIN_RUN_IN_S = 1.0
 DEFAULT_ACCURACY = 1e-8
 
 
-class SimulationError(RuntimeError):
+class SimulationError(ComputationError):
     """The model could not be simulated for a run: the message says which run, when and why."""
 
 
