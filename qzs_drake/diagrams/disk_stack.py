@@ -44,7 +44,8 @@ class DiskStackDiagram:
 
 def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m_s2=None,
                              source=None, dampers=None, extra_dampers=(), log_signals=LOGGED_SIGNALS,
-                             log_period_s=None, export_base_input=False) -> DiskStackDiagram:
+                             log_period_s=None, export_base_input=False, frozen_split=None,
+                             export_force_input=False, export_outputs=()) -> DiskStackDiagram:
     """Wire a base-excitation source, the disk-stack plant, damper(s) and loggers.
 
     ``params``: a ``DiskStackParameters`` (``load_disk_stack_parameters("seed-000")``);
@@ -56,6 +57,11 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
     (None logs every integrator step).  ``export_base_input=True`` builds no source:
     the plant's ``base_motion`` input becomes the diagram's input port of that name (for
     ``Linearize`` about a fixed base, or for driving the diagram from outside).
+    ``frozen_split`` (disk deflections, m) fixes the node's branch: the plant then has no
+    branch state, as ``Linearize`` needs (``DiskStackPlant`` docstring).
+    ``export_force_input=True`` adds a diagram input ``external_force`` (N, upward on the
+    mass) summed with the dampers' forces; ``export_outputs`` names plant outputs to export
+    as diagram outputs of the same names (for ``analyses.linearization``).
     """
     if params is not None:
         stack = stack or params.stack
@@ -69,7 +75,8 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
     dampers = list(dampers or []) + list(extra_dampers)
 
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("disk_stack", DiskStackPlant(stack, mass_kg, gravity_m_s2))
+    plant = builder.AddNamedSystem("disk_stack", DiskStackPlant(stack, mass_kg, gravity_m_s2,
+                                                                frozen_split=frozen_split))
     if export_base_input:
         if source is not None:
             raise ValueError("build_disk_stack_diagram: give either source or export_base_input=True")
@@ -93,13 +100,21 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
                 builder.Connect(source.GetOutputPort("base_motion"), damper.GetInputPort("base_motion"))
         else:
             builder.Connect(plant.GetOutputPort("stack_kinematics"), _port(damper, "input", "stack_kinematics"))
-    if len(dampers) == 1:
-        builder.Connect(_port(dampers[0], "output", "force"), plant.GetInputPort("external_force"))
-    elif len(dampers) > 1:
-        adder = builder.AddNamedSystem("damping_sum", Adder(len(dampers), 1))
-        for i, damper in enumerate(dampers):
-            builder.Connect(_port(damper, "output", "force"), adder.get_input_port(i))
+    forces = [_port(damper, "output", "force") for damper in dampers]
+    n_forces = len(forces) + (1 if export_force_input else 0)
+    if n_forces == 1 and forces:
+        builder.Connect(forces[0], plant.GetInputPort("external_force"))
+    elif n_forces == 1:
+        builder.ExportInput(plant.GetInputPort("external_force"), "external_force")
+    elif n_forces > 1:
+        adder = builder.AddNamedSystem("damping_sum", Adder(n_forces, 1))
+        for i, port in enumerate(forces):
+            builder.Connect(port, adder.get_input_port(i))
+        if export_force_input:
+            builder.ExportInput(adder.get_input_port(len(forces)), "external_force")
         builder.Connect(adder.get_output_port(), plant.GetInputPort("external_force"))
+    for name in export_outputs:
+        builder.ExportOutput(plant.GetOutputPort(name), name)
 
     loggers = {}
     for signal in log_signals:

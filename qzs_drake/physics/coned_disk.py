@@ -24,6 +24,29 @@ numpy arrays and Drake's AutoDiffXd.
   h/t = 1.4164 instead of sqrt(2) (checked in ../shared/notes/seed-digest.md).  Use
   it to reproduce seed 000.
 
+End stop (issue 8 point 5).  Real stacks bottom out: a disk pressed past flat meets its
+seat.  ``force_with_stop_n`` adds a stiff unilateral contact once the deflection passes
+the stop ``s_stop = h0 + stop_clearance_m``:
+
+    F_stop(p) = k_c p^2 / (p + w)   for p = s - s_stop > 0,   0 otherwise
+
+* ``k_c = E A / t`` (``contact_stiffness_n_per_m``), A = pi/4 (De^2 - Di^2): once the disk
+  lies on its seat, what is left is the through-thickness compression of the steel annulus
+  (an upper bound: the seat's own compliance is ignored).  Seed disk: 2.16e11 N/m, about
+  1e7 times the stack's 24.5 N/mm.
+* ``w = t / 50`` (``seating_depth_m``, 10 um for t = 0.5 mm): the contact is established
+  progressively over the form and flatness deviations of disk and seat (tens of um on
+  the free height of a DIN 2093 disk).  The law is C^1: force and stiffness are zero at
+  touch-down and the stiffness rises to k_c over a few w; no event is needed, and RK5 and
+  AutoDiffXd see a continuous stiffness.
+* ``stop_clearance_m`` (default: one cone height, so ``s_stop = 2 h0``, the mirror image of
+  the free cone): how far past flat the seats let the disk invert.  The measured seed
+  stack (``tests/data/iitb_static_stack.csv``) is pressed to 2.5 mm, 1.8 x its flat height
+  of 1.41 mm, without a hard stop, and seed 000 runs 11.2 kg at 1.68 mm: its seats let the
+  disks pass flat, so a stop at flat would contradict the data.  Give
+  ``stop_clearance_m=0`` for disks seated on flat plates (bottoming at flat), or
+  ``math.inf`` for no stop.
+
 All quantities are SI (m, N, Pa) unless a name says otherwise.
 """
 
@@ -32,6 +55,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from functools import cached_property
+
+import numpy as np
 
 FORCE_FORMS = ("din", "seed")
 
@@ -52,6 +77,7 @@ class ConedDisk:
     youngs_modulus_pa: float
     poisson_ratio: float = 0.3
     force_form: str = "din"
+    stop_clearance_m: float | None = None  # past flat; None: one cone height (s_stop = 2 h0)
 
     def __post_init__(self):
         for name in ("outer_diameter_m", "inner_diameter_m", "thickness_m",
@@ -67,11 +93,14 @@ class ConedDisk:
             raise ValueError(f"ConedDisk: poisson_ratio must be in [0, 0.5), got {self.poisson_ratio!r}")
         if self.force_form not in FORCE_FORMS:
             raise ValueError(f"ConedDisk: force_form must be one of {FORCE_FORMS}, got {self.force_form!r}")
+        c = self.stop_clearance_m
+        if c is not None and (not isinstance(c, (int, float)) or math.isnan(c) or c < 0):
+            raise ValueError(f"ConedDisk: stop_clearance_m must be a number >= 0 (or None), got {c!r}")
 
     @classmethod
     def from_mm(cls, outer_diameter_mm, inner_diameter_mm, thickness_mm, cone_height_mm,
-                youngs_modulus_gpa, poisson_ratio=0.3, force_form="din"):
-        """Build from catalogue units (mm, GPa)."""
+                youngs_modulus_gpa, poisson_ratio=0.3, force_form="din", stop_clearance_mm=None):
+        """Build from catalogue units (mm, GPa); ``stop_clearance_mm`` past flat (None: h0)."""
         for name, value in (("outer_diameter_mm", outer_diameter_mm),
                             ("inner_diameter_mm", inner_diameter_mm),
                             ("thickness_mm", thickness_mm),
@@ -80,7 +109,8 @@ class ConedDisk:
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"ConedDisk: {name} must be a finite number > 0, got {value!r}")
         return cls(outer_diameter_mm * 1e-3, inner_diameter_mm * 1e-3, thickness_mm * 1e-3,
-                   cone_height_mm * 1e-3, youngs_modulus_gpa * 1e9, poisson_ratio, force_form)
+                   cone_height_mm * 1e-3, youngs_modulus_gpa * 1e9, poisson_ratio, force_form,
+                   None if stop_clearance_mm is None else stop_clearance_mm * 1e-3)
 
     def with_changes(self, **changes) -> "ConedDisk":
         return replace(self, **changes)
@@ -164,3 +194,87 @@ class ConedDisk:
 
         c3, c2, c1, _ = self.polynomial_coefficients()
         return real_cubic_roots(c3, c2, c1, -float(force_n))
+
+    # ------------------------------------------------------------- end stop
+    @property
+    def stop_deflection_m(self) -> float:
+        """Deflection (m) at which the disk meets its seat: h0 + stop clearance."""
+        c = self.cone_height_m if self.stop_clearance_m is None else self.stop_clearance_m
+        return self.cone_height_m + c
+
+    @cached_property
+    def contact_stiffness_n_per_m(self) -> float:
+        """k_c = E A / t (N/m): through-thickness stiffness of the annulus on its seat."""
+        area = 0.25 * math.pi * (self.outer_diameter_m ** 2 - self.inner_diameter_m ** 2)
+        return self.youngs_modulus_pa * area / self.thickness_m
+
+    @property
+    def seating_depth_m(self) -> float:
+        """w = t / 50 (m): depth over which the seat contact is established."""
+        return self.thickness_m / 50.0
+
+    def stop_force_n(self, deflection_m):
+        """Seat contact force (N) k_c p^2 / (p + w), p = s - s_stop > 0; float, array or AutoDiffXd."""
+        p = _positive_part(deflection_m - self.stop_deflection_m)
+        return self.contact_stiffness_n_per_m * p * p / (p + self.seating_depth_m)
+
+    def stop_stiffness_n_per_m(self, deflection_m):
+        """d(stop force)/ds (N/m) = k_c p (p + 2 w) / (p + w)^2."""
+        p = _positive_part(deflection_m - self.stop_deflection_m)
+        w = self.seating_depth_m
+        return self.contact_stiffness_n_per_m * p * (p + 2.0 * w) / ((p + w) * (p + w))
+
+    def stop_energy_j(self, deflection_m):
+        """Strain energy (J) stored in the seat contact: k_c [p^2/2 - w p + w^2 ln(1 + p/w)]."""
+        p = float(max(float(deflection_m) - self.stop_deflection_m, 0.0))
+        w = self.seating_depth_m
+        return self.contact_stiffness_n_per_m * (0.5 * p * p - w * p + w * w * math.log1p(p / w))
+
+    def force_with_stop_n(self, deflection_m):
+        """Almen-Laszlo force plus the seat contact (N).  float, array or AutoDiffXd."""
+        return self.force_n(deflection_m) + self.stop_force_n(deflection_m)
+
+    def stiffness_with_stop_n_per_m(self, deflection_m):
+        """Tangent stiffness (N/m) of ``force_with_stop_n``."""
+        return self.stiffness_n_per_m(deflection_m) + self.stop_stiffness_n_per_m(deflection_m)
+
+    def deflections_at_force_with_stop_m(self, force_n: float) -> list[float]:
+        """Every deflection s (m) with ``force_with_stop_n(s) = force_n``, ascending.
+
+        The cubic's roots short of the stop, plus the one on the seat past the stop when
+        the force there is below ``force_n`` (the contact law rises without bound).
+        """
+        F = float(force_n)
+        stop = self.stop_deflection_m
+        roots = [s for s in self.deflections_at_force_m(F) if s <= stop]
+        if math.isfinite(stop) and self.force_n(stop) < F:
+            lo, step = stop, self.seating_depth_m
+            while self.force_with_stop_n(stop + step) < F:
+                lo, step = stop + step, 2.0 * step
+            hi = stop + step
+            s = 0.5 * (lo + hi)
+            for _ in range(200):
+                r = self.force_with_stop_n(s) - F
+                if r > 0.0:
+                    hi = s
+                else:
+                    lo = s
+                k = self.stiffness_with_stop_n_per_m(s)
+                new = s - r / k if k > 0.0 else 0.5 * (lo + hi)
+                if not (lo < new < hi):
+                    new = 0.5 * (lo + hi)
+                if abs(new - s) <= 1e-15 * self.cone_height_m:
+                    s = new
+                    break
+                s = new
+            roots.append(s)
+        return roots
+
+
+def _positive_part(p):
+    """max(p, 0) for float, numpy array or AutoDiffXd (whose derivatives are kept)."""
+    if isinstance(p, (int, float)):
+        return p if p > 0.0 else 0.0
+    if hasattr(p, "value") and hasattr(p, "derivatives"):
+        return p if p.value() > 0.0 else 0.0 * p
+    return np.maximum(p, 0.0)

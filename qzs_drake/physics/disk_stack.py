@@ -19,6 +19,14 @@ Stability.  With the potential V = sum U_i(s_i):
 
 The stack stiffness seen by the mass is dF/dD = 1 / sum(1/k_i).
 
+End stops (issue 8 point 5).  Every force and stiffness here is the disk's law with its
+seat contact (:meth:`ConedDisk.force_with_stop_n`): a disk pressed past its stop
+deflection meets a stiff C^1 contact, so the stack bottoms out instead of following the
+cubic far past flat.  The stack does not pull: it is not bonded to the mass, so when
+D <= 0, or when the elastic force would be tensile, the force on the mass is zero and
+the mass leaves the stack (:func:`stack_force_on_mass_n`).  The configurations listed
+by ``enumerate_states`` are the elastic (bonded) ones; lift-off is applied on top.
+
 Snap-through.  A massless node cannot sit on an internally unstable branch.  When the
 branch a configuration is on ends at a fold (J becomes singular), there is no nearby
 solution and the node jumps, at once, to the nearest internally stable solution of the
@@ -36,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qzs_drake.physics.coned_disk import ConedDisk
-from qzs_drake.physics.polynomial import real_cubic_roots, real_cubic_roots_closed_form
+from qzs_drake.physics.two_disk_node import TwoDiskNode
 
 
 class NoEquilibriumError(ValueError):
@@ -74,6 +82,21 @@ class StackState:
         return "unstable"
 
 
+def stack_force_on_mass_n(total_deflection_m, elastic_force_n):
+    """Force (N, >= 0) the stack exerts on the mass: the elastic force, or 0 once lifted off.
+
+    The stack sits on the base and carries the mass without being bonded to it, so it
+    can push but never pull: for D <= 0 (the mass above the stack's free height) or a
+    tensile elastic force, the mass is in free flight.  float, array or AutoDiffXd.
+    """
+    D, F = total_deflection_m, elastic_force_n
+    if isinstance(D, np.ndarray) or isinstance(F, np.ndarray):
+        return np.where((np.asarray(D) > 0.0) & (np.asarray(F) > 0.0), F, 0.0)
+    d = D.value() if hasattr(D, "value") else D
+    f = F.value() if hasattr(F, "value") else F
+    return F if (d > 0.0 and f > 0.0) else 0.0 * F + 0.0  # + 0.0: never -0.0
+
+
 def _series_stiffness(ks) -> float:
     if any(k == 0.0 for k in ks):
         return 0.0
@@ -102,8 +125,18 @@ class DiskStack:
         # Scales for tolerances.
         self._h_max = max(d.cone_height_m for d in disks)
         self._force_scale = max(abs(d.force_n(d.cone_height_m)) for d in disks)
-        if len(disks) == 2:
-            self._two_coefficients = disks[0].polynomial_coefficients()[:3] + disks[1].polynomial_coefficients()[:3]
+        #: the two-disk node solver (None for other counts)
+        self.node = TwoDiskNode(disks[0], disks[1]) if len(disks) == 2 else None
+
+    @property
+    def has_unique_split(self) -> bool:
+        """True when every D has exactly one configuration (no branches, no snap-through).
+
+        Two disks: k_top + k_bottom > 0 everywhere; otherwise every disk's stiffness > 0.
+        """
+        if self.node is not None:
+            return self.node.unique
+        return all(d.stiffness_n_per_m(d.cone_height_m) > 0.0 for d in self.disks)
 
     def __len__(self):
         return len(self.disks)
@@ -114,8 +147,8 @@ class DiskStack:
     # ------------------------------------------------------------ one state
     def state_from_disk_deflections(self, disk_deflections_m) -> StackState:
         s = tuple(float(v) for v in disk_deflections_m)
-        ks = tuple(d.stiffness_n_per_m(si) for d, si in zip(self.disks, s))
-        forces = [d.force_n(si) for d, si in zip(self.disks, s)]
+        ks = tuple(float(d.stiffness_with_stop_n_per_m(si)) for d, si in zip(self.disks, s))
+        forces = [float(d.force_with_stop_n(si)) for d, si in zip(self.disks, s)]
         return StackState(
             total_deflection_m=sum(s),
             disk_deflections_m=s,
@@ -130,7 +163,8 @@ class DiskStack:
     def enumerate_states(self, total_deflection_m: float) -> list[StackState]:
         """Every configuration with total compression D, sorted by force.
 
-        N = 1 is trivial; N = 2 reduces to one cubic, P_1(D - u) = P_2(u), solved exactly.
+        N = 1 is trivial; N = 2 reduces to one cubic, P_1(D - u) = P_2(u), solved exactly
+        (:class:`~qzs_drake.physics.two_disk_node.TwoDiskNode`, end stops included).
         N > 2 is parametrised by the common force F: each disk's cubic is split into its
         monotone branches, and for every combination of branches the roots of
         sum_i s_i(F) = D are bracketed on a fine grid and refined.
@@ -142,70 +176,10 @@ class DiskStack:
         if n == 1:
             return [self.state_from_disk_deflections((D,))]
         if n == 2:
-            states = [self.state_from_disk_deflections((D - u, u)) for u in self._two_disk_roots(D)]
+            states = [self.state_from_disk_deflections((D - u, u)) for u in self.node.roots(D)]
         else:
             states = self._enumerate_by_force(D)
         return _unique_states(sorted(states, key=lambda st: st.force_n), self._h_max)
-
-    def _two_disk_cubic(self, D: float):
-        """Coefficients of g(u) = P_top(D - u) - P_bottom(u), u the bottom deflection."""
-        a3, a2, a1, b3, b2, b1 = self._two_coefficients
-        # (D-u)^3 = D^3 - 3D^2 u + 3 D u^2 - u^3 ; (D-u)^2 = D^2 - 2 D u + u^2
-        return (-a3 - b3, 3.0 * a3 * D + a2 - b2, -3.0 * a3 * D * D - 2.0 * a2 * D - a1 - b1,
-                a3 * D ** 3 + a2 * D * D + a1 * D)
-
-    def _two_disk_roots(self, D: float) -> list[float]:
-        return real_cubic_roots(*self._two_disk_cubic(D))
-
-    def two_disk_branch(self, D: float, previous_roots=None, previous_index=None):
-        """Branch tracking for two disks by root counting (exact, no step-size heuristic).
-
-        g(u) = P_top(D - u) - P_bottom(u) is a cubic with negative leading coefficient,
-        so with three roots u_0 < u_1 < u_2 the outer two are internally stable
-        (g' < 0, i.e. k_top + k_bottom > 0) and the middle one unstable.  Roots change in
-        number only at folds.  With the same number of roots the branch keeps its index;
-        3 -> 1: the branch survived if the remaining root is nearer its old value than
-        the opposite stable root's, otherwise it ended in a fold and the node snapped;
-        1 -> 3: the continuation is the nearest stable root.
-
-        Returns ``(roots, index, snapped)``; the bottom deflection is ``roots[index]``.
-        """
-        c3, c2, c1, c0 = self._two_disk_cubic(D)
-        if previous_roots is not None and len(previous_roots) == 1:
-            # The common case, kept cheap (simulation hot path): still one root (negative
-            # discriminant), moved a little: Newton from the previous root.
-            disc = (18.0 * c3 * c2 * c1 * c0 - 4.0 * c2 ** 3 * c0 + c2 * c2 * c1 * c1
-                    - 4.0 * c3 * c1 ** 3 - 27.0 * c3 * c3 * c0 * c0)
-            if disc < 0.0:
-                x = previous_roots[0]
-                tol = 1e-12 * abs(x) + 1e-18
-                for _ in range(8):
-                    df = (3.0 * c3 * x + 2.0 * c2) * x + c1
-                    if df == 0.0:
-                        break
-                    step = (((c3 * x + c2) * x + c1) * x + c0) / df
-                    x -= step
-                    if abs(step) <= tol:
-                        return [x], 0, False
-        roots = real_cubic_roots_closed_form(c3, c2, c1, c0)
-        snapped = False
-        if previous_roots is None:
-            if len(roots) == 1:
-                index = 0
-            else:  # start on the lower-energy stable split
-                index = min((0, 2), key=lambda i: self.potential_energy_j(
-                    self.state_from_disk_deflections((D - roots[i], roots[i]))))
-        elif len(roots) == len(previous_roots):
-            index = previous_index
-        elif len(roots) == 1:
-            index = 0
-            here = previous_roots[previous_index]
-            other = previous_roots[2 - previous_index]
-            snapped = abs(roots[0] - here) > abs(roots[0] - other)
-        else:
-            old = previous_roots[0]
-            index = 0 if abs(roots[0] - old) <= abs(roots[2] - old) else 2
-        return roots, index, snapped
 
     def _enumerate_by_force(self, D: float) -> list[StackState]:
         span = abs(D) + 3.0 * self._h_max
@@ -213,7 +187,14 @@ class DiskStack:
         f_lo = max(min(t[0][0] for t in tab) for tab in tables)
         f_hi = min(max(t[0][-1] for t in tab) for tab in tables)
         ends = [f for tab in tables for f_tab, _ in tab for f in (f_tab[0], f_tab[-1]) if f_lo <= f <= f_hi]
-        forces = np.union1d(np.linspace(f_lo, f_hi, 20001), ends)  # branch ends on the grid
+        # Past the stops the force climbs by orders of magnitude: a fine linear grid up to
+        # a few times the force at the stops, geometric beyond.
+        f_cap = min(f_hi, 4.0 * max(abs(float(d.force_n(min(d.stop_deflection_m, span)))) for d in self.disks)
+                    + self._force_scale)
+        grid = np.linspace(f_lo, f_cap, 20001)
+        if f_hi > f_cap:
+            grid = np.union1d(grid, np.geomspace(f_cap, f_hi, 4001))
+        forces = np.union1d(grid, ends)  # branch ends on the grid
         states = []
         for combo in itertools.product(*tables):
             inside = np.ones_like(forces, dtype=bool)
@@ -235,11 +216,11 @@ class DiskStack:
 
     def _branch_tables(self, disk: ConedDisk, span: float, n: int = 4001):
         """Each monotone branch of F(s) on [-span, span], as (F ascending, s) tables."""
-        edges = [-span] + [t for t in disk.stationary_deflections_m() if -span < t < span] + [span]
+        edges = [-span] + [t for t in _turns(disk) if -span < t < span] + [span]
         tables = []
         for lo, hi in zip(edges[:-1], edges[1:]):
             s = np.linspace(lo, hi, n)
-            f = disk.force_n(s)
+            f = disk.force_with_stop_n(s)
             if f[-1] < f[0]:
                 s, f = s[::-1], f[::-1]
             tables.append((f, s))
@@ -247,7 +228,7 @@ class DiskStack:
 
     @staticmethod
     def _branches(disk: ConedDisk):
-        turns = disk.stationary_deflections_m()
+        turns = _turns(disk)
         if not turns:
             return [(-math.inf, math.inf)]
         return [(-math.inf, turns[0]), (turns[0], turns[1]), (turns[1], math.inf)]
@@ -255,7 +236,7 @@ class DiskStack:
     @staticmethod
     def _deflection_on_branch(disk: ConedDisk, branch, F):
         lo, hi = branch
-        for s in disk.deflections_at_force_m(F):
+        for s in disk.deflections_at_force_with_stop_m(F):
             if lo - 1e-12 <= s <= hi + 1e-12:
                 return s
         return None
@@ -274,14 +255,11 @@ class DiskStack:
         """
         D = float(total_deflection_m)
         if len(self.disks) == 2:
-            prev_roots = prev_index = None
-            if previous_disk_deflections_m is not None:
-                prev_D = float(sum(previous_disk_deflections_m))
-                prev_roots = real_cubic_roots_closed_form(*self._two_disk_cubic(prev_D))
-                u_prev = float(previous_disk_deflections_m[1])
-                prev_index = min(range(len(prev_roots)), key=lambda i: abs(prev_roots[i] - u_prev))
-            roots, index, snapped = self.two_disk_branch(D, prev_roots, prev_index)
-            return self.state_from_disk_deflections((D - roots[index], roots[index])), snapped
+            u_prev = None if previous_disk_deflections_m is None else float(previous_disk_deflections_m[1])
+            u = self.node.select(D, u_prev)
+            snapped = (previous_disk_deflections_m is not None
+                       and not self.is_continuous_move(previous_disk_deflections_m, (D - u, u), D))
+            return self.state_from_disk_deflections((D - u, u)), snapped
         if previous_disk_deflections_m is not None:
             s = self.newton_split(D, previous_disk_deflections_m, tol_force_n)
             if s is not None:
@@ -315,7 +293,7 @@ class DiskStack:
         tol = tol_force_n if tol_force_n is not None else 1e-11 * self._force_scale
         # Predictor: share the change in D in proportion to each disk's compliance.
         dD = D - sum(prev)
-        ks = [d.stiffness_n_per_m(si) for d, si in zip(disks, prev)]
+        ks = [d.stiffness_with_stop_n_per_m(si) for d, si in zip(disks, prev)]
         if all(k > 0.0 for k in ks):
             comp = [1.0 / k for k in ks]
             total_comp = sum(comp)
@@ -324,18 +302,18 @@ class DiskStack:
             s = [si + dD / n for si in prev]
         s[-1] = D - sum(s[:-1])
         for _ in range(max_iterations):
-            fN = disks[-1].force_n(s[-1])
-            kN = disks[-1].stiffness_n_per_m(s[-1])
-            r = [disks[i].force_n(s[i]) - fN for i in range(n - 1)]
+            fN = disks[-1].force_with_stop_n(s[-1])
+            kN = disks[-1].stiffness_with_stop_n_per_m(s[-1])
+            r = [disks[i].force_with_stop_n(s[i]) - fN for i in range(n - 1)]
             if max(abs(v) for v in r) <= tol:
                 break
             if n == 2:
-                J = disks[0].stiffness_n_per_m(s[0]) + kN
+                J = disks[0].stiffness_with_stop_n_per_m(s[0]) + kN
                 if J == 0.0:
                     return None
                 s[0] -= r[0] / J
             else:
-                Jm = np.diag([disks[i].stiffness_n_per_m(s[i]) for i in range(n - 1)]) + kN
+                Jm = np.diag([disks[i].stiffness_with_stop_n_per_m(s[i]) for i in range(n - 1)]) + kN
                 try:
                     step = np.linalg.solve(Jm, np.asarray(r))
                 except np.linalg.LinAlgError:
@@ -361,18 +339,18 @@ class DiskStack:
         return all(abs(a - b) <= limit for a, b in zip(disk_deflections_m, previous_disk_deflections_m))
 
     def potential_energy_j(self, state: StackState) -> float:
-        """Strain energy sum U_i(s_i) (J); U is the integral of the cubic force law."""
+        """Strain energy sum U_i(s_i) (J): the integral of the cubic law plus the seat contact."""
         total = 0.0
         for d, s in zip(self.disks, state.disk_deflections_m):
             c3, c2, c1, _ = d.polynomial_coefficients()
-            total += c3 * s ** 4 / 4.0 + c2 * s ** 3 / 3.0 + c1 * s ** 2 / 2.0
+            total += c3 * s ** 4 / 4.0 + c2 * s ** 3 / 3.0 + c1 * s ** 2 / 2.0 + d.stop_energy_j(s)
         return total
 
     # ------------------------------------------------------------ statics
     def equilibria_for_load(self, force_n: float) -> list[StackState]:
         """Every configuration in which the stack carries ``force_n`` (N), by deflection.
 
-        Each disk's cubic P_i(s) = F has 1 or 3 real roots; every combination is an
+        Each disk's law P_i(s) = F (cubic, plus its seat contact) has 1 or 3 real roots; every combination is an
         equilibrium.  Each state carries its classification (stable / unstable).
         Raises NoEquilibriumError (naming the load and the stack's range) if none is
         stable under the dead load, e.g. a load the stack cannot carry.
@@ -380,7 +358,7 @@ class DiskStack:
         F = float(force_n)
         if not math.isfinite(F):
             raise ValueError(f"equilibria_for_load: force_n must be finite, got {force_n!r}")
-        root_sets = [d.deflections_at_force_m(F) for d in self.disks]
+        root_sets = [d.deflections_at_force_with_stop_m(F) for d in self.disks]
         states = [self.state_from_disk_deflections(combo) for combo in itertools.product(*root_sets)]
         states = _unique_states(sorted(states, key=lambda st: st.total_deflection_m), self._h_max)
         return states
@@ -481,6 +459,12 @@ class DiskStack:
             else:
                 i += 1
         return bands
+
+
+def _turns(disk: ConedDisk):
+    """Turning points of a disk's law with its stop: the cubic's, below the stop (the
+    contact is stiff enough that the law rises monotonically past it)."""
+    return tuple(t for t in disk.stationary_deflections_m() if t < disk.stop_deflection_m)
 
 
 def _unique_states(states, length_scale):

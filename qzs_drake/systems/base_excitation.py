@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_, NumericParameterIndex
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -25,7 +26,7 @@ def _trig(T):
     return (math.sin, math.cos) if T is float else (np.sin, np.cos)
 
 
-@TemplateSystem.define("SineBaseExcitation_")
+@TemplateSystem.define("SineBaseExcitation_", T_list=(float, AutoDiffXd))
 def SineBaseExcitation_(T):
     class Impl(LeafSystem_[T]):
         """Commanded sine x_b = A sin(2 pi f t + phi) (seed 000: x_base = 0.05 sin(2 pi f t) mm).
@@ -90,7 +91,7 @@ def _check_sine(amplitude_m, frequency_hz, phase_rad):
 SineBaseExcitation = SineBaseExcitation_[None]
 
 
-@TemplateSystem.define("SweptSineBaseExcitation_")
+@TemplateSystem.define("SweptSineBaseExcitation_", T_list=(float, AutoDiffXd))
 def SweptSineBaseExcitation_(T):
     class Impl(LeafSystem_[T]):
         """Swept sine x_b = A sin(theta(t)), from f_start to f_end over ``duration_s``.
@@ -219,7 +220,7 @@ def _integrate_piecewise_linear(a, dt, v0=0.0, x0=0.0):
     return v, x
 
 
-@TemplateSystem.define("MeasuredBaseAcceleration_")
+@TemplateSystem.define("MeasuredBaseAcceleration_", T_list=(float, AutoDiffXd))
 def MeasuredBaseAcceleration_(T):
     class Impl(LeafSystem_[T]):
         """Playback of a measured base acceleration record as consistent base motion.

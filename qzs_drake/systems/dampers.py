@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -31,7 +32,7 @@ def _tanh(T):
 def damper_template(class_name: str, parameter_names: tuple, force_law, doc: str):
     """Build a TemplateSystem damper from ``force_law(tanh, params, D, Ddot, F_spring)``."""
 
-    @TemplateSystem.define(class_name + "_")
+    @TemplateSystem.define(class_name + "_", T_list=(float, AutoDiffXd))
     def Template(T):
         class Impl(LeafSystem_[T]):
             __doc__ = doc

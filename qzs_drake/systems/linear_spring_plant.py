@@ -17,13 +17,14 @@ Ports:
 from __future__ import annotations
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from qzs_drake.params.loading import check_bounds
 
 
-@TemplateSystem.define("LinearSpringPlant_")
+@TemplateSystem.define("LinearSpringPlant_", T_list=(float, AutoDiffXd))
 def LinearSpringPlant_(T):
     class Impl(LeafSystem_[T]):
         """Mass ``mass_kg`` on a linear spring of stiffness ``stiffness_n_per_m`` (N/m)."""

@@ -22,13 +22,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from qzs_drake.params.loading import check_bounds
 
 
-@TemplateSystem.define("SensorDelay_")
+@TemplateSystem.define("SensorDelay_", T_list=(float, AutoDiffXd))
 def SensorDelay_(T):
     class Impl(LeafSystem_[T]):
         """y(t) = u(t - delay_s) for a vector signal of ``size``; delay_s >= 0 (s)."""
