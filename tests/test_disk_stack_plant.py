@@ -79,8 +79,8 @@ def test_at_rest_at_equilibrium_stays_there():
 
 def test_snap_through_is_handled_and_recorded():
     # Top disk h/t 2.6 (deep negative-stiffness band) on a soft bottom disk: the
-    # displacement-controlled split has an S-shaped branch with folds at D = 2.34 mm
-    # (loading) and 2.14 mm (unloading).  A very heavy mass without gravity holds the
+    # displacement-controlled split has an S-shaped branch with folds at D = 2.32 mm
+    # (loading; 2.34 mm without the bottom disk's seat at 0.8 mm) and 2.14 mm (unloading).  A very heavy mass without gravity holds the
     # top still while the base strokes the stack through 0.05..2.85 mm: the node must
     # snap at each fold, not crash.
     d1 = ConedDisk.from_mm(34.5, 22.4, 0.5, 1.3, 200.0, 0.3, "din")

@@ -246,7 +246,8 @@ class DiskStack:
                     tol_force_n: float | None = None):
         """The configuration at D on the branch of ``previous_disk_deflections_m``.
 
-        Newton from the previous split (predictor: share the change in D by compliance).
+        Two disks: root counting between the previous D and this one
+        (:meth:`TwoDiskNode.follow`).  More disks: Newton from the previous split (predictor: share the change in D by compliance).
         If it converges to a nearby, internally stable configuration, that is the branch.
         Otherwise the branch has ended at a fold (or there was no previous split): the
         nearest internally stable configuration among all of them is taken.
@@ -254,12 +255,14 @@ class DiskStack:
         Returns ``(StackState, snapped)``; ``snapped`` is True when the node jumped.
         """
         D = float(total_deflection_m)
-        if len(self.disks) == 2:
-            u_prev = None if previous_disk_deflections_m is None else float(previous_disk_deflections_m[1])
-            u = self.node.select(D, u_prev)
-            snapped = (previous_disk_deflections_m is not None
-                       and not self.is_continuous_move(previous_disk_deflections_m, (D - u, u), D))
-            return self.state_from_disk_deflections((D - u, u)), snapped
+        if len(self.disks) == 2:  # exact branch following by root counting (TwoDiskNode.follow)
+            prev_roots = prev_index = None
+            if previous_disk_deflections_m is not None:
+                prev_roots = self.node.roots(float(sum(previous_disk_deflections_m)))
+                u_prev = float(previous_disk_deflections_m[1])
+                prev_index = min(range(len(prev_roots)), key=lambda i: abs(prev_roots[i] - u_prev))
+            roots, index, snapped = self.node.follow(D, prev_roots, prev_index)
+            return self.state_from_disk_deflections((D - roots[index], roots[index])), snapped
         if previous_disk_deflections_m is not None:
             s = self.newton_split(D, previous_disk_deflections_m, tol_force_n)
             if s is not None:
