@@ -140,7 +140,25 @@ def crest_factor(weighted_m_s2) -> float:
 
 
 def vibration_dose_value(weighted_m_s2, sample_rate_hz: float) -> float:
-    """VDV = (int a_w^4 dt)^(1/4) (m/s^1.75), clause 6.3.2 Eq. 8 (rectangle rule)."""
+    """VDV = (int a_w^4 dt)^(1/4) (m/s^1.75), clause 6.3.2 Eq. 8 (rectangle rule).
+
+    Parameters
+    ----------
+    weighted_m_s2 : array_like
+        The weighted acceleration a_w(t) (m/s^2), uniformly sampled.
+    sample_rate_hz : float
+        Samples per second.
+
+    Examples
+    --------
+    A sine of amplitude A over T = 8 s: VDV = A (3 T / 8)^(1/4) = 3^(1/4) A.
+
+    >>> import numpy as np
+    >>> fs = 1000.0
+    >>> t = np.arange(0.0, 8.0, 1.0 / fs)
+    >>> round(vibration_dose_value(np.sin(2 * np.pi * 4.0 * t), fs), 6) == round(3 ** 0.25, 6)
+    True
+    """
     a = _signal(weighted_m_s2, sample_rate_hz, "vibration_dose_value")
     return float((np.sum(a ** 4) / sample_rate_hz) ** 0.25)
 
@@ -207,8 +225,31 @@ def comfort_metrics(acceleration_m_s2, sample_rate_hz: float, *, weighted: bool 
                     integration_time_s: float = RUNNING_RMS_INTEGRATION_S) -> ComfortMetrics:
     """Every ISO 2631-1 measure of a vertical acceleration record (m/s^2, uniform samples).
 
-    ``weighted=False``: the record is Wk-weighted first (:func:`weighted_signal`);
-    ``weighted=True``: it already is a_w(t).
+    Parameters
+    ----------
+    acceleration_m_s2 : array_like
+        Vertical acceleration (m/s^2).
+    sample_rate_hz : float
+        Samples per second.
+    weighted : bool, optional
+        False: the record is Wk-weighted first (:func:`weighted_signal`); True: it
+        already is a_w(t).
+    integration_time_s : float, optional
+        tau of the running r.m.s. (1 s, clause 6.3.1).
+
+    Returns
+    -------
+    ComfortMetrics
+
+    Examples
+    --------
+    One shock on a quiet record: the r.m.s. is not enough (crest factor 20 > 9).
+
+    >>> import numpy as np
+    >>> a = np.zeros(20000); a[5000:5050] = 10.0          # 50 ms of 10 m/s^2 in 20 s at 1 kHz
+    >>> m = comfort_metrics(a, 1000.0, weighted=True)
+    >>> round(m.crest_factor, 6), m.rms_sufficient
+    (20.0, False)
     """
     a = _signal(acceleration_m_s2, sample_rate_hz, "comfort_metrics")
     aw = a if weighted else weighted_signal(a, sample_rate_hz)

@@ -45,7 +45,30 @@ _BASE_INPUTS = INPUT_NAMES[:3]
 
 @dataclass(frozen=True)
 class StateSpaceModel:
-    """x' = A x + B u, y = C x + D u (deviations from the operating point, SI, named)."""
+    """x' = A x + B u, y = C x + D u (deviations from the operating point, SI, named).
+
+    Attributes
+    ----------
+    A, B, C, D : numpy.ndarray
+        (2, 2), (2, 4), (3, 2), (3, 4).
+    state_names, input_names, output_names : tuple of str
+        ``STATE_NAMES``, ``INPUT_NAMES``, ``OUTPUT_NAMES``.
+
+    Examples
+    --------
+    A mass m on a spring k (no damping): the transmissibility is 1 / (1 - (f/f_n)^2).
+
+    >>> import numpy as np
+    >>> k, m = 1.0e4, 1.0
+    >>> A = np.array([[0.0, 1.0], [-k / m, 0.0]])
+    >>> B = np.array([[0.0, 0.0, 0.0, 0.0], [k / m, 0.0, 0.0, 1.0 / m]])
+    >>> C = np.array([[-k / m, 0.0], [-k, 0.0], [-1.0, 0.0]])
+    >>> D = np.array([[k / m, 0.0, 0.0, 1.0 / m], [k, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]])
+    >>> f_n = np.sqrt(k / m) / (2 * np.pi)
+    >>> T = StateSpaceModel(A, B, C, D).transmissibility(2 * f_n)
+    >>> round(float(T.real), 6)
+    -0.333333
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -190,9 +213,38 @@ def modes_from_state_matrix(A) -> list[Mode]:
 def linearize_disk_stack(params, base_position_m: float = 0.0, which="lowest", dampers=None) -> LinearizationReport:
     """Find the static equilibrium of ``params`` (DiskStackParameters) and linearise there.
 
-    ``which`` picks among several stable equilibria ("lowest", "highest" or an index);
-    the others are listed in ``other_equilibria``.  Raises NoEquilibriumError when the
-    stack cannot carry the mass.  The report carries the whole :class:`StateSpaceModel`.
+    Parameters
+    ----------
+    params : DiskStackParameters
+        ``load_disk_stack_parameters("seed-000")`` or any parameter file.
+    base_position_m : float, optional
+        Base position of the operating point (m).
+    which : {"lowest", "highest"} or int, optional
+        Which stable equilibrium when there are several; the others are listed in
+        ``other_equilibria``.
+    dampers : list, optional
+        Damper systems replacing the declared damping.
+
+    Returns
+    -------
+    LinearizationReport
+        Equilibrium, tangent stiffness and damping, modes, and ``state_space``.
+
+    Raises
+    ------
+    NoEquilibriumError
+        When the stack cannot carry the mass.
+
+    Examples
+    --------
+    Seed 000 at 10.7 kg: 24.5 N/mm and 7.62 Hz (seed digest).
+
+    >>> from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+    >>> rep = linearize_disk_stack(load_disk_stack_parameters("seed-000"))
+    >>> round(rep.tangent_stiffness_n_per_mm, 2), round(rep.modes[0]["frequency_hz"], 2)
+    (24.53, 7.62)
+    >>> rep.state_space.output_names
+    ('mass_acceleration_m_s2', 'stack_force_n', 'travel_m')
     """
     probe = build_disk_stack_diagram(params, dampers=dampers, log_signals=(), export_base_input=True)
     x_eq, state = probe.plant.static_equilibrium(base_position_m, which=which)
@@ -233,8 +285,8 @@ def linearize_disk_stack(params, base_position_m: float = 0.0, which="lowest", d
                            "with its own state is not supported here")
     ss = StateSpaceModel(A, np.asarray(lin.B()), np.asarray(lin.C()), np.asarray(lin.D()))
     m = params.mass_kg
-    k = -m * A[1, 0]
-    c = -m * A[1, 1]
+    k = float(-m * A[1, 0])
+    c = float(-m * A[1, 1])
     others = [dict(deflection_mm=st.total_deflection_m * 1e3,
                    tangent_stiffness_n_per_mm=st.stack_stiffness_n_per_m * 1e-3,
                    classification=st.classification)

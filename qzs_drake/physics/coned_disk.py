@@ -65,9 +65,39 @@ FORCE_FORMS = ("din", "seed")
 class ConedDisk:
     """One coned-disk spring.  Lengths in metres, modulus in pascals.
 
-    ``force_form`` selects the Almen-Laszlo variant (see module docstring).
+    Parameters
+    ----------
+    outer_diameter_m, inner_diameter_m : float
+        De > Di (m).
+    thickness_m, cone_height_m : float
+        t and the free cone height h0 (m).
+    youngs_modulus_pa : float
+        E (Pa).
+    poisson_ratio : float, optional
+        nu, in [0, 0.5); used by the "din" form only.
+    force_form : {"din", "seed"}, optional
+        The Almen-Laszlo variant (module docstring).
+    stop_clearance_m : float or None, optional
+        How far past flat the seats let the disk go (m); None: one cone height.
+
+    Notes
+    -----
     Deflection ``s`` is the axial compression of this disk from its free height;
     ``s = cone_height_m`` is flat.
+
+    Examples
+    --------
+    DIN 2093 catalogue, A40 at s = 0.75 h0: 6500 N.
+
+    >>> a40 = ConedDisk.from_mm(40, 20.4, 2.25, 0.90, youngs_modulus_gpa=206, poisson_ratio=0.3)
+    >>> round(a40.force_n(0.75 * a40.cone_height_m))
+    6500
+
+    The seed disk (seed form): zero stiffness at flat for h0/t = 1.4164, seat at 2 h0.
+
+    >>> disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.705, 200, force_form="seed")
+    >>> round(disk.zero_stiffness_height_to_thickness, 4), round(disk.stop_deflection_m * 1e3, 3)
+    (1.4164, 1.41)
     """
 
     outer_diameter_m: float
@@ -157,7 +187,17 @@ class ConedDisk:
 
     # ------------------------------------------------------------------ law
     def force_n(self, deflection_m):
-        """Axial force (N) at compression ``deflection_m`` (m).  float, array or AutoDiffXd."""
+        """Almen-Laszlo axial force (N), without the seat contact.
+
+        Parameters
+        ----------
+        deflection_m : float, numpy.ndarray or AutoDiffXd
+            Compression s (m) from the free height.
+
+        Returns
+        -------
+        Same type as ``deflection_m``: F(s) (N).
+        """
         A, B = self.cubic_coefficients
         h = self.cone_height_m
         s = deflection_m
@@ -231,7 +271,18 @@ class ConedDisk:
         return self.contact_stiffness_n_per_m * (0.5 * p * p - w * p + w * w * math.log1p(p / w))
 
     def force_with_stop_n(self, deflection_m):
-        """Almen-Laszlo force plus the seat contact (N).  float, array or AutoDiffXd."""
+        """Almen-Laszlo force plus the seat contact (N).  float, array or AutoDiffXd.
+
+        Examples
+        --------
+        Short of the stop it is the plain law; on the seat, solid steel.
+
+        >>> disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.705, 200, force_form="seed")
+        >>> disk.force_with_stop_n(0.5e-3) == disk.force_n(0.5e-3)
+        True
+        >>> disk.force_with_stop_n(disk.stop_deflection_m + 1e-3) > 1e8
+        True
+        """
         return self.force_n(deflection_m) + self.stop_force_n(deflection_m)
 
     def stiffness_with_stop_n_per_m(self, deflection_m):

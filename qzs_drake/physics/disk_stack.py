@@ -87,7 +87,19 @@ def stack_force_on_mass_n(total_deflection_m, elastic_force_n):
 
     The stack sits on the base and carries the mass without being bonded to it, so it
     can push but never pull: for D <= 0 (the mass above the stack's free height) or a
-    tensile elastic force, the mass is in free flight.  float, array or AutoDiffXd.
+    tensile elastic force, the mass is in free flight.
+
+    Parameters
+    ----------
+    total_deflection_m : float, numpy.ndarray or AutoDiffXd
+        Stack compression D (m).
+    elastic_force_n : same type
+        The bonded stack's force at D (N).
+
+    Examples
+    --------
+    >>> stack_force_on_mass_n(1e-3, 50.0), stack_force_on_mass_n(-1e-3, -50.0)
+    (50.0, 0.0)
     """
     D, F = total_deflection_m, elastic_force_n
     if isinstance(D, np.ndarray) or isinstance(F, np.ndarray):
@@ -112,7 +124,23 @@ def _internally_stable(ks) -> bool:
 
 
 class DiskStack:
-    """Coned disks in series, top (mass side) first.  The disks need not be identical."""
+    """Coned disks in series, top (mass side) first.  The disks need not be identical.
+
+    Parameters
+    ----------
+    disks : sequence of ConedDisk
+        Top (mass side) first.
+
+    Examples
+    --------
+    Seed 000 at 10.7 kg: 0.956 mm static deflection, 24.5 N/mm (seed digest).
+
+    >>> from qzs_drake.physics.coned_disk import ConedDisk
+    >>> disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.705, 200, force_form="seed")
+    >>> st = DiskStack([disk, disk]).stable_equilibria_for_load(10.7 * 9.81)[0]
+    >>> round(st.total_deflection_m * 1e3, 3), round(st.stack_stiffness_n_per_m * 1e-3, 2)
+    (0.956, 24.53)
+    """
 
     def __init__(self, disks):
         disks = tuple(disks)

@@ -61,7 +61,23 @@ class NodeSolution:
 
 
 class TwoDiskNode:
-    """The node between ``top`` (mass side) and ``bottom`` coned disks, end stops included."""
+    """The node between ``top`` (mass side) and ``bottom`` coned disks, end stops included.
+
+    Parameters
+    ----------
+    top, bottom : ConedDisk
+        The disk on the mass side and the one on the base.
+
+    Examples
+    --------
+    Identical disks share any compression equally (by symmetry).
+
+    >>> from qzs_drake.physics.coned_disk import ConedDisk
+    >>> disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.705, 200, force_form="seed")
+    >>> node = TwoDiskNode(disk, disk)
+    >>> round(node.select(1.0e-3) * 1e3, 9)
+    0.5
+    """
 
     def __init__(self, top: ConedDisk, bottom: ConedDisk):
         self.top, self.bottom = top, bottom
@@ -300,9 +316,33 @@ def solve_two_disk_node(top: ConedDisk, bottom: ConedDisk, total_deflection_m,
                         previous_node_deflection_m=None) -> NodeSolution:
     """Node deflections, forces and stiffnesses of a two-disk stack, vectorised.
 
-    ``total_deflection_m``: array of D (m); ``previous_node_deflection_m``: array (or scalar)
-    of the previous node deflections u (m) that pick the branch (NaN or None: least strain
-    energy).  See :class:`TwoDiskNode`.
+    Parameters
+    ----------
+    top, bottom : ConedDisk
+        Mass-side and base-side disks.
+    total_deflection_m : array_like
+        Stack compressions D (m).
+    previous_node_deflection_m : array_like, float or None, optional
+        Previous node deflections u (m) that pick the branch (NaN or None: least strain
+        energy).
+
+    Returns
+    -------
+    NodeSolution
+        Arrays of the shape of D: node and top deflections (m), force (N), series
+        stiffness (N/m), internal stability.
+
+    Examples
+    --------
+    Past both seats (2.82 mm) the stack is solid: mega-newtons for 0.2 mm more.
+
+    >>> from qzs_drake.physics.coned_disk import ConedDisk
+    >>> disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.705, 200, force_form="seed")
+    >>> sol = solve_two_disk_node(disk, disk, [0.5e-3, 1.0e-3, 3.0e-3])
+    >>> [round(u * 1e3, 6) for u in sol.node_deflection_m.tolist()]
+    [0.25, 0.5, 1.5]
+    >>> bool(sol.force_n[2] > 1e6)
+    True
     """
     return TwoDiskNode(top, bottom).solve(total_deflection_m, previous_node_deflection_m)
 
