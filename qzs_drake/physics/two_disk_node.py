@@ -351,18 +351,24 @@ def _value(x):
     return x.value() if hasattr(x, "value") else x
 
 
-def _cubic_roots_scaled(c3, c2, c1, c0, L):
-    """Real roots (ascending) of c3 u^3 + c2 u^2 + c1 u + c0, solved for y = u / L (floats).
-
-    Cardano for one real root, Viete (trigonometric) for three; one Newton step each.
-    """
+def _depressed_cubic(c3, c2, c1, c0, L):
+    """y = u / L: monic y^3 + a y^2 + b y + c, its shift a/3, the depressed cubic's p and q,
+    and the discriminant q^2/4 + p^3/27 (> 0: one real root).  Floats or arrays."""
     a = c2 / (c3 * L)
     b = c1 / (c3 * L * L)
     c = c0 / (c3 * L * L * L)
     shift = a / 3.0
     p = b - a * shift
     q = (2.0 * shift * shift - b) * shift + c
-    disc = 0.25 * q * q + p * p * p / 27.0
+    return a, b, c, shift, p, q, 0.25 * q * q + p * p * p / 27.0
+
+
+def _cubic_roots_scaled(c3, c2, c1, c0, L):
+    """Real roots (ascending) of c3 u^3 + c2 u^2 + c1 u + c0, solved for y = u / L (floats).
+
+    Cardano for one real root, Viete (trigonometric) for three; one Newton step each.
+    """
+    a, b, c, shift, p, q, disc = _depressed_cubic(c3, c2, c1, c0, L)
     if disc > 0.0:
         sq = math.sqrt(disc)
         ys = (math.copysign(abs(-0.5 * q + sq) ** (1.0 / 3.0), -0.5 * q + sq)
@@ -385,13 +391,7 @@ def _cubic_roots_scaled(c3, c2, c1, c0, L):
 
 def _cubic_roots_scaled_array(c3, c2, c1, c0, L):
     """Vectorised :func:`_cubic_roots_scaled`: an (n, 3) array, ascending, NaN where absent."""
-    a = c2 / (c3 * L)
-    b = c1 / (c3 * L * L)
-    c = c0 / (c3 * L * L * L)
-    shift = a / 3.0
-    p = b - a * shift
-    q = (2.0 * shift * shift - b) * shift + c
-    disc = 0.25 * q * q + p * p * p / 27.0
+    a, b, c, shift, p, q, disc = _depressed_cubic(c3, c2, c1, c0, L)
     one = disc > 0.0
     sq = np.sqrt(np.where(one, disc, 0.0))
     y1 = np.cbrt(-0.5 * q + sq) + np.cbrt(-0.5 * q - sq) - shift
