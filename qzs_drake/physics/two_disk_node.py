@@ -45,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qzs_drake.physics.coned_disk import ConedDisk
+from qzs_drake.physics.polynomial import real_cubic_roots_closed_form
 
 _TWO_PI_3 = 2.0 * math.pi / 3.0
 
@@ -227,7 +228,8 @@ class TwoDiskNode:
 
         g is then strictly decreasing, so the cubic has one real root (Cardano).  Returns
         it if neither disk is past its stop there, else None (use :meth:`select`).  The
-        same arithmetic as :func:`_cubic_roots_scaled`, kept inline for speed (about 1 us).
+        same Cardano arithmetic as :func:`_cubic_roots_scaled`, inline for speed (about 1.5 us
+        against 3 us; 35 000 calls in the seed-000 sweep benchmark).
         """
         a3, a2, a1 = self._a
         b3, b2, b1 = self._b
@@ -364,33 +366,15 @@ def _depressed_cubic(c3, c2, c1, c0, L):
 
 
 def _cubic_roots_scaled(c3, c2, c1, c0, L):
-    """Real roots (ascending) of c3 u^3 + c2 u^2 + c1 u + c0, solved for y = u / L (floats).
-
-    Cardano for one real root, Viete (trigonometric) for three; one Newton step each.
-    """
-    a, b, c, shift, p, q, disc = _depressed_cubic(c3, c2, c1, c0, L)
-    if disc > 0.0:
-        sq = math.sqrt(disc)
-        ys = (math.copysign(abs(-0.5 * q + sq) ** (1.0 / 3.0), -0.5 * q + sq)
-              + math.copysign(abs(-0.5 * q - sq) ** (1.0 / 3.0), -0.5 * q - sq) - shift,)
-    elif p == 0.0:
-        ys = (-shift,)
-    else:
-        r = 2.0 * math.sqrt(-p / 3.0)
-        arg = min(1.0, max(-1.0, 3.0 * q / (p * r)))
-        phi = math.acos(arg) / 3.0
-        ys = sorted(r * math.cos(phi - _TWO_PI_3 * k) - shift for k in range(3))
-    out = []
-    for y in ys:
-        dy = (3.0 * y + 2.0 * a) * y + b
-        if dy != 0.0:
-            y -= (((y + a) * y + b) * y + c) / dy
-        out.append(y * L)
-    return out
+    """Real roots (ascending) of c3 u^3 + c2 u^2 + c1 u + c0, solved for y = u / L (floats),
+    by :func:`qzs_drake.physics.polynomial.real_cubic_roots_closed_form` (Cardano / Viete,
+    one Newton step); the scaling keeps every coefficient O(1) at any disk size."""
+    return [y * L for y in real_cubic_roots_closed_form(c3 * L * L * L, c2 * L * L, c1 * L, c0)]
 
 
 def _cubic_roots_scaled_array(c3, c2, c1, c0, L):
-    """Vectorised :func:`_cubic_roots_scaled`: an (n, 3) array, ascending, NaN where absent."""
+    """Vectorised :func:`_cubic_roots_scaled` (the same Cardano / Viete closed form on arrays):
+    an (n, 3) array, ascending, NaN where absent."""
     a, b, c, shift, p, q, disc = _depressed_cubic(c3, c2, c1, c0, L)
     one = disc > 0.0
     sq = np.sqrt(np.where(one, disc, 0.0))
