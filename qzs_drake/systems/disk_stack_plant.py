@@ -93,7 +93,7 @@ class StackBranch:
 class _Solution:
     """Cache value: the node solution at the context's time, state and inputs (no history)."""
 
-    __slots__ = ("s_float", "s", "force", "deflection", "deflection_rate", "lifted_off")
+    __slots__ = ("s_float", "s", "force", "deflection", "deflection_rate", "lifted_off", "snapped", "two")
 
     def __init__(self):
         self.s_float = None  # disk deflections, float
@@ -102,6 +102,8 @@ class _Solution:
         self.deflection = 0.0  # m, T
         self.deflection_rate = 0.0  # m/s, T
         self.lifted_off = False
+        self.snapped = False  # against the branch state: the node left its branch
+        self.two = None  # two disks with a branch state: (roots, index) for the next StackBranch
 
 
 def _value(x):
@@ -207,6 +209,7 @@ def DiskStackPlant_(T):
             D_f = _value(D)
             if D_f <= 0.0:  # the mass has left the stack: free flight, stack at its free height
                 sol.lifted_off = True
+                sol.snapped, sol.two = False, None
                 sol.s_float = [0.0] * self._n
                 zero = 0.0 if T is float else 0.0 * D + 0.0  # never -0.0
                 sol.s = [zero] * self._n
@@ -216,11 +219,12 @@ def DiskStackPlant_(T):
                 u = self.stack.node.contact_free_root(D_f)
                 if u is not None and T is float:  # no contact: the plain cubic, no stop term
                     sol.s_float = sol.s = [D_f - u, u]
+                    sol.snapped, sol.two = False, None
                     force = self._disks[1].force_n(u)
                     sol.lifted_off = force <= 0.0
                     sol.force = force if force > 0.0 else 0.0
                     return
-            s_f, _, _ = self._solve_float(D_f, self._reference(context))
+            s_f, sol.snapped, sol.two = self._solve_float(D_f, self._reference(context))
             sol.s_float = s_f
             sol.s = s_f if T is float else self._newton_step_in_T(s_f, D)
             force = self._disks[-1].force_with_stop_n(sol.s[-1])
@@ -254,11 +258,10 @@ def DiskStackPlant_(T):
             snaps = old.snap_times_s
             if sol.lifted_off:  # the free stack: no branch history survives the flight
                 new = StackBranch(None, snaps)
-            else:
-                s_f, snapped, two = self._solve_float(_value(sol.deflection), old)
-                if snapped and old.split is not None:
+            else:  # the cache solved at this state from this branch: reuse it
+                if sol.snapped and old.split is not None:
                     snaps = snaps + (_value(context.get_time()),)
-                new = StackBranch(s_f, snaps, *(two or (None, None)))
+                new = StackBranch(sol.s_float, snaps, *(sol.two or (None, None)))
             state.get_mutable_abstract_state(self._branch_index).set_value(new)
 
         def _memo(self, context):
