@@ -36,6 +36,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, Linearize, MatrixGain, Multiplexer
 
 from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
+from qzs_drake.systems.disk_stack_plant import DiskStackPlant
 
 STATE_NAMES = ("mass_position_m", "mass_velocity_m_s")
 INPUT_NAMES = ("base_position_m", "base_velocity_m_s", "base_acceleration_m_s2", "external_force_n")
@@ -246,8 +247,8 @@ def linearize_disk_stack(params, base_position_m: float = 0.0, which="lowest", d
     >>> rep.state_space.output_names
     ('mass_acceleration_m_s2', 'stack_force_n', 'travel_m')
     """
-    probe = build_disk_stack_diagram(params, dampers=dampers, log_signals=(), export_base_input=True)
-    x_eq, state = probe.plant.static_equilibrium(base_position_m, which=which)
+    x_eq, state = DiskStackPlant(params.stack, params.mass_kg, params.gravity_m_s2).static_equilibrium(
+        base_position_m, which=which)
     built = build_disk_stack_diagram(params, dampers=dampers, log_signals=(), export_base_input=True,
                                      export_force_input=True, frozen_split=state.disk_deflections_m,
                                      export_outputs=("mass_acceleration", "stack_force", "stack_kinematics"))
