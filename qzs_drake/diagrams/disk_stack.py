@@ -45,7 +45,7 @@ class DiskStackDiagram:
 def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m_s2=None,
                              source=None, dampers=None, extra_dampers=(), log_signals=LOGGED_SIGNALS,
                              log_period_s=None, export_base_input=False, frozen_split=None,
-                             export_force_input=False, export_outputs=()) -> DiskStackDiagram:
+                             export_force_input=False, export_outputs=(), plant=None) -> DiskStackDiagram:
     """Wire a base-excitation source, the disk-stack plant, damper(s) and loggers.
 
     ``params``: a ``DiskStackParameters`` (``load_disk_stack_parameters("seed-000")``);
@@ -62,6 +62,8 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
     ``export_force_input=True`` adds a diagram input ``external_force`` (N, upward on the
     mass) summed with the dampers' forces; ``export_outputs`` names plant outputs to export
     as diagram outputs of the same names (for ``analyses.linearization``).
+    ``plant``: any plant with the ``DiskStackPlant`` ports, e.g. a
+    ``LinearSpringPlant``, used instead of building one from ``stack`` and ``mass_kg``.
     """
     if params is not None:
         stack = stack or params.stack
@@ -69,14 +71,15 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
         gravity_m_s2 = gravity_m_s2 if gravity_m_s2 is not None else params.gravity_m_s2
         if dampers is None:
             dampers = dampers_from_spec(params.damping, mass_kg, gravity_m_s2)
-    if stack is None or mass_kg is None:
-        raise ValueError("build_disk_stack_diagram: give params, or stack and mass_kg")
+    if plant is None and (stack is None or mass_kg is None):
+        raise ValueError("build_disk_stack_diagram: give params, or stack and mass_kg, or plant")
     gravity_m_s2 = 9.81 if gravity_m_s2 is None else gravity_m_s2
     dampers = list(dampers or []) + list(extra_dampers)
 
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("disk_stack", DiskStackPlant(stack, mass_kg, gravity_m_s2,
-                                                                frozen_split=frozen_split))
+    if plant is None:
+        plant = DiskStackPlant(stack, mass_kg, gravity_m_s2, frozen_split=frozen_split)
+    plant = builder.AddNamedSystem("disk_stack", plant)
     if export_base_input:
         if source is not None:
             raise ValueError("build_disk_stack_diagram: give either source or export_base_input=True")
@@ -118,7 +121,7 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
 
     loggers = {}
     for signal in log_signals:
-        if (signal == "node_positions" and len(stack) < 2) or (signal == "base_motion" and source is None):
+        if (signal == "node_positions" and plant.GetOutputPort(signal).size() == 0) or (signal == "base_motion" and source is None):
             continue
         port = source.GetOutputPort(signal) if signal == "base_motion" else plant.GetOutputPort(signal)
         logger = LogVectorOutput(port, builder, log_period_s) if log_period_s else LogVectorOutput(port, builder)
