@@ -274,3 +274,26 @@ def test_config_round_trips_through_json():
                  hum={"frequency_hz": 60.0, "acc_amplitude_m_s2": 0.01}, static_test={"cycles": 2})
     again = SyntheticMeasurementConfig.from_dict(json.loads(json.dumps(cfg.as_dict())))
     assert again.as_dict() == cfg.as_dict()
+
+
+def test_cli_writes_and_reports_errors_with_exit_codes(tmp_path, capsys):
+    from qzs_drake.apps.synthesize import main
+
+    config = tmp_path / "config.json"
+    config.write_text(json.dumps(linear_dict(runs={"frequencies_hz": [7.0], "record_s": 0.2, "settle_s": 0.1})))
+    assert main([str(config), "--out", str(tmp_path / "rig"), "--quiet"]) == 0
+    assert "wrote" in capsys.readouterr().out
+    assert read_measurement(tmp_path / "rig").runs[0].file == "sine_0070dHz.csv"
+    assert main([str(config), "--out", str(tmp_path / "rig"), "--quiet"]) == 2  # not empty
+    assert "error:" in capsys.readouterr().err
+    assert main([str(config), "--out", str(tmp_path / "rig"), "--quiet", "--overwrite"]) == 0
+    too_heavy = linear_dict(effects=[{"effect": "mass_offset", "parameters": {"mass_kg": 1e3}}])
+    too_heavy["model"] = {"parameters": "seed-000"}
+    config.write_text(json.dumps(too_heavy))
+    assert main([str(config), "--out", str(tmp_path / "heavy"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: true model (mass_kg 1010.7") and "no stable equilibrium" in err
+    config.write_text("{")
+    assert main([str(config), "--out", str(tmp_path / "broken")]) == 2
+    assert "line 1" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["config.json", "rig"]

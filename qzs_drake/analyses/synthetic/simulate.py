@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from qzs_drake.analyses.synthetic.effects import TrueModel
-from qzs_drake.errors import ComputationError
+from qzs_drake.errors import ComputationError, InputError
+from qzs_drake.physics.disk_stack import NoEquilibriumError
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,10 @@ def simulate_run(model: TrueModel, base: BaseMotion, settle_s: float, record_s: 
     root = simulator.get_mutable_context()
     plant, source = built.plant, built.source
     xb0, vb0, _ = base.evaluate(np.array([0.0]))
-    x0 = plant.set_static_equilibrium(root, base_position_m=float(xb0[0]))
+    try:
+        x0 = plant.set_static_equilibrium(root, base_position_m=float(xb0[0]))
+    except NoEquilibriumError as exc:
+        raise InputError(f"true model (mass_kg {model.mass_kg:g} with the effects): {exc}") from None
     plant.GetMyMutableContextFromRoot(root).SetContinuousState(np.array([x0, float(vb0[0])]))
 
     base_port, base_ctx = source.GetOutputPort("base_motion"), source.GetMyContextFromRoot(root)
