@@ -234,6 +234,7 @@ def test_static_test_closed_forms(tmp_path):
 @pytest.mark.parametrize("change, words", [
     ({"effects": [{"effect": "magic_friction"}]}, ["effects[0].effect", "magic_friction", "coulomb_friction"]),
     ({"effects": [{"effect": "coulomb_friction", "parameters": {"force_n": -1.0}}]}, ["force_n", "> 0.0"]),
+    ({"effects": [{"effect": "viscous_damping"}]}, ["effects[0].parameters", "missing", "c_n_s_per_mm"]),
     ({"effects": [{"effect": "coulomb_friction", "parameters": {"force_n": 1.0, "mu": 0.1}}]}, ["exactly one"]),
     ({"effects": [{"effect": "spring_edge_friction", "parameters": {"w": 0.7}}]}, ["w", "<= 0.5"]),
     ({"effects": [{"effect": "spring_mismatch", "parameters": {"disk": 0, "cone_height_mm": 0.6}}]},

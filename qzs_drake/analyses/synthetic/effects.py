@@ -104,6 +104,7 @@ class Effect:
     NAME: ClassVar[str] = ""
     PARAMETERS: ClassVar[dict] = {}
     CHOICES: ClassVar[dict] = {}  # key -> allowed strings, with the first as default
+    REQUIRED: ClassVar[tuple] = ()  # keys that must be given
 
     @classmethod
     def from_parameters(cls, parameters: dict, where: str) -> "Effect":
@@ -114,6 +115,9 @@ class Effect:
             if key in parameters or default is not None:
                 values[key] = number(parameters, key, where, low=low, high=high, default=default,
                                      low_inclusive=low_inclusive)
+        missing = [key for key in cls.REQUIRED if key not in parameters]
+        if missing:
+            raise ParameterError(f"{where}: missing required key(s) {missing} of effect {cls.NAME!r}")
         for key, allowed in cls.CHOICES.items():
             value = parameters.get(key, allowed[0])
             if value not in allowed:
@@ -151,22 +155,36 @@ def _friction_static(make_damper, velocity_scale_m_s):
     return static_force_n
 
 
-class ViscousDamping(Effect):
+class _OneParameterDamper(Effect):
+    """An effect realised by one damper of ``systems.dampers`` of one parameter (SI =
+    file value * ``SCALE``), acting on the relative or the absolute motion."""
+
+    CHOICES = {"acts_on": ACTS_ON}
+    SCALE: ClassVar[float] = 1.0
+
+    @staticmethod
+    def damper(value_si: float):
+        raise NotImplementedError
+
+    def force_terms(self, model):
+        (key,) = self.REQUIRED
+        value = self.parameters[key] * self.SCALE
+        return [_damper_term(self.NAME, lambda: self.damper(value), self.parameters["acts_on"])]
+
+
+class ViscousDamping(_OneParameterDamper):
     """Extra viscous damping, F = c dD/dt (seed 000 Fig. 5): the declared c is wrong."""
 
     NAME = "viscous_damping"
     PARAMETERS = {"c_n_s_per_mm": (0.0, 1e3, None, False)}
-    CHOICES = {"acts_on": ACTS_ON}
+    REQUIRED = ("c_n_s_per_mm",)
+    SCALE = 1e3  # N s/mm -> N s/m
 
-    def check(self, where):
-        if "c_n_s_per_mm" not in self.parameters:
-            raise ParameterError(f"{where}: missing required key 'c_n_s_per_mm'")
-
-    def force_terms(self, model):
+    @staticmethod
+    def damper(value_si):
         from qzs_drake.systems.dampers import ViscousDamper
 
-        c = self.parameters["c_n_s_per_mm"] * 1e3
-        return [_damper_term(self.NAME, lambda: ViscousDamper(c), self.parameters["acts_on"])]
+        return ViscousDamper(value_si)
 
 
 class CoulombFriction(Effect):
@@ -196,22 +214,18 @@ class CoulombFriction(Effect):
         return [_damper_term(self.NAME, make, self.parameters["acts_on"], _friction_static(make, vs))]
 
 
-class QuadraticDamping(Effect):
+class QuadraticDamping(_OneParameterDamper):
     """Velocity-squared damping, F = c2 v |v| (N; c2 in N s^2/m^2)."""
 
     NAME = "quadratic_damping"
     PARAMETERS = {"c2_n_s2_per_m2": (0.0, 1e7, None, False)}
-    CHOICES = {"acts_on": ACTS_ON}
+    REQUIRED = ("c2_n_s2_per_m2",)
 
-    def check(self, where):
-        if "c2_n_s2_per_m2" not in self.parameters:
-            raise ParameterError(f"{where}: missing required key 'c2_n_s2_per_m2'")
-
-    def force_terms(self, model):
+    @staticmethod
+    def damper(value_si):
         from qzs_drake.systems.dampers import QuadraticDamper
 
-        c2 = self.parameters["c2_n_s2_per_m2"]
-        return [_damper_term(self.NAME, lambda: QuadraticDamper(c2), self.parameters["acts_on"])]
+        return QuadraticDamper(value_si)
 
 
 class SpringEdgeFriction(Effect):
@@ -219,10 +233,7 @@ class SpringEdgeFriction(Effect):
 
     NAME = "spring_edge_friction"
     PARAMETERS = {"w": (0.0, 0.5, None, False), "velocity_scale_mm_s": (0.0, 1e4, 1.0, False)}
-
-    def check(self, where):
-        if "w" not in self.parameters:
-            raise ParameterError(f"{where}: missing required key 'w' (edge friction factor, 0 < w <= 0.5)")
+    REQUIRED = ("w",)
 
     def force_terms(self, model):
         from qzs_drake.systems.dampers import SpringEdgeFriction as Friction
@@ -239,10 +250,7 @@ class MassOffset(Effect):
 
     NAME = "mass_offset"
     PARAMETERS = {"mass_kg": (-1e4, 1e4, None, False)}
-
-    def check(self, where):
-        if "mass_kg" not in self.parameters:
-            raise ParameterError(f"{where}: missing required key 'mass_kg'")
+    REQUIRED = ("mass_kg",)
 
     def change(self, model, where):
         mass = model.mass_kg + self.parameters["mass_kg"]
@@ -295,10 +303,7 @@ class SensorDelay(Effect):
 
     NAME = "sensor_delay"
     PARAMETERS = {"delay_s": (0.0, 0.1, None, True)}
-
-    def check(self, where):
-        if "delay_s" not in self.parameters:
-            raise ParameterError(f"{where}: missing required key 'delay_s'")
+    REQUIRED = ("delay_s",)
 
     def change(self, model, where):
         return replace(model, sensor_delay_s=model.sensor_delay_s + self.parameters["delay_s"])
@@ -310,10 +315,7 @@ class SensorGain(Effect):
     NAME = "sensor_gain"
     PARAMETERS = {"gain": (0.1, 10.0, None, False)}
     CHOICES = {"channel": CHANNELS}
-
-    def check(self, where):
-        if "gain" not in self.parameters:
-            raise ParameterError(f"{where}: missing required key 'gain'")
+    REQUIRED = ("gain",)
 
     def change(self, model, where):
         gains = list(model.sensor_gains)
