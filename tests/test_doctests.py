@@ -11,6 +11,7 @@ MODULES = [
     "qzs_drake.physics.two_disk_node",
     "qzs_drake.analyses.linearization",
     "qzs_drake.analyses.iso2631",
+    "qzs_drake.analyses.synthetic.effects",
 ]
 
 

@@ -298,3 +298,19 @@ def test_cli_writes_and_reports_errors_with_exit_codes(tmp_path, capsys):
     assert main([str(config), "--out", str(tmp_path / "broken")]) == 2
     assert "line 1" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["config.json", "rig"]
+
+
+def test_typed_config_writes_the_same_files_as_its_json_form(tmp_path):
+    from qzs_drake.analyses.synthetic import DeclaredModel, RunPlan, SensorSpec, make_effect
+    from qzs_drake.params.disk_stack_params import DampingSpec
+
+    typed = SyntheticMeasurementConfig(
+        declared=DeclaredModel(MASS_KG, DampingSpec("viscous", c_n_s_per_m=100.0),
+                               linear_stiffness_n_per_mm=K_N_PER_MM),
+        effects=(make_effect("quadratic_damping", c2_n_s2_per_m2=40.0),),
+        runs=RunPlan(frequencies_hz=(7.0,), amplitude_mm_pk_pk=1.0, record_s=0.2, settle_s=0.1),
+        sensors=SensorSpec(acc_noise_rms_m_s2=0.01), seed=4)
+    write_synthetic_measurement(typed, tmp_path / "typed")
+    write_synthetic_measurement(SyntheticMeasurementConfig.from_dict(typed.as_dict()), tmp_path / "json")
+    for name in ("meta.json", "sine_0070dHz.csv", "truth.json"):
+        assert (tmp_path / "typed" / name).read_bytes() == (tmp_path / "json" / name).read_bytes(), name

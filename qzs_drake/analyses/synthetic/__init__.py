@@ -23,10 +23,10 @@ known content to test their own pipeline.
 from qzs_drake.analyses.synthetic.config import (DriftSpec, HumSpec, RunPlan, SensorSpec, ShakerSpec,
                                                  StaticTestSpec, SyntheticMeasurementConfig, load_config)
 from qzs_drake.analyses.synthetic.declared import DeclaredModel
-from qzs_drake.analyses.synthetic.effects import EFFECTS, Effect, effect_from_dict
+from qzs_drake.analyses.synthetic.effects import EFFECTS, Effect, effect_from_dict, make_effect
 from qzs_drake.analyses.synthetic.generator import (SyntheticMeasurement, SyntheticRun, build_true_model,
                                                     write_synthetic_measurement)
 
 __all__ = ["DeclaredModel", "DriftSpec", "EFFECTS", "Effect", "HumSpec", "RunPlan", "SensorSpec", "ShakerSpec",
            "StaticTestSpec", "SyntheticMeasurement", "SyntheticMeasurementConfig", "SyntheticRun",
-           "build_true_model", "effect_from_dict", "load_config", "write_synthetic_measurement"]
+           "build_true_model", "effect_from_dict", "load_config", "make_effect", "write_synthetic_measurement"]

@@ -6,20 +6,23 @@ switches elsewhere.  The names are the measurement format's vocabulary
 a declared c that is wrong).  Every effect is realised by a system the project already
 has, so the truth shares the project's physics:
 
-===========================  =============================================  =====================
-name                         parameters (units in the name)                 realised by
-===========================  =============================================  =====================
-``viscous_damping``          ``c_n_s_per_mm``, ``acts_on``                  ``ViscousDamper``
-``coulomb_friction``         ``force_n`` or ``mu``, ``velocity_scale_mm_s``,  ``CoulombDamper``
-                             ``acts_on``
-``quadratic_damping``        ``c2_n_s2_per_m2``, ``acts_on``                ``QuadraticDamper``
-``spring_edge_friction``     ``w``, ``velocity_scale_mm_s``                 ``SpringEdgeFriction``
-``mass_offset``              ``mass_kg`` (added to the declared mass)       the plant's mass
-``spring_mismatch``          ``disk`` (index, top first) and any of the     the plant's stack
-                             disk keys of meta.json (true values)
-``sensor_delay``             ``delay_s`` (the mass channel lags)            sampling at t - delay
-``sensor_gain``              ``channel`` ("base"/"mass"), ``gain``          the channel's scale
-===========================  =============================================  =====================
+========================  ================================================  ======================
+name                      parameters (units in the name)                    realised by
+========================  ================================================  ======================
+``viscous_damping``       ``c_n_s_per_mm``, ``acts_on``                     ``ViscousDamper``
+``coulomb_friction``      ``force_n`` or ``mu``, ``velocity_scale_mm_s``,   ``CoulombDamper``
+                          ``acts_on``
+``quadratic_damping``     ``c2_n_s2_per_m2``, ``acts_on``                   ``QuadraticDamper``
+``spring_edge_friction``  ``w``, ``velocity_scale_mm_s``                    ``SpringEdgeFriction``
+``mass_offset``           ``mass_kg`` (added to the declared mass)          the plant's mass
+``spring_mismatch``       ``disk`` (index, top first) and the TRUE values   the plant's stack
+                          of any of meta.json's disk keys
+``sensor_delay``          ``delay_s`` (the mass channel lags)               sampling at t - delay
+``sensor_gain``           ``channel`` ("base" or "mass"), ``gain``          the channel's scale
+========================  ================================================  ======================
+
+Build one with :func:`make_effect` (``make_effect("coulomb_friction", force_n=1.0)``) or
+:func:`effect_from_dict` (the JSON form ``{"effect": NAME, "parameters": {...}}``).
 
 ``acts_on``: "relative" (default: inside the isolator, on dD/dt) or "absolute" (between
 the mass and the ground, on the mass's own velocity), as in the format's Additions.
@@ -274,6 +277,7 @@ class SpringMismatch(Effect):
         disk = self.parameters.get("disk")
         if disk is None or disk != int(disk):
             raise ParameterError(f"{where}.disk: an integer index >= 0 (top disk 0) is required, got {disk!r}")
+        self.parameters["disk"] = int(disk)
         if not any(k in self.parameters for k in SPRING_KEYS):
             raise ParameterError(f"{where}: give at least one true disk value of {list(SPRING_KEYS)}")
 
@@ -326,6 +330,37 @@ class SensorGain(Effect):
 #: Every effect by name.
 EFFECTS = {cls.NAME: cls for cls in (ViscousDamping, CoulombFriction, QuadraticDamping, SpringEdgeFriction,
                                      MassOffset, SpringMismatch, SensorDelay, SensorGain)}
+
+
+def make_effect(name: str, **parameters) -> Effect:
+    """The effect ``name`` with ``parameters`` (units in their names), checked.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`EFFECTS`.
+    **parameters
+        The effect's parameters (module docstring); defaults filled in.
+
+    Returns
+    -------
+    Effect
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        An unknown name or key, or a value out of its bound (the message names both).
+
+    Examples
+    --------
+    >>> make_effect("coulomb_friction", force_n=1.0).as_dict()
+    {'effect': 'coulomb_friction', 'parameters': {'force_n': 1.0, 'velocity_scale_mm_s': 1.0, 'acts_on': 'relative'}}
+    >>> make_effect("spring_edge_friction", w=0.7)
+    Traceback (most recent call last):
+    ...
+    qzs_drake.params.loading.ParameterError: spring_edge_friction.parameters.w: must be <= 0.5, got 0.7
+    """
+    return effect_from_dict({"effect": name, "parameters": parameters}, name)
 
 
 def effect_from_dict(obj, where: str) -> Effect:
