@@ -242,6 +242,7 @@ def test_static_test_closed_forms(tmp_path):
     ({"effects": [{"effect": "sensor_gain", "parameters": {"channel": "wheel", "gain": 1.1}}]}, ["channel", "wheel"]),
     ({"effects": [{"effect": "mass_offset", "parameters": {"mass_kg": -2.0}}]}, ["mass_kg", "must be > 0"]),
     ({"runs": {"frequencies_hz": [200.0]}}, ["frequencies_hz[0]", "Nyquist"]),
+    ({"runs": {"frequencies_hz": [7.0], "record_s": 0.1}}, ["runs.record_s", "one period"]),
     ({"hum": {"frequency_hz": 50.0, "harmonic_fractions": [0.1] * 20}}, ["hum", "Nyquist"]),
     ({"sensors": {"channels": "laser"}}, ["sensors.channels", "laser"]),
     ({"sensors": {"acc_noise_rms_m_s2": -0.1}}, ["acc_noise_rms_m_s2", ">= 0.0"]),
@@ -257,8 +258,17 @@ def test_bad_input_is_an_input_error_naming_key_and_bound(tmp_path, change, word
     assert not (tmp_path / "out").exists()
 
 
+def test_a_config_file_error_names_the_file_and_key(tmp_path):
+    from qzs_drake.analyses.synthetic import load_config
+
+    path = tmp_path / "config.json"
+    path.write_text(json.dumps(linear_dict(hum={"frequency_hz": 50.0, "acc_amplitude_m_s2": -1.0})))
+    with pytest.raises(InputError, match=r"config.json: hum.acc_amplitude_m_s2: must be >= 0.0, got -1.0"):
+        load_config(path)
+
+
 def test_refuses_a_non_empty_folder_unless_told(tmp_path):
-    cfg = linear(runs={"frequencies_hz": [7.0], "record_s": 0.1, "settle_s": 0.1})
+    cfg = linear(runs={"frequencies_hz": [7.0], "record_s": 0.2, "settle_s": 0.1})
     out = tmp_path / "out"
     out.mkdir()
     (out / "keep.txt").write_text("mine")
@@ -314,3 +324,21 @@ def test_typed_config_writes_the_same_files_as_its_json_form(tmp_path):
     write_synthetic_measurement(SyntheticMeasurementConfig.from_dict(typed.as_dict()), tmp_path / "json")
     for name in ("meta.json", "sine_0070dHz.csv", "truth.json"):
         assert (tmp_path / "typed" / name).read_bytes() == (tmp_path / "json" / name).read_bytes(), name
+
+
+def test_noise_and_drift_as_configured(tmp_path):
+    """White noise of the stated rms (the noise floor NRMSE is sigma / rms of the signal)
+    and a linear drift of the stated rate, seen against the clean channel."""
+    sigma, rate = 0.05, 0.02
+    cfg = linear(sensors={"acc_noise_rms_m_s2": sigma}, drift={"mass_acc_m_s2_per_s": rate},
+                 runs={"frequencies_hz": [7.0], "amplitude_mm_pk_pk": 1.0, "record_s": 4.0, "settle_s": 0.5})
+    result = write_synthetic_measurement(cfg, tmp_path / "rig")
+    (run,) = result.runs
+    t = run.columns["time_s"]
+    residual = run.columns["mass_acc_m_s2"] - run.clean["mass_acc_m_s2"]
+    slope, _ = np.polyfit(t - t[0], residual, 1)
+    assert slope == pytest.approx(rate, rel=0.05)  # 4000 samples: slope std 0.05 / (4 s sqrt(4000 / 12)) = 0.0007
+    base_noise = run.columns["base_acc_m_s2"] - run.clean["base_acc_m_s2"]
+    assert np.std(base_noise) == pytest.approx(sigma, rel=0.05)  # std of 4000 draws: 1.1 %
+    signal = run.columns["mass_acc_m_s2"]
+    assert result.noise_floor_nrmse() == pytest.approx(np.sqrt(np.mean(residual ** 2)) / np.std(signal))

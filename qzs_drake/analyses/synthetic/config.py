@@ -223,6 +223,9 @@ class SyntheticMeasurementConfig:
             raise ParameterError("config.effects: expected Effect objects (effect_from_dict builds them)")
         nyquist = 0.5 * self.sample_rate_hz
         for i, f in enumerate(self.runs.frequencies_hz):
+            if f * self.runs.record_s < 1.0:
+                raise ParameterError(f"runs.record_s: {self.runs.record_s:g} s is less than one period of "
+                                     f"runs.frequencies_hz[{i}] = {f:g} Hz")
             if 3.0 * f >= nyquist:
                 raise ParameterError(f"runs.frequencies_hz[{i}]: {f:g} Hz; its 3rd harmonic must stay below "
                                      f"the Nyquist frequency {nyquist:g} Hz (sample_rate_hz / 2)")
@@ -242,6 +245,15 @@ class SyntheticMeasurementConfig:
         check_keys(obj, where, required=("model",),
                    optional=("effects", "runs", "sample_rate_hz", "sensors", "hum", "drift", "shaker",
                              "static_test", "seed", "accuracy", "description"))
+        try:
+            return cls._from_checked_dict(obj, where)
+        except ParameterError as exc:
+            if str(exc).startswith(where):
+                raise
+            raise ParameterError(f"{where}: {exc}") from None
+
+    @classmethod
+    def _from_checked_dict(cls, obj: dict, where: str) -> "SyntheticMeasurementConfig":
         effects = obj.get("effects", [])
         if not isinstance(effects, list):
             raise ParameterError(f"{where}.effects: expected a list of {{'effect': NAME, 'parameters': {{}}}}")

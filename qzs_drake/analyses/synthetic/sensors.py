@@ -24,6 +24,7 @@ import numpy as np
 
 from qzs_drake.analyses.synthetic.config import SyntheticMeasurementConfig
 from qzs_drake.analyses.synthetic.simulate import BaseMotion, SimulatedRun
+from qzs_drake.errors import InputError
 
 
 def shaker_motion(frequency_hz: float, config: SyntheticMeasurementConfig, rng) -> BaseMotion:
@@ -32,7 +33,8 @@ def shaker_motion(frequency_hz: float, config: SyntheticMeasurementConfig, rng) 
     amplitude = 0.5 * config.runs.amplitude_mm_pk_pk * 1e-3 * (1.0 + sh.gain_error
                                                                 + sh.gain_error_rms * rng.standard_normal())
     if amplitude <= 0.0:
-        amplitude = 0.0
+        raise InputError(f"shaker: the drawn fundamental amplitude at {frequency_hz:g} Hz is <= 0 "
+                         f"(gain_error {sh.gain_error:g}, gain_error_rms {sh.gain_error_rms:g}): lower them")
     components = [(amplitude, frequency_hz, float(rng.uniform(0.0, 2.0 * math.pi)))]
     for k, fraction in ((2, sh.second_harmonic_fraction), (3, sh.third_harmonic_fraction)):
         phase = float(rng.uniform(0.0, 2.0 * math.pi)) if sh.random_harmonic_phases else 0.0

@@ -8,7 +8,8 @@ base's initial position, moving with the base (no relative motion), at t = 0; th
 record is sampled from ``settle_s`` on at the sample rate by advancing the simulator
 to each sample time and reading the ports (so the samples are the continuous solution,
 not an interpolation).  A sensor delay is realised exactly: the mass channel is read at
-t_k - delay.
+t_k - delay (the ``SensorDelay`` system would interpolate between its samples; reading
+the continuous solution at the shifted times needs no interpolation).
 """
 
 from __future__ import annotations
