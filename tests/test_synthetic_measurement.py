@@ -143,6 +143,10 @@ def test_seed_makes_outputs_reproducible(tmp_path):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
     for name in ("sine_0070dHz.csv", "sine_0090dHz.csv", "static.csv"):
         assert (tmp_path / "a" / name).read_bytes() != (tmp_path / "c" / name).read_bytes(), name
+    more = dict(sections, runs={**sections["runs"], "frequencies_hz": [7.0, 9.0, 11.0]})
+    write_synthetic_measurement(linear(seed=5, **more), tmp_path / "d")  # a run appended: the others keep their draws
+    for name in ("sine_0070dHz.csv", "sine_0090dHz.csv", "static.csv"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "d" / name).read_bytes(), name
 
 
 def test_mass_offset_moves_the_resonance_as_sqrt_k_over_m(tmp_path):

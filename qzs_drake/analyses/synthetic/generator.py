@@ -114,11 +114,12 @@ def write_synthetic_measurement(config: SyntheticMeasurementConfig, folder, *, o
     folder = Path(folder)
     _check_output(folder, overwrite)
     model = build_true_model(config)
-    seeds = np.random.SeedSequence(int(config.seed)).spawn(len(config.runs.frequencies_hz) + 1)
+    # one independent stream each: the static test's first, then run i's (stable when runs are appended)
+    static_seed, *run_seeds = np.random.SeedSequence(int(config.seed)).spawn(len(config.runs.frequencies_hz) + 1)
     runs = []
     freqs = config.runs.frequencies_hz
     for i, f in enumerate(freqs):
-        rng = np.random.default_rng(seeds[i])
+        rng = np.random.default_rng(run_seeds[i])
         base = shaker_motion(float(f), config, rng)
         sim = simulate_run(model, base, config.runs.settle_s, config.runs.record_s, config.sample_rate_hz,
                            config.accuracy)
@@ -128,7 +129,7 @@ def write_synthetic_measurement(config: SyntheticMeasurementConfig, folder, *, o
             progress(f"run {i + 1}/{len(freqs)}: {f:g} Hz, {sim.steps} integrator steps")
     static = None
     if config.static_test is not None:
-        static = static_test(model, config.static_test, np.random.default_rng(seeds[-1]))
+        static = static_test(model, config.static_test, np.random.default_rng(static_seed))
         if progress is not None:
             progress(f"static test: {static[0].size} points")
     meta = _meta(config, runs, static is not None)
