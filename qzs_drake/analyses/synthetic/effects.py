@@ -410,7 +410,10 @@ def absolute_velocity_damper(damper):
 
 
 def declared_force_terms(damping, mass_kg: float, gravity_m_s2: float) -> list:
-    """Force terms of a declared ``DampingSpec`` (the dampers ``dampers_from_spec`` builds)."""
+    """Force terms of a declared ``DampingSpec`` (the dampers ``dampers_from_spec`` builds).
+
+    A declared ``mu`` means F_c = mu m g with the DECLARED mass (meta.json's meaning).
+    """
     from qzs_drake.systems.dampers import dampers_from_spec
 
     if damping.model == "none" or (damping.c_n_s_per_m == 0.0 and damping.mu == 0.0):
