@@ -1,0 +1,25 @@
+"""Nonlinear frequency response by harmonic balance (HB): whole branches, stable and unstable.
+
+Layers (each its own module):
+
+* :mod:`.fourier` -- the real Fourier basis of the AFT scheme;
+* :mod:`.model` -- what a model provides (forces and partials on sampled states, vectorised);
+  models: :mod:`.isolator_model` (disk stack, any disks; linear spring), :mod:`.quarter_car_model`
+  (hub-driven and road-driven, exact oblique-spring law, smoothed tyre lift-off),
+  :mod:`.duffing` (with closed forms); damper terms: :mod:`.damper_terms` (a registry);
+  :mod:`.models` picks the model for a parameter set;
+* :mod:`.harmonic_balance` -- residual with AFT, analytic Jacobians (also d/domega), scaling;
+* :mod:`.continuation` -- pseudo-arclength with step control through folds;
+* :mod:`.floquet` -- multipliers from the monodromy along the HB orbit (vectorised RK4, log-depth product);
+* :mod:`.bifurcations` -- detection, classification, location to 1e-4 Hz, branch switching;
+* :mod:`.branches` -- :func:`frequency_response`: the period-1 branch and the branches born on it;
+* :mod:`.rows` -- sweep rows in the stepped sine's schema, up/down sweeps from branches;
+* :mod:`.backbone` -- backbone curves (undamped nonlinear normal modes);
+* :mod:`.crosscheck` -- Drake time-domain runs started from HB states;
+* :mod:`.sweep` -- :func:`hbm_sweep_rows`, the drop-in for the stepped sine.
+
+Sources: Krack & Gross, *Harmonic Balance for Nonlinear Vibration Problems* (Springer 2019);
+Seydel, *Practical Bifurcation and Stability Analysis*; Peletan et al., Nonlinear Dyn 72:671
+(2013); Detroux et al., CMAME 296 (2015).  Written from the literature (NLvib is GPL-3.0 and
+was not used).
+"""

@@ -1,0 +1,131 @@
+"""Bifurcations of a continued HB curve: detection, classification, location, branch switching.
+
+Detection (Seydel, Ch. 5 and 7; Detroux et al., CMAME 296, 2015): the number of Floquet
+multipliers outside the unit circle changes between two neighbouring points.  The
+multiplier that crossed says which bifurcation it is:
+
+* real, +1: a fold (limit point; the frequency turns: the tangent's lambda component changes sign);
+* real, -1: a period doubling (the f/2 sub-harmonic response is born);
+* a complex pair: Neimark-Sacker (a quasi-periodic response is born); if it crosses at
+  exp(+-2 pi i / 3), the f/3 sub-harmonic response (a period tripling).
+
+Location: bisection on the secant between the two points (each trial point corrected onto
+the curve in the hyperplane orthogonal to the secant), on the sign of the test function
+(fold: the tangent's lambda component; period doubling: det(Phi + I); Neimark-Sacker:
+max |mu| - 1), until the two brackets are within ``tolerance_hz`` (default 1e-4 Hz; the
+issue asks 1e-3 Hz).
+
+Branch switching at a period doubling (or tripling) of the period-nu curve: the solution is
+embedded in the basis of base frequency omega / (m nu) (harmonic k becomes m k, m = 2 or 3,
+:func:`~qzs_drake.analyses.hbm.fourier.embed`).  The linearised HB operator splits into the
+block of harmonics that are multiples of m and the rest; the bifurcation is where the rest
+becomes singular, and its null vector phi is the new branch's direction (a symmetry-breaking
+pitchfork of the embedded problem).  The new branch is started with the predictor
+z* + ds [phi, 0] and continued; it is stopped when its sub-harmonic content vanishes again
+(it has reached the other period-doubling point) or it leaves the frequency range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from qzs_drake.analyses.hbm.continuation import correct, tangent
+from qzs_drake.analyses.hbm.floquet import floquet
+from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure
+
+KINDS = ("fold", "period_doubling", "neimark_sacker", "period_tripling")
+
+
+@dataclass
+class Bifurcation:
+    kind: str
+    frequency_hz: float
+    branch_id: int
+    y: np.ndarray
+    lam: float
+    multiplier: complex  # the critical multiplier at the located point
+    bracket_hz: float  # width of the final bracket
+
+    def as_dict(self) -> dict:
+        return {"kind": self.kind, "frequency_hz": self.frequency_hz, "branch_id": self.branch_id,
+                "critical_multiplier": [self.multiplier.real, self.multiplier.imag],
+                "located_within_hz": self.bracket_hz}
+
+
+def n_unstable(mu, tolerance=1e-6) -> int:
+    return int(np.sum(np.abs(mu) > 1.0 + tolerance))
+
+
+def classify(mu_before, mu_after) -> str:
+    """Kind of bifurcation between two multiplier sets that differ in the number outside the circle."""
+    unstable = mu_after if n_unstable(mu_after) > n_unstable(mu_before) else mu_before
+    crit = unstable[np.argmax(np.abs(unstable))]
+    if abs(crit.imag) > 1e-6 * max(1.0, abs(crit)):
+        angle = abs(math.atan2(crit.imag, crit.real))
+        return "period_tripling" if abs(angle - 2.0 * math.pi / 3.0) < 0.05 else "neimark_sacker"
+    return "fold" if crit.real > 0 else "period_doubling"
+
+
+def test_function(kind, hb, y, lam, t=None, steps=256):
+    fr = floquet(hb, y, lam, steps)
+    if kind == "fold":
+        return t[-1], fr
+    if kind == "period_doubling":
+        return float(np.real(np.linalg.det(fr.monodromy + np.eye(fr.monodromy.shape[0])))), fr
+    return fr.largest_modulus - 1.0, fr
+
+
+def locate(hb: HarmonicBalance, z0, z1, kind, branch_id, tolerance_hz=1e-4, max_iterations=50,
+           t0=None, t1=None) -> Bifurcation:
+    """Bisection between the curve points z0 and z1 (z = [y, lambda]) on the test function of ``kind``."""
+    secant = z1 - z0
+    d = secant / np.linalg.norm(secant)
+
+    def at(sigma, t_prev):
+        z, _ = correct(hb, z0 + sigma * secant, d)
+        t = tangent(hb, z[:-1], z[-1], t_prev) if kind == "fold" else None
+        g, fr = test_function(kind, hb, z[:-1], z[-1], t)
+        return z, g, fr
+
+    t_ref = t0 if t0 is not None else d
+    g0 = test_function(kind, hb, z0[:-1], z0[-1], tangent(hb, z0[:-1], z0[-1], t_ref) if kind == "fold" else None)[0]
+    lo, hi = 0.0, 1.0
+    z_lo, z_hi = z0, z1
+    fr_best = None
+    for _ in range(max_iterations):
+        if abs(hb.frequency_hz(z_hi[-1]) - hb.frequency_hz(z_lo[-1])) < tolerance_hz and fr_best is not None:
+            break
+        mid = 0.5 * (lo + hi)
+        try:
+            z, g, fr = at(mid, t_ref)
+        except NewtonFailure:
+            break
+        fr_best = fr
+        if np.sign(g) == np.sign(g0):
+            lo, z_lo = mid, z
+        else:
+            hi, z_hi = mid, z
+    z = 0.5 * (z_lo + z_hi) if fr_best is None else (z_lo if abs(lo - 0.5) < abs(hi - 0.5) else z_hi)
+    z = z_hi
+    fr = floquet(hb, z[:-1], z[-1])
+    crit = fr.multipliers[np.argmin(np.abs(np.abs(fr.multipliers) - 1.0))]
+    return Bifurcation(kind, hb.frequency_hz(z[-1]), branch_id, z[:-1].copy(), float(z[-1]), complex(crit),
+                       abs(hb.frequency_hz(z_hi[-1]) - hb.frequency_hz(z_lo[-1])))
+
+
+def switch_direction(hb_sub: HarmonicBalance, y_embedded, lam):
+    """Unit null vector (in the unknowns of ``hb_sub``) of the sub-harmonic block of dr/dy at the
+    embedded solution: the direction of the branch born at the bifurcation."""
+    _, J, _ = hb_sub.residual(y_embedded, lam)
+    idx = hb_sub.odd_indices
+    _, sv, vt = np.linalg.svd(J[np.ix_(idx, idx)])
+    phi = np.zeros(hb_sub.size)
+    phi[idx] = vt[-1]
+    return phi / np.linalg.norm(phi), float(sv[-1] / sv[0])
+
+
+def subharmonic_norm(hb_sub: HarmonicBalance, y) -> float:
+    return float(np.linalg.norm(np.asarray(y)[hb_sub.odd_indices]))

@@ -1,0 +1,203 @@
+"""Whole frequency responses: the period-1 branch, its bifurcations, and the branches born there.
+
+:func:`frequency_response` continues the period-1 branch over [f_min, f_max] (pseudo-arclength,
+through folds), computes the Floquet multipliers at every point, locates every change of
+stability (:mod:`~qzs_drake.analyses.hbm.bifurcations`), and at each period doubling (or
+tripling) switches onto the period-2 (period-3) branch and follows it until its
+sub-harmonic content vanishes (it rejoins the period-1 branch at the other period-doubling
+point) or it leaves the range.  The result, :class:`FrequencyResponse`, holds every branch
+point with its stability, the bifurcations, and can give the solution(s) of any branch at
+any frequency (:meth:`Branch.solutions_at`).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from qzs_drake.analyses.hbm.bifurcations import (Bifurcation, classify, locate, n_unstable, subharmonic_norm,
+                                                 switch_direction)
+from qzs_drake.analyses.hbm.continuation import ContinuationSettings, continue_curve, correct
+from qzs_drake.analyses.hbm.floquet import floquet
+from qzs_drake.analyses.hbm.fourier import embed
+from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, solve_at, solve_from_rest
+
+log = logging.getLogger(__name__)
+
+SWITCH_STEP = 0.05  # scaled length of the first step onto a new branch
+
+
+@dataclass
+class Branch:
+    """One continued branch of periodic responses (period ``hb.subharmonic`` forcing periods)."""
+
+    id: int
+    hb: HarmonicBalance
+    y: np.ndarray  # (n_points, size), scaled unknowns
+    lam: np.ndarray
+    multipliers: list  # per point: complex multipliers, largest modulus first
+    parent: int | None = None
+    born_at: Bifurcation | None = None
+    stopped: str = ""
+
+    @property
+    def kind(self) -> str:
+        return f"period-{self.hb.subharmonic}"
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return self.lam * self.hb.omega_ref_rad_s / (2.0 * math.pi)
+
+    @property
+    def largest_modulus(self) -> np.ndarray:
+        return np.array([float(np.abs(m[0])) for m in self.multipliers])
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([n_unstable(m) == 0 for m in self.multipliers])
+
+    def solutions_at(self, frequency_hz: float, index_range=None) -> list:
+        """Every solution of this branch at ``frequency_hz``: a list of (y, lam, index) with index the
+        curve segment [index, index + 1] it lies on, each polished by Newton at fixed frequency."""
+        f = self.frequency_hz
+        lo, hi = (0, len(f) - 1) if index_range is None else index_range
+        lam = self.hb.lam(frequency_hz)
+        out = []
+        for k in range(lo, min(hi, len(f) - 1)):
+            a, b = f[k] - frequency_hz, f[k + 1] - frequency_hz
+            if a == 0.0 or a * b < 0.0 or (b == 0.0 and k + 1 == min(hi, len(f) - 1)):
+                w = a / (a - b) if a != b else 0.0
+                guess = (1.0 - w) * self.y[k] + w * self.y[k + 1]
+                try:
+                    y, _ = solve_at(self.hb, guess, lam)
+                except NewtonFailure:
+                    continue
+                out.append((y, lam, k))
+        return out
+
+
+@dataclass
+class FrequencyResponse:
+    model: object
+    amplitude_m: float
+    f_min_hz: float
+    f_max_hz: float
+    branches: list = field(default_factory=list)
+    bifurcations: list = field(default_factory=list)
+
+    def branch(self, branch_id: int) -> Branch:
+        return self.branches[branch_id]
+
+
+def _multipliers(hb, ys, lams):
+    return [floquet(hb, y, lam).multipliers for y, lam in zip(ys, lams)]
+
+
+def _branch_bifurcations(br: Branch, tolerance_hz) -> list:
+    """Locate every stability change along ``br``; returns [(index, Bifurcation)]."""
+    found = []
+    z = [np.concatenate([y, [lam]]) for y, lam in zip(br.y, br.lam)]
+    for k in range(len(br.lam) - 1):
+        m0, m1 = br.multipliers[k], br.multipliers[k + 1]
+        if n_unstable(m0) == n_unstable(m1):
+            continue
+        kind = classify(m0, m1)
+        try:
+            bif = locate(br.hb, z[k], z[k + 1], kind, br.id, tolerance_hz)
+        except NewtonFailure:
+            continue
+        found.append((k, bif))
+    return found
+
+
+def _sub_stop(hb_sub, start_norm):
+    """Stop a sub-harmonic branch once its sub-harmonic content has passed through a minimum well
+    below its peak (it has rejoined the parent branch)."""
+
+    def stop(curve):
+        norms = [subharmonic_norm(hb_sub, y) for y in curve.y[-3:]]
+        peak = max(subharmonic_norm(hb_sub, y) for y in curve.y)
+        if len(curve.y) >= 4 and peak > 4.0 * start_norm and norms[1] < 0.25 * peak \
+                and norms[1] <= norms[0] and norms[1] <= norms[2]:
+            return "sub-harmonic content vanished (rejoined the parent branch)"
+        return ""
+
+    return stop
+
+
+def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, lam_max, settings, n_harmonics):
+    factor = 2 if bif.kind == "period_doubling" else 3
+    nu = parent.hb.subharmonic * factor
+    if nu > 3:
+        log.info("bifurcation %s at %.4f Hz on %s: a period-%d branch is not followed", bif.kind,
+                 bif.frequency_hz, parent.kind, nu)
+        return None
+    hb_sub = HarmonicBalance(parent.hb.model, parent.hb.amplitude_m, n_harmonics * nu, nu,
+                             parent.hb.omega_ref_rad_s)
+    Q = embed(parent.hb.coefficients(bif.y), factor, hb_sub.n_harmonics)
+    y_star = hb_sub.unknowns(Q)
+    phi, _ = switch_direction(hb_sub, y_star, bif.lam)
+    z_star = np.concatenate([y_star, [bif.lam]])
+    t = np.concatenate([phi, [0.0]])
+    try:
+        z1, _ = correct(hb_sub, z_star + SWITCH_STEP * t, t)
+    except NewtonFailure:
+        log.info("branch switching at %.4f Hz failed", bif.frequency_hz)
+        return None
+    if subharmonic_norm(hb_sub, z1[:-1]) < 0.1 * SWITCH_STEP:
+        return None  # fell back onto the parent
+    secant = z1 - z_star
+    curve = continue_curve(hb_sub, z1[:-1], z1[-1], lam_min, lam_max, settings=settings,
+                           stop=_sub_stop(hb_sub, subharmonic_norm(hb_sub, z1[:-1])),
+                           initial_tangent=secant / np.linalg.norm(secant))
+    ys = np.array([y_star] + curve.y)
+    lams = np.array([bif.lam] + curve.lam)
+    if curve.stopped.startswith("sub-harmonic"):
+        norms = [subharmonic_norm(hb_sub, y) for y in ys]
+        end = int(np.argmin(norms[-3:])) + len(norms) - 3
+        ys, lams = ys[:end + 1], lams[:end + 1]
+    br = Branch(len(fr.branches), hb_sub, ys, lams, _multipliers(hb_sub, ys, lams), parent.id, bif, curve.stopped)
+    fr.branches.append(br)
+    return br
+
+
+def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: float, n_harmonics: int = 9,
+                       switch_branches: bool = True, tolerance_hz: float = 1e-4,
+                       settings: ContinuationSettings | None = None, omega_ref_rad_s: float | None = None,
+                       start_y=None) -> FrequencyResponse:
+    """Every branch of periodic responses of ``model`` at excitation amplitude ``amplitude_m`` (0-pk, m)
+    between ``f_min_hz`` and ``f_max_hz`` (see the module docstring)."""
+    if not (0.0 < f_min_hz < f_max_hz and math.isfinite(f_max_hz)):
+        raise ValueError(f"frequencies: need 0 < f_min_hz < f_max_hz, got {f_min_hz!r}, {f_max_hz!r}")
+    settings = settings or ContinuationSettings()
+    w_ref = omega_ref_rad_s or 2.0 * math.pi * math.sqrt(f_min_hz * f_max_hz)
+    hb = HarmonicBalance(model, amplitude_m, n_harmonics, 1, w_ref)
+    lam_min, lam_max = hb.lam(f_min_hz), hb.lam(f_max_hz)
+    margin = 0.002 * (lam_max - lam_min)
+    if start_y is None:
+        y0, _ = solve_from_rest(hb, lam_min - margin)
+    else:
+        y0, _ = solve_at(hb, start_y, lam_min - margin)
+    curve = continue_curve(hb, y0, lam_min - margin, lam_min - 2 * margin, lam_max + margin, settings=settings)
+    ys, lams = np.array(curve.y), np.array(curve.lam)
+    fr = FrequencyResponse(model, amplitude_m, f_min_hz, f_max_hz)
+    main = Branch(0, hb, ys, lams, _multipliers(hb, ys, lams), stopped=curve.stopped)
+    fr.branches.append(main)
+    queue = [main]
+    while queue:
+        br = queue.pop(0)
+        for _, bif in _branch_bifurcations(br, tolerance_hz):
+            fr.bifurcations.append(bif)
+            if not switch_branches or bif.kind not in ("period_doubling", "period_tripling"):
+                continue
+            # the other end of a period-2 branch already followed ends here: no second switch
+            if any(b.parent == br.id and b.born_at is not None and len(b.lam) and
+                   abs(b.frequency_hz[-1] - bif.frequency_hz) < 0.05 for b in fr.branches):
+                continue
+            new = _switch(fr, br, bif, lam_min - margin, lam_max + margin, settings, n_harmonics)
+            if new is not None:
+                queue.append(new)
+    return fr

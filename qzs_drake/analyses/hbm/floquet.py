@@ -1,0 +1,87 @@
+"""Floquet multipliers from the monodromy matrix along a harmonic-balance orbit.
+
+The variational equation of the first-order form y = [q, q'] along the HB orbit, in the
+phase tau = omega_b t,
+
+    dPhi/dtau = A(tau) Phi,   A = (1/omega_b) [[0, I], [M^-1 dF/dq, M^-1 dF/dq']],   Phi(0) = I,
+
+is integrated over one base period (tau: 0 -> 2 pi) with the classical RK4 scheme.  All
+step matrices are formed at once (A at the 2 m + 1 stage phases, vectorised), and their
+product is taken pairwise in a log-depth tree.  The eigenvalues of Phi(2 pi) are the
+Floquet multipliers (Peletan et al., Nonlinear Dyn 72:671, 2013; Krack & Gross 2019
+Sec. 5.3; the notes' comparison with Hill's method: no eigenvalue sorting, a multiplier
+at -1 shows directly).  The orbit is stable when every multiplier lies inside the unit
+circle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+DEFAULT_STEPS = 256
+
+
+@dataclass(frozen=True)
+class FloquetResult:
+    multipliers: np.ndarray  # complex, sorted by modulus, largest first
+    monodromy: np.ndarray
+
+    @property
+    def largest_modulus(self) -> float:
+        return float(np.abs(self.multipliers[0]))
+
+    @property
+    def largest(self) -> complex:
+        return complex(self.multipliers[0])
+
+    def stable(self, tolerance: float = 1e-6) -> bool:
+        return self.largest_modulus < 1.0 + tolerance
+
+
+def state_matrices(hb, y, lam, tau, E=None) -> np.ndarray:
+    """A(tau) (len(tau), 2n, 2n) of the variational equation along the HB orbit."""
+    n = hb.n
+    q, qd, xb, vb = hb.orbit(y, lam, tau, E)
+    fs = hb.model.forces(q, qd, xb, vb)
+    wb = hb.omega(lam) / hb.subharmonic
+    A = np.zeros((len(tau), 2 * n, 2 * n))
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_q)
+    A[:, n:, n:] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_qdot)
+    return A / wb
+
+
+def tree_product(P: np.ndarray) -> np.ndarray:
+    """P[m-1] @ ... @ P[1] @ P[0] by pairwise products (log2 m batched matmuls)."""
+    while P.shape[0] > 1:
+        if P.shape[0] % 2:
+            P = np.concatenate([P, np.eye(P.shape[1])[None]], axis=0)
+        P = P[1::2] @ P[0::2]
+    return P[0]
+
+
+def monodromy(hb, y, lam, steps: int = DEFAULT_STEPS) -> np.ndarray:
+    """Phi(2 pi) by RK4 with ``steps`` uniform steps in tau."""
+    h = 2.0 * math.pi / steps
+    tau = np.arange(2 * steps + 1) * (0.5 * h)
+    A = state_matrices(hb, y, lam, tau, hb.basis.uniform_synthesis(2 * steps, half_steps=True))
+    A0, Am, A1 = A[0:-1:2], A[1::2], A[2::2]
+    d = A.shape[1]
+    I = np.eye(d)
+    K1 = A0
+    K2 = Am @ (I + 0.5 * h * K1)
+    K3 = Am @ (I + 0.5 * h * K2)
+    K4 = A1 @ (I + h * K3)
+    P = I + (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
+    return tree_product(P)
+
+
+def floquet(hb, y, lam, steps: int = DEFAULT_STEPS) -> FloquetResult:
+    """Floquet multipliers of the HB orbit (y, lambda) over its base period."""
+    Phi = monodromy(hb, y, lam, steps)
+    mu = np.linalg.eigvals(Phi)
+    order = np.argsort(-np.abs(mu), kind="stable")
+    return FloquetResult(mu[order], Phi)

@@ -1,0 +1,246 @@
+"""Sweep rows from harmonic-balance solutions, in the stepped sine's schema, and sweeps from branches.
+
+A row (:func:`solution_row`) has every key of ``SweepPoint.as_dict``
+(``qzs_drake.analyses.stepped_sine``), computed from the Fourier coefficients:
+
+* ``transmissibility_db``: first harmonic 20 log10(|Y_f| / |U_f|) at the forcing frequency;
+  peak-to-peak from the orbit sampled densely (``dense_samples`` per response period, the
+  extremes refined by a parabola); RMS by Parseval, mean removed -- the same three
+  definitions as ``qzs_drake.analyses.harmonics.transmissibility_db``;
+* ``components``: every harmonic k omega_b (k f / nu) above ``component_threshold`` of the
+  largest, labelled as ``identify_components`` labels them (f, 2f, f/2, 3f/2, ...);
+* ``steady``: the orbit is stable (Floquet); ``period_multiple``: nu; ``periods_simulated``: 0.
+
+plus ``method`` ("hbm"), ``stability`` ("stable"/"unstable"), ``branch_id``, ``branch_kind``,
+``largest_multiplier`` (modulus) and ``largest_multiplier_complex`` ([re, im]),
+``n_harmonics``, ``h_change_db`` (largest change of the three dB values when H grows by
+``h_check_extra`` nu harmonics: the row's own convergence check in H; the row reports the
+larger H's answer), ``converged_in_h`` (h_change_db below ``h_tolerance_db``) and
+``warnings`` (outside the model's valid range, node snaps, not converged in H, no stable
+periodic solution).
+
+Sweeps (:func:`sweep_rows`): an up (down) sweep follows a stable branch segment for as long
+as it covers the next frequency; where it ends (a fold, a period doubling) it jumps to the
+stable solution nearest in the output's first harmonic (at a period doubling that is the
+branch born there, at a fold the other stable side).  Where no stable periodic solution
+exists, the row is the least unstable solution and is flagged (time-domain fallback).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from qzs_drake.analyses.harmonics import Component
+from qzs_drake.analyses.hbm.floquet import floquet
+from qzs_drake.analyses.hbm.fourier import resample
+from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, solve_at
+
+DIRECTIONS = ("up", "down", "both")
+
+
+@dataclass(frozen=True)
+class RowSettings:
+    dense_samples: int = 2048
+    component_threshold: float = 1e-3
+    h_check_extra: int = 4  # harmonics of the forcing frequency added for the convergence check
+    h_tolerance_db: float = 0.01
+    newton_tolerance: float = 1e-10
+
+
+def _wrap_deg(phase):
+    return phase - 360.0 * math.ceil((phase - 180.0) / 360.0)
+
+
+def _peak_to_peak(hb, c, samples):
+    v = hb.basis.uniform_synthesis(samples) @ c
+
+    def extreme(j):
+        a, b, cc = v[j - 1], v[j], v[(j + 1) % v.size]
+        den = a - 2.0 * b + cc
+        return b if den == 0.0 else b - (cc - a) ** 2 / (8.0 * den)
+
+    return extreme(int(np.argmax(v))) - extreme(int(np.argmin(v)))
+
+
+def transmissibility(hb: HarmonicBalance, y, lam, settings: RowSettings = RowSettings()) -> dict:
+    """First-harmonic, peak-to-peak and RMS transmissibility (dB), phase (deg), and the signals'
+    coefficients, of the HB solution (y, lambda)."""
+    model = hb.model
+    cu = hb.signal_coefficients(model.input_signal, y, lam)
+    cy = hb.signal_coefficients(model.output_signal, y, lam)
+    nu = hb.subharmonic
+    au, bu = cu[2 * nu - 1], cu[2 * nu]
+    ay, by = cy[2 * nu - 1], cy[2 * nu]
+    h_in, h_out = math.hypot(au, bu), math.hypot(ay, by)
+    rms_in = math.sqrt(0.5 * float(np.sum(cu[1:] ** 2)))
+    rms_out = math.sqrt(0.5 * float(np.sum(cy[1:] ** 2)))
+    ptp_in = _peak_to_peak(hb, cu, settings.dense_samples)
+    ptp_out = _peak_to_peak(hb, cy, settings.dense_samples)
+    phase = _wrap_deg(math.degrees(math.atan2(-by, ay) - math.atan2(-bu, au)))
+    return {"first_harmonic": 20.0 * math.log10(h_out / h_in), "peak_to_peak": 20.0 * math.log10(ptp_out / ptp_in),
+            "rms": 20.0 * math.log10(rms_out / rms_in), "phase_deg": phase, "input_first_harmonic": h_in,
+            "output_first_harmonic": h_out, "output_coefficients": cy}
+
+
+def components(hb: HarmonicBalance, cy, frequency_hz, threshold) -> list:
+    nu = hb.subharmonic
+    amps = hb.basis.amplitudes(cy)[1:]
+    top = float(np.max(amps)) if amps.size else 0.0
+    out = []
+    for k, a in enumerate(amps, start=1):
+        if top == 0.0 or a < threshold * top:
+            continue
+        order = Fraction(k, nu)
+        kind = "harmonic" if order.denominator == 1 else "subharmonic"
+        phase = math.atan2(-cy[2 * k], cy[2 * k - 1])
+        out.append(Component(kind, frequency_hz * k / nu, float(a), phase, order).as_dict())
+    return out
+
+
+class _HigherH:
+    """The same problem with more harmonics, for the per-row convergence check (cached per problem)."""
+
+    cache: dict = {}
+
+    @classmethod
+    def of(cls, hb: HarmonicBalance, extra: int) -> HarmonicBalance:
+        key = (id(hb), extra)
+        if key not in cls.cache:
+            cls.cache[key] = (hb, HarmonicBalance(hb.model, hb.amplitude_m, hb.n_harmonics + extra * hb.subharmonic,
+                                                  hb.subharmonic, hb.omega_ref_rad_s))
+        return cls.cache[key][1]
+
+
+def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_id: int = 0,
+                 settings: RowSettings = RowSettings(), extra_warnings=()) -> dict:
+    """One row (see the module docstring) for the HB solution (y, lambda) of ``hb``."""
+    f = hb.frequency_hz(lam)
+    warnings = list(extra_warnings)
+    base = transmissibility(hb, y, lam, settings)
+    hb2 = _HigherH.of(hb, settings.h_check_extra)
+    y2 = hb2.unknowns(resample(hb.coefficients(y), hb2.n_harmonics))
+    try:
+        y2, _ = solve_at(hb2, y2, lam, settings.newton_tolerance)
+        use, y_use = hb2, y2
+        tr = transmissibility(hb2, y2, lam, settings)
+        change = max(abs(tr[k] - base[k]) for k in ("first_harmonic", "peak_to_peak", "rms"))
+    except NewtonFailure:
+        use, y_use, tr, change = hb, y, base, math.inf
+    converged = change <= settings.h_tolerance_db
+    if not converged:
+        warnings.append(f"not converged in H: the transmissibility changes by {change:.3g} dB from H = "
+                        f"{hb.n_harmonics} to {hb2.n_harmonics}")
+    fl = floquet(use, y_use, lam)
+    stable = fl.stable()
+    tau = use.basis.tau
+    check = use.model.check_orbit(*use.orbit(y_use, lam, tau))
+    warnings.extend(check.warnings)
+    comps = components(use, tr["output_coefficients"], f, settings.component_threshold)
+    periodic = use.subharmonic == 1 or all(c["kind"] == "harmonic" for c in comps)
+    mu = fl.largest
+    return {
+        "frequency_hz": f,
+        "direction": direction,
+        "transmissibility_db": {k: tr[k] for k in ("first_harmonic", "peak_to_peak", "rms")},
+        "phase_deg": tr["phase_deg"],
+        "periodic_at_forcing_period": periodic,
+        "steady": bool(stable),
+        "period_multiple": 1 if periodic else use.subharmonic,
+        "steady_tolerance": settings.newton_tolerance,
+        "periods_simulated": 0,
+        "periods_analysed": use.subharmonic,
+        "amplitude": use.amplitude_m,
+        "input_first_harmonic": tr["input_first_harmonic"],
+        "output_first_harmonic": tr["output_first_harmonic"],
+        "components": comps,
+        "method": "hbm",
+        "stability": "stable" if stable else "unstable",
+        "branch_id": branch_id,
+        "branch_kind": f"period-{use.subharmonic}",
+        "largest_multiplier": fl.largest_modulus,
+        "largest_multiplier_complex": [mu.real, mu.imag],
+        "n_harmonics": use.n_harmonics,
+        "h_change_db": change if math.isfinite(change) else None,
+        "converged_in_h": bool(converged),
+        "fallback": "time_domain" if check.fallback else None,
+        "warnings": warnings,
+    }
+
+
+def branch_rows(fr, frequencies_hz, settings: RowSettings = RowSettings()) -> list:
+    """Every solution of every branch at each frequency (stable and unstable), direction "branch"."""
+    rows = []
+    for f in sorted(frequencies_hz):
+        for br in fr.branches:
+            for y, lam, _ in br.solutions_at(f):
+                rows.append(solution_row(br.hb, y, lam, "branch", br.id, settings))
+    return rows
+
+
+def _segments(br):
+    """Maximal runs [i, j] of stable points of a branch, with the frequency interval they cover."""
+    stable = br.stable
+    f = br.frequency_hz
+    out, i = [], None
+    for k, s in enumerate(list(stable) + [False]):
+        if s and i is None:
+            i = k
+        elif not s and i is not None:
+            j = k - 1
+            lo_i = i - 1 if i > 0 else i  # the located bifurcation lies between i - 1 and i
+            hi_j = j + 1 if j + 1 < len(f) else j
+            out.append((br, lo_i, hi_j))
+            i = None
+    return out
+
+
+def _first_harmonic_output(hb, y, lam):
+    c = hb.signal_coefficients(hb.model.output_signal, y, lam)
+    nu = hb.subharmonic
+    return complex(c[2 * nu - 1], c[2 * nu])
+
+
+def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings = RowSettings()) -> list:
+    """Rows of an up, down or both-ways sweep answered from the branches of ``fr`` (module docstring)."""
+    if direction not in DIRECTIONS:
+        raise ValueError(f"direction: must be one of {DIRECTIONS}, got {direction!r}")
+    freqs = sorted(float(f) for f in frequencies_hz)
+    plan = ([("up", f) for f in freqs] if direction in ("up", "both") else []) + \
+           ([("down", f) for f in reversed(freqs)] if direction in ("down", "both") else [])
+    segments = [s for br in fr.branches for s in _segments(br)]
+    rows, current, last_h1 = [], None, None
+    for way, f in plan:
+        candidates = []
+        for seg in segments:
+            br, lo, hi = seg
+            for y, lam, _ in br.solutions_at(f, (lo, hi)):
+                if floquet(br.hb, y, lam).stable():
+                    candidates.append((seg, y, lam))
+        extra = []
+        if not candidates:  # no stable periodic orbit: the least unstable one, flagged
+            every = [((br, 0, len(br.lam) - 1), y, lam) for br in fr.branches for y, lam, _ in br.solutions_at(f)]
+            if not every:
+                raise ValueError(f"frequency {f:g} Hz: outside the computed branches "
+                                 f"({fr.f_min_hz:g}-{fr.f_max_hz:g} Hz)")
+            candidates = [min(every, key=lambda c: floquet(c[0][0].hb, c[1], c[2]).largest_modulus)]
+            extra.append("no stable periodic solution at this frequency (quasi-periodic or chaotic response?): "
+                         "the least unstable periodic orbit is given; time-domain fallback")
+        same = [c for c in candidates if c[0] is current]
+        if same:
+            choice = same[0]
+        elif last_h1 is None:
+            choice = min(candidates, key=lambda c: (c[0][0].id, -abs(_first_harmonic_output(c[0][0].hb, c[1], c[2]))))
+        else:
+            choice = min(candidates, key=lambda c: abs(_first_harmonic_output(c[0][0].hb, c[1], c[2]) - last_h1))
+        (br, _, _), y, lam = choice
+        current = choice[0]
+        last_h1 = _first_harmonic_output(br.hb, y, lam)
+        row = solution_row(br.hb, y, lam, way, br.id, settings, extra)
+        if extra:
+            row["fallback"] = "time_domain"
+        rows.append(row)
+    return rows
