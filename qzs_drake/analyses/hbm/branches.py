@@ -28,6 +28,8 @@ from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailu
 log = logging.getLogger(__name__)
 
 SWITCH_STEP = 0.05  # scaled length of the first step onto a new branch
+MAX_SUB_POINTS = 400  # a period-2 / period-3 branch longer than this is in a cascade; stop it there
+MAX_BIFURCATIONS_PER_BRANCH = 24
 
 
 @dataclass
@@ -100,7 +102,12 @@ def _branch_bifurcations(br: Branch, tolerance_hz) -> list:
     """Locate every stability change along ``br``; returns [(index, Bifurcation)]."""
     found = []
     z = [np.concatenate([y, [lam]]) for y, lam in zip(br.y, br.lam)]
-    for k in range(len(br.lam) - 1):
+    first = 0 if br.born_at is None else 1  # a switched branch starts at its critical point
+    for k in range(first, len(br.lam) - 1):
+        if len(found) >= MAX_BIFURCATIONS_PER_BRANCH:
+            log.info("branch %d: more than %d bifurcations (a cascade?); the rest are not located", br.id,
+                     MAX_BIFURCATIONS_PER_BRANCH)
+            break
         m0, m1 = br.multipliers[k], br.multipliers[k + 1]
         if n_unstable(m0) == n_unstable(m1):
             continue
@@ -128,6 +135,19 @@ def _sub_stop(hb_sub, start_norm):
     return stop
 
 
+def _meets(ys, lams, distance=0.02):
+    """Stop when the curve comes within ``distance`` (scaled) of a point of another curve."""
+    Z = np.column_stack([ys, lams])
+
+    def stop(curve):
+        if len(curve.y) < 3:
+            return ""
+        z = np.concatenate([curve.y[-1], [curve.lam[-1]]])
+        return "joined branch 0" if np.min(np.linalg.norm(Z - z, axis=1)) < distance else ""
+
+    return stop
+
+
 def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, lam_max, settings, n_harmonics):
     factor = 2 if bif.kind == "period_doubling" else 3
     nu = parent.hb.subharmonic * factor
@@ -150,7 +170,10 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
     if subharmonic_norm(hb_sub, z1[:-1]) < 0.1 * SWITCH_STEP:
         return None  # fell back onto the parent
     secant = z1 - z_star
-    curve = continue_curve(hb_sub, z1[:-1], z1[-1], lam_min, lam_max, settings=settings,
+    from dataclasses import replace
+
+    sub_settings = replace(settings, max_points=min(settings.max_points, MAX_SUB_POINTS))
+    curve = continue_curve(hb_sub, z1[:-1], z1[-1], lam_min, lam_max, settings=sub_settings,
                            stop=_sub_stop(hb_sub, subharmonic_norm(hb_sub, z1[:-1])),
                            initial_tangent=secant / np.linalg.norm(secant))
     ys = np.array([y_star] + curve.y)
@@ -186,7 +209,18 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
     fr = FrequencyResponse(model, amplitude_m, f_min_hz, f_max_hz)
     main = Branch(0, hb, ys, lams, _multipliers(hb, ys, lams), stopped=curve.stopped)
     fr.branches.append(main)
-    queue = [main]
+    if np.max(lams) < lam_max:
+        # the branch turned back (e.g. a fold onto a large-amplitude branch) before the top of the
+        # range: start again from rest at the top and continue downwards until it meets branch 0
+        try:
+            y1, _ = solve_from_rest(hb, lam_max + margin)
+            down = continue_curve(hb, y1, lam_max + margin, lam_min - 2 * margin, lam_max + 2 * margin, -1.0,
+                                  settings=settings, stop=_meets(ys, lams))
+            ys1, lams1 = np.array(down.y), np.array(down.lam)
+            fr.branches.append(Branch(1, hb, ys1, lams1, _multipliers(hb, ys1, lams1), stopped=down.stopped))
+        except NewtonFailure:
+            log.info("no period-1 solution from rest at %.4g Hz", f_max_hz)
+    queue = list(fr.branches)
     while queue:
         br = queue.pop(0)
         for _, bif in _branch_bifurcations(br, tolerance_hz):

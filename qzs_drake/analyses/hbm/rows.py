@@ -35,6 +35,7 @@ from fractions import Fraction
 import numpy as np
 
 from qzs_drake.analyses.harmonics import Component
+from qzs_drake.errors import ComputationError
 from qzs_drake.analyses.hbm.floquet import floquet
 from qzs_drake.analyses.hbm.fourier import resample
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, solve_at
@@ -198,6 +199,10 @@ def _segments(br):
     return out
 
 
+def _coverage(fr) -> str:
+    return ", ".join(f"{br.frequency_hz.min():.4g}-{br.frequency_hz.max():.4g} Hz" for br in fr.branches)
+
+
 def _first_harmonic_output(hb, y, lam):
     c = hb.signal_coefficients(hb.model.output_signal, y, lam)
     nu = hb.subharmonic
@@ -224,8 +229,9 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
         if not candidates:  # no stable periodic orbit: the least unstable one, flagged
             every = [((br, 0, len(br.lam) - 1), y, lam) for br in fr.branches for y, lam, _ in br.solutions_at(f)]
             if not every:
-                raise ValueError(f"frequency {f:g} Hz: outside the computed branches "
-                                 f"({fr.f_min_hz:g}-{fr.f_max_hz:g} Hz)")
+                raise ComputationError(f"harmonic balance, {fr.model.name} at {fr.amplitude_m * 1e3:g} mm: no "
+                                       f"branch computed reaches {f:g} Hz (branches cover "
+                                       f"{_coverage(fr)}); use the stepped sine here")
             candidates = [min(every, key=lambda c: floquet(c[0][0].hb, c[1], c[2]).largest_modulus)]
             extra.append("no stable periodic solution at this frequency (quasi-periodic or chaotic response?): "
                          "the least unstable periodic orbit is given; time-domain fallback")

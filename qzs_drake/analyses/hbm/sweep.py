@@ -1,0 +1,43 @@
+"""Drop-in for the stepped sine: sweep rows by harmonic balance, in the same schema.
+
+    rows = hbm_sweep_rows(params, freqs_hz, amplitude_m, direction="up")
+
+``params``: any parameter set :func:`~qzs_drake.analyses.hbm.models.hb_model` knows (disk stack,
+quarter car, calibration ModelSpec) or an HB model itself.  The rows are
+``stepped_sine_sweep(...).as_dicts()``'s rows (same keys, same meaning; see
+:mod:`~qzs_drake.analyses.hbm.rows` for the extra keys), in the same order: up ascending, down
+descending, "both" up then down.  The branches are computed once over the sweep's range
+(a margin of 2 % each side).
+"""
+
+from __future__ import annotations
+
+import math
+
+from qzs_drake.analyses.hbm.branches import frequency_response
+from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows
+from qzs_drake.analyses.stepped_sine import check_frequencies
+
+
+def as_model(params, **options):
+    from qzs_drake.analyses.hbm.models import MODEL_BUILDERS, hb_model
+
+    return hb_model(params, **options) if type(params).__name__ in MODEL_BUILDERS else params
+
+
+def hbm_frequency_response(params, freqs_hz, amplitude_m, n_harmonics: int = 9, **options):
+    """The :class:`~qzs_drake.analyses.hbm.branches.FrequencyResponse` over the range of ``freqs_hz``."""
+    freqs = check_frequencies(freqs_hz)
+    if not (isinstance(amplitude_m, (int, float)) and math.isfinite(amplitude_m) and amplitude_m > 0):
+        raise ValueError(f"amplitude_m: must be a finite number > 0 (m, 0-pk), got {amplitude_m!r}")
+    lo, hi = min(freqs), max(freqs)
+    if hi <= lo:
+        hi = lo * 1.05
+    return frequency_response(as_model(params, **options), float(amplitude_m), lo / 1.02, hi * 1.02, n_harmonics)
+
+
+def hbm_sweep_rows(params, freqs_hz, amplitude_m, direction: str = "up", n_harmonics: int = 9,
+                   settings: RowSettings = RowSettings(), **options) -> list:
+    """Rows of an up / down / both sweep by harmonic balance (see the module docstring)."""
+    fr = hbm_frequency_response(params, freqs_hz, amplitude_m, n_harmonics, **options)
+    return sweep_rows(fr, check_frequencies(freqs_hz), direction, settings)
