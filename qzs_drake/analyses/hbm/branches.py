@@ -59,7 +59,12 @@ class Branch:
 
     @property
     def stable(self) -> np.ndarray:
-        return np.array([n_unstable(m) == 0 for m in self.multipliers])
+        """Stable (every multiplier inside the unit circle) per point; a switched branch's first point
+        (the bifurcation itself, a multiplier on the circle) takes its neighbour's value."""
+        s = np.array([n_unstable(m) == 0 for m in self.multipliers])
+        if self.born_at is not None and s.size > 1:
+            s[0] = s[1]
+        return s
 
     def solutions_at(self, frequency_hz: float, index_range=None) -> list:
         """Every solution of this branch at ``frequency_hz``: a list of (y, lam, index) with index the

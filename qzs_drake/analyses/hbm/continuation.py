@@ -29,7 +29,7 @@ class ContinuationSettings:
 
     ds_initial: float = 0.05
     ds_min: float = 1e-6
-    ds_max: float = 0.5
+    ds_max: float = 0.3
     max_points: int = 4000
     tolerance: float = 1e-10
     max_iterations: int = 10

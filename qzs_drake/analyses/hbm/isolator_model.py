@@ -118,6 +118,20 @@ class StackSpring:
             self._memo[D.size] = s
         return s, ok
 
+    def snaps_along(self, D) -> int:
+        """How many times the node snaps going once round the closed orbit of compressions ``D``
+        (branch tracking sample by sample, ``DiskStack.track_state``, after one settling lap)."""
+        if self.n == 1 or self.symmetric:
+            return 0
+        prev = list(self.split(D)[0][0])
+        snaps = 0
+        for lap in range(2):
+            for Dj in list(D[1:]) + [D[0]]:
+                st, snapped = self.stack.track_state(float(Dj), prev)
+                prev = list(st.disk_deflections_m)
+                snaps += int(snapped and lap == 1)
+        return snaps
+
     def force_and_stiffness(self, D):
         s, ok = self.split(D)
         last = self.disks[-1]
@@ -185,7 +199,12 @@ class IsolatorModel:
         check = OrbitCheck(self.spring.valid_range_warnings(D))
         if isinstance(self.spring, StackSpring) and self.spring.n > 1:
             _, ok = self.spring.split(D)
-            if not np.all(ok):
+            snaps = self.spring.snaps_along(D)
+            if snaps:
+                check.fallback = True
+                check.warnings.append(f"the node snaps {snaps} time(s) per period on this orbit: harmonic "
+                                      f"balance does not apply, time-domain fallback")
+            elif not np.all(ok):
                 check.fallback = True
                 check.warnings.append(
                     f"the node would snap on this orbit ({int(np.sum(~ok))} of {ok.size} samples have no "

@@ -209,8 +209,13 @@ def _first_harmonic_output(hb, y, lam):
     return complex(c[2 * nu - 1], c[2 * nu])
 
 
-def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings = RowSettings()) -> list:
-    """Rows of an up, down or both-ways sweep answered from the branches of ``fr`` (module docstring)."""
+def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings = RowSettings(),
+               time_domain=None) -> list:
+    """Rows of an up, down or both-ways sweep answered from the branches of ``fr`` (module docstring).
+
+    ``time_domain(frequency_hz, direction) -> row``: the fallback for rows that harmonic balance
+    cannot answer (node snaps, no stable periodic orbit); its row replaces the HB row, keeping the
+    HB row's warnings, with ``method`` "stepped_sine" and ``fallback`` "time_domain"."""
     if direction not in DIRECTIONS:
         raise ValueError(f"direction: must be one of {DIRECTIONS}, got {direction!r}")
     freqs = sorted(float(f) for f in frequencies_hz)
@@ -248,5 +253,25 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
         row = solution_row(br.hb, y, lam, way, br.id, settings, extra)
         if extra:
             row["fallback"] = "time_domain"
+        if row["fallback"] and time_domain is not None:
+            td = dict(time_domain(f, way))
+            td.update(method="stepped_sine", fallback="time_domain", warnings=row["warnings"], branch_id=None,
+                      branch_kind=None, stability=None, largest_multiplier=None,
+                      largest_multiplier_complex=None, n_harmonics=None, h_change_db=None, converged_in_h=None)
+            row = td
         rows.append(row)
     return rows
+
+
+def branch_curves(fr, settings: RowSettings = RowSettings()) -> list:
+    """Every continued point of every branch as curves for plots and JSON: per branch ``branch_id``,
+    ``kind``, ``frequency_hz``, ``transmissibility_db`` {first_harmonic, peak_to_peak, rms} lists,
+    ``stable`` and ``largest_multiplier`` lists (no Newton: the continuation's own points)."""
+    out = []
+    for br in fr.branches:
+        t = [transmissibility(br.hb, y, lam, settings) for y, lam in zip(br.y, br.lam)]
+        out.append({"branch_id": br.id, "kind": br.kind, "parent": br.parent, "stopped": br.stopped,
+                    "frequency_hz": br.frequency_hz.tolist(),
+                    "transmissibility_db": {k: [float(v[k]) for v in t] for k in ("first_harmonic", "peak_to_peak", "rms")},
+                    "stable": [bool(s) for s in br.stable], "largest_multiplier": br.largest_modulus.tolist()})
+    return out

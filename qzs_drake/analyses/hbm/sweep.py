@@ -36,8 +36,28 @@ def hbm_frequency_response(params, freqs_hz, amplitude_m, n_harmonics: int = 9, 
     return frequency_response(as_model(params, **options), float(amplitude_m), lo / 1.02, hi * 1.02, n_harmonics)
 
 
+def stepped_sine_fallback(params, model, amplitude_m):
+    """A time-domain answer for one frequency: the Drake stepped sine (the rig ``compare``/``sweep``
+    use) at that frequency from the static equilibrium, its row."""
+    from qzs_drake.analyses.hbm.crosscheck import drake_rig
+    from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
+
+    def answer(frequency_hz, direction):
+        result = stepped_sine_sweep(drake_rig(params, model), [frequency_hz], amplitude_m, "up")
+        row = result.as_dicts()[0]
+        row["direction"] = direction
+        return row
+
+    return answer
+
+
 def hbm_sweep_rows(params, freqs_hz, amplitude_m, direction: str = "up", n_harmonics: int = 9,
-                   settings: RowSettings = RowSettings(), **options) -> list:
-    """Rows of an up / down / both sweep by harmonic balance (see the module docstring)."""
-    fr = hbm_frequency_response(params, freqs_hz, amplitude_m, n_harmonics, **options)
-    return sweep_rows(fr, check_frequencies(freqs_hz), direction, settings)
+                   settings: RowSettings = RowSettings(), time_domain_fallback: bool = True, **options) -> list:
+    """Rows of an up / down / both sweep by harmonic balance (see the module docstring).  Rows HB
+    cannot answer (node snaps, no stable periodic orbit) come from the Drake stepped sine at that
+    frequency when ``time_domain_fallback`` and ``params`` is a parameter set (not a bare model)."""
+    model = as_model(params, **options)
+    fr = hbm_frequency_response(model, freqs_hz, amplitude_m, n_harmonics)
+    fallback = stepped_sine_fallback(params, model, amplitude_m) if time_domain_fallback and model is not params \
+        else None
+    return sweep_rows(fr, check_frequencies(freqs_hz), direction, settings, fallback)

@@ -1,0 +1,165 @@
+"""``python -m qzs_drake.frf``: nonlinear frequency response by harmonic balance.
+
+    python -m qzs_drake.frf seed-000 --mass-kg 10.7 --c-n-s-per-mm 0.2 \\
+        --amplitude-mm-pk-pk 0.5 --freqs-hz 4:26:0.1 --json OUT.json --plot OUT.png
+
+Every branch of periodic responses over the range (the period-1 branch through its folds,
+the period-2 / period-3 branches born at its period doublings), with their Floquet
+stability and bifurcations (``qzs_drake.analyses.hbm``).  Rows use the stepped sine's schema
+(``python -m qzs_drake.sweep``) plus stability, branch id, largest multiplier, the H check
+and warnings.  ``--direction branches`` (default) gives every solution at every frequency;
+``up``/``down``/``both`` give what a stepped sine would see (the stable branch, jumps at
+folds and period doublings).  The model is a shipped name (seed-000, dmax, ...) or a
+parameter file of schema qzs-disk-stack/1 or qzs-quarter-car/1.
+
+Exit codes: 0 ok, 2 bad input (the message names the flag or file), 3 computation failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from qzs_drake.errors import ComputationError, InputError, QzsError
+
+FORMAT = "qzs-frf/1"
+DIRECTIONS = ("branches", "up", "down", "both")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m qzs_drake.frf",
+                                 description="Nonlinear frequency response by harmonic balance with continuation, "
+                                             "Floquet stability and branch switching.",
+                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap.add_argument("model", help="a shipped parameter set (seed-000, dmax, traditional, paper) or a parameter file")
+    g = ap.add_argument_group("model")
+    g.add_argument("--mass-kg", type=float, help="disk stack: suspended mass (default: the file's)")
+    g.add_argument("--c-n-s-per-mm", type=float, help="disk stack: viscous damping (N s/mm), replaces the file's")
+    g.add_argument("--mu", type=float, help="disk stack: Coulomb coefficient (force mu m g)")
+    g.add_argument("--excitation", choices=("hub", "road"), default="hub", help="quarter car: hub- or road-driven")
+    g = ap.add_argument_group("excitation")
+    amp = g.add_mutually_exclusive_group()
+    amp.add_argument("--amplitude-mm-pk-pk", type=float, help="excitation displacement, peak-to-peak (mm); default 0.5")
+    amp.add_argument("--amplitude-mm", type=float, help="excitation displacement amplitude, 0-to-peak (mm)")
+    g.add_argument("--freqs-hz", default="4:26:0.1", help="start:stop:step (inclusive) or a comma list, Hz")
+    g.add_argument("--direction", choices=DIRECTIONS, default="branches",
+                   help="branches: every solution at every frequency; up/down/both: the stepped sine's answer")
+    g = ap.add_argument_group("harmonic balance")
+    g.add_argument("--harmonics", type=int, default=9, help="H, harmonics of the forcing frequency")
+    g = ap.add_argument_group("output")
+    g.add_argument("--json", metavar="OUT.json", help="write the document as JSON ('-': stdout)")
+    g.add_argument("--plot", metavar="OUT.png", help="draw the branches (PNG)")
+    g.add_argument("--quiet", action="store_true", help="no table")
+    return ap
+
+
+def _check(args):
+    from qzs_drake.apps.sweep import parse_frequencies
+
+    try:
+        freqs = parse_frequencies(args.freqs_hz)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+    if args.amplitude_mm is not None:
+        amplitude_m, name, value = args.amplitude_mm * 1e-3, "--amplitude-mm", args.amplitude_mm
+    else:
+        pk = 0.5 if args.amplitude_mm_pk_pk is None else args.amplitude_mm_pk_pk
+        amplitude_m, name, value = 0.5e-3 * pk, "--amplitude-mm-pk-pk", pk
+    if not (math.isfinite(amplitude_m) and amplitude_m > 0):
+        raise InputError(f"{name}: must be a finite amplitude > 0 mm, got {value!r}")
+    for flag, v, strict in (("--mass-kg", args.mass_kg, True), ("--c-n-s-per-mm", args.c_n_s_per_mm, False),
+                            ("--mu", args.mu, False)):
+        if v is not None and not (math.isfinite(v) and (v > 0 if strict else v >= 0)):
+            raise InputError(f"{flag}: must be a finite number {'>' if strict else '>='} 0, got {v!r}")
+    if not 1 <= args.harmonics <= 60:
+        raise InputError(f"--harmonics: must be an integer in 1..60, got {args.harmonics!r}")
+    if args.json and args.json != "-" and not Path(args.json).resolve().parent.is_dir():
+        raise InputError(f"--json: the directory of {args.json!r} does not exist")
+    if args.plot and not Path(args.plot).resolve().parent.is_dir():
+        raise InputError(f"--plot: the directory of {args.plot!r} does not exist")
+    return freqs, amplitude_m
+
+
+def run(args) -> dict:
+    """Compute the document the parsed ``args`` describe."""
+    from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
+    from qzs_drake.analyses.hbm.models import hb_model, load_parameters
+    from qzs_drake.analyses.hbm.rows import branch_curves, branch_rows, sweep_rows
+    from qzs_drake.analyses.hbm.sweep import hbm_frequency_response
+
+    freqs, amplitude_m = _check(args)
+    params = load_parameters(args.model, mass_kg=args.mass_kg, mu=args.mu,
+                             c_n_s_per_m=None if args.c_n_s_per_mm is None else args.c_n_s_per_mm * 1e3)
+    model = hb_model(params, excitation=args.excitation)
+    t0 = time.perf_counter()
+    try:
+        fr = hbm_frequency_response(model, freqs, amplitude_m, args.harmonics)
+        rows = branch_rows(fr, freqs) if args.direction == "branches" else sweep_rows(fr, freqs, args.direction)
+    except NewtonFailure as exc:
+        raise ComputationError(f"harmonic balance of {model.name} at {amplitude_m * 1e3:g} mm: {exc}") from None
+    wall = time.perf_counter() - t0
+    return {
+        "format": FORMAT,
+        "model": {"name": model.name, "source": str(args.model), "kind": type(model).__name__,
+                  "mass_kg": getattr(params, "mass_kg", getattr(params, "sprung_mass_kg", None))},
+        "excitation": {"kind": "sine displacement", "amplitude_mm": amplitude_m * 1e3,
+                       "amplitude_mm_pk_pk": 2e3 * amplitude_m, "direction": args.direction},
+        "signals": {"input": model.input_signal.name, "output": model.output_signal.name},
+        "settings": {"method": "hbm", "n_harmonics": args.harmonics},
+        "wall_time_s": wall,
+        "bifurcations": [b.as_dict() for b in fr.bifurcations],
+        "branches": branch_curves(fr),
+        "rows": rows,
+    }
+
+
+def plot(doc: dict, path) -> None:
+    import matplotlib.pyplot as plt
+
+    from qzs_drake.plotting.hbm import plot_branches
+
+    fig, ax = plt.subplots(figsize=(8, 5))
+    plot_branches(doc["branches"], doc["bifurcations"], ax=ax)
+    e = doc["excitation"]
+    ax.set_title(f"{doc['model']['name']}: {e['amplitude_mm_pk_pk']:g} mm pk-pk, harmonic balance "
+                 f"(solid stable, dashed unstable)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _table(doc) -> str:
+    lines = [f"{'f Hz':>8} {'branch':>6} {'kind':>9} {'T1 dB':>9} {'pk-pk dB':>9} {'RMS dB':>9} {'|mu|max':>8}  stability"]
+    for r in doc["rows"]:
+        t = r["transmissibility_db"]
+        lines.append(f"{r['frequency_hz']:8.3f} {r['branch_id']:>6} {r['branch_kind']:>9} {t['first_harmonic']:+9.3f} "
+                     f"{t['peak_to_peak']:+9.3f} {t['rms']:+9.3f} {r['largest_multiplier']:8.4f}  {r['stability']}")
+    lines.append("bifurcations: " + ", ".join(f"{b['kind']} {b['frequency_hz']:.4f} Hz (branch {b['branch_id']})"
+                                              for b in doc["bifurcations"]))
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        doc = run(args)
+        text = json.dumps(doc, indent=1, allow_nan=False)
+        if args.json == "-":
+            sys.stdout.write(text + "\n")
+        elif args.json:
+            Path(args.json).write_text(text + "\n")
+        if args.plot:
+            plot(doc, args.plot)
+    except QzsError as exc:
+        parser.exit(exc.exit_code, f"{parser.prog}: error: {exc}\n")
+    except OSError as exc:
+        parser.exit(2, f"{parser.prog}: error: cannot write output: {exc}\n")
+    if not args.quiet and args.json != "-":
+        print(_table(doc))
+    return 0

@@ -1,0 +1,1 @@
+"""Plotting helpers (matplotlib; each takes ``ax=``; none calls ``matplotlib.use``)."""
