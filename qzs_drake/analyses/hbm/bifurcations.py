@@ -7,7 +7,11 @@ multiplier that crossed says which bifurcation it is:
 * real, +1: a fold (limit point; the frequency turns: the tangent's lambda component changes sign);
 * real, -1: a period doubling (the f/2 sub-harmonic response is born);
 * a complex pair: Neimark-Sacker (a quasi-periodic response is born); if it crosses at
-  exp(+-2 pi i / 3), the f/3 sub-harmonic response (a period tripling).
+  exp(+-2 pi i / 3), the f/3 sub-harmonic response (a period tripling);
+* real, +1 where the curve does not turn: a branch point (symmetry-breaking pitchfork).
+
+Folds are detected from the curve itself (the tangent's lambda component changes sign, exact
+for the HB equations); the others from the multipliers.
 
 Location: bisection on the secant between the two points (each trial point corrected onto
 the curve in the hyperplane orthogonal to the secant), on the sign of the test function
@@ -36,7 +40,7 @@ from qzs_drake.analyses.hbm.continuation import correct, tangent
 from qzs_drake.analyses.hbm.floquet import floquet
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure
 
-KINDS = ("fold", "period_doubling", "neimark_sacker", "period_tripling")
+KINDS = ("fold", "period_doubling", "neimark_sacker", "period_tripling", "branch_point")
 
 
 @dataclass
@@ -75,6 +79,8 @@ def test_function(kind, hb, y, lam, t=None, steps=256):
         return t[-1], fr
     if kind == "period_doubling":
         return float(np.real(np.linalg.det(fr.monodromy + np.eye(fr.monodromy.shape[0])))), fr
+    if kind == "branch_point":
+        return float(np.real(np.linalg.det(fr.monodromy - np.eye(fr.monodromy.shape[0])))), fr
     return fr.largest_modulus - 1.0, fr
 
 
@@ -108,7 +114,6 @@ def locate(hb: HarmonicBalance, z0, z1, kind, branch_id, tolerance_hz=1e-4, max_
             lo, z_lo = mid, z
         else:
             hi, z_hi = mid, z
-    z = 0.5 * (z_lo + z_hi) if fr_best is None else (z_lo if abs(lo - 0.5) < abs(hi - 0.5) else z_hi)
     z = z_hi
     fr = floquet(hb, z[:-1], z[-1])
     crit = fr.multipliers[np.argmin(np.abs(np.abs(fr.multipliers) - 1.0))]

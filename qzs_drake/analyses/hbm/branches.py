@@ -44,6 +44,7 @@ class Branch:
     parent: int | None = None
     born_at: Bifurcation | None = None
     stopped: str = ""
+    tangent_lam: np.ndarray | None = None  # lambda component of the unit tangent per point
 
     @property
     def kind(self) -> str:
@@ -108,15 +109,24 @@ def _branch_bifurcations(br: Branch, tolerance_hz) -> list:
     found = []
     z = [np.concatenate([y, [lam]]) for y, lam in zip(br.y, br.lam)]
     first = 0 if br.born_at is None else 1  # a switched branch starts at its critical point
-    for k in range(first, len(br.lam) - 1):
+    last = len(br.lam) - 1
+    if br.stopped.startswith("sub-harmonic"):
+        last -= 1  # ... and ends where it rejoins its parent (the other critical point)
+    for k in range(first, last):
         if len(found) >= MAX_BIFURCATIONS_PER_BRANCH:
             log.info("branch %d: more than %d bifurcations (a cascade?); the rest are not located", br.id,
                      MAX_BIFURCATIONS_PER_BRANCH)
             break
         m0, m1 = br.multipliers[k], br.multipliers[k + 1]
-        if n_unstable(m0) == n_unstable(m1):
+        turns = br.tangent_lam is not None and br.tangent_lam[k] * br.tangent_lam[k + 1] < 0.0
+        if turns:  # a fold of the HB curve itself: the frequency turns (exact for the HB equations)
+            kind = "fold"
+        elif n_unstable(m0) != n_unstable(m1):
+            kind = classify(m0, m1)
+            if kind == "fold":  # a real multiplier crossed +1 where the curve does not turn
+                kind = "branch_point"
+        else:
             continue
-        kind = classify(m0, m1)
         try:
             bif = locate(br.hb, z[k], z[k + 1], kind, br.id, tolerance_hz)
         except NewtonFailure:
@@ -187,7 +197,11 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
         norms = [subharmonic_norm(hb_sub, y) for y in ys]
         end = int(np.argmin(norms[-3:])) + len(norms) - 3
         ys, lams = ys[:end + 1], lams[:end + 1]
-    br = Branch(len(fr.branches), hb_sub, ys, lams, _multipliers(hb_sub, ys, lams), parent.id, bif, curve.stopped)
+    tl = np.array([curve.tangent[0][-1]] + [t[-1] for t in curve.tangent])
+    if curve.stopped.startswith("sub-harmonic"):
+        tl = tl[:len(lams)]
+    br = Branch(len(fr.branches), hb_sub, ys, lams, _multipliers(hb_sub, ys, lams), parent.id, bif, curve.stopped,
+                tl)
     fr.branches.append(br)
     return br
 
@@ -212,7 +226,8 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
     curve = continue_curve(hb, y0, lam_min - margin, lam_min - 2 * margin, lam_max + margin, settings=settings)
     ys, lams = np.array(curve.y), np.array(curve.lam)
     fr = FrequencyResponse(model, amplitude_m, f_min_hz, f_max_hz)
-    main = Branch(0, hb, ys, lams, _multipliers(hb, ys, lams), stopped=curve.stopped)
+    main = Branch(0, hb, ys, lams, _multipliers(hb, ys, lams), stopped=curve.stopped,
+                  tangent_lam=np.array([t[-1] for t in curve.tangent]))
     fr.branches.append(main)
     if np.max(lams) < lam_max:
         # the branch turned back (e.g. a fold onto a large-amplitude branch) before the top of the
@@ -222,7 +237,8 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
             down = continue_curve(hb, y1, lam_max + margin, lam_min - 2 * margin, lam_max + 2 * margin, -1.0,
                                   settings=settings, stop=_meets(ys, lams))
             ys1, lams1 = np.array(down.y), np.array(down.lam)
-            fr.branches.append(Branch(1, hb, ys1, lams1, _multipliers(hb, ys1, lams1), stopped=down.stopped))
+            fr.branches.append(Branch(1, hb, ys1, lams1, _multipliers(hb, ys1, lams1), stopped=down.stopped,
+                                      tangent_lam=np.array([t[-1] for t in down.tangent])))
         except NewtonFailure:
             log.info("no period-1 solution from rest at %.4g Hz", f_max_hz)
     queue = list(fr.branches)
