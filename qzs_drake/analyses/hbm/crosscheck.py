@@ -9,8 +9,9 @@ for ``periods`` response periods.  It reports
 * ``deviation``: per response period, the RMS of (Drake output - HB output waveform) over the
   RMS of the HB output: a stable orbit stays at its starting level or decays, an unstable
   one grows by about the largest Floquet multiplier's modulus per period;
-* ``growth_per_period``: the geometric-mean growth of the deviation over the periods where it
-  is between 10 x its floor (HB's truncation error) and 1e-1 (None: fewer than 3 such periods);
+* ``growth_per_period``: the growth of the deviation per period, a log-linear fit over the second
+  half of the record where it is between 1e-6 (HB's own truncation error) and 1e-1 (None: fewer
+  than 3 such periods);
 * ``transmissibility_db``: of the last response period of the Drake record (the stepped
   sine's definitions), and ``difference_db`` against the HB row.
 """
@@ -66,12 +67,13 @@ def crosscheck(params, hb, y, lam, periods: int = 20, samples_per_period: int = 
     scale = math.sqrt(np.mean((predicted - predicted.mean()) ** 2))
     err = (out - predicted)[:-1].reshape(periods, n_per)
     deviation = np.sqrt(np.mean(err ** 2, axis=1)) / scale
-    floor = float(np.min(deviation))  # HB's own truncation error in H, as seen by Drake
-    band = np.flatnonzero((deviation > max(1e-7, 10.0 * floor)) & (deviation < 1e-1))
+    # the second half of the record (the transient of the other multipliers has died out), where
+    # the deviation is above HB's own truncation error (~1e-6) and below the nonlinear range
+    half = np.arange(periods // 2, periods)
+    band = half[(deviation[half] > 1e-6) & (deviation[half] < 1e-1)]
     growth = None
     if band.size >= 3:
-        k = band[-min(band.size, 8):]
-        growth = float(np.exp(np.polyfit(k, np.log(deviation[k]), 1)[0]))
+        growth = float(np.exp(np.polyfit(band, np.log(deviation[band]), 1)[0]))
     last = slice(len(times) - 1 - n_per, len(times) - 1)
     tr = transmissibility_db(times[last], u[last], out[last], f, peak_upsample=8)
     hbt = transmissibility(hb, y, lam)
