@@ -1,0 +1,36 @@
+"""The quarter car by harmonic balance against the Drake stepped sine that ``compare`` uses."""
+
+import numpy as np
+
+from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
+from qzs_drake.analyses.quarter_car_rig import (QUARTER_CAR_SWEEP_SETTINGS, quarter_car_rig,
+                                                transmissibility_curves)
+from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
+from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+
+DB = 0.05
+
+
+def test_dmax_5mm_hub_driven_matches_the_stepped_sine():
+    """dmax, 5 mm hub amplitude, 12 log-spaced frequencies 0.3-15 Hz, up: the RMS transmissibility
+    (seed 001's definition) of every HB row within 0.05 dB of the stepped sine's."""
+    params = load_quarter_car_parameters("dmax")
+    freqs = np.geomspace(0.3, 15.0, 12)
+    rows = hbm_sweep_rows(params, freqs, 5e-3, "up")
+    (curve,) = transmissibility_curves(params, 5.0, freqs, "up")
+    hb_db = np.array([r["transmissibility_db"]["rms"] for r in rows])
+    assert np.max(np.abs(hb_db - 20 * np.log10(curve.ratio))) < DB
+    assert all(r["stability"] == "stable" and r["converged_in_h"] for r in rows)
+
+
+def test_dmax_5mm_road_driven_matches_the_stepped_sine():
+    """The road-driven quarter car (tyre as a smoothed contact), chassis over wheel displacement,
+    at three frequencies around the two modes: within 0.05 dB of the stepped sine."""
+    params = load_quarter_car_parameters("dmax")
+    freqs = [1.0, 3.0, 9.0]
+    rows = hbm_sweep_rows(params, freqs, 5e-3, "up", excitation="road")
+    td = stepped_sine_sweep(quarter_car_rig(params, excitation="road"), freqs, 5e-3, "up",
+                            QUARTER_CAR_SWEEP_SETTINGS, analyse_components=False).as_dicts()
+    for r, t in zip(rows, td):
+        for k in ("first_harmonic", "rms"):
+            assert abs(r["transmissibility_db"][k] - t["transmissibility_db"][k]) < DB, (r["frequency_hz"], k)
