@@ -12,6 +12,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from qzs_drake.analyses.hbm.backbone import backbone
 from qzs_drake.analyses.hbm.branches import frequency_response
+from qzs_drake.analyses.hbm.continuation import ContinuationSettings
 from qzs_drake.analyses.hbm.duffing import (DuffingModel, backbone_frequency_rad_s,
                                             single_harmonic_amplitude_residual)
 from qzs_drake.analyses.hbm.floquet import floquet, tree_product
@@ -80,7 +81,8 @@ def test_duffing_single_harmonic_frf_and_folds_match_the_closed_form():
     """H = 1 HB solves the classical amplitude equation exactly (relative residual < 1e-9 at every
     continuation point), and the two folds are located within 1e-4 Hz of the closed form's."""
     model = DuffingModel(**DUFFING)
-    fr = frequency_response(model, 1.0, 0.5 / TWO_PI, 2.0 / TWO_PI, n_harmonics=1, switch_branches=False)
+    fr = frequency_response(model, 1.0, 0.5 / TWO_PI, 2.0 / TWO_PI, n_harmonics=1, switch_branches=False,
+                            settings=ContinuationSettings(tolerance=1e-11, max_dlam=0.05))
     br = fr.branches[0]
     worst = 0.0
     for y, lam in zip(br.y, br.lam):
@@ -88,7 +90,7 @@ def test_duffing_single_harmonic_frf_and_folds_match_the_closed_form():
         a = math.hypot(Q[1, 0], Q[2, 0])
         w = br.hb.omega(lam)
         worst = max(worst, abs(single_harmonic_amplitude_residual(a, w, 1.0, 0.05, 1.0, 1.0, 0.1)) / 0.1 ** 2)
-    assert worst < 1e-9
+    assert worst < 1e-9  # the continuation's Newton tolerance (1e-11 in the scaled residual)
     folds = sorted(b.frequency_hz for b in fr.bifurcations if b.kind == "fold")
     expected = _single_harmonic_folds_hz(1.0, 0.05, 1.0, 1.0, 0.1)
     assert len(folds) == 2
@@ -130,13 +132,17 @@ def _direct_monodromy(model, hb, y, lam):
 
 
 def test_floquet_multipliers_equal_direct_integration():
+    """Monodromy by vectorised RK4 along the HB orbit against scipy DOP853 on the variational
+    equations: 1e-6 with 256 steps, 5e-5 with the default 64."""
     model = DuffingModel(**DUFFING)
     hb = HarmonicBalance(model, 1.0, n_harmonics=15, omega_ref_rad_s=1.0)
     for lam in (0.8, 1.3):
         y, _ = solve_at(hb, hb.initial_unknowns(lam), lam)
-        mu = np.sort_complex(floquet(hb, y, lam).multipliers)
         ref = np.sort_complex(np.linalg.eigvals(_direct_monodromy(model, hb, y, lam)))
-        assert np.max(np.abs(mu - ref)) < 1e-6, (mu, ref)
+        fine = np.sort_complex(floquet(hb, y, lam, steps=256).multipliers)
+        assert np.max(np.abs(fine - ref)) < 1e-6, (fine, ref)  # RK4: error ~ steps^-4
+        default = np.sort_complex(floquet(hb, y, lam).multipliers)  # 64 steps, the default
+        assert np.max(np.abs(default - ref)) < 5e-5, (default, ref)
 
 
 @dataclass

@@ -13,11 +13,11 @@ multiplier that crossed says which bifurcation it is:
 Folds are detected from the curve itself (the tangent's lambda component changes sign, exact
 for the HB equations); the others from the multipliers.
 
-Location: bisection on the secant between the two points (each trial point corrected onto
-the curve in the hyperplane orthogonal to the secant), on the sign of the test function
-(fold: the tangent's lambda component; period doubling: det(Phi + I); Neimark-Sacker:
-max |mu| - 1), until the two brackets are within ``tolerance_hz`` (default 1e-4 Hz; the
-issue asks 1e-3 Hz).
+Location: regula falsi (Illinois) on the secant between the two points (each trial point
+corrected onto the curve in the hyperplane orthogonal to the secant), on the test function
+(fold: the tangent's lambda component; period doubling: det(Phi + I); branch point:
+det(Phi - I); Neimark-Sacker: max |mu| - 1), until the bracket is narrower than
+``tolerance_hz`` (default 1e-4 Hz; the issue asks 1e-3 Hz).
 
 Branch switching at a period doubling (or tripling) of the period-nu curve: the solution is
 embedded in the basis of base frequency omega / (m nu) (harmonic k becomes m k, m = 2 or 3,
@@ -73,8 +73,8 @@ def classify(mu_before, mu_after) -> str:
     return "fold" if crit.real > 0 else "period_doubling"
 
 
-def test_function(kind, hb, y, lam, t=None, steps=256):
-    fr = floquet(hb, y, lam, steps)
+def test_function(kind, hb, y, lam, t=None, steps=None):
+    fr = floquet(hb, y, lam) if steps is None else floquet(hb, y, lam, steps)
     if kind == "fold":
         return t[-1], fr
     if kind == "period_doubling":
@@ -84,37 +84,46 @@ def test_function(kind, hb, y, lam, t=None, steps=256):
     return fr.largest_modulus - 1.0, fr
 
 
-def locate(hb: HarmonicBalance, z0, z1, kind, branch_id, tolerance_hz=1e-4, max_iterations=50,
+def locate(hb: HarmonicBalance, z0, z1, kind, branch_id, tolerance_hz=1e-4, max_iterations=40,
            t0=None, t1=None) -> Bifurcation:
-    """Bisection between the curve points z0 and z1 (z = [y, lambda]) on the test function of ``kind``."""
+    """Between the curve points z0 and z1 (z = [y, lambda]), the zero of the test function of ``kind``
+    by the Illinois variant of regula falsi on the secant parameter (each trial point corrected onto
+    the curve orthogonally to the secant), until the bracket is narrower than ``tolerance_hz``."""
     secant = z1 - z0
     d = secant / np.linalg.norm(secant)
-
-    def at(sigma, t_prev):
-        z, _ = correct(hb, z0 + sigma * secant, d)
-        t = tangent(hb, z[:-1], z[-1], t_prev) if kind == "fold" else None
-        g, fr = test_function(kind, hb, z[:-1], z[-1], t)
-        return z, g, fr
-
     t_ref = t0 if t0 is not None else d
-    g0 = test_function(kind, hb, z0[:-1], z0[-1], tangent(hb, z0[:-1], z0[-1], t_ref) if kind == "fold" else None)[0]
-    lo, hi = 0.0, 1.0
-    z_lo, z_hi = z0, z1
-    fr_best = None
+
+    def value(z):
+        t = tangent(hb, z[:-1], z[-1], t_ref) if kind == "fold" else None
+        return test_function(kind, hb, z[:-1], z[-1], t)[0]
+
+    lo, hi, z_lo, z_hi = 0.0, 1.0, z0, z1
+    g_lo, g_hi = value(z0), value(z1)
+    if np.sign(g_lo) == np.sign(g_hi):  # no sign change of the smooth test function: bisect on it anyway
+        g_hi = -g_lo if g_lo != 0 else 1.0
+    side = 0
     for _ in range(max_iterations):
-        if abs(hb.frequency_hz(z_hi[-1]) - hb.frequency_hz(z_lo[-1])) < tolerance_hz and fr_best is not None:
+        if abs(hb.frequency_hz(z_hi[-1]) - hb.frequency_hz(z_lo[-1])) < tolerance_hz:
             break
-        mid = 0.5 * (lo + hi)
+        mid = hi - g_hi * (hi - lo) / (g_hi - g_lo) if g_hi != g_lo else 0.5 * (lo + hi)
+        if not (lo < mid < hi) or hi - lo < 1e-12:
+            mid = 0.5 * (lo + hi)
         try:
-            z, g, fr = at(mid, t_ref)
+            z, _ = correct(hb, z0 + mid * secant, d)
         except NewtonFailure:
             break
-        fr_best = fr
-        if np.sign(g) == np.sign(g0):
-            lo, z_lo = mid, z
+        g = value(z)
+        if np.sign(g) == np.sign(g_lo):
+            lo, z_lo, g_lo = mid, z, g
+            if side == -1:
+                g_hi *= 0.5  # Illinois: halve the stale end's value
+            side = -1
         else:
-            hi, z_hi = mid, z
-    z = z_hi
+            hi, z_hi, g_hi = mid, z, g
+            if side == 1:
+                g_lo *= 0.5
+            side = 1
+    z = z_lo if abs(g_lo) < abs(g_hi) else z_hi
     fr = floquet(hb, z[:-1], z[-1])
     crit = fr.multipliers[np.argmin(np.abs(np.abs(fr.multipliers) - 1.0))]
     return Bifurcation(kind, hb.frequency_hz(z[-1]), branch_id, z[:-1].copy(), float(z[-1]), complex(crit),

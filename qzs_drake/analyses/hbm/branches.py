@@ -30,6 +30,7 @@ log = logging.getLogger(__name__)
 SWITCH_STEP = 0.05  # scaled length of the first step onto a new branch
 MAX_SUB_POINTS = 400  # a period-2 / period-3 branch longer than this is in a cascade; stop it there
 MAX_BIFURCATIONS_PER_BRANCH = 24
+MIN_POINTS_IN_RANGE = 30  # the period-1 continuation's frequency step is at most 1/30 of the range
 
 
 @dataclass
@@ -61,10 +62,13 @@ class Branch:
     @property
     def stable(self) -> np.ndarray:
         """Stable (every multiplier inside the unit circle) per point; a switched branch's first point
-        (the bifurcation itself, a multiplier on the circle) takes its neighbour's value."""
+        (the bifurcation itself, a multiplier on the circle) takes its neighbour's value, and so does
+        its last when it rejoins the parent."""
         s = np.array([n_unstable(m) == 0 for m in self.multipliers])
         if self.born_at is not None and s.size > 1:
             s[0] = s[1]
+            if self.stopped.startswith("sub-harmonic"):
+                s[-1] = s[-2]  # ... and ends on the parent's bifurcation point
         return s
 
     def solutions_at(self, frequency_hz: float, index_range=None) -> list:
@@ -163,7 +167,10 @@ def _meets(ys, lams, distance=0.02):
     return stop
 
 
-def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, lam_max, settings, n_harmonics):
+def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, lam_max, settings, n_harmonics,
+            ends=()):
+    """Switch onto the branch born at ``bif`` and follow it; ``ends``: the parent's other bifurcations
+    of the same kind, where the new branch may rejoin the parent (its exact end point)."""
     factor = 2 if bif.kind == "period_doubling" else 3
     nu = parent.hb.subharmonic * factor
     if nu > 3:
@@ -187,7 +194,8 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
     secant = z1 - z_star
     from dataclasses import replace
 
-    sub_settings = replace(settings, max_points=min(settings.max_points, MAX_SUB_POINTS))
+    sub_settings = replace(settings, max_points=min(settings.max_points, MAX_SUB_POINTS), max_dlam=None,
+                           ds_initial=min(4.0 * settings.ds_initial, settings.ds_max))
     curve = continue_curve(hb_sub, z1[:-1], z1[-1], lam_min, lam_max, settings=sub_settings,
                            stop=_sub_stop(hb_sub, subharmonic_norm(hb_sub, z1[:-1])),
                            initial_tangent=secant / np.linalg.norm(secant))
@@ -197,9 +205,15 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
         norms = [subharmonic_norm(hb_sub, y) for y in ys]
         end = int(np.argmin(norms[-3:])) + len(norms) - 3
         ys, lams = ys[:end + 1], lams[:end + 1]
+        f_end = hb_sub.frequency_hz(lams[-1])
+        near = [e for e in ends if e is not bif and abs(e.frequency_hz - f_end) < 0.05 * f_end]
+        if near:  # end exactly at the parent's bifurcation point (embedded)
+            e = min(near, key=lambda e: abs(e.frequency_hz - f_end))
+            y_end = hb_sub.unknowns(embed(parent.hb.coefficients(e.y), factor, hb_sub.n_harmonics))
+            if norms[end] > 0.0 and abs(hb_sub.frequency_hz(lams[-1]) - e.frequency_hz) > 0.0:
+                ys, lams = np.vstack([ys, y_end]), np.append(lams, e.lam)
     tl = np.array([curve.tangent[0][-1]] + [t[-1] for t in curve.tangent])
-    if curve.stopped.startswith("sub-harmonic"):
-        tl = tl[:len(lams)]
+    tl = np.concatenate([tl, np.full(max(len(lams) - len(tl), 0), tl[-1])])[:len(lams)]
     br = Branch(len(fr.branches), hb_sub, ys, lams, _multipliers(hb_sub, ys, lams), parent.id, bif, curve.stopped,
                 tl)
     fr.branches.append(br)
@@ -214,10 +228,11 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
     between ``f_min_hz`` and ``f_max_hz`` (see the module docstring)."""
     if not (0.0 < f_min_hz < f_max_hz and math.isfinite(f_max_hz)):
         raise ValueError(f"frequencies: need 0 < f_min_hz < f_max_hz, got {f_min_hz!r}, {f_max_hz!r}")
-    settings = settings or ContinuationSettings()
     w_ref = omega_ref_rad_s or 2.0 * math.pi * math.sqrt(f_min_hz * f_max_hz)
     hb = HarmonicBalance(model, amplitude_m, n_harmonics, 1, w_ref)
     lam_min, lam_max = hb.lam(f_min_hz), hb.lam(f_max_hz)
+    if settings is None:
+        settings = ContinuationSettings(max_dlam=(lam_max - lam_min) / MIN_POINTS_IN_RANGE)
     margin = 0.002 * (lam_max - lam_min)
     if start_y is None:
         y0, _ = solve_from_rest(hb, lam_min - margin)
@@ -244,7 +259,8 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
     queue = list(fr.branches)
     while queue:
         br = queue.pop(0)
-        for _, bif in _branch_bifurcations(br, tolerance_hz):
+        located = [bif for _, bif in _branch_bifurcations(br, tolerance_hz)]
+        for bif in located:
             fr.bifurcations.append(bif)
             if not switch_branches or bif.kind not in ("period_doubling", "period_tripling"):
                 continue
@@ -252,7 +268,8 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
             if any(b.parent == br.id and b.born_at is not None and len(b.lam) and
                    abs(b.frequency_hz[-1] - bif.frequency_hz) < 0.05 for b in fr.branches):
                 continue
-            new = _switch(fr, br, bif, lam_min - margin, lam_max + margin, settings, n_harmonics)
+            new = _switch(fr, br, bif, lam_min - margin, lam_max + margin, settings, n_harmonics,
+                          [b for b in located if b.kind == bif.kind])
             if new is not None:
                 queue.append(new)
     return fr

@@ -11,7 +11,8 @@ Gross 2019, Sec. 4.2):
    orthogonal to t), which passes folds where dr/dy alone is singular;
 4. step control: ds grows (x1.5) after <= 3 Newton iterations, shrinks (x0.5) after > 6;
    a step that does not converge, or turns the tangent by more than ~25 degrees, is
-   retried at half the length.
+   retried at half the length; the change of lambda per step is capped (``max_dlam``) so that
+   stability is sampled densely enough in frequency to see narrow unstable intervals.
 """
 
 from __future__ import annotations
@@ -31,9 +32,10 @@ class ContinuationSettings:
     ds_min: float = 1e-6
     ds_max: float = 0.3
     max_points: int = 4000
-    tolerance: float = 1e-10
+    tolerance: float = 1e-8  # curve points guide; rows are polished to 1e-10 (rows.RowSettings)
     max_iterations: int = 10
     min_tangent_cosine: float = 0.9
+    max_dlam: float | None = None  # largest change of lambda per step (resolves narrow unstable intervals)
 
 
 @dataclass
@@ -48,10 +50,13 @@ class Curve:
     stopped: str = ""
 
 
-def tangent(hb, y, lam, previous) -> np.ndarray:
-    """Unit tangent of the solution curve at (y, lambda), oriented along ``previous``."""
-    _, J, rl = hb.residual(y, lam)
-    A = np.vstack([np.column_stack([J, rl]), previous[None, :]])
+def tangent(hb, y, lam, previous, jacobian=None) -> np.ndarray:
+    """Unit tangent of the solution curve at (y, lambda), oriented along ``previous``.  ``jacobian``:
+    [dr/dy, dr/dlambda] if at hand (e.g. the corrector's last one: the tangent needs only a direction)."""
+    if jacobian is None:
+        _, J, rl = hb.residual(y, lam)
+        jacobian = np.column_stack([J, rl])
+    A = np.vstack([jacobian, previous[None, :]])
     rhs = np.zeros(A.shape[0])
     rhs[-1] = 1.0
     t = np.linalg.solve(A, rhs)
@@ -92,9 +97,11 @@ def continue_curve(hb, y0, lam0, lam_min, lam_max, direction: float = 1.0,
     curve.iterations.append(0)
     ds = s.ds_initial
     while len(curve.lam) < s.max_points:
+        if s.max_dlam is not None and abs(t[-1]) * ds > s.max_dlam:
+            ds = s.max_dlam / abs(t[-1])
         try:
             z_new, it = correct(hb, z + ds * t, t, s.tolerance, s.max_iterations)
-            t_new = tangent(hb, z_new[:-1], z_new[-1], t)
+            t_new = tangent(hb, z_new[:-1], z_new[-1], t, newton.last_jacobian[:-1])
             if t_new @ t < s.min_tangent_cosine:
                 raise NewtonFailure("tangent turned too far")
         except (NewtonFailure, np.linalg.LinAlgError):

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-DEFAULT_STEPS = 256
+DEFAULT_STEPS = 64  # multiplier error ~3e-7 (seed 000) to ~4e-6 (road quarter car) against 2048 steps
 
 
 @dataclass(frozen=True)
@@ -48,6 +48,11 @@ def state_matrices(hb, y, lam, tau, E=None) -> np.ndarray:
     fs = hb.model.forces(q, qd, xb, vb)
     wb = hb.omega(lam) / hb.subharmonic
     A = np.zeros((len(tau), 2 * n, 2 * n))
+    if n == 1:
+        A[:, 0, 1] = 1.0 / wb
+        A[:, 1, 0] = fs.d_q[:, 0, 0] * (hb.Minv[0, 0] / wb)
+        A[:, 1, 1] = fs.d_qdot[:, 0, 0] * (hb.Minv[0, 0] / wb)
+        return A
     A[:, :n, n:] = np.eye(n)
     A[:, n:, :n] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_q)
     A[:, n:, n:] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_qdot)
@@ -71,11 +76,12 @@ def monodromy(hb, y, lam, steps: int = DEFAULT_STEPS) -> np.ndarray:
     A0, Am, A1 = A[0:-1:2], A[1::2], A[2::2]
     d = A.shape[1]
     I = np.eye(d)
-    K1 = A0
-    K2 = Am @ (I + 0.5 * h * K1)
-    K3 = Am @ (I + 0.5 * h * K2)
-    K4 = A1 @ (I + h * K3)
-    P = I + (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
+    # RK4 step matrix, expanded: P = I + h A0/6 + h Am (2 I + h A0)/3 ... written as the stages
+    K2 = Am + (0.5 * h) * (Am @ A0)
+    K3 = Am + (0.5 * h) * (Am @ K2)
+    K4 = A1 + h * (A1 @ K3)
+    P = (h / 6.0) * (A0 + 2.0 * (K2 + K3) + K4)
+    P += I
     return tree_product(P)
 
 

@@ -31,11 +31,9 @@ from qzs_drake.analyses.hbm.fourier import FourierBasis
 
 
 def default_samples(n_harmonics: int) -> int:
-    """AFT samples per period: a power of two >= 4 H + 2 (alias-free for a cubic force) and >= 32."""
-    n = 32
-    while n < 4 * n_harmonics + 2:
-        n *= 2
-    return n
+    """AFT samples per period: 4 H + 2, alias-free for a cubic force (N >= (p + 1) H + 1, Krack &
+    Gross Sec. 3.3); the matrix DFT needs no power of two."""
+    return 4 * n_harmonics + 2
 
 
 @dataclass
@@ -127,6 +125,8 @@ class HarmonicBalance:
     def residual(self, y, lam, jacobian: bool = True):
         """Scaled residual r, and (``jacobian``) dr/dy, dr/dlambda."""
         self.evaluations += 1
+        if self.n == 1:
+            return self._residual_1dof(y, lam, jacobian)
         b, n = self.basis, self.n
         Q = self.coefficients(y)
         omega = self.omega(lam)
@@ -159,6 +159,32 @@ class HarmonicBalance:
             + fs.d_vb * (self.amplitude_m * self._cos)[:, None]
         dR_dw = (2.0 * wb / self.subharmonic) * (self._nabla2 @ Q) @ self.M.T - b.E_plus @ dF_dw
         r_lam = (dR_dw * self.omega_ref_rad_s / self.residual_scale).reshape(-1)
+        return r, J, r_lam
+
+    def _residual_1dof(self, y, lam, jacobian):
+        """The same residual and Jacobians for n = 1 on 1-D arrays (fewer numpy calls: this is the
+        inner loop; tests check it against finite differences)."""
+        b = self.basis
+        L = self.length_scale
+        c = np.asarray(y, dtype=float) * L
+        omega = lam * self.omega_ref_rad_s
+        nu = self.subharmonic
+        wb = omega / nu
+        m = self.M[0, 0]
+        q = b.E @ c
+        dq_dtau = b.E_nabla @ c
+        xb, vb = self.excitation(omega)
+        fs = self.model.forces(q[:, None], (wb * dq_dtau)[:, None], xb, vb)
+        n2c = self._nabla2 @ c
+        s_r = self.residual_scale[0]
+        r = (wb * wb * m * n2c - b.E_plus @ fs.force[:, 0]) / s_r
+        if not jacobian:
+            return r
+        kq, kv = fs.d_q[:, 0, 0], fs.d_qdot[:, 0, 0]
+        J = (wb * wb * m) * self._nabla2 - b.E_plus @ (kq[:, None] * b.E + (wb * kv)[:, None] * b.E_nabla)
+        J *= L / s_r
+        dF_dw = kv * dq_dtau / nu + fs.d_vb[:, 0] * (self.amplitude_m * self._cos)
+        r_lam = ((2.0 * wb * m / nu) * n2c - b.E_plus @ dF_dw) * (self.omega_ref_rad_s / s_r)
         return r, J, r_lam
 
     # ------------------------------------------------------------ the orbit in time
@@ -199,20 +225,29 @@ class NewtonFailure(RuntimeError):
     """Newton did not converge (the caller decides: smaller step, fallback, error)."""
 
 
-def newton(fun, z0, tol: float = 1e-10, max_iterations: int = 12):
-    """Plain Newton on ``fun(z) -> (g, dg/dz)``; returns (z, iterations).  Converged when the step
-    and the residual are both below ``tol`` (scaled units).  Raises NewtonFailure."""
+def newton(fun, z0, tol: float = 1e-10, max_iterations: int = 12, residual_tol: float | None = None):
+    """Plain Newton on ``fun(z) -> (g, dg/dz)``; returns (z, iterations).  Converged when the
+    residual is below ``residual_tol`` (default ``tol``; scaled units) -- checked before a step, so
+    quadratic convergence costs no extra solve -- or when a step is below ``tol`` relative to z and
+    the residual below 1e3 ``tol``.  Raises NewtonFailure.  ``newton.last_jacobian`` keeps the last
+    Jacobian evaluated (the continuation's tangent reuses it)."""
     z = np.array(z0, dtype=float)
+    rtol = tol if residual_tol is None else residual_tol
+    dz = np.zeros_like(z)
     for it in range(1, max_iterations + 1):
         g, Jg = fun(z)
+        newton.last_jacobian = Jg
         if not np.all(np.isfinite(g)):
             raise NewtonFailure(f"non-finite residual at iteration {it}")
+        gmax = np.max(np.abs(g))
+        if gmax <= rtol and it > 1:
+            return z, it - 1
         try:
             dz = np.linalg.solve(Jg, -g)
         except np.linalg.LinAlgError:
             raise NewtonFailure(f"singular Jacobian at iteration {it}") from None
         z += dz
-        if np.max(np.abs(dz)) <= tol * max(1.0, np.max(np.abs(z))) and np.max(np.abs(g)) <= 1e3 * tol:
+        if np.max(np.abs(dz)) <= tol * max(1.0, np.max(np.abs(z))) and gmax <= 1e3 * tol:
             return z, it
     raise NewtonFailure(f"no convergence in {max_iterations} iterations (last step {np.max(np.abs(dz)):.3g})")
 

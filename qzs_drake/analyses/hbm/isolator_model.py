@@ -133,6 +133,10 @@ class StackSpring:
         return snaps
 
     def force_and_stiffness(self, D):
+        if self.symmetric:  # identical monotone disks: s_i = D / n, k_series = k(D / n) / n
+            s = np.asarray(D, dtype=float) / self.n
+            d = self.disks[0]
+            return d.force_n(s), d.stiffness_n_per_m(s) / self.n, np.ones(s.shape, bool)
         s, ok = self.split(D)
         last = self.disks[-1]
         F = last.force_n(s[:, -1])
@@ -183,15 +187,24 @@ class IsolatorModel:
         Fs, ks, _ = self.spring.force_and_stiffness(D)
         kin = {"D": D, "Ddot": Dd, "F_spring": Fs, "v": v}
         F = Fs - self.mass_kg * self.gravity_m_s2
-        dD = ks.copy()  # dF/dD (total, through F_spring)
-        dDd = np.zeros_like(D)
-        dv = np.zeros_like(D)
+        dD = ks  # dF/dD (total, through F_spring)
+        dDd = 0.0
+        dv = 0.0
         for term in self.dampers:
             f, p = term.evaluate(kin)
             F = F + f
-            dD = dD + p.get("D", 0.0) + p.get("F_spring", 0.0) * ks
-            dDd = dDd + p.get("Ddot", 0.0)
-            dv = dv + p.get("v", 0.0)
+            if "D" in p:
+                dD = dD + p["D"]
+            if "F_spring" in p:
+                dD = dD + p["F_spring"] * ks
+            if "Ddot" in p:
+                dDd = dDd + p["Ddot"]
+            if "v" in p:
+                dv = dv + p["v"]
+        if np.ndim(dDd) == 0:
+            dDd = np.full(D.shape, float(dDd))
+        if np.ndim(dv) == 0:
+            dv = np.full(D.shape, float(dv))
         return ForceSamples(F[:, None], -dD[:, None, None], (dv - dDd)[:, None, None], dD[:, None], dDd[:, None])
 
     def check_orbit(self, q, qdot, xb, vb) -> OrbitCheck:

@@ -14,8 +14,9 @@ A row (:func:`solution_row`) has every key of ``SweepPoint.as_dict``
 plus ``method`` ("hbm"), ``stability`` ("stable"/"unstable"), ``branch_id``, ``branch_kind``,
 ``largest_multiplier`` (modulus) and ``largest_multiplier_complex`` ([re, im]),
 ``n_harmonics``, ``h_change_db`` (largest change of the three dB values when H grows by
-``h_check_extra`` nu harmonics: the row's own convergence check in H; the row reports the
-larger H's answer), ``converged_in_h`` (h_change_db below ``h_tolerance_db``) and
+``h_check_extra`` nu harmonics -- one Newton step at the larger H from the padded solution,
+which to first order is the whole change: the row's own convergence check in H; the row
+reports the larger H's answer), ``converged_in_h`` (h_change_db below ``h_tolerance_db``) and
 ``warnings`` (outside the model's valid range, node snaps, not converged in H, no stable
 periodic solution).
 
@@ -45,7 +46,7 @@ DIRECTIONS = ("up", "down", "both")
 
 @dataclass(frozen=True)
 class RowSettings:
-    dense_samples: int = 2048
+    dense_samples: int = 512  # peak-to-peak: extremes on this grid, refined by a parabola
     component_threshold: float = 1e-3
     h_check_extra: int = 4  # harmonics of the forcing frequency added for the convergence check
     h_tolerance_db: float = 0.01
@@ -124,12 +125,15 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
     base = transmissibility(hb, y, lam, settings)
     hb2 = _HigherH.of(hb, settings.h_check_extra)
     y2 = hb2.unknowns(resample(hb.coefficients(y), hb2.n_harmonics))
+    # one Newton step at the larger H from the padded solution: the change it makes estimates the
+    # truncation error (quadratic convergence: the step is the error to first order)
+    r2, J2, _ = hb2.residual(y2, lam)
     try:
-        y2, _ = solve_at(hb2, y2, lam, settings.newton_tolerance)
+        y2 = y2 - np.linalg.solve(J2, r2)
         use, y_use = hb2, y2
         tr = transmissibility(hb2, y2, lam, settings)
         change = max(abs(tr[k] - base[k]) for k in ("first_harmonic", "peak_to_peak", "rms"))
-    except NewtonFailure:
+    except np.linalg.LinAlgError:
         use, y_use, tr, change = hb, y, base, math.inf
     converged = change <= settings.h_tolerance_db
     if not converged:
@@ -137,8 +141,7 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
                         f"{hb.n_harmonics} to {hb2.n_harmonics}")
     fl = floquet(use, y_use, lam)
     stable = fl.stable()
-    tau = use.basis.tau
-    check = use.model.check_orbit(*use.orbit(y_use, lam, tau))
+    check = use.model.check_orbit(*use.orbit(y_use, lam, use.basis.tau, use.basis.E))
     warnings.extend(check.warnings)
     comps = components(use, tr["output_coefficients"], f, settings.component_threshold)
     periodic = use.subharmonic == 1 or all(c["kind"] == "harmonic" for c in comps)
@@ -228,8 +231,7 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
         for seg in segments:
             br, lo, hi = seg
             for y, lam, _ in br.solutions_at(f, (lo, hi)):
-                if floquet(br.hb, y, lam).stable():
-                    candidates.append((seg, y, lam))
+                candidates.append((seg, y, lam))  # stable by the segment (the row checks it again)
         extra = []
         if not candidates:  # no stable periodic orbit: the least unstable one, flagged
             every = [((br, 0, len(br.lam) - 1), y, lam) for br in fr.branches for y, lam, _ in br.solutions_at(f)]
