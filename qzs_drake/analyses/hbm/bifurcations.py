@@ -103,7 +103,10 @@ def locate(hb: HarmonicBalance, z0, z1, kind, branch_id, tolerance_hz=1e-4, max_
         g_hi = -g_lo if g_lo != 0 else 1.0
     side = 0
     for _ in range(max_iterations):
-        if abs(hb.frequency_hz(z_hi[-1]) - hb.frequency_hz(z_lo[-1])) < tolerance_hz:
+        # at a fold the frequency is stationary: both ends can have the same frequency far from it,
+        # so a fold also needs the bracket itself small (1e-4 in the scaled unknowns)
+        if abs(hb.frequency_hz(z_hi[-1]) - hb.frequency_hz(z_lo[-1])) < tolerance_hz and \
+                (kind != "fold" or np.linalg.norm(z_hi - z_lo) < 1e-4):
             break
         mid = hi - g_hi * (hi - lo) / (g_hi - g_lo) if g_hi != g_lo else 0.5 * (lo + hi)
         if not (lo < mid < hi) or hi - lo < 1e-12:
