@@ -11,7 +11,7 @@ Cases (issue 9): the 12-frequency sweep 4:26:2 Hz, up, base 0.5 mm pk-pk, c 0.2 
   ``--repeat`` runs (CPU time, ``time.process_time``; the first run includes numpy's warm-up).
 
 Checks: the same answers within 0.05 dB (all three transmissibilities, every frequency) and the
-same period (1 or 2) at every frequency.  Floor 20x, aim 50x.  CPU times on a shared machine
+same frequencies answered as period-2.  Floor 20x, aim 50x.  CPU times on a shared machine
 are noisy: re-run with ``nice -n 0`` on an idle machine.
 
     python benchmarks/hbm_seed000.py [--repeat 3] [--json]
@@ -57,7 +57,9 @@ def run_case(mass_kg, repeat, scipy_mod):
         times.append(time.process_time() - t0)
     t_hbm = min(times)
     diff = max(abs(r["transmissibility_db"][k] - s["transmissibility_db"][k]) for r, s in zip(rows, ref) for k in KEYS)
-    periods_agree = all(r["period_multiple"] == s["period_multiple"] for r, s in zip(rows, ref))
+    # the same frequencies are period-2 (the scipy loop's loose default atol sometimes calls a slowly
+    # settled period-1 record "periodic at 3 periods": that is not a period-2 answer either)
+    periods_agree = all((r["period_multiple"] == 2) == (s["period_multiple"] == 2) for r, s in zip(rows, ref))
     return {"mass_kg": mass_kg, "scipy_dop853_s": t_scipy, "hbm_s": t_hbm, "hbm_runs_s": times,
             "ratio": t_scipy / t_hbm, "max_difference_db": diff, "periods_agree": periods_agree,
             "period_2_hz": [r["frequency_hz"] for r in rows if r["period_multiple"] == 2]}

@@ -108,6 +108,21 @@ def _multipliers(hb, ys, lams):
     return [floquet(hb, y, lam).multipliers for y, lam in zip(ys, lams)]
 
 
+def stability_steps(hb, base_dlam):
+    """``at_point`` for the continuation: the Floquet multipliers of every point, and the step in
+    lambda allowed after it -- 3 x ``base_dlam`` where every multiplier is inside |mu| < 0.8, 1.5 x
+    inside 0.95, 1 x nearer the circle (stability is sampled densely only where it can change)."""
+
+    def at_point(y, lam):
+        mu = floquet(hb, y, lam).multipliers
+        if base_dlam is None:
+            return None, mu
+        m = float(np.abs(mu[0]))
+        return base_dlam * (3.0 if m < 0.8 else (1.5 if m < 0.95 else 1.0)), mu
+
+    return at_point
+
+
 def _branch_bifurcations(br: Branch, tolerance_hz) -> list:
     """Locate every stability change along ``br``; returns [(index, Bifurcation)]."""
     found = []
@@ -195,12 +210,14 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
     from dataclasses import replace
 
     sub_settings = replace(settings, max_points=min(settings.max_points, MAX_SUB_POINTS), max_dlam=None,
-                           ds_initial=min(4.0 * settings.ds_initial, settings.ds_max))
+                           ds_initial=min(4.0 * settings.ds_initial, settings.ds_max),
+                           at_point=stability_steps(hb_sub, None))
     curve = continue_curve(hb_sub, z1[:-1], z1[-1], lam_min, lam_max, settings=sub_settings,
                            stop=_sub_stop(hb_sub, subharmonic_norm(hb_sub, z1[:-1])),
                            initial_tangent=secant / np.linalg.norm(secant))
     ys = np.array([y_star] + curve.y)
     lams = np.array([bif.lam] + curve.lam)
+    mus = [floquet(hb_sub, y_star, bif.lam).multipliers] + curve.data
     if curve.stopped.startswith("sub-harmonic"):
         norms = [subharmonic_norm(hb_sub, y) for y in ys]
         end = int(np.argmin(norms[-3:])) + len(norms) - 3
@@ -212,10 +229,10 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
             y_end = hb_sub.unknowns(embed(parent.hb.coefficients(e.y), factor, hb_sub.n_harmonics))
             if norms[end] > 0.0 and abs(hb_sub.frequency_hz(lams[-1]) - e.frequency_hz) > 0.0:
                 ys, lams = np.vstack([ys, y_end]), np.append(lams, e.lam)
+                mus = mus[:end + 1] + [floquet(hb_sub, y_end, e.lam).multipliers]
     tl = np.array([curve.tangent[0][-1]] + [t[-1] for t in curve.tangent])
     tl = np.concatenate([tl, np.full(max(len(lams) - len(tl), 0), tl[-1])])[:len(lams)]
-    br = Branch(len(fr.branches), hb_sub, ys, lams, _multipliers(hb_sub, ys, lams), parent.id, bif, curve.stopped,
-                tl)
+    br = Branch(len(fr.branches), hb_sub, ys, lams, mus[:len(lams)], parent.id, bif, curve.stopped, tl)
     fr.branches.append(br)
     return br
 
@@ -232,7 +249,11 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
     hb = HarmonicBalance(model, amplitude_m, n_harmonics, 1, w_ref)
     lam_min, lam_max = hb.lam(f_min_hz), hb.lam(f_max_hz)
     if settings is None:
-        settings = ContinuationSettings(max_dlam=(lam_max - lam_min) / MIN_POINTS_IN_RANGE)
+        settings = ContinuationSettings()
+    if settings.at_point is None:
+        from dataclasses import replace
+
+        settings = replace(settings, at_point=stability_steps(hb, (lam_max - lam_min) / MIN_POINTS_IN_RANGE))
     margin = 0.002 * (lam_max - lam_min)
     if start_y is None:
         y0, _ = solve_from_rest(hb, lam_min - margin)
@@ -241,7 +262,7 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
     curve = continue_curve(hb, y0, lam_min - margin, lam_min - 2 * margin, lam_max + margin, settings=settings)
     ys, lams = np.array(curve.y), np.array(curve.lam)
     fr = FrequencyResponse(model, amplitude_m, f_min_hz, f_max_hz)
-    main = Branch(0, hb, ys, lams, _multipliers(hb, ys, lams), stopped=curve.stopped,
+    main = Branch(0, hb, ys, lams, curve.data, stopped=curve.stopped,
                   tangent_lam=np.array([t[-1] for t in curve.tangent]))
     fr.branches.append(main)
     if np.max(lams) < lam_max:
@@ -252,7 +273,7 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
             down = continue_curve(hb, y1, lam_max + margin, lam_min - 2 * margin, lam_max + 2 * margin, -1.0,
                                   settings=settings, stop=_meets(ys, lams))
             ys1, lams1 = np.array(down.y), np.array(down.lam)
-            fr.branches.append(Branch(1, hb, ys1, lams1, _multipliers(hb, ys1, lams1), stopped=down.stopped,
+            fr.branches.append(Branch(1, hb, ys1, lams1, down.data, stopped=down.stopped,
                                       tangent_lam=np.array([t[-1] for t in down.tangent])))
         except NewtonFailure:
             log.info("no period-1 solution from rest at %.4g Hz", f_max_hz)

@@ -36,6 +36,10 @@ class ContinuationSettings:
     max_iterations: int = 10
     min_tangent_cosine: float = 0.9
     max_dlam: float | None = None  # largest change of lambda per step (resolves narrow unstable intervals)
+    quadratic_step: float | None = 1e-5  # accept a Newton iterate after a step this small (error ~ its square)
+    # at_point(y, lam) -> (largest change of lambda for the next step or None, data kept in Curve.data):
+    # e.g. the Floquet multipliers, with long steps where they are far inside the unit circle
+    at_point: object = None
 
 
 @dataclass
@@ -47,6 +51,7 @@ class Curve:
     lam: list = field(default_factory=list)
     tangent: list = field(default_factory=list)
     iterations: list = field(default_factory=list)
+    data: list = field(default_factory=list)  # what settings.at_point returned per point
     stopped: str = ""
 
 
@@ -63,7 +68,7 @@ def tangent(hb, y, lam, previous, jacobian=None) -> np.ndarray:
     return t / np.linalg.norm(t)
 
 
-def correct(hb, z_pred, direction, tol=1e-10, max_iterations=10):
+def correct(hb, z_pred, direction, tol=1e-10, max_iterations=10, quadratic_step=None):
     """Newton on [r = 0, direction . (z - z_pred) = 0]; returns (z, iterations)."""
 
     def fun(z):
@@ -72,7 +77,18 @@ def correct(hb, z_pred, direction, tol=1e-10, max_iterations=10):
         JG = np.vstack([np.column_stack([J, rl]), direction[None, :]])
         return G, JG
 
-    return newton(fun, z_pred, tol, max_iterations)
+    return newton(fun, z_pred, tol, max_iterations, quadratic_step=quadratic_step)
+
+
+def _visit(s: ContinuationSettings, curve: Curve, z):
+    """Call ``at_point`` at a new point; returns the cap on the next change of lambda."""
+    cap = s.max_dlam
+    if s.at_point is not None:
+        limit, data = s.at_point(z[:-1], z[-1])
+        curve.data.append(data)
+        if limit is not None:
+            cap = limit if cap is None else min(cap, limit)
+    return cap
 
 
 def continue_curve(hb, y0, lam0, lam_min, lam_max, direction: float = 1.0,
@@ -95,12 +111,13 @@ def continue_curve(hb, y0, lam0, lam_min, lam_max, direction: float = 1.0,
     curve.lam.append(z[-1])
     curve.tangent.append(t)
     curve.iterations.append(0)
+    dlam_cap = _visit(s, curve, z)
     ds = s.ds_initial
     while len(curve.lam) < s.max_points:
-        if s.max_dlam is not None and abs(t[-1]) * ds > s.max_dlam:
-            ds = s.max_dlam / abs(t[-1])
+        if dlam_cap is not None and abs(t[-1]) * ds > dlam_cap:
+            ds = dlam_cap / abs(t[-1])
         try:
-            z_new, it = correct(hb, z + ds * t, t, s.tolerance, s.max_iterations)
+            z_new, it = correct(hb, z + ds * t, t, s.tolerance, s.max_iterations, s.quadratic_step)
             t_new = tangent(hb, z_new[:-1], z_new[-1], t, newton.last_jacobian[:-1])
             if t_new @ t < s.min_tangent_cosine:
                 raise NewtonFailure("tangent turned too far")
@@ -115,6 +132,7 @@ def continue_curve(hb, y0, lam0, lam_min, lam_max, direction: float = 1.0,
         curve.lam.append(z[-1])
         curve.tangent.append(t)
         curve.iterations.append(it)
+        dlam_cap = _visit(s, curve, z)
         if not lam_min <= z[-1] <= lam_max:
             curve.stopped = "left the frequency range"
             return curve

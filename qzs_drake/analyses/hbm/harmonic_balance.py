@@ -225,12 +225,15 @@ class NewtonFailure(RuntimeError):
     """Newton did not converge (the caller decides: smaller step, fallback, error)."""
 
 
-def newton(fun, z0, tol: float = 1e-10, max_iterations: int = 12, residual_tol: float | None = None):
+def newton(fun, z0, tol: float = 1e-10, max_iterations: int = 12, residual_tol: float | None = None,
+           quadratic_step: float | None = None):
     """Plain Newton on ``fun(z) -> (g, dg/dz)``; returns (z, iterations).  Converged when the
     residual is below ``residual_tol`` (default ``tol``; scaled units) -- checked before a step, so
     quadratic convergence costs no extra solve -- or when a step is below ``tol`` relative to z and
     the residual below 1e3 ``tol``.  Raises NewtonFailure.  ``newton.last_jacobian`` keeps the last
-    Jacobian evaluated (the continuation's tangent reuses it)."""
+    Jacobian evaluated (the continuation's tangent reuses it).  ``quadratic_step``: also accept the
+    iterate after a step smaller than this (relative), without evaluating it: Newton converges
+    quadratically, so its error is about the step squared (the continuation uses 1e-5)."""
     z = np.array(z0, dtype=float)
     rtol = tol if residual_tol is None else residual_tol
     dz = np.zeros_like(z)
@@ -247,7 +250,8 @@ def newton(fun, z0, tol: float = 1e-10, max_iterations: int = 12, residual_tol: 
         except np.linalg.LinAlgError:
             raise NewtonFailure(f"singular Jacobian at iteration {it}") from None
         z += dz
-        if np.max(np.abs(dz)) <= tol * max(1.0, np.max(np.abs(z))) and gmax <= 1e3 * tol:
+        step = np.max(np.abs(dz)) / max(1.0, np.max(np.abs(z)))
+        if (step <= tol and gmax <= 1e3 * tol) or (quadratic_step is not None and step <= quadratic_step):
             return z, it
     raise NewtonFailure(f"no convergence in {max_iterations} iterations (last step {np.max(np.abs(dz)):.3g})")
 

@@ -230,8 +230,11 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
         candidates = []
         for seg in segments:
             br, lo, hi = seg
-            for y, lam, _ in br.solutions_at(f, (lo, hi)):
-                candidates.append((seg, y, lam))  # stable by the segment (the row checks it again)
+            for y, lam, k in br.solutions_at(f, (lo, hi)):
+                # inside the run of stable points it is stable; on the end pieces (which reach past a
+                # stable point to the bifurcation) check it
+                if lo < k < hi - 1 or floquet(br.hb, y, lam).stable():
+                    candidates.append((seg, y, lam))
         extra = []
         if not candidates:  # no stable periodic orbit: the least unstable one, flagged
             every = [((br, 0, len(br.lam) - 1), y, lam) for br in fr.branches for y, lam, _ in br.solutions_at(f)]
