@@ -5,7 +5,11 @@ Cases: 3 models (traditional, dmax, paper) x 3 hub amplitudes (5, 25, 50 mm) x 5
 frequencies 0.1-15 Hz, up then down (``compare``'s defaults: ``transmissibility_curves`` with
 ``QUARTER_CAR_SWEEP_SETTINGS``, hub-driven, chassis/wheel displacement, RMS ratio).  HBM:
 ``hbm_sweep_rows(params, freqs, amplitude, "both")``.  Reported per case and in total: CPU times
-(``time.process_time``), their ratio, and the largest RMS-transmissibility difference in dB.
+(``time.process_time``), their ratio, and the largest RMS-transmissibility difference in dB, over
+all rows and over the rows where both answers are periodic (paper at 25 and 50 mm has a
+period-doubling cascade on its period-2 branch, where neither answer is periodic: HBM rows
+there fall back to the Drake stepped sine, and two time-domain runs of a non-periodic
+response from different states need not agree).
 CPU times on a shared machine are noisy; re-run on an idle one.
 
     python benchmarks/hbm_seed001.py [--models dmax] [--amplitudes-mm 5] [--json]
@@ -35,15 +39,22 @@ def run_case(name, amplitude_mm, freqs):
     t0 = time.process_time()
     rows = hbm_sweep_rows(params, freqs, amplitude_mm * 1e-3, "both")
     t_hbm = time.process_time() - t0
-    worst, where = 0.0, None
+    worst, where, worst_periodic = 0.0, None, 0.0
     for c in curves:
         hb = sorted((r for r in rows if r["direction"] == c.direction), key=lambda r: r["frequency_hz"])
         d = np.abs(np.array([r["transmissibility_db"]["rms"] for r in hb]) - 20 * np.log10(c.ratio))
         k = int(np.argmax(d))
         if d[k] > worst:
             worst, where = float(d[k]), (c.direction, float(c.frequency_hz[k]))
+        # rows where both answers are periodic responses (the stepped sine periodic at f or at 2 f, the
+        # HB row not a time-domain fallback): a non-periodic response has no unique RMS over 4 periods
+        both = np.array([bool(p) or r["period_multiple"] == 2 for p, r in zip(c.periodic, hb)]) & \
+            np.array([not r.get("fallback") for r in hb])
+        if np.any(both):
+            worst_periodic = max(worst_periodic, float(np.max(d[both])))
     return {"model": name, "amplitude_mm": amplitude_mm, "drake_stepped_sine_s": t_drake, "hbm_s": t_hbm,
             "ratio": t_drake / t_hbm, "max_difference_db": worst, "worst_at": where,
+            "max_difference_db_periodic_rows": worst_periodic,
             "hbm_fallback_rows": sum(1 for r in rows if r.get("fallback")),
             "hbm_warnings": sorted({w.split(":")[0] for r in rows for w in r["warnings"]})}
 
@@ -61,16 +72,18 @@ def main(argv=None) -> int:
     t_h = sum(c["hbm_s"] for c in cases)
     out = {"benchmark": "hbm_seed001", "n_frequencies": len(freqs), "directions": "both", "cases": cases,
            "drake_stepped_sine_s": t_d, "hbm_s": t_h, "ratio": t_d / t_h,
-           "max_difference_db": max(c["max_difference_db"] for c in cases)}
+           "max_difference_db": max(c["max_difference_db"] for c in cases),
+           "max_difference_db_periodic_rows": max(c["max_difference_db_periodic_rows"] for c in cases)}
     if args.json:
         print(json.dumps(out))
     else:
         for c in cases:
             print(f"{c['model']:>12} {c['amplitude_mm']:5g} mm: Drake {c['drake_stepped_sine_s']:7.2f} s, HBM "
                   f"{c['hbm_s']:6.3f} s, ratio {c['ratio']:6.1f}x, max |dB| {c['max_difference_db']:.4f} at "
-                  f"{c['worst_at']}, fallback rows {c['hbm_fallback_rows']}")
+                  f"{c['worst_at']} ({c['max_difference_db_periodic_rows']:.4f} over periodic rows), fallback rows "
+                  f"{c['hbm_fallback_rows']}")
         print(f"total: Drake {t_d:.1f} s, HBM {t_h:.2f} s, ratio {out['ratio']:.1f}x, max |dB| "
-              f"{out['max_difference_db']:.4f}")
+              f"{out['max_difference_db']:.4f} ({out['max_difference_db_periodic_rows']:.4f} over periodic rows)")
     return 0
 
 

@@ -82,7 +82,7 @@ def test_duffing_single_harmonic_frf_and_folds_match_the_closed_form():
     continuation point), and the two folds are located within 1e-4 Hz of the closed form's."""
     model = DuffingModel(**DUFFING)
     fr = frequency_response(model, 1.0, 0.5 / TWO_PI, 2.0 / TWO_PI, n_harmonics=1, switch_branches=False,
-                            settings=ContinuationSettings(tolerance=1e-11, max_dlam=0.05))
+                            settings=ContinuationSettings(tolerance=1e-11, max_dlam=0.05, quadratic_step=None))
     br = fr.branches[0]
     worst = 0.0
     for y, lam in zip(br.y, br.lam):

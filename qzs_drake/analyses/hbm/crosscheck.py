@@ -41,6 +41,18 @@ def drake_rig(params, model):
     return disk_stack_rig(params, accuracy=1e-9, max_step_s=2e-3)
 
 
+def drake_sweep_settings(model):
+    """The stepped-sine settings the apps use for this kind of model (``compare``'s for a quarter car)."""
+    from qzs_drake.analyses.hbm.quarter_car_model import HubDrivenModel, RoadDrivenModel
+    from qzs_drake.analyses.stepped_sine import SweepSettings
+
+    if isinstance(model, (HubDrivenModel, RoadDrivenModel)):
+        from qzs_drake.analyses.quarter_car_rig import QUARTER_CAR_SWEEP_SETTINGS
+
+        return QUARTER_CAR_SWEEP_SETTINGS
+    return SweepSettings()
+
+
 def crosscheck(params, hb, y, lam, periods: int = 20, samples_per_period: int = 64,
                perturbation: float = 0.0, rig=None) -> dict:
     """Run Drake from the HB state (y, lambda) of ``hb`` (see the module docstring)."""

@@ -216,16 +216,18 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
                time_domain=None) -> list:
     """Rows of an up, down or both-ways sweep answered from the branches of ``fr`` (module docstring).
 
-    ``time_domain(frequency_hz, direction) -> row``: the fallback for rows that harmonic balance
-    cannot answer (node snaps, no stable periodic orbit); its row replaces the HB row, keeping the
-    HB row's warnings, with ``method`` "stepped_sine" and ``fallback`` "time_domain"."""
+    ``time_domain(frequency_hz, direction, start_state) -> (row, end_state)``: the fallback for rows
+    that harmonic balance cannot answer (node snaps, no stable periodic orbit), started from the
+    state the sweep is in (the previous row's HB orbit at phase 0, or the previous fallback's end
+    state), as a stepped sine would be; its row replaces the HB row, keeping the HB row's
+    warnings, with ``method`` "stepped_sine" and ``fallback`` "time_domain"."""
     if direction not in DIRECTIONS:
         raise ValueError(f"direction: must be one of {DIRECTIONS}, got {direction!r}")
     freqs = sorted(float(f) for f in frequencies_hz)
     plan = ([("up", f) for f in freqs] if direction in ("up", "both") else []) + \
            ([("down", f) for f in reversed(freqs)] if direction in ("down", "both") else [])
     segments = [s for br in fr.branches for s in _segments(br)]
-    rows, current, last_h1 = [], None, None
+    rows, current, last_h1, state = [], None, None, None
     for way, f in plan:
         candidates = []
         for seg in segments:
@@ -259,11 +261,15 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
         if extra:
             row["fallback"] = "time_domain"
         if row["fallback"] and time_domain is not None:
-            td = dict(time_domain(f, way))
+            td, state = time_domain(f, way, state)
+            td = dict(td)
             td.update(method="stepped_sine", fallback="time_domain", warnings=row["warnings"], branch_id=None,
                       branch_kind=None, stability=None, largest_multiplier=None,
                       largest_multiplier_complex=None, n_harmonics=None, h_change_db=None, converged_in_h=None)
             row = td
+        else:
+            q, qd, _, _ = br.hb.orbit(y, lam, np.zeros(1))
+            state = np.concatenate([q[0], qd[0]])
         rows.append(row)
     return rows
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from qzs_drake.analyses.hbm.branches import frequency_response
 from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows
 from qzs_drake.analyses.stepped_sine import check_frequencies
@@ -38,15 +40,29 @@ def hbm_frequency_response(params, freqs_hz, amplitude_m, n_harmonics: int = 9, 
 
 def stepped_sine_fallback(params, model, amplitude_m):
     """A time-domain answer for one frequency: the Drake stepped sine (the rig ``compare``/``sweep``
-    use) at that frequency from the static equilibrium, its row."""
-    from qzs_drake.analyses.hbm.crosscheck import drake_rig
+    use) at that frequency, started from the sweep's current state (or the static equilibrium);
+    returns its row and the plant's final state."""
+    from qzs_drake.analyses.hbm.crosscheck import drake_rig, drake_sweep_settings
     from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
 
-    def answer(frequency_hz, direction):
-        result = stepped_sine_sweep(drake_rig(params, model), [frequency_hz], amplitude_m, "up")
+    rig = drake_rig(params, model)
+    settings = drake_sweep_settings(model)
+    rest = rig.initialize_context
+
+    def answer(frequency_hz, direction, start_state=None):
+        plant = rig.parts.plant
+
+        def start(context):
+            rest(context)  # the operating point (and the stack's branch memory)
+            if start_state is not None:
+                plant.GetMyMutableContextFromRoot(context).SetContinuousState(np.asarray(start_state, float))
+
+        rig.initialize_context = start
+        result = stepped_sine_sweep(rig, [frequency_hz], amplitude_m, "up", settings)
         row = result.as_dicts()[0]
         row["direction"] = direction
-        return row
+        end = plant.GetMyContextFromRoot(rig.context).get_continuous_state_vector().CopyToVector()
+        return row, end
 
     return answer
 
