@@ -202,3 +202,33 @@ def test_mathieu_principal_tongue_is_found_as_two_period_doublings():
     assert abs(pd[1] - (2 + half)) < m.h ** 2 * m.w0
     exact = [brentq(lambda w: _mathieu_pd_direct(m, w), a, b, xtol=1e-12) for a, b in ((1.98, 2.0), (2.0, 2.02))]
     assert np.allclose(pd, exact, atol=1e-6), (pd, exact)
+
+
+def test_one_third_subharmonic_branch_of_the_duffing_oscillator_is_found_and_stays_in_the_time_domain():
+    """Hardening Duffing forced near 3 w0 (Nayfeh & Mook 1979, Sec. 4.1.4: the 1/3 sub-harmonic exists
+    above a threshold forcing, born in a fold, not on the period-1 branch).  The period-3 branch is
+    found from guesses, has a fold at its low-frequency end, and a stable orbit on it, integrated by
+    scipy (DOP853, rtol 1e-11) from the HB state for 30 forcing periods, stays on it: deviation below
+    1e-6 of its amplitude, f/3 line within 1e-6 relative."""
+    from qzs_drake.analyses.hbm.branches import add_subharmonic_branch
+
+    model = DuffingModel(damping_n_s_per_m=0.02, force_amplitude_n=3.0)
+    fr = frequency_response(model, 1.0, 2.5 / TWO_PI, 4.5 / TWO_PI, n_harmonics=5)
+    br = add_subharmonic_branch(fr, 3, 3.3 / TWO_PI)
+    assert br is not None and br.kind == "period-3"
+    assert any(b.kind == "fold" and b.branch_id == br.id for b in fr.bifurcations)
+    (y, lam, _), *_ = [s for s in br.solutions_at(3.6 / TWO_PI)
+                       if floquet(br.hb, s[0], s[1]).stable()]
+    w = br.hb.omega(lam)
+    q, qd, _, _ = br.hb.orbit(y, lam, np.zeros(1))
+    T3 = 3 * TWO_PI / w
+    t_eval = np.linspace(0.0, 10 * T3, 10 * 64 + 1)
+    sol = solve_ivp(lambda t, z: [z[1], -0.02 * z[1] - z[0] - z[0] ** 3 + 3.0 * np.sin(w * t)], (0.0, 10 * T3),
+                    [q[0, 0], qd[0, 0]], method="DOP853", rtol=1e-11, atol=1e-13, t_eval=t_eval)
+    predicted = br.hb.basis.synthesis(w / 3 * t_eval) @ br.hb.coefficients(y)[:, 0]
+    amp = np.ptp(predicted)
+    assert np.max(np.abs(sol.y[0] - predicted)) < 1e-6 * amp
+    c = br.hb.coefficients(y)[:, 0]
+    last = slice(len(t_eval) - 65, len(t_eval) - 1)
+    a1 = 2 * np.mean(sol.y[0][last] * np.exp(-1j * w / 3 * t_eval[last]))
+    assert abs(abs(a1) - math.hypot(c[1], c[2])) < 1e-6 * math.hypot(c[1], c[2])

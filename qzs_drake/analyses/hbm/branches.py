@@ -294,3 +294,61 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
             if new is not None:
                 queue.append(new)
     return fr
+
+
+def add_subharmonic_branch(fr: FrequencyResponse, nu: int, frequency_hz: float, n_harmonics: int | None = None,
+                           start_coefficients=None, amplitudes=(0.5, 1.0, 2.0), phases: int = 4,
+                           tolerance_hz: float = 1e-4, settings: ContinuationSettings | None = None):
+    """Find and follow an f/``nu`` sub-harmonic branch through ``frequency_hz`` that is not born on
+    the computed branches (an isolated branch, as the 1/3 sub-harmonic of a hardening oscillator
+    usually is: it appears in a pair of folds, not at a local bifurcation of the period-1 branch).
+
+    Newton in the omega/nu basis from ``start_coefficients`` (Q, (2 H nu + 1, n), m: e.g. a Fourier
+    fit of a time-domain orbit that shows the f/nu line), or else from the linear forced response
+    plus a sub-harmonic of ``amplitudes`` x the excitation amplitude at ``phases`` phases.  A
+    solution with sub-harmonic content is continued both ways, its multipliers and bifurcations
+    computed, and it is appended to ``fr.branches`` (its bifurcations to ``fr.bifurcations``).
+    Returns the Branch, or None when no sub-harmonic solution was found."""
+    if nu not in (2, 3):
+        raise ValueError(f"nu: 2 or 3, got {nu!r}")
+    parent = fr.branches[0].hb
+    H = (n_harmonics or parent.n_harmonics) * nu
+    hb = HarmonicBalance(parent.model, parent.amplitude_m, H, nu, parent.omega_ref_rad_s)
+    lam = hb.lam(frequency_hz)
+    guesses = []
+    if start_coefficients is not None:
+        guesses.append(hb.unknowns(np.asarray(start_coefficients, dtype=float)))
+    else:
+        base = hb.coefficients(hb.initial_unknowns(lam))
+        for a in amplitudes:
+            for ph in np.linspace(0.0, 2.0 * np.pi / nu, phases, endpoint=False):
+                Q = base.copy()
+                Q[1] += a * hb.amplitude_m * math.cos(ph)
+                Q[2] += a * hb.amplitude_m * math.sin(ph)
+                guesses.append(hb.unknowns(Q))
+    y0 = None
+    for g in guesses:
+        try:
+            y, _ = solve_at(hb, g, lam)
+        except NewtonFailure:
+            continue
+        if subharmonic_norm(hb, y) > 1e-3 * max(1.0, float(np.linalg.norm(y))):
+            y0 = y
+            break
+    if y0 is None:
+        return None
+    lam_min, lam_max = hb.lam(fr.f_min_hz), hb.lam(fr.f_max_hz)
+    from dataclasses import replace
+
+    s = replace(settings or ContinuationSettings(), at_point=stability_steps(hb, None), max_points=MAX_SUB_POINTS)
+    stop = _sub_stop(hb, 0.0)
+    halves = [continue_curve(hb, y0, lam, lam_min, lam_max, d, settings=s, stop=stop) for d in (-1.0, 1.0)]
+    down, up = halves
+    ys = np.array(down.y[::-1] + up.y[1:])
+    lams = np.array(down.lam[::-1] + up.lam[1:])
+    mus = down.data[::-1] + up.data[1:]
+    tl = np.array([-t[-1] for t in down.tangent[::-1]] + [t[-1] for t in up.tangent[1:]])
+    br = Branch(len(fr.branches), hb, ys, lams, mus, stopped=f"{down.stopped}; {up.stopped}", tangent_lam=tl)
+    fr.branches.append(br)
+    fr.bifurcations.extend(b for _, b in _branch_bifurcations(br, tolerance_hz))
+    return br
