@@ -118,9 +118,10 @@ class _HigherH:
 
 
 def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_id: int = 0,
-                 settings: RowSettings = RowSettings(), extra_warnings=()) -> dict:
-    """One row (see the module docstring) for the HB solution (y, lambda) of ``hb``."""
-    f = hb.frequency_hz(lam)
+                 settings: RowSettings = RowSettings(), extra_warnings=(), frequency_hz=None) -> dict:
+    """One row (see the module docstring) for the HB solution (y, lambda) of ``hb``; ``frequency_hz``:
+    the requested frequency, reported as given (lambda carries it to rounding)."""
+    f = hb.frequency_hz(lam) if frequency_hz is None else float(frequency_hz)
     warnings = list(extra_warnings)
     base = transmissibility(hb, y, lam, settings)
     hb2 = _HigherH.of(hb, settings.h_check_extra)
@@ -181,7 +182,7 @@ def branch_rows(fr, frequencies_hz, settings: RowSettings = RowSettings()) -> li
     for f in sorted(frequencies_hz):
         for br in fr.branches:
             for y, lam, _ in br.solutions_at(f):
-                rows.append(solution_row(br.hb, y, lam, "branch", br.id, settings))
+                rows.append(solution_row(br.hb, y, lam, "branch", br.id, settings, frequency_hz=f))
     return rows
 
 
@@ -257,7 +258,7 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
         (br, _, _), y, lam = choice
         current = choice[0]
         last_h1 = _first_harmonic_output(br.hb, y, lam)
-        row = solution_row(br.hb, y, lam, way, br.id, settings, extra)
+        row = solution_row(br.hb, y, lam, way, br.id, settings, extra, frequency_hz=f)
         if extra:
             row["fallback"] = "time_domain"
         if row["fallback"] and time_domain is not None:
