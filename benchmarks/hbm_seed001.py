@@ -6,7 +6,7 @@ frequencies 0.1-15 Hz, up then down (``compare``'s defaults: ``transmissibility_
 ``QUARTER_CAR_SWEEP_SETTINGS``, hub-driven, chassis/wheel displacement, RMS ratio).  HBM:
 ``hbm_sweep_rows(params, freqs, amplitude, "both")``.  Reported per case and in total: CPU times
 (``time.process_time``), their ratio, and the largest RMS-transmissibility difference in dB, over
-all rows and over the rows where both answers are periodic (paper at 25 and 50 mm has a
+all rows and over the rows where the stepped sine's response is periodic at f (paper at 25 and 50 mm has a
 period-doubling cascade on its period-2 branch, where neither answer is periodic: HBM rows
 there fall back to the Drake stepped sine, and two time-domain runs of a non-periodic
 response from different states need not agree).
@@ -46,10 +46,10 @@ def run_case(name, amplitude_mm, freqs):
         k = int(np.argmax(d))
         if d[k] > worst:
             worst, where = float(d[k]), (c.direction, float(c.frequency_hz[k]))
-        # rows where both answers are periodic responses (the stepped sine periodic at f or at 2 f, the
-        # HB row not a time-domain fallback): a non-periodic response has no unique RMS over 4 periods
-        both = np.array([bool(p) or r["period_multiple"] == 2 for p, r in zip(c.periodic, hb)]) & \
-            np.array([not r.get("fallback") for r in hb])
+        # rows where the stepped sine found a response periodic at the forcing period and the HB row is
+        # not a time-domain fallback: compare's short records (4 periods, at most 60) cannot settle a
+        # slowly decaying or sub-harmonic response, and a non-periodic one has no unique RMS
+        both = np.array([bool(p) for p in c.periodic]) & np.array([not r.get("fallback") for r in hb])
         if np.any(both):
             worst_periodic = max(worst_periodic, float(np.max(d[both])))
     return {"model": name, "amplitude_mm": amplitude_mm, "drake_stepped_sine_s": t_drake, "hbm_s": t_hbm,

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
+from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows, hbm_transmissibility_curves
 from qzs_drake.analyses.quarter_car_rig import (QUARTER_CAR_SWEEP_SETTINGS, quarter_car_rig,
                                                 transmissibility_curves)
 from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
@@ -21,6 +21,8 @@ def test_dmax_5mm_hub_driven_matches_the_stepped_sine():
     hb_db = np.array([r["transmissibility_db"]["rms"] for r in rows])
     assert np.max(np.abs(hb_db - 20 * np.log10(curve.ratio))) < DB
     assert all(r["stability"] == "stable" and r["converged_in_h"] for r in rows)
+    (hb_curve,) = hbm_transmissibility_curves(params, 5.0, freqs, "up")  # compare's curve type
+    assert np.allclose(20 * np.log10(hb_curve.ratio), hb_db) and hb_curve.direction == "up"
 
 
 def test_dmax_5mm_road_driven_matches_the_stepped_sine():

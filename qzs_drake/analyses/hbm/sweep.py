@@ -77,3 +77,25 @@ def hbm_sweep_rows(params, freqs_hz, amplitude_m, direction: str = "up", n_harmo
     fallback = stepped_sine_fallback(params, model, amplitude_m) if time_domain_fallback and model is not params \
         else None
     return sweep_rows(fr, check_frequencies(freqs_hz), direction, settings, fallback)
+
+
+def hbm_transmissibility_curves(params, amplitude_mm: float, frequencies_hz, direction: str = "both", *,
+                                excitation: str = "hub", signal: str = "displacement", n_harmonics: int = 9) -> list:
+    """The quarter car's ``transmissibility_curves`` (``qzs_drake.analyses.quarter_car_rig``) by harmonic
+    balance: one ``TransmissibilityCurve`` per direction, RMS and first-harmonic ratios, ``periodic``
+    as the stepped sine means it -- the drop-in for ``compare --method hbm``."""
+    from qzs_drake.analyses.quarter_car_rig import TransmissibilityCurve
+
+    rows = hbm_sweep_rows(params, frequencies_hz, amplitude_mm * 1e-3, direction, n_harmonics,
+                          excitation=excitation, signal=signal)
+    curves = []
+    for way in ("up", "down"):
+        rs = sorted((r for r in rows if r["direction"] == way), key=lambda r: r["frequency_hz"])
+        if not rs:
+            continue
+        curves.append(TransmissibilityCurve(
+            params.name, float(amplitude_mm), way, np.array([r["frequency_hz"] for r in rs]),
+            np.array([10.0 ** (r["transmissibility_db"]["rms"] / 20.0) for r in rs]),
+            np.array([10.0 ** (r["transmissibility_db"]["first_harmonic"] / 20.0) for r in rs]),
+            np.array([r["periodic_at_forcing_period"] for r in rs])))
+    return curves
