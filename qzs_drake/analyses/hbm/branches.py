@@ -104,10 +104,6 @@ class FrequencyResponse:
         return self.branches[branch_id]
 
 
-def _multipliers(hb, ys, lams):
-    return [floquet(hb, y, lam).multipliers for y, lam in zip(ys, lams)]
-
-
 def stability_steps(hb, base_dlam):
     """``at_point`` for the continuation: the Floquet multipliers of every point, and the step in
     lambda allowed after it -- 3 x ``base_dlam`` where every multiplier is inside |mu| < 0.8, 1.5 x

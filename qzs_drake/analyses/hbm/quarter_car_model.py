@@ -20,7 +20,7 @@ and the Drake plant share one force law.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -28,7 +28,7 @@ from qzs_drake.analyses.hbm.model import ForceSamples, OrbitCheck, Signal
 from qzs_drake.systems.suspension_elements import suspension_from_params
 
 
-def _travel_warnings(params, element, d) -> list:
+def _travel_warnings(params, d) -> list:
     out = []
     limit = params.wheel_travel_limit_m
     if np.max(np.abs(d)) > limit:
@@ -68,7 +68,7 @@ class HubDrivenModel:
         return ForceSamples(F[:, None], -kr[:, None, None], -c[:, None, None], kr[:, None], c[:, None])
 
     def check_orbit(self, q, qdot, xb, vb) -> OrbitCheck:
-        return OrbitCheck(_travel_warnings(self.params, self.element, xb - q[:, 0]))
+        return OrbitCheck(_travel_warnings(self.params, xb - q[:, 0]))
 
 
 @dataclass
@@ -128,7 +128,7 @@ class RoadDrivenModel:
         return ForceSamples(F, dq, dqd, np.column_stack([zero, kt]), np.column_stack([zero, ct]))
 
     def check_orbit(self, q, qdot, xb, vb) -> OrbitCheck:
-        check = OrbitCheck(_travel_warnings(self.params, self.element, q[:, 1] - q[:, 0]))
+        check = OrbitCheck(_travel_warnings(self.params, q[:, 1] - q[:, 0]))
         _, _, u = self.tyre_force_n(xb, vb, q[:, 1], qdot[:, 1])
         if np.min(u) < 0.0:
             check.warnings.append(f"the tyre lifts off ({np.mean(u < 0) * 100:.3g} % of the period; smoothed "

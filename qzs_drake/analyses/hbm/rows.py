@@ -39,7 +39,7 @@ from qzs_drake.analyses.harmonics import Component
 from qzs_drake.errors import ComputationError
 from qzs_drake.analyses.hbm.floquet import floquet
 from qzs_drake.analyses.hbm.fourier import resample
-from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, solve_at
+from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance
 
 DIRECTIONS = ("up", "down", "both")
 
@@ -103,18 +103,14 @@ def components(hb: HarmonicBalance, cy, frequency_hz, threshold) -> list:
     return out
 
 
-class _HigherH:
-    """The same problem with more harmonics, for the per-row convergence check (cached per problem)."""
-
-    cache: dict = {}
-
-    @classmethod
-    def of(cls, hb: HarmonicBalance, extra: int) -> HarmonicBalance:
-        key = (id(hb), extra)
-        if key not in cls.cache:
-            cls.cache[key] = (hb, HarmonicBalance(hb.model, hb.amplitude_m, hb.n_harmonics + extra * hb.subharmonic,
-                                                  hb.subharmonic, hb.omega_ref_rad_s))
-        return cls.cache[key][1]
+def _higher_h(hb: HarmonicBalance, extra: int) -> HarmonicBalance:
+    """The same problem with ``extra`` x nu more harmonics, for the per-row convergence check (kept on
+    the problem, built once)."""
+    cache = hb.__dict__.setdefault("_higher_h", {})
+    if extra not in cache:
+        cache[extra] = HarmonicBalance(hb.model, hb.amplitude_m, hb.n_harmonics + extra * hb.subharmonic,
+                                       hb.subharmonic, hb.omega_ref_rad_s)
+    return cache[extra]
 
 
 def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_id: int = 0,
@@ -124,7 +120,7 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
     f = hb.frequency_hz(lam) if frequency_hz is None else float(frequency_hz)
     warnings = list(extra_warnings)
     base = transmissibility(hb, y, lam, settings)
-    hb2 = _HigherH.of(hb, settings.h_check_extra)
+    hb2 = _higher_h(hb, settings.h_check_extra)
     y2 = hb2.unknowns(resample(hb.coefficients(y), hb2.n_harmonics))
     # one Newton step at the larger H from the padded solution: the change it makes estimates the
     # truncation error (quadratic convergence: the step is the error to first order)
