@@ -251,10 +251,15 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
 
         settings = replace(settings, at_point=stability_steps(hb, (lam_max - lam_min) / MIN_POINTS_IN_RANGE))
     margin = 0.002 * (lam_max - lam_min)
-    if start_y is None:
-        y0, _ = solve_from_rest(hb, lam_min - margin)
-    else:
-        y0, _ = solve_at(hb, start_y, lam_min - margin)
+    try:
+        if start_y is None:
+            y0, _ = solve_from_rest(hb, lam_min - margin)
+        else:
+            y0, _ = solve_at(hb, start_y, lam_min - margin)
+    except NewtonFailure as exc:
+        raise NewtonFailure(f"harmonic balance of {getattr(model, 'name', 'the model')} at "
+                            f"{amplitude_m * 1e3:g} mm: no periodic solution found at {hb.frequency_hz(lam_min - margin):.6g} "
+                            f"Hz, the start of the range (from rest, amplitude ramped): {exc}") from None
     curve = continue_curve(hb, y0, lam_min - margin, lam_min - 2 * margin, lam_max + margin, settings=settings)
     ys, lams = np.array(curve.y), np.array(curve.lam)
     fr = FrequencyResponse(model, amplitude_m, f_min_hz, f_max_hz)

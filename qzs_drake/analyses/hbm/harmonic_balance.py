@@ -28,6 +28,7 @@ from functools import cached_property
 import numpy as np
 
 from qzs_drake.analyses.hbm.fourier import FourierBasis
+from qzs_drake.errors import ComputationError
 
 
 def default_samples(n_harmonics: int) -> int:
@@ -221,8 +222,9 @@ class HarmonicBalance:
         return np.flatnonzero(k % self.subharmonic != 0)
 
 
-class NewtonFailure(RuntimeError):
-    """Newton did not converge (the caller decides: smaller step, fallback, error)."""
+class NewtonFailure(ComputationError):
+    """Newton did not converge (the caller decides: smaller step, fallback, error; escaping to a
+    command line it is a computation failure, exit 3)."""
 
 
 def newton(fun, z0, tol: float = 1e-10, max_iterations: int = 12, residual_tol: float | None = None,
