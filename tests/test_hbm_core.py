@@ -231,3 +231,17 @@ def test_one_third_subharmonic_branch_of_the_duffing_oscillator_is_found_and_sta
     last = slice(len(t_eval) - 65, len(t_eval) - 1)
     a1 = 2 * np.mean(sol.y[0][last] * np.exp(-1j * w / 3 * t_eval[last]))
     assert abs(abs(a1) - math.hypot(c[1], c[2])) < 1e-6 * math.hypot(c[1], c[2])
+
+
+def test_the_crossing_multiplier_names_the_bifurcation():
+    """Seydel, Ch. 7: +1 fold (or branch point), -1 period doubling, a complex pair Neimark-Sacker,
+    at exp(+-2 pi i / 3) a period tripling."""
+    from qzs_drake.analyses.hbm.bifurcations import classify
+
+    inside = np.array([0.3 + 0.0j, 0.2 + 0.0j])
+    assert classify(inside, np.array([1.02 + 0j, 0.2 + 0j])) == "fold"
+    assert classify(np.array([-1.02 + 0j, 0.2 + 0j]), inside) == "period_doubling"
+    z = 1.01 * np.exp(1j * 1.0)
+    assert classify(inside, np.array([z, np.conj(z)])) == "neimark_sacker"
+    z = 1.01 * np.exp(2j * np.pi / 3)
+    assert classify(inside, np.array([z, np.conj(z)])) == "period_tripling"

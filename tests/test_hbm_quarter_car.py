@@ -36,3 +36,19 @@ def test_dmax_5mm_road_driven_matches_the_stepped_sine():
     for r, t in zip(rows, td):
         for k in ("first_harmonic", "rms"):
             assert abs(r["transmissibility_db"][k] - t["transmissibility_db"][k]) < DB, (r["frequency_hz"], k)
+
+
+def test_tyre_lift_off_is_flagged_and_matches_the_plant_with_its_hard_contact():
+    """Road-driven dmax at 30 mm and 9 Hz: the tyre is off the road for about 60 % of the period.
+    The row says so, its H check converges, and it equals Drake's stepped sine (the plant's hard
+    max(0, .) contact, long settle, 128 samples per period) within 0.01 dB."""
+    from qzs_drake.analyses.stepped_sine import SweepSettings
+
+    params = load_quarter_car_parameters("dmax")
+    (row,) = hbm_sweep_rows(params, [9.0], 30e-3, "up", excitation="road", time_domain_fallback=False)
+    assert any("lifts off" in w for w in row["warnings"]) and row["converged_in_h"]
+    (td,) = stepped_sine_sweep(quarter_car_rig(params, excitation="road"), [9.0], 30e-3, "up",
+                               SweepSettings(settle_periods=20, record_periods=8, samples_per_period=128,
+                                             max_periods=400), analyse_components=False).as_dicts()
+    for k in ("first_harmonic", "peak_to_peak", "rms"):
+        assert abs(row["transmissibility_db"][k] - td["transmissibility_db"][k]) < 0.01, k
