@@ -14,7 +14,7 @@ alias-free when N >= (p + 1) H + 1 (Krack & Gross, Sec. 3.3).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -59,13 +59,9 @@ class FourierBasis:
 
     def uniform_synthesis(self, n_points: int, half_steps: bool = False) -> np.ndarray:
         """E at tau_j = 2 pi j / n_points, j = 0..n_points - 1 (``half_steps``: j = 0..n_points,
-        the closed grid), cached: the Floquet and peak-to-peak grids are the same for every call."""
-        key = (int(n_points), bool(half_steps))
-        cache = self.__dict__.setdefault("_uniform", {})
-        if key not in cache:
-            j = np.arange(n_points + 1 if half_steps else n_points)
-            cache[key] = self.synthesis(2.0 * np.pi * j / n_points)
-        return cache[key]
+        the closed grid); cached for the process (read-only): the Floquet and peak-to-peak grids are
+        the same for every problem with this H."""
+        return _uniform_synthesis(self.n_harmonics, int(n_points), bool(half_steps))
 
     @cached_property
     def E_plus(self) -> np.ndarray:
@@ -96,6 +92,20 @@ class FourierBasis:
         """Peak amplitude of harmonics 0..H (harmonic 0: |a_0|) of coefficients ``c`` (..., 2H+1)."""
         c = np.asarray(c)
         return np.concatenate([np.abs(c[..., :1]), np.hypot(c[..., 1::2], c[..., 2::2])], axis=-1)
+
+
+@lru_cache(maxsize=64)
+def basis(n_harmonics: int, n_samples: int) -> FourierBasis:
+    """A shared FourierBasis (its matrices are computed once per process and never changed)."""
+    return FourierBasis(int(n_harmonics), int(n_samples))
+
+
+@lru_cache(maxsize=64)
+def _uniform_synthesis(n_harmonics: int, n_points: int, closed: bool) -> np.ndarray:
+    j = np.arange(n_points + 1 if closed else n_points)
+    E = FourierBasis(n_harmonics, max(2 * n_harmonics + 1, 3)).synthesis(2.0 * np.pi * j / n_points)
+    E.flags.writeable = False
+    return E
 
 
 def embed(c: np.ndarray, factor: int, n_harmonics: int) -> np.ndarray:

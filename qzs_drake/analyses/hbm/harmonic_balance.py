@@ -27,7 +27,7 @@ from functools import cached_property
 
 import numpy as np
 
-from qzs_drake.analyses.hbm.fourier import FourierBasis
+from qzs_drake.analyses.hbm.fourier import basis as shared_basis
 from qzs_drake.errors import ComputationError
 
 
@@ -60,7 +60,7 @@ class HarmonicBalance:
             raise ValueError(f"subharmonic: 1, 2 or 3, got {self.subharmonic!r}")
         if self.n_samples is None:
             self.n_samples = default_samples(self.n_harmonics)
-        self.basis = FourierBasis(self.n_harmonics, self.n_samples)
+        self.basis = shared_basis(self.n_harmonics, self.n_samples)
         self.n = int(self.model.n_dof)
         M = np.asarray(self.model.mass_matrix, dtype=float)
         self.M = M
