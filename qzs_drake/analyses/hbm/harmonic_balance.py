@@ -242,9 +242,9 @@ def newton(fun, z0, tol: float = 1e-10, max_iterations: int = 12, residual_tol: 
     for it in range(1, max_iterations + 1):
         g, Jg = fun(z)
         newton.last_jacobian = Jg
-        if not np.all(np.isfinite(g)):
+        gmax = np.abs(g).max()
+        if not np.isfinite(gmax):
             raise NewtonFailure(f"non-finite residual at iteration {it}")
-        gmax = np.max(np.abs(g))
         if gmax <= rtol and it > 1:
             return z, it - 1
         try:
@@ -252,7 +252,7 @@ def newton(fun, z0, tol: float = 1e-10, max_iterations: int = 12, residual_tol: 
         except np.linalg.LinAlgError:
             raise NewtonFailure(f"singular Jacobian at iteration {it}") from None
         z += dz
-        step = np.max(np.abs(dz)) / max(1.0, np.max(np.abs(z)))
+        step = np.abs(dz).max() / max(1.0, np.abs(z).max())
         if (step <= tol and gmax <= 1e3 * tol) or (quadratic_step is not None and step <= quadratic_step):
             return z, it
     raise NewtonFailure(f"no convergence in {max_iterations} iterations (last step {np.max(np.abs(dz)):.3g})")
