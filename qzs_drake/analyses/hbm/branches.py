@@ -153,12 +153,15 @@ def _branch_bifurcations(br: Branch, tolerance_hz) -> list:
 def _sub_stop(hb_sub, start_norm):
     """Stop a sub-harmonic branch once its sub-harmonic content has passed through a minimum well
     below its peak (it has rejoined the parent branch)."""
+    norms = []
 
     def stop(curve):
-        norms = [subharmonic_norm(hb_sub, y) for y in curve.y[-3:]]
-        peak = max(subharmonic_norm(hb_sub, y) for y in curve.y)
-        if len(curve.y) >= 4 and peak > 4.0 * start_norm and norms[1] < 0.25 * peak \
-                and norms[1] <= norms[0] and norms[1] <= norms[2]:
+        while len(norms) < len(curve.y):
+            norms.append(subharmonic_norm(hb_sub, curve.y[len(norms)]))
+        peak = max(norms)
+        last = norms[-3:]
+        if len(norms) >= 4 and peak > 4.0 * start_norm and last[1] < 0.25 * peak \
+                and last[1] <= last[0] and last[1] <= last[2]:
             return "sub-harmonic content vanished (rejoined the parent branch)"
         return ""
 

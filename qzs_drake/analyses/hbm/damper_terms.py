@@ -76,7 +76,7 @@ def _sigma(Ddot, vs):
 
 def _viscous_partials(p, kin):
     (c,) = p
-    return {"Ddot": c + 0.0 * kin["Ddot"]}
+    return {"Ddot": np.full(np.shape(kin["Ddot"]), c)}
 
 
 def _coulomb_partials(p, kin):

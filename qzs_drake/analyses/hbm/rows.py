@@ -265,7 +265,7 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
                       largest_multiplier_complex=None, n_harmonics=None, h_change_db=None, converged_in_h=None)
             row = td
         else:
-            q, qd, _, _ = br.hb.orbit(y, lam, np.zeros(1))
+            q, qd, _, _ = br.hb.orbit(y, lam, np.zeros(1), br.hb.basis.uniform_synthesis(1))
             state = np.concatenate([q[0], qd[0]])
         rows.append(row)
     return rows
