@@ -345,8 +345,8 @@ def add_subharmonic_branch(fr: FrequencyResponse, nu: int, frequency_hz: float, 
     from dataclasses import replace
 
     s = replace(settings or ContinuationSettings(), at_point=stability_steps(hb, None), max_points=MAX_SUB_POINTS)
-    stop = _sub_stop(hb, 0.0)
-    halves = [continue_curve(hb, y0, lam, lam_min, lam_max, d, settings=s, stop=stop) for d in (-1.0, 1.0)]
+    halves = [continue_curve(hb, y0, lam, lam_min, lam_max, d, settings=s, stop=_sub_stop(hb, 0.0))
+              for d in (-1.0, 1.0)]
     down, up = halves
     ys = np.array(down.y[::-1] + up.y[1:])
     lams = np.array(down.lam[::-1] + up.lam[1:])
