@@ -8,13 +8,13 @@ Cases (issue 9): the 12-frequency sweep 4:26:2 Hz, up, base 0.5 mm pk-pk, c 0.2 
   ``stepped_sine_sweep``; its module constant MASS_KG is set per case;
 * HBM: ``hbm_sweep_rows`` (continuation over the range, Floquet stability, period-2 branch
   switching, one row per frequency with its own convergence check in H), the best of
-  ``--repeat`` runs (CPU time, ``time.process_time``; the first run includes numpy's warm-up).
+  ``--repeat`` runs (default 7; CPU time, ``time.process_time``; the first run includes numpy's warm-up).
 
 Checks: the same answers within 0.05 dB (all three transmissibilities, every frequency) and the
 same frequencies answered as period-2.  Floor 20x, aim 50x.  CPU times on a shared machine
 are noisy: re-run with ``nice -n 0`` on an idle machine.
 
-    python benchmarks/hbm_seed000.py [--repeat 3] [--json]
+    python benchmarks/hbm_seed000.py [--repeat 7] [--json]
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ def run_case(mass_kg, repeat, scipy_mod):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args(argv)
     mod = _scipy_module()
