@@ -54,8 +54,9 @@ class Bifurcation:
     bracket_hz: float  # width of the final bracket
 
     def as_dict(self) -> dict:
+        finite = bool(np.isfinite(abs(self.multiplier)))
         return {"kind": self.kind, "frequency_hz": self.frequency_hz, "branch_id": self.branch_id,
-                "critical_multiplier": [self.multiplier.real, self.multiplier.imag],
+                "critical_multiplier": [self.multiplier.real, self.multiplier.imag] if finite else None,
                 "located_within_hz": self.bracket_hz}
 
 

@@ -87,12 +87,17 @@ def monodromy(hb, y, lam, steps: int = DEFAULT_STEPS) -> np.ndarray:
 
 def floquet(hb, y, lam, steps: int = DEFAULT_STEPS) -> FloquetResult:
     """Floquet multipliers of the HB orbit (y, lambda) over its base period."""
-    Phi = monodromy(hb, y, lam, steps)
-    if Phi.shape == (2, 2):  # closed form (numpy's eigvals costs ~100 us of overhead for a 2 x 2)
-        half_tr = 0.5 * (Phi[0, 0] + Phi[1, 1])
-        root = np.sqrt(complex(half_tr * half_tr - (Phi[0, 0] * Phi[1, 1] - Phi[0, 1] * Phi[1, 0])))
-        mu = np.array([half_tr + root, half_tr - root])
-    else:
+    with np.errstate(over="ignore", invalid="ignore"):
+        Phi = monodromy(hb, y, lam, steps)
+        mu = None
+        if Phi.shape == (2, 2):  # closed form (numpy's eigvals costs ~100 us of overhead for a 2 x 2)
+            half_tr = 0.5 * (Phi[0, 0] + Phi[1, 1])
+            root = np.sqrt(complex(half_tr * half_tr - (Phi[0, 0] * Phi[1, 1] - Phi[0, 1] * Phi[1, 0])))
+            mu = np.array([half_tr + root, half_tr - root])
+    if not np.all(np.isfinite(Phi)):
+        # so unstable that the monodromy overflows: report the multipliers as infinite (unstable)
+        mu = np.full(Phi.shape[0], np.inf + 0j)
+    elif mu is None or not np.all(np.isfinite(mu)):
         mu = np.linalg.eigvals(Phi)
     order = np.argsort(-np.abs(mu), kind="stable")
     return FloquetResult(mu[order], Phi)

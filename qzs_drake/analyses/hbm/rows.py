@@ -143,6 +143,9 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
     comps = components(use, tr["output_coefficients"], f, settings.component_threshold)
     periodic = use.subharmonic == 1 or all(c["kind"] == "harmonic" for c in comps)
     mu = fl.largest
+    if not np.isfinite(abs(mu)):
+        warnings.append("the Floquet multipliers overflow (an extremely unstable orbit)")
+    finite = bool(np.isfinite(abs(mu)))
     return {
         "frequency_hz": f,
         "direction": direction,
@@ -162,8 +165,8 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
         "stability": "stable" if stable else "unstable",
         "branch_id": branch_id,
         "branch_kind": f"period-{use.subharmonic}",
-        "largest_multiplier": fl.largest_modulus,
-        "largest_multiplier_complex": [mu.real, mu.imag],
+        "largest_multiplier": fl.largest_modulus if finite else None,
+        "largest_multiplier_complex": [mu.real, mu.imag] if finite else None,
         "n_harmonics": use.n_harmonics,
         "h_change_db": change if math.isfinite(change) else None,
         "converged_in_h": bool(converged),
@@ -281,5 +284,6 @@ def branch_curves(fr, settings: RowSettings = RowSettings()) -> list:
         out.append({"branch_id": br.id, "kind": br.kind, "parent": br.parent, "stopped": br.stopped,
                     "frequency_hz": br.frequency_hz.tolist(),
                     "transmissibility_db": {k: [float(v[k]) for v in t] for k in ("first_harmonic", "peak_to_peak", "rms")},
-                    "stable": [bool(s) for s in br.stable], "largest_multiplier": br.largest_modulus.tolist()})
+                    "stable": [bool(s) for s in br.stable],
+                    "largest_multiplier": [float(m) if np.isfinite(m) else None for m in br.largest_modulus]})
     return out
