@@ -82,8 +82,3 @@ class HarmonicModel(Protocol):
     def check_orbit(self, q, qdot, xb, vb) -> OrbitCheck:
         """Warnings about the sampled orbit (valid range of the model, node snaps)."""
 
-
-def scalar_partials(n_samples: int):
-    """Zero-filled ForceSamples arrays for a 1-DOF model (helper for the model classes)."""
-    z = np.zeros((n_samples, 1))
-    return ForceSamples(z.copy(), np.zeros((n_samples, 1, 1)), np.zeros((n_samples, 1, 1)), z.copy(), z.copy())
