@@ -245,3 +245,25 @@ def test_the_crossing_multiplier_names_the_bifurcation():
     assert classify(inside, np.array([z, np.conj(z)])) == "neimark_sacker"
     z = 1.01 * np.exp(2j * np.pi / 3)
     assert classify(inside, np.array([z, np.conj(z)])) == "period_tripling"
+
+
+def test_up_and_down_sweeps_follow_the_stable_branch_and_jump_at_the_folds():
+    """Hardening Duffing: between its two folds three periodic solutions coexist (two stable).  The up
+    sweep stays on the resonant (large) branch up to the upper fold and drops after it; the down sweep
+    stays on the small branch down to the lower fold and jumps up after it; outside the folds both
+    sweeps give the one solution there is."""
+    from qzs_drake.analyses.hbm.rows import sweep_rows
+
+    model = DuffingModel(**DUFFING)
+    fr = frequency_response(model, 1.0, 0.5 / TWO_PI, 2.0 / TWO_PI, n_harmonics=5, switch_branches=False)
+    f_up, f_down = sorted(b.frequency_hz for b in fr.bifurcations if b.kind == "fold")
+    freqs = np.linspace(f_up - 0.02, f_down + 0.02, 25)
+    up = sweep_rows(fr, freqs, "up")
+    down = sweep_rows(fr, freqs, "down")[::-1]
+    for f, u, d in zip(freqs, up, down):
+        a_up, a_down = u["output_first_harmonic"], d["output_first_harmonic"]
+        assert u["stability"] == d["stability"] == "stable"
+        if f_up < f < f_down:
+            assert a_up > 1.5 * a_down, f  # hysteresis: the two stable branches
+        else:
+            assert abs(a_up - a_down) < 1e-9 * a_up, f

@@ -46,6 +46,7 @@ class Branch:
     born_at: Bifurcation | None = None
     stopped: str = ""
     tangent_lam: np.ndarray | None = None  # lambda component of the unit tangent per point
+    critical: set = field(default_factory=set)  # indices of the located bifurcation points inserted
 
     @property
     def kind(self) -> str:
@@ -61,10 +62,13 @@ class Branch:
 
     @property
     def stable(self) -> np.ndarray:
-        """Stable (every multiplier inside the unit circle) per point; a switched branch's first point
-        (the bifurcation itself, a multiplier on the circle) takes its neighbour's value, and so does
-        its last when it rejoins the parent."""
+        """Stable (every multiplier inside the unit circle) per point.  Points on the circle count as
+        stable: the located bifurcation points (``critical``), so that a stable segment reaches exactly
+        to its bifurcation; a switched branch's first point takes its neighbour's value, and so does its
+        last when it rejoins the parent."""
         s = np.array([n_unstable(m) == 0 for m in self.multipliers])
+        for k in self.critical:  # a bifurcation point ends the stable segment next to it
+            s[k] = True
         if self.born_at is not None and s.size > 1:
             s[0] = s[1]
             if self.stopped.startswith("sub-harmonic"):
@@ -148,6 +152,21 @@ def _branch_bifurcations(br: Branch, tolerance_hz) -> list:
             continue
         found.append((k, bif))
     return found
+
+
+def _insert_bifurcations(br: Branch, found) -> None:
+    """Insert each located bifurcation (``found``: [(k, Bifurcation)] between points k and k + 1) into
+    the branch's points, marked critical."""
+    for k, bif in sorted(found, key=lambda kb: kb[0], reverse=True):
+        at = k + 1
+        mu = floquet(br.hb, bif.y, bif.lam).multipliers
+        br.y = np.insert(br.y, at, bif.y, axis=0)
+        br.lam = np.insert(br.lam, at, bif.lam)
+        br.multipliers = list(br.multipliers[:at]) + [mu] + list(br.multipliers[at:])
+        if br.tangent_lam is not None:
+            t = 0.0 if bif.kind == "fold" else 0.5 * (br.tangent_lam[k] + br.tangent_lam[k + 1])
+            br.tangent_lam = np.insert(br.tangent_lam, at, t)
+        br.critical = {i + 1 if i >= at else i for i in br.critical} | {at}
 
 
 def _sub_stop(hb_sub, start_norm):
@@ -284,7 +303,9 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
     queue = list(fr.branches)
     while queue:
         br = queue.pop(0)
-        located = [bif for _, bif in _branch_bifurcations(br, tolerance_hz)]
+        found = _branch_bifurcations(br, tolerance_hz)
+        located = [bif for _, bif in found]
+        _insert_bifurcations(br, found)
         for bif in located:
             fr.bifurcations.append(bif)
             if not switch_branches or bif.kind not in ("period_doubling", "period_tripling"):
@@ -354,5 +375,7 @@ def add_subharmonic_branch(fr: FrequencyResponse, nu: int, frequency_hz: float, 
     tl = np.array([-t[-1] for t in down.tangent[::-1]] + [t[-1] for t in up.tangent[1:]])
     br = Branch(len(fr.branches), hb, ys, lams, mus, stopped=f"{down.stopped}; {up.stopped}", tangent_lam=tl)
     fr.branches.append(br)
-    fr.bifurcations.extend(b for _, b in _branch_bifurcations(br, tolerance_hz))
+    found = _branch_bifurcations(br, tolerance_hz)
+    _insert_bifurcations(br, found)
+    fr.bifurcations.extend(b for _, b in found)
     return br
