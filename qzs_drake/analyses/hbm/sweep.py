@@ -1,0 +1,101 @@
+"""Drop-in for the stepped sine: sweep rows by harmonic balance, in the same schema.
+
+    rows = hbm_sweep_rows(params, freqs_hz, amplitude_m, direction="up")
+
+``params``: any parameter set :func:`~qzs_drake.analyses.hbm.models.hb_model` knows (disk stack,
+quarter car, calibration ModelSpec) or an HB model itself.  The rows are
+``stepped_sine_sweep(...).as_dicts()``'s rows (same keys, same meaning; see
+:mod:`~qzs_drake.analyses.hbm.rows` for the extra keys), in the same order: up ascending, down
+descending, "both" up then down.  The branches are computed once over the sweep's range
+(a margin of 2 % each side).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from qzs_drake.analyses.hbm.branches import frequency_response
+from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows
+from qzs_drake.analyses.stepped_sine import check_frequencies
+
+
+def as_model(params, **options):
+    from qzs_drake.analyses.hbm.models import MODEL_BUILDERS, hb_model
+
+    return hb_model(params, **options) if type(params).__name__ in MODEL_BUILDERS else params
+
+
+def hbm_frequency_response(params, freqs_hz, amplitude_m, n_harmonics: int = 9, **options):
+    """The :class:`~qzs_drake.analyses.hbm.branches.FrequencyResponse` over the range of ``freqs_hz``."""
+    freqs = check_frequencies(freqs_hz)
+    if not (isinstance(amplitude_m, (int, float)) and math.isfinite(amplitude_m) and amplitude_m > 0):
+        raise ValueError(f"amplitude_m: must be a finite number > 0 (m, 0-pk), got {amplitude_m!r}")
+    lo, hi = min(freqs), max(freqs)
+    if hi <= lo:
+        hi = lo * 1.05
+    return frequency_response(as_model(params, **options), float(amplitude_m), lo / 1.02, hi * 1.02, n_harmonics)
+
+
+def stepped_sine_fallback(params, model, amplitude_m):
+    """A time-domain answer for one frequency: the Drake stepped sine (the rig ``compare``/``sweep``
+    use) at that frequency, started from the sweep's current state (or the static equilibrium);
+    returns its row and the plant's final state."""
+    from qzs_drake.analyses.hbm.crosscheck import drake_rig, drake_sweep_settings
+    from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
+
+    rig = drake_rig(params, model)
+    settings = drake_sweep_settings(model)
+    rest = rig.initialize_context
+
+    def answer(frequency_hz, direction, start_state=None):
+        plant = rig.parts.plant
+
+        def start(context):
+            rest(context)  # the operating point (and the stack's branch memory)
+            if start_state is not None:
+                plant.GetMyMutableContextFromRoot(context).SetContinuousState(np.asarray(start_state, float))
+
+        rig.initialize_context = start
+        result = stepped_sine_sweep(rig, [frequency_hz], amplitude_m, "up", settings)
+        row = result.as_dicts()[0]
+        row["direction"] = direction
+        end = plant.GetMyContextFromRoot(rig.context).get_continuous_state_vector().CopyToVector()
+        return row, end
+
+    return answer
+
+
+def hbm_sweep_rows(params, freqs_hz, amplitude_m, direction: str = "up", n_harmonics: int = 9,
+                   settings: RowSettings = RowSettings(), time_domain_fallback: bool = True, **options) -> list:
+    """Rows of an up / down / both sweep by harmonic balance (see the module docstring).  Rows HB
+    cannot answer (node snaps, no stable periodic orbit) come from the Drake stepped sine at that
+    frequency when ``time_domain_fallback`` and ``params`` is a parameter set (not a bare model)."""
+    model = as_model(params, **options)
+    fr = hbm_frequency_response(model, freqs_hz, amplitude_m, n_harmonics)
+    fallback = stepped_sine_fallback(params, model, amplitude_m) if time_domain_fallback and model is not params \
+        else None
+    return sweep_rows(fr, check_frequencies(freqs_hz), direction, settings, fallback)
+
+
+def hbm_transmissibility_curves(params, amplitude_mm: float, frequencies_hz, direction: str = "both", *,
+                                excitation: str = "hub", signal: str = "displacement", n_harmonics: int = 9) -> list:
+    """The quarter car's ``transmissibility_curves`` (``qzs_drake.analyses.quarter_car_rig``) by harmonic
+    balance: one ``TransmissibilityCurve`` per direction, RMS and first-harmonic ratios, ``periodic``
+    as the stepped sine means it -- the drop-in for ``compare --method hbm``."""
+    from qzs_drake.analyses.quarter_car_rig import TransmissibilityCurve
+
+    rows = hbm_sweep_rows(params, frequencies_hz, amplitude_mm * 1e-3, direction, n_harmonics,
+                          excitation=excitation, signal=signal)
+    curves = []
+    for way in ("up", "down"):
+        rs = sorted((r for r in rows if r["direction"] == way), key=lambda r: r["frequency_hz"])
+        if not rs:
+            continue
+        curves.append(TransmissibilityCurve(
+            params.name, float(amplitude_mm), way, np.array([r["frequency_hz"] for r in rs]),
+            np.array([10.0 ** (r["transmissibility_db"]["rms"] / 20.0) for r in rs]),
+            np.array([10.0 ** (r["transmissibility_db"]["first_harmonic"] / 20.0) for r in rs]),
+            np.array([r["periodic_at_forcing_period"] for r in rs])))
+    return curves
