@@ -1,0 +1,90 @@
+"""One design, evaluated: the same function in every execution mode (serial, process pool,
+Dask).  It never raises: a design the parameter parser refuses is ``invalid``, one whose
+computation fails is ``failed``; both carry the error, and the study goes on.
+
+A task is plain data (JSON-able): the design's parameter-file JSON with the design's values
+set, its schema, and the output groups' options; its ``key`` is the SHA-256 of exactly
+that (text fields removed) plus ``CACHE_VERSION``, so the cache is keyed by the inputs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+import traceback
+from dataclasses import dataclass
+
+from qzs_drake.errors import InputError
+
+CACHE_VERSION = "qzs-study-result/1"
+STATUSES = ("ok", "invalid", "failed")
+
+
+@dataclass(frozen=True)
+class DesignTask:
+    index: int
+    key: str
+    schema: str
+    where: str  # names the design in error messages
+    parameters: dict  # the parameter file's JSON with the design's values
+    outputs: dict  # group -> options
+
+    def as_dict(self):
+        return dict(self.__dict__)
+
+
+def _strip_text(obj, text_keys):
+    if isinstance(obj, dict):
+        return {k: _strip_text(v, text_keys) for k, v in obj.items() if k not in text_keys}
+    if isinstance(obj, list):
+        return [_strip_text(v, text_keys) for v in obj]
+    return obj
+
+
+def design_key(schema: str, parameters: dict, outputs: dict, text_keys=()) -> str:
+    """SHA-256 (hex) of the inputs that decide a design's result."""
+    blob = json.dumps({"version": CACHE_VERSION, "schema": schema,
+                       "parameters": _strip_text(parameters, set(text_keys)), "outputs": outputs},
+                      sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _clean(value, name):
+    """JSON-safe output value; a non-finite float is an error (nothing escapes as NaN)."""
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, int):
+        return int(value)
+    v = float(value)
+    if not math.isfinite(v):
+        raise FloatingPointError(f"output {name} is {v!r}")
+    return v
+
+
+def evaluate_design(task) -> dict:
+    """Evaluate ``task`` (a DesignTask or its dict); returns the result record (JSON-able)."""
+    from qzs_drake.analyses.study.models import model_kind
+
+    t = task if isinstance(task, DesignTask) else DesignTask(**task)
+    t0 = time.perf_counter()
+    record = {"index": t.index, "key": t.key, "status": "ok", "error": None, "outputs": {}}
+    try:
+        kind = model_kind(t.schema)
+        params = kind.parse(t.parameters, t.where)
+    except InputError as exc:
+        record.update(status="invalid", error=f"{type(exc).__name__}: {exc}")
+    else:
+        group = None
+        try:
+            for group, options in t.outputs.items():
+                values = kind.groups[group].evaluate(params, options)
+                for name, v in values.items():
+                    record["outputs"][f"{group}.{name}"] = _clean(v, f"{group}.{name}")
+        except Exception as exc:  # noqa: BLE001 - a failed design is recorded, not fatal
+            tb = traceback.extract_tb(exc.__traceback__)
+            at = f" (at {tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno})" if tb else ""
+            record.update(status="failed", error=f"{group}: {type(exc).__name__}: {exc}{at}")
+    record["time_s"] = time.perf_counter() - t0
+    return record

@@ -1,0 +1,157 @@
+"""Frequency-response outputs of a design, from a pluggable backend.
+
+A backend is ``backend(model: str, params, options) -> (frequency_hz, transmissibility_db)``
+(ascending frequencies; ``model`` is ``"disk stack"`` or ``"quarter car"``; ``options`` as
+parsed below).  ``FREQUENCY_RESPONSE_BACKENDS`` is the registry: ``"stepped_sine"`` (the
+time-domain stepped sine of ``qzs_drake.analyses.stepped_sine``) is built in; a harmonic
+balance backend is added with ``register_frequency_response_backend("harmonic_balance", fn)``.
+``"auto"`` (the default) takes ``harmonic_balance`` when registered, else ``stepped_sine``.
+
+Summary of the curve (``summarise``):
+
+* peak transmissibility (dB) and its frequency (the grid maximum, refined by a parabola
+  through it and its neighbours in (log f, dB));
+* isolation start frequency: where the curve first falls through 0 dB (T = 1) above the
+  peak, linear in (log f, dB) between grid points (for a linear 1-DOF isolator
+  f_n sqrt(2), Den Hartog, Mechanical Vibrations, Sec. 2.7); None when it stays above 0 dB;
+* T (dB) at each requested frequency (those are added to the sweep grid).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from qzs_drake.analyses.study.jsonpos import join_path
+
+FREQUENCY_RESPONSE_BACKENDS: dict = {}
+MEASURES = ("first_harmonic", "peak_to_peak", "rms")
+DIRECTIONS = ("up", "down", "both")
+
+
+def register_frequency_response_backend(name: str, backend) -> None:
+    FREQUENCY_RESPONSE_BACKENDS[name] = backend
+
+
+def backend_names():
+    return ("auto",) + tuple(FREQUENCY_RESPONSE_BACKENDS)
+
+
+def resolve_backend(name: str):
+    if name == "auto":
+        name = "harmonic_balance" if "harmonic_balance" in FREQUENCY_RESPONSE_BACKENDS else "stepped_sine"
+    return name, FREQUENCY_RESPONSE_BACKENDS[name]
+
+
+def frequency_label(f_hz: float) -> str:
+    """20 -> '20hz', 7.5 -> '7p5hz' (a column-name-safe frequency)."""
+    return f"{f_hz:g}".replace(".", "p") + "hz"
+
+
+def parse_options(obj, where, path, *, amplitude_key, measures, model):
+    """Checked options; ``amplitude_key`` names the amplitude key of this model, ``measures``
+    the transmissibility measures it offers (the first is the default).  ``auto`` is resolved
+    here, so the backend that runs is part of each design's hash."""
+    where.keys(obj, path, required=("frequencies_hz", amplitude_key),
+               optional=("backend", "direction", "t_at_hz", "measure"))
+    fr = obj["frequencies_hz"]
+    p = join_path(path, "frequencies_hz")
+    if isinstance(fr, dict):
+        where.keys(fr, p, required=("start", "stop", "num"), optional=("spacing",))
+        lo = where.number(fr, "start", p, low=0.0, low_inclusive=False)
+        hi = where.number(fr, "stop", p, low=lo, low_inclusive=False)
+        num = where.number(fr, "num", p, low=2, high=2000, integer=True)
+        spacing = where.choice(fr, "spacing", p, ("linear", "log"), default="linear")
+        freqs = (np.geomspace(lo, hi, num) if spacing == "log" else np.linspace(lo, hi, num)).tolist()
+    else:
+        freqs = where.numbers(obj, "frequencies_hz", path, low=0.0, low_inclusive=False, min_len=3)
+    t_at = where.numbers(obj, "t_at_hz", path, low=0.0, low_inclusive=False) if "t_at_hz" in obj else []
+    backend = resolve_backend(where.choice(obj, "backend", path, backend_names(), default="auto"))[0]
+    return {"backend": backend,
+            "frequencies_hz": sorted(set(float(f) for f in freqs) | set(t_at)),
+            "t_at_hz": sorted(set(t_at)),
+            amplitude_key: where.number(obj, amplitude_key, path, low=0.0, low_inclusive=False, high=1e3),
+            "direction": where.choice(obj, "direction", path, DIRECTIONS, default="up"),
+            "measure": where.choice(obj, "measure", path, measures, default=measures[0]),
+            "model": model}
+
+
+def columns(options) -> list:
+    return (["backend", "peak_transmissibility_db", "peak_frequency_hz", "isolation_start_frequency_hz"]
+            + [f"transmissibility_db_at_{frequency_label(f)}" for f in options["t_at_hz"]])
+
+
+def summarise(frequency_hz, transmissibility_db, t_at_hz) -> dict:
+    """Peak, its frequency, isolation start and T at ``t_at_hz`` of a curve (see the docstring)."""
+    f = np.asarray(frequency_hz, dtype=float)
+    t = np.asarray(transmissibility_db, dtype=float)
+    if not np.all(np.isfinite(t)):
+        bad = f[~np.isfinite(t)]
+        raise FloatingPointError(f"frequency response: non-finite transmissibility at {bad[:5].tolist()} Hz")
+    i = int(np.argmax(t))
+    peak_f, peak = float(f[i]), float(t[i])
+    if 0 < i < len(f) - 1:
+        x = np.log(f[i - 1:i + 2])
+        a, b, c = np.polyfit(x - x[1], t[i - 1:i + 2], 2)
+        if a < 0:
+            xv = -b / (2 * a)
+            if abs(xv) <= max(abs(x[0] - x[1]), abs(x[2] - x[1])):
+                peak_f, peak = float(math.exp(x[1] + xv)), float(c - b * b / (4 * a))
+    iso = None
+    for k in range(i, len(f) - 1):
+        if t[k] >= 0.0 > t[k + 1]:
+            w = t[k] / (t[k] - t[k + 1])
+            iso = float(math.exp(math.log(f[k]) + w * (math.log(f[k + 1]) - math.log(f[k]))))
+            break
+    out = {"peak_transmissibility_db": peak, "peak_frequency_hz": peak_f, "isolation_start_frequency_hz": iso}
+    for fq in t_at_hz:
+        j = int(np.argmin(np.abs(f - fq)))
+        out[f"transmissibility_db_at_{frequency_label(fq)}"] = float(t[j])
+    return out
+
+
+def evaluate(params, options) -> dict:
+    from qzs_drake.physics.disk_stack import NoEquilibriumError
+
+    name, backend = resolve_backend(options["backend"])
+    try:
+        freqs, tdb = backend(options["model"], params, options)
+    except NoEquilibriumError:  # the stack cannot carry the load: no operating point (statics says so)
+        return dict(dict.fromkeys(columns(options)), backend=name)
+    out = summarise(freqs, tdb, options["t_at_hz"])
+    out["backend"] = name
+    return out
+
+
+def _stepped_sine(model, params, options):
+    """The stepped sine: disk stack through ``disk_stack_rig``, quarter car through
+    ``quarter_car_rig.transmissibility_curves`` (hub-driven, seed 001).  With
+    ``direction: both`` the larger of the up and down values at each frequency."""
+    from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
+
+    freqs = options["frequencies_hz"]
+    if model == "disk stack":
+        from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
+
+        res = stepped_sine_sweep(disk_stack_rig(params), freqs, options["amplitude_mm_pk_pk"] * 0.5e-3,
+                                 direction=options["direction"], analyse_components=False)
+        key = {"first_harmonic": "first_harmonic_db", "peak_to_peak": "peak_to_peak_db", "rms": "rms_db"}
+        by_f = {}
+        for p in res.points:
+            v = getattr(p.transmissibility, key[options["measure"]])
+            by_f[p.frequency_hz] = max(v, by_f.get(p.frequency_hz, -math.inf))
+    else:
+        from qzs_drake.analyses.quarter_car_rig import transmissibility_curves
+
+        curves = transmissibility_curves(params, options["amplitude_mm_0_pk"], freqs, options["direction"])
+        by_f = {}
+        attr = "first_harmonic_ratio" if options["measure"] == "first_harmonic" else "ratio"
+        for c in curves:
+            for fq, r in zip(c.frequency_hz, getattr(c, attr)):
+                by_f[float(fq)] = max(20.0 * math.log10(r), by_f.get(float(fq), -math.inf))
+    fs = sorted(by_f)
+    return np.array(fs), np.array([by_f[f] for f in fs])
+
+
+register_frequency_response_backend("stepped_sine", _stepped_sine)

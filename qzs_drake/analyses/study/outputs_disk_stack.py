@@ -1,0 +1,121 @@
+"""Output groups of a disk-stack isolator design (schema qzs-disk-stack/1).
+
+statics (``qzs_drake.physics.disk_stack``), at the static load F = m g:
+
+* ``n_stable_equilibria``: stable equilibria under the dead load (0: the stack cannot carry it);
+* ``equilibrium_deflection_mm``, ``tangent_stiffness_n_per_mm``: of the lowest one,
+  k = 1 / sum(1/k_i) (seed 000 Fig. 6);
+* along the quasi-static loading path (displacement-controlled, 0 .. sum h0 + max h0):
+  ``min_stiffness_n_per_mm`` and ``qzs_load_n``, the force where the stiffness is least
+  (the load the stack is most nearly QZS at); the QZS band (stiffness below
+  ``qzs_threshold_n_per_mm``) that holds the load, else the one nearest it in force
+  (``qzs_band_*``; None when the stack is never that soft) and ``load_in_qzs_band``;
+* snap-through loads: where the path's stiffness turns from positive to negative the
+  force is at a local maximum; under a dead load the mass snaps through there
+  (``n_snap_through``, the first one ``snap_through_load_n``);
+* ``max_h_over_t``: the largest h0/t of the disks (zero stiffness at flat: sqrt 2 in DIN
+  form, 1.4164 in the seed's form).
+
+linear (``qzs_drake.analyses.linearization.linearize_disk_stack``, Drake ``Linearize``):
+f_n and zeta of the lowest mode, the undamped f_n and the tangent stiffness; empty when the
+stack cannot carry the load (``statics.n_stable_equilibria`` 0).
+
+frequency_response: see ``frequency_response.py`` (amplitude ``amplitude_mm_pk_pk`` of the
+base displacement, as the seed's experiments; first-harmonic transmissibility by default).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from qzs_drake.analyses.study import frequency_response as fr
+from qzs_drake.analyses.study.models import OutputGroup
+
+STATICS_COLUMNS = ("load_n", "n_stable_equilibria", "equilibrium_deflection_mm", "tangent_stiffness_n_per_mm",
+                   "min_stiffness_n_per_mm", "qzs_load_n", "qzs_band_force_min_n", "qzs_band_force_max_n",
+                   "qzs_band_deflection_min_mm", "qzs_band_deflection_max_mm", "load_in_qzs_band",
+                   "n_snap_through", "snap_through_load_n", "max_h_over_t")
+LINEAR_COLUMNS = ("natural_frequency_hz", "damping_ratio", "undamped_natural_frequency_hz",
+                  "tangent_stiffness_n_per_mm")
+
+
+def _parse_statics(obj, where, path):
+    where.keys(obj, path, optional=("qzs_threshold_n_per_mm", "n_points"))
+    return {"qzs_threshold_n_per_mm": where.number(obj, "qzs_threshold_n_per_mm", path, low=0.0,
+                                                   low_inclusive=False, default=2.0),
+            "n_points": where.number(obj, "n_points", path, low=51, high=20001, integer=True, default=801)}
+
+
+def statics(params, options) -> dict:
+    from qzs_drake.physics.disk_stack import NoEquilibriumError
+
+    stack = params.stack
+    load = params.mass_kg * params.gravity_m_s2
+    out = dict.fromkeys(STATICS_COLUMNS)
+    out["load_n"] = load
+    out["max_h_over_t"] = max(d.height_to_thickness for d in stack.disks)
+    try:
+        stable = stack.stable_equilibria_for_load(load)
+    except NoEquilibriumError:
+        stable = []
+    out["n_stable_equilibria"] = len(stable)
+    if stable:
+        out["equilibrium_deflection_mm"] = stable[0].total_deflection_m * 1e3
+        out["tangent_stiffness_n_per_mm"] = stable[0].stack_stiffness_n_per_m * 1e-3
+    d_max = sum(d.cone_height_m for d in stack.disks) + max(d.cone_height_m for d in stack.disks)
+    n = options["n_points"]
+    path = stack.track_path(np.linspace(0.0, d_max, n))
+    k = np.array([st.stack_stiffness_n_per_m for st in path])
+    f = np.array([st.force_n for st in path])
+    i = int(np.argmin(k))
+    out["min_stiffness_n_per_mm"] = float(k[i]) * 1e-3
+    out["qzs_load_n"] = float(f[i])
+    snaps = [float(f[j]) for j in range(1, n) if k[j - 1] > 0.0 >= k[j]]
+    out["n_snap_through"] = len(snaps)
+    out["snap_through_load_n"] = snaps[0] if snaps else None
+    bands = stack.qzs_band(options["qzs_threshold_n_per_mm"] * 1e3, max_deflection_m=d_max, n_points=n)
+    out["load_in_qzs_band"] = any(b["force_n"][0] <= load <= b["force_n"][1] for b in bands)
+    if bands:
+        def distance(b):
+            lo, hi = b["force_n"]
+            return 0.0 if lo <= load <= hi else min(abs(load - lo), abs(load - hi))
+
+        b = min(bands, key=distance)
+        out["qzs_band_force_min_n"], out["qzs_band_force_max_n"] = b["force_n"]
+        out["qzs_band_deflection_min_mm"], out["qzs_band_deflection_max_mm"] = (x * 1e3 for x in b["deflection_m"])
+    return out
+
+
+def linear(params, options) -> dict:
+    from qzs_drake.analyses.linearization import linearize_disk_stack
+    from qzs_drake.physics.disk_stack import NoEquilibriumError
+
+    try:
+        rep = linearize_disk_stack(params)
+    except NoEquilibriumError:  # the stack cannot carry the load: no linearisation (statics says so)
+        return dict.fromkeys(LINEAR_COLUMNS)
+    mode = rep.modes[0]
+    return {"natural_frequency_hz": mode["frequency_hz"], "damping_ratio": mode["damping_ratio"],
+            "undamped_natural_frequency_hz": rep.undamped_natural_frequency_hz,
+            "tangent_stiffness_n_per_mm": rep.tangent_stiffness_n_per_mm}
+
+
+def no_options(obj, where, path) -> dict:
+    """A group without options: only ``{}`` is accepted."""
+    where.keys(obj, path)
+    return {}
+
+
+def _parse_fr(obj, where, path):
+    return fr.parse_options(obj, where, path, amplitude_key="amplitude_mm_pk_pk", measures=fr.MEASURES,
+                            model="disk stack")
+
+
+GROUPS = {
+    "statics": OutputGroup("statics", _parse_statics, lambda o: list(STATICS_COLUMNS), statics,
+                           "equilibria, tangent stiffness, QZS band and snap-through at the static load"),
+    "linear": OutputGroup("linear", no_options,
+                          lambda o: list(LINEAR_COLUMNS), linear, "f_n and zeta (Drake Linearize)"),
+    "frequency_response": OutputGroup("frequency_response", _parse_fr, fr.columns, fr.evaluate,
+                                      "peak transmissibility, its frequency, isolation start, T at f"),
+}

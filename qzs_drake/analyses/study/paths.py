@@ -1,0 +1,140 @@
+"""Design variables as paths into a parameter file's JSON.
+
+A path is keys and list indices: ``mass_kg``, ``stack.springs[1].cone_height_mm``,
+``suspension.oblique_stiffness_n_per_mm`` (seed 001's K_h).  ``[*]`` stands for every
+element of a list (``expand`` lists the concrete paths).  Two derived keys exist:
+
+* ``<list>.count`` (e.g. ``stack.springs.count``): the number of elements; setting it
+  repeats the last element or drops from the end (a stack of 1, 2, 3 ... equal disks);
+* ``free_height_mm`` of a disk (an object with ``thickness_mm`` and ``cone_height_mm``):
+  l0 = h0 + t, DIN EN 16983's toleranced height; setting it sets
+  ``cone_height_mm = free_height_mm - thickness_mm`` with the thickness of the same design.
+
+``apply_values`` applies counts first, then plain keys, then free heights, so the order of
+the variables in a study file does not matter.  The parameter parser re-checks the result.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+
+from qzs_drake.errors import InputError
+
+_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+|\*)\]")
+COUNT_KEY = "count"
+FREE_HEIGHT_KEY = "free_height_mm"
+
+
+def parse_path(path: str) -> list:
+    """``"a.b[2].c"`` -> ``["a", "b", 2, "c"]``; ``[*]`` -> ``"*"``.  InputError if malformed."""
+    if not isinstance(path, str) or not path:
+        raise InputError(f"a design variable's path must be a non-empty string, got {path!r}")
+    tokens, pos = [], 0
+    while pos < len(path):
+        if tokens and path[pos] == ".":
+            pos += 1
+        m = _TOKEN.match(path, pos) if pos < len(path) else None
+        if not m or (m.group(1) and tokens and path[pos - 1] not in ".") or (m.group(2) and not tokens):
+            raise InputError(f"path {path!r}: cannot read it at character {pos + 1} "
+                             "(write keys and [index], e.g. stack.springs[1].cone_height_mm)")
+        tokens.append(m.group(1) if m.group(1) else ("*" if m.group(2) == "*" else int(m.group(2))))
+        pos = m.end()
+    return tokens
+
+
+def format_path(tokens) -> str:
+    out = ""
+    for t in tokens:
+        if isinstance(t, int) or t == "*":
+            out += f"[{t}]"
+        else:
+            out += ("." if out else "") + t
+    return out
+
+
+def expand(path: str, data: dict) -> list[str]:
+    """The concrete paths that ``path`` names in ``data`` (``[*]`` expanded); each must exist."""
+    tokens = parse_path(path)
+    out = []
+
+    def walk(node, i, done):
+        if i == len(tokens):
+            out.append(format_path(done))
+            return
+        t = tokens[i]
+        if t == "*":
+            if not isinstance(node, list) or not node:
+                raise InputError(f"path {path!r}: {format_path(done) or 'the top level'} is not a non-empty list")
+            for k in range(len(node)):
+                walk(node[k], i + 1, done + [k])
+            return
+        if i == len(tokens) - 1 and isinstance(t, str):
+            if t == COUNT_KEY and isinstance(node, list):
+                out.append(format_path(done + [t]))
+                return
+            if t == FREE_HEIGHT_KEY and isinstance(node, dict) and {"thickness_mm", "cone_height_mm"} <= set(node):
+                out.append(format_path(done + [t]))
+                return
+        walk(_child(node, t, path, done), i + 1, done + [t])
+
+    walk(data, 0, [])
+    return out
+
+
+def _child(node, t, path, done):
+    here = format_path(done) or "the top level"
+    if isinstance(t, int):
+        if not isinstance(node, list):
+            raise InputError(f"path {path!r}: {here} is not a list")
+        if not 0 <= t < len(node):
+            raise InputError(f"path {path!r}: index [{t}] is out of range ({here} has {len(node)} elements)")
+        return node[t]
+    if not isinstance(node, dict) or t not in node:
+        keys = sorted(node) if isinstance(node, dict) else []
+        raise InputError(f"path {path!r}: no key {t!r} in {here}" + (f" (keys: {keys})" if keys else ""))
+    return node[t]
+
+
+def get_value(data: dict, path: str):
+    """The value at a concrete ``path`` (derived keys included)."""
+    tokens = parse_path(path)
+    node = data
+    for i, t in enumerate(tokens):
+        last = i == len(tokens) - 1
+        if last and t == COUNT_KEY and isinstance(node, list):
+            return len(node)
+        if last and t == FREE_HEIGHT_KEY and isinstance(node, dict) and "cone_height_mm" in node:
+            return node["cone_height_mm"] + node["thickness_mm"]
+        node = _child(node, t, path, tokens[:i])
+    return node
+
+
+def _kind(path: str) -> int:
+    last = parse_path(path)[-1]
+    return 0 if last == COUNT_KEY else (2 if last == FREE_HEIGHT_KEY else 1)
+
+
+def apply_values(data: dict, values: dict) -> dict:
+    """A deep copy of ``data`` with ``{concrete path: value}`` set (counts, keys, free heights)."""
+    out = copy.deepcopy(data)
+    for path in sorted(values, key=_kind):
+        tokens = parse_path(path)
+        parent = out
+        for i, t in enumerate(tokens[:-1]):
+            parent = _child(parent, t, path, tokens[:i])
+        last, value = tokens[-1], values[path]
+        if last == COUNT_KEY and isinstance(parent, list):
+            n = int(value)
+            if n != value or n < 1:
+                raise InputError(f"{path}: a count must be a whole number >= 1, got {value!r}")
+            parent[:] = (parent + [copy.deepcopy(parent[-1]) for _ in range(max(0, n - len(parent)))])[:n]
+        elif last == FREE_HEIGHT_KEY and isinstance(parent, dict) and "thickness_mm" in parent:
+            parent["cone_height_mm"] = float(value) - float(parent["thickness_mm"])
+        else:
+            if isinstance(last, int):
+                _child(parent, last, path, tokens[:-1])
+            elif not isinstance(parent, dict) or last not in parent:
+                _child(parent, last, path, tokens[:-1])
+            parent[last] = value
+    return out

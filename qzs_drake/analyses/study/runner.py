@@ -1,0 +1,179 @@
+"""Run a study: designs -> tasks -> (cache | executor) -> table, CSV/Parquet, summary.
+
+The output folder is probed before anything is computed: it is created if missing; an
+existing one must be empty or hold this package's ``study-manifest.json`` (a study output
+folder, resumed); nothing in it is ever deleted.  Identical designs (same hash) are
+computed once.  Progress goes to ``progress(done, total, record)`` after every design,
+cached ones included (``record["cached"]``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from qzs_drake.errors import InputError
+from qzs_drake.analyses.study import paths as P
+from qzs_drake.analyses.study.cache import ResultCache
+from qzs_drake.analyses.study.evaluate import DesignTask, design_key, evaluate_design
+from qzs_drake.analyses.study.executors import SerialExecutor
+from qzs_drake.analyses.study.results import (build_table, output_statistics, sensitivity,
+                                              target_probabilities)
+from qzs_drake.analyses.study.spec import Study, load_study
+
+MANIFEST = "study-manifest.json"
+MANIFEST_SCHEMA = "qzs-study-output/1"
+
+
+@dataclass
+class StudyResult:
+    study: Study
+    table: object  # pandas.DataFrame
+    computed: int  # designs evaluated by this run
+    from_cache: int  # designs taken from the cache
+    wall_time_s: float
+    out_dir: Path | None
+    summary: dict = field(default_factory=dict)
+    files: list = field(default_factory=list)
+
+
+def prepare_out_dir(out_dir, study: Study) -> Path:
+    """Create or check ``out_dir`` (InputError naming it if it is not usable)."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a folder")
+    manifest = out / MANIFEST
+    if out.is_dir() and any(out.iterdir()) and not manifest.is_file():
+        raise InputError(f"--out {out}: the folder is not empty and is not a study output folder (no {MANIFEST}); "
+                         "choose a new or empty folder (nothing is deleted)")
+    if manifest.is_file():
+        try:
+            old = json.loads(manifest.read_text())
+        except (OSError, ValueError):
+            raise InputError(f"--out {out}: {MANIFEST} is unreadable; choose another folder") from None
+        if not isinstance(old, dict) or old.get("schema") != MANIFEST_SCHEMA:
+            raise InputError(f"--out {out}: {MANIFEST} is not a qzs_drake study manifest")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".write-probe-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
+    manifest.write_text(json.dumps({"schema": MANIFEST_SCHEMA, "study": study.name, "source": study.source,
+                                    "model": study.model_source}, indent=1))
+    return out
+
+
+def make_tasks(study: Study):
+    """(designs, keys, {key: task dict}, {key: record} of designs refused before evaluation)."""
+    designs = study.designs()
+    text_keys = study.model_kind.text_keys
+    keys, tasks, refused = [], {}, {}
+    for d in designs:
+        where = f"{study.source}: design {d.index} ({study.model_source} with " + \
+                ", ".join(f"{k} = {v:.6g}" for k, v in d.values.items()) + ")"
+        try:
+            params = P.apply_values(study.model_data, d.assignments)
+        except InputError as exc:
+            key = design_key(study.model_schema, {"refused": repr(sorted(d.assignments.items()))}, study.outputs)
+            refused[key] = {"index": d.index, "key": key, "status": "invalid", "outputs": {}, "time_s": 0.0,
+                            "error": f"InputError: {where}: {exc}"}
+            keys.append(key)
+            continue
+        key = design_key(study.model_schema, params, study.outputs, text_keys)
+        keys.append(key)
+        if key not in tasks:
+            tasks[key] = DesignTask(d.index, key, study.model_schema, where, params, study.outputs).as_dict()
+    return designs, keys, tasks, refused
+
+
+def run_study(study, out_dir=None, executor=None, progress=None, retry_failed: bool = False) -> StudyResult:
+    """Run ``study`` (a Study, a shipped name or a path).  ``out_dir``: results, cache and
+    manifest (None: no files, no cache); ``executor``: see ``executors.py`` (default: serial,
+    in this process); ``progress(done, total, record)``; ``retry_failed``: recompute designs
+    cached as failed.  KeyboardInterrupt propagates after the finished designs are cached."""
+    if not isinstance(study, Study):
+        study = load_study(study)
+    t0 = time.perf_counter()
+    out = prepare_out_dir(out_dir, study) if out_dir is not None else None
+    cache = ResultCache(out / "cache") if out is not None else None
+    designs, keys, tasks, records = make_tasks(study)
+    cached = set()
+    todo = []
+    for key, task in tasks.items():
+        rec = cache.get(key) if cache is not None else None
+        if rec is not None and not (retry_failed and rec["status"] == "failed"):
+            records[key] = rec
+            cached.add(key)
+        else:
+            todo.append(task)
+    total, done = len(tasks), 0
+    if progress is not None:
+        for key in cached:
+            done += 1
+            progress(done, total, dict(records[key], cached=True))
+    executor = executor or SerialExecutor()
+    computed = 0
+    results = executor.map_unordered(evaluate_design, todo)
+    try:
+        for task, rec in results:
+            records[task["key"]] = rec
+            if cache is not None:
+                cache.put(rec)
+            computed += 1
+            done += 1
+            if progress is not None:
+                progress(done, total, dict(rec, cached=False))
+    finally:
+        results.close()
+    table = build_table(study, designs, records, cached, keys)
+    summary = summarise(study, table, computed, len(cached), time.perf_counter() - t0)
+    result = StudyResult(study, table, computed, len(cached), time.perf_counter() - t0, out, summary)
+    if out is not None:
+        result.files = write_results(result)
+    return result
+
+
+def summarise(study, table, computed, from_cache, wall_time_s) -> dict:
+    counts = table["status"].value_counts().to_dict()
+    failures = table[table["status"] != "ok"][["design", "status", "error"]].head(20).to_dict("records")
+    return {"study": study.name, "source": study.source, "model": study.model_source, "sampling": study.method,
+            "n_designs": int(len(table)), "status_counts": {k: int(v) for k, v in counts.items()},
+            "computed_this_run": computed, "from_cache": from_cache, "wall_time_s": wall_time_s,
+            "variables": [{"column": v.column, "distribution": v.marginal.describe(), "nominal": v.nominal,
+                           "source": v.source} for v in study.variables],
+            "outputs": study.output_columns(), "targets": target_probabilities(study, table),
+            "statistics": output_statistics(study, table), "sobol_indices": sensitivity(study, table),
+            "first_failures": failures}
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write_results(result: StudyResult) -> list:
+    """results.csv, results.parquet (when pyarrow is installed) and summary.json."""
+    out = result.out_dir
+    files = [out / "results.csv"]
+    result.table.to_csv(files[0], index=False)
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        pass
+    else:
+        files.append(out / "results.parquet")
+        result.table.to_parquet(files[-1], index=False)
+    files.append(out / "summary.json")
+    files[-1].write_text(json.dumps(_jsonable(result.summary), indent=1))
+    return files

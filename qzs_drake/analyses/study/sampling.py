@@ -1,0 +1,136 @@
+"""Marginal distributions and samplers: a sampler makes points in the unit hypercube, each
+variable's marginal maps its coordinate to a value by the inverse CDF.
+
+Samplers (``SAMPLERS``, a registry):
+
+* ``grid``: the full Cartesian product of every variable's ``values`` (no unit points);
+* ``monte_carlo``: independent pseudo-random points (numpy ``default_rng(seed)``);
+* ``lhs``: Latin hypercube (``scipy.stats.qmc.LatinHypercube``, McKay, Beckman & Conover 1979);
+* ``sobol``: scrambled Sobol' points (``scipy.stats.qmc.Sobol``);
+* ``saltelli``: the Saltelli (2002) design for first-order and total Sobol' indices: two
+  independent N x d matrices A and B (the first and last d columns of one scrambled
+  Sobol' sequence in 2d dimensions) and, for each variable i, AB_i = A with column i from
+  B; N (d + 2) designs.  Every A and B row is a valid Monte Carlo sample of the inputs.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+from scipy.stats import qmc
+
+
+@dataclass(frozen=True)
+class Marginal:
+    """A variable's distribution: ``uniform`` (low, high), ``normal`` (mean, std, optional
+    truncation low/high), ``triangular`` (low, mode, high), or ``values`` (a grid)."""
+
+    kind: str
+    low: float | None = None
+    high: float | None = None
+    mean: float | None = None
+    std: float | None = None
+    mode: float | None = None
+    values: tuple = ()
+
+    def ppf(self, u: np.ndarray) -> np.ndarray:
+        """Inverse CDF at ``u`` in (0, 1)."""
+        u = np.asarray(u, dtype=float)
+        if self.kind == "uniform":
+            return self.low + u * (self.high - self.low)
+        if self.kind == "normal":
+            lo = -np.inf if self.low is None else (self.low - self.mean) / self.std
+            hi = np.inf if self.high is None else (self.high - self.mean) / self.std
+            return stats.truncnorm.ppf(u, lo, hi, loc=self.mean, scale=self.std)
+        if self.kind == "triangular":
+            c = (self.mode - self.low) / (self.high - self.low)
+            return stats.triang.ppf(u, c, loc=self.low, scale=self.high - self.low)
+        raise ValueError(f"marginal {self.kind!r} has no inverse CDF (a grid variable)")
+
+    def describe(self) -> str:
+        if self.kind == "uniform":
+            return f"uniform {self.low:g} .. {self.high:g}"
+        if self.kind == "normal":
+            cut = "" if self.low is None and self.high is None else f", truncated to {self.low:g} .. {self.high:g}"
+            return f"normal mean {self.mean:g}, std {self.std:g}{cut}"
+        if self.kind == "triangular":
+            return f"triangular {self.low:g} / {self.mode:g} / {self.high:g}"
+        return f"values {list(self.values)}"
+
+
+@dataclass(frozen=True)
+class SampledPoint:
+    """One design's variable values (by variable index) and its role in the design."""
+
+    values: tuple
+    block: str = ""  # saltelli: "A", "B" or "AB<i>"
+    row: int = -1  # saltelli: row j of the A/B matrices
+
+
+def _unit_points(method, n, d, seed):
+    if method == "monte_carlo":
+        return np.random.default_rng(seed).random((n, d))
+    if method == "lhs":
+        return qmc.LatinHypercube(d=d, seed=seed).random(n)
+    if method == "sobol":
+        with warnings.catch_warnings():  # n need not be a power of 2 (balance is then lost)
+            warnings.simplefilter("ignore", UserWarning)
+            return qmc.Sobol(d=d, scramble=True, seed=seed).random(n)
+    raise ValueError(method)
+
+
+def sample(method: str, marginals, n: int | None = None, seed: int = 0) -> list[SampledPoint]:
+    """The designs of ``method`` for ``marginals`` (a list of :class:`Marginal`)."""
+    d = len(marginals)
+    if method == "grid":
+        return [SampledPoint(tuple(combo)) for combo in itertools.product(*(m.values for m in marginals))]
+    if method == "saltelli":
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            base = qmc.Sobol(d=2 * d, scramble=True, seed=seed).random(n)
+        A, B = base[:, :d], base[:, d:]
+        blocks = [("A", A), ("B", B)]
+        for i in range(d):
+            ABi = A.copy()
+            ABi[:, i] = B[:, i]
+            blocks.append((f"AB{i}", ABi))
+        return [SampledPoint(values, name, j) for name, U in blocks
+                for j, values in enumerate(_to_values(U, marginals))]
+    return [SampledPoint(v) for v in _to_values(_unit_points(method, n, d, seed), marginals)]
+
+
+def _to_values(U, marginals):
+    cols = [m.ppf(np.clip(U[:, i], 1e-12, 1 - 1e-12)) for i, m in enumerate(marginals)]
+    return [tuple(float(c[j]) for c in cols) for j in range(U.shape[0])]
+
+
+SAMPLERS = ("grid", "monte_carlo", "lhs", "sobol", "saltelli")
+
+
+def sobol_indices(f_A, f_B, f_AB) -> dict:
+    """First-order and total Sobol' indices from a Saltelli design.
+
+    ``f_A``, ``f_B``: (N,) outputs at A and B; ``f_AB``: (d, N) outputs at AB_i.  Rows
+    where any of them is not finite are dropped.  Estimators of Saltelli et al. (2010),
+    Comput. Phys. Commun. 181, 259-270, Table 2: first order (b)
+    S_i = mean(f_B (f_ABi - f_A)) / V, total (f) Jansen ST_i = mean((f_A - f_ABi)^2) / (2 V),
+    V the variance of [f_A, f_B].  Returns ``{"first_order": [...], "total": [...], "n": N_used}``.
+    """
+    f_A, f_B, f_AB = (np.asarray(x, dtype=float) for x in (f_A, f_B, f_AB))
+    ok = np.isfinite(f_A) & np.isfinite(f_B) & np.all(np.isfinite(f_AB), axis=0)
+    n = int(np.count_nonzero(ok))
+    d = f_AB.shape[0]
+    if n < 2:
+        return {"first_order": [math.nan] * d, "total": [math.nan] * d, "n": n}
+    a, b, ab = f_A[ok], f_B[ok], f_AB[:, ok]
+    var = float(np.var(np.concatenate([a, b])))
+    if var == 0.0:
+        return {"first_order": [0.0] * d, "total": [0.0] * d, "n": n}
+    first = [float(np.mean(b * (ab[i] - a)) / var) for i in range(d)]
+    total = [float(0.5 * np.mean((a - ab[i]) ** 2) / var) for i in range(d)]
+    return {"first_order": first, "total": total, "n": n}

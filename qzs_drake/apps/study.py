@@ -1,0 +1,157 @@
+"""``python -m qzs_drake.study STUDY --out DIR``: run a design study or Monte Carlo.
+
+STUDY is a study file (schema qzs-study/1) or the name of a shipped one
+(``qzs_drake/studies/*.json``).  Runs on a local process pool by default (``--workers``),
+on a Dask cluster with ``--scheduler tcp://HOST:PORT`` or on a LocalCluster of N
+single-threaded workers with ``--dask-local N`` (extra ``[dask]``).  Resumable: rerun the
+same command and the designs already in DIR/cache are not recomputed.  Writes
+DIR/results.csv (and results.parquet with pyarrow), DIR/summary.json and DIR/plots/*.png.
+
+Exit codes: 0 done (failed designs are recorded in the table, not fatal), 2 bad input (the
+message names the file, line, key or flag), 3 the study could not run, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+from qzs_drake.errors import EXIT_COMPUTATION, EXIT_INTERRUPTED, EXIT_OK, InputError, QzsError
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="python -m qzs_drake.study", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("study", nargs="?", help="a study file or a shipped study's name (see --list)")
+    p.add_argument("--out", help="output folder (created; must be new, empty or an earlier run's)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None,
+                       help=f"local worker processes (default: {min(2, os.cpu_count() or 1)}; 1 runs in this process)")
+    where.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on the Dask scheduler at this address")
+    where.add_argument("--dask-local", type=int, metavar="N", help="run on a Dask LocalCluster of N workers")
+    p.add_argument("--retry-failed", action="store_true", help="recompute designs cached as failed")
+    p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
+    p.add_argument("--list", action="store_true", help="list the shipped studies and exit")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def make_executor(args):
+    """The executor the flags ask for (``qzs_drake.analyses.study.executors``)."""
+    from qzs_drake.analyses.study.executors import DaskStudyExecutor, ProcessPoolStudyExecutor, SerialExecutor
+
+    if args.scheduler:
+        return DaskStudyExecutor(address=args.scheduler)
+    if args.dask_local is not None:
+        return DaskStudyExecutor(local_workers=args.dask_local)
+    workers = args.workers if args.workers is not None else min(2, os.cpu_count() or 1)
+    if workers < 1:
+        raise InputError(f"--workers: must be >= 1, got {workers}")
+    return SerialExecutor() if workers == 1 else ProcessPoolStudyExecutor(workers)
+
+
+class ProgressBar:
+    """tqdm when installed, else a line on stderr every few seconds, with rate and ETA."""
+
+    def __init__(self, quiet=False):
+        self.quiet, self.bar, self.t0, self.last = quiet, None, time.perf_counter(), 0.0
+        self.failed = 0
+
+    def __call__(self, done, total, record):
+        if record["status"] != "ok" and not record.get("cached"):
+            self.failed += 1
+        if self.quiet:
+            return
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            tqdm = None
+        if tqdm is not None:
+            if self.bar is None:
+                self.bar = tqdm(total=total, unit="design", file=sys.stderr, dynamic_ncols=True)
+            self.bar.update(done - self.bar.n)
+            self.bar.set_postfix(failed=self.failed, refresh=False)
+            return
+        now = time.perf_counter()
+        if now - self.last > 2.0 or done == total:
+            self.last = now
+            rate = done / max(now - self.t0, 1e-9)
+            eta = (total - done) / rate if rate > 0 else float("inf")
+            print(f"\r[{done}/{total}] {rate:.2f} designs/s, ETA {eta:.0f} s, failed {self.failed}",
+                  end="\n" if done == total else "", file=sys.stderr, flush=True)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def body(args) -> int:
+    from qzs_drake.analyses.study import load_study, run_study, shipped_studies
+
+    if args.list:
+        for name, path in shipped_studies().items():
+            print(f"{name}: {path}")
+        return EXIT_OK
+    if not args.study:
+        raise InputError("STUDY: give a study file or a shipped study's name (--list shows them)")
+    if not args.out:
+        raise InputError("--out: give an output folder")
+    study = load_study(args.study)
+    executor = make_executor(args)
+    bar = ProgressBar(args.quiet)
+    print(f"study {study.name}: {len(study.designs())} designs ({study.method}) of {study.model_source} "
+          f"on {executor.description}", file=sys.stderr)
+    try:
+        with executor:
+            result = run_study(study, args.out, executor=executor, progress=bar, retry_failed=args.retry_failed)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"\nstudy: interrupted; finished designs are cached in {args.out}/cache: rerun the same command "
+              "to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    bar.close()
+    files = list(result.files)
+    if not args.no_plots:
+        from qzs_drake.plotting.study import write_study_plots
+
+        files += write_study_plots(result, result.out_dir / "plots")
+    s = result.summary
+    print(f"study {study.name}: {s['n_designs']} designs, {s['status_counts']}; computed {result.computed}, "
+          f"from cache {result.from_cache}; {result.wall_time_s:.1f} s")
+    for t in s["targets"]:
+        print(f"  P({t['label']}) = {t['probability']:.3f} (95 % {t['ci95'][0]:.3f}-{t['ci95'][1]:.3f}, "
+              f"{t['n_meeting']}/{t['n_ok']} designs)")
+    for out, entry in s["sobol_indices"].items():
+        top = sorted(entry["first_order"].items(), key=lambda kv: -kv[1])[:3]
+        print(f"  {out}: largest first-order Sobol' indices " + ", ".join(f"{k} {v:.2f}" for k, v in top))
+    for f in s["first_failures"][:5]:
+        print(f"  design {f['design']} {f['status']}: {f['error']}")
+    print(f"wrote {len(files)} files to {result.out_dir}/")
+    return EXIT_OK
+
+
+def run_cli(fn, argv, prog="study") -> int:
+    """Parse ``argv``, run ``fn(args)`` and map the project's errors to exit codes (2 input,
+    3 computation, 130 interrupt).  One small function, to be swapped for the shared runner."""
+    args = build_parser().parse_args(argv)
+    try:
+        return fn(args)
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except QzsError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except Exception as exc:  # noqa: BLE001 - anything else: the study could not run
+        print(f"{prog}: error: the study could not run: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return EXIT_COMPUTATION
+
+
+def main(argv=None) -> int:
+    return run_cli(body, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

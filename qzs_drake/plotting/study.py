@@ -1,0 +1,168 @@
+"""Plots of a study's table (``qzs_drake.analyses.study``): each output against each
+variable, a scatter matrix, the distribution of an output with a target's probability,
+and Sobol' indices.  Functions take ``ax=`` or ``fig=`` and return what they drew on."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+STATUS_COLOURS = {"ok": "C0", "invalid": "0.6", "failed": "C3"}
+
+
+def _fig(fig, figsize):
+    if fig is not None:
+        return fig
+    import matplotlib.pyplot as plt
+
+    return plt.figure(figsize=figsize, layout="constrained")
+
+
+def _ax(ax):
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+
+    return plt.figure(figsize=(6, 4), layout="constrained").add_subplot()
+
+
+def short_label(column: str) -> str:
+    """'stack.springs[0].thickness_mm' -> 'springs[0].thickness_mm'; 'statics.qzs_load_n' stays."""
+    return column.replace("stack.", "")
+
+
+def numeric_columns(table, columns):
+    return [c for c in columns if c in table and table[c].dtype.kind in "fiu" and table[c].notna().any()]
+
+
+def plot_outputs_vs_variables(table, variables, outputs, fig=None):
+    """A grid of scatter plots: each output (rows) against each variable (columns), ok designs."""
+    outputs = numeric_columns(table, outputs)
+    variables = numeric_columns(table, variables)
+    fig = _fig(fig, (2.6 * max(1, len(variables)), 2.2 * max(1, len(outputs))))
+    ok = table[table["status"] == "ok"]
+    axes = fig.subplots(max(1, len(outputs)), max(1, len(variables)), squeeze=False)
+    for i, out in enumerate(outputs):
+        for j, var in enumerate(variables):
+            ax = axes[i][j]
+            ax.plot(ok[var], ok[out], ".", ms=3, alpha=0.6)
+            if i == len(outputs) - 1:
+                ax.set_xlabel(short_label(var), fontsize=8)
+            if j == 0:
+                ax.set_ylabel(short_label(out), fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_scatter_matrix(table, columns, fig=None):
+    """Pairwise scatter of ``columns`` (ok designs), histograms on the diagonal."""
+    cols = numeric_columns(table, columns)
+    n = max(1, len(cols))
+    fig = _fig(fig, (1.9 * n, 1.9 * n))
+    ok = table[table["status"] == "ok"]
+    axes = fig.subplots(n, n, squeeze=False)
+    for i, yc in enumerate(cols):
+        for j, xc in enumerate(cols):
+            ax = axes[i][j]
+            if i == j:
+                ax.hist(ok[xc].dropna(), bins=20, color="0.5")
+            else:
+                ax.plot(ok[xc], ok[yc], ".", ms=2, alpha=0.5)
+            ax.tick_params(labelsize=6)
+            if i == n - 1:
+                ax.set_xlabel(short_label(xc), fontsize=7)
+            if j == 0:
+                ax.set_ylabel(short_label(yc), fontsize=7)
+    return fig
+
+
+def plot_output_distribution(table, output, condition=None, probability=None, ax=None, bins=30, label=None):
+    """Histogram of ``output`` over the ok designs; ``condition`` (a ``spec.Condition`` or
+    (low, high)) is shaded and ``probability`` (of the whole target) written on the plot."""
+    ax = _ax(ax)
+    v = table.loc[table["status"] == "ok", output].dropna().to_numpy(dtype=float)
+    ax.hist(v, bins=bins, color="C0", alpha=0.8)
+    if condition is not None:
+        lo, hi = (condition.low, condition.high) if hasattr(condition, "low") else condition
+        x0, x1 = ax.get_xlim()
+        ax.axvspan(x0 if lo is None else lo, x1 if hi is None else hi, color="C2", alpha=0.2,
+                   label="target" if label is None else label)
+        ax.set_xlim(x0, x1)
+        ax.legend(fontsize=8)
+    if probability is not None and math.isfinite(probability):
+        ax.text(0.98, 0.95, f"P = {probability:.3f}", transform=ax.transAxes, ha="right", va="top", fontsize=9)
+    ax.set_xlabel(short_label(output))
+    ax.set_ylabel("designs")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def plot_sobol_indices(entry, ax=None, title=None):
+    """Bars of the first-order and total indices of one output (``summary["sobol_indices"][col]``)."""
+    ax = _ax(ax)
+    names = list(entry["first_order"])
+    x = np.arange(len(names))
+    ax.bar(x - 0.2, [entry["first_order"][k] for k in names], 0.4, label="first order S_i")
+    ax.bar(x + 0.2, [entry["total"][k] for k in names], 0.4, label="total S_Ti")
+    ax.set_xticks(x)
+    ax.set_xticklabels([short_label(k) for k in names], rotation=60, ha="right", fontsize=7)
+    ax.set_ylabel("Sobol' index")
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.legend(fontsize=8)
+    ax.grid(True, axis="y", alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
+
+
+def write_study_plots(result, folder) -> list:
+    """Every plot of a ``StudyResult`` as PNG files in ``folder`` (matplotlib Figures without
+    pyplot, so no backend is needed or chosen)."""
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
+    from qzs_drake.analyses.study.results import sample_rows
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    study, table = result.study, result.table
+    variables = [v.column for v in study.variables]
+    outputs = numeric_columns(table, study.output_columns())
+    files = []
+
+    def save(fig, name):
+        files.append(folder / name)
+        fig.savefig(files[-1], dpi=100)
+
+    nv = len(numeric_columns(table, variables))
+    for k in range(0, len(outputs) if nv else 0, 6):
+        chunk = outputs[k:k + 6]
+        fig = Figure(figsize=(2.6 * max(1, nv) + 0.8, 2.2 * len(chunk) + 0.6), layout="constrained")
+        save(plot_outputs_vs_variables(table, variables, chunk, fig=fig), f"outputs_vs_variables_{k // 6}.png")
+    if outputs and nv:
+        cols = (variables[:5] + outputs[:5])
+        n = len(numeric_columns(table, cols))
+        save(plot_scatter_matrix(table, cols, fig=Figure(figsize=(1.9 * n + 0.5, 1.9 * n + 0.5), layout="constrained")),
+             "scatter_matrix.png")
+    if study.method in ("monte_carlo", "lhs", "sobol", "saltelli"):
+        rows = sample_rows(study, table)
+        for k, (t, tp) in enumerate(zip(study.targets, result.summary.get("targets", []))):
+            fig = Figure(figsize=(4.5 * len(t.conditions), 3.6), layout="constrained")
+            axes = fig.subplots(1, len(t.conditions), squeeze=False)[0]
+            for ax, c in zip(axes, t.conditions):
+                plot_output_distribution(rows, c.output, c, tp["probability"], ax=ax)
+            fig.suptitle(f"{t.label}: P = {tp['probability']:.3f} (95 % {tp['ci95'][0]:.3f}-{tp['ci95'][1]:.3f}, "
+                         f"n = {tp['n_ok']})", fontsize=9)
+            save(fig, f"target_{k}.png")
+        for j, out in enumerate(outputs):
+            fig = Figure(figsize=(5, 3.6), layout="constrained")
+            plot_output_distribution(rows, out, ax=fig.add_subplot())
+            save(fig, f"distribution_{out.replace('.', '_')}.png")
+    for out, entry in result.summary.get("sobol_indices", {}).items():
+        fig = Figure(figsize=(6, 4), layout="constrained")
+        plot_sobol_indices(entry, ax=fig.add_subplot(), title=f"{out} (n = {entry['n']})")
+        save(fig, f"sobol_{out.replace('.', '_')}.png")
+    return files
