@@ -1,0 +1,66 @@
+"""Samplers, Sobol' indices and target probabilities, against closed forms."""
+
+import math
+
+import numpy as np
+import pytest
+
+from qzs_drake.analyses.study.results import wilson_interval
+from qzs_drake.analyses.study.sampling import Marginal, sample, sobol_indices
+
+
+def test_grid_is_the_full_product():
+    pts = sample("grid", [Marginal("values", values=(1.0, 2.0)), Marginal("values", values=(3.0, 4.0, 5.0))])
+    assert sorted(p.values for p in pts) == sorted((a, b) for a in (1.0, 2.0) for b in (3.0, 4.0, 5.0))
+
+
+def test_latin_hypercube_has_one_point_in_each_stratum():
+    n = 16
+    pts = sample("lhs", [Marginal("uniform", low=0.0, high=1.0)] * 3, n, seed=3)
+    u = np.array([p.values for p in pts])
+    for j in range(3):
+        assert sorted(np.floor(u[:, j] * n).astype(int)) == list(range(n))
+
+
+def test_marginals_map_to_their_distribution():
+    u = np.linspace(0.001, 0.999, 999)
+    tn = Marginal("normal", mean=1.0, std=0.1, low=0.95, high=1.2).ppf(u)
+    assert tn.min() >= 0.95 and tn.max() <= 1.2
+    n = Marginal("normal", mean=200.0, std=4.0).ppf(np.array([0.5, 0.8413447460685429]))
+    assert n == pytest.approx([200.0, 204.0], rel=1e-9)  # the median and mean + 1 std
+    tri = Marginal("triangular", low=0.0, mode=0.0, high=1.0).ppf(np.array([0.75]))
+    assert tri == pytest.approx([0.5])  # F(x) = 1 - (1 - x)^2
+
+
+def test_saltelli_indices_of_the_ishigami_function():
+    """Ishigami & Homma (1990), a = 7, b = 0.1, x ~ U(-pi, pi)^3: S = 0.3139, 0.4424, 0;
+    ST = 0.5576, 0.4424, 0.2437 (closed form, e.g. Saltelli et al. 2010 Sec. 5)."""
+    d = 3
+    pts = sample("saltelli", [Marginal("uniform", low=-math.pi, high=math.pi)] * d, 4096, seed=1)
+    assert len(pts) == 4096 * (d + 2)
+
+    def f(x):
+        return math.sin(x[0]) + 7.0 * math.sin(x[1]) ** 2 + 0.1 * x[2] ** 4 * math.sin(x[0])
+
+    by = {}
+    for p in pts:
+        by.setdefault(p.block, {})[p.row] = f(p.values)
+    arr = {k: np.array([v[j] for j in range(4096)]) for k, v in by.items()}
+    res = sobol_indices(arr["A"], arr["B"], np.array([arr[f"AB{i}"] for i in range(d)]))
+    assert res["first_order"] == pytest.approx([0.3139, 0.4424, 0.0], abs=0.03)
+    assert res["total"] == pytest.approx([0.5576, 0.4424, 0.2437], abs=0.03)
+
+
+def test_sobol_indices_drop_failed_rows():
+    a, b = np.array([1.0, 2.0, np.nan, 4.0]), np.array([2.0, 1.0, 3.0, 0.0])
+    res = sobol_indices(a, b, np.array([[1.5, 1.0, 2.0, 0.0]]))
+    assert res["n"] == 3
+
+
+def test_wilson_interval_closed_forms():
+    # k = 0: [0, z^2 / (n + z^2)]; k = n: its mirror; k = n/2: symmetric about 1/2
+    z2 = 1.959964 ** 2
+    assert wilson_interval(0, 10) == pytest.approx((0.0, z2 / (10 + z2)), abs=1e-12)
+    assert wilson_interval(10, 10) == pytest.approx((10 / (10 + z2), 1.0), abs=1e-12)
+    lo, hi = wilson_interval(5, 10)
+    assert lo + hi == pytest.approx(1.0) and 0.2 < lo < 0.3
