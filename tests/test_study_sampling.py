@@ -39,8 +39,8 @@ def test_saltelli_indices_of_the_ishigami_function():
     pts = sample("saltelli", [Marginal("uniform", low=-math.pi, high=math.pi)] * d, 4096, seed=1)
     assert len(pts) == 4096 * (d + 2)
 
-    def f(x):
-        return math.sin(x[0]) + 7.0 * math.sin(x[1]) ** 2 + 0.1 * x[2] ** 4 * math.sin(x[0])
+    def f(x):  # + 100: the indices do not change with an offset (the estimator centres the outputs)
+        return 100.0 + math.sin(x[0]) + 7.0 * math.sin(x[1]) ** 2 + 0.1 * x[2] ** 4 * math.sin(x[0])
 
     by = {}
     for p in pts:
@@ -49,6 +49,8 @@ def test_saltelli_indices_of_the_ishigami_function():
     res = sobol_indices(arr["A"], arr["B"], np.array([arr[f"AB{i}"] for i in range(d)]))
     assert res["first_order"] == pytest.approx([0.3139, 0.4424, 0.0], abs=0.03)
     assert res["total"] == pytest.approx([0.5576, 0.4424, 0.2437], abs=0.03)
+    lo, hi = res["first_order_ci95"]
+    assert all(a <= s <= b for a, s, b in zip(lo, [0.3139, 0.4424, 0.0], hi))
 
 
 def test_sobol_indices_drop_failed_rows():

@@ -104,8 +104,11 @@ def plot_sobol_indices(entry, ax=None, title=None):
     ax = _ax(ax)
     names = list(entry["first_order"])
     x = np.arange(len(names))
-    ax.bar(x - 0.2, [entry["first_order"][k] for k in names], 0.4, label="first order S_i")
-    ax.bar(x + 0.2, [entry["total"][k] for k in names], 0.4, label="total S_Ti")
+    for shift, key, label in ((-0.2, "first_order", "first order S_i"), (0.2, "total", "total S_Ti")):
+        vals = np.array([entry[key][k] for k in names])
+        ci = entry.get(f"{key}_ci95")
+        err = None if ci is None else np.abs(np.array([[ci[k][0] for k in names], [ci[k][1] for k in names]]) - vals)
+        ax.bar(x + shift, vals, 0.4, yerr=err, capsize=2, label=label + (" (95 % bootstrap)" if ci else ""))
     ax.set_xticks(x)
     ax.set_xticklabels([short_label(k) for k in names], rotation=60, ha="right", fontsize=7)
     ax.set_ylabel("Sobol' index")

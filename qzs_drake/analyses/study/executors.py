@@ -30,7 +30,7 @@ def crash_record(task, exc) -> dict:
 
 class SerialExecutor:
     workers = 1
-    description = "in this process"
+    description = "this process (serial)"
 
     def map_unordered(self, fn, tasks):
         for t in tasks:

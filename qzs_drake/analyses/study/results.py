@@ -83,7 +83,8 @@ def target_probabilities(study, table) -> list[dict]:
 def sensitivity(study, table) -> dict:
     """First-order and total Sobol' indices of every numeric output, per variable, when the
     sampling is ``saltelli``; ``{}`` otherwise.  ``{output: {"first_order": {var: S1},
-    "total": {var: ST}, "n": rows used}}``."""
+    "total": {var: ST}, "first_order_ci95": {var: [lo, hi]}, "total_ci95": ..., "n": rows used}}``
+    (a row j counts when A_j, B_j and every AB_i,j were computed)."""
     if study.method != "saltelli":
         return {}
     names = [v.column for v in study.variables]
@@ -101,6 +102,8 @@ def sensitivity(study, table) -> dict:
         if res["n"] < 2:
             continue
         out[col] = {"first_order": dict(zip(names, res["first_order"])), "total": dict(zip(names, res["total"])),
+                    "first_order_ci95": {k: [lo, hi] for k, lo, hi in zip(names, *res["first_order_ci95"])},
+                    "total_ci95": {k: [lo, hi] for k, lo, hi in zip(names, *res["total_ci95"])},
                     "n": res["n"]}
     return out
 

@@ -112,25 +112,41 @@ def _to_values(U, marginals):
 SAMPLERS = ("grid", "monte_carlo", "lhs", "sobol", "saltelli")
 
 
-def sobol_indices(f_A, f_B, f_AB) -> dict:
+def sobol_indices(f_A, f_B, f_AB, n_bootstrap: int = 200, seed: int = 0) -> dict:
     """First-order and total Sobol' indices from a Saltelli design.
 
     ``f_A``, ``f_B``: (N,) outputs at A and B; ``f_AB``: (d, N) outputs at AB_i.  Rows
     where any of them is not finite are dropped.  Estimators of Saltelli et al. (2010),
     Comput. Phys. Commun. 181, 259-270, Table 2: first order (b)
     S_i = mean(f_B (f_ABi - f_A)) / V, total (f) Jansen ST_i = mean((f_A - f_ABi)^2) / (2 V),
-    V the variance of [f_A, f_B].  Returns ``{"first_order": [...], "total": [...], "n": N_used}``.
+    V the variance of [f_A, f_B].  The outputs are centred on the mean of [f_A, f_B] first:
+    the estimators are unchanged in expectation, but (b)'s variance grows with the square of
+    the output's mean otherwise.  95 % intervals by bootstrap over the rows (``n_bootstrap``
+    resamples).  Returns ``{"first_order", "total", "first_order_ci95", "total_ci95", "n"}``.
     """
     f_A, f_B, f_AB = (np.asarray(x, dtype=float) for x in (f_A, f_B, f_AB))
     ok = np.isfinite(f_A) & np.isfinite(f_B) & np.all(np.isfinite(f_AB), axis=0)
     n = int(np.count_nonzero(ok))
     d = f_AB.shape[0]
+    nan = [math.nan] * d
     if n < 2:
-        return {"first_order": [math.nan] * d, "total": [math.nan] * d, "n": n}
+        return {"first_order": nan, "total": nan, "first_order_ci95": [nan, nan], "total_ci95": [nan, nan], "n": n}
     a, b, ab = f_A[ok], f_B[ok], f_AB[:, ok]
-    var = float(np.var(np.concatenate([a, b])))
-    if var == 0.0:
-        return {"first_order": [0.0] * d, "total": [0.0] * d, "n": n}
-    first = [float(np.mean(b * (ab[i] - a)) / var) for i in range(d)]
-    total = [float(0.5 * np.mean((a - ab[i]) ** 2) / var) for i in range(d)]
-    return {"first_order": first, "total": total, "n": n}
+    mean = float(np.mean(np.concatenate([a, b])))
+    a, b, ab = a - mean, b - mean, ab - mean
+
+    def estimate(rows):
+        aa, bb, abab = a[rows], b[rows], ab[:, rows]
+        var = float(np.var(np.concatenate([aa, bb])))
+        if var == 0.0:
+            return np.zeros(d), np.zeros(d)
+        return (np.mean(bb * (abab - aa), axis=1) / var, 0.5 * np.mean((aa - abab) ** 2, axis=1) / var)
+
+    first, total = estimate(np.arange(n))
+    rng = np.random.default_rng(seed)
+    boot = [estimate(rng.integers(0, n, n)) for _ in range(n_bootstrap)]
+    fb, tb = np.array([x[0] for x in boot]), np.array([x[1] for x in boot])
+    return {"first_order": first.tolist(), "total": total.tolist(),
+            "first_order_ci95": [np.quantile(fb, 0.025, axis=0).tolist(), np.quantile(fb, 0.975, axis=0).tolist()],
+            "total_ci95": [np.quantile(tb, 0.025, axis=0).tolist(), np.quantile(tb, 0.975, axis=0).tolist()],
+            "n": n}
