@@ -11,12 +11,12 @@ Cases (a Monte Carlo over the mass, no cache, so every design is computed):
 * ``time_domain``: the dMax quarter car over seed 001's 50 mm bump (10 s, RK5) and an
   ISO 8608 class E road at 15 m/s, 60 m (``ride``).
 
-Each executor is warmed up first (its workers spawned and Drake imported) with a design
-that is not timed; the timed run is then ``n`` designs.  The machine these numbers were
+Each executor is warmed up first (its workers spawned, Drake imported, a diagram built) with
+two designs per worker that are not timed; the timed run is then ``DEFAULT_N[case]`` designs.  The machine these numbers were
 measured on is shared (2 cores, other jobs running): numbers are noisy; re-run with
 
     python benchmarks/study_throughput.py [--cases statics linear frequency_response time_domain]
-                                          [--n 16] [--no-dask]
+                                          [--scale 1] [--no-dask]
 """
 
 from __future__ import annotations
@@ -47,8 +47,12 @@ def study_for(case, n, seed=0):
                                    "outputs": outputs}), f"<benchmark {case}>")
 
 
+DEFAULT_N = {"statics": 64, "linear": 128, "frequency_response": 8, "time_domain": 8}
+
+
 def timed(case, n, executor):
-    run_study(study_for(case, 1, seed=99), executor=executor)  # warm-up: spawn, imports, first build
+    # warm-up, not timed: 2 designs per worker, so every worker has spawned, imported Drake and built once
+    run_study(study_for(case, 2 * executor.workers, seed=99), executor=executor)
     t0 = time.perf_counter()
     res = run_study(study_for(case, n), executor=executor)
     wall = time.perf_counter() - t0
@@ -60,7 +64,8 @@ def timed(case, n, executor):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--cases", nargs="+", choices=list(CASES), default=list(CASES))
-    p.add_argument("--n", type=int, default=16, help="designs per timed run (default 16)")
+    p.add_argument("--scale", type=float, default=1.0,
+                   help=f"multiply the designs per timed run (default {DEFAULT_N}) by this")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster")
     args = p.parse_args(argv)
     executors = [("1 worker (this process)", SerialExecutor)]
@@ -72,7 +77,7 @@ def main(argv=None):
     for label, make in executors:
         with make() as ex:
             for case in args.cases:
-                r = timed(case, args.n, ex)
+                r = timed(case, max(2, round(DEFAULT_N[case] * args.scale)), ex)
                 rows.append(dict(r, case=case, executor=label))
                 print(f"{case:20s} {label:30s} {r['designs_per_s']:8.2f} designs/s  ({r['wall_s']:.1f} s for "
                       f"{r['designs']}, {r['mean_design_s'] * 1e3:.0f} ms per design in the worker, ok {r['ok']})",

@@ -221,3 +221,20 @@ def test_key_lines_are_recorded():
     obj, lines = loads_with_lines('{\n "a": {\n  "b": [1,\n   2]\n }\n}')
     assert obj == {"a": {"b": [1, 2]}}
     assert lines["a"] == 2 and lines["a.b"] == 3 and lines["a.b[1]"] == 4
+
+
+def test_a_tied_variable_reaches_every_disk_of_a_counted_stack():
+    from qzs_drake.analyses.study.runner import make_tasks
+
+    study = parse_study(study_text(variables=[
+        {"path": "stack.springs[*].cone_height_mm", "values": [0.6, 0.7], "tied": True},
+        {"path": "stack.springs.count", "values": [1, 3]}]), "my.json")
+    designs, keys, tasks, pre_refused = make_tasks(study)
+    assert len(designs) == 4 and not pre_refused
+    for d, key in zip(designs, keys):
+        springs = tasks[key]["parameters"]["stack"]["springs"]
+        assert len(springs) == d.values["stack.springs.count"]
+        assert all(s["cone_height_mm"] == d.values["stack.springs[*].cone_height_mm"] for s in springs)
+    refused_text = study_text(variables=[{"path": "stack.springs[*].cone_height_mm", "values": [0.6]},
+                                         {"path": "stack.springs.count", "values": [1, 3]}])
+    refused(refused_text, "variables[0].path", "must be tied")

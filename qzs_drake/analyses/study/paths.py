@@ -116,25 +116,36 @@ def _kind(path: str) -> int:
 
 
 def apply_values(data: dict, values: dict) -> dict:
-    """A deep copy of ``data`` with ``{concrete path: value}`` set (counts, keys, free heights)."""
+    """A deep copy of ``data`` with ``{path: value}`` set: counts first, then plain keys, then
+    free heights.  A path with ``[*]`` is expanded after the counts are applied, so a tied
+    value reaches every element of a list whose length is itself a design variable."""
     out = copy.deepcopy(data)
-    for path in sorted(values, key=_kind):
-        tokens = parse_path(path)
-        parent = out
-        for i, t in enumerate(tokens[:-1]):
-            parent = _child(parent, t, path, tokens[:i])
-        last, value = tokens[-1], values[path]
-        if last == COUNT_KEY and isinstance(parent, list):
-            n = int(value)
-            if n != value or n < 1:
-                raise InputError(f"{path}: a count must be a whole number >= 1, got {value!r}")
-            parent[:] = (parent + [copy.deepcopy(parent[-1]) for _ in range(max(0, n - len(parent)))])[:n]
-        elif last == FREE_HEIGHT_KEY and isinstance(parent, dict) and "thickness_mm" in parent:
-            parent["cone_height_mm"] = float(value) - float(parent["thickness_mm"])
-        else:
-            if isinstance(last, int):
-                _child(parent, last, path, tokens[:-1])
-            elif not isinstance(parent, dict) or last not in parent:
-                _child(parent, last, path, tokens[:-1])
-            parent[last] = value
+    for pattern in sorted(values, key=_kind):
+        value = values[pattern]
+        for path in (expand(pattern, out) if "[*]" in pattern else [pattern]):
+            _set_one(out, path, value)
     return out
+
+
+def _set_one(out, path, value):
+    tokens = parse_path(path)
+    parent = out
+    for i, t in enumerate(tokens[:-1]):
+        parent = _child(parent, t, path, tokens[:i])
+    last = tokens[-1]
+    if last == COUNT_KEY and isinstance(parent, list):
+        n = int(value)
+        if n != value or n < 1:
+            raise InputError(f"{path}: a count must be a whole number >= 1, got {value!r}")
+        parent[:] = (parent + [copy.deepcopy(parent[-1]) for _ in range(max(0, n - len(parent)))])[:n]
+    elif last == FREE_HEIGHT_KEY and isinstance(parent, dict) and "thickness_mm" in parent:
+        parent["cone_height_mm"] = float(value) - float(parent["thickness_mm"])
+    else:
+        _child(parent, last, path, tokens[:-1])  # must exist: a design sets values, it adds no keys
+        parent[last] = value
+
+
+def list_prefix(path: str):
+    """The list a ``.count`` path counts (``"stack.springs"``), else None."""
+    tokens = parse_path(path)
+    return format_path(tokens[:-1]) if tokens[-1] == COUNT_KEY else None

@@ -194,6 +194,8 @@ def _parse_variables(items, w: Where, model_data, method):
     if not isinstance(items, list) or not items:
         raise w.error("variables", "expected a non-empty list of design variables")
     out, seen = [], {}
+    counted = [it["path"][:-len(".count")] for it in items
+               if isinstance(it, dict) and isinstance(it.get("path"), str) and it["path"].endswith(".count")]
     for i, item in enumerate(items):
         p = join_path("variables", i)
         w.keys(item, p, required=("path",), optional=("values", "range", "steps", "distribution", "tolerance",
@@ -208,6 +210,10 @@ def _parse_variables(items, w: Where, model_data, method):
         if tied and "tolerance" in item:
             raise w.error(join_path(p, "tied"), "a tolerance applies to each part independently; remove tied")
         groups = [tuple(concrete)] if tied else [(c,) for c in concrete]
+        for lst in counted:
+            if not tied and any(c.startswith(lst + "[") for c in concrete):
+                raise w.error(join_path(p, "path"), f"the length of {lst} is a design variable: a per-element "
+                                                    f"variable on it must be tied (\"tied\": true) with [*]")
         for paths in groups:
             for c in paths:
                 if c in seen:
@@ -215,6 +221,8 @@ def _parse_variables(items, w: Where, model_data, method):
                 seen[c] = i
             column = item["path"] if tied else paths[0]
             nominal = P.get_value(model_data, paths[0])
+            if tied:
+                paths = (item["path"],)  # expanded per design, after any count is applied
             if isinstance(nominal, bool) or not isinstance(nominal, (int, float)):
                 raise w.error(join_path(p, "path"), f"{paths[0]} is {nominal!r}, not a number")
             marginal, src = _marginal(item, w, p, method, model_data, paths[0], float(nominal))
