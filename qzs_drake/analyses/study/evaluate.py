@@ -35,18 +35,19 @@ class DesignTask:
         return dict(self.__dict__)
 
 
-def _strip_text(obj, text_keys):
+def strip_text(obj, text_keys):
+    """``obj`` without the keys ``text_keys`` at any depth."""
     if isinstance(obj, dict):
-        return {k: _strip_text(v, text_keys) for k, v in obj.items() if k not in text_keys}
+        return {k: strip_text(v, text_keys) for k, v in obj.items() if k not in text_keys}
     if isinstance(obj, list):
-        return [_strip_text(v, text_keys) for v in obj]
+        return [strip_text(v, text_keys) for v in obj]
     return obj
 
 
 def design_key(schema: str, parameters: dict, outputs: dict, text_keys=()) -> str:
     """SHA-256 (hex) of the inputs that decide a design's result."""
     blob = json.dumps({"version": CACHE_VERSION, "schema": schema,
-                       "parameters": _strip_text(parameters, set(text_keys)), "outputs": outputs},
+                       "parameters": strip_text(parameters, set(text_keys)), "outputs": outputs},
                       sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(blob.encode()).hexdigest()
 

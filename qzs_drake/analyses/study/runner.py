@@ -19,7 +19,7 @@ from pathlib import Path
 from qzs_drake.errors import InputError
 from qzs_drake.analyses.study import paths as P
 from qzs_drake.analyses.study.cache import ResultCache
-from qzs_drake.analyses.study.evaluate import DesignTask, design_key, evaluate_design
+from qzs_drake.analyses.study.evaluate import DesignTask, design_key, evaluate_design, strip_text
 from qzs_drake.analyses.study.executors import SerialExecutor
 from qzs_drake.analyses.study.results import (build_table, output_statistics, sensitivity,
                                               target_probabilities)
@@ -87,8 +87,9 @@ def make_tasks(study: Study):
             continue
         key = design_key(study.model_schema, params, study.outputs, text_keys)
         keys.append(key)
-        if key not in tasks:
-            tasks[key] = DesignTask(d.index, key, study.model_schema, where, params, study.outputs).as_dict()
+        if key not in tasks:  # the text (description, citations) stays home: a task carries numbers
+            sent = strip_text(params, set(text_keys) - {"name"})
+            tasks[key] = DesignTask(d.index, key, study.model_schema, where, sent, study.outputs).as_dict()
     return designs, keys, tasks, refused
 
 
