@@ -21,11 +21,11 @@ from qzs_drake.apps.study import main
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def grid_study(masses, outputs=None, path="my.json"):
+def grid_study(masses, outputs=None, path="my.json", targets=()):
     return parse_study(json.dumps({
         "schema": "qzs-study/1", "name": "t", "model": "seed-000",
         "variables": [{"path": "mass_kg", "values": list(masses)}], "sampling": {"method": "grid"},
-        "outputs": outputs or {"statics": {"n_points": 201}}}, indent=1), path)
+        "outputs": outputs or {"statics": {"n_points": 201}}, "targets": list(targets)}, indent=1), path)
 
 
 @pytest.fixture
@@ -66,7 +66,9 @@ def test_a_failing_design_is_recorded_and_the_study_goes_on():
     register_frequency_response_backend("test_failing", backend)
     study = grid_study([10.7, 11.2, 10.9], {"statics": {"n_points": 101}, "frequency_response": {
         "backend": "test_failing", "frequencies_hz": [0.5, 1.0, 2.0, 4.0], "amplitude_mm_pk_pk": 0.1,
-        "t_at_hz": [2.0]}})
+        "t_at_hz": [2.0]}}, targets=[
+        {"label": "statics", "conditions": [{"output": "statics.load_n", "min": 0}]},
+        {"label": "response", "conditions": [{"output": "frequency_response.peak_transmissibility_db", "min": 0}]}])
     res = run_study(study, executor=SerialExecutor())
     t = res.table.set_index("mass_kg")
     assert list(res.table["status"]) == ["ok", "failed", "ok"]
@@ -75,6 +77,11 @@ def test_a_failing_design_is_recorded_and_the_study_goes_on():
     assert t.loc[10.7, "frequency_response.isolation_start_frequency_hz"] == pytest.approx(1.0)
     assert t.loc[10.7, "frequency_response.transmissibility_db_at_2hz"] == pytest.approx(-6.0206, abs=1e-4)
     assert res.summary["status_counts"] == {"ok": 2, "failed": 1}
+    # the failed design's statics were computed before its frequency response failed: they count
+    assert t.loc[11.2, "groups_computed"] == "statics" and t.loc[11.2, "statics.load_n"] > 0
+    statics_target, response_target = res.summary["targets"]
+    assert (statics_target["n_ok"], statics_target["n_meeting"]) == (3, 3)
+    assert (response_target["n_ok"], response_target["n_not_ok"]) == (2, 1)
 
 
 def test_interrupted_study_resumes_and_recomputes_nothing_it_had(tmp_path, count_evaluations):

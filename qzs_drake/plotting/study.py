@@ -8,7 +8,15 @@ import math
 
 import numpy as np
 
-STATUS_COLOURS = {"ok": "C0", "invalid": "0.6", "failed": "C3"}
+
+
+def _valid(table, columns):
+    """Rows whose output groups among ``columns`` were computed (variables need nothing)."""
+    from qzs_drake.analyses.study.results import valid_rows
+
+    groups = set(" ".join(table["groups_computed"].fillna("")).split())
+    outs = [c for c in columns if c.split(".", 1)[0] in groups]
+    return table[valid_rows(table, outs)] if outs else table[table["status"] == "ok"]
 
 
 def _fig(fig, figsize):
@@ -41,7 +49,7 @@ def plot_outputs_vs_variables(table, variables, outputs, fig=None):
     outputs = numeric_columns(table, outputs)
     variables = numeric_columns(table, variables)
     fig = _fig(fig, (2.6 * max(1, len(variables)), 2.2 * max(1, len(outputs))))
-    ok = table[table["status"] == "ok"]
+    ok = _valid(table, outputs)
     axes = fig.subplots(max(1, len(outputs)), max(1, len(variables)), squeeze=False)
     for i, out in enumerate(outputs):
         for j, var in enumerate(variables):
@@ -61,7 +69,7 @@ def plot_scatter_matrix(table, columns, fig=None):
     cols = numeric_columns(table, columns)
     n = max(1, len(cols))
     fig = _fig(fig, (1.9 * n, 1.9 * n))
-    ok = table[table["status"] == "ok"]
+    ok = _valid(table, cols)
     axes = fig.subplots(n, n, squeeze=False)
     for i, yc in enumerate(cols):
         for j, xc in enumerate(cols):
@@ -82,7 +90,7 @@ def plot_output_distribution(table, output, condition=None, probability=None, ax
     """Histogram of ``output`` over the ok designs; ``condition`` (a ``spec.Condition`` or
     (low, high)) is shaded and ``probability`` (of the whole target) written on the plot."""
     ax = _ax(ax)
-    v = table.loc[table["status"] == "ok", output].dropna().to_numpy(dtype=float)
+    v = _valid(table, [output])[output].dropna().to_numpy(dtype=float)
     ax.hist(v, bins=bins, color="C0", alpha=0.8)
     if condition is not None:
         lo, hi = (condition.low, condition.high) if hasattr(condition, "low") else condition

@@ -2,6 +2,9 @@
 Dask).  It never raises: a design the parameter parser refuses is ``invalid``, one whose
 computation fails is ``failed``; both carry the error, and the study goes on.
 
+Output groups run in order; ``groups_computed`` lists those that finished, so the outputs
+of a design whose later group failed are still usable (``results.valid_rows``).
+
 A task is plain data (JSON-able): the design's parameter-file JSON with the design's values
 set, its schema, and the output groups' options; its ``key`` is the SHA-256 of exactly
 that (text fields removed) plus ``CACHE_VERSION``, so the cache is keyed by the inputs.
@@ -18,7 +21,7 @@ from dataclasses import dataclass
 
 from qzs_drake.errors import InputError
 
-CACHE_VERSION = "qzs-study-result/1"
+CACHE_VERSION = "qzs-study-result/2"
 STATUSES = ("ok", "invalid", "failed")
 
 
@@ -70,7 +73,7 @@ def evaluate_design(task) -> dict:
 
     t = task if isinstance(task, DesignTask) else DesignTask(**task)
     t0 = time.perf_counter()
-    record = {"index": t.index, "key": t.key, "status": "ok", "error": None, "outputs": {}}
+    record = {"index": t.index, "key": t.key, "status": "ok", "error": None, "outputs": {}, "groups_computed": []}
     try:
         kind = model_kind(t.schema)
         params = kind.parse(t.parameters, t.where)
@@ -81,8 +84,8 @@ def evaluate_design(task) -> dict:
         try:
             for group, options in t.outputs.items():
                 values = kind.groups[group].evaluate(params, options)
-                for name, v in values.items():
-                    record["outputs"][f"{group}.{name}"] = _clean(v, f"{group}.{name}")
+                record["outputs"].update({f"{group}.{name}": _clean(v, f"{group}.{name}") for name, v in values.items()})
+                record["groups_computed"].append(group)
         except Exception as exc:  # noqa: BLE001 - a failed design is recorded, not fatal
             tb = traceback.extract_tb(exc.__traceback__)
             at = f" (at {tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno})" if tb else ""

@@ -4,7 +4,8 @@ Sobol' indices.
 Columns of the table: ``design``, ``block`` and ``row`` (a Saltelli design's matrix and row),
 every variable (its path, units in the name, e.g. ``stack.springs[0].thickness_mm``),
 every output (``group.name``, units in the name), ``status`` (ok / invalid / failed),
-``error``, ``time_s`` (the design's evaluation time), ``cached`` (taken from the cache by
+``error``, ``groups_computed`` (the output groups that finished: a design whose linear
+group failed keeps its statics), ``time_s`` (the design's evaluation time), ``cached`` (taken from the cache by
 this run) and ``key`` (the hash of its inputs).  An output that is not defined for a
 design (no QZS band, no isolation within the sweep) is empty (NaN).
 """
@@ -18,7 +19,7 @@ import numpy as np
 from qzs_drake.analyses.study.sampling import sobol_indices
 
 FIXED_LEFT = ("design", "block", "row")
-FIXED_RIGHT = ("status", "error", "time_s", "cached", "key")
+FIXED_RIGHT = ("status", "error", "groups_computed", "time_s", "cached", "key")
 
 
 def build_table(study, designs, records: dict, cached_keys=frozenset(), keys=None):
@@ -33,8 +34,8 @@ def build_table(study, designs, records: dict, cached_keys=frozenset(), keys=Non
         row = {"design": d.index, "block": d.block, "row": d.row}
         row.update({c: d.values[c] for c in var_cols})
         row.update({c: rec["outputs"].get(c) for c in out_cols})
-        row.update(status=rec["status"], error=rec.get("error"), time_s=rec.get("time_s"), cached=key in cached_keys,
-                   key=key)
+        row.update(status=rec["status"], error=rec.get("error"), groups_computed=" ".join(rec.get("groups_computed", [])),
+                   time_s=rec.get("time_s"), cached=key in cached_keys, key=key)
         rows.append(row)
     table = pd.DataFrame(rows, columns=list(FIXED_LEFT) + var_cols + out_cols + list(FIXED_RIGHT))
     for c in out_cols:  # numeric where the column is numeric or empty; bools stay bools
@@ -52,6 +53,13 @@ def sample_rows(study, table):
     return table
 
 
+def valid_rows(table, columns):
+    """Boolean mask: rows whose output groups of ``columns`` were all computed (status aside)."""
+    groups = {c.split(".", 1)[0] for c in columns}
+    done = table["groups_computed"].fillna("").str.split()
+    return done.map(lambda g: groups <= set(g)).to_numpy(dtype=bool)
+
+
 def wilson_interval(k: int, n: int, z: float = 1.959964) -> tuple:
     """95 % Wilson score interval of a proportion k/n (Wilson 1927, JASA 22, 209-212)."""
     if n == 0:
@@ -64,12 +72,13 @@ def wilson_interval(k: int, n: int, z: float = 1.959964) -> tuple:
 
 
 def target_probabilities(study, table) -> list[dict]:
-    """For each target: the share of computed (status ok) sample designs meeting every
-    condition, with its 95 % Wilson interval.  Invalid and failed designs are counted apart."""
+    """For each target: the share of sample designs meeting every condition, with its 95 %
+    Wilson interval, over the designs whose output groups of the target were computed;
+    the others (invalid, or that group failed) are counted apart (``n_not_ok``)."""
     rows = sample_rows(study, table)
-    ok = rows[rows["status"] == "ok"]
     out = []
     for t in study.targets:
+        ok = rows[valid_rows(rows, [c.output for c in t.conditions])]
         meets = np.ones(len(ok), dtype=bool)
         for c in t.conditions:
             meets &= np.array([c.holds(v) for v in ok[c.output]], dtype=bool)
@@ -95,8 +104,7 @@ def sensitivity(study, table) -> dict:
 
         def block(name):
             b = table[table["block"] == name].sort_values("row")
-            ok = (b["status"] == "ok").to_numpy()
-            return np.where(ok, b[col].to_numpy(dtype=float), np.nan)
+            return np.where(valid_rows(b, [col]), b[col].to_numpy(dtype=float), np.nan)
 
         res = sobol_indices(block("A"), block("B"), np.array([block(f"AB{i}") for i in range(len(names))]))
         if res["n"] < 2:
@@ -109,14 +117,14 @@ def sensitivity(study, table) -> dict:
 
 
 def output_statistics(study, table) -> dict:
-    """Mean, std, 5/50/95 % quantiles of every numeric output over the sample rows (status ok)."""
+    """Mean, std, 5/50/95 % quantiles of every numeric output over the sample rows whose
+    group was computed (an output not defined for a design is left out)."""
     rows = sample_rows(study, table)
-    rows = rows[rows["status"] == "ok"]
     out = {}
     for col in study.output_columns():
         if col not in rows or rows[col].dtype.kind != "f":
             continue
-        v = rows[col].dropna().to_numpy()
+        v = rows.loc[valid_rows(rows, [col]), col].dropna().to_numpy()
         if len(v):
             q = np.quantile(v, [0.05, 0.5, 0.95])
             out[col] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
