@@ -138,8 +138,10 @@ def test_dask_local_cluster_gives_exactly_the_local_pool_results():
     with DaskStudyExecutor(local_workers=2) as dask:
         assert dask.workers == 2
         remote = run_study(study, executor=dask).table
+        batched = run_study(study, executor=dask, batch_size=3).table  # 2 tasks: 3 designs and 1
     cols = study.output_columns() + ["status", "key"]
     assert local[cols].equals(remote[cols])
+    assert local[cols].equals(batched[cols])
     assert (local["status"] == "ok").all()
 
 

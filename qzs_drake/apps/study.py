@@ -31,6 +31,8 @@ def build_parser():
                        help=f"local worker processes (default: {min(2, os.cpu_count() or 1)}; 1 runs in this process)")
     where.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on the Dask scheduler at this address")
     where.add_argument("--dask-local", type=int, metavar="N", help="run on a Dask LocalCluster of N workers")
+    p.add_argument("--batch", type=int, default=1, metavar="K",
+                   help="designs per task (default 1); for cheap designs on a cluster, e.g. 50 (see README)")
     p.add_argument("--retry-failed", action="store_true", help="recompute designs cached as failed")
     p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     p.add_argument("--list", action="store_true", help="list the shipped studies and exit")
@@ -105,7 +107,8 @@ def body(args) -> int:
           f"on {executor.description}", file=sys.stderr)
     try:
         with executor:
-            result = run_study(study, args.out, executor=executor, progress=bar, retry_failed=args.retry_failed)
+            result = run_study(study, args.out, executor=executor, progress=bar, retry_failed=args.retry_failed,
+                               batch_size=args.batch)
     except KeyboardInterrupt:
         bar.close()
         print(f"\nstudy: interrupted; finished designs are cached in {args.out}/cache: rerun the same command "

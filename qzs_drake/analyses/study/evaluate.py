@@ -92,3 +92,10 @@ def evaluate_design(task) -> dict:
             record.update(status="failed", error=f"{group}: {type(exc).__name__}: {exc}{at}")
     record["time_s"] = time.perf_counter() - t0
     return record
+
+
+def evaluate_batch(batch: dict) -> list:
+    """Several designs in one task (``{"index", "key", "tasks": [task, ...]}``): for cheap
+    designs on a cluster, where each task's scheduling overhead (about 1 ms with Dask) would
+    otherwise be a large share of the work.  Returns their records, in order."""
+    return [evaluate_design(t) for t in batch["tasks"]]

@@ -42,6 +42,7 @@ class ModelKind:
 
 
 MODEL_KINDS: dict[str, ModelKind] = {}
+CALIBRATED_SCHEMA = "qzs-calibrated-model/1"
 
 
 def register_model_kind(kind: ModelKind) -> None:
@@ -89,6 +90,10 @@ def _load_builtin():
     from qzs_drake.analyses.study import outputs_disk_stack, outputs_quarter_car
 
     register_model_kind(ModelKind("qzs-disk-stack/1", "disk stack", _parse_disk_stack, outputs_disk_stack.GROUPS))
+    # A calibration's OUT_DIR/model.json: load_disk_stack_parameters reads it (dropping what a
+    # disk-stack rig cannot represent, with a warning), so it is a disk stack here too.
+    register_model_kind(ModelKind(CALIBRATED_SCHEMA, "disk stack (calibrated model.json)", _parse_disk_stack,
+                                  outputs_disk_stack.GROUPS, text_keys=ModelKind.text_keys + ("calibration",)))
     register_model_kind(ModelKind("qzs-quarter-car/1", "quarter car", _parse_quarter_car, outputs_quarter_car.GROUPS))
 
 

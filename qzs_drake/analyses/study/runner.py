@@ -19,7 +19,7 @@ from pathlib import Path
 from qzs_drake.errors import InputError
 from qzs_drake.analyses.study import paths as P
 from qzs_drake.analyses.study.cache import ResultCache
-from qzs_drake.analyses.study.evaluate import DesignTask, design_key, evaluate_design, strip_text
+from qzs_drake.analyses.study.evaluate import DesignTask, design_key, evaluate_batch, evaluate_design, strip_text
 from qzs_drake.analyses.study.executors import SerialExecutor
 from qzs_drake.analyses.study.results import (build_table, output_statistics, sensitivity,
                                               target_probabilities)
@@ -93,11 +93,16 @@ def make_tasks(study: Study):
     return designs, keys, tasks, refused
 
 
-def run_study(study, out_dir=None, executor=None, progress=None, retry_failed: bool = False) -> StudyResult:
+def run_study(study, out_dir=None, executor=None, progress=None, retry_failed: bool = False,
+              batch_size: int = 1) -> StudyResult:
     """Run ``study`` (a Study, a shipped name or a path).  ``out_dir``: results, cache and
     manifest (None: no files, no cache); ``executor``: see ``executors.py`` (default: serial,
     in this process); ``progress(done, total, record)``; ``retry_failed``: recompute designs
-    cached as failed.  KeyboardInterrupt propagates after the finished designs are cached."""
+    cached as failed; ``batch_size``: designs per task (``evaluate.evaluate_batch``; results
+    are cached when their batch returns).  KeyboardInterrupt propagates after the finished
+    designs are cached."""
+    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+        raise InputError(f"--batch: must be an integer >= 1, got {batch_size!r}")
     if not isinstance(study, Study):
         study = load_study(study)
     t0 = time.perf_counter()
@@ -120,7 +125,12 @@ def run_study(study, out_dir=None, executor=None, progress=None, retry_failed: b
             progress(done, total, dict(records[key], cached=True))
     executor = executor or SerialExecutor()
     computed = 0
-    results = executor.map_unordered(evaluate_design, todo)
+    if batch_size == 1:
+        results = executor.map_unordered(evaluate_design, todo)
+    else:
+        batches = [{"index": todo[i]["index"], "key": f"batch-{todo[i]['key']}", "tasks": todo[i:i + batch_size]}
+                   for i in range(0, len(todo), batch_size)]
+        results = _unbatch(executor.map_unordered(evaluate_batch, batches))
     try:
         for task, rec in results:
             records[task["key"]] = rec
@@ -138,6 +148,17 @@ def run_study(study, out_dir=None, executor=None, progress=None, retry_failed: b
     if out is not None:
         result.files = write_results(result)
     return result
+
+
+def _unbatch(results):
+    """(task, record) per design from (batch, [records] or one crash record) per batch."""
+    try:
+        for batch, recs in results:
+            if isinstance(recs, dict):  # the worker died: every design of the batch failed
+                recs = [dict(recs, index=t["index"], key=t["key"]) for t in batch["tasks"]]
+            yield from zip(batch["tasks"], recs)
+    finally:
+        results.close()
 
 
 def summarise(study, table, computed, from_cache, wall_time_s) -> dict:
