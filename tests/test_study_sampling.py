@@ -66,3 +66,22 @@ def test_wilson_interval_closed_forms():
     assert wilson_interval(10, 10) == pytest.approx((10 / (10 + z2), 1.0), abs=1e-12)
     lo, hi = wilson_interval(5, 10)
     assert lo + hi == pytest.approx(1.0) and 0.2 < lo < 0.3
+
+
+def test_grouped_saltelli_indices_are_closed_indices():
+    """Groups {x1, x3} and {x2} of the Ishigami function: the closed first-order index of
+    {x1, x3} is S1 + S3 + S13 = ST1 + S3 = 0.5576 (x1 and x3 interact only with each
+    other), that of {x2} is S2 = 0.4424; they add to 1."""
+    pts = sample("saltelli", [Marginal("uniform", low=-math.pi, high=math.pi)] * 3, 4096, seed=2,
+                 groups=[[0, 2], [1]])
+    assert len(pts) == 4096 * 4
+
+    def f(x):
+        return math.sin(x[0]) + 7.0 * math.sin(x[1]) ** 2 + 0.1 * x[2] ** 4 * math.sin(x[0])
+
+    by = {}
+    for p in pts:
+        by.setdefault(p.block, {})[p.row] = f(p.values)
+    arr = {k: np.array([v[j] for j in range(4096)]) for k, v in by.items()}
+    res = sobol_indices(arr["A"], arr["B"], np.array([arr["AB0"], arr["AB1"]]))
+    assert res["first_order"] == pytest.approx([0.5576, 0.4424], abs=0.03)

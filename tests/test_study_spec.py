@@ -39,9 +39,9 @@ def test_shipped_studies_load():
     names = shipped_studies()
     assert {"seed-000-tolerance", "dmax-damping-kh"} <= set(names)
     tol = load_study("seed-000-tolerance")
-    # 2 disks x (t, l0, De, Di, E) + mass = 11 variables; Saltelli N (d + 2) designs
-    assert len(tol.variables) == 11
-    assert len(tol.designs()) == tol.n * (11 + 2)
+    # 2 disks x (t, l0, De, Di, E) + mass = 11 variables in 6 entries; Saltelli N (G + 2) designs
+    assert len(tol.variables) == 11 and len(tol.sensitivity_groups) == 6
+    assert len(tol.designs()) == tol.n * (6 + 2)
     assert load_study("dmax-damping-kh").method == "grid"
 
 
@@ -62,6 +62,7 @@ def test_json_errors_name_line_and_column():
     ({"variables": [{"path": "mass_kg", "values": [10, 11], "colour": 1}]}, ["variables[0].colour", "unknown key"]),
     ({"sampling": {"method": "sobol"}}, ["sampling", "'n'"]),
     ({"sampling": {"method": "grid", "n": 4}}, ["sampling.n"]),
+    ({"sampling": {"method": "grid", "groups": "entries"}}, ["sampling.groups", "saltelli"]),
     ({"sampling": {"method": "lhs", "n": 8}}, ["variables[0].values", "grid"]),
     ({"outputs": {"statics": {"qzs_threshold_n_per_mm": -1}}}, ["outputs.statics.qzs_threshold_n_per_mm", ">"]),
     ({"outputs": {"ride": {}}}, ["outputs.ride", "unknown key"]),

@@ -90,13 +90,13 @@ def target_probabilities(study, table) -> list[dict]:
 
 
 def sensitivity(study, table) -> dict:
-    """First-order and total Sobol' indices of every numeric output, per variable, when the
-    sampling is ``saltelli``; ``{}`` otherwise.  ``{output: {"first_order": {var: S1},
+    """First-order and total Sobol' indices of every numeric output, per variable (or per
+    study-file entry, ``"groups": "entries"``), when the sampling is ``saltelli``; ``{}`` otherwise.  ``{output: {"first_order": {var: S1},
     "total": {var: ST}, "first_order_ci95": {var: [lo, hi]}, "total_ci95": ..., "n": rows used}}``
     (a row j counts when A_j, B_j and every AB_i,j were computed)."""
     if study.method != "saltelli":
         return {}
-    names = [v.column for v in study.variables]
+    names = [label for label, _ in study.sensitivity_groups]
     out = {}
     for col in study.output_columns():
         if table[col].dtype.kind != "f":

@@ -10,7 +10,8 @@ Samplers (``SAMPLERS``, a registry):
 * ``saltelli``: the Saltelli (2002) design for first-order and total Sobol' indices: two
   independent N x d matrices A and B (the first and last d columns of one scrambled
   Sobol' sequence in 2d dimensions) and, for each variable i, AB_i = A with column i from
-  B; N (d + 2) designs.  Every A and B row is a valid Monte Carlo sample of the inputs.
+  B; N (d + 2) designs (or per group of variables, N (G + 2)).  Every A and B row is a
+  valid Monte Carlo sample of the inputs.
 """
 
 from __future__ import annotations
@@ -84,8 +85,12 @@ def _unit_points(method, n, d, seed):
     raise ValueError(method)
 
 
-def sample(method: str, marginals, n: int | None = None, seed: int = 0) -> list[SampledPoint]:
-    """The designs of ``method`` for ``marginals`` (a list of :class:`Marginal`)."""
+def sample(method: str, marginals, n: int | None = None, seed: int = 0, groups=None) -> list[SampledPoint]:
+    """The designs of ``method`` for ``marginals`` (a list of :class:`Marginal`).
+
+    ``groups`` (saltelli only): lists of variable indices; AB_g takes every column of group g
+    from B, so the indices are those of the groups (closed indices, Saltelli 2002 Sec. 4),
+    at N (G + 2) designs.  Default: one group per variable."""
     d = len(marginals)
     if method == "grid":
         return [SampledPoint(tuple(combo)) for combo in itertools.product(*(m.values for m in marginals))]
@@ -95,10 +100,10 @@ def sample(method: str, marginals, n: int | None = None, seed: int = 0) -> list[
             base = qmc.Sobol(d=2 * d, scramble=True, seed=seed).random(n)
         A, B = base[:, :d], base[:, d:]
         blocks = [("A", A), ("B", B)]
-        for i in range(d):
-            ABi = A.copy()
-            ABi[:, i] = B[:, i]
-            blocks.append((f"AB{i}", ABi))
+        for g, cols in enumerate(groups if groups is not None else [[i] for i in range(d)]):
+            ABg = A.copy()
+            ABg[:, cols] = B[:, cols]
+            blocks.append((f"AB{g}", ABg))
         return [SampledPoint(values, name, j) for name, U in blocks
                 for j, values in enumerate(_to_values(U, marginals))]
     return [SampledPoint(v) for v in _to_values(_unit_points(method, n, d, seed), marginals)]

@@ -11,7 +11,8 @@
        {"path": "stack.springs[*].youngs_modulus_gpa",
         "distribution": {"type": "normal", "std_rel": 0.02}},            # mean: the nominal
        {"path": "stack.springs[*].cone_height_mm", "values": [0.6, 0.7], "tied": true}],
-     "sampling": {"method": "monte_carlo" | "lhs" | "sobol" | "saltelli" | "grid", "n": 200, "seed": 0},
+     "sampling": {"method": "monte_carlo" | "lhs" | "sobol" | "saltelli" | "grid", "n": 200, "seed": 0,
+                  "groups": "variables" | "entries"},   # saltelli: indices per variable or per entry
      "outputs": {"statics": {...}, "linear": {}, "frequency_response": {...}, "ride": {...}},
      "targets": [{"label": "QZS at 110 N +/- 5 %",
                   "conditions": [{"output": "statics.qzs_load_n", "near": 110, "rel_tol": 0.05},
@@ -53,6 +54,7 @@ class Variable:
     marginal: Marginal
     nominal: float
     source: str = ""  # "tolerance DIN EN 16983" etc.
+    entry: str = ""  # the study file's path for it, as written (with [*])
 
 
 @dataclass(frozen=True)
@@ -102,6 +104,18 @@ class Study:
     seed: int
     outputs: dict  # group -> options
     targets: list = field(default_factory=list)
+    group_by: str = "variables"  # saltelli: Sobol' indices per variable or per study-file entry
+
+    @property
+    def sensitivity_groups(self) -> list:
+        """[(label, [variable indices])]: one per variable, or one per study-file entry (its
+        path as written, e.g. ``stack.springs[*].thickness_mm``: both disks' thickness)."""
+        if self.group_by == "variables":
+            return [(v.column, [i]) for i, v in enumerate(self.variables)]
+        out = {}
+        for i, v in enumerate(self.variables):
+            out.setdefault(v.entry, []).append(i)
+        return list(out.items())
 
     @property
     def model_kind(self):
@@ -112,7 +126,8 @@ class Study:
         return [f"{g}.{c}" for g, opts in self.outputs.items() for c in groups[g].columns(opts)]
 
     def designs(self) -> list[Design]:
-        points = sample(self.method, [v.marginal for v in self.variables], self.n, self.seed)
+        points = sample(self.method, [v.marginal for v in self.variables], self.n, self.seed,
+                        groups=[g for _, g in self.sensitivity_groups] if self.method == "saltelli" else None)
         out = []
         for i, pt in enumerate(points):
             values = {v.column: val for v, val in zip(self.variables, pt.values)}
@@ -166,7 +181,7 @@ def parse_study(text: str, file: str = "<study>", base_dir: str | None = None) -
         kind.parse(model_data, str(model_path))
     except InputError as exc:
         raise w.error("model", str(exc)) from None
-    samp = w.keys(data["sampling"], "sampling", required=("method",), optional=("n", "seed"))
+    samp = w.keys(data["sampling"], "sampling", required=("method",), optional=("n", "seed", "groups"))
     method = w.choice(samp, "method", "sampling", SAMPLERS)
     if method == "grid":
         if "n" in samp:
@@ -176,10 +191,13 @@ def parse_study(text: str, file: str = "<study>", base_dir: str | None = None) -
         n = w.number(samp, "n", "sampling", low=2 if method == "saltelli" else 1, high=1_000_000, integer=True)
     seed = w.number(samp, "seed", "sampling", low=0, integer=True, default=0)
     variables = _parse_variables(data["variables"], w, model_data, method)
+    group_by = w.choice(samp, "groups", "sampling", ("variables", "entries"), default="variables")
+    if group_by == "entries" and method != "saltelli":
+        raise w.error("sampling.groups", "groups of variables are for Sobol' indices: method 'saltelli'")
     outputs = _parse_outputs(data["outputs"], w, kind)
     study = Study(name=data["name"], description=w.text(data, "description", ""), source=file,
                   model_source=str(model_path), model_schema=schema, model_data=model_data,
-                  variables=variables, method=method, n=n, seed=seed, outputs=outputs)
+                  variables=variables, method=method, n=n, seed=seed, outputs=outputs, group_by=group_by)
     study.targets = _parse_targets(data.get("targets", []), w, study.output_columns())
     if method == "grid":
         size = 1
@@ -226,7 +244,7 @@ def _parse_variables(items, w: Where, model_data, method):
             if isinstance(nominal, bool) or not isinstance(nominal, (int, float)):
                 raise w.error(join_path(p, "path"), f"{paths[0]} is {nominal!r}, not a number")
             marginal, src = _marginal(item, w, p, method, model_data, paths[0], float(nominal))
-            out.append(Variable(column, paths, marginal, float(nominal), src))
+            out.append(Variable(column, paths, marginal, float(nominal), src, item["path"]))
     return out
 
 
