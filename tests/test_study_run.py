@@ -107,25 +107,40 @@ def test_interrupted_study_resumes_and_recomputes_nothing_it_had(tmp_path, count
     assert (third.computed, third.from_cache) == (0, 7) and len(count_evaluations) == before
 
 
-def test_killed_study_resumes(tmp_path, count_evaluations):
+def _start_cli(path, out):
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    return subprocess.Popen([sys.executable, "-m", "qzs_drake.study", str(path), "--out", str(out), "--workers", "1",
+                             "--quiet", "--no-plots"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+def _wait_for_cache(out, n, timeout_s=60):
+    deadline = time.time() + timeout_s
+    while time.time() < deadline and len(list(out.glob("cache/*/*.json"))) < n:
+        time.sleep(0.05)
+
+
+def test_interrupted_and_killed_studies_resume(tmp_path, count_evaluations):
     masses = [round(10.0 + 0.05 * k, 2) for k in range(30)]
     path = tmp_path / "grid.json"
     path.write_text(json.dumps({"schema": "qzs-study/1", "name": "kill", "model": "seed-000",
                                 "variables": [{"path": "mass_kg", "values": masses}],
                                 "sampling": {"method": "grid"}, "outputs": {"statics": {"n_points": 801}}}))
     out = tmp_path / "out"
-    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
-    proc = subprocess.Popen([sys.executable, "-m", "qzs_drake.study", str(path), "--out", str(out), "--workers", "1",
-                             "--quiet", "--no-plots"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = _start_cli(path, out)  # Ctrl-C: exit 130, finished designs kept
+    _wait_for_cache(out, 3)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and b"interrupted" in err
+    first = len(list(out.glob("cache/*/*.json")))
+    proc = _start_cli(path, out)  # killed outright, mid-study
     try:
-        deadline = time.time() + 60
-        while time.time() < deadline and len(list(out.glob("cache/*/*.json"))) < 4:
-            time.sleep(0.05)
+        _wait_for_cache(out, first + 3)
         proc.send_signal(signal.SIGKILL)
     finally:
-        proc.wait()
+        proc.communicate()
     had = len(list(out.glob("cache/*/*.json")))
-    assert 4 <= had < len(masses), "the study finished before it could be killed: make it longer"
+    assert first + 3 <= had < len(masses), "the study finished before it could be killed: make it longer"
     again = run_study(path, out)
     assert again.from_cache >= had and len(count_evaluations) == len(masses) - again.from_cache
     assert (again.table["status"] == "ok").all()
