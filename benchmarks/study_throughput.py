@@ -11,7 +11,9 @@ Cases (a Monte Carlo over the mass, no cache, so every design is computed):
 * ``time_domain``: the dMax quarter car over seed 001's 50 mm bump (10 s, RK5) and an
   ISO 8608 class E road at 15 m/s, 60 m (``ride``).
 
-Each executor is warmed up first (its workers spawned, Drake imported, a diagram built) with
+"CPU in the worker" is the worker process's CPU time per design (``cpu_s``): the work,
+independent of how loaded the machine is; wall time per design above it means the
+worker waited for a core.  Each executor is warmed up first (its workers spawned, Drake imported, a diagram built) with
 two designs per worker that are not timed; the timed run is then ``DEFAULT_N[case]`` designs.  The machine these numbers were
 measured on is shared (2 cores, other jobs running): numbers are noisy; re-run with
 
@@ -50,15 +52,15 @@ def study_for(case, n, seed=0):
 DEFAULT_N = {"statics": 64, "linear": 128, "frequency_response": 8, "time_domain": 8}
 
 
-def timed(case, n, executor):
+def timed(case, n, executor, batch_size=1):
     # warm-up, not timed: 2 designs per worker, so every worker has spawned, imported Drake and built once
     run_study(study_for(case, 2 * executor.workers, seed=99), executor=executor)
     t0 = time.perf_counter()
-    res = run_study(study_for(case, n), executor=executor)
+    res = run_study(study_for(case, n), executor=executor, batch_size=batch_size)
     wall = time.perf_counter() - t0
     ok = int((res.table["status"] == "ok").sum())
     return {"designs": n, "ok": ok, "wall_s": wall, "designs_per_s": n / wall,
-            "mean_design_s": float(res.table["time_s"].mean())}
+            "mean_design_s": float(res.table["time_s"].mean()), "mean_design_cpu_s": float(res.table["cpu_s"].mean())}
 
 
 def main(argv=None):
@@ -68,20 +70,23 @@ def main(argv=None):
                    help=f"multiply the designs per timed run (default {DEFAULT_N}) by this")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster")
     args = p.parse_args(argv)
-    executors = [("1 worker (this process)", SerialExecutor)]
-    executors.append(("local pool, 1 process", lambda: ProcessPoolStudyExecutor(1)))
-    executors.append(("local pool, 2 processes", lambda: ProcessPoolStudyExecutor(2)))
+    executors = [("1 worker (this process)", SerialExecutor, 1)]
+    executors.append(("local pool, 1 process", lambda: ProcessPoolStudyExecutor(1), 1))
+    executors.append(("local pool, 2 processes", lambda: ProcessPoolStudyExecutor(2), 1))
     if not args.no_dask:
-        executors.append(("Dask LocalCluster, 2 workers", lambda: DaskStudyExecutor(local_workers=2)))
+        executors.append(("Dask LocalCluster, 2 workers", lambda: DaskStudyExecutor(local_workers=2), 1))
+        executors.append(("Dask LocalCluster, 2 workers, batch 16", lambda: DaskStudyExecutor(local_workers=2), 16))
     rows = []
-    for label, make in executors:
+    for label, make, batch in executors:
         with make() as ex:
             for case in args.cases:
-                r = timed(case, max(2, round(DEFAULT_N[case] * args.scale)), ex)
+                if batch > 1 and case not in ("statics", "linear"):
+                    continue  # batching is for cheap designs
+                r = timed(case, max(2, round(DEFAULT_N[case] * args.scale)), ex, batch)
                 rows.append(dict(r, case=case, executor=label))
-                print(f"{case:20s} {label:30s} {r['designs_per_s']:8.2f} designs/s  ({r['wall_s']:.1f} s for "
-                      f"{r['designs']}, {r['mean_design_s'] * 1e3:.0f} ms per design in the worker, ok {r['ok']})",
-                      flush=True)
+                print(f"{case:20s} {label:40s} {r['designs_per_s']:8.2f} designs/s  ({r['wall_s']:.1f} s for "
+                      f"{r['designs']}; per design {r['mean_design_s'] * 1e3:.0f} ms wall, "
+                      f"{r['mean_design_cpu_s'] * 1e3:.0f} ms CPU in the worker; ok {r['ok']})", flush=True)
     print(json.dumps(rows, indent=1), file=sys.stderr)
     return 0
 

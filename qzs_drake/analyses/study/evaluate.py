@@ -72,7 +72,7 @@ def evaluate_design(task) -> dict:
     from qzs_drake.analyses.study.models import model_kind
 
     t = task if isinstance(task, DesignTask) else DesignTask(**task)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     record = {"index": t.index, "key": t.key, "status": "ok", "error": None, "outputs": {}, "groups_computed": []}
     try:
         kind = model_kind(t.schema)
@@ -91,6 +91,7 @@ def evaluate_design(task) -> dict:
             at = f" (at {tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno})" if tb else ""
             record.update(status="failed", error=f"{group}: {type(exc).__name__}: {exc}{at}")
     record["time_s"] = time.perf_counter() - t0
+    record["cpu_s"] = time.process_time() - c0  # this process's CPU time: the work, whatever the machine's load
     return record
 
 

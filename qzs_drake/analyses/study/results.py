@@ -5,7 +5,7 @@ Columns of the table: ``design``, ``block`` and ``row`` (a Saltelli design's mat
 every variable (its path, units in the name, e.g. ``stack.springs[0].thickness_mm``),
 every output (``group.name``, units in the name), ``status`` (ok / invalid / failed),
 ``error``, ``groups_computed`` (the output groups that finished: a design whose linear
-group failed keeps its statics), ``time_s`` (the design's evaluation time), ``cached`` (taken from the cache by
+group failed keeps its statics), ``time_s`` and ``cpu_s`` (the design's evaluation time, wall and CPU), ``cached`` (taken from the cache by
 this run) and ``key`` (the hash of its inputs).  An output that is not defined for a
 design (no QZS band, no isolation within the sweep) is empty (NaN).
 """
@@ -19,7 +19,7 @@ import numpy as np
 from qzs_drake.analyses.study.sampling import sobol_indices
 
 FIXED_LEFT = ("design", "block", "row")
-FIXED_RIGHT = ("status", "error", "groups_computed", "time_s", "cached", "key")
+FIXED_RIGHT = ("status", "error", "groups_computed", "time_s", "cpu_s", "cached", "key")
 
 
 def build_table(study, designs, records: dict, cached_keys=frozenset(), keys=None):
@@ -35,7 +35,7 @@ def build_table(study, designs, records: dict, cached_keys=frozenset(), keys=Non
         row.update({c: d.values[c] for c in var_cols})
         row.update({c: rec["outputs"].get(c) for c in out_cols})
         row.update(status=rec["status"], error=rec.get("error"), groups_computed=" ".join(rec.get("groups_computed", [])),
-                   time_s=rec.get("time_s"), cached=key in cached_keys, key=key)
+                   time_s=rec.get("time_s"), cpu_s=rec.get("cpu_s"), cached=key in cached_keys, key=key)
         rows.append(row)
     table = pd.DataFrame(rows, columns=list(FIXED_LEFT) + var_cols + out_cols + list(FIXED_RIGHT))
     for c in out_cols:  # numeric where the column is numeric or empty; bools stay bools
