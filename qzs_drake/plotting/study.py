@@ -86,12 +86,19 @@ def plot_scatter_matrix(table, columns, fig=None):
     return fig
 
 
-def plot_output_distribution(table, output, condition=None, probability=None, ax=None, bins=30, label=None):
-    """Histogram of ``output`` over the ok designs; ``condition`` (a ``spec.Condition`` or
-    (low, high)) is shaded and ``probability`` (of the whole target) written on the plot."""
+def plot_output_distribution(table, output, condition=None, probability=None, ax=None, bins=30, label=None,
+                             value_range=None):
+    """Histogram of ``output`` over the designs that computed it; ``condition`` (a
+    ``spec.Condition`` or (low, high)) is shaded and ``probability`` (of the whole target)
+    written on the plot; ``value_range`` (low, high) limits the bins (the count outside is
+    written on the plot)."""
     ax = _ax(ax)
     v = _valid(table, [output])[output].dropna().to_numpy(dtype=float)
-    ax.hist(v, bins=bins, color="C0", alpha=0.8)
+    ax.hist(v, bins=bins, range=value_range, color="C0", alpha=0.8)
+    if value_range is not None:
+        outside = int(np.count_nonzero((v < value_range[0]) | (v > value_range[1])))
+        if outside:
+            ax.text(0.02, 0.95, f"{outside} outside", transform=ax.transAxes, ha="left", va="top", fontsize=8)
     if condition is not None:
         lo, hi = (condition.low, condition.high) if hasattr(condition, "low") else condition
         x0, x1 = ax.get_xlim()
