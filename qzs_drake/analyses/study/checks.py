@@ -33,14 +33,21 @@ class Where:
                 raise self.error(path, f"missing required key {k!r}")
         return obj
 
+    def _value(self, obj, key, path, default):
+        """(True, value) when ``key`` is given, (False, default) when not and a default
+        exists; a missing required key is an error naming ``path``."""
+        if key in obj:
+            return True, obj[key]
+        if default is not None:
+            return False, default
+        raise self.error(path, f"missing required key {key!r}")
+
     def number(self, obj, key, path, *, low=None, high=None, low_inclusive=True, default=None,
                integer=False):
         p = join_path(path, key)
-        if key not in obj:
-            if default is not None:
-                return default
-            raise self.error(path, f"missing required key {key!r}")
-        v = obj[key]
+        given, v = self._value(obj, key, path, default)
+        if not given:
+            return v
         ok = not isinstance(v, bool) and isinstance(v, (int, float)) and (not integer or isinstance(v, int))
         if not ok:
             raise self.error(p, f"expected {'an integer' if integer else 'a number'}, got {v!r}")
@@ -64,12 +71,8 @@ class Where:
 
     def choice(self, obj, key, path, choices, default=None):
         p = join_path(path, key)
-        if key not in obj:
-            if default is not None:
-                return default
-            raise self.error(path, f"missing required key {key!r}")
-        v = obj[key]
-        if v not in choices:
+        given, v = self._value(obj, key, path, default)
+        if given and v not in choices:
             raise self.error(p, f"must be one of {list(choices)}, got {v!r}")
         return v
 
