@@ -182,3 +182,32 @@ def test_output_folder_safety_and_exit_codes(tmp_path, capsys):
     assert main([str(study_file), "--out", str(out), "--workers", "1", "--quiet"]) == 0
     assert {"results.csv", "summary.json", "study-manifest.json"} <= {p.name for p in out.iterdir()}
     assert list((out / "plots").glob("*.png"))
+
+
+def test_stepped_sine_backend_reproduces_the_seed_digest():
+    # seed digest: 11.2 kg, c 0.2 N s/mm, 0.5 mm pk-pk: first-harmonic T = +3.4 dB at 4 Hz
+    study = parse_study(json.dumps({
+        "schema": "qzs-study/1", "name": "fr", "model": "seed-000",
+        "variables": [{"path": "damping.c_n_s_per_mm", "values": [0.2]}, {"path": "mass_kg", "values": [11.2]}],
+        "sampling": {"method": "grid"},
+        "outputs": {"frequency_response": {"backend": "stepped_sine", "frequencies_hz": [4.0, 8.0, 12.0],
+                                           "amplitude_mm_pk_pk": 0.5, "t_at_hz": [4.0]}}}), "fr.json")
+    row = run_study(study).table.iloc[0]
+    assert row["status"] == "ok" and row["frequency_response.backend"] == "stepped_sine"
+    assert row["frequency_response.transmissibility_db_at_4hz"] == pytest.approx(3.37, abs=0.05)
+    assert 4.0 < row["frequency_response.isolation_start_frequency_hz"] < 12.0
+
+
+def test_quarter_car_k_h_reaches_the_mechanism():
+    # dMax strut stiffness where the oblique springs are horizontal, closed form (seed 001 digest):
+    # K_min = K_v - 4 K_h (L0 / a - 1), K_v 14.24 N/mm, L0 110.227 mm, a 60 mm
+    study = parse_study(json.dumps({
+        "schema": "qzs-study/1", "name": "kh", "model": "dmax",
+        "variables": [{"path": "suspension.oblique_stiffness_n_per_mm", "values": [4.2, 4.3]}],
+        "sampling": {"method": "grid"}, "outputs": {"statics": {}, "linear": {}}}), "kh.json")
+    t = run_study(study).table.set_index("suspension.oblique_stiffness_n_per_mm")
+    for k_h in (4.2, 4.3):
+        expected = 14.24 - 4 * k_h * (110.227 / 60.0 - 1.0)
+        assert t.loc[k_h, "statics.minimum_strut_stiffness_n_per_mm"] == pytest.approx(expected, abs=1e-6)
+    assert t.loc[4.3, "statics.equilibrium_wheel_rate_n_per_mm"] == pytest.approx(0.66, abs=0.01)  # README
+    assert (t["status"] == "ok").all() and (t["linear.f1_hz"] > 0).all()
