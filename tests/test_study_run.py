@@ -154,9 +154,12 @@ def test_dask_local_cluster_gives_exactly_the_local_pool_results():
         assert dask.workers == 2
         remote = run_study(study, executor=dask).table
         batched = run_study(study, executor=dask, batch_size=3).table  # 2 tasks: 3 designs and 1
+        with DaskStudyExecutor(address=dask.client.scheduler.address) as remote_client:  # --scheduler tcp://...
+            by_address = run_study(study, executor=remote_client).table
     cols = study.output_columns() + ["status", "key"]
     assert local[cols].equals(remote[cols])
     assert local[cols].equals(batched[cols])
+    assert local[cols].equals(by_address[cols])
     assert (local["status"] == "ok").all()
 
 
