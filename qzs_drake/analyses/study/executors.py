@@ -16,7 +16,6 @@ raised.
 
 from __future__ import annotations
 
-import time
 from collections import deque
 
 from qzs_drake.errors import InputError
@@ -151,4 +150,3 @@ class DaskStudyExecutor(_WindowedExecutor):
         self.client.close()
         if self._cluster is not None:
             self._cluster.close()
-        time.sleep(0)

@@ -12,8 +12,9 @@ Summary of the curve (``summarise``):
 * peak transmissibility (dB) and its frequency (the grid maximum, refined by a parabola
   through it and its neighbours in (log f, dB));
 * isolation start frequency: where the curve first falls through 0 dB (T = 1) above the
-  peak, linear in (log f, dB) between grid points (for a linear 1-DOF isolator
-  f_n sqrt(2), Den Hartog, Mechanical Vibrations, Sec. 2.7); None when it stays above 0 dB;
+  peak, linear in (log f, dB) between grid points (for a linear 1-DOF isolator it is
+  sqrt(2) f_n whatever the damping, the classical base-excitation result); None when the
+  curve stays above 0 dB;
 * T (dB) at each requested frequency (those are added to the sweep grid).
 """
 
