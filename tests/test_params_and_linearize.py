@@ -85,4 +85,4 @@ def test_linearize_runs_as_a_module_and_refuses_bad_mass():
     out = subprocess.run([sys.executable, "-m", "qzs_drake.linearize", "seed-000", "--mass-kg", "-1"],
                          capture_output=True, text=True)
     assert out.returncode == 2
-    assert "mass_kg" in out.stderr
+    assert "--mass-kg" in out.stderr and "Traceback" not in out.stderr

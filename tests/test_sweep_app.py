@@ -79,15 +79,13 @@ def test_app_reads_any_parameter_file_of_the_schema(tmp_path):
     (["--freqs-hz", "4", "--integrator", "warp_drive"], "warp_drive"),
 ])
 def test_app_bad_input_exits_with_a_message_naming_the_parameter(args, match, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["seed-000", "--quiet"] + args)
-    assert exc.value.code == 2
-    assert match in capsys.readouterr().err
+    assert main(["seed-000", "--quiet"] + args) == 2
+    err = capsys.readouterr().err
+    assert match in err and "Traceback" not in err
 
 
 def test_app_unknown_parameter_set_is_refused(capsys):
-    with pytest.raises(SystemExit):
-        main(["no-such-set", "--freqs-hz", "4", "--quiet"])
+    assert main(["no-such-set", "--freqs-hz", "4", "--quiet"]) == 2
     assert "no-such-set" in capsys.readouterr().err
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from qzs_drake.analyses.stepped_sine import DrakeHarmonicRig
+from qzs_drake.analyses.validity import disk_deflections_from_positions, disk_stack_warnings
 from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
 from qzs_drake.diagrams.simulation import make_simulator
 from qzs_drake.systems.base_excitation import SineBaseExcitation
@@ -50,6 +51,20 @@ def disk_stack_rig(params, *, dampers=None, extra_dampers=(), integrator: str = 
     def initialize(context):
         plant.set_static_equilibrium(context, base_position_m=0.0, which=equilibrium)
 
+    monitored = {"deflection_m": (plant.GetOutputPort("stack_kinematics"), 0),
+                 "mass_position_m": (plant.GetOutputPort("mass_state"), 0),
+                 "base_position_m": (source.GetOutputPort("base_motion"), 0)}
+    n_disks = len(params.stack.disks)
+    if n_disks > 1:
+        monitored["node_positions_m"] = (plant.GetOutputPort("node_positions"), None)
+
+    def range_check(signals):
+        disks = None
+        if n_disks > 1:
+            disks = disk_deflections_from_positions(signals["mass_position_m"], signals["node_positions_m"],
+                                                    signals["base_position_m"])
+        return disk_stack_warnings(params.stack, signals["deflection_m"], disks)
+
     return DrakeHarmonicRig(
         simulator=simulator, set_excitation_in_context=set_excitation,
         input_port=source.GetOutputPort("base_motion"), input_index=2,
@@ -57,4 +72,4 @@ def disk_stack_rig(params, *, dampers=None, extra_dampers=(), integrator: str = 
         initialize_context=initialize, input_name="base_acc_m_s2", output_name="mass_acc_m_s2",
         signal_unit="m/s^2", amplitude_unit="m (0-pk base displacement)",
         description=f"{getattr(params, 'name', 'disk stack')}: base acceleration -> mass acceleration",
-        parts=built)
+        parts=built, monitored_ports=monitored, range_check=range_check)

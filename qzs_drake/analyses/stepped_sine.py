@@ -40,6 +40,8 @@ import numpy as np
 from qzs_drake.analyses.harmonics import (ComponentAnalysis, SteadyState, Transmissibility,
                                           first_harmonic, identify_components, steady_state,
                                           transmissibility_db)
+from qzs_drake.diagrams.simulation import advance_to
+from qzs_drake.errors import ComputationError
 
 DIRECTIONS = ("up", "down", "both")
 
@@ -101,7 +103,13 @@ class DrakeHarmonicRig:
     amplitude_unit: str = ""
     description: str = ""
     parts: object = None  # whatever the builder wants to hand back (e.g. the DiskStackDiagram)
+    # extra signals sampled with every record, {name: (port, index or None for the whole vector)},
+    # and a function of their samples {name: array} returning warnings (text) when the record
+    # left the model's valid range; both optional
+    monitored_ports: dict = field(default_factory=dict)
+    range_check: Callable | None = None
     _contexts: tuple = field(default=None, init=False, repr=False)
+    _monitored: dict = field(default_factory=dict, init=False, repr=False)
 
     @property
     def context(self):
@@ -120,15 +128,17 @@ class DrakeHarmonicRig:
         self.set_excitation_in_context(self.context, frequency_hz, amplitude, phase_zero_time_s)
 
     def advance_to(self, t_s) -> None:
-        self.simulator.AdvanceTo(t_s)
+        advance_to(self.simulator, t_s, self.description or "sweep simulation")
+
+    def _port_context(self, port):
+        root = self.context
+        return root if port.get_system() is self.simulator.get_system() else port.get_system().GetMyContextFromRoot(root)
 
     def _port_contexts(self):
         if self._contexts is None:
-            root = self.context
-            diagram = self.simulator.get_system()
-            self._contexts = tuple(
-                root if port.get_system() is diagram else port.get_system().GetMyContextFromRoot(root)
-                for port in (self.input_port, self.output_port))
+            self._contexts = tuple(self._port_context(port) for port in (self.input_port, self.output_port))
+            self._monitored_contexts = {name: self._port_context(port)
+                                        for name, (port, _) in self.monitored_ports.items()}
         return self._contexts
 
     def sample(self, times_s):
@@ -136,11 +146,23 @@ class DrakeHarmonicRig:
         pin, pout, iin, iout = self.input_port, self.output_port, self.input_index, self.output_index
         u = np.empty(len(times_s))
         y = np.empty(len(times_s))
+        extra = {name: [] for name in self.monitored_ports}
+        what = self.description or "sweep simulation"
         for k, t in enumerate(times_s):
-            sim.AdvanceTo(t)
+            advance_to(sim, t, what)
             u[k] = pin.Eval(cin)[iin]
             y[k] = pout.Eval(cout)[iout]
+            for name, (port, index) in self.monitored_ports.items():
+                value = port.Eval(self._monitored_contexts[name])
+                extra[name].append(float(value[index]) if index is not None else np.array(value, dtype=float))
+        self._monitored = {name: np.array(v) for name, v in extra.items()}
         return u, y
+
+    def record_warnings(self) -> list:
+        """Warnings about the last record (``range_check`` of the monitored signals)."""
+        if self.range_check is None or not self._monitored:
+            return []
+        return list(self.range_check(self._monitored))
 
 
 @dataclass(frozen=True)
@@ -198,6 +220,7 @@ class SweepPoint:
     input_first_harmonic: float  # amplitude, signal unit
     output_first_harmonic: float
     record: tuple | None = None  # (t_s, input, output) arrays when kept
+    warnings: tuple = ()  # the record left the model's valid range (text, one per finding)
 
     @property
     def periodic_at_forcing_period(self) -> bool:
@@ -221,6 +244,7 @@ class SweepPoint:
             "input_first_harmonic": self.input_first_harmonic,
             "output_first_harmonic": self.output_first_harmonic,
             "components": [] if self.components is None else [c.as_dict() for c in self.components.components],
+            "warnings": list(self.warnings),
         }
 
 
@@ -230,6 +254,7 @@ class SweepResult:
     settings: SweepSettings
     wall_time_s: float
     simulated_time_s: float
+    complete: bool = True  # False: the sweep stopped early (interrupted or failed); points are the finished ones
 
     def direction(self, direction: str) -> list:
         return [p for p in self.points if p.direction == direction]
@@ -274,6 +299,10 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
     initialised (``rig.initialize``) once, before the first frequency; every later
     frequency starts from the state the previous one ended in.  ``progress(done,
     total, point)`` is called after each frequency (``stderr_progress`` prints a line).
+
+    If the sweep stops early (Ctrl-C, or a :class:`~qzs_drake.errors.ComputationError` at one
+    frequency), the exception carries the finished frequencies as ``exc.partial_result``
+    (a ``SweepResult`` with ``complete=False``), so a caller can keep them.
     """
     freqs = sorted(check_frequencies(frequencies_hz))
     if direction not in DIRECTIONS:
@@ -293,11 +322,21 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
     t_begin = rig.time_s()
     wall0 = time.perf_counter()
     points = []
-    for done, (way, f) in enumerate(plan, start=1):
-        point = _one_frequency(rig, f, amplitudes[f], way, settings, keep_records, analyse_components)
-        points.append(point)
-        if progress is not None:
-            progress(done, len(plan), point)
+    try:
+        for done, (way, f) in enumerate(plan, start=1):
+            try:
+                point = _one_frequency(rig, f, amplitudes[f], way, settings, keep_records, analyse_components)
+            except ComputationError as exc:
+                unit = getattr(rig, "amplitude_unit", "")
+                raise ComputationError(f"{way} sweep at {f:g} Hz (amplitude {amplitudes[f]:g}"
+                                       f"{' ' + unit if unit else ''}): {exc}") from None
+            points.append(point)
+            if progress is not None:
+                progress(done, len(plan), point)
+    except (KeyboardInterrupt, ComputationError) as exc:
+        exc.partial_result = SweepResult(tuple(points), settings, time.perf_counter() - wall0,
+                                         rig.time_s() - t_begin, complete=False)
+        raise
     return SweepResult(tuple(points), settings, time.perf_counter() - wall0, rig.time_s() - t_begin)
 
 
@@ -322,6 +361,7 @@ def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_com
             break
         if spent + settle + s.record_periods > s.max_periods:
             break
+    warnings = tuple(rig.record_warnings()) if hasattr(rig, "record_warnings") else ()
     tr = transmissibility_db(t, u, y, f, peak_upsample=s.peak_upsample)
     comps = identify_components(t, y, f, relative_threshold=s.component_threshold) if analyse_components else None
     return SweepPoint(
@@ -329,7 +369,7 @@ def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_com
         components=comps, periods_simulated=spent,
         input_first_harmonic=first_harmonic(t, u, f).amplitude,
         output_first_harmonic=first_harmonic(t, y, f).amplitude,
-        record=(t, u, y) if keep_records else None)
+        record=(t, u, y) if keep_records else None, warnings=warnings)
 
 
 def _record(rig, t_start, period, periods, per_period):
@@ -341,6 +381,6 @@ def _record(rig, t_start, period, periods, per_period):
     for name, arr in ((rig.input_name, u), (rig.output_name, y)):
         bad = np.flatnonzero(~np.isfinite(np.asarray(arr, dtype=float)))
         if bad.size:
-            raise FloatingPointError(f"{name}: non-finite sample at t = {times[bad[0]]:.6g} s "
-                                     f"(the simulation diverged)")
+            raise ComputationError(f"{name}: non-finite sample at t = {times[bad[0]]:.6g} s "
+                                   f"(the simulation diverged)")
     return times, np.asarray(u, dtype=float), np.asarray(y, dtype=float)

@@ -11,37 +11,32 @@ import argparse
 import json
 import sys
 
-from qzs_drake.params.loading import ParameterError
+from qzs_drake.apps.cli import add_common_flags, run_command
+from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
+
+PROG = "python -m qzs_drake.linearize"
 
 
 def build_parser():
-    p = argparse.ArgumentParser(prog="python -m qzs_drake.linearize", description=__doc__,
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__,
+                                epilog="example: python -m qzs_drake.linearize seed-000 --mass-kg 10.7 --json\n"
+                                       "exit status: 0 done, 2 bad input, 3 the computation failed, 130 interrupted",
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("params", help="shipped parameter set (e.g. seed-000) or path to a .json file")
-    p.add_argument("--mass-kg", type=float, help="override the suspended mass (kg)")
-    p.add_argument("--c-n-s-per-mm", type=float, help="override the viscous damping (N s/mm)")
-    p.add_argument("--mu", type=float, help="override the Coulomb coefficient (friction force = mu m g)")
-    p.add_argument("--equilibrium", default="lowest",
-                   help="which stable equilibrium when there are several: lowest, highest or an index")
+    add_model_flags(p, group_title=None)
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    add_common_flags(p)
     return p
 
 
-def main(argv=None):
+def _main(argv):
     from qzs_drake.analyses.linearization import linearize_disk_stack
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 
     args = build_parser().parse_args(argv)
-    try:
-        params = load_disk_stack_parameters(
-            args.params, mass_kg=args.mass_kg,
-            c_n_s_per_m=None if args.c_n_s_per_mm is None else args.c_n_s_per_mm * 1e3, mu=args.mu)
-        report = linearize_disk_stack(params, which=args.equilibrium)
-    except ParameterError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    params, equilibrium = load_model(args, args.params)
+    report = linearize_disk_stack(params, which=equilibrium)
     if args.json:
-        print(json.dumps(report.to_dict(), indent=2))
+        print(json.dumps(report.to_dict(), indent=2, allow_nan=False))
         return 0
     print(f"{report.parameter_set}: m = {report.mass_kg:g} kg")
     print(f"  equilibrium stack deflection  {report.equilibrium_deflection_mm:10.4f} mm "
@@ -56,3 +51,12 @@ def main(argv=None):
         print(f"  other equilibrium: {other['deflection_mm']:.4f} mm, k {other['tangent_stiffness_n_per_mm']:.3f} N/mm "
               f"({other['classification']})")
     return 0
+
+
+def main(argv=None) -> int:
+    """The command line (see ``--help``); returns the exit status (qzs_drake.apps.cli)."""
+    return run_command(_main, argv, prog=PROG)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -23,11 +23,22 @@ from pathlib import Path
 from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, disk_stack_rig
 from qzs_drake.analyses.stepped_sine import (DIRECTIONS, SweepSettings, check_frequencies, stderr_progress,
                                              stepped_sine_sweep)
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
-from qzs_drake.params.loading import ParameterError
+from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
+from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
+from qzs_drake.errors import ComputationError, InputError
+from qzs_drake.output_paths import OutputTransaction, probe_output_file
 
 FORMAT = "qzs-sweep/1"
 KINDS = ("first_harmonic", "peak_to_peak", "rms")
+PROG = "python -m qzs_drake.sweep"
+MAX_FREQUENCIES = 100_000  # a range that expands past this is refused before it is built
+LONG_RUN_S = 3600.0  # an estimate above this needs --yes
+# Cost model of the estimate (measured with benchmarks/sweep_seed000.py, 2 cores):
+# one RK5 step of the disk-stack diagram costs about 6 derivative evaluations x 33 us,
+# one sample (AdvanceTo + two port evaluations) about 40 us.
+STEP_COST_S = 2.0e-4
+SAMPLE_COST_S = 4.0e-5
+STEPS_PER_PERIOD = 30  # RK5 at the sweep accuracy: about 30 steps per period of the fastest motion
 
 
 def parse_frequencies(text: str, name: str = "--freqs-hz") -> list[float]:
@@ -39,109 +50,177 @@ def parse_frequencies(text: str, name: str = "--freqs-hz") -> list[float]:
     for item in str(text).split(","):
         item = item.strip()
         if not item:
-            raise ValueError(f"{name}: empty item in {text!r}")
+            raise InputError(f"{name}: empty item in {text!r}")
         if ":" in item:
             parts = item.split(":")
             if len(parts) != 3:
-                raise ValueError(f"{name}: a range is start:stop:step, got {item!r}")
+                raise InputError(f"{name}: a range is start:stop:step, got {item!r}")
             try:
                 start, stop, step = (float(p) for p in parts)
             except ValueError:
-                raise ValueError(f"{name}: {item!r} is not start:stop:step in Hz") from None
+                raise InputError(f"{name}: {item!r} is not start:stop:step in Hz") from None
             if not (math.isfinite(step) and step > 0):
-                raise ValueError(f"{name}: the step of {item!r} must be > 0 Hz")
+                raise InputError(f"{name}: the step of {item!r} must be > 0 Hz")
             if not (math.isfinite(start) and math.isfinite(stop)) or stop < start:
-                raise ValueError(f"{name}: {item!r} needs finite start <= stop")
+                raise InputError(f"{name}: {item!r} needs finite start <= stop")
             n = int(math.floor((stop - start) / step + 1e-9)) + 1
+            if n + len(out) > MAX_FREQUENCIES:
+                raise InputError(f"{name}: {item!r} expands to {n} frequencies; at most {MAX_FREQUENCIES} "
+                                 f"(use a larger step)")
             out.extend(round(start + i * step, 12) for i in range(n))
         else:
             try:
                 out.append(float(item))
             except ValueError:
-                raise ValueError(f"{name}: {item!r} is not a frequency in Hz") from None
+                raise InputError(f"{name}: {item!r} is not a frequency in Hz") from None
     for f in out:
         if not math.isfinite(f) or f <= 0.0:
-            raise ValueError(f"{name}: every frequency must be finite and > 0 Hz, got {f!r} (in {text!r})")
-    return check_frequencies(out, name)
+            raise InputError(f"{name}: every frequency must be finite and > 0 Hz, got {f!r} (in {text!r})")
+    try:
+        return check_frequencies(out, name)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
 
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
-        prog="python -m qzs_drake.sweep",
+        prog=PROG,
         description="Stepped-sine transmissibility sweep (base acceleration -> mass acceleration) "
                     "of a disk-stack isolator.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        epilog="example: python -m qzs_drake.sweep seed-000 --mass-kg 11.2 --c-n-s-per-mm 0.2 "
+               "--amplitude-mm-pk-pk 0.5 --freqs-hz 4:26:2 --json sweep.json --plot sweep.png\n"
+               "exit status: 0 done, 2 bad input or output path, 3 the simulation failed, 130 interrupted "
+               "(the finished rows are written)",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("parameters", help="a shipped parameter set (e.g. seed-000) or a qzs-disk-stack/1 JSON file")
-    g = ap.add_argument_group("model")
-    g.add_argument("--mass-kg", type=float, help="suspended mass (default: the parameter file's)")
-    g.add_argument("--c-n-s-per-mm", type=float, help="viscous damping c (N s/mm), replaces the file's")
-    g.add_argument("--mu", type=float, help="Coulomb friction coefficient (force mu m g, seed 000), replaces the file's")
-    g.add_argument("--equilibrium", default="lowest",
-                   help="static equilibrium to start from: lowest, highest or an index")
+    add_model_flags(ap)
     g = ap.add_argument_group("excitation")
     amp = g.add_mutually_exclusive_group()
-    amp.add_argument("--amplitude-mm-pk-pk", type=float, help="base displacement, peak-to-peak (mm); default 0.5")
-    amp.add_argument("--amplitude-mm", type=float, help="base displacement amplitude, 0-to-peak (mm)")
-    g.add_argument("--freqs-hz", default="4:26:2", help="start:stop:step (inclusive) or a comma list, Hz")
+    amp.add_argument("--amplitude-mm-pk-pk", type=finite_float(low=0.0, high=1e4),
+                     help="base displacement, peak-to-peak (mm); default 0.5")
+    amp.add_argument("--amplitude-mm", type=finite_float(low=0.0, high=5e3),
+                     help="base displacement amplitude, 0-to-peak (mm)")
+    g.add_argument("--freqs-hz", default="4:26:2",
+                   help="start:stop:step (inclusive) or a comma list, Hz (default 4:26:2)")
     g.add_argument("--direction", choices=DIRECTIONS, default="up",
-                   help="up, down, or both (down continues from the up sweep's final state)")
+                   help="up, down, or both (down continues from the up sweep's final state; default up)")
     g = ap.add_argument_group("procedure")
     d = SweepSettings()
-    g.add_argument("--settle-periods", type=int, default=d.settle_periods,
-                   help="periods simulated before the first record at each frequency")
-    g.add_argument("--record-periods", type=int, default=d.record_periods, help="periods per record")
-    g.add_argument("--samples-per-period", type=int, default=d.samples_per_period)
-    g.add_argument("--max-periods", type=int, default=d.max_periods,
-                   help="most periods spent at one frequency waiting for steady state")
-    g.add_argument("--steady-tolerance", type=float, default=d.steady_tolerance,
-                   help="relative period-to-period waveform change accepted as steady")
+    g.add_argument("--settle-periods", type=positive_int(0), default=d.settle_periods,
+                   help=f"periods simulated before the first record at each frequency (default {d.settle_periods})")
+    g.add_argument("--record-periods", type=positive_int(2), default=d.record_periods,
+                   help=f"periods per record (default {d.record_periods})")
+    g.add_argument("--samples-per-period", type=positive_int(8), default=d.samples_per_period,
+                   help=f"samples per period (default {d.samples_per_period})")
+    g.add_argument("--max-periods", type=positive_int(2), default=d.max_periods,
+                   help=f"most periods spent at one frequency waiting for steady state (default {d.max_periods})")
+    g.add_argument("--steady-tolerance", type=finite_float(low=0.0, high=1.0, high_inclusive=False),
+                   default=d.steady_tolerance,
+                   help=f"relative period-to-period waveform change accepted as steady (default {d.steady_tolerance:g})")
     g = ap.add_argument_group("integration")
-    g.add_argument("--integrator", default=SWEEP_INTEGRATOR, help="a Drake integrator scheme name")
-    g.add_argument("--accuracy", type=float, default=SWEEP_ACCURACY,
-                   help="integrator target accuracy (Drake: absolute for states below 1, i.e. m and m/s here)")
-    g.add_argument("--max-step-s", type=float, default=SWEEP_MAX_STEP_S)
+    g.add_argument("--integrator", default=SWEEP_INTEGRATOR, help=f"a Drake integrator scheme name (default {SWEEP_INTEGRATOR})")
+    g.add_argument("--accuracy", type=finite_float(low=0.0, high=1.0, high_inclusive=False), default=SWEEP_ACCURACY,
+                   help="integrator target accuracy (Drake: absolute for states below 1, i.e. m and m/s here; "
+                        f"default {SWEEP_ACCURACY:g})")
+    g.add_argument("--max-step-s", type=finite_float(low=0.0, high=1.0), default=SWEEP_MAX_STEP_S,
+                   help=f"largest integrator step, s (default {SWEEP_MAX_STEP_S:g})")
+    g.add_argument("--yes", action="store_true",
+                   help=f"run even when the estimated time exceeds {LONG_RUN_S / 3600:g} h")
     g = ap.add_argument_group("output")
     g.add_argument("--json", metavar="OUT.json", help="write the rows as JSON ('-': stdout)")
-    g.add_argument("--plot", metavar="OUT.png", help="draw the transmissibility curves (PNG)")
+    g.add_argument("--plot", metavar="OUT.png", help="draw the transmissibility curves (.png, .pdf, .svg ...)")
     g.add_argument("--quiet", action="store_true", help="no progress line, no table")
+    add_common_flags(ap)
     return ap
 
 
-def run(args) -> dict:
-    """Run the sweep the parsed ``args`` describe; returns the JSON document."""
-    freqs = parse_frequencies(args.freqs_hz)
+def estimate_wall_time_s(freqs, settings: SweepSettings, directions: int, max_step_s: float,
+                         natural_frequency_hz: float) -> float:
+    """A rough wall time (s) of a sweep: at least settle + record periods per frequency, each
+    simulated with about STEPS_PER_PERIOD steps per period of the fastest of the forcing and the
+    linearised natural frequency (and no fewer than 1 / max_step_s steps per second)."""
+    total = 0.0
+    for f in freqs:
+        sim_s = (settings.settle_periods + settings.record_periods) / f
+        steps_per_s = max(1.0 / max_step_s, STEPS_PER_PERIOD * max(f, natural_frequency_hz))
+        samples = settings.record_periods * settings.samples_per_period
+        total += sim_s * steps_per_s * STEP_COST_S + samples * SAMPLE_COST_S
+    return total * directions
+
+
+def _amplitude_m(args):
     if args.amplitude_mm is not None:
-        amplitude_m = args.amplitude_mm * 1e-3
-        amp_name, amp_value = "--amplitude-mm", args.amplitude_mm
-    else:
-        pk_pk = 0.5 if args.amplitude_mm_pk_pk is None else args.amplitude_mm_pk_pk
-        amplitude_m = 0.5 * pk_pk * 1e-3
-        amp_name, amp_value = "--amplitude-mm-pk-pk", pk_pk
-    if not (math.isfinite(amplitude_m) and amplitude_m > 0):
-        raise ValueError(f"{amp_name}: must be a finite amplitude > 0 mm, got {amp_value!r}")
-    for name, value, low in (("--mass-kg", args.mass_kg, "> 0"), ("--c-n-s-per-mm", args.c_n_s_per_mm, ">= 0"),
-                             ("--mu", args.mu, ">= 0")):
-        if value is not None and not (math.isfinite(value) and (value > 0 if low == "> 0" else value >= 0)):
-            raise ValueError(f"{name}: must be a finite number {low}, got {value!r}")
-    params = load_disk_stack_parameters(
-        args.parameters, mass_kg=args.mass_kg,
-        c_n_s_per_m=None if args.c_n_s_per_mm is None else args.c_n_s_per_mm * 1e3, mu=args.mu)
-    equilibrium = args.equilibrium
-    if equilibrium not in ("lowest", "highest"):
-        try:
-            equilibrium = int(equilibrium)
-        except ValueError:
-            raise ValueError(f"--equilibrium: lowest, highest or an integer index, got {args.equilibrium!r}") from None
-    settings = SweepSettings(settle_periods=args.settle_periods, record_periods=args.record_periods,
-                             samples_per_period=args.samples_per_period, max_periods=args.max_periods,
-                             steady_tolerance=args.steady_tolerance)
-    rig = disk_stack_rig(params, integrator=args.integrator, accuracy=args.accuracy,
-                         max_step_s=args.max_step_s, equilibrium=equilibrium)
-    result = stepped_sine_sweep(rig, freqs, amplitude_m, args.direction, settings,
-                                progress=None if args.quiet else stderr_progress)
+        return args.amplitude_mm * 1e-3
+    pk_pk = 0.5 if args.amplitude_mm_pk_pk is None else args.amplitude_mm_pk_pk
+    return 0.5 * pk_pk * 1e-3
+
+
+def _natural_frequency_hz(params, equilibrium) -> float:
+    stable = params.stack.stable_equilibria_for_load(params.mass_kg * params.gravity_m_s2)
+    st = stable[0] if equilibrium == "lowest" else stable[-1] if equilibrium == "highest" else stable[equilibrium]
+    k = max(st.stack_stiffness_n_per_m, 0.0)
+    return math.sqrt(k / params.mass_kg) / (2.0 * math.pi)
+
+
+def prepare(args):
+    """Check everything the parsed ``args`` ask for (model, frequencies, outputs, cost) before
+    any simulation; returns (params, equilibrium, freqs, settings, amplitude_m)."""
+    freqs = parse_frequencies(args.freqs_hz)
+    params, equilibrium = load_model(args, args.parameters)
+    try:
+        settings = SweepSettings(settle_periods=args.settle_periods, record_periods=args.record_periods,
+                                 samples_per_period=args.samples_per_period, max_periods=args.max_periods,
+                                 steady_tolerance=args.steady_tolerance)
+    except ValueError as exc:
+        raise InputError(f"--{str(exc).split(':')[0].replace('_', '-')}: {exc}") from None
+    if args.json and args.json != "-":
+        probe_output_file(args.json, "--json", inputs=[_input_path(args)])
+    if args.plot:
+        probe_output_file(args.plot, "--plot", plot=True, inputs=[_input_path(args)])
+    directions = 2 if args.direction == "both" else 1
+    estimate = estimate_wall_time_s(freqs, settings, directions, args.max_step_s,
+                                    _natural_frequency_hz(params, equilibrium))
+    if estimate > LONG_RUN_S and not args.yes:
+        raise InputError(f"this sweep ({len(freqs)} frequencies x {directions} direction(s)) would take about "
+                         f"{estimate / 3600:.1f} h (estimate); pass --yes to run it anyway, or use fewer "
+                         f"frequencies (--freqs-hz)")
+    return params, equilibrium, freqs, settings, _amplitude_m(args)
+
+
+def _input_path(args):
+    from qzs_drake.params.loading import resolve_parameter_file
+
+    return resolve_parameter_file(args.parameters, "qzs-disk-stack/1")
+
+
+def run(args) -> dict:
+    """Run the sweep the parsed ``args`` describe; returns the JSON document.
+
+    If it stops early (Ctrl-C, a failed simulation) the exception carries the document of
+    the finished rows as ``exc.partial_document`` (``"complete": false``)."""
+    params, equilibrium, freqs, settings, amplitude_m = prepare(args)
+    try:
+        rig = disk_stack_rig(params, integrator=args.integrator, accuracy=args.accuracy,
+                             max_step_s=args.max_step_s, equilibrium=equilibrium)
+    except ValueError as exc:
+        raise InputError(f"--integrator {args.integrator}: {exc}") from None
+    try:
+        result = stepped_sine_sweep(rig, freqs, amplitude_m, args.direction, settings,
+                                    progress=None if args.quiet else stderr_progress)
+    except (KeyboardInterrupt, ComputationError) as exc:
+        partial = getattr(exc, "partial_result", None)
+        if partial is not None:
+            exc.partial_document = _document(args, params, rig, settings, amplitude_m, partial)
+        raise
+    return _document(args, params, rig, settings, amplitude_m, result)
+
+
+def _document(args, params, rig, settings, amplitude_m, result) -> dict:
     damping = params.damping
+    rows = result.as_dicts()
     return {
         "format": FORMAT,
+        "complete": result.complete,
         "parameters": {"name": params.name, "source": str(args.parameters), "mass_kg": params.mass_kg,
                        "damping_model": damping.model, "c_n_s_per_mm": damping.c_n_s_per_m * 1e-3,
                        "mu": damping.mu, "gravity_m_s2": params.gravity_m_s2},
@@ -154,21 +233,26 @@ def run(args) -> dict:
                      "accuracy": args.accuracy, "max_step_s": args.max_step_s},
         "wall_time_s": result.wall_time_s,
         "simulated_time_s": result.simulated_time_s,
-        "rows": result.as_dicts(),
+        "warnings": sorted({w for r in rows for w in r["warnings"]}),
+        "rows": rows,
     }
 
 
-def plot(doc: dict, path) -> None:
+def plot(doc: dict, path, ax=None):
     """Transmissibility (dB) against frequency: three definitions, up solid, down dashed;
-    open red circles mark responses that were not periodic at the forcing period."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    open red circles mark responses that were not periodic at the forcing period, black
+    triangles the rows whose record left the model's valid range (see their ``warnings``).
+    Draws into ``ax`` (a new Figure without pyplot if None) and saves to ``path`` when given;
+    returns the Axes."""
+    fig = None
+    if ax is None:
+        from matplotlib.figure import Figure
 
-    fig, ax = plt.subplots(figsize=(8, 5))
+        fig = Figure(figsize=(8, 5))
+        ax = fig.subplots()
     colours = {"first_harmonic": "C0", "peak_to_peak": "C1", "rms": "C2"}
     labels = {"first_harmonic": "first harmonic", "peak_to_peak": "peak-to-peak", "rms": "RMS"}
-    flagged = False
+    flagged = warned = False
     for way, style in (("up", "-"), ("down", "--")):
         rows = sorted((r for r in doc["rows"] if r["direction"] == way), key=lambda r: r["frequency_hz"])
         if not rows:
@@ -182,17 +266,24 @@ def plot(doc: dict, path) -> None:
             ax.plot([r["frequency_hz"] for r in bad], [r["transmissibility_db"]["first_harmonic"] for r in bad],
                     "o", mfc="none", mec="red", ms=9, label=None if flagged else "not periodic at f")
             flagged = True
+        out = [r for r in rows if r.get("warnings")]
+        if out:
+            ax.plot([r["frequency_hz"] for r in out], [r["transmissibility_db"]["first_harmonic"] for r in out],
+                    "^", mfc="none", mec="k", ms=11, label=None if warned else "outside the model's range")
+            warned = True
     ax.axhline(0.0, color="0.6", lw=0.8)
     p, e = doc["parameters"], doc["excitation"]
     ax.set_title(f"{p['name']}: m {p['mass_kg']:g} kg, c {p['c_n_s_per_mm']:g} N s/mm, mu {p['mu']:g}, "
-                 f"{e['amplitude_mm_pk_pk']:g} mm pk-pk")
+                 f"{e['amplitude_mm_pk_pk']:g} mm pk-pk" + ("" if doc.get("complete", True) else " (incomplete)"))
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("transmissibility, base -> mass acceleration (dB)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    if fig is not None:
+        fig.tight_layout()
+    if path is not None:
+        ax.figure.savefig(path, dpi=120, format=Path(path).suffix.lstrip(".").lower() or None)
+    return ax
 
 
 def _table(doc: dict) -> str:
@@ -206,20 +297,46 @@ def _table(doc: dict) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        doc = run(args)
-    except (ParameterError, ValueError, FloatingPointError) as exc:
-        parser.exit(2, f"{parser.prog}: error: {exc}\n")
+def _write(args, doc) -> None:
+    """Write the JSON and the plot as one unit (temporary files renamed at the end)."""
     text = json.dumps(doc, indent=2, allow_nan=False)
+    with OutputTransaction() as tx:
+        if args.json and args.json != "-":
+            tx.write_text(args.json, text + "\n")
+        if args.plot and doc["rows"]:
+            final = Path(args.plot)
+            plot(doc, tx.path(final))
     if args.json == "-":
         sys.stdout.write(text + "\n")
-    elif args.json:
-        Path(args.json).write_text(text + "\n")
-    if args.plot:
-        plot(doc, args.plot)
+
+
+def _report(args, doc) -> None:
     if not args.quiet and args.json != "-":
         print(_table(doc))
+    for w in doc["warnings"]:
+        rows = [f"{r['frequency_hz']:g} Hz {r['direction']}" for r in doc["rows"] if w in r["warnings"]]
+        print(f"{PROG}: warning: {w} (at {', '.join(rows)})", file=sys.stderr)
+
+
+def _main(argv) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        doc = run(args)
+    except (KeyboardInterrupt, ComputationError) as exc:
+        if not args.quiet:
+            sys.stderr.write("\n")
+        partial = getattr(exc, "partial_document", None)
+        if partial is not None and partial["rows"]:
+            _write(args, partial)
+            _report(args, partial)
+            print(f"{PROG}: kept the {len(partial['rows'])} finished row(s)"
+                  + (f" in {args.json}" if args.json and args.json != "-" else ""), file=sys.stderr)
+        raise
+    _write(args, doc)
+    _report(args, doc)
     return 0
+
+
+def main(argv=None) -> int:
+    """The command line (see ``--help``); returns the exit status (qzs_drake.apps.cli)."""
+    return run_command(_main, argv, prog=PROG)

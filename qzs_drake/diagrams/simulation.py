@@ -10,11 +10,31 @@ reference on the seed-000 sweep (benchmarks/sweep_seed000.py).
 Any Drake scheme name works: "runge_kutta2", "runge_kutta3", "runge_kutta5",
 "bogacki_shampine3", "radau1", "radau3", "implicit_euler", "velocity_implicit_euler",
 "explicit_euler" (the last one fixed-step: give ``max_step_s``).
+
+Budget.  Every simulator made here carries a :class:`SimulationBudget` (a Drake monitor,
+called after each step): it stops a simulation whose steps have become so small that it
+would run for hours (more than ``max_steps_per_simulated_s`` steps per simulated second,
+judged over windows of ``window_steps`` steps), whose state is no longer finite, or that
+has run longer than ``wall_s`` seconds of wall time.  :func:`advance_to` turns such a
+stop (or any integrator failure) into a :class:`~qzs_drake.errors.ComputationError` that
+says what gave up, the simulation time and the state there.
 """
 
 from __future__ import annotations
 
+import contextlib
+import math
+import signal
+import threading
+import time
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.framework import EventStatus
+
+from qzs_drake.errors import ComputationError
 
 DEFAULT_INTEGRATOR = "runge_kutta5"
 DEFAULT_ACCURACY = 1e-8
@@ -22,17 +42,162 @@ DEFAULT_MAX_STEP_S = 1e-2
 FIXED_STEP_INTEGRATORS = ("explicit_euler", "runge_kutta2", "semi_explicit_euler", "symplectic_euler")
 
 
+@dataclass
+class SimulationBudget:
+    """Limits that stop a simulation that would never finish (see the module docstring).
+
+    ``max_steps_per_simulated_s``: mean steps per simulated second allowed over any window of
+    ``window_steps`` steps (default 2e5: a mean step of 5 us; the shipped models take
+    100-3000 steps per simulated second).  ``wall_s``: wall-clock seconds for the whole life
+    of the simulator (None: no limit).  ``stalled_s``: wall seconds without one successful
+    step (while the integrator keeps evaluating) after which :func:`advance_to` gives up.
+    """
+
+    max_steps_per_simulated_s: float = 2e5
+    window_steps: int = 20000
+    wall_s: float | None = None
+    stalled_s: float = 3.0
+
+    def __post_init__(self):
+        if not (math.isfinite(self.max_steps_per_simulated_s) and self.max_steps_per_simulated_s > 0):
+            raise ValueError(f"max_steps_per_simulated_s: must be finite and > 0, got {self.max_steps_per_simulated_s!r}")
+        if self.wall_s is not None and not (math.isfinite(self.wall_s) and self.wall_s > 0):
+            raise ValueError(f"wall_s: must be finite and > 0 (or None), got {self.wall_s!r}")
+
+
+_MONITORS = weakref.WeakValueDictionary()
+
+
+class _BudgetMonitor:
+    """The per-step Drake monitor that enforces a SimulationBudget; remembers why it stopped."""
+
+    def __init__(self, diagram, budget: SimulationBudget):
+        self.diagram, self.budget = diagram, budget
+        self.steps = 0
+        self.window_start = None  # simulated time at the start of the window
+        self.wall_start = time.perf_counter()
+        self.reason = None
+        self.last_good = None  # (t, x) of a recent accepted step with a finite state
+
+    def __call__(self, context):
+        self.steps += 1
+        b = self.budget
+        t = context.get_time()
+        if self.window_start is None:
+            self.window_start = t
+            self.last_good = (t, context.get_continuous_state_vector().CopyToVector())
+        if self.steps % 64 == 0 or self.steps % b.window_steps == 0:
+            x = context.get_continuous_state_vector().CopyToVector()
+            if not np.all(np.isfinite(x)):
+                return self._fail(context, "the state is no longer finite (the simulation diverged)")
+            self.last_good = (t, x)
+            if b.wall_s is not None and time.perf_counter() - self.wall_start > b.wall_s:
+                return self._fail(context, f"wall-clock budget of {b.wall_s:g} s used up")
+            if self.steps % b.window_steps == 0:
+                advanced = t - self.window_start
+                if advanced * b.max_steps_per_simulated_s < b.window_steps:
+                    return self._fail(context, f"step budget exceeded: {b.window_steps} steps advanced the "
+                                      f"simulation only {advanced:.3g} s (limit "
+                                      f"{b.max_steps_per_simulated_s:g} steps per simulated second); the model "
+                                      f"is too stiff for this integrator or its parameters are extreme")
+                self.window_start = t
+        return EventStatus.Succeeded()
+
+    def note(self, context, why):
+        t, x = context.get_time(), context.get_continuous_state_vector().CopyToVector()
+        if not np.all(np.isfinite(x)) and self.last_good is not None:
+            why += f" (state no longer finite; last finite state shown, at t = {self.last_good[0]:.6g} s)"
+            t, x = self.last_good
+        self.reason = (why, t, x)
+
+    def _fail(self, context, why):
+        self.note(context, why)
+        return EventStatus.Failed(self.diagram, why)
+
+
+def state_text(x) -> str:
+    """A short text of a state vector for error messages."""
+    return "[" + ", ".join(f"{float(v):.6g}" for v in np.ravel(x)) + "]"
+
+
+class _Stopped(Exception):
+    """Raised by the watchdog inside a simulation callback to stop it."""
+
+
+@contextlib.contextmanager
+def _watchdog(simulator, monitor):
+    """While a simulation advances: once a second check the wall budget and whether the
+    integrator still takes steps (a step size that collapses on a non-finite error estimate
+    can make Drake retry one step for ever); stop it by raising inside the next callback."""
+    if monitor is None or threading.current_thread() is not threading.main_thread() \
+            or not hasattr(signal, "setitimer"):
+        yield
+        return
+    integrator = simulator.get_integrator()
+    last = {"steps": monitor.steps, "evals": integrator.get_num_derivative_evaluations(), "stalled": 0}
+
+    def tick(signum, frame):
+        b = monitor.budget
+        if b.wall_s is not None and time.perf_counter() - monitor.wall_start > b.wall_s:
+            monitor.note(simulator.get_context(), f"wall-clock budget of {b.wall_s:g} s used up")
+            raise _Stopped
+        evals = integrator.get_num_derivative_evaluations()
+        if monitor.steps == last["steps"] and evals - last["evals"] > 1000:
+            last["stalled"] += 1
+            if last["stalled"] >= b.stalled_s:
+                monitor.note(simulator.get_context(),
+                             f"the integrator made no step in {b.stalled_s:g} s of wall time "
+                             f"({evals - last['evals']} derivative evaluations in the last second): the "
+                             f"step size collapsed (the model is too stiff, diverging or leaves its valid "
+                             f"range)")
+                raise _Stopped
+        else:
+            last["stalled"] = 0
+        last["steps"], last["evals"] = monitor.steps, evals
+
+    previous = signal.signal(signal.SIGALRM, tick)
+    signal.setitimer(signal.ITIMER_REAL, 1.0, 1.0)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def advance_to(simulator, t_s: float, what: str = "simulation") -> None:
+    """``simulator.AdvanceTo(t_s)`` under its budget; a budget stop or an integrator failure
+    becomes a ComputationError naming ``what``, the time reached and the state there."""
+    monitor = _MONITORS.get(id(simulator))
+    try:
+        with _watchdog(simulator, monitor):
+            simulator.AdvanceTo(t_s)
+    except (RuntimeError, _Stopped) as exc:
+        reason = getattr(monitor, "reason", None)
+        if reason is not None:
+            why, t, x = reason
+            monitor.reason = None
+        else:
+            context = simulator.get_context()
+            why, t, x = str(exc), context.get_time(), context.get_continuous_state_vector().CopyToVector()
+        raise ComputationError(f"{what}: gave up at t = {t:.6g} s (target {t_s:.6g} s), state "
+                               f"{state_text(x)}: {why}") from None
+
+
 def make_simulator(diagram, integrator: str = DEFAULT_INTEGRATOR, accuracy: float = DEFAULT_ACCURACY,
-                   max_step_s: float = DEFAULT_MAX_STEP_S, context=None) -> Simulator:
+                   max_step_s: float = DEFAULT_MAX_STEP_S, context=None,
+                   budget: SimulationBudget | None = None) -> Simulator:
     """A Simulator for ``diagram`` with the named integrator and target accuracy.
 
     ``accuracy`` is set both on the integrator and on the context (``SetAccuracy``),
-    which error-controlled integrators with witness functions need.
+    which error-controlled integrators with witness functions need.  ``budget``
+    (default ``SimulationBudget()``) is installed as the simulator's monitor; advance with
+    :func:`advance_to` to get its stops as ComputationError.
     """
-    if not (isinstance(accuracy, (int, float)) and 0 < accuracy < 1):
+    if isinstance(accuracy, bool) or not (isinstance(accuracy, (int, float)) and 0 < accuracy < 1):
         raise ValueError(f"make_simulator: accuracy must be in (0, 1), got {accuracy!r}")
-    if not (isinstance(max_step_s, (int, float)) and max_step_s > 0):
-        raise ValueError(f"make_simulator: max_step_s must be > 0, got {max_step_s!r}")
+    if isinstance(max_step_s, bool) or not (isinstance(max_step_s, (int, float)) and math.isfinite(max_step_s)
+                                            and max_step_s > 0):
+        raise ValueError(f"make_simulator: max_step_s must be finite and > 0, got {max_step_s!r}")
     simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
     try:
         ResetIntegratorFromFlags(simulator, integrator, max_step_s)
@@ -42,4 +207,7 @@ def make_simulator(diagram, integrator: str = DEFAULT_INTEGRATOR, accuracy: floa
     if integrator not in FIXED_STEP_INTEGRATORS:
         integ.set_target_accuracy(accuracy)
     simulator.get_mutable_context().SetAccuracy(accuracy)
+    monitor = _BudgetMonitor(diagram, budget or SimulationBudget())
+    simulator.set_monitor(monitor)
+    _MONITORS[id(simulator)] = monitor  # weak: gone with the simulator
     return simulator

@@ -7,11 +7,12 @@ serves both.  Example: ``qzs_drake/params/seed-000.json``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from qzs_drake.physics.coned_disk import FORCE_FORMS, ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack
-from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json,
+from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json, string,
                                       resolve_parameter_file)
 
 SCHEMA = "qzs-disk-stack/1"
@@ -42,15 +43,28 @@ class DiskStackParameters:
 
 
 def parse_spring(obj: dict, where: str, force_form: str) -> ConedDisk:
+    """One coned disk, bounded physically (not only > 0): 0 < Di < De; the thickness and the
+    cone height each smaller than the annulus width (De - Di)/2 (a disk thicker than it is
+    wide, or a cone steeper than 45 degrees, is not a coned disk spring: Almen-Laszlo's
+    thin-plate theory does not apply; DIN EN 16983 disks have De/t 16-40, h0/t <= 1.3);
+    h0 > 0, E in (0, 1000] GPa, nu in [0, 0.5).  Messages name ``where``, the key and bound."""
     check_keys(obj, where, required=SPRING_KEYS[:5], optional=("poisson_ratio",))
-    De = number(obj, "outer_diameter_mm", where, low=0.0)
+    De = number(obj, "outer_diameter_mm", where, low=0.0, high=1e4)
     Di = number(obj, "inner_diameter_mm", where, low=0.0)
     if De <= Di:
         raise ParameterError(f"{where}: outer_diameter_mm ({De}) must exceed inner_diameter_mm ({Di})")
+    width = 0.5 * (De - Di)
+    t = number(obj, "thickness_mm", where, low=0.0)
+    if t >= width:
+        raise ParameterError(f"{where}.thickness_mm: {t:g} mm must be smaller than the annulus width "
+                             f"(outer_diameter_mm - inner_diameter_mm)/2 = {width:g} mm: not a disk spring")
+    h0 = number(obj, "cone_height_mm", where, low=0.0)
+    if h0 >= width:
+        raise ParameterError(f"{where}.cone_height_mm: {h0:g} mm must be smaller than the annulus width "
+                             f"(outer_diameter_mm - inner_diameter_mm)/2 = {width:g} mm (a cone steeper than "
+                             f"45 degrees is not a disk spring)")
     return ConedDisk.from_mm(
-        De, Di,
-        number(obj, "thickness_mm", where, low=0.0),
-        number(obj, "cone_height_mm", where, low=0.0),
+        De, Di, t, h0,
         number(obj, "youngs_modulus_gpa", where, low=0.0, high=1000.0),
         number(obj, "poisson_ratio", where, low=0.0, low_inclusive=True, high=0.5,
                high_inclusive=False, default=0.3),
@@ -99,16 +113,25 @@ def load_disk_stack_parameters(name_or_path, **overrides) -> DiskStackParameters
     if data["schema"] != SCHEMA:
         raise ParameterError(f"{where}: schema must be {SCHEMA!r}, got {data['schema']!r}")
     force_form = data.get("force_form", "din")
+    if not isinstance(data["schema"], str):
+        raise ParameterError(f"{where}.schema: expected {SCHEMA!r}, got {data['schema']!r}")
     params = DiskStackParameters(
-        name=str(data["name"]),
+        name=string(data, "name", where),
         mass_kg=number(data, "mass_kg", where, low=0.0, high=1e5),
         stack=parse_stack(data["stack"], f"{where}: stack", force_form),
         damping=parse_damping(data["damping"], f"{where}: damping") if "damping" in data else DampingSpec("none"),
         gravity_m_s2=number(data, "gravity_m_s2", where, low=0.0, high=100.0, default=9.81),
-        description=str(data.get("description", "")),
-        citations=tuple(data.get("citations", ())),
+        description=string(data, "description", where, default=""),
+        citations=_citations(data, where),
     )
     return with_overrides(params, **overrides)
+
+
+def _citations(data, where) -> tuple:
+    value = data.get("citations", [])
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ParameterError(f"{where}.citations: expected a list of texts, got {value!r}")
+    return tuple(value)
 
 
 def with_overrides(params: DiskStackParameters, mass_kg=None, c_n_s_per_m=None, mu=None):
@@ -116,18 +139,20 @@ def with_overrides(params: DiskStackParameters, mass_kg=None, c_n_s_per_m=None, 
     from dataclasses import replace
 
     if mass_kg is not None:
-        if not (isinstance(mass_kg, (int, float)) and mass_kg > 0):
-            raise ParameterError(f"mass_kg: must be > 0, got {mass_kg!r}")
+        if isinstance(mass_kg, bool) or not (isinstance(mass_kg, (int, float)) and math.isfinite(mass_kg)
+                                             and mass_kg > 0):
+            raise ParameterError(f"mass_kg: must be a finite number > 0, got {mass_kg!r}")
         params = replace(params, mass_kg=float(mass_kg))
     damping = params.damping
     if c_n_s_per_m is not None:
-        if not (isinstance(c_n_s_per_m, (int, float)) and c_n_s_per_m >= 0):
-            raise ParameterError(f"c_n_s_per_m: must be >= 0, got {c_n_s_per_m!r}")
+        if isinstance(c_n_s_per_m, bool) or not (isinstance(c_n_s_per_m, (int, float))
+                                                 and math.isfinite(c_n_s_per_m) and c_n_s_per_m >= 0):
+            raise ParameterError(f"c_n_s_per_m: must be a finite number >= 0, got {c_n_s_per_m!r}")
         model = "viscous+coulomb" if damping.model in ("coulomb", "viscous+coulomb") else "viscous"
         damping = replace(damping, model=model, c_n_s_per_m=float(c_n_s_per_m))
     if mu is not None:
-        if not (isinstance(mu, (int, float)) and mu >= 0):
-            raise ParameterError(f"mu: must be >= 0, got {mu!r}")
+        if isinstance(mu, bool) or not (isinstance(mu, (int, float)) and math.isfinite(mu) and mu >= 0):
+            raise ParameterError(f"mu: must be a finite number >= 0, got {mu!r}")
         model = "viscous+coulomb" if damping.model in ("viscous", "viscous+coulomb") else "coulomb"
         damping = replace(damping, model=model, mu=float(mu))
     return replace(params, damping=damping)

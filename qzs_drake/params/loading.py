@@ -7,6 +7,7 @@ from qzs_drake.errors import InputError
 
 import json
 import math
+import re
 from pathlib import Path
 
 PARAMS_DIR = Path(__file__).resolve().parent
@@ -17,19 +18,136 @@ class ParameterError(InputError):
 
 
 def read_json(path) -> dict:
-    """Parse a JSON file; syntax errors name file, line and column."""
+    """Parse a JSON file (UTF-8, a byte-order mark allowed); syntax errors, duplicate keys
+    and non-finite numbers (NaN, Infinity, 1e400) name file, line and key path."""
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise ParameterError(f"{path}: no such parameter file") from None
+    except IsADirectoryError:
+        raise ParameterError(f"{path}: is a folder, not a parameter file") from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot be read: {exc.strerror or exc}") from None
     try:
-        data = json.loads(text)
+        data = loads_strict(text)
     except json.JSONDecodeError as exc:
         raise ParameterError(f"{path}: line {exc.lineno}, column {exc.colno}: invalid JSON: {exc.msg}") from None
+    except JsonContentError as exc:
+        raise ParameterError(f"{path}: line {exc.line}: {exc.key_name}: {exc.problem}") from None
     if not isinstance(data, dict):
         raise ParameterError(f"{path}: top level must be a JSON object, got {type(data).__name__}")
     return data
+
+
+class JsonContentError(ValueError):
+    """Syntactically valid JSON this project refuses: a duplicate key or a non-finite number.
+
+    ``keypath`` (tuple of keys and list indices), ``line`` (1-based), ``problem``."""
+
+    def __init__(self, keypath, line, problem):
+        self.keypath, self.line, self.problem = tuple(keypath), line, problem
+        super().__init__(f"line {line}: {self.key_name}: {problem}")
+
+    @property
+    def key_name(self) -> str:
+        return keypath_name(self.keypath) or "(top level)"
+
+
+def keypath_name(keypath) -> str:
+    """('stack', 'springs', 1, 'thickness_mm') -> 'stack.springs[1].thickness_mm'."""
+    out = ""
+    for k in keypath:
+        out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
+    return out
+
+
+def loads_strict(text: str):
+    """``json.loads`` that refuses duplicate keys and NaN / Infinity / overflowing numbers
+    (:class:`JsonContentError` with the key path and line); a leading BOM is dropped."""
+    text = text[1:] if text.startswith("\ufeff") else text
+    flagged = []
+
+    def pairs(items):
+        keys = [k for k, _ in items]
+        if len(set(keys)) != len(keys):
+            flagged.append("duplicate")
+        return dict(items)
+
+    def constant(name):
+        flagged.append("constant")
+        return float(name.replace("Infinity", "inf"))
+
+    def big(s):
+        v = float(s)
+        if not math.isfinite(v):
+            flagged.append("overflow")
+        return v
+
+    data = json.loads(text, object_pairs_hook=pairs, parse_constant=constant, parse_float=big)
+    if flagged:
+        raise _locate_problem(text)
+    return data
+
+
+_WS = re.compile(r"[ \t\n\r]*")
+
+
+def _locate_problem(text: str) -> JsonContentError:
+    """Walk already-valid JSON text to the first duplicate key or non-finite number."""
+    decoder = json.JSONDecoder()
+
+    def line(i):
+        return text.count("\n", 0, i) + 1
+
+    def skip(i):
+        return _WS.match(text, i).end()
+
+    def value(i, path):
+        i = skip(i)
+        c = text[i]
+        if c == "{":
+            i = skip(i + 1)
+            if text[i] == "}":
+                return i + 1
+            seen = set()
+            while True:
+                i = skip(i)
+                start = i
+                key, i = json.decoder.scanstring(text, i + 1)
+                if key in seen:
+                    raise JsonContentError(path + (key,), line(start), "duplicate key (each key may appear once)")
+                seen.add(key)
+                i = skip(i) + 1  # ':'
+                i = skip(value(i, path + (key,)))
+                if text[i] == ",":
+                    i += 1
+                    continue
+                return i + 1
+        if c == "[":
+            i = skip(i + 1)
+            if text[i] == "]":
+                return i + 1
+            k = 0
+            while True:
+                i = skip(value(i, path + (k,)))
+                k += 1
+                if text[i] == ",":
+                    i += 1
+                    continue
+                return i + 1
+        v, end = decoder.raw_decode(text, i)
+        if isinstance(v, float) and not math.isfinite(v):
+            raise JsonContentError(path, line(i), f"must be a finite number, got {text[i:end]}")
+        return end
+
+    try:
+        value(0, ())
+    except JsonContentError as exc:
+        return exc
+    return JsonContentError((), 1, "refused")  # pragma: no cover - flagged but not found
 
 
 def check_keys(obj: dict, where: str, required=(), optional=()) -> None:
@@ -63,6 +181,18 @@ def number(obj: dict, key: str, where: str, *, low=None, high=None, low_inclusiv
     return value
 
 
+def string(obj: dict, key: str, where: str, default=None) -> str:
+    """A non-empty text value; the message names ``where.key``."""
+    if key not in obj:
+        if default is not None:
+            return default
+        raise ParameterError(f"{where}: missing required key {key!r}")
+    value = obj[key]
+    if not isinstance(value, str) or not value.strip():
+        raise ParameterError(f"{where}.{key}: expected a non-empty text, got {value!r}")
+    return value
+
+
 def check_bounds(value: float, name: str, *, low=None, high=None, low_inclusive=False,
                  high_inclusive=True) -> float:
     """Raise ParameterError naming ``name`` and the violated bound; return value."""
@@ -84,7 +214,7 @@ def shipped_parameter_sets(schema: str) -> dict[str, Path]:
     out = {}
     for p in sorted(PARAMS_DIR.glob("*.json")):
         try:
-            if json.loads(p.read_text()).get("schema") == schema:
+            if json.loads(p.read_text(encoding="utf-8-sig")).get("schema") == schema:
                 out[p.stem] = p
         except (OSError, json.JSONDecodeError):
             continue

@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json,
+from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json, string,
                                       resolve_parameter_file, shipped_parameter_sets)
 from qzs_drake.physics.oblique_spring import NoEquilibriumError, ObliqueSpringMechanism
 
@@ -165,7 +165,7 @@ def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterC
     mr = number(data, "motion_ratio", where, low=0.0, high=3.0)
     travel = number(data, "wheel_travel_limit_mm", where, low=0.0, high=1e4, default=80.0) * 1e-3
     params = QuarterCarParameters(
-        name=str(data["name"]),
+        name=string(data, "name", where),
         sprung_mass_kg=number(data, "sprung_mass_kg", where, low=0.0, high=1e5),
         unsprung_mass_kg=number(data, "unsprung_mass_kg", where, low=0.0, high=1e5),
         tyre_stiffness_n_per_m=number(tyre, "stiffness_n_per_mm", f"{where}: tyre", low=0.0, high=1e5) * 1e3,

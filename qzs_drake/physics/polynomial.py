@@ -42,8 +42,20 @@ def real_cubic_roots_closed_form(c3: float, c2: float, c1: float, c0: float) -> 
 
     One Newton step polishes each root.  About 3 us in CPython against ~30 us for
     ``numpy.roots``; used in the simulation hot path.
+
+    Robust at any scale: the monic cubic x^3 + a x^2 + b x + c is rescaled, x = s y with
+    s = max(|a|, |b|^(1/2), |c|^(1/3)) (a power of two, so exact), which puts every root of
+    the scaled cubic within |y| <= 3 (Cauchy's bound) and keeps p^3 / 27 and q^2 / 4 from
+    overflowing or underflowing (tested against numpy.roots from 1e-12 to 1e12).
     """
     a, b, c = c2 / c3, c1 / c3, c0 / c3
+    scale = max(abs(a), math.sqrt(abs(b)), abs(c) ** (1.0 / 3.0))
+    if scale == 0.0 or not math.isfinite(scale):
+        if scale == 0.0:
+            return [0.0, 0.0, 0.0]
+        raise ValueError(f"real_cubic_roots_closed_form: non-finite coefficients {(c3, c2, c1, c0)!r}")
+    s = 2.0 ** math.frexp(scale)[1]
+    a, b, c = a / s, b / (s * s), c / (s * s * s)
     shift = a / 3.0
     p = b - a * shift
     q = 2.0 * shift ** 3 - b * shift + c
@@ -66,5 +78,5 @@ def real_cubic_roots_closed_form(c3: float, c2: float, c1: float, c0: float) -> 
         df = (3.0 * x + 2.0 * a) * x + b
         if df != 0.0:
             x -= (((x + a) * x + b) * x + c) / df
-        out.append(x)
+        out.append(x * s)
     return out

@@ -1,0 +1,117 @@
+"""Where a model's answer leaves its valid range: warnings for every result row.
+
+Each function takes logged signals (SI) and the model's geometry and returns a list of
+warnings (plain text, one per finding, each naming the signal, its extreme and the bound).
+An empty list means the record stayed inside the range the model was made for.
+
+Disk stack (coned disks in series, seed 000; Almen-Laszlo, DIN EN 16983):
+  * total compression D < 0: the stack would be in tension; a real stack is not attached
+    to the mass, which lifts off (the force law is extrapolated below zero deflection);
+  * a disk's deflection s_i < 0 (the same, for one disk) or s_i > h0_i (past flat): in a
+    series stack the disks bottom out on each other or on the seats at flat, and the
+    force law's cubic is extrapolated past it;
+  * D > sum(h0): the whole stack is past flat (bottoming).
+  These are computed from the logged deflections and the public geometry
+  (``DiskStack.disks``, ``ConedDisk.cone_height_m``), so they hold whatever end-stop model
+  the plant carries.
+
+Quarter car (seed 001): travel beyond the travel limit (the bump / rebound stops), the
+tyre off the ground for part of the record, a static sag that is not small against the
+travel, and a road or hub amplitude far beyond what the suspension can take.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# A deflection within this fraction of a cone height of a bound is not reported
+# (the logged samples carry integration error of order the accuracy, 1e-6 m).
+TOLERANCE_FRACTION_OF_H0 = 1e-3
+
+
+def disk_stack_warnings(stack, deflection_m, disk_deflections_m=None) -> list:
+    """Warnings for a record of the stack's total compression ``deflection_m`` (m, array)
+    and, optionally, each disk's deflection ``disk_deflections_m`` (m, shape (n, N disks))."""
+    D = np.asarray(deflection_m, dtype=float)
+    if D.size == 0:
+        return []
+    h0 = np.array([d.cone_height_m for d in stack.disks])
+    tol = TOLERANCE_FRACTION_OF_H0 * float(h0.min())
+    out = []
+    lo, hi, flat = float(D.min()), float(D.max()), float(h0.sum())
+    if lo < -tol:
+        out.append(f"stack in tension: deflection down to {lo * 1e3:.4g} mm (< 0); a real stack would "
+                   f"lift off the mass, the force law is extrapolated below zero")
+    if hi > flat + tol:
+        out.append(f"stack past flat: deflection up to {hi * 1e3:.4g} mm (flat at {flat * 1e3:.4g} mm); "
+                   f"the disks would bottom out, the force law's cubic is extrapolated")
+    if disk_deflections_m is not None:
+        s = np.asarray(disk_deflections_m, dtype=float).reshape(D.size, -1)
+        for i in range(s.shape[1]):
+            smin, smax = float(s[:, i].min()), float(s[:, i].max())
+            if smin < -tol and not lo < -tol:
+                out.append(f"disk {i + 1} in tension: deflection down to {smin * 1e3:.4g} mm (< 0)")
+            if smax > h0[i] + tol:
+                out.append(f"disk {i + 1} past flat: deflection up to {smax * 1e3:.4g} mm (flat at "
+                           f"{h0[i] * 1e3:.4g} mm); it would bottom out")
+    return out
+
+
+def disk_deflections_from_positions(mass_position_m, node_positions_m, base_position_m) -> np.ndarray:
+    """Each disk's deflection (m), top first, from the logged positions (m): the mass (top of
+    the stack), the nodes between the disks (top first) and the base.  s_i = p_(i+1) - p_i
+    with p_0 the mass and p_N the base (compression positive)."""
+    x = np.asarray(mass_position_m, dtype=float).reshape(-1, 1)
+    nodes = np.asarray(node_positions_m, dtype=float).reshape(x.shape[0], -1)
+    xb = np.asarray(base_position_m, dtype=float).reshape(-1, 1)
+    p = np.hstack([x, nodes, xb])
+    return np.diff(p, axis=1)
+
+
+def quarter_car_warnings(travel_m, travel_limit_m, tyre_force_n=None, stop_compression_limit_m=None,
+                         what: str = "") -> list:
+    """Warnings for a quarter-car record: wheel travel ``travel_m`` (m, compression +) past the
+    stops at +/- ``travel_limit_m``, deeper than the stops' usable compression
+    ``stop_compression_limit_m`` (m) into them, and the tyre off the ground (``tyre_force_n``)."""
+    d = np.asarray(travel_m, dtype=float)
+    out = []
+    prefix = f"{what}: " if what else ""
+    if d.size:
+        hi, lo = float(d.max()), float(d.min())
+        limit = float(travel_limit_m)
+        for value, side in ((hi, "bump (compression)"), (-lo, "rebound (extension)")):
+            if value > limit * (1 + 1e-6):
+                past = value - limit
+                text = (f"{prefix}wheel travel reaches {value * 1e3:.4g} mm in {side}, {past * 1e3:.3g} mm into "
+                        f"the stop at {limit * 1e3:.4g} mm")
+                if stop_compression_limit_m is not None and past > stop_compression_limit_m:
+                    text += (f", beyond the stop's usable compression of {stop_compression_limit_m * 1e3:.3g} mm "
+                             f"(the elastomer would be solid; the answer is outside the model's range)")
+                out.append(text)
+    if tyre_force_n is not None:
+        f = np.asarray(tyre_force_n, dtype=float)
+        if f.size:
+            share = float(np.mean(f <= 0.0))
+            if share > 0.0:
+                out.append(f"{prefix}the tyre is off the ground {share * 100:.3g} % of the time (no road "
+                           f"holding then)")
+    return out
+
+
+def quarter_car_static_warnings(static_sag_m, travel_limit_m, what: str = "") -> list:
+    """A static deflection (sag) that is not small against the travel: the suspension
+    could not carry that load in its working range."""
+    prefix = f"{what}: " if what else ""
+    if abs(static_sag_m) > travel_limit_m:
+        return [f"{prefix}static sag {static_sag_m * 1e3:.4g} mm exceeds the whole travel of "
+                f"+/-{travel_limit_m * 1e3:.4g} mm: the spring cannot carry this mass in its working range"]
+    return []
+
+
+def excitation_warnings(amplitude_m, travel_limit_m, what: str) -> list:
+    """An input amplitude beyond the travel the suspension has (the model was not made for it)."""
+    if amplitude_m > travel_limit_m:
+        return [f"{what}: amplitude {amplitude_m * 1e3:.4g} mm is beyond the suspension's travel of "
+                f"+/-{travel_limit_m * 1e3:.4g} mm; the result is dominated by the stops and the "
+                f"model's limits"]
+    return []

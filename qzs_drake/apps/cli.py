@@ -1,0 +1,180 @@
+"""One runner and one error policy for every ``python -m qzs_drake.<command>`` program.
+
+Exit status (the same for every command; classes in :mod:`qzs_drake.errors`):
+
+====  =====================================================================================
+0     done
+2     bad input or a bad output path (:class:`~qzs_drake.errors.InputError`, and argparse's
+      own usage errors); the message names the culprit: file, line, key, flag or bound
+3     the computation failed (:class:`~qzs_drake.errors.ComputationError`): what, where,
+      the simulation time and the state; also any unexpected error (a bug), reported as
+      "internal error" with its type
+130   interrupted (Ctrl-C): one line ``<prog>: interrupted``; whatever the command had
+      finished and promised to keep (e.g. the sweep's finished rows) is written first
+====  =====================================================================================
+
+No traceback is printed unless ``--debug`` is on the command line (numpy's RuntimeWarnings,
+e.g. overflow in a diverging simulation, are shown only with ``--debug`` too).
+
+API (small on purpose; new commands use exactly this)::
+
+    from qzs_drake.apps.cli import add_common_flags, finite_float, run_command
+
+    def build_parser():
+        p = argparse.ArgumentParser(prog="python -m qzs_drake.mycmd")
+        p.add_argument("--mass-kg", type=finite_float(low=0.0))   # refuses nan/inf/<=0, names the flag
+        add_common_flags(p)                                        # --debug
+        return p
+
+    def _main(argv):                 # parse, compute, write; raise InputError / ComputationError
+        args = build_parser().parse_args(argv)
+        ...
+        return 0
+
+    def main(argv=None) -> int:
+        return run_command(_main, argv, prog="python -m qzs_drake.mycmd")
+
+``run_command`` also makes Ctrl-C quiet in worker processes (a forked worker inherits a
+SIGINT handler that exits it silently; give spawned pools ``initializer=quiet_worker``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import sys
+import traceback
+import warnings
+
+from qzs_drake.errors import EXIT_COMPUTATION, EXIT_INPUT, EXIT_INTERRUPTED, QzsError
+
+DEBUG_FLAG = "--debug"
+
+
+def add_common_flags(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Add the flags every command shares (``--debug``: show tracebacks); returns ``parser``."""
+    parser.add_argument(DEBUG_FLAG, action="store_true",
+                        help="on an error, print the Python traceback as well as the message")
+    return parser
+
+
+def finite_float(low: float | None = None, high: float | None = None, *, low_inclusive: bool = False,
+                 high_inclusive: bool = True):
+    """An argparse ``type``: a finite float within (low, high] (inclusiveness as given).
+
+    ``nan``, ``inf`` and out-of-range values are refused at parse time; argparse names the
+    flag (``argument --max-step-s: must be a finite number ..., got 'inf'``), exit 2.
+    """
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        bound = _bound_text(low, high, low_inclusive, high_inclusive)
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number{bound}, got {text!r}")
+        if low is not None and (value < low if low_inclusive else value <= low):
+            raise argparse.ArgumentTypeError(f"must be a finite number{bound}, got {text!r}")
+        if high is not None and (value > high if high_inclusive else value >= high):
+            raise argparse.ArgumentTypeError(f"must be a finite number{bound}, got {text!r}")
+        return value
+
+    parse.__name__ = "finite number"
+    return parse
+
+
+def positive_int(low: int = 1):
+    """An argparse ``type``: an integer >= ``low``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def _bound_text(low, high, low_inclusive, high_inclusive) -> str:
+    parts = []
+    if low is not None:
+        parts.append(f"{'>=' if low_inclusive else '>'} {low:g}")
+    if high is not None:
+        parts.append(f"{'<=' if high_inclusive else '<'} {high:g}")
+    return (" " + " and ".join(parts)) if parts else ""
+
+
+def quiet_worker() -> None:
+    """Pool initializer: a worker ignores Ctrl-C (the parent handles it and stops the pool)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _install_interrupt_handler():
+    main_pid = os.getpid()
+
+    def handler(signum, frame):
+        if os.getpid() != main_pid:  # a forked worker: leave without a traceback
+            os._exit(EXIT_INTERRUPTED)
+        raise KeyboardInterrupt
+
+    try:
+        return signal.signal(signal.SIGINT, handler)
+    except ValueError:  # not the main thread (e.g. called from a thread in a test)
+        return None
+
+
+def run_command(main_fn, argv=None, *, prog: str) -> int:
+    """Run ``main_fn(argv)`` under the error policy above; returns the exit status.
+
+    ``main_fn`` returns 0 (or None) on success and raises :class:`~qzs_drake.errors.InputError`
+    or :class:`~qzs_drake.errors.ComputationError` otherwise.  ``argv``: the arguments
+    (default ``sys.argv[1:]``); ``--debug`` among them turns tracebacks on.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = DEBUG_FLAG in argv
+    previous = _install_interrupt_handler()
+    try:
+        with warnings.catch_warnings():
+            if not debug:  # numpy overflow noise from a diverging model: the error says what happened
+                warnings.simplefilter("ignore", RuntimeWarning)
+            rc = main_fn(argv)
+        return 0 if rc is None else int(rc)
+    except SystemExit as exc:  # argparse usage errors (2) and --help (0)
+        code = exc.code
+        return code if isinstance(code, int) else (0 if code is None else EXIT_INPUT)
+    except KeyboardInterrupt:
+        if debug:
+            traceback.print_exc()
+        _say(f"{prog}: interrupted")
+        return EXIT_INTERRUPTED
+    except QzsError as exc:
+        if debug:
+            traceback.print_exc()
+        _say(f"{prog}: error: {exc}")
+        return exc.exit_code
+    except Exception as exc:  # a bug: still no traceback unless asked
+        if debug:
+            traceback.print_exc()
+        _say(f"{prog}: internal error: {type(exc).__name__}: {exc} (run with {DEBUG_FLAG} for the traceback)")
+        return EXIT_COMPUTATION
+    finally:
+        if previous is not None:
+            try:
+                signal.signal(signal.SIGINT, previous)
+            except ValueError:
+                pass
+
+
+def _say(line: str) -> None:
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        pass
+    print(line, file=sys.stderr, flush=True)
