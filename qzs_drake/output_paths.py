@@ -248,7 +248,7 @@ def check_replaceable_folder(out, command: str, *, flag: str | None = None, inpu
         if not ok:
             shown = ", ".join(strangers[:5]) + (f" and {len(strangers) - 5} more" if len(strangers) > 5 else "")
             raise InputError(f"{_name(flag, out)}: exists and is not (only) a {command} output; it holds "
-                             f"{shown}; refusing to replace it (give a new or empty folder)")
+                             f"{shown}; refusing to overwrite it (give a new or empty folder)")
     return p
 
 

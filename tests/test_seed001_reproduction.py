@@ -5,6 +5,8 @@ test states the seed's number and is an expected failure with the measured reaso
 README explains it.
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -16,7 +18,10 @@ from qzs_drake.physics.road_profiles import band_limited_road
 
 @pytest.fixture(scope="module")
 def models():
-    return {n: load_quarter_car_parameters(n) for n in ("traditional", "dmax", "paper")}
+    # The seed's MSC Adams models have no bump or rebound stops; the shipped sets do (their
+    # "end_stops"), and at 50 mm the hub-driven dMax reaches them at resonance.  The seed is
+    # reproduced without them.
+    return {n: replace(load_quarter_car_parameters(n), end_stops=None) for n in ("traditional", "dmax", "paper")}
 
 
 def _peak(params, amplitude_mm, f_lo, f_hi, n, direction="up"):

@@ -29,7 +29,8 @@ from pydrake.systems.primitives import Linearize
 from qzs_drake.analyses.iso2631 import comfort_class, weighted_rms
 from qzs_drake.analyses.linearization import modes_from_state_matrix
 from qzs_drake.diagrams.quarter_car import build_quarter_car_diagram, set_rest
-from qzs_drake.diagrams.simulation import make_simulator
+from qzs_drake.analyses.validity import quarter_car_warnings
+from qzs_drake.diagrams.simulation import advance_to, make_simulator
 from qzs_drake.physics.road_profiles import BumpRoad, RoadProfile
 from qzs_drake.systems.suspension_elements import suspension_from_params
 
@@ -137,6 +138,8 @@ class RideRecord:
     travel_m: np.ndarray
     dynamic_tyre_load_n: np.ndarray
     static_tyre_load_n: float
+    travel_limit_m: float | None = None  # params.wheel_travel_limit_m, for warnings
+    end_stops: object = None  # params.end_stops (EndStops or None), for warnings
 
     @property
     def sample_rate_hz(self) -> float:
@@ -161,7 +164,7 @@ def simulate_ride(params, road: RoadProfile, *, duration_s: float | None = None,
     sim = make_simulator(built.diagram, integrator=integrator, accuracy=accuracy, max_step_s=log_period_s)
     set_rest(built, sim.get_mutable_context())
     sim.Initialize()
-    sim.AdvanceTo(T)
+    advance_to(sim, T, f"{params.name} on {getattr(road, 'name', 'road')}")
     ctx = sim.get_context()
     t, road_log = built.log(ctx, "road")
     _, x = built.log(ctx, "state")
@@ -170,7 +173,8 @@ def simulate_ride(params, road: RoadProfile, *, duration_s: float | None = None,
     _, tyre = built.log(ctx, "dynamic_tyre_load")
     return RideRecord(params.name, getattr(road, "name", "road"), np.asarray(t), road_log[0].copy(),
                       x[0].copy(), x[1].copy(), x[2].copy(), acc[0].copy(), acc[1].copy(), travel[0].copy(),
-                      tyre[0].copy(), built.plant.static_tyre_force_n)
+                      tyre[0].copy(), built.plant.static_tyre_force_n, params.wheel_travel_limit_m,
+                      getattr(params, "end_stops", None))
 
 
 def _rms(x) -> float:
@@ -198,9 +202,10 @@ class RideMetrics:
     tyre_load_rms_n: float  # r.m.s. of the dynamic tyre load
     tyre_off_road_fraction: float  # share of samples with the tyre unloaded
     window_s: tuple
+    warnings: tuple = ()  # where the record left the model's valid range (analyses.validity)
 
     def as_dict(self) -> dict:
-        return dict(self.__dict__, window_s=list(self.window_s))
+        return dict(self.__dict__, window_s=list(self.window_s), warnings=list(self.warnings))
 
 
 def ride_metrics(record: RideRecord, t_start_s: float | None = None, t_end_s: float | None = None) -> RideMetrics:
@@ -212,14 +217,18 @@ def ride_metrics(record: RideRecord, t_start_s: float | None = None, t_end_s: fl
     aw = weighted_rms(a_s, record.sample_rate_hz)
     travel = record.travel_m[w]
     tyre = record.dynamic_tyre_load_n[w]
-    off = float(np.mean(tyre <= -record.static_tyre_load_n * (1.0 - 1e-9)))
+    unloaded = tyre <= -record.static_tyre_load_n * (1.0 - 1e-9)
+    off = float(np.mean(unloaded))
+    warnings = ()
+    if record.travel_limit_m is not None:
+        warnings = tuple(quarter_car_warnings(travel, record.travel_limit_m, ~unloaded, record.end_stops))
     return RideMetrics(
         attenuation=attenuation(a_s, a_u), chassis_acc_rms_m_s2=_rms(a_s), wheel_acc_rms_m_s2=_rms(a_u),
         comfort_wk_rms_m_s2=aw, comfort_class=comfort_class(aw),
         suspension_travel_rms_mm=float(np.sqrt(np.mean(travel ** 2))) * 1e3,
         suspension_travel_max_mm=float(np.max(np.abs(travel))) * 1e3,
         tyre_load_rms_n=float(np.sqrt(np.mean(tyre ** 2))), tyre_off_road_fraction=off,
-        window_s=(float(record.t_s[w][0]), float(record.t_s[w][-1])))
+        window_s=(float(record.t_s[w][0]), float(record.t_s[w][-1])), warnings=warnings)
 
 
 # --------------------------------------------------------------------------- bump

@@ -68,44 +68,35 @@ def disk_deflections_from_positions(mass_position_m, node_positions_m, base_posi
     return np.diff(p, axis=1)
 
 
-def quarter_car_warnings(travel_m, travel_limit_m, tyre_force_n=None, stop_compression_limit_m=None,
-                         what: str = "") -> list:
+def quarter_car_warnings(travel_m, travel_limit_m, tyre_loaded=None, end_stops=None, what: str = "") -> list:
     """Warnings for a quarter-car record: wheel travel ``travel_m`` (m, compression +) past the
-    stops at +/- ``travel_limit_m``, deeper than the stops' usable compression
-    ``stop_compression_limit_m`` (m) into them, and the tyre off the ground (``tyre_force_n``)."""
+    travel limit (where the stops begin, +/- ``travel_limit_m``), deeper into a stop than its
+    usable compression (``end_stops``: ``qzs_drake.physics.end_stops.EndStops``), and the tyre
+    off the ground (``tyre_loaded``: truthy where the tyre carries load)."""
     d = np.asarray(travel_m, dtype=float)
     out = []
     prefix = f"{what}: " if what else ""
     if d.size:
-        hi, lo = float(d.max()), float(d.min())
-        limit = float(travel_limit_m)
-        for value, side in ((hi, "bump (compression)"), (-lo, "rebound (extension)")):
-            if value > limit * (1 + 1e-6):
-                past = value - limit
-                text = (f"{prefix}wheel travel reaches {value * 1e3:.4g} mm in {side}, {past * 1e3:.3g} mm into "
-                        f"the stop at {limit * 1e3:.4g} mm")
-                if stop_compression_limit_m is not None and past > stop_compression_limit_m:
-                    text += (f", beyond the stop's usable compression of {stop_compression_limit_m * 1e3:.3g} mm "
-                             f"(the elastomer would be solid; the answer is outside the model's range)")
-                out.append(text)
-    if tyre_force_n is not None:
-        f = np.asarray(tyre_force_n, dtype=float)
-        if f.size:
-            share = float(np.mean(f <= 0.0))
-            if share > 0.0:
-                out.append(f"{prefix}the tyre is off the ground {share * 100:.3g} % of the time (no road "
-                           f"holding then)")
+        sides = (("bump (compression)", float(d.max()), None if end_stops is None else end_stops.bump),
+                 ("rebound (extension)", -float(d.min()), None if end_stops is None else end_stops.rebound))
+        for side, value, stop in sides:
+            start = float(travel_limit_m) if stop is None else stop.clearance_m
+            if value > start * (1 + 1e-6):
+                past = value - start
+                if stop is None:
+                    out.append(f"{prefix}wheel travel reaches {value * 1e3:.4g} mm in {side}, beyond the "
+                               f"+/-{start * 1e3:.4g} mm travel (no end stops in this model)")
+                elif past > stop.usable_compression_m:
+                    out.append(f"{prefix}wheel travel reaches {value * 1e3:.4g} mm in {side}, {past * 1e3:.3g} mm "
+                               f"into the stop, beyond its usable compression of "
+                               f"{stop.usable_compression_m * 1e3:.3g} mm (the elastomer would be solid; "
+                               f"outside the model's range)")
+    if tyre_loaded is not None:
+        loaded = np.asarray(tyre_loaded, dtype=bool)
+        if loaded.size and not loaded.all():
+            out.append(f"{prefix}the tyre is off the ground {np.mean(~loaded) * 100:.3g} % of the time (no road "
+                       f"holding then)")
     return out
-
-
-def quarter_car_static_warnings(static_sag_m, travel_limit_m, what: str = "") -> list:
-    """A static deflection (sag) that is not small against the travel: the suspension
-    could not carry that load in its working range."""
-    prefix = f"{what}: " if what else ""
-    if abs(static_sag_m) > travel_limit_m:
-        return [f"{prefix}static sag {static_sag_m * 1e3:.4g} mm exceeds the whole travel of "
-                f"+/-{travel_limit_m * 1e3:.4g} mm: the spring cannot carry this mass in its working range"]
-    return []
 
 
 def excitation_warnings(amplitude_m, travel_limit_m, what: str) -> list:

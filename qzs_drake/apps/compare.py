@@ -32,8 +32,13 @@ from pathlib import Path
 
 import numpy as np
 
-from qzs_drake.params.loading import ParameterError
+from qzs_drake.analyses.validity import excitation_warnings
+from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, quiet_worker, run_command
+from qzs_drake.errors import InputError
+from qzs_drake.output_paths import OutputTransaction, probe_output_dir, probe_output_file
 from qzs_drake.params.quarter_car_params import load_quarter_car_parameters, shipped_quarter_car_sets
+
+PROG = "python -m qzs_drake.compare"
 
 DEFAULT_MODELS = ("traditional", "dmax")
 DEFAULT_ROADS = ("iso_E_15mps", "iso_E_25mps", "band_1_3p5hz")
@@ -55,15 +60,15 @@ def parse_road_key(key: str) -> dict:
     if m:
         speed = _num(m.group(2))
         if speed <= 0:
-            raise ValueError(f"--roads {key}: speed must be > 0 m/s")
+            raise InputError(f"--roads {key}: speed must be > 0 m/s")
         return {"kind": "iso", "road_class": m.group(1).upper(), "speed_m_s": speed}
     m = _BAND_KEY.match(key)
     if m:
         lo, hi = _num(m.group(1)), _num(m.group(2))
         if not 0 < lo < hi:
-            raise ValueError(f"--roads {key}: need 0 < low < high Hz")
+            raise InputError(f"--roads {key}: need 0 < low < high Hz")
         return {"kind": "band", "f_min_hz": lo, "f_max_hz": hi}
-    raise ValueError(f"--roads: unknown road {key!r}; use iso_<A-H>_<speed>mps (e.g. iso_E_15mps, "
+    raise InputError(f"--roads: unknown road {key!r}; use iso_<A-H>_<speed>mps (e.g. iso_E_15mps, "
                      f"iso_C_22p5mps) or band_<low>_<high>hz (e.g. band_1_3p5hz)")
 
 
@@ -198,10 +203,19 @@ def run_comparison(models, settings: Settings, jobs: int = 1, progress=None) -> 
     else:
         import multiprocessing
 
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=quiet_worker)
+        try:
             futures = [pool.submit(_run, t) for t in tasks]
             for fut in as_completed(futures):
                 store(*fut.result())
+        except BaseException:
+            # Ctrl-C or a failed task: stop now (the workers ignore SIGINT; do not wait for them)
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
     return raw
 
 
@@ -242,6 +256,7 @@ def summarise(models, raw, settings: Settings) -> dict:
             "roads": {k: v["metrics"] for k, v in r["road"].items()},
             "transmissibility": [c for a in settings.amplitudes_mm if a in r["sweep"] for c in r["sweep"][a]["curves"]],
         }
+        out[key]["warnings"] = model_warnings(p, r, settings, out[key])
     return {"models": out, "settings": {
         "amplitudes_mm": list(settings.amplitudes_mm), "frequencies_hz": [settings.frequencies_hz[0],
                                                                           settings.frequencies_hz[-1],
@@ -253,6 +268,32 @@ def summarise(models, raw, settings: Settings) -> dict:
         "bump_amplitude_mm": settings.bump_amplitude_mm,
         "attenuation": "a_rms chassis / a_rms wheel (lower is better)",
         "equilibrium_stiffness": "wheel rate at the static equilibrium"}}
+
+
+MAX_PLAUSIBLE_SAG_M = 0.5  # wheel travel from the spring's free length; passenger cars sag 0.05-0.2 m
+
+
+def model_warnings(params, raw_model, settings: Settings, row: dict) -> list:
+    """Where a model's row leaves the range the model was made for (text, one per finding):
+    travel past the stops or deeper than their usable compression, the tyre off the ground,
+    an absurd static sag, an excitation amplitude beyond the travel."""
+    limit = params.wheel_travel_limit_m
+    out = []
+    if params.suspension.type == "linear":
+        sag = params.static_strut_load_n / params.suspension.stiffness_n_per_m / params.motion_ratio
+        if sag > MAX_PLAUSIBLE_SAG_M:
+            out.append(f"static sag {sag:.4g} m (spring from its free length) is beyond any plausible "
+                       f"suspension ({MAX_PLAUSIBLE_SAG_M:g} m): check sprung_mass_kg and stiffness_n_per_mm")
+    for a in settings.amplitudes_mm:
+        if a in raw_model["sweep"]:
+            out += excitation_warnings(a * 1e-3, limit, f"sweep at {a:g} mm")
+    if settings.bump and "bump" in raw_model:
+        out += excitation_warnings(settings.bump_amplitude_mm * 1e-3, limit,
+                                   f"bump of {settings.bump_amplitude_mm:g} mm")
+        out += [f"bump: {w}" for w in raw_model["bump"]["metrics"].get("warnings", [])]
+    for k, v in raw_model["road"].items():
+        out += [f"road {k}: {w}" for w in v["metrics"].get("warnings", [])]
+    return out
 
 
 def _cell(v, fmt="{:.3f}"):
@@ -311,17 +352,26 @@ def format_table(table: dict) -> str:
 
 
 # ------------------------------------------------------------------------ plots
-def write_plots(models, raw, table, settings: Settings, out_dir: Path) -> list:
+def _figure(**kw):
+    """A Figure without pyplot (no backend is chosen or switched; nothing is left open)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=kw.pop("figsize"))
+    return fig, fig.subplots(**kw)
+
+
+def write_plots(models, raw, table, settings: Settings, out_dir: Path, path_for=None) -> list:
+    """Write the PNG plots to ``out_dir``; ``path_for(final_path)`` gives the path to save
+    each one to (an OutputTransaction's temporary; default the final path).  Returns the
+    final paths."""
     import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = Path(out_dir)
+    path_for = path_for or (lambda final: final)
     files = []
-    colours = dict(zip(models, plt.rcParams["axes.prop_cycle"].by_key()["color"] * 4))
+    colours = dict(zip(models, matplotlib.rcParams["axes.prop_cycle"].by_key()["color"] * 4))
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, (ax1, ax2) = _figure(ncols=2, figsize=(11, 4.2))
     for key in models:
         st = raw[key]["static"]["static"]
         d = np.array(st["wheel_travel_m"]) * 1e3
@@ -337,13 +387,12 @@ def write_plots(models, raw, table, settings: Settings, out_dir: Path) -> list:
         ax.legend()
     fig.tight_layout()
     files.append(out_dir / "static_curves.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    fig.savefig(path_for(files[-1]), dpi=110, format="png")
 
     for a in settings.amplitudes_mm:
         if not any(a in raw[k]["sweep"] for k in models):
             continue
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        fig, ax = _figure(figsize=(7, 4.5))
         for key in models:
             for c in raw[key]["sweep"].get(a, {}).get("curves", []):
                 ax.loglog(c["frequency_hz"], c["rms_ratio"], ls="-" if c["direction"] == "up" else "--",
@@ -355,13 +404,12 @@ def write_plots(models, raw, table, settings: Settings, out_dir: Path) -> list:
         ax.legend(fontsize=8)
         fig.tight_layout()
         files.append(out_dir / f"transmissibility_{a:g}mm.png")
-        fig.savefig(files[-1], dpi=110)
-        plt.close(fig)
+        fig.savefig(path_for(files[-1]), dpi=110, format="png")
 
     for kind, keys in (("road", [k for k in settings.roads if settings.run_roads]),
                        ("bump", ["bump"] if settings.bump else [])):
         for rk in keys:
-            fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+            fig, axes = _figure(nrows=3, ncols=1, figsize=(9, 7.5), sharex=True)
             for key in models:
                 res = raw[key]["road"].get(rk) if kind == "road" else raw[key].get("bump")
                 if res is None:
@@ -382,18 +430,20 @@ def write_plots(models, raw, table, settings: Settings, out_dir: Path) -> list:
                 ax.legend(fontsize=8, loc="upper right")
             fig.tight_layout()
             files.append(out_dir / (f"road_{rk}.png" if kind == "road" else "bump.png"))
-            fig.savefig(files[-1], dpi=110)
-            plt.close(fig)
+            fig.savefig(path_for(files[-1]), dpi=110, format="png")
     return files
 
 
 # ------------------------------------------------------------------------- CLI
 def _parser():
     p = argparse.ArgumentParser(
-        prog="python -m qzs_drake.compare",
+        prog=PROG,
         description="Compare quarter-car suspensions (seed 001): statics, linear modes, transmissibility, "
                     "roads, bump, comfort.  Models are shipped parameter sets "
-                    f"({', '.join(shipped_quarter_car_sets())}) or paths to qzs-quarter-car/1 JSON files.")
+                    f"({', '.join(shipped_quarter_car_sets())}) or paths to qzs-quarter-car/1 JSON files.",
+        epilog="example: python -m qzs_drake.compare traditional dmax --json out.json --out plots\n"
+               "exit status: 0 done, 2 bad input or output path, 3 a simulation failed, 130 interrupted",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("models", nargs="*", default=list(DEFAULT_MODELS),
                    help=f"models to compare (default: {' '.join(DEFAULT_MODELS)})")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"folder for PNG plots (default: ./{DEFAULT_OUT})")
@@ -402,11 +452,13 @@ def _parser():
     p.add_argument("--no-sweep", action="store_true", help="skip the transmissibility sweeps")
     p.add_argument("--no-roads", action="store_true", help="skip the road runs")
     p.add_argument("--no-bump", action="store_true", help="skip the bump run")
-    p.add_argument("--amplitudes-mm", type=float, nargs="+", default=list(DEFAULT_AMPLITUDES_MM),
-                   metavar="MM", help="sweep amplitudes, 0-pk mm (default: 5 25 50)")
-    p.add_argument("--f-min-hz", type=float, default=0.1, help="lowest sweep frequency (default 0.1)")
-    p.add_argument("--f-max-hz", type=float, default=15.0, help="highest sweep frequency (default 15)")
-    p.add_argument("--n-frequencies", type=int, default=50, help="log-spaced sweep frequencies (default 50)")
+    p.add_argument("--amplitudes-mm", type=finite_float(low=0.0, high=1000.0), nargs="+",
+                   default=list(DEFAULT_AMPLITUDES_MM), metavar="MM", help="sweep amplitudes, 0-pk mm (default: 5 25 50)")
+    p.add_argument("--f-min-hz", type=finite_float(low=0.0, high=1e3), default=0.1,
+                   help="lowest sweep frequency (default 0.1)")
+    p.add_argument("--f-max-hz", type=finite_float(low=0.0, high=1e3), default=15.0,
+                   help="highest sweep frequency (default 15)")
+    p.add_argument("--n-frequencies", type=positive_int(2), default=50, help="log-spaced sweep frequencies (default 50)")
     p.add_argument("--direction", choices=("up", "down", "both"), default="both",
                    help="sweep direction(s), state carried between frequencies (default both)")
     p.add_argument("--sweep-excitation", choices=("hub", "road"), default="hub",
@@ -414,46 +466,53 @@ def _parser():
     p.add_argument("--roads", nargs="+", default=list(DEFAULT_ROADS), metavar="ROAD",
                    help="roads: iso_<A-H>_<speed>mps and/or band_<lo>_<hi>hz, 'p' for a decimal point "
                         f"(default: {' '.join(DEFAULT_ROADS)}); the first sets comfort, travel, tyre load")
-    p.add_argument("--road-length-m", type=float, default=300.0, help="road length (default 300 m)")
+    p.add_argument("--road-length-m", type=finite_float(low=0.0, high=1e5), default=300.0,
+                   help="road length (default 300 m)")
     p.add_argument("--road-seed", type=int, default=0, help="seed of the random road phases (default 0)")
     p.add_argument("--band-class", default="E", help="ISO class of the band road's spectrum (default E)")
-    p.add_argument("--band-speed-mps", type=float, default=15.0, help="speed on the band road (default 15)")
-    p.add_argument("--bump-amplitude-mm", type=float, default=50.0, help="bump height (default 50 mm)")
-    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+    p.add_argument("--band-speed-mps", type=finite_float(low=0.0, high=1e3), default=15.0,
+                   help="speed on the band road (default 15)")
+    p.add_argument("--bump-amplitude-mm", type=finite_float(low=0.0, high=1000.0), default=50.0,
+                   help="bump height (default 50 mm)")
+    p.add_argument("--jobs", type=positive_int(1), default=os.cpu_count() or 1,
                    help=f"worker processes (default: {os.cpu_count() or 1}, the CPU count)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_common_flags(p)
     return p
 
 
 def settings_from_args(args) -> Settings:
-    """Checked ``Settings`` from parsed arguments (``ValueError`` names the flag)."""
+    """Checked ``Settings`` from parsed arguments (``InputError`` names the flag)."""
     from qzs_drake.analyses.quarter_car_rig import default_frequencies_hz
     from qzs_drake.physics.road_profiles import iso8608_gd0_m3
 
     for a in args.amplitudes_mm:
         if not (math.isfinite(a) and a > 0):
-            raise ValueError(f"--amplitudes-mm: every amplitude must be > 0, got {a:g}")
+            raise InputError(f"--amplitudes-mm: every amplitude must be > 0, got {a:g}")
     if not (0 < args.f_min_hz < args.f_max_hz):
-        raise ValueError(f"--f-min-hz/--f-max-hz: need 0 < min < max, got {args.f_min_hz:g}, {args.f_max_hz:g}")
+        raise InputError(f"--f-min-hz/--f-max-hz: need 0 < min < max, got {args.f_min_hz:g}, {args.f_max_hz:g}")
     if args.n_frequencies < 2:
-        raise ValueError(f"--n-frequencies: need at least 2, got {args.n_frequencies}")
-    iso8608_gd0_m3(args.band_class)
+        raise InputError(f"--n-frequencies: need at least 2, got {args.n_frequencies}")
+    try:
+        iso8608_gd0_m3(args.band_class)
+    except ValueError as exc:
+        raise InputError(f"--band-class: {exc}") from None
     if not args.band_speed_mps > 0:
-        raise ValueError(f"--band-speed-mps: speed must be > 0 m/s, got {args.band_speed_mps:g}")
+        raise InputError(f"--band-speed-mps: speed must be > 0 m/s, got {args.band_speed_mps:g}")
     if not args.road_length_m > 0:
-        raise ValueError(f"--road-length-m: must be > 0, got {args.road_length_m:g}")
+        raise InputError(f"--road-length-m: must be > 0, got {args.road_length_m:g}")
     for key in args.roads:
         spec = parse_road_key(key)
         speed = spec["speed_m_s"] if spec["kind"] == "iso" else args.band_speed_mps
         if args.road_length_m / speed < ROAD_WARMUP_S + MIN_ROAD_METRIC_S:
-            raise ValueError(f"--road-length-m: {args.road_length_m:g} m at {speed:g} m/s ({key}) lasts "
+            raise InputError(f"--road-length-m: {args.road_length_m:g} m at {speed:g} m/s ({key}) lasts "
                              f"{args.road_length_m / speed:.1f} s; needs at least "
                              f"{(ROAD_WARMUP_S + MIN_ROAD_METRIC_S) * speed:g} m "
                              f"({ROAD_WARMUP_S:g} s warm-up + {MIN_ROAD_METRIC_S:g} s)")
     if not args.bump_amplitude_mm > 0:
-        raise ValueError(f"--bump-amplitude-mm: must be > 0, got {args.bump_amplitude_mm:g}")
+        raise InputError(f"--bump-amplitude-mm: must be > 0, got {args.bump_amplitude_mm:g}")
     if args.jobs < 1:
-        raise ValueError(f"--jobs: must be >= 1, got {args.jobs}")
+        raise InputError(f"--jobs: must be >= 1, got {args.jobs}")
     return Settings(
         amplitudes_mm=tuple(dict.fromkeys(float(a) for a in args.amplitudes_mm)),
         frequencies_hz=tuple(default_frequencies_hz(args.f_min_hz, args.f_max_hz, args.n_frequencies).tolist()),
@@ -485,31 +544,55 @@ def prepare(argv=None):
     return args, settings_from_args(args), _load_models(args.models)
 
 
-def main(argv=None) -> int:
+def _main(argv) -> int:
     args = _parser().parse_args(argv)
     say = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    try:
-        settings = settings_from_args(args)
-        models = _load_models(args.models)
-    except (ParameterError, ValueError) as exc:
-        print(f"compare: error: {exc}", file=sys.stderr)
-        return 2
+    settings = settings_from_args(args)
+    models = _load_models(args.models)
+    inputs = [p.source_path for p in models.values() if p.source_path]
+    if args.json:
+        probe_output_file(args.json, "--json", inputs=inputs)
+    if not args.no_plots:
+        probe_output_dir(args.out, "--out", inputs=inputs)
     t0 = time.perf_counter()
     jobs = min(args.jobs, max(1, len(_tasks(models, settings))))
     say(f"compare: {', '.join(models)}; {len(_tasks(models, settings))} tasks on {jobs} process(es)")
     raw = run_comparison(models, settings, jobs=jobs, progress=say)
     table = summarise(models, raw, settings)
+    out_dir = Path(args.out)
+    created = False
+    try:
+        with OutputTransaction() as tx:
+            if args.json:
+                tx.write_text(args.json, json.dumps(_jsonable(table), indent=1, allow_nan=False))
+            files = []
+            if not args.no_plots:
+                if not out_dir.exists():
+                    out_dir.mkdir()
+                    created = True
+                files = write_plots(models, raw, table, settings, out_dir, path_for=tx.path)
+    except BaseException:
+        if created:
+            try:
+                out_dir.rmdir()
+            except OSError:
+                pass
+        raise
     print(format_table(table))
+    for key, m in table["models"].items():
+        for w in m["warnings"]:
+            print(f"{PROG}: warning: {key}: {w}", file=sys.stderr)
     if args.json:
-        path = Path(args.json)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(_jsonable(table), indent=1))
-        say(f"compare: wrote {path}")
-    if not args.no_plots:
-        files = write_plots(models, raw, table, settings, Path(args.out))
+        say(f"compare: wrote {args.json}")
+    if files:
         say(f"compare: wrote {len(files)} plots to {args.out}/")
     say(f"compare: done in {time.perf_counter() - t0:.1f} s")
     return 0
+
+
+def main(argv=None) -> int:
+    """The command line (see ``--help``); returns the exit status (qzs_drake.apps.cli)."""
+    return run_command(_main, argv, prog=PROG)
 
 
 if __name__ == "__main__":

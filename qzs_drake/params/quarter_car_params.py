@@ -8,6 +8,11 @@ and citations in the file.  Keys (units in every name):
     tyre: {stiffness_n_per_mm, damping_n_s_per_m}
     motion_ratio              strut compression per unit wheel travel, dL/dz (see below)
     wheel_travel_limit_mm     usable wheel travel either side of static (seed 001: +/-80 mm)
+    end_stops: {bump_clearance_mm, bump_rate_n_per_mm, bump_progressive_n_per_mm3,
+                bump_usable_compression_mm, rebound_clearance_mm, rebound_rate_n_per_mm,
+                rebound_progressive_n_per_mm3, rebound_usable_compression_mm, source}
+                              optional progressive bump / rebound stops at the wheel
+                              (qzs_drake.physics.end_stops); absent: no stops
     suspension: {"type": "linear", stiffness_n_per_mm, damping_n_s_per_mm, preload_n}
              or {"type": "oblique_spring", vertical_stiffness_n_per_mm, vertical_preload_n,
                  oblique_stiffness_n_per_mm, oblique_free_length_mm, half_span_mm,
@@ -28,6 +33,7 @@ from dataclasses import dataclass, field, replace
 
 from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json, string,
                                       resolve_parameter_file, shipped_parameter_sets)
+from qzs_drake.physics.end_stops import EndStops, StopSide
 from qzs_drake.physics.oblique_spring import NoEquilibriumError, ObliqueSpringMechanism
 
 SCHEMA = "qzs-quarter-car/1"
@@ -74,6 +80,7 @@ class QuarterCarParameters:
     derivation: tuple = ()
     source_path: str = ""
     extras: dict = field(default_factory=dict)
+    end_stops: EndStops | None = None  # bump and rebound stops at the wheel; None: none modelled
 
     @property
     def static_wheel_load_n(self) -> float:
@@ -139,6 +146,27 @@ def parse_suspension(obj: dict, where: str, motion_ratio: float, wheel_travel_li
     raise ParameterError(f"{where}.type: must be one of {SUSPENSION_TYPES}, got {kind!r}")
 
 
+STOP_KEYS = tuple(f"{side}_{k}" for side in ("bump", "rebound")
+                  for k in ("clearance_mm", "rate_n_per_mm", "progressive_n_per_mm3", "usable_compression_mm"))
+
+
+def parse_end_stops(obj: dict, where: str) -> EndStops:
+    """The ``end_stops`` object (mm, N/mm, N/mm^3 at the wheel) -> EndStops (SI)."""
+    check_keys(obj, where, required=STOP_KEYS, optional=("source", "notes"))
+    sides = {}
+    for side in ("bump", "rebound"):
+        sides[side] = StopSide(
+            clearance_m=number(obj, f"{side}_clearance_mm", where, low=0.0, high=1e4) * 1e-3,
+            rate_n_per_m=number(obj, f"{side}_rate_n_per_mm", where, low=0.0, high=1e6) * 1e3,
+            progressive_n_per_m3=number(obj, f"{side}_progressive_n_per_mm3", where, low=0.0,
+                                        low_inclusive=True, high=1e6) * 1e9,
+            usable_compression_m=number(obj, f"{side}_usable_compression_mm", where, low=0.0, high=1e4) * 1e-3)
+    source = obj.get("source", "")
+    if not isinstance(source, str):
+        raise ParameterError(f"{where}.source: expected text, got {source!r}")
+    return EndStops(sides["bump"], sides["rebound"], source)
+
+
 def check_static_equilibrium(params: QuarterCarParameters, where: str = "") -> None:
     """Refuse a QZS geometry that has no stable static equilibrium under the load."""
     if not params.is_qzs:
@@ -157,10 +185,12 @@ def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterC
     check_keys(data, where,
                required=("schema", "name", "sprung_mass_kg", "unsprung_mass_kg", "tyre", "motion_ratio",
                          "suspension"),
-               optional=TEXT_KEYS + ("gravity_m_s2", "wheel_travel_limit_mm"))
+               optional=TEXT_KEYS + ("gravity_m_s2", "wheel_travel_limit_mm", "end_stops"))
     if data["schema"] != SCHEMA:
         raise ParameterError(f"{where}: schema must be {SCHEMA!r}, got {data['schema']!r}")
     tyre = data["tyre"]
+    if not isinstance(tyre, dict):
+        raise ParameterError(f"{where}: tyre: expected an object, got {tyre!r}")
     check_keys(tyre, f"{where}: tyre", required=("stiffness_n_per_mm",), optional=("damping_n_s_per_m", "notes"))
     mr = number(data, "motion_ratio", where, low=0.0, high=3.0)
     travel = number(data, "wheel_travel_limit_mm", where, low=0.0, high=1e4, default=80.0) * 1e-3
@@ -179,6 +209,7 @@ def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterC
         citations=_text(data.get("citations", []), f"{where}: citations"),
         derivation=_text(data.get("derivation", []), f"{where}: derivation"),
         source_path=source_path,
+        end_stops=parse_end_stops(data["end_stops"], f"{where}: end_stops") if "end_stops" in data else None,
     )
     check_static_equilibrium(params, where)
     return params

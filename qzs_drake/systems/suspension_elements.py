@@ -20,6 +20,10 @@ wheel load (m_s g): the linear strut from F = K s, the oblique-spring strut from
 ``ObliqueSpringMechanism.static_equilibrium`` (quasi-static loading from full extension;
 raises NoEquilibriumError when no stable equilibrium lies within the stroke).
 
+End stops (``end_stops``, a :class:`qzs_drake.physics.end_stops.EndStops`, optional): the
+bump and rebound stops' force, a function of the wheel travel, is added to ``force``
+(not to ``strut``: the stops act between body and wheel beside the strut).
+
 Both are TemplateSystems (float and AutoDiffXd), so quarter-car diagrams linearise.
 """
 
@@ -79,10 +83,14 @@ class _SuspensionMixin:
         return self._spring_stiffness(strut_compression_m)
 
     def wheel_force_n(self, travel_m, travel_rate_m_s=0.0):
-        """Suspension force at the wheel (N) for wheel travel d and rate from static (m, m/s)."""
+        """Suspension force at the wheel (N) for wheel travel d and rate from static (m, m/s),
+        the end stops' force included."""
         mr = self.motion_ratio.ratio
-        return mr * self.strut_force_n(self._s_static + mr * np.asarray(travel_m, dtype=float),
-                                       mr * np.asarray(travel_rate_m_s, dtype=float))
+        d = np.asarray(travel_m, dtype=float)
+        f = mr * self.strut_force_n(self._s_static + mr * d, mr * np.asarray(travel_rate_m_s, dtype=float))
+        if self.end_stops is not None:
+            f = f + self.end_stops.force_n(d if d.ndim else float(d))
+        return f
 
     def wheel_rate_n_per_m(self, travel_m=0.0):
         """Tangent stiffness at the wheel, MR^2 K(s) (N/m), at wheel travel d (m) from static."""
@@ -112,7 +120,10 @@ class _SuspensionMixin:
         return s, s_dot, self._spring(s) + self.damping_n_s_per_m * s_dot
 
     def _calc_force(self, context, output):
-        output.SetAtIndex(0, self._mr * self._strut(context)[2])
+        f = self._mr * self._strut(context)[2]
+        if self.end_stops is not None:
+            f = f + self.end_stops.force_n(self._input.EvalBasicVector(context).GetAtIndex(0))
+        output.SetAtIndex(0, f)
 
     def _calc_strut(self, context, output):
         s, s_dot, f = self._strut(context)
@@ -135,8 +146,9 @@ def LinearSuspension_(T):
         """
 
         def _construct(self, stiffness_n_per_m, damping_n_s_per_m, motion_ratio=1.0,
-                       static_wheel_load_n=0.0, converter=None):
+                       static_wheel_load_n=0.0, end_stops=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
+            self.end_stops = end_stops
             check_bounds(stiffness_n_per_m, "stiffness_n_per_m", low=0.0)
             check_bounds(damping_n_s_per_m, "damping_n_s_per_m", low=0.0, low_inclusive=True)
             self.motion_ratio = motion_ratio if isinstance(motion_ratio, MotionRatio) else MotionRatio(motion_ratio)
@@ -148,7 +160,7 @@ def LinearSuspension_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.stiffness_n_per_m, other.damping_n_s_per_m, other.motion_ratio,
-                            other.static_wheel_load_n, converter=converter)
+                            other.static_wheel_load_n, other.end_stops, converter=converter)
 
         def _spring(self, s):
             return self.stiffness_n_per_m * s
@@ -169,8 +181,9 @@ def ObliqueSpringSuspension_(T):
         """
 
         def _construct(self, mechanism, damping_n_s_per_m, motion_ratio=1.0, static_wheel_load_n=0.0,
-                       converter=None):
+                       end_stops=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
+            self.end_stops = end_stops
             if not isinstance(mechanism, ObliqueSpringMechanism):
                 raise ParameterError(f"ObliqueSpringSuspension: mechanism must be an ObliqueSpringMechanism, "
                                      f"got {type(mechanism).__name__}")
@@ -190,7 +203,7 @@ def ObliqueSpringSuspension_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.mechanism, other.damping_n_s_per_m, other.motion_ratio,
-                            other.static_wheel_load_n, converter=converter)
+                            other.static_wheel_load_n, other.end_stops, converter=converter)
 
         def _spring(self, s):
             # Exact law, ObliqueSpringMechanism.force_n (Eq. 1), inlined for speed:
@@ -225,7 +238,9 @@ def suspension_from_params(params):
     spec = params.suspension
     mr = MotionRatio(params.motion_ratio)
     if spec.type == "linear":
-        return LinearSuspension(spec.stiffness_n_per_m, spec.damping_n_s_per_m, mr, params.static_wheel_load_n)
+        return LinearSuspension(spec.stiffness_n_per_m, spec.damping_n_s_per_m, mr, params.static_wheel_load_n,
+                                params.end_stops)
     if spec.type == "oblique_spring":
-        return ObliqueSpringSuspension(spec.mechanism, spec.damping_n_s_per_m, mr, params.static_wheel_load_n)
+        return ObliqueSpringSuspension(spec.mechanism, spec.damping_n_s_per_m, mr, params.static_wheel_load_n,
+                                       params.end_stops)
     raise ParameterError(f"suspension.type: unknown {spec.type!r}")

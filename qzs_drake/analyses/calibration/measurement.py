@@ -27,7 +27,7 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 
 from qzs_drake.params.disk_stack_params import DampingSpec, parse_damping, parse_spring
-from qzs_drake.params.loading import ParameterError
+from qzs_drake.params.loading import JsonContentError, ParameterError, loads_strict
 from qzs_drake.physics.coned_disk import FORCE_FORMS
 from qzs_drake.physics.disk_stack import DiskStack
 
@@ -198,16 +198,18 @@ class _Meta:
     def __init__(self, path: Path):
         self.path = path
         try:
-            self.text = path.read_text()
+            self.text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is allowed
         except FileNotFoundError:
             raise MeasurementError(path, "no meta.json in the measurement folder") from None
         except (OSError, UnicodeDecodeError) as exc:
-            raise MeasurementError(path, f"cannot be read: {exc}") from None
+            raise MeasurementError(path, f"cannot be read as UTF-8 text: {exc}") from None
         try:
-            self.data = json.loads(self.text)
+            self.data = loads_strict(self.text)  # duplicate keys and NaN / Infinity refused
         except json.JSONDecodeError as exc:
             raise MeasurementError(path, f"invalid JSON: {exc.msg}", line=exc.lineno,
                                    column=exc.colno) from None
+        except JsonContentError as exc:
+            raise MeasurementError(path, f"{exc.key_name}: {exc.problem}", line=exc.line) from None
         if not isinstance(self.data, dict):
             raise MeasurementError(path, f"top level must be a JSON object, got {type(self.data).__name__}", line=1)
         self.positions = json_value_positions(self.text)
@@ -292,10 +294,9 @@ def read_measurement(folder) -> Measurement:
     seen = {}
     runs = []
     for i, r in enumerate(runs_meta):
-        run_file, freq, amp = _read_run_entry(meta, r, i, fs)
-        if run_file in seen:
-            raise meta.error(("runs", i, "file"), f"{run_file!r} is listed twice (also runs[{seen[run_file]}])")
-        seen[run_file] = i
+        run_file, freq, amp, extra = _read_run_entry(meta, r, i, fs)
+        _check_run_name(meta, run_file, i, seen)
+        warnings += extra
         path = root / run_file
         if not path.is_file():
             raise MeasurementError(path, f"run file named in meta.json (runs[{i}].file, line "
@@ -356,6 +357,75 @@ def _safe_relative(meta: _Meta, keypath, name):
     return str(p)
 
 
+# Names the calibration writes into OUT_DIR (report.py): a run may not be named like one, nor
+# sit under before/ (where the declared model's predictions go).
+RESERVED_OUTPUT_NAMES = ("report.json", "model.json", "static.csv", "meta.json", ".qzs-output.json",
+                         "transmissibility.png", "residual_signatures.png", "restoring_force_surface.png",
+                         "waveforms.png", "static.png")
+RUN_KEYS = ("file", "excitation")
+EXCITATION_KEYS = ("kind", "frequency_hz", "amplitude_mm_pk_pk")
+STATIC_TEST_KEYS = ("file", "note")
+
+
+def _normalised_key(key: str) -> str:
+    return re.sub(r"[^a-z0-9]", "", key.lower())
+
+
+def near_miss(key: str, known) -> str | None:
+    """The known key that ``key`` is probably a misspelling of (same letters and digits once
+    case and separators are dropped, or difflib ratio >= 0.8), else None."""
+    import difflib
+
+    if key in known:
+        return None
+    for k in known:
+        if _normalised_key(k) == _normalised_key(key):
+            return k
+    close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.8)
+    return close[0] if close else None
+
+
+def _check_extra_keys(meta: _Meta, obj: dict, keypath, known, closed: bool) -> list:
+    """Refuse a near-miss of a known key ("did you mean"); in a ``closed`` object refuse every
+    unknown key; otherwise keep the extra keys (free bookkeeping such as ``source_file``)
+    and return warnings naming them."""
+    extra = []
+    for key in obj:
+        if key in known:
+            continue
+        guess = near_miss(key, known)
+        if guess is not None:
+            raise meta.error(tuple(keypath) + (key,), f"unknown key {key!r}: did you mean {guess!r}?")
+        if closed:
+            raise meta.error(tuple(keypath) + (key,), f"unknown key {key!r}; allowed keys are {list(known)}")
+        extra.append(key)
+    return [f"meta.json line {meta.line(tuple(keypath) + (k,))}: {_keypath_name(tuple(keypath) + (k,))}: "
+            f"extra key kept, not used" for k in extra]
+
+
+def _check_run_name(meta: _Meta, run_file: str, i: int, seen: dict) -> None:
+    """Refuse run names that collide once normalised (case, ``./``, a file and a folder of the
+    same name) or with a file the calibration writes (report.json, the plots, before/...)."""
+    parts = PurePosixPath(run_file).parts
+    norm = tuple(p.lower() for p in parts)
+    where = ("runs", i, "file")
+    if norm[0] == "before":
+        raise meta.error(where, f"{run_file!r}: a run may not sit in a folder named 'before' (the calibration "
+                         f"writes the declared model's predictions to OUT_DIR/before/)")
+    if len(norm) == 1 and norm[0] in RESERVED_OUTPUT_NAMES:
+        raise meta.error(where, f"{run_file!r}: the calibration writes a file of this name into OUT_DIR; "
+                         f"rename the run (reserved: {', '.join(RESERVED_OUTPUT_NAMES)})")
+    for other_norm, (j, other) in seen.items():
+        if other_norm == norm:
+            how = "is listed twice" if other == run_file else f"is the same file as {other!r} once normalised"
+            raise meta.error(where, f"{run_file!r} {how} (runs[{j}])")
+        shorter = min(len(norm), len(other_norm))
+        if norm[:shorter] == other_norm[:shorter]:
+            raise meta.error(where, f"{run_file!r} and {other!r} (runs[{j}]) would be a file and a folder of "
+                             f"the same name in OUT_DIR")
+    seen[norm] = (i, run_file)
+
+
 def _read_run_entry(meta: _Meta, r, i, fs):
     where = ("runs", i)
     if not isinstance(r, dict):
@@ -363,10 +433,12 @@ def _read_run_entry(meta: _Meta, r, i, fs):
     for key in ("file", "excitation"):
         if key not in r:
             raise meta.error(where, f"missing required key {key!r}")
+    extra = _check_extra_keys(meta, r, where, RUN_KEYS, closed=False)
     run_file = _safe_relative(meta, where + ("file",), r["file"])
     ex = r["excitation"]
     if not isinstance(ex, dict):
         raise meta.error(where + ("excitation",), "expected an object with kind, frequency_hz, amplitude_mm_pk_pk")
+    _check_extra_keys(meta, ex, where + ("excitation",), EXCITATION_KEYS, closed=True)
     if ex.get("kind", "sine") != "sine":
         raise meta.error(where + ("excitation", "kind"), f"only 'sine' excitation is supported, got {ex.get('kind')!r}")
     freq = meta.number(ex, where + ("excitation",), "frequency_hz", 0.0, 0.5 * fs)
@@ -376,13 +448,16 @@ def _read_run_entry(meta: _Meta, r, i, fs):
     amp = None
     if "amplitude_mm_pk_pk" in ex:
         amp = meta.number(ex, where + ("excitation",), "amplitude_mm_pk_pk", 0.0, 1000.0)
-    return run_file, freq, amp
+    return run_file, freq, amp, extra
 
 
 def _read_static_entry(meta: _Meta, root: Path, obj):
     where = ("static_test",)
     if not isinstance(obj, dict) or "file" not in obj:
         raise meta.error(where, "expected an object with 'file'")
+    _check_extra_keys(meta, obj, where, STATIC_TEST_KEYS, closed=False)
+    if "note" in obj and not isinstance(obj["note"], str):
+        raise meta.error(where + ("note",), f"expected text, got {obj['note']!r}")
     name = _safe_relative(meta, where + ("file",), obj["file"])
     path = root / name
     if not path.is_file():
@@ -400,9 +475,9 @@ def read_csv_columns(path: Path, required_any, optional=()):
     Returns (header, {name: array}, raw text lines).  Every defect names line and column.
     """
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is allowed
     except (OSError, UnicodeDecodeError) as exc:
-        raise MeasurementError(path, f"cannot be read: {exc}") from None
+        raise MeasurementError(path, f"cannot be read as UTF-8 text: {exc}") from None
     lines = text.splitlines()
     while lines and not lines[-1].strip():
         lines.pop()

@@ -14,9 +14,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -67,26 +64,25 @@ def prediction_csv(time_s, values, column: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+# What a calibration writes (relative to OUT_DIR); an older OUT_DIR without the manifest
+# (qzs_drake.output_paths.MANIFEST) may hold only these, so that replacing it loses nothing else.
+CALIBRATION_OUTPUT_PATTERNS = ("report.json", "model.json", "static.csv", "*.png", "*.csv", "*/*.csv",
+                               "before/*", "before/*/*")
+
+
 def write_atomically(out_dir: Path, writer) -> Path:
-    """Call ``writer(tmp_folder)`` and move the folder to ``out_dir``; on error remove it."""
-    out = Path(out_dir)
-    parent = out.resolve().parent
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=parent))
-    try:
-        writer(tmp)
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))
-            os.rmdir(old)
-            os.rename(out, old)
-            os.rename(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.rename(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out
+    """Call ``writer(tmp_folder)`` and swap the folder in as ``out_dir``; on error remove it.
+
+    Delegates to :func:`qzs_drake.output_paths.replace_folder`: an existing ``out_dir`` is
+    replaced only if every file in it is a calibration's (its manifest, or for an older
+    output a report of REPORT_FORMAT and only CALIBRATION_OUTPUT_PATTERNS files); anything
+    else (a measurement, user files) is refused with an InputError naming it, before the
+    swap, so nothing is lost.  Folders get the normal mode under the umask.
+    """
+    from qzs_drake.output_paths import replace_folder
+
+    return replace_folder(out_dir, writer, "calibrate", flag="--out", legacy_report_format=REPORT_FORMAT,
+                          legacy_patterns=CALIBRATION_OUTPUT_PATTERNS)
 
 
 def json_ready(obj):
