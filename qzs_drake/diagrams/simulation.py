@@ -171,14 +171,20 @@ def advance_to(simulator, t_s: float, what: str = "simulation") -> None:
     try:
         with _watchdog(simulator, monitor):
             simulator.AdvanceTo(t_s)
-    except (RuntimeError, _Stopped) as exc:
+    except (RuntimeError, ValueError, ArithmeticError, _Stopped) as exc:
+        if isinstance(exc, ComputationError):
+            raise
         reason = getattr(monitor, "reason", None)
         if reason is not None:
             why, t, x = reason
             monitor.reason = None
         else:
             context = simulator.get_context()
-            why, t, x = str(exc), context.get_time(), context.get_continuous_state_vector().CopyToVector()
+            why = str(exc) if isinstance(exc, RuntimeError) else f"the model raised {type(exc).__name__}: {exc}"
+            t, x = context.get_time(), context.get_continuous_state_vector().CopyToVector()
+            if monitor is not None and not np.all(np.isfinite(x)) and monitor.last_good is not None:
+                why += f" (state no longer finite; last finite state shown, at t = {monitor.last_good[0]:.6g} s)"
+                t, x = monitor.last_good
         raise ComputationError(f"{what}: gave up at t = {t:.6g} s (target {t_s:.6g} s), state "
                                f"{state_text(x)}: {why}") from None
 

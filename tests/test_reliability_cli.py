@@ -1,0 +1,134 @@
+"""One error policy for every command (issue 8): exit 0 done, 2 bad input or output path
+(named), 3 computation failed (what, where, time, state), 130 interrupted with one line; no
+tracebacks unless --debug.  Each defect of issue 8 points 6, 7 and 9 is reproduced here."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from qzs_drake.apps import compare, linearize, sweep
+from qzs_drake.apps.cli import add_common_flags, finite_float, run_command
+from qzs_drake.errors import ComputationError, InputError
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ENV = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""), MPLBACKEND="Agg")
+
+
+# ------------------------------------------------------------------ the runner
+def _raiser(exc):
+    def main_fn(argv):
+        raise exc
+    return main_fn
+
+
+@pytest.mark.parametrize("exc, code, text", [
+    (InputError("--mass-kg: must be > 0"), 2, "error: --mass-kg: must be > 0"),
+    (ComputationError("sweep at 10 Hz: gave up at t = 0.5 s"), 3, "error: sweep at 10 Hz: gave up at t = 0.5 s"),
+    (KeyboardInterrupt(), 130, "prog: interrupted"),
+    (ZeroDivisionError("boom"), 3, "internal error: ZeroDivisionError: boom"),
+])
+def test_runner_maps_every_outcome_to_its_exit_code_without_a_traceback(exc, code, text, capsys):
+    assert run_command(_raiser(exc), [], prog="prog") == code
+    err = capsys.readouterr().err
+    assert text in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_debug_flag_shows_the_traceback(capsys):
+    assert run_command(_raiser(ZeroDivisionError("boom")), ["--debug"], prog="prog") == 3
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_finite_float_refuses_nan_inf_and_bounds_naming_the_flag(capsys):
+    import argparse
+
+    p = add_common_flags(argparse.ArgumentParser(prog="prog"))
+    p.add_argument("--x", type=finite_float(low=0.0))
+    for bad in ("inf", "nan", "-1", "0", "abc", "1e400"):
+        assert run_command(lambda argv: p.parse_args(argv) and 0, ["--x", bad], prog="prog") == 2
+        assert "argument --x" in capsys.readouterr().err
+    assert p.parse_args(["--x", "2.5"]).x == 2.5
+
+
+# ------------------------------------------------- issue 8 point 7: no tracebacks
+@pytest.mark.parametrize("app, argv, code, match", [
+    (linearize, ["seed-000", "--mass-kg", "1000"], 2, "--mass-kg 1000: the stack cannot carry 1000 kg"),
+    (linearize, ["seed-000", "--equilibrium", "foo"], 2, "--equilibrium: lowest, highest or an integer"),
+    (linearize, ["seed-000", "--equilibrium", "5"], 2, "--equilibrium 5"),
+    (linearize, ["seed-000", "--mu", "inf"], 2, "argument --mu"),
+    (sweep, ["seed-000", "--equilibrium", "7", "--freqs-hz", "10"], 2, "--equilibrium 7"),
+    (sweep, ["seed-000", "--freqs-hz", "10", "--max-step-s", "inf"], 2, "argument --max-step-s"),
+    (sweep, ["seed-000", "--mass-kg", "500", "--freqs-hz", "10"], 2, "seed-000.json: --mass-kg 500"),
+    (sweep, ["seed-000", "--freqs-hz", "4:26:0.0001"], 2, "--freqs-hz: '4:26:0.0001' expands to 220001"),
+    (sweep, ["seed-000", "--freqs-hz", "4:26:0.0005"], 2, "pass --yes"),
+    (compare, ["traditional", "dmax", "--f-max-hz", "inf"], 2, "argument --f-max-hz"),
+    (compare, ["traditional", "dmax", "--bump-amplitude-mm", "inf"], 2, "argument --bump-amplitude-mm"),
+    (compare, ["traditional", "dmax", "--road-length-m", "inf"], 2, "argument --road-length-m"),
+    (compare, ["traditional", "--amplitudes-mm", "1e6"], 2, "argument --amplitudes-mm"),
+])
+def test_bad_requests_exit_2_naming_the_culprit(app, argv, code, match, capsys):
+    assert app.main(argv + ["--quiet"] if app is not linearize else argv) == code
+    err = capsys.readouterr().err
+    assert match in err, err
+    assert "Traceback" not in err
+
+
+def test_a_simulation_that_cannot_go_on_exits_3_with_time_and_state(capsys):
+    # issue 8 point 6: --mass-kg 1e-6 ran past 120 s; now the budget stops it
+    t0 = time.perf_counter()
+    assert sweep.main(["seed-000", "--mass-kg", "1e-6", "--freqs-hz", "10", "--quiet"]) == 3
+    err = capsys.readouterr().err
+    assert time.perf_counter() - t0 < 60
+    assert "up sweep at 10 Hz" in err and "gave up at t = " in err and "state [" in err
+    assert "Traceback" not in err and "RuntimeWarning" not in err
+
+
+def test_every_command_exits_2_without_a_traceback_as_a_process():
+    for module, args in (("qzs_drake.sweep", ["seed-000", "--freqs-hz", "10", "--max-step-s", "inf"]),
+                         ("qzs_drake.linearize", ["seed-000", "--equilibrium", "5"]),
+                         ("qzs_drake.compare", ["traditional", "--road-length-m", "inf"]),
+                         ("qzs_drake.calibrate", ["no-such-folder", "--out", "x"])):
+        done = subprocess.run([sys.executable, "-m", module, *args], capture_output=True, text=True, env=ENV,
+                              timeout=120)
+        assert done.returncode == 2, (module, done.stderr)
+        assert "Traceback" not in done.stderr and "error:" in done.stderr
+
+
+# --------------------------------------------------------------- Ctrl-C (point 9)
+def _interrupt_after(cmd, ready, tmp_path, settle_s=0.0):
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+                            cwd=tmp_path, start_new_session=True)
+    err = ""
+    deadline = time.time() + 120
+    while ready not in err and time.time() < deadline:
+        ch = proc.stderr.read(1)
+        if not ch:
+            break
+        err += ch
+    time.sleep(settle_s)
+    os.killpg(proc.pid, signal.SIGINT)  # as the terminal does: to the whole process group
+    out, rest = proc.communicate(timeout=120)
+    return proc.returncode, out, err + rest
+
+
+def test_ctrl_c_in_a_sweep_keeps_the_finished_rows(tmp_path):
+    rc, out, err = _interrupt_after([sys.executable, "-m", "qzs_drake.sweep", "seed-000", "--freqs-hz", "4:26:0.5",
+                                     "--json", "rows.json"], "[  2/", tmp_path)
+    assert rc == 130, err
+    assert err.count("interrupted") == 1 and "Traceback" not in err
+    doc = json.loads((tmp_path / "rows.json").read_text())
+    assert doc["complete"] is False and len(doc["rows"]) >= 2
+    assert [r["frequency_hz"] for r in doc["rows"]][:2] == [4.0, 4.5]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporaries left
+
+
+def test_ctrl_c_in_compare_with_two_jobs_prints_one_line(tmp_path):
+    rc, out, err = _interrupt_after([sys.executable, "-m", "qzs_drake.compare", "traditional", "dmax", "--jobs", "2",
+                                     "--out", "plots", "--json", "t.json"], "process(es)", tmp_path, settle_s=4.0)
+    assert rc == 130, err
+    assert "Traceback" not in err and err.count("interrupted") == 1
+    assert not (tmp_path / "t.json").exists() and not (tmp_path / "plots").exists()
