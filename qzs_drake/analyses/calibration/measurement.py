@@ -258,8 +258,7 @@ def read_measurement(folder) -> Measurement:
         raise MeasurementError(root, "not a folder (a measurement is a folder holding meta.json)")
     meta = _Meta(root / "meta.json")
     d = meta.data
-    warnings = [f"meta.json line {meta.line((k,))}: unknown key {k!r} ignored"
-                for k in d if k not in KNOWN_META_KEYS]
+    warnings = _check_extra_keys(meta, d, (), KNOWN_META_KEYS, closed=False)  # a near-miss is refused
     if "format" not in d:
         raise meta.error((), f"missing required key 'format' (must be {FORMAT!r})")
     if d["format"] != FORMAT:
@@ -373,13 +372,15 @@ def _normalised_key(key: str) -> str:
 
 def near_miss(key: str, known) -> str | None:
     """The known key that ``key`` is probably a misspelling of (same letters and digits once
-    case and separators are dropped, or difflib ratio >= 0.8), else None."""
+    case and separators are dropped, the same letters swapped, or difflib ratio >= 0.8),
+    else None."""
     import difflib
 
     if key in known:
         return None
-    for k in known:
-        if _normalised_key(k) == _normalised_key(key):
+    for k in known:  # same letters once case and separators go, or letters swapped
+        a, b = _normalised_key(k), _normalised_key(key)
+        if a == b or (len(a) >= 3 and sorted(a) == sorted(b)):
             return k
     close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.8)
     return close[0] if close else None
