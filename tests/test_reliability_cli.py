@@ -132,3 +132,15 @@ def test_ctrl_c_in_compare_with_two_jobs_prints_one_line(tmp_path):
     assert rc == 130, err
     assert "Traceback" not in err and err.count("interrupted") == 1
     assert not (tmp_path / "t.json").exists() and not (tmp_path / "plots").exists()
+
+
+def test_ctrl_c_in_calibrate_with_two_jobs_prints_one_line_and_writes_nothing(tmp_path):
+    from test_calibration_measurement import write_small
+
+    meas = write_small(tmp_path / "m")
+    rc, out, err = _interrupt_after([sys.executable, "-m", "qzs_drake.calibrate", str(meas), "--out",
+                                     str(tmp_path / "out"), "--jobs", "2"], "selecting effects", tmp_path,
+                                    settle_s=1.0)
+    assert rc == 130, err
+    assert "Traceback" not in err and err.count("interrupted") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m"]
