@@ -95,9 +95,14 @@ def loads_strict(text: str):
 _WS = re.compile(r"[ \t\n\r]*")
 
 
-def _locate_problem(text: str) -> JsonContentError:
-    """Walk already-valid JSON text to the first duplicate key or non-finite number."""
+def json_value_positions(text: str, check: bool = False) -> dict:
+    """Map each value's key path (tuple of keys / list indices) to its character offset in
+    ``text`` (JSON that ``json.loads`` accepted; used to give errors a line number).
+
+    ``check``: raise :class:`JsonContentError` at the first duplicate key or non-finite number.
+    """
     decoder = json.JSONDecoder()
+    positions = {}
 
     def line(i):
         return text.count("\n", 0, i) + 1
@@ -107,6 +112,7 @@ def _locate_problem(text: str) -> JsonContentError:
 
     def value(i, path):
         i = skip(i)
+        positions[path] = i
         c = text[i]
         if c == "{":
             i = skip(i + 1)
@@ -117,7 +123,7 @@ def _locate_problem(text: str) -> JsonContentError:
                 i = skip(i)
                 start = i
                 key, i = json.decoder.scanstring(text, i + 1)
-                if key in seen:
+                if check and key in seen:
                     raise JsonContentError(path + (key,), line(start), "duplicate key (each key may appear once)")
                 seen.add(key)
                 i = skip(i) + 1  # ':'
@@ -125,7 +131,7 @@ def _locate_problem(text: str) -> JsonContentError:
                 if text[i] == ",":
                     i += 1
                     continue
-                return i + 1
+                return i + 1  # '}'
         if c == "[":
             i = skip(i + 1)
             if text[i] == "]":
@@ -137,14 +143,20 @@ def _locate_problem(text: str) -> JsonContentError:
                 if text[i] == ",":
                     i += 1
                     continue
-                return i + 1
+                return i + 1  # ']'
         v, end = decoder.raw_decode(text, i)
-        if isinstance(v, float) and not math.isfinite(v):
+        if check and isinstance(v, float) and not math.isfinite(v):
             raise JsonContentError(path, line(i), f"must be a finite number, got {text[i:end]}")
         return end
 
+    value(0, ())
+    return positions
+
+
+def _locate_problem(text: str) -> JsonContentError:
+    """The first duplicate key or non-finite number of already-valid JSON text."""
     try:
-        value(0, ())
+        json_value_positions(text, check=True)
     except JsonContentError as exc:
         return exc
     return JsonContentError((), 1, "refused")  # pragma: no cover - flagged but not found

@@ -27,7 +27,7 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 
 from qzs_drake.params.disk_stack_params import DampingSpec, parse_damping, parse_spring
-from qzs_drake.params.loading import JsonContentError, ParameterError, loads_strict
+from qzs_drake.params.loading import JsonContentError, ParameterError, json_value_positions, loads_strict
 from qzs_drake.physics.coned_disk import FORCE_FORMS
 from qzs_drake.physics.disk_stack import DiskStack
 
@@ -138,58 +138,6 @@ class Measurement:
     @property
     def rig(self) -> str:
         return "disk_stack" if self.stack is not None else "linear_spring"
-
-
-# ----------------------------------------------------------- JSON positions
-_WS = re.compile(r"[ \t\n\r]*")
-
-
-def json_value_positions(text: str) -> dict:
-    """Map each value's key path (tuple of keys / list indices) to its character offset.
-
-    Only for text that ``json.loads`` already accepted; used to give meta.json errors a
-    line number.
-    """
-    decoder = json.JSONDecoder()
-    positions = {}
-
-    def skip(i):
-        return _WS.match(text, i).end()
-
-    def value(i, path):
-        i = skip(i)
-        positions[path] = i
-        c = text[i]
-        if c == "{":
-            i = skip(i + 1)
-            if text[i] == "}":
-                return i + 1
-            while True:
-                i = skip(i)
-                key, i = json.decoder.scanstring(text, i + 1)
-                i = skip(i) + 1  # ':'
-                i = skip(value(i, path + (key,)))
-                if text[i] == ",":
-                    i += 1
-                    continue
-                return i + 1  # '}'
-        if c == "[":
-            i = skip(i + 1)
-            if text[i] == "]":
-                return i + 1
-            k = 0
-            while True:
-                i = skip(value(i, path + (k,)))
-                k += 1
-                if text[i] == ",":
-                    i += 1
-                    continue
-                return i + 1  # ']'
-        _, end = decoder.raw_decode(text, i)
-        return end
-
-    value(0, ())
-    return positions
 
 
 class _Meta:
