@@ -3,7 +3,7 @@ with a message that names the file, the key path and (where JSON gives it) the l
 
 from __future__ import annotations
 
-from qzs_drake.errors import InputError
+from qzs_drake.checks import ParameterError, check_bounds  # noqa: F401  (re-exported: the loaders' API)
 
 import json
 import math
@@ -11,10 +11,6 @@ import re
 from pathlib import Path
 
 PARAMS_DIR = Path(__file__).resolve().parent
-
-
-class ParameterError(InputError):
-    """A parameter file or value that is not acceptable.  The message names the culprit."""
 
 
 def read_json(path) -> dict:
@@ -202,22 +198,6 @@ def string(obj: dict, key: str, where: str, default=None) -> str:
     value = obj[key]
     if not isinstance(value, str) or not value.strip():
         raise ParameterError(f"{where}.{key}: expected a non-empty text, got {value!r}")
-    return value
-
-
-def check_bounds(value: float, name: str, *, low=None, high=None, low_inclusive=False,
-                 high_inclusive=True) -> float:
-    """Raise ParameterError naming ``name`` and the violated bound; return value."""
-    if value is None or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ParameterError(f"{name}: must be a finite number, got {value!r}")
-    if low is not None:
-        bad = value < low if low_inclusive else value <= low
-        if bad:
-            raise ParameterError(f"{name}: must be {'>=' if low_inclusive else '>'} {low}, got {value!r}")
-    if high is not None:
-        bad = value > high if high_inclusive else value >= high
-        if bad:
-            raise ParameterError(f"{name}: must be {'<=' if high_inclusive else '<'} {high}, got {value!r}")
     return value
 
 

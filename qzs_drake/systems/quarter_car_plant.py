@@ -36,7 +36,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from qzs_drake.params.loading import check_bounds
+from qzs_drake.checks import check_bounds
 
 
 def _value(x):
