@@ -100,6 +100,10 @@ def test_quarter_car_warnings_and_compare_row_warnings():
     rows = compare.model_warnings(heavy, raw, settings, {})
     assert any("static sag 124" in r for r in rows)
     assert any(r.startswith("sweep at 100 mm") for r in rows) and not any(r.startswith("sweep at 5 mm") for r in rows)
+    # the plots mark the curves whose row warns about them
+    table = {"models": {"heavy": {"warnings": rows}}}
+    assert compare._mark(table, "heavy", "sweep at 100 mm") == compare.WARNING_MARK
+    assert compare._mark(table, "heavy", "sweep at 5 mm") == ""
 
 
 # -------------------------------------------------------- geometry (point 8)

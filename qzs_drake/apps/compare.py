@@ -360,10 +360,20 @@ def _figure(**kw):
     return fig, fig.subplots(**kw)
 
 
+WARNING_MARK = " [!] outside the model's range (see warnings)"
+
+
+def _mark(table, key, subject) -> str:
+    """The legend mark of a curve whose row has warnings about ``subject`` (e.g. 'bump')."""
+    warnings = table["models"].get(key, {}).get("warnings", []) if table else []
+    return WARNING_MARK if any(w.startswith(subject) for w in warnings) else ""
+
+
 def write_plots(models, raw, table, settings: Settings, out_dir: Path, path_for=None) -> list:
     """Write the PNG plots to ``out_dir``; ``path_for(final_path)`` gives the path to save
     each one to (an OutputTransaction's temporary; default the final path).  Returns the
-    final paths."""
+    final paths.  A curve whose table row carries warnings about it is marked in the legend
+    (``WARNING_MARK``)."""
     import matplotlib
 
     out_dir = Path(out_dir)
@@ -396,7 +406,7 @@ def write_plots(models, raw, table, settings: Settings, out_dir: Path, path_for=
         for key in models:
             for c in raw[key]["sweep"].get(a, {}).get("curves", []):
                 ax.loglog(c["frequency_hz"], c["rms_ratio"], ls="-" if c["direction"] == "up" else "--",
-                          color=colours[key], label=f"{key} {c['direction']}")
+                          color=colours[key], label=f"{key} {c['direction']}" + _mark(table, key, f"sweep at {a:g} mm"))
         ax.axhline(1.0, color="k", lw=0.6)
         ax.set(xlabel="frequency (Hz)", ylabel="RMS chassis / RMS wheel",
                title=f"transmissibility, {a:g} mm {'hub' if settings.excitation == 'hub' else 'road'} amplitude")
@@ -418,7 +428,9 @@ def write_plots(models, raw, table, settings: Settings, out_dir: Path, path_for=
                 t = np.array(h["t_s"])
                 axes[0].plot(t, np.array(h["a_s_m_s2"]), color=colours[key], lw=0.9, label=f"{key} chassis")
                 axes[1].plot(t, np.array(h["a_u_m_s2"]), color=colours[key], lw=0.7, label=f"{key} wheel")
-                axes[2].plot(t, np.array(h["travel_m"]) * 1e3, color=colours[key], lw=0.9, label=key)
+                subject = f"road {rk}" if kind == "road" else "bump"
+                axes[2].plot(t, np.array(h["travel_m"]) * 1e3, color=colours[key], lw=0.9,
+                             label=key + _mark(table, key, subject))
             axes[0].set_ylabel("chassis acc. (m/s^2)")
             axes[1].set_ylabel("wheel acc. (m/s^2)")
             axes[2].set_ylabel("wheel travel (mm)")
