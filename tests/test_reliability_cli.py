@@ -54,6 +54,19 @@ def test_finite_float_refuses_nan_inf_and_bounds_naming_the_flag(capsys):
     assert p.parse_args(["--x", "2.5"]).x == 2.5
 
 
+def test_qzs_dispatches_to_every_command(capsys):
+    from qzs_drake.apps import qzs
+
+    assert qzs.main(["linearize", "seed-000", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["tangent_stiffness_n_per_mm"] > 0
+    assert qzs.main(["frobnicate"]) == 2 and "unknown command 'frobnicate'" in capsys.readouterr().err
+    assert qzs.main(["--version"]) == 0 and capsys.readouterr().out.startswith("qzs_drake ")
+    assert linearize.main(["--version"]) == 0 and "qzs_drake" in capsys.readouterr().out
+    for name in qzs.COMMANDS:
+        assert qzs.main([name, "--help"]) == 0
+        assert "example:" in capsys.readouterr().out
+
+
 # ------------------------------------------------- issue 8 point 7: no tracebacks
 @pytest.mark.parametrize("app, argv, code, match", [
     (linearize, ["seed-000", "--mass-kg", "1000"], 2, "--mass-kg 1000: the stack cannot carry 1000 kg"),

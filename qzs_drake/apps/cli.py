@@ -23,7 +23,7 @@ API (small on purpose; new commands use exactly this)::
     def build_parser():
         p = argparse.ArgumentParser(prog="python -m qzs_drake.mycmd")
         p.add_argument("--mass-kg", type=finite_float(low=0.0))   # refuses nan/inf/<=0, names the flag
-        add_common_flags(p)                                        # --debug
+        add_common_flags(p)                                        # --debug, --version
         return p
 
     def _main(argv):                 # parse, compute, write; raise InputError / ComputationError
@@ -54,9 +54,13 @@ DEBUG_FLAG = "--debug"
 
 
 def add_common_flags(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Add the flags every command shares (``--debug``: show tracebacks); returns ``parser``."""
+    """Add the flags every command shares (``--debug``: show tracebacks; ``--version``);
+    returns ``parser``."""
+    from qzs_drake import __version__
+
     parser.add_argument(DEBUG_FLAG, action="store_true",
                         help="on an error, print the Python traceback as well as the message")
+    parser.add_argument("--version", action="version", version=f"qzs_drake {__version__}")
     return parser
 
 
@@ -149,6 +153,12 @@ def run_command(main_fn, argv=None, *, prog: str) -> int:
     except SystemExit as exc:  # argparse usage errors (2) and --help (0)
         code = exc.code
         return code if isinstance(code, int) else (0 if code is None else EXIT_INPUT)
+    except BrokenPipeError:  # the reader went away (e.g. "| head"): nothing more to say
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 0
     except KeyboardInterrupt:
         if debug:
             traceback.print_exc()
