@@ -37,6 +37,7 @@ from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, qui
 from qzs_drake.errors import InputError
 from qzs_drake.output_paths import OutputTransaction, probe_output_dir, probe_output_file
 from qzs_drake.params.quarter_car_params import load_quarter_car_parameters, shipped_quarter_car_sets
+from qzs_drake.plotting.ride import model_colours, plot_static_curves, plot_time_histories, plot_transmissibility
 
 PROG = "python -m qzs_drake.compare"
 
@@ -352,12 +353,37 @@ def format_table(table: dict) -> str:
 
 
 # ------------------------------------------------------------------------ plots
-def _figure(**kw):
-    """A Figure without pyplot (no backend is chosen or switched; nothing is left open)."""
-    from matplotlib.figure import Figure
+def write_plots(models, raw, table, settings: Settings, out_dir: Path, path_for=None) -> list:
+    """Write the PNG plots (``qzs_drake.plotting.ride``) to ``out_dir``; ``path_for(final_path)``
+    gives the path to save each one to (an OutputTransaction's temporary; default the final
+    path).  Returns the final paths.  A curve whose table row carries warnings about it is
+    marked in the legend (``WARNING_MARK``)."""
+    out_dir = Path(out_dir)
+    path_for = path_for or (lambda final: final)
+    files = []
 
-    fig = Figure(figsize=kw.pop("figsize"))
-    return fig, fig.subplots(**kw)
+    def save(fig, name):
+        files.append(out_dir / name)
+        fig.savefig(path_for(files[-1]), dpi=110, format="png")
+
+    colours = model_colours(models)
+    save(plot_static_curves(models, raw, colours)[0].figure, "static_curves.png")
+    for a in settings.amplitudes_mm:
+        if any(a in raw[k]["sweep"] for k in models):
+            ax = plot_transmissibility(models, raw, a, settings.excitation, colours,
+                                       marks={k: _mark(table, k, f"sweep at {a:g} mm") for k in models})
+            save(ax.figure, f"transmissibility_{a:g}mm.png")
+    for kind, keys in (("road", [k for k in settings.roads if settings.run_roads]),
+                       ("bump", ["bump"] if settings.bump else [])):
+        for rk in keys:
+            histories = {key: (raw[key]["road"].get(rk) if kind == "road" else raw[key].get("bump"))
+                         for key in models}
+            subject = f"road {rk}" if kind == "road" else "bump"
+            title = f"{rk}: time histories" if kind == "road" else f"bump {settings.bump_amplitude_mm:g} mm: time histories"
+            axes = plot_time_histories({k: v["history"] for k, v in histories.items() if v is not None}, title,
+                                       colours, marks={k: _mark(table, k, subject) for k in models})
+            save(axes[0].figure, f"road_{rk}.png" if kind == "road" else "bump.png")
+    return files
 
 
 WARNING_MARK = " [!] outside the model's range (see warnings)"
@@ -367,83 +393,6 @@ def _mark(table, key, subject) -> str:
     """The legend mark of a curve whose row has warnings about ``subject`` (e.g. 'bump')."""
     warnings = table["models"].get(key, {}).get("warnings", []) if table else []
     return WARNING_MARK if any(w.startswith(subject) for w in warnings) else ""
-
-
-def write_plots(models, raw, table, settings: Settings, out_dir: Path, path_for=None) -> list:
-    """Write the PNG plots to ``out_dir``; ``path_for(final_path)`` gives the path to save
-    each one to (an OutputTransaction's temporary; default the final path).  Returns the
-    final paths.  A curve whose table row carries warnings about it is marked in the legend
-    (``WARNING_MARK``)."""
-    import matplotlib
-
-    out_dir = Path(out_dir)
-    path_for = path_for or (lambda final: final)
-    files = []
-    colours = dict(zip(models, matplotlib.rcParams["axes.prop_cycle"].by_key()["color"] * 4))
-
-    fig, (ax1, ax2) = _figure(ncols=2, figsize=(11, 4.2))
-    for key in models:
-        st = raw[key]["static"]["static"]
-        d = np.array(st["wheel_travel_m"]) * 1e3
-        ax1.plot(d, np.array(st["wheel_force_n"]), color=colours[key], label=key)
-        ax2.plot(d, np.array(st["wheel_rate_n_per_m"]) * 1e-3, color=colours[key], label=key)
-    ax1.set(xlabel="wheel travel from static, compression + (mm)", ylabel="suspension force at the wheel (N)",
-            title="static force-deflection")
-    ax2.axhline(0.0, color="k", lw=0.6)
-    ax2.set(xlabel="wheel travel from static, compression + (mm)", ylabel="wheel rate (N/mm)",
-            title="tangent stiffness")
-    for ax in (ax1, ax2):
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-    fig.tight_layout()
-    files.append(out_dir / "static_curves.png")
-    fig.savefig(path_for(files[-1]), dpi=110, format="png")
-
-    for a in settings.amplitudes_mm:
-        if not any(a in raw[k]["sweep"] for k in models):
-            continue
-        fig, ax = _figure(figsize=(7, 4.5))
-        for key in models:
-            for c in raw[key]["sweep"].get(a, {}).get("curves", []):
-                ax.loglog(c["frequency_hz"], c["rms_ratio"], ls="-" if c["direction"] == "up" else "--",
-                          color=colours[key], label=f"{key} {c['direction']}" + _mark(table, key, f"sweep at {a:g} mm"))
-        ax.axhline(1.0, color="k", lw=0.6)
-        ax.set(xlabel="frequency (Hz)", ylabel="RMS chassis / RMS wheel",
-               title=f"transmissibility, {a:g} mm {'hub' if settings.excitation == 'hub' else 'road'} amplitude")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        files.append(out_dir / f"transmissibility_{a:g}mm.png")
-        fig.savefig(path_for(files[-1]), dpi=110, format="png")
-
-    for kind, keys in (("road", [k for k in settings.roads if settings.run_roads]),
-                       ("bump", ["bump"] if settings.bump else [])):
-        for rk in keys:
-            fig, axes = _figure(nrows=3, ncols=1, figsize=(9, 7.5), sharex=True)
-            for key in models:
-                res = raw[key]["road"].get(rk) if kind == "road" else raw[key].get("bump")
-                if res is None:
-                    continue
-                h = res["history"]
-                t = np.array(h["t_s"])
-                axes[0].plot(t, np.array(h["a_s_m_s2"]), color=colours[key], lw=0.9, label=f"{key} chassis")
-                axes[1].plot(t, np.array(h["a_u_m_s2"]), color=colours[key], lw=0.7, label=f"{key} wheel")
-                subject = f"road {rk}" if kind == "road" else "bump"
-                axes[2].plot(t, np.array(h["travel_m"]) * 1e3, color=colours[key], lw=0.9,
-                             label=key + _mark(table, key, subject))
-            axes[0].set_ylabel("chassis acc. (m/s^2)")
-            axes[1].set_ylabel("wheel acc. (m/s^2)")
-            axes[2].set_ylabel("wheel travel (mm)")
-            axes[2].set_xlabel("time (s)")
-            axes[0].set_title(f"{rk}: time histories" if kind == "road" else
-                              f"bump {settings.bump_amplitude_mm:g} mm: time histories")
-            for ax in axes:
-                ax.grid(True, alpha=0.3)
-                ax.legend(fontsize=8, loc="upper right")
-            fig.tight_layout()
-            files.append(out_dir / (f"road_{rk}.png" if kind == "road" else "bump.png"))
-            fig.savefig(path_for(files[-1]), dpi=110, format="png")
-    return files
 
 
 # ------------------------------------------------------------------------- CLI

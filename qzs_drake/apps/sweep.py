@@ -27,9 +27,9 @@ from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.errors import ComputationError, InputError
 from qzs_drake.output_paths import OutputTransaction, probe_output_file
+from qzs_drake.plotting.frequency_response import KINDS, plot_sweep
 
 FORMAT = "qzs-sweep/1"
-KINDS = ("first_harmonic", "peak_to_peak", "rms")
 PROG = "python -m qzs_drake.sweep"
 MAX_FREQUENCIES = 100_000  # a range that expands past this is refused before it is built
 LONG_RUN_S = 3600.0  # an estimate above this needs --yes
@@ -239,48 +239,9 @@ def _document(args, params, rig, settings, amplitude_m, result) -> dict:
 
 
 def plot(doc: dict, path, ax=None):
-    """Transmissibility (dB) against frequency: three definitions, up solid, down dashed;
-    open red circles mark responses that were not periodic at the forcing period, black
-    triangles the rows whose record left the model's valid range (see their ``warnings``).
-    Draws into ``ax`` (a new Figure without pyplot if None) and saves to ``path`` when given;
-    returns the Axes."""
-    fig = None
-    if ax is None:
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(8, 5))
-        ax = fig.subplots()
-    colours = {"first_harmonic": "C0", "peak_to_peak": "C1", "rms": "C2"}
-    labels = {"first_harmonic": "first harmonic", "peak_to_peak": "peak-to-peak", "rms": "RMS"}
-    flagged = warned = False
-    for way, style in (("up", "-"), ("down", "--")):
-        rows = sorted((r for r in doc["rows"] if r["direction"] == way), key=lambda r: r["frequency_hz"])
-        if not rows:
-            continue
-        f = [r["frequency_hz"] for r in rows]
-        for kind in KINDS:
-            ax.plot(f, [r["transmissibility_db"][kind] for r in rows], style, marker="o", ms=3,
-                    color=colours[kind], label=f"{labels[kind]} ({way})")
-        bad = [r for r in rows if not r["periodic_at_forcing_period"]]
-        if bad:
-            ax.plot([r["frequency_hz"] for r in bad], [r["transmissibility_db"]["first_harmonic"] for r in bad],
-                    "o", mfc="none", mec="red", ms=9, label=None if flagged else "not periodic at f")
-            flagged = True
-        out = [r for r in rows if r.get("warnings")]
-        if out:
-            ax.plot([r["frequency_hz"] for r in out], [r["transmissibility_db"]["first_harmonic"] for r in out],
-                    "^", mfc="none", mec="k", ms=11, label=None if warned else "outside the model's range")
-            warned = True
-    ax.axhline(0.0, color="0.6", lw=0.8)
-    p, e = doc["parameters"], doc["excitation"]
-    ax.set_title(f"{p['name']}: m {p['mass_kg']:g} kg, c {p['c_n_s_per_mm']:g} N s/mm, mu {p['mu']:g}, "
-                 f"{e['amplitude_mm_pk_pk']:g} mm pk-pk" + ("" if doc.get("complete", True) else " (incomplete)"))
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("transmissibility, base -> mass acceleration (dB)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    if fig is not None:
-        fig.tight_layout()
+    """Draw the sweep document (``qzs_drake.plotting.frequency_response.plot_sweep``) and
+    save it to ``path`` when given; returns the Axes."""
+    ax = plot_sweep(doc, ax=ax)
     if path is not None:
         ax.figure.savefig(path, dpi=120, format=Path(path).suffix.lstrip(".").lower() or None)
     return ax

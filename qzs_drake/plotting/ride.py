@@ -1,0 +1,93 @@
+"""Quarter-car plots: static curves, transmissibility, road and bump time histories.
+
+Inputs are the comparison's results as data (``qzs_drake.apps.compare.run_comparison``:
+``raw[model]["static"]``, ``["sweep"][amplitude_mm]``, ``["road"][key]``, ``["bump"]``).
+Each function draws into the axes it is given (new ones without pyplot if None) and
+returns them; ``marks`` appends a text to a model's legend label (e.g. a warning mark).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from qzs_drake.plotting.figures import new_axes
+
+
+def model_colours(models) -> dict:
+    """One colour per model, in matplotlib's default cycle."""
+    import matplotlib
+
+    return dict(zip(models, matplotlib.rcParams["axes.prop_cycle"].by_key()["color"] * 4))
+
+
+def plot_static_curves(models, raw, colours=None, axes=None):
+    """Force and wheel rate against wheel travel from static; returns (ax_force, ax_rate)."""
+    colours = colours or model_colours(models)
+    fig = None
+    if axes is None:
+        fig, axes = new_axes(1, 2, figsize=(11, 4.2))
+    ax1, ax2 = axes
+    for key in models:
+        st = raw[key]["static"]["static"]
+        d = np.array(st["wheel_travel_m"]) * 1e3
+        ax1.plot(d, np.array(st["wheel_force_n"]), color=colours[key], label=key)
+        ax2.plot(d, np.array(st["wheel_rate_n_per_m"]) * 1e-3, color=colours[key], label=key)
+    ax1.set(xlabel="wheel travel from static, compression + (mm)", ylabel="suspension force at the wheel (N)",
+            title="static force-deflection")
+    ax2.axhline(0.0, color="k", lw=0.6)
+    ax2.set(xlabel="wheel travel from static, compression + (mm)", ylabel="wheel rate (N/mm)",
+            title="tangent stiffness")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    if fig is not None:
+        fig.tight_layout()
+    return ax1, ax2
+
+
+def plot_transmissibility(models, raw, amplitude_mm, excitation="hub", colours=None, ax=None, marks=None):
+    """RMS chassis / RMS wheel against frequency (log-log) at one amplitude; returns the Axes."""
+    colours = colours or model_colours(models)
+    marks = marks or {}
+    fig = None
+    if ax is None:
+        fig, ax = new_axes(figsize=(7, 4.5))
+    for key in models:
+        for c in raw[key]["sweep"].get(amplitude_mm, {}).get("curves", []):
+            ax.loglog(c["frequency_hz"], c["rms_ratio"], ls="-" if c["direction"] == "up" else "--",
+                      color=colours[key], label=f"{key} {c['direction']}" + marks.get(key, ""))
+    ax.axhline(1.0, color="k", lw=0.6)
+    ax.set(xlabel="frequency (Hz)", ylabel="RMS chassis / RMS wheel",
+           title=f"transmissibility, {amplitude_mm:g} mm {'hub' if excitation == 'hub' else 'road'} amplitude")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    if fig is not None:
+        fig.tight_layout()
+    return ax
+
+
+def plot_time_histories(histories, title, colours=None, axes=None, marks=None):
+    """Chassis and wheel acceleration and wheel travel against time, one curve per model
+    (``histories[model]``: dict of ``t_s``, ``a_s_m_s2``, ``a_u_m_s2``, ``travel_m``);
+    returns the three Axes."""
+    colours = colours or model_colours(histories)
+    marks = marks or {}
+    fig = None
+    if axes is None:
+        fig, axes = new_axes(3, 1, figsize=(9, 7.5), sharex=True)
+    for key, h in histories.items():
+        t = np.array(h["t_s"])
+        axes[0].plot(t, np.array(h["a_s_m_s2"]), color=colours[key], lw=0.9, label=f"{key} chassis")
+        axes[1].plot(t, np.array(h["a_u_m_s2"]), color=colours[key], lw=0.7, label=f"{key} wheel")
+        axes[2].plot(t, np.array(h["travel_m"]) * 1e3, color=colours[key], lw=0.9, label=key + marks.get(key, ""))
+    axes[0].set_ylabel("chassis acc. (m/s^2)")
+    axes[1].set_ylabel("wheel acc. (m/s^2)")
+    axes[2].set_ylabel("wheel travel (mm)")
+    axes[2].set_xlabel("time (s)")
+    axes[0].set_title(title)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    if fig is not None:
+        fig.tight_layout()
+    return axes
