@@ -1,0 +1,272 @@
+"""The quarter-car comparison (seed 001) as an analysis: the road-key grammar, the settings,
+the tasks (statics and linear modes, stepped-sine sweeps, roads, the bump), running them in
+worker processes, the summary table and the range warnings of each model.
+
+``qzs_drake.apps.compare`` only parses the command line, calls :func:`run_comparison` and
+:func:`summarise`, and writes the table and the plots.  Results are plain data (dicts of
+numbers and lists), the same as the command's JSON.
+
+Road keys: ``iso_<A-H>_<speed>mps`` (ISO 8608 class at a speed, e.g. ``iso_E_15mps``,
+``iso_C_22p5mps``) and ``band_<low>_<high>hz`` (the band-limited road, e.g. ``band_1_3p5hz``);
+``p`` is a decimal point.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+
+from qzs_drake.analyses.validity import excitation_warnings
+from qzs_drake.errors import InputError
+
+DEFAULT_ROADS = ("iso_E_15mps", "iso_E_25mps", "band_1_3p5hz")
+DEFAULT_AMPLITUDES_MM = (5.0, 25.0, 50.0)
+
+ROAD_WARMUP_S = 2.0  # metrics of a road run start after the 1 s fade-in and 1 s more
+MIN_ROAD_METRIC_S = 3.0  # and need at least this long a record after it
+_ISO_KEY = re.compile(r"^iso_([A-Ha-h])_(\d+(?:p\d+)?)mps$")
+_BAND_KEY = re.compile(r"^band_(\d+(?:p\d+)?)_(\d+(?:p\d+)?)hz$")
+
+
+def _num(text: str) -> float:
+    return float(text.replace("p", "."))
+
+
+def parse_road_key(key: str) -> dict:
+    """'iso_E_15mps' -> ISO class E at 15 m/s; 'band_1_3p5hz' -> the 1-3.5 Hz band road."""
+    m = _ISO_KEY.match(key)
+    if m:
+        speed = _num(m.group(2))
+        if speed <= 0:
+            raise InputError(f"--roads {key}: speed must be > 0 m/s")
+        return {"kind": "iso", "road_class": m.group(1).upper(), "speed_m_s": speed}
+    m = _BAND_KEY.match(key)
+    if m:
+        lo, hi = _num(m.group(1)), _num(m.group(2))
+        if not 0 < lo < hi:
+            raise InputError(f"--roads {key}: need 0 < low < high Hz")
+        return {"kind": "band", "f_min_hz": lo, "f_max_hz": hi}
+    raise InputError(f"--roads: unknown road {key!r}; use iso_<A-H>_<speed>mps (e.g. iso_E_15mps, "
+                     f"iso_C_22p5mps) or band_<low>_<high>hz (e.g. band_1_3p5hz)")
+
+
+@dataclass(frozen=True)
+class Settings:
+    amplitudes_mm: tuple
+    frequencies_hz: tuple
+    directions: str
+    excitation: str
+    roads: tuple
+    road_length_m: float
+    road_seed: int
+    band_road_class: str
+    band_speed_m_s: float
+    bump_amplitude_mm: float
+    sweep: bool
+    run_roads: bool
+    bump: bool
+
+
+# ------------------------------------------------------------------ worker tasks
+def _task_static(params):
+    from qzs_drake.analyses.ride_metrics import linear_modes, static_characteristics
+
+    sc = static_characteristics(params)
+    lm = linear_modes(params)
+    return {"static": {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in sc.__dict__.items()},
+            "linear_frequencies_hz": lm.undamped_frequencies_hz,
+            "modes": [m.__dict__ for m in lm.modes]}
+
+
+def _task_sweep(params, amplitude_mm, frequencies_hz, direction, excitation):
+    from qzs_drake.analyses.quarter_car_rig import resonance, transmissibility_curves
+
+    curves = transmissibility_curves(params, amplitude_mm, frequencies_hz, direction, excitation=excitation)
+    return {"curves": [c.as_dict() for c in curves], "resonance": resonance(curves)}
+
+
+def _make_road(spec, settings: Settings):
+    from qzs_drake.physics.road_profiles import band_limited_road, iso8608_road
+
+    if spec["kind"] == "iso":
+        return iso8608_road(spec["road_class"], spec["speed_m_s"], settings.road_length_m, seed=settings.road_seed)
+    return band_limited_road(spec["f_min_hz"], spec["f_max_hz"], settings.band_road_class,
+                             settings.band_speed_m_s, settings.road_length_m, seed=settings.road_seed)
+
+
+def _history(rec, t_end_s=None, step=5):
+    w = rec.window(None, t_end_s)
+    return {"t_s": rec.t_s[w][::step].tolist(), "road_m": rec.road_m[w][::step].tolist(),
+            "a_s_m_s2": rec.a_s_m_s2[w][::step].tolist(), "a_u_m_s2": rec.a_u_m_s2[w][::step].tolist(),
+            "travel_m": rec.travel_m[w][::step].tolist(), "z_s_m": rec.z_s_m[w][::step].tolist()}
+
+
+def _task_road(params, key, settings: Settings):
+    from qzs_drake.analyses.ride_metrics import ride_metrics, simulate_ride
+
+    rec = simulate_ride(params, _make_road(parse_road_key(key), settings))
+    m = ride_metrics(rec, ROAD_WARMUP_S)
+    return {"metrics": m.as_dict(), "history": _history(rec, ROAD_WARMUP_S + 8.0, step=2)}
+
+
+def _task_bump(params, amplitude_mm):
+    from qzs_drake.analyses.ride_metrics import bump_test
+
+    b = bump_test(params, amplitude_mm * 1e-3)
+    return {"metrics": b.metrics.as_dict(), "returns_to_equilibrium": b.returns_to_equilibrium,
+            "final_travel_mm": b.final_travel_mm, "other_stable_equilibria_mm": b.other_stable_equilibria_mm,
+            "history": _history(b.record)}
+
+
+def _run(task):
+    kind, label, fn, args = task
+    t0 = time.perf_counter()
+    return kind, label, fn(*args), time.perf_counter() - t0
+
+
+# ----------------------------------------------------------------------- driver
+def _tasks(models, s: Settings):
+    tasks = []
+    for key, p in models.items():
+        tasks.append(("static", (key,), _task_static, (p,)))
+        if s.sweep:
+            for a in s.amplitudes_mm:
+                tasks.append(("sweep", (key, a), _task_sweep, (p, a, s.frequencies_hz, s.directions, s.excitation)))
+        if s.run_roads:
+            for r in s.roads:
+                tasks.append(("road", (key, r), _task_road, (p, r, s)))
+        if s.bump:
+            tasks.append(("bump", (key,), _task_bump, (p, s.bump_amplitude_mm)))
+    # longest first, so the processes finish together
+    order = {"sweep": 0, "road": 1, "bump": 2, "static": 3}
+    return sorted(tasks, key=lambda t: order[t[0]])
+
+
+def run_comparison(models, settings: Settings, jobs: int = 1, progress=None) -> dict:
+    """Run every task; returns raw results {model: {"static":.., "sweep": {a:..}, "road": {k:..}, "bump":..}}."""
+    tasks = _tasks(models, settings)
+    raw = {k: {"sweep": {}, "road": {}} for k in models}
+    done = 0
+
+    def store(kind, label, result, seconds):
+        nonlocal done
+        done += 1
+        key = label[0]
+        if kind == "sweep":
+            raw[key]["sweep"][label[1]] = result
+        elif kind == "road":
+            raw[key]["road"][label[1]] = result
+        else:
+            raw[key][kind] = result
+        if progress:
+            what = " ".join(str(x) for x in label[1:])
+            what = f"{what} mm" if kind == "sweep" else what
+            progress(f"[{done:>2}/{len(tasks)}] {key}: {kind} {what} ({seconds:.1f} s)")
+
+    if jobs <= 1:
+        for task in tasks:
+            store(*_run(task))
+    else:
+        import multiprocessing
+
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_quiet_worker)
+        try:
+            futures = [pool.submit(_run, t) for t in tasks]
+            for fut in as_completed(futures):
+                store(*fut.result())
+        except BaseException:
+            # Ctrl-C or a failed task: stop now (the workers ignore SIGINT; do not wait for them)
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
+    return raw
+
+
+def _fmt_amp(a: float) -> str:
+    return f"{a:g}"
+
+
+def summarise(models, raw, settings: Settings) -> dict:
+    """The JSON table (issue 3 point 5 shape, plus details)."""
+    out = {}
+    for key, p in models.items():
+        r = raw[key]
+        st = r["static"]["static"]
+        first_road = settings.roads[0] if settings.run_roads and settings.roads else None
+        primary = r["road"][first_road]["metrics"] if first_road else None
+        band = st["qzs_band_wheel_travel_m"]
+        out[key] = {
+            "equilibrium_stiffness_n_per_mm": st["equilibrium_wheel_rate_n_per_m"] * 1e-3,
+            "linear_frequencies_hz": sorted(r["static"]["linear_frequencies_hz"]),
+            "resonance": {_fmt_amp(a): r["sweep"][a]["resonance"] for a in settings.amplitudes_mm
+                          if a in r["sweep"]},
+            "road_attenuation": {k: r["road"][k]["metrics"]["attenuation"] for k in settings.roads
+                                 if k in r["road"]},
+            "bump_attenuation": r["bump"]["metrics"]["attenuation"] if "bump" in r else None,
+            "returns_to_equilibrium_after_bump": r["bump"]["returns_to_equilibrium"] if "bump" in r else None,
+            "comfort_wk_rms_m_s2": primary["comfort_wk_rms_m_s2"] if primary else None,
+            "comfort_class": primary["comfort_class"] if primary else None,
+            "suspension_travel_rms_mm": primary["suspension_travel_rms_mm"] if primary else None,
+            "tyre_load_rms_n": primary["tyre_load_rms_n"] if primary else None,
+            "primary_road": first_road,
+            "source": p.source_path,
+            "suspension_type": p.suspension.type,
+            "equilibrium_strut_stiffness_n_per_mm": st["equilibrium_strut_stiffness_n_per_m"] * 1e-3,
+            "minimum_strut_stiffness_n_per_mm": st["minimum_strut_stiffness_n_per_m"] * 1e-3,
+            "qzs_band_wheel_travel_mm": None if band is None else [band[0] * 1e3, band[1] * 1e3],
+            "other_stable_equilibria_wheel_travel_mm": [x * 1e3 for x in st["other_stable_equilibria_wheel_travel_m"]],
+            "bump": None if "bump" not in r else {k: v for k, v in r["bump"].items() if k != "history"},
+            "roads": {k: v["metrics"] for k, v in r["road"].items()},
+            "transmissibility": [c for a in settings.amplitudes_mm if a in r["sweep"] for c in r["sweep"][a]["curves"]],
+        }
+        out[key]["warnings"] = model_warnings(p, r, settings, out[key])
+    return {"models": out, "settings": {
+        "amplitudes_mm": list(settings.amplitudes_mm), "frequencies_hz": [settings.frequencies_hz[0],
+                                                                          settings.frequencies_hz[-1],
+                                                                          len(settings.frequencies_hz)],
+        "directions": settings.directions, "sweep_excitation": settings.excitation,
+        "transmissibility": "RMS(chassis displacement) / RMS(wheel displacement), means removed",
+        "roads": list(settings.roads), "road_length_m": settings.road_length_m, "road_seed": settings.road_seed,
+        "band_road": {"class": settings.band_road_class, "speed_m_s": settings.band_speed_m_s},
+        "bump_amplitude_mm": settings.bump_amplitude_mm,
+        "attenuation": "a_rms chassis / a_rms wheel (lower is better)",
+        "equilibrium_stiffness": "wheel rate at the static equilibrium"}}
+
+
+MAX_PLAUSIBLE_SAG_M = 0.5  # wheel travel from the spring's free length; passenger cars sag 0.05-0.2 m
+
+
+def model_warnings(params, raw_model, settings: Settings, row: dict) -> list:
+    """Where a model's row leaves the range the model was made for (text, one per finding):
+    travel past the stops or deeper than their usable compression, the tyre off the ground,
+    an absurd static sag, an excitation amplitude beyond the travel."""
+    limit = params.wheel_travel_limit_m
+    out = []
+    if params.suspension.type == "linear":
+        sag = params.static_strut_load_n / params.suspension.stiffness_n_per_m / params.motion_ratio
+        if sag > MAX_PLAUSIBLE_SAG_M:
+            out.append(f"static sag {sag:.4g} m (spring from its free length) is beyond any plausible "
+                       f"suspension ({MAX_PLAUSIBLE_SAG_M:g} m): check sprung_mass_kg and stiffness_n_per_mm")
+    for a in settings.amplitudes_mm:
+        if a in raw_model["sweep"]:
+            out += excitation_warnings(a * 1e-3, limit, f"sweep at {a:g} mm")
+    if settings.bump and "bump" in raw_model:
+        out += excitation_warnings(settings.bump_amplitude_mm * 1e-3, limit,
+                                   f"bump of {settings.bump_amplitude_mm:g} mm")
+        out += [f"bump: {w}" for w in raw_model["bump"]["metrics"].get("warnings", [])]
+    for k, v in raw_model["road"].items():
+        out += [f"road {k}: {w}" for w in v["metrics"].get("warnings", [])]
+    return out
+
+
+def _quiet_worker() -> None:
+    """Pool initializer: workers ignore Ctrl-C; the parent stops them."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
