@@ -168,3 +168,20 @@ def test_run_names_that_collide_in_the_output_are_refused(tmp_path, names, match
     with pytest.raises(MeasurementError, match=match) as info:
         read_measurement(folder)
     assert "meta.json: line" in str(info.value) and "runs[1].file" in str(info.value)
+
+
+# ------------------------------------------------------ --json PATH or - (issue 11.5)
+def test_json_to_a_path_or_stdout_in_every_command(tmp_path, capsys):
+    from qzs_drake.apps import linearize
+
+    assert linearize.main(["seed-000", "--json", str(tmp_path / "lin.json")]) == 0
+    assert json.loads((tmp_path / "lin.json").read_text())["mass_kg"] == 10.7
+    assert linearize.main(["seed-000", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["mass_kg"] == 10.7
+    assert compare.main(["dmax", "--no-sweep", "--no-roads", "--no-bump", "--no-plots", "--json", "-", "--quiet"]) == 0
+    assert "dmax" in json.loads(capsys.readouterr().out)["models"]
+    meas = write_small(tmp_path / "m")
+    for where in (meas / "r.json", tmp_path / "out" / "r.json"):
+        assert calibrate_app.main([str(meas), "--out", str(tmp_path / "out"), "--json", str(where), "--quiet"]) == 2
+        assert "--json" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lin.json", "m"]

@@ -15,10 +15,13 @@ until the whole calibration has succeeded, and then all at once.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from pathlib import Path
 
 from qzs_drake.apps.cli import add_common_flags, positive_int, run_command
-from qzs_drake.output_paths import check_replaceable_folder
+from qzs_drake.errors import InputError
+from qzs_drake.output_paths import OutputTransaction, check_no_overlap, check_replaceable_folder, probe_output_file
 
 PROG = "python -m qzs_drake.calibrate"
 
@@ -35,6 +38,8 @@ def build_parser():
     p.add_argument("--jobs", type=positive_int(1), default=None,
                    help="worker processes for the simulations (default: the available cores)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--json", metavar="PATH",
+                   help="also write the report as JSON to PATH ('-': to stdout, instead of the summary)")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     add_common_flags(p)
     return p
@@ -51,12 +56,26 @@ def check_output_folder(out_dir, measurement_dir):
 
 def _main(argv):
     from qzs_drake.analyses.calibration.pipeline import calibrate
+    from qzs_drake.analyses.calibration.report import json_ready
 
     args = build_parser().parse_args(argv)
     check_output_folder(args.out, args.measurement_dir)
+    if args.json and args.json != "-":
+        probe_output_file(args.json, "--json", inputs=[args.measurement_dir])
+        check_no_overlap(args.json, [args.measurement_dir], "--json")
+        if Path(args.json).resolve().is_relative_to(Path(args.out).resolve()):
+            raise InputError(f"--json {args.json}: inside --out {args.out}, which is replaced as a whole; "
+                             f"the report is there already (report.json)")
     progress = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     result = calibrate(args.measurement_dir, args.out, jobs=args.jobs, progress=progress, plots=not args.no_plots)
     r = result.report
+    if args.json:
+        text = json.dumps(json_ready(r), indent=2, allow_nan=False)
+        if args.json == "-":
+            print(text)
+            return 0
+        with OutputTransaction() as tx:
+            tx.write_text(args.json, text + "\n")
     print(f"{r['measurement']}: error before {r['error_before']}, after {r['error_after']}")
     print(f"  parameters refit: {r['parameters_refit']}")
     print(f"  effects added: {[e['effect'] for e in r['effects_added']] or 'none'}")

@@ -168,7 +168,8 @@ def _parser():
     p.add_argument("models", nargs="*", default=list(DEFAULT_MODELS),
                    help=f"models to compare (default: {' '.join(DEFAULT_MODELS)})")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"folder for PNG plots (default: ./{DEFAULT_OUT})")
-    p.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE")
+    p.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE ('-': to stdout, "
+                                                  "instead of the text table)")
     p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     p.add_argument("--no-sweep", action="store_true", help="skip the transmissibility sweeps")
     p.add_argument("--no-roads", action="store_true", help="skip the road runs")
@@ -271,7 +272,8 @@ def _main(argv) -> int:
     settings = settings_from_args(args)
     models = _load_models(args.models)
     inputs = [p.source_path for p in models.values() if p.source_path]
-    if args.json:
+    to_file = args.json and args.json != "-"
+    if to_file:
         probe_output_file(args.json, "--json", inputs=inputs)
     if not args.no_plots:
         probe_output_dir(args.out, "--out", inputs=inputs)
@@ -284,8 +286,9 @@ def _main(argv) -> int:
     created = False
     try:
         with OutputTransaction() as tx:
-            if args.json:
-                tx.write_text(args.json, json.dumps(_jsonable(table), indent=1, allow_nan=False))
+            text = json.dumps(_jsonable(table), indent=1, allow_nan=False)
+            if to_file:
+                tx.write_text(args.json, text)
             files = []
             if not args.no_plots:
                 if not out_dir.exists():
@@ -299,11 +302,14 @@ def _main(argv) -> int:
             except OSError:
                 pass
         raise
-    print(format_table(table))
+    if args.json == "-":
+        print(text)
+    else:
+        print(format_table(table))
     for key, m in table["models"].items():
         for w in m["warnings"]:
             print(f"{PROG}: warning: {key}: {w}", file=sys.stderr)
-    if args.json:
+    if to_file:
         say(f"compare: wrote {args.json}")
     if files:
         say(f"compare: wrote {len(files)} plots to {args.out}/")

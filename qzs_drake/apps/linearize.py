@@ -13,6 +13,8 @@ import sys
 
 from qzs_drake.apps.cli import add_common_flags, run_command
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
+from qzs_drake.output_paths import OutputTransaction, probe_output_file
+from qzs_drake.params.loading import resolve_parameter_file
 
 PROG = "python -m qzs_drake.linearize"
 
@@ -24,7 +26,8 @@ def build_parser():
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("params", help="shipped parameter set (e.g. seed-000) or path to a .json file")
     add_model_flags(p, group_title=None)
-    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("--json", nargs="?", const="-", metavar="PATH",
+                   help="the report as JSON: to PATH, or to stdout when no PATH (or '-') is given")
     add_common_flags(p)
     return p
 
@@ -34,9 +37,16 @@ def _main(argv):
 
     args = build_parser().parse_args(argv)
     params, equilibrium = load_model(args, args.params)
+    if args.json and args.json != "-":
+        probe_output_file(args.json, "--json", inputs=[resolve_parameter_file(args.params, "qzs-disk-stack/1")])
     report = linearize_disk_stack(params, which=equilibrium)
     if args.json:
-        print(json.dumps(report.to_dict(), indent=2, allow_nan=False))
+        text = json.dumps(report.to_dict(), indent=2, allow_nan=False)
+        if args.json == "-":
+            print(text)
+        else:
+            with OutputTransaction() as tx:
+                tx.write_text(args.json, text + "\n")
         return 0
     print(f"{report.parameter_set}: m = {report.mass_kg:g} kg")
     print(f"  equilibrium stack deflection  {report.equilibrium_deflection_mm:10.4f} mm "
