@@ -157,3 +157,16 @@ def test_ctrl_c_in_calibrate_with_two_jobs_prints_one_line_and_writes_nothing(tm
     assert rc == 130, err
     assert "Traceback" not in err and err.count("interrupted") == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m"]
+
+
+def test_library_is_silent_and_verbose_flags_show_its_log(capsys):
+    from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
+    from qzs_drake.analyses.stepped_sine import SweepSettings, stepped_sine_sweep
+    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+
+    short = SweepSettings(settle_periods=2, record_periods=4, max_periods=10)
+    stepped_sine_sweep(disk_stack_rig(load_disk_stack_parameters("seed-000")), [20.0], 0.25e-3, settings=short)
+    assert capsys.readouterr() == ("", "")
+    assert sweep.main(["seed-000", "--freqs-hz", "20", "--settle-periods", "2", "--record-periods", "4",
+                       "--max-periods", "10", "-q", "-vv"]) == 0
+    assert "qzs_drake.analyses.stepped_sine: up 20 Hz: T1" in capsys.readouterr().err

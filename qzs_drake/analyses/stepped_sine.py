@@ -29,8 +29,8 @@ Per frequency f (period T = 1/f):
 
 from __future__ import annotations
 
+import logging
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Protocol, Sequence
@@ -44,6 +44,7 @@ from qzs_drake.diagrams.simulation import advance_to
 from qzs_drake.errors import ComputationError
 
 DIRECTIONS = ("up", "down", "both")
+_log = logging.getLogger(__name__)
 
 
 class HarmonicRig(Protocol):
@@ -277,15 +278,6 @@ def check_frequencies(frequencies_hz, name="frequencies_hz") -> list[float]:
     return values
 
 
-def stderr_progress(done: int, total: int, point: SweepPoint) -> None:
-    """A one-line progress report on stderr (the default of the sweep app)."""
-    flag = "" if point.periodic_at_forcing_period else "  NOT periodic at f"
-    sys.stderr.write(f"\r[{done:>3}/{total}] {point.direction:>4} {point.frequency_hz:8.3f} Hz  "
-                     f"T1 {point.transmissibility.first_harmonic_db:+8.3f} dB{flag}"
-                     + ("\n" if done == total or flag else ""))
-    sys.stderr.flush()
-
-
 def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplitude,
                        direction: str = "up", settings: SweepSettings | None = None,
                        progress: Callable | None = None, keep_records: bool = False,
@@ -298,7 +290,8 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
     frequency (Hz) giving it (e.g. a constant-acceleration sweep).  The rig is
     initialised (``rig.initialize``) once, before the first frequency; every later
     frequency starts from the state the previous one ended in.  ``progress(done,
-    total, point)`` is called after each frequency (``stderr_progress`` prints a line).
+    total, point)`` is called after each frequency; each point is also logged (DEBUG) on the
+    ``qzs_drake.analyses.stepped_sine`` logger.
 
     If the sweep stops early (Ctrl-C, or a :class:`~qzs_drake.errors.ComputationError` at one
     frequency), the exception carries the finished frequencies as ``exc.partial_result``
@@ -331,6 +324,8 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
                 raise ComputationError(f"{way} sweep at {f:g} Hz (amplitude {amplitudes[f]:g}"
                                        f"{' ' + unit if unit else ''}): {exc}") from None
             points.append(point)
+            _log.debug("%s %.6g Hz: T1 %+.3f dB, %d periods%s", way, f, point.transmissibility.first_harmonic_db,
+                       point.periods_simulated, "" if point.periodic_at_forcing_period else ", not periodic at f")
             if progress is not None:
                 progress(done, len(plan), point)
     except (KeyboardInterrupt, ComputationError) as exc:

@@ -40,7 +40,7 @@ def build_parser():
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--json", metavar="PATH",
                    help="also write the report as JSON to PATH ('-': to stdout, instead of the summary)")
-    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
     add_common_flags(p)
     return p
 

@@ -13,7 +13,9 @@ Exit status (the same for every command; classes in :mod:`qzs_drake.errors`):
       finished and promised to keep (e.g. the sweep's finished rows) is written first
 ====  =====================================================================================
 
-No traceback is printed unless ``--debug`` is on the command line (numpy's RuntimeWarnings,
+``-v`` / ``-vv`` send the library's ``qzs_drake`` logger to stderr (info / debug); the
+library itself never prints and is silent by default.  No traceback is printed unless
+``--debug`` is on the command line (numpy's RuntimeWarnings,
 e.g. overflow in a diverging simulation, are shown only with ``--debug`` too).
 
 API (small on purpose; new commands use exactly this)::
@@ -41,6 +43,7 @@ SIGINT handler that exits it silently; give spawned pools ``initializer=quiet_wo
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 import os
 import signal
@@ -60,6 +63,8 @@ def add_common_flags(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
 
     parser.add_argument(DEBUG_FLAG, action="store_true",
                         help="on an error, print the Python traceback as well as the message")
+    parser.add_argument("-v", "--verbose", action="count", default=0,
+                        help="log the library's steps to stderr (the qzs_drake logger; -v info, -vv debug)")
     parser.add_argument("--version", action="version", version=f"qzs_drake {__version__}")
     return parser
 
@@ -144,6 +149,7 @@ def run_command(main_fn, argv=None, *, prog: str) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = DEBUG_FLAG in argv
     previous = _install_interrupt_handler()
+    handler = _log_handler(argv)
     try:
         with warnings.catch_warnings():
             if not debug:  # numpy overflow noise from a diverging model: the error says what happened
@@ -175,11 +181,26 @@ def run_command(main_fn, argv=None, *, prog: str) -> int:
         _say(f"{prog}: internal error: {type(exc).__name__}: {exc} (run with {DEBUG_FLAG} for the traceback)")
         return EXIT_COMPUTATION
     finally:
+        if handler is not None:
+            logging.getLogger("qzs_drake").removeHandler(handler)
         if previous is not None:
             try:
                 signal.signal(signal.SIGINT, previous)
             except ValueError:
                 pass
+
+
+def _log_handler(argv):
+    """-v / --verbose (info) or -vv (debug): the qzs_drake logger to stderr; silent otherwise."""
+    level = sum(2 if a == "-vv" else 1 for a in argv if a in ("-v", "--verbose", "-vv"))
+    if not level:
+        return None
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+    logger = logging.getLogger("qzs_drake")
+    logger.addHandler(handler)
+    logger.setLevel(logging.DEBUG if level > 1 else logging.INFO)
+    return handler
 
 
 def _say(line: str) -> None:

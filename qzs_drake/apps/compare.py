@@ -198,7 +198,7 @@ def _parser():
                    help="bump height (default 50 mm)")
     p.add_argument("--jobs", type=positive_int(1), default=os.cpu_count() or 1,
                    help=f"worker processes (default: {os.cpu_count() or 1}, the CPU count)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     add_common_flags(p)
     return p
 

@@ -21,8 +21,7 @@ import sys
 from pathlib import Path
 
 from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, disk_stack_rig
-from qzs_drake.analyses.stepped_sine import (DIRECTIONS, SweepSettings, check_frequencies, stderr_progress,
-                                             stepped_sine_sweep)
+from qzs_drake.analyses.stepped_sine import DIRECTIONS, SweepPoint, SweepSettings, check_frequencies, stepped_sine_sweep
 from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.errors import ComputationError, InputError
@@ -129,9 +128,18 @@ def build_parser() -> argparse.ArgumentParser:
     g = ap.add_argument_group("output")
     g.add_argument("--json", metavar="OUT.json", help="write the rows as JSON ('-': stdout)")
     g.add_argument("--plot", metavar="OUT.png", help="draw the transmissibility curves (.png, .pdf, .svg ...)")
-    g.add_argument("--quiet", action="store_true", help="no progress line, no table")
+    g.add_argument("-q", "--quiet", action="store_true", help="no progress line, no table")
     add_common_flags(ap)
     return ap
+
+
+def stderr_progress(done: int, total: int, point: SweepPoint) -> None:
+    """The sweep app's one-line progress report on stderr."""
+    flag = "" if point.periodic_at_forcing_period else "  NOT periodic at f"
+    sys.stderr.write(f"\r[{done:>3}/{total}] {point.direction:>4} {point.frequency_hz:8.3f} Hz  "
+                     f"T1 {point.transmissibility.first_harmonic_db:+8.3f} dB{flag}"
+                     + ("\n" if done == total or flag else ""))
+    sys.stderr.flush()
 
 
 def estimate_wall_time_s(freqs, settings: SweepSettings, directions: int, max_step_s: float,
