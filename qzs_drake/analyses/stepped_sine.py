@@ -40,7 +40,7 @@ import numpy as np
 from qzs_drake.analyses.harmonics import (ComponentAnalysis, SteadyState, Transmissibility,
                                           first_harmonic, identify_components, steady_state,
                                           transmissibility_db)
-from qzs_drake.diagrams.simulation import advance_to
+from qzs_drake.diagrams.simulation import advance_to, guarded
 from qzs_drake.errors import ComputationError
 
 DIRECTIONS = ("up", "down", "both")
@@ -148,15 +148,17 @@ class DrakeHarmonicRig:
         u = np.empty(len(times_s))
         y = np.empty(len(times_s))
         extra = {name: [] for name in self.monitored_ports}
-        what = self.description or "sweep simulation"
-        for k, t in enumerate(times_s):
-            advance_to(sim, t, what)
-            u[k] = pin.Eval(cin)[iin]
-            y[k] = pout.Eval(cout)[iout]
-            for name, (port, index) in self.monitored_ports.items():
-                value = port.Eval(self._monitored_contexts[name])
-                extra[name].append(float(value[index]) if index is not None else np.array(value, dtype=float))
-        self._monitored = {name: np.array(v) for name, v in extra.items()}
+        monitored = [(extra[name], port, index, self._monitored_contexts[name])
+                     for name, (port, index) in self.monitored_ports.items()]
+        with guarded(sim, self.description or "sweep simulation", float(times_s[-1])):
+            for k, t in enumerate(times_s):
+                sim.AdvanceTo(t)
+                u[k] = pin.Eval(cin)[iin]
+                y[k] = pout.Eval(cout)[iout]
+                for values, port, index, ctx in monitored:
+                    value = port.Eval(ctx)
+                    values.append(value[index] if index is not None else value)
+        self._monitored = {name: np.array(v, dtype=float) for name, v in extra.items()}
         return u, y
 
     def record_warnings(self) -> list:

@@ -164,13 +164,16 @@ def _watchdog(simulator, monitor):
         signal.signal(signal.SIGALRM, previous)
 
 
-def advance_to(simulator, t_s: float, what: str = "simulation") -> None:
-    """``simulator.AdvanceTo(t_s)`` under its budget; a budget stop or an integrator failure
-    becomes a ComputationError naming ``what``, the time reached and the state there."""
+@contextlib.contextmanager
+def guarded(simulator, what: str = "simulation", target_s: float | None = None):
+    """Run the ``simulator.AdvanceTo`` calls inside the block under the simulator's budget
+    (one watchdog for the whole block); a budget stop, an integrator failure or an exception
+    raised by the model becomes a ComputationError naming ``what``, the time reached and the
+    state there (the last finite one if the state is no longer finite)."""
     monitor = _MONITORS.get(id(simulator))
     try:
         with _watchdog(simulator, monitor):
-            simulator.AdvanceTo(t_s)
+            yield
     except (RuntimeError, ValueError, ArithmeticError, _Stopped) as exc:
         if isinstance(exc, ComputationError):
             raise
@@ -185,8 +188,14 @@ def advance_to(simulator, t_s: float, what: str = "simulation") -> None:
             if monitor is not None and not np.all(np.isfinite(x)) and monitor.last_good is not None:
                 why += f" (state no longer finite; last finite state shown, at t = {monitor.last_good[0]:.6g} s)"
                 t, x = monitor.last_good
-        raise ComputationError(f"{what}: gave up at t = {t:.6g} s (target {t_s:.6g} s), state "
-                               f"{state_text(x)}: {why}") from None
+        target = "" if target_s is None else f" (target {target_s:.6g} s)"
+        raise ComputationError(f"{what}: gave up at t = {t:.6g} s{target}, state {state_text(x)}: {why}") from None
+
+
+def advance_to(simulator, t_s: float, what: str = "simulation") -> None:
+    """``simulator.AdvanceTo(t_s)`` under its budget (see :func:`guarded`)."""
+    with guarded(simulator, what, t_s):
+        simulator.AdvanceTo(t_s)
 
 
 def make_simulator(diagram, integrator: str = DEFAULT_INTEGRATOR, accuracy: float = DEFAULT_ACCURACY,
