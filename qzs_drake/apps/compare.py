@@ -275,8 +275,8 @@ def _main(argv) -> int:
     to_file = args.json and args.json != "-"
     if to_file:
         probe_output_file(args.json, "--json", inputs=inputs)
-    if not args.no_plots:
-        probe_output_dir(args.out, "--out", inputs=inputs)
+    if not args.no_plots:  # only fixed .png names are written there, never over a model file
+        probe_output_dir(args.out, "--out")
     t0 = time.perf_counter()
     jobs = min(args.jobs, max(1, len(_tasks(models, settings))))
     say(f"compare: {', '.join(models)}; {len(_tasks(models, settings))} tasks on {jobs} process(es)")
