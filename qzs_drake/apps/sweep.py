@@ -26,7 +26,7 @@ from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.errors import ComputationError, InputError
 from qzs_drake.output_paths import OutputTransaction, probe_output_file
-from qzs_drake.plotting.frequency_response import KINDS, plot_sweep
+from qzs_drake.plotting.frequency_response import KINDS, plot_sweep  # noqa: F401  (KINDS: the rows' keys)
 
 FORMAT = "qzs-sweep/1"
 PROG = "python -m qzs_drake.sweep"
