@@ -156,3 +156,18 @@ def test_budget_stops_a_simulation_that_crawls_and_reports_time_and_state():
         advance_to(sim, 5.0, "isolator")
     assert "step budget exceeded" in str(info.value)
     assert 0 < sim.get_context().get_time() < 5.0
+
+
+def test_quarter_car_sweeps_carry_range_warnings_per_frequency():
+    from qzs_drake.analyses.quarter_car_comparison import _sweep_warnings
+    from qzs_drake.analyses.quarter_car_rig import quarter_car_rig
+
+    p = load_quarter_car_parameters("dmax")
+    rig = quarter_car_rig(p)
+    assert rig.range_check({"travel_m": np.array([0.0, 0.05])}) == []
+    w = rig.range_check({"travel_m": np.array([-0.1, 0.0, 0.125])})
+    assert len(w) == 2 and "45 mm into the stop" in w[0] and "20 mm into the stop" in w[1]
+    curves = [{"frequency_hz": [1.0, 2.0, 3.0], "direction": "up", "warnings": [[], w, w]}]
+    lines = _sweep_warnings(curves, "sweep at 50 mm")
+    assert len(lines) == 2 and lines[0].startswith("sweep at 50 mm: wheel travel reaches 125 mm in bump")
+    assert lines[0].endswith("(at 2 Hz up and at 1 more frequencies)")

@@ -244,6 +244,22 @@ def summarise(models, raw, settings: Settings) -> dict:
 MAX_PLAUSIBLE_SAG_M = 0.5  # wheel travel from the spring's free length; passenger cars sag 0.05-0.2 m
 
 
+def _sweep_warnings(curves, what) -> list:
+    """One line per distinct warning of a sweep, with the frequencies where it arose."""
+    where = {}
+    for c in curves:
+        for f, ws in zip(c["frequency_hz"], c.get("warnings", [])):
+            for w in ws:
+                kind = w.split(" reaches ")[0] if " reaches " in w else w.split(" is off ")[0]
+                where.setdefault(kind, []).append((f, c["direction"], w))
+    out = []
+    for kind, hits in where.items():
+        f, way, w = hits[0]
+        more = f" and at {len(hits) - 1} more frequencies" if len(hits) > 1 else ""
+        out.append(f"{what}: {w} (at {f:.3g} Hz {way}{more})")
+    return out
+
+
 def model_warnings(params, raw_model, settings: Settings, row: dict) -> list:
     """Where a model's row leaves the range the model was made for (text, one per finding):
     travel past the stops or deeper than their usable compression, the tyre off the ground,
@@ -258,6 +274,7 @@ def model_warnings(params, raw_model, settings: Settings, row: dict) -> list:
     for a in settings.amplitudes_mm:
         if a in raw_model["sweep"]:
             out += excitation_warnings(a * 1e-3, limit, f"sweep at {a:g} mm")
+            out += _sweep_warnings(raw_model["sweep"][a].get("curves", []), f"sweep at {a:g} mm")
     if settings.bump and "bump" in raw_model:
         out += excitation_warnings(settings.bump_amplitude_mm * 1e-3, limit,
                                    f"bump of {settings.bump_amplitude_mm:g} mm")

@@ -28,6 +28,7 @@ import numpy as np
 
 from qzs_drake.analyses.stepped_sine import DrakeHarmonicRig, SweepSettings, stepped_sine_sweep
 from qzs_drake.diagrams.quarter_car import build_hub_driven_diagram, build_quarter_car_diagram, set_rest
+from qzs_drake.analyses.validity import quarter_car_warnings
 from qzs_drake.diagrams.simulation import make_simulator
 from qzs_drake.systems.base_excitation import SineBaseExcitation
 from qzs_drake.systems.road_sources import harmonic_road_sine, make_harmonic_road_source
@@ -77,13 +78,23 @@ def quarter_car_rig(params, *, excitation: str = "hub", signal: str = "displacem
         sine.set_sine(context, amplitude_m=amplitude_m, frequency_hz=frequency_hz, phase_rad=phase)
 
     unit = "m" if signal == "displacement" else "m/s^2"
+    monitored = {"travel_m": (plant.GetOutputPort("suspension_travel"), 0)}
+    if excitation == "road":
+        monitored["tyre_force_n"] = (plant.GetOutputPort("tyre_force"), 0)
+
+    def range_check(signals):
+        tyre = signals.get("tyre_force_n")
+        return quarter_car_warnings(signals["travel_m"], params.wheel_travel_limit_m,
+                                    None if tyre is None else tyre > 0.0, getattr(params, "end_stops", None))
+
     return DrakeHarmonicRig(
         simulator=simulator, set_excitation_in_context=set_excitation,
         input_port=pin, input_index=iin, output_port=pout, output_index=iout,
         initialize_context=lambda context: set_rest(built, context),
         input_name=f"wheel_{signal}", output_name=f"chassis_{signal}", signal_unit=unit,
         amplitude_unit="m (0-pk, " + ("hub" if excitation == "hub" else "road") + ")",
-        description=f"{params.name}: {excitation}-driven, chassis/wheel {signal}", parts=built)
+        description=f"{params.name}: {excitation}-driven, chassis/wheel {signal}", parts=built,
+        monitored_ports=monitored, range_check=range_check)
 
 
 @dataclass
@@ -97,12 +108,14 @@ class TransmissibilityCurve:
     ratio: np.ndarray  # RMS chassis / RMS wheel
     first_harmonic_ratio: np.ndarray
     periodic: np.ndarray  # bool: steady and periodic at the forcing period
+    warnings: list = None  # per frequency: the record's range warnings (analyses.validity)
 
     def as_dict(self) -> dict:
         return {"amplitude_mm": self.amplitude_mm, "direction": self.direction,
                 "frequency_hz": self.frequency_hz.tolist(), "rms_ratio": self.ratio.tolist(),
                 "first_harmonic_ratio": self.first_harmonic_ratio.tolist(),
-                "periodic": self.periodic.astype(bool).tolist()}
+                "periodic": self.periodic.astype(bool).tolist(),
+                "warnings": [list(w) for w in (self.warnings or [[] for _ in self.frequency_hz])]}
 
 
 def default_frequencies_hz(f_min_hz: float = 0.1, f_max_hz: float = 15.0, n: int = 50) -> np.ndarray:
@@ -131,7 +144,7 @@ def transmissibility_curves(params, amplitude_mm: float, frequencies_hz=None, di
             params.name, float(amplitude_mm), way, np.array([p.frequency_hz for p in pts]),
             np.array([10.0 ** (p.transmissibility.rms_db / 20.0) for p in pts]),
             np.array([10.0 ** (p.transmissibility.first_harmonic_db / 20.0) for p in pts]),
-            np.array([p.periodic_at_forcing_period for p in pts])))
+            np.array([p.periodic_at_forcing_period for p in pts]), [list(p.warnings) for p in pts]))
     return curves
 
 
