@@ -250,7 +250,7 @@ def _sweep_warnings(curves, what) -> list:
     for c in curves:
         for f, ws in zip(c["frequency_hz"], c.get("warnings", [])):
             for w in ws:
-                kind = w.split(" reaches ")[0] if " reaches " in w else w.split(" is off ")[0]
+                kind = re.sub(r"[-+]?[0-9][0-9.]*", "#", w)  # the same finding at other numbers
                 where.setdefault(kind, []).append((f, c["direction"], w))
     out = []
     for kind, hits in where.items():
