@@ -170,3 +170,12 @@ def test_library_is_silent_and_verbose_flags_show_its_log(capsys):
     assert sweep.main(["seed-000", "--freqs-hz", "20", "--settle-periods", "2", "--record-periods", "4",
                        "--max-periods", "10", "-q", "-vv"]) == 0
     assert "qzs_drake.analyses.stepped_sine: up 20 Hz: T1" in capsys.readouterr().err
+
+
+def test_wall_budget_stops_a_sweep_and_keeps_its_rows(tmp_path, capsys):
+    out = tmp_path / "rows.json"
+    assert sweep.main(["seed-000", "--freqs-hz", "4:26:0.5", "--max-wall-s", "1.5", "--json", str(out), "-q"]) == 3
+    err = capsys.readouterr().err
+    assert "wall-clock budget of 1.5 s used up" in err and "gave up at t = " in err and "Traceback" not in err
+    doc = json.loads(out.read_text())
+    assert doc["complete"] is False and 1 <= len(doc["rows"]) < 45

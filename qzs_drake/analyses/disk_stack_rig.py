@@ -25,7 +25,7 @@ SWEEP_MAX_STEP_S = 1e-2
 
 def disk_stack_rig(params, *, dampers=None, extra_dampers=(), integrator: str = SWEEP_INTEGRATOR,
                    accuracy: float = SWEEP_ACCURACY, max_step_s: float = SWEEP_MAX_STEP_S,
-                   equilibrium: str = "lowest") -> DrakeHarmonicRig:
+                   equilibrium: str = "lowest", budget=None) -> DrakeHarmonicRig:
     """A rig for stepped-sine sweeps of a disk-stack isolator.
 
     ``params``: ``DiskStackParameters`` (``load_disk_stack_parameters``); ``dampers``
@@ -35,12 +35,15 @@ def disk_stack_rig(params, *, dampers=None, extra_dampers=(), integrator: str = 
     (m/s^2, gravity-free like an AC-coupled accelerometer), so the transmissibility is
     seed 000's acceleration ratio.  The sweep starts at rest at the static equilibrium
     (``equilibrium``: "lowest", "highest" or an index, see
-    ``DiskStackPlant.static_equilibrium``), base at 0.
+    ``DiskStackPlant.static_equilibrium``), base at 0.  ``budget``: the simulator's
+    ``SimulationBudget`` (default: ``qzs_drake.diagrams.simulation.SimulationBudget()``).
+    Each record also logs the stack's deflections; a point whose record left the stack's
+    valid range carries warnings (``qzs_drake.analyses.validity.disk_stack_warnings``).
     """
     built = build_disk_stack_diagram(params, source=SineBaseExcitation(0.0, 1.0), dampers=dampers,
                                      extra_dampers=extra_dampers, log_signals=())
     simulator = make_simulator(built.diagram, integrator=integrator, accuracy=accuracy,
-                               max_step_s=max_step_s)
+                               max_step_s=max_step_s, budget=budget)
     source, plant = built.source, built.plant
 
     def set_excitation(context, frequency_hz, amplitude_m, phase_zero_time_s):

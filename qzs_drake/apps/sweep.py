@@ -24,6 +24,7 @@ from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, 
 from qzs_drake.analyses.stepped_sine import DIRECTIONS, SweepPoint, SweepSettings, check_frequencies, stepped_sine_sweep
 from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
+from qzs_drake.diagrams.simulation import SimulationBudget
 from qzs_drake.errors import ComputationError, InputError
 from qzs_drake.output_paths import OutputTransaction, probe_output_file
 from qzs_drake.plotting.frequency_response import KINDS, plot_sweep  # noqa: F401  (KINDS: the rows' keys)
@@ -123,6 +124,9 @@ def build_parser() -> argparse.ArgumentParser:
                         f"default {SWEEP_ACCURACY:g})")
     g.add_argument("--max-step-s", type=finite_float(low=0.0, high=1.0), default=SWEEP_MAX_STEP_S,
                    help=f"largest integrator step, s (default {SWEEP_MAX_STEP_S:g})")
+    g.add_argument("--max-wall-s", type=finite_float(low=0.0),
+                   help="wall-clock budget of the whole sweep, s (default: 10 x the estimate, at least 600 s); "
+                        "past it the sweep stops with exit 3 and keeps its finished rows")
     g.add_argument("--yes", action="store_true",
                    help=f"run even when the estimated time exceeds {LONG_RUN_S / 3600:g} h")
     g = ap.add_argument_group("output")
@@ -192,6 +196,7 @@ def prepare(args):
         raise InputError(f"this sweep ({len(freqs)} frequencies x {directions} direction(s)) would take about "
                          f"{estimate / 3600:.1f} h (estimate); pass --yes to run it anyway, or use fewer "
                          f"frequencies (--freqs-hz)")
+    args.wall_budget_s = args.max_wall_s if args.max_wall_s is not None else max(600.0, 10.0 * estimate)
     return params, equilibrium, freqs, settings, _amplitude_m(args)
 
 
@@ -209,7 +214,8 @@ def run(args) -> dict:
     params, equilibrium, freqs, settings, amplitude_m = prepare(args)
     try:
         rig = disk_stack_rig(params, integrator=args.integrator, accuracy=args.accuracy,
-                             max_step_s=args.max_step_s, equilibrium=equilibrium)
+                             max_step_s=args.max_step_s, equilibrium=equilibrium,
+                             budget=SimulationBudget(wall_s=args.wall_budget_s))
     except ValueError as exc:
         raise InputError(f"--integrator {args.integrator}: {exc}") from None
     try:
