@@ -185,9 +185,13 @@ def guarded(simulator, what: str = "simulation", target_s: float | None = None):
             context = simulator.get_context()
             why = str(exc) if isinstance(exc, RuntimeError) else f"the model raised {type(exc).__name__}: {exc}"
             t, x = context.get_time(), context.get_continuous_state_vector().CopyToVector()
-            if monitor is not None and not np.all(np.isfinite(x)) and monitor.last_good is not None:
-                why += f" (state no longer finite; last finite state shown, at t = {monitor.last_good[0]:.6g} s)"
-                t, x = monitor.last_good
+            if monitor is not None and monitor.last_good is not None:
+                if not np.all(np.isfinite(x)):
+                    why += f" (state no longer finite; last finite state shown, at t = {monitor.last_good[0]:.6g} s)"
+                    t, x = monitor.last_good
+                else:  # the state of a trial step; say where the last accepted step was too
+                    why += (f" (last accepted step: t = {monitor.last_good[0]:.6g} s, state "
+                            f"{state_text(monitor.last_good[1])})")
         target = "" if target_s is None else f" (target {target_s:.6g} s)"
         raise ComputationError(f"{what}: gave up at t = {t:.6g} s{target}, state {state_text(x)}: {why}") from None
 
