@@ -14,7 +14,8 @@ and, with ``--json FILE``, the same table as JSON:
 Attenuation is a_rms chassis / a_rms wheel (lower is better).  The equilibrium stiffness
 is the wheel rate at the static equilibrium (what the body feels).  Comfort, travel and
 tyre load are of the first road in ``--roads``.  Work is spread over ``--jobs`` processes
-(Drake's MonteCarloSimulation runs Python systems serially).
+(Drake's MonteCarloSimulation runs Python systems serially).  The analysis itself is
+``qzs_drake.analyses.quarter_car_comparison``; this module parses, calls and writes.
 """
 
 from __future__ import annotations
@@ -23,125 +24,27 @@ import argparse
 import json
 import math
 import os
-import re
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from qzs_drake.params.loading import ParameterError
+from qzs_drake.analyses.quarter_car_comparison import (  # noqa: F401  (the analysis' API, re-exported)
+    DEFAULT_AMPLITUDES_MM, DEFAULT_ROADS, MIN_ROAD_METRIC_S, ROAD_WARMUP_S, Settings, model_warnings,
+    parse_road_key, run_comparison, summarise, _tasks)
+from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
+from qzs_drake.errors import InputError
+from qzs_drake.output_paths import OutputTransaction, probe_output_dir, probe_output_file
 from qzs_drake.params.quarter_car_params import load_quarter_car_parameters, shipped_quarter_car_sets
+from qzs_drake.plotting.ride import model_colours, plot_static_curves, plot_time_histories, plot_transmissibility
+
+PROG = "python -m qzs_drake.compare"
 
 DEFAULT_MODELS = ("traditional", "dmax")
-DEFAULT_ROADS = ("iso_E_15mps", "iso_E_25mps", "band_1_3p5hz")
-DEFAULT_AMPLITUDES_MM = (5.0, 25.0, 50.0)
 DEFAULT_OUT = "compare_out"
-ROAD_WARMUP_S = 2.0  # metrics of a road run start after the 1 s fade-in and 1 s more
-MIN_ROAD_METRIC_S = 3.0  # and need at least this long a record after it
-_ISO_KEY = re.compile(r"^iso_([A-Ha-h])_(\d+(?:p\d+)?)mps$")
-_BAND_KEY = re.compile(r"^band_(\d+(?:p\d+)?)_(\d+(?:p\d+)?)hz$")
 
 
-def _num(text: str) -> float:
-    return float(text.replace("p", "."))
-
-
-def parse_road_key(key: str) -> dict:
-    """'iso_E_15mps' -> ISO class E at 15 m/s; 'band_1_3p5hz' -> the 1-3.5 Hz band road."""
-    m = _ISO_KEY.match(key)
-    if m:
-        speed = _num(m.group(2))
-        if speed <= 0:
-            raise ValueError(f"--roads {key}: speed must be > 0 m/s")
-        return {"kind": "iso", "road_class": m.group(1).upper(), "speed_m_s": speed}
-    m = _BAND_KEY.match(key)
-    if m:
-        lo, hi = _num(m.group(1)), _num(m.group(2))
-        if not 0 < lo < hi:
-            raise ValueError(f"--roads {key}: need 0 < low < high Hz")
-        return {"kind": "band", "f_min_hz": lo, "f_max_hz": hi}
-    raise ValueError(f"--roads: unknown road {key!r}; use iso_<A-H>_<speed>mps (e.g. iso_E_15mps, "
-                     f"iso_C_22p5mps) or band_<low>_<high>hz (e.g. band_1_3p5hz)")
-
-
-@dataclass(frozen=True)
-class Settings:
-    amplitudes_mm: tuple
-    frequencies_hz: tuple
-    directions: str
-    excitation: str
-    roads: tuple
-    road_length_m: float
-    road_seed: int
-    band_road_class: str
-    band_speed_m_s: float
-    bump_amplitude_mm: float
-    sweep: bool
-    run_roads: bool
-    bump: bool
-
-
-# ------------------------------------------------------------------ worker tasks
-def _task_static(params):
-    from qzs_drake.analyses.ride_metrics import linear_modes, static_characteristics
-
-    sc = static_characteristics(params)
-    lm = linear_modes(params)
-    return {"static": {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in sc.__dict__.items()},
-            "linear_frequencies_hz": lm.undamped_frequencies_hz,
-            "modes": [m.__dict__ for m in lm.modes]}
-
-
-def _task_sweep(params, amplitude_mm, frequencies_hz, direction, excitation):
-    from qzs_drake.analyses.quarter_car_rig import resonance, transmissibility_curves
-
-    curves = transmissibility_curves(params, amplitude_mm, frequencies_hz, direction, excitation=excitation)
-    return {"curves": [c.as_dict() for c in curves], "resonance": resonance(curves)}
-
-
-def _make_road(spec, settings: Settings):
-    from qzs_drake.physics.road_profiles import band_limited_road, iso8608_road
-
-    if spec["kind"] == "iso":
-        return iso8608_road(spec["road_class"], spec["speed_m_s"], settings.road_length_m, seed=settings.road_seed)
-    return band_limited_road(spec["f_min_hz"], spec["f_max_hz"], settings.band_road_class,
-                             settings.band_speed_m_s, settings.road_length_m, seed=settings.road_seed)
-
-
-def _history(rec, t_end_s=None, step=5):
-    w = rec.window(None, t_end_s)
-    return {"t_s": rec.t_s[w][::step].tolist(), "road_m": rec.road_m[w][::step].tolist(),
-            "a_s_m_s2": rec.a_s_m_s2[w][::step].tolist(), "a_u_m_s2": rec.a_u_m_s2[w][::step].tolist(),
-            "travel_m": rec.travel_m[w][::step].tolist(), "z_s_m": rec.z_s_m[w][::step].tolist()}
-
-
-def _task_road(params, key, settings: Settings):
-    from qzs_drake.analyses.ride_metrics import ride_metrics, simulate_ride
-
-    rec = simulate_ride(params, _make_road(parse_road_key(key), settings))
-    m = ride_metrics(rec, ROAD_WARMUP_S)
-    return {"metrics": m.as_dict(), "history": _history(rec, ROAD_WARMUP_S + 8.0, step=2)}
-
-
-def _task_bump(params, amplitude_mm):
-    from qzs_drake.analyses.ride_metrics import bump_test
-
-    b = bump_test(params, amplitude_mm * 1e-3)
-    return {"metrics": b.metrics.as_dict(), "returns_to_equilibrium": b.returns_to_equilibrium,
-            "final_travel_mm": b.final_travel_mm, "other_stable_equilibria_mm": b.other_stable_equilibria_mm,
-            "history": _history(b.record)}
-
-
-def _run(task):
-    kind, label, fn, args = task
-    t0 = time.perf_counter()
-    return kind, label, fn(*args), time.perf_counter() - t0
-
-
-# ----------------------------------------------------------------------- driver
 def _load_models(names):
     models, seen = {}, {}
     for name in names:
@@ -152,107 +55,6 @@ def _load_models(names):
             key = f"{key}#{seen[key]}"
         models[key] = params
     return models
-
-
-def _tasks(models, s: Settings):
-    tasks = []
-    for key, p in models.items():
-        tasks.append(("static", (key,), _task_static, (p,)))
-        if s.sweep:
-            for a in s.amplitudes_mm:
-                tasks.append(("sweep", (key, a), _task_sweep, (p, a, s.frequencies_hz, s.directions, s.excitation)))
-        if s.run_roads:
-            for r in s.roads:
-                tasks.append(("road", (key, r), _task_road, (p, r, s)))
-        if s.bump:
-            tasks.append(("bump", (key,), _task_bump, (p, s.bump_amplitude_mm)))
-    # longest first, so the processes finish together
-    order = {"sweep": 0, "road": 1, "bump": 2, "static": 3}
-    return sorted(tasks, key=lambda t: order[t[0]])
-
-
-def run_comparison(models, settings: Settings, jobs: int = 1, progress=None) -> dict:
-    """Run every task; returns raw results {model: {"static":.., "sweep": {a:..}, "road": {k:..}, "bump":..}}."""
-    tasks = _tasks(models, settings)
-    raw = {k: {"sweep": {}, "road": {}} for k in models}
-    done = 0
-
-    def store(kind, label, result, seconds):
-        nonlocal done
-        done += 1
-        key = label[0]
-        if kind == "sweep":
-            raw[key]["sweep"][label[1]] = result
-        elif kind == "road":
-            raw[key]["road"][label[1]] = result
-        else:
-            raw[key][kind] = result
-        if progress:
-            what = " ".join(str(x) for x in label[1:])
-            what = f"{what} mm" if kind == "sweep" else what
-            progress(f"[{done:>2}/{len(tasks)}] {key}: {kind} {what} ({seconds:.1f} s)")
-
-    if jobs <= 1:
-        for task in tasks:
-            store(*_run(task))
-    else:
-        import multiprocessing
-
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(_run, t) for t in tasks]
-            for fut in as_completed(futures):
-                store(*fut.result())
-    return raw
-
-
-def _fmt_amp(a: float) -> str:
-    return f"{a:g}"
-
-
-def summarise(models, raw, settings: Settings) -> dict:
-    """The JSON table (issue 3 point 5 shape, plus details)."""
-    out = {}
-    for key, p in models.items():
-        r = raw[key]
-        st = r["static"]["static"]
-        first_road = settings.roads[0] if settings.run_roads and settings.roads else None
-        primary = r["road"][first_road]["metrics"] if first_road else None
-        band = st["qzs_band_wheel_travel_m"]
-        out[key] = {
-            "equilibrium_stiffness_n_per_mm": st["equilibrium_wheel_rate_n_per_m"] * 1e-3,
-            "linear_frequencies_hz": sorted(r["static"]["linear_frequencies_hz"]),
-            "resonance": {_fmt_amp(a): r["sweep"][a]["resonance"] for a in settings.amplitudes_mm
-                          if a in r["sweep"]},
-            "road_attenuation": {k: r["road"][k]["metrics"]["attenuation"] for k in settings.roads
-                                 if k in r["road"]},
-            "bump_attenuation": r["bump"]["metrics"]["attenuation"] if "bump" in r else None,
-            "returns_to_equilibrium_after_bump": r["bump"]["returns_to_equilibrium"] if "bump" in r else None,
-            "comfort_wk_rms_m_s2": primary["comfort_wk_rms_m_s2"] if primary else None,
-            "comfort_class": primary["comfort_class"] if primary else None,
-            "suspension_travel_rms_mm": primary["suspension_travel_rms_mm"] if primary else None,
-            "tyre_load_rms_n": primary["tyre_load_rms_n"] if primary else None,
-            "primary_road": first_road,
-            "source": p.source_path,
-            "suspension_type": p.suspension.type,
-            "equilibrium_strut_stiffness_n_per_mm": st["equilibrium_strut_stiffness_n_per_m"] * 1e-3,
-            "minimum_strut_stiffness_n_per_mm": st["minimum_strut_stiffness_n_per_m"] * 1e-3,
-            "qzs_band_wheel_travel_mm": None if band is None else [band[0] * 1e3, band[1] * 1e3],
-            "other_stable_equilibria_wheel_travel_mm": [x * 1e3 for x in st["other_stable_equilibria_wheel_travel_m"]],
-            "bump": None if "bump" not in r else {k: v for k, v in r["bump"].items() if k != "history"},
-            "roads": {k: v["metrics"] for k, v in r["road"].items()},
-            "transmissibility": [c for a in settings.amplitudes_mm if a in r["sweep"] for c in r["sweep"][a]["curves"]],
-        }
-    return {"models": out, "settings": {
-        "amplitudes_mm": list(settings.amplitudes_mm), "frequencies_hz": [settings.frequencies_hz[0],
-                                                                          settings.frequencies_hz[-1],
-                                                                          len(settings.frequencies_hz)],
-        "directions": settings.directions, "sweep_excitation": settings.excitation,
-        "transmissibility": "RMS(chassis displacement) / RMS(wheel displacement), means removed",
-        "roads": list(settings.roads), "road_length_m": settings.road_length_m, "road_seed": settings.road_seed,
-        "band_road": {"class": settings.band_road_class, "speed_m_s": settings.band_speed_m_s},
-        "bump_amplitude_mm": settings.bump_amplitude_mm,
-        "attenuation": "a_rms chassis / a_rms wheel (lower is better)",
-        "equilibrium_stiffness": "wheel rate at the static equilibrium"}}
 
 
 def _cell(v, fmt="{:.3f}"):
@@ -311,102 +113,74 @@ def format_table(table: dict) -> str:
 
 
 # ------------------------------------------------------------------------ plots
-def write_plots(models, raw, table, settings: Settings, out_dir: Path) -> list:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out_dir.mkdir(parents=True, exist_ok=True)
+def write_plots(models, raw, table, settings: Settings, out_dir: Path, path_for=None) -> list:
+    """Write the PNG plots (``qzs_drake.plotting.ride``) to ``out_dir``; ``path_for(final_path)``
+    gives the path to save each one to (an OutputTransaction's temporary; default the final
+    path).  Returns the final paths.  A curve whose table row carries warnings about it is
+    marked in the legend (``WARNING_MARK``)."""
+    out_dir = Path(out_dir)
+    path_for = path_for or (lambda final: final)
     files = []
-    colours = dict(zip(models, plt.rcParams["axes.prop_cycle"].by_key()["color"] * 4))
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for key in models:
-        st = raw[key]["static"]["static"]
-        d = np.array(st["wheel_travel_m"]) * 1e3
-        ax1.plot(d, np.array(st["wheel_force_n"]), color=colours[key], label=key)
-        ax2.plot(d, np.array(st["wheel_rate_n_per_m"]) * 1e-3, color=colours[key], label=key)
-    ax1.set(xlabel="wheel travel from static, compression + (mm)", ylabel="suspension force at the wheel (N)",
-            title="static force-deflection")
-    ax2.axhline(0.0, color="k", lw=0.6)
-    ax2.set(xlabel="wheel travel from static, compression + (mm)", ylabel="wheel rate (N/mm)",
-            title="tangent stiffness")
-    for ax in (ax1, ax2):
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-    fig.tight_layout()
-    files.append(out_dir / "static_curves.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    def save(fig, name):
+        files.append(out_dir / name)
+        fig.savefig(path_for(files[-1]), dpi=110, format="png")
 
+    colours = model_colours(models)
+    save(plot_static_curves(models, raw, colours)[0].figure, "static_curves.png")
     for a in settings.amplitudes_mm:
-        if not any(a in raw[k]["sweep"] for k in models):
-            continue
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        for key in models:
-            for c in raw[key]["sweep"].get(a, {}).get("curves", []):
-                ax.loglog(c["frequency_hz"], c["rms_ratio"], ls="-" if c["direction"] == "up" else "--",
-                          color=colours[key], label=f"{key} {c['direction']}")
-        ax.axhline(1.0, color="k", lw=0.6)
-        ax.set(xlabel="frequency (Hz)", ylabel="RMS chassis / RMS wheel",
-               title=f"transmissibility, {a:g} mm {'hub' if settings.excitation == 'hub' else 'road'} amplitude")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        files.append(out_dir / f"transmissibility_{a:g}mm.png")
-        fig.savefig(files[-1], dpi=110)
-        plt.close(fig)
-
+        if any(a in raw[k]["sweep"] for k in models):
+            ax = plot_transmissibility(models, raw, a, settings.excitation, colours,
+                                       marks={k: _mark(table, k, f"sweep at {a:g} mm") for k in models})
+            save(ax.figure, f"transmissibility_{a:g}mm.png")
     for kind, keys in (("road", [k for k in settings.roads if settings.run_roads]),
                        ("bump", ["bump"] if settings.bump else [])):
         for rk in keys:
-            fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
-            for key in models:
-                res = raw[key]["road"].get(rk) if kind == "road" else raw[key].get("bump")
-                if res is None:
-                    continue
-                h = res["history"]
-                t = np.array(h["t_s"])
-                axes[0].plot(t, np.array(h["a_s_m_s2"]), color=colours[key], lw=0.9, label=f"{key} chassis")
-                axes[1].plot(t, np.array(h["a_u_m_s2"]), color=colours[key], lw=0.7, label=f"{key} wheel")
-                axes[2].plot(t, np.array(h["travel_m"]) * 1e3, color=colours[key], lw=0.9, label=key)
-            axes[0].set_ylabel("chassis acc. (m/s^2)")
-            axes[1].set_ylabel("wheel acc. (m/s^2)")
-            axes[2].set_ylabel("wheel travel (mm)")
-            axes[2].set_xlabel("time (s)")
-            axes[0].set_title(f"{rk}: time histories" if kind == "road" else
-                              f"bump {settings.bump_amplitude_mm:g} mm: time histories")
-            for ax in axes:
-                ax.grid(True, alpha=0.3)
-                ax.legend(fontsize=8, loc="upper right")
-            fig.tight_layout()
-            files.append(out_dir / (f"road_{rk}.png" if kind == "road" else "bump.png"))
-            fig.savefig(files[-1], dpi=110)
-            plt.close(fig)
+            histories = {key: (raw[key]["road"].get(rk) if kind == "road" else raw[key].get("bump"))
+                         for key in models}
+            subject = f"road {rk}" if kind == "road" else "bump"
+            title = f"{rk}: time histories" if kind == "road" else f"bump {settings.bump_amplitude_mm:g} mm: time histories"
+            axes = plot_time_histories({k: v["history"] for k, v in histories.items() if v is not None}, title,
+                                       colours, marks={k: _mark(table, k, subject) for k in models})
+            save(axes[0].figure, f"road_{rk}.png" if kind == "road" else "bump.png")
     return files
+
+
+WARNING_MARK = " [!] outside the model's range (see warnings)"
+
+
+def _mark(table, key, subject) -> str:
+    """The legend mark of a curve whose row has warnings about ``subject`` (e.g. 'bump')."""
+    warnings = table["models"].get(key, {}).get("warnings", []) if table else []
+    return WARNING_MARK if any(w.startswith(subject) for w in warnings) else ""
 
 
 # ------------------------------------------------------------------------- CLI
 def _parser():
     p = argparse.ArgumentParser(
-        prog="python -m qzs_drake.compare",
+        prog=PROG,
         description="Compare quarter-car suspensions (seed 001): statics, linear modes, transmissibility, "
                     "roads, bump, comfort.  Models are shipped parameter sets "
-                    f"({', '.join(shipped_quarter_car_sets())}) or paths to qzs-quarter-car/1 JSON files.")
+                    f"({', '.join(shipped_quarter_car_sets())}) or paths to qzs-quarter-car/1 JSON files.",
+        epilog="example: python -m qzs_drake.compare traditional dmax --json out.json --out plots\n"
+               "exit status: 0 done, 2 bad input or output path, 3 a simulation failed, 130 interrupted",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("models", nargs="*", default=list(DEFAULT_MODELS),
                    help=f"models to compare (default: {' '.join(DEFAULT_MODELS)})")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"folder for PNG plots (default: ./{DEFAULT_OUT})")
-    p.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE")
+    p.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE ('-': to stdout, "
+                                                  "instead of the text table)")
     p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     p.add_argument("--no-sweep", action="store_true", help="skip the transmissibility sweeps")
     p.add_argument("--no-roads", action="store_true", help="skip the road runs")
     p.add_argument("--no-bump", action="store_true", help="skip the bump run")
-    p.add_argument("--amplitudes-mm", type=float, nargs="+", default=list(DEFAULT_AMPLITUDES_MM),
-                   metavar="MM", help="sweep amplitudes, 0-pk mm (default: 5 25 50)")
-    p.add_argument("--f-min-hz", type=float, default=0.1, help="lowest sweep frequency (default 0.1)")
-    p.add_argument("--f-max-hz", type=float, default=15.0, help="highest sweep frequency (default 15)")
-    p.add_argument("--n-frequencies", type=int, default=50, help="log-spaced sweep frequencies (default 50)")
+    p.add_argument("--amplitudes-mm", type=finite_float(low=0.0, high=1000.0), nargs="+",
+                   default=list(DEFAULT_AMPLITUDES_MM), metavar="MM", help="sweep amplitudes, 0-pk mm (default: 5 25 50)")
+    p.add_argument("--f-min-hz", type=finite_float(low=0.0, high=1e3), default=0.1,
+                   help="lowest sweep frequency (default 0.1)")
+    p.add_argument("--f-max-hz", type=finite_float(low=0.0, high=1e3), default=15.0,
+                   help="highest sweep frequency (default 15)")
+    p.add_argument("--n-frequencies", type=positive_int(2), default=50, help="log-spaced sweep frequencies (default 50)")
     p.add_argument("--direction", choices=("up", "down", "both"), default="both",
                    help="sweep direction(s), state carried between frequencies (default both)")
     p.add_argument("--sweep-excitation", choices=("hub", "road"), default="hub",
@@ -414,46 +188,53 @@ def _parser():
     p.add_argument("--roads", nargs="+", default=list(DEFAULT_ROADS), metavar="ROAD",
                    help="roads: iso_<A-H>_<speed>mps and/or band_<lo>_<hi>hz, 'p' for a decimal point "
                         f"(default: {' '.join(DEFAULT_ROADS)}); the first sets comfort, travel, tyre load")
-    p.add_argument("--road-length-m", type=float, default=300.0, help="road length (default 300 m)")
+    p.add_argument("--road-length-m", type=finite_float(low=0.0, high=1e5), default=300.0,
+                   help="road length (default 300 m)")
     p.add_argument("--road-seed", type=int, default=0, help="seed of the random road phases (default 0)")
     p.add_argument("--band-class", default="E", help="ISO class of the band road's spectrum (default E)")
-    p.add_argument("--band-speed-mps", type=float, default=15.0, help="speed on the band road (default 15)")
-    p.add_argument("--bump-amplitude-mm", type=float, default=50.0, help="bump height (default 50 mm)")
-    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+    p.add_argument("--band-speed-mps", type=finite_float(low=0.0, high=1e3), default=15.0,
+                   help="speed on the band road (default 15)")
+    p.add_argument("--bump-amplitude-mm", type=finite_float(low=0.0, high=1000.0), default=50.0,
+                   help="bump height (default 50 mm)")
+    p.add_argument("--jobs", type=positive_int(1), default=os.cpu_count() or 1,
                    help=f"worker processes (default: {os.cpu_count() or 1}, the CPU count)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    add_common_flags(p)
     return p
 
 
 def settings_from_args(args) -> Settings:
-    """Checked ``Settings`` from parsed arguments (``ValueError`` names the flag)."""
+    """Checked ``Settings`` from parsed arguments (``InputError`` names the flag)."""
     from qzs_drake.analyses.quarter_car_rig import default_frequencies_hz
     from qzs_drake.physics.road_profiles import iso8608_gd0_m3
 
     for a in args.amplitudes_mm:
         if not (math.isfinite(a) and a > 0):
-            raise ValueError(f"--amplitudes-mm: every amplitude must be > 0, got {a:g}")
+            raise InputError(f"--amplitudes-mm: every amplitude must be > 0, got {a:g}")
     if not (0 < args.f_min_hz < args.f_max_hz):
-        raise ValueError(f"--f-min-hz/--f-max-hz: need 0 < min < max, got {args.f_min_hz:g}, {args.f_max_hz:g}")
+        raise InputError(f"--f-min-hz/--f-max-hz: need 0 < min < max, got {args.f_min_hz:g}, {args.f_max_hz:g}")
     if args.n_frequencies < 2:
-        raise ValueError(f"--n-frequencies: need at least 2, got {args.n_frequencies}")
-    iso8608_gd0_m3(args.band_class)
+        raise InputError(f"--n-frequencies: need at least 2, got {args.n_frequencies}")
+    try:
+        iso8608_gd0_m3(args.band_class)
+    except ValueError as exc:
+        raise InputError(f"--band-class: {exc}") from None
     if not args.band_speed_mps > 0:
-        raise ValueError(f"--band-speed-mps: speed must be > 0 m/s, got {args.band_speed_mps:g}")
+        raise InputError(f"--band-speed-mps: speed must be > 0 m/s, got {args.band_speed_mps:g}")
     if not args.road_length_m > 0:
-        raise ValueError(f"--road-length-m: must be > 0, got {args.road_length_m:g}")
+        raise InputError(f"--road-length-m: must be > 0, got {args.road_length_m:g}")
     for key in args.roads:
         spec = parse_road_key(key)
         speed = spec["speed_m_s"] if spec["kind"] == "iso" else args.band_speed_mps
         if args.road_length_m / speed < ROAD_WARMUP_S + MIN_ROAD_METRIC_S:
-            raise ValueError(f"--road-length-m: {args.road_length_m:g} m at {speed:g} m/s ({key}) lasts "
+            raise InputError(f"--road-length-m: {args.road_length_m:g} m at {speed:g} m/s ({key}) lasts "
                              f"{args.road_length_m / speed:.1f} s; needs at least "
                              f"{(ROAD_WARMUP_S + MIN_ROAD_METRIC_S) * speed:g} m "
                              f"({ROAD_WARMUP_S:g} s warm-up + {MIN_ROAD_METRIC_S:g} s)")
     if not args.bump_amplitude_mm > 0:
-        raise ValueError(f"--bump-amplitude-mm: must be > 0, got {args.bump_amplitude_mm:g}")
+        raise InputError(f"--bump-amplitude-mm: must be > 0, got {args.bump_amplitude_mm:g}")
     if args.jobs < 1:
-        raise ValueError(f"--jobs: must be >= 1, got {args.jobs}")
+        raise InputError(f"--jobs: must be >= 1, got {args.jobs}")
     return Settings(
         amplitudes_mm=tuple(dict.fromkeys(float(a) for a in args.amplitudes_mm)),
         frequencies_hz=tuple(default_frequencies_hz(args.f_min_hz, args.f_max_hz, args.n_frequencies).tolist()),
@@ -485,31 +266,60 @@ def prepare(argv=None):
     return args, settings_from_args(args), _load_models(args.models)
 
 
-def main(argv=None) -> int:
+def _main(argv) -> int:
     args = _parser().parse_args(argv)
     say = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    try:
-        settings = settings_from_args(args)
-        models = _load_models(args.models)
-    except (ParameterError, ValueError) as exc:
-        print(f"compare: error: {exc}", file=sys.stderr)
-        return 2
+    settings = settings_from_args(args)
+    models = _load_models(args.models)
+    inputs = [p.source_path for p in models.values() if p.source_path]
+    to_file = args.json and args.json != "-"
+    if to_file:
+        probe_output_file(args.json, "--json", inputs=inputs)
+    if not args.no_plots:  # only fixed .png names are written there, never over a model file
+        probe_output_dir(args.out, "--out")
     t0 = time.perf_counter()
     jobs = min(args.jobs, max(1, len(_tasks(models, settings))))
     say(f"compare: {', '.join(models)}; {len(_tasks(models, settings))} tasks on {jobs} process(es)")
     raw = run_comparison(models, settings, jobs=jobs, progress=say)
     table = summarise(models, raw, settings)
-    print(format_table(table))
-    if args.json:
-        path = Path(args.json)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(_jsonable(table), indent=1))
-        say(f"compare: wrote {path}")
-    if not args.no_plots:
-        files = write_plots(models, raw, table, settings, Path(args.out))
+    out_dir = Path(args.out)
+    created = False
+    try:
+        with OutputTransaction() as tx:
+            text = json.dumps(_jsonable(table), indent=1, allow_nan=False)
+            if to_file:
+                tx.write_text(args.json, text)
+            files = []
+            if not args.no_plots:
+                if not out_dir.exists():
+                    out_dir.mkdir()
+                    created = True
+                files = write_plots(models, raw, table, settings, out_dir, path_for=tx.path)
+    except BaseException:
+        if created:
+            try:
+                out_dir.rmdir()
+            except OSError:
+                pass
+        raise
+    if args.json == "-":
+        print(text)
+    else:
+        print(format_table(table))
+    for key, m in table["models"].items():
+        for w in m["warnings"]:
+            print(f"{PROG}: warning: {key}: {w}", file=sys.stderr)
+    if to_file:
+        say(f"compare: wrote {args.json}")
+    if files:
         say(f"compare: wrote {len(files)} plots to {args.out}/")
     say(f"compare: done in {time.perf_counter() - t0:.1f} s")
     return 0
+
+
+def main(argv=None) -> int:
+    """The command line (see ``--help``); returns the exit status (qzs_drake.apps.cli)."""
+    return run_command(_main, argv, prog=PROG)
 
 
 if __name__ == "__main__":

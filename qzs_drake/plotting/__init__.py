@@ -1,2 +1,6 @@
-"""Plotting functions of the library: each draws on a given ``ax=`` or ``fig=`` (or makes
-one with pyplot when none is given) and returns it; none selects a backend."""
+"""Plotting of results, one module per subject; no function sets a matplotlib backend.
+
+Each function draws into the ``ax`` / ``axes`` / ``fig`` it is given (or into a new
+``matplotlib.figure.Figure`` made without pyplot, so a notebook's inline backend is left
+alone) and returns what it drew; saving is the caller's (the command-line programs save).
+"""

@@ -1,0 +1,211 @@
+"""One runner and one error policy for every ``python -m qzs_drake.<command>`` program.
+
+Exit status (the same for every command; classes in :mod:`qzs_drake.errors`):
+
+====  =====================================================================================
+0     done
+2     bad input or a bad output path (:class:`~qzs_drake.errors.InputError`, and argparse's
+      own usage errors); the message names the culprit: file, line, key, flag or bound
+3     the computation failed (:class:`~qzs_drake.errors.ComputationError`): what, where,
+      the simulation time and the state; also any unexpected error (a bug), reported as
+      "internal error" with its type
+130   interrupted (Ctrl-C): one line ``<prog>: interrupted``; whatever the command had
+      finished and promised to keep (e.g. the sweep's finished rows) is written first
+====  =====================================================================================
+
+``-v`` / ``-vv`` send the library's ``qzs_drake`` logger to stderr (info / debug); the
+library itself never prints and is silent by default.  No traceback is printed unless
+``--debug`` is on the command line (numpy's RuntimeWarnings,
+e.g. overflow in a diverging simulation, are shown only with ``--debug`` too).
+
+API (small on purpose; new commands use exactly this)::
+
+    from qzs_drake.apps.cli import add_common_flags, finite_float, run_command
+
+    def build_parser():
+        p = argparse.ArgumentParser(prog="python -m qzs_drake.mycmd")
+        p.add_argument("--mass-kg", type=finite_float(low=0.0))   # refuses nan/inf/<=0, names the flag
+        add_common_flags(p)                                        # --debug, --version
+        return p
+
+    def _main(argv):                 # parse, compute, write; raise InputError / ComputationError
+        args = build_parser().parse_args(argv)
+        ...
+        return 0
+
+    def main(argv=None) -> int:
+        return run_command(_main, argv, prog="python -m qzs_drake.mycmd")
+
+``run_command`` also makes Ctrl-C quiet in worker processes (a forked worker inherits a
+SIGINT handler that exits it silently; give spawned pools ``initializer=quiet_worker``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import os
+import signal
+import sys
+import traceback
+import warnings
+
+from qzs_drake.errors import EXIT_COMPUTATION, EXIT_INPUT, EXIT_INTERRUPTED, QzsError
+
+DEBUG_FLAG = "--debug"
+
+
+def add_common_flags(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Add the flags every command shares (``--debug``: show tracebacks; ``--version``);
+    returns ``parser``."""
+    from qzs_drake import __version__
+
+    parser.add_argument(DEBUG_FLAG, action="store_true",
+                        help="on an error, print the Python traceback as well as the message")
+    parser.add_argument("-v", "--verbose", action="count", default=0,
+                        help="log the library's steps to stderr (the qzs_drake logger; -v info, -vv debug)")
+    parser.add_argument("--version", action="version", version=f"qzs_drake {__version__}")
+    return parser
+
+
+def finite_float(low: float | None = None, high: float | None = None, *, low_inclusive: bool = False,
+                 high_inclusive: bool = True):
+    """An argparse ``type``: a finite float within (low, high] (inclusiveness as given).
+
+    ``nan``, ``inf`` and out-of-range values are refused at parse time; argparse names the
+    flag (``argument --max-step-s: must be a finite number ..., got 'inf'``), exit 2.
+    """
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        bound = _bound_text(low, high, low_inclusive, high_inclusive)
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number{bound}, got {text!r}")
+        if low is not None and (value < low if low_inclusive else value <= low):
+            raise argparse.ArgumentTypeError(f"must be a finite number{bound}, got {text!r}")
+        if high is not None and (value > high if high_inclusive else value >= high):
+            raise argparse.ArgumentTypeError(f"must be a finite number{bound}, got {text!r}")
+        return value
+
+    parse.__name__ = "finite number"
+    return parse
+
+
+def positive_int(low: int = 1):
+    """An argparse ``type``: an integer >= ``low``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def _bound_text(low, high, low_inclusive, high_inclusive) -> str:
+    parts = []
+    if low is not None:
+        parts.append(f"{'>=' if low_inclusive else '>'} {low:g}")
+    if high is not None:
+        parts.append(f"{'<=' if high_inclusive else '<'} {high:g}")
+    return (" " + " and ".join(parts)) if parts else ""
+
+
+def quiet_worker() -> None:
+    """Pool initializer: a worker ignores Ctrl-C (the parent handles it and stops the pool)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _install_interrupt_handler():
+    main_pid = os.getpid()
+
+    def handler(signum, frame):
+        if os.getpid() != main_pid:  # a forked worker: leave without a traceback
+            os._exit(EXIT_INTERRUPTED)
+        raise KeyboardInterrupt
+
+    try:
+        return signal.signal(signal.SIGINT, handler)
+    except ValueError:  # not the main thread (e.g. called from a thread in a test)
+        return None
+
+
+def run_command(main_fn, argv=None, *, prog: str) -> int:
+    """Run ``main_fn(argv)`` under the error policy above; returns the exit status.
+
+    ``main_fn`` returns 0 (or None) on success and raises :class:`~qzs_drake.errors.InputError`
+    or :class:`~qzs_drake.errors.ComputationError` otherwise.  ``argv``: the arguments
+    (default ``sys.argv[1:]``); ``--debug`` among them turns tracebacks on.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = DEBUG_FLAG in argv
+    previous = _install_interrupt_handler()
+    handler = _log_handler(argv)
+    try:
+        with warnings.catch_warnings():
+            if not debug:  # numpy overflow noise from a diverging model: the error says what happened
+                warnings.simplefilter("ignore", RuntimeWarning)
+            rc = main_fn(argv)
+        return 0 if rc is None else int(rc)
+    except SystemExit as exc:  # argparse usage errors (2) and --help (0)
+        code = exc.code
+        return code if isinstance(code, int) else (0 if code is None else EXIT_INPUT)
+    except BrokenPipeError:  # the reader went away (e.g. "| head"): nothing more to say
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 0
+    except KeyboardInterrupt:
+        if debug:
+            traceback.print_exc()
+        _say(f"{prog}: interrupted")
+        return EXIT_INTERRUPTED
+    except QzsError as exc:
+        if debug:
+            traceback.print_exc()
+        _say(f"{prog}: error: {exc}")
+        return exc.exit_code
+    except Exception as exc:  # a bug: still no traceback unless asked
+        if debug:
+            traceback.print_exc()
+        _say(f"{prog}: internal error: {type(exc).__name__}: {exc} (run with {DEBUG_FLAG} for the traceback)")
+        return EXIT_COMPUTATION
+    finally:
+        if handler is not None:
+            logging.getLogger("qzs_drake").removeHandler(handler)
+        if previous is not None:
+            try:
+                signal.signal(signal.SIGINT, previous)
+            except ValueError:
+                pass
+
+
+def _log_handler(argv):
+    """-v / --verbose (info) or -vv (debug): the qzs_drake logger to stderr; silent otherwise."""
+    level = sum(2 if a == "-vv" else 1 for a in argv if a in ("-v", "--verbose", "-vv"))
+    if not level:
+        return None
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+    logger = logging.getLogger("qzs_drake")
+    logger.addHandler(handler)
+    logger.setLevel(logging.DEBUG if level > 1 else logging.INFO)
+    return handler
+
+
+def _say(line: str) -> None:
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        pass
+    print(line, file=sys.stderr, flush=True)
