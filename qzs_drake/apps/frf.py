@@ -118,11 +118,10 @@ def run(args) -> dict:
 
 
 def plot(doc: dict, path) -> None:
-    import matplotlib.pyplot as plt
-
+    from qzs_drake.plotting.figures import new_axes
     from qzs_drake.plotting.hbm import plot_branches
 
-    fig, ax = plt.subplots(figsize=(8, 5))
+    fig, ax = new_axes(figsize=(8, 5))
     plot_branches(doc["branches"], doc["bifurcations"], ax=ax)
     e = doc["excitation"]
     ax.set_title(f"{doc['model']['name']}: {e['amplitude_mm_pk_pk']:g} mm pk-pk, harmonic balance "
@@ -130,7 +129,6 @@ def plot(doc: dict, path) -> None:
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def _table(doc) -> str:

@@ -28,9 +28,9 @@ def plot_branches(curves, bifurcations=(), ax=None, kind: str = "first_harmonic"
     """Draw each branch of ``curves`` (``branch_curves``): solid where stable, dashed where unstable;
     mark each bifurcation (``as_dict`` form) at its frequency on its branch.  Returns ``ax``."""
     if ax is None:
-        import matplotlib.pyplot as plt
+        from qzs_drake.plotting.figures import new_axes
 
-        _, ax = plt.subplots(figsize=(8, 5))
+        _, ax = new_axes(figsize=(8, 5))
     for i, c in enumerate(curves):
         colour = (colours or {}).get(c["branch_id"], f"C{i % 10}")
         f = np.asarray(c["frequency_hz"])

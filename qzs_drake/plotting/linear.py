@@ -1,7 +1,7 @@
 """Bode plot of a linear model (:class:`qzs_drake.analyses.linearization.StateSpaceModel`),
 optionally overlaid on a measured or simulated transmissibility.
 
-Library code: draws on the axes it is given (or new ones from pyplot), returns them,
+Library code: draws on the axes it is given (or new ones on a Figure made without pyplot), returns them,
 never selects a backend.
 """
 
@@ -22,9 +22,9 @@ def plot_bode(model, frequency_hz, *, ax=None, phase_ax=None, input_name: str = 
     transmissibility) drawn as markers on the magnitude axes.  Returns ``(ax, phase_ax)``.
     """
     if ax is None:
-        import matplotlib.pyplot as plt
+        from qzs_drake.plotting.figures import new_axes
 
-        _, ax = plt.subplots()
+        _, ax = new_axes()
     f = np.asarray(frequency_hz, dtype=float)
     G = model.transmissibility(f) if transmissibility else model.frequency_response(f, input_name, output_name)
     ax.semilogx(f, 20.0 * np.log10(np.abs(G)), label=label)

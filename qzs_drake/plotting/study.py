@@ -22,17 +22,17 @@ def _valid(table, columns):
 def _fig(fig, figsize):
     if fig is not None:
         return fig
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
-    return plt.figure(figsize=figsize, layout="constrained")
+    return Figure(figsize=figsize, layout="constrained")
 
 
 def _ax(ax):
     if ax is not None:
         return ax
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
-    return plt.figure(figsize=(6, 4), layout="constrained").add_subplot()
+    return Figure(figsize=(6, 4), layout="constrained").add_subplot()
 
 
 def short_label(column: str) -> str:
