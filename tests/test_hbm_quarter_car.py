@@ -1,5 +1,7 @@
 """The quarter car by harmonic balance against the Drake stepped sine that ``compare`` uses."""
 
+from dataclasses import replace
+
 import numpy as np
 
 from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows, hbm_transmissibility_curves
@@ -44,7 +46,8 @@ def test_tyre_lift_off_is_flagged_and_matches_the_plant_with_its_hard_contact():
     max(0, .) contact, long settle, 128 samples per period) within 0.01 dB."""
     from qzs_drake.analyses.stepped_sine import SweepSettings
 
-    params = load_quarter_car_parameters("dmax")
+    # the subject is the tyre's lift-off: without the bump/rebound stops (which this orbit reaches)
+    params = replace(load_quarter_car_parameters("dmax"), end_stops=None)
     (row,) = hbm_sweep_rows(params, [9.0], 30e-3, "up", excitation="road", time_domain_fallback=False)
     assert any("lifts off" in w for w in row["warnings"]) and row["converged_in_h"]
     (td,) = stepped_sine_sweep(quarter_car_rig(params, excitation="road"), [9.0], 30e-3, "up",
@@ -52,3 +55,16 @@ def test_tyre_lift_off_is_flagged_and_matches_the_plant_with_its_hard_contact():
                                              max_periods=400), analyse_components=False).as_dicts()
     for k in ("first_harmonic", "peak_to_peak", "rms"):
         assert abs(row["transmissibility_db"][k] - td["transmissibility_db"][k]) < 0.01, k
+
+
+def test_no_periodic_start_falls_back_to_the_time_domain_with_a_warning():
+    """With its end stops, road-driven dmax at 30 mm near 9 Hz gives harmonic balance no periodic
+    solution to start from: every row comes from the Drake stepped sine, says so, and equals it."""
+    params = load_quarter_car_parameters("dmax")
+    assert params.end_stops is not None
+    (row,) = hbm_sweep_rows(params, [9.0], 30e-3, "up", excitation="road")
+    assert row["fallback"] == "time_domain" and row["method"] == "stepped_sine"
+    assert any("no periodic solution" in w for w in row["warnings"])
+    (td,) = stepped_sine_sweep(quarter_car_rig(params, excitation="road"), [9.0], 30e-3, "up").as_dicts()
+    assert row["frequency_hz"] == td["frequency_hz"]
+    assert set(td) <= set(row)

@@ -70,6 +70,24 @@ class Settings:
     sweep: bool
     run_roads: bool
     bump: bool
+    method: str = "stepped_sine"  # a key of SWEEP_METHODS
+
+
+def _stepped_sine_curves(params, amplitude_mm, frequencies_hz, direction, excitation):
+    from qzs_drake.analyses.quarter_car_rig import transmissibility_curves
+
+    return transmissibility_curves(params, amplitude_mm, frequencies_hz, direction, excitation=excitation)
+
+
+def _harmonic_balance_curves(params, amplitude_mm, frequencies_hz, direction, excitation):
+    from qzs_drake.analyses.hbm.sweep import hbm_transmissibility_curves
+
+    return hbm_transmissibility_curves(params, amplitude_mm, frequencies_hz, direction, excitation=excitation)
+
+
+# How the transmissibility sweeps are computed (``compare --method``): each returns the
+# ``TransmissibilityCurve`` list of ``qzs_drake.analyses.quarter_car_rig.transmissibility_curves``.
+SWEEP_METHODS = {"stepped_sine": _stepped_sine_curves, "hbm": _harmonic_balance_curves}
 
 
 # ------------------------------------------------------------------ worker tasks
@@ -83,10 +101,10 @@ def _task_static(params):
             "modes": [m.__dict__ for m in lm.modes]}
 
 
-def _task_sweep(params, amplitude_mm, frequencies_hz, direction, excitation):
-    from qzs_drake.analyses.quarter_car_rig import resonance, transmissibility_curves
+def _task_sweep(params, amplitude_mm, frequencies_hz, direction, excitation, method="stepped_sine"):
+    from qzs_drake.analyses.quarter_car_rig import resonance
 
-    curves = transmissibility_curves(params, amplitude_mm, frequencies_hz, direction, excitation=excitation)
+    curves = SWEEP_METHODS[method](params, amplitude_mm, frequencies_hz, direction, excitation)
     return {"curves": [c.as_dict() for c in curves], "resonance": resonance(curves)}
 
 
@@ -136,7 +154,8 @@ def _tasks(models, s: Settings):
         tasks.append(("static", (key,), _task_static, (p,)))
         if s.sweep:
             for a in s.amplitudes_mm:
-                tasks.append(("sweep", (key, a), _task_sweep, (p, a, s.frequencies_hz, s.directions, s.excitation)))
+                tasks.append(("sweep", (key, a), _task_sweep, (p, a, s.frequencies_hz, s.directions, s.excitation,
+                                                                   s.method)))
         if s.run_roads:
             for r in s.roads:
                 tasks.append(("road", (key, r), _task_road, (p, r, s)))
@@ -232,7 +251,7 @@ def summarise(models, raw, settings: Settings) -> dict:
         "amplitudes_mm": list(settings.amplitudes_mm), "frequencies_hz": [settings.frequencies_hz[0],
                                                                           settings.frequencies_hz[-1],
                                                                           len(settings.frequencies_hz)],
-        "directions": settings.directions, "sweep_excitation": settings.excitation,
+        "directions": settings.directions, "sweep_excitation": settings.excitation, "sweep_method": settings.method,
         "transmissibility": "RMS(chassis displacement) / RMS(wheel displacement), means removed",
         "roads": list(settings.roads), "road_length_m": settings.road_length_m, "road_seed": settings.road_seed,
         "band_road": {"class": settings.band_road_class, "speed_m_s": settings.band_speed_m_s},

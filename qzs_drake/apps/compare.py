@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from qzs_drake.analyses.quarter_car_comparison import (  # noqa: F401  (the analysis' API, re-exported)
-    DEFAULT_AMPLITUDES_MM, DEFAULT_ROADS, MIN_ROAD_METRIC_S, ROAD_WARMUP_S, Settings, model_warnings,
+    DEFAULT_AMPLITUDES_MM, DEFAULT_ROADS, MIN_ROAD_METRIC_S, ROAD_WARMUP_S, SWEEP_METHODS, Settings, model_warnings,
     parse_road_key, run_comparison, summarise, _tasks)
 from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
 from qzs_drake.errors import InputError
@@ -183,6 +183,10 @@ def _parser():
     p.add_argument("--n-frequencies", type=positive_int(2), default=50, help="log-spaced sweep frequencies (default 50)")
     p.add_argument("--direction", choices=("up", "down", "both"), default="both",
                    help="sweep direction(s), state carried between frequencies (default both)")
+    p.add_argument("--method", choices=tuple(SWEEP_METHODS), default="stepped_sine",
+                   help="how the sweeps are computed: stepped_sine (Drake, time domain; default) or hbm "
+                        "(harmonic balance with continuation and Floquet stability; rows it cannot answer "
+                        "come from the stepped sine)")
     p.add_argument("--sweep-excitation", choices=("hub", "road"), default="hub",
                    help="hub: wheel-hub motion imposed, as seed 001 (default); road: through the tyre")
     p.add_argument("--roads", nargs="+", default=list(DEFAULT_ROADS), metavar="ROAD",
@@ -242,7 +246,7 @@ def settings_from_args(args) -> Settings:
         road_length_m=float(args.road_length_m), road_seed=int(args.road_seed),
         band_road_class=args.band_class.upper(), band_speed_m_s=float(args.band_speed_mps),
         bump_amplitude_mm=float(args.bump_amplitude_mm), sweep=not args.no_sweep, run_roads=not args.no_roads,
-        bump=not args.no_bump)
+        bump=not args.no_bump, method=args.method)
 
 
 def _jsonable(obj):

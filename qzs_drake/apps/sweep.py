@@ -104,6 +104,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="start:stop:step (inclusive) or a comma list, Hz (default 4:26:2)")
     g.add_argument("--direction", choices=DIRECTIONS, default="up",
                    help="up, down, or both (down continues from the up sweep's final state; default up)")
+    g.add_argument("--method", choices=("stepped_sine", "hbm"), default="stepped_sine",
+                   help="stepped_sine: Drake time domain (default); hbm: harmonic balance with continuation and "
+                        "Floquet stability (python -m qzs_drake.frf for the whole branches), the same rows; rows "
+                        "it cannot answer come from the stepped sine")
     g = ap.add_argument_group("procedure")
     d = SweepSettings()
     g.add_argument("--settle-periods", type=positive_int(0), default=d.settle_periods,
@@ -218,6 +222,8 @@ def run(args) -> dict:
                              budget=SimulationBudget(wall_s=args.wall_budget_s))
     except ValueError as exc:
         raise InputError(f"--integrator {args.integrator}: {exc}") from None
+    if args.method == "hbm":
+        return _harmonic_balance_document(args, params, rig, settings, amplitude_m, freqs, equilibrium)
     try:
         result = stepped_sine_sweep(rig, freqs, amplitude_m, args.direction, settings,
                                     progress=None if args.quiet else stderr_progress)
@@ -227,6 +233,23 @@ def run(args) -> dict:
             exc.partial_document = _document(args, params, rig, settings, amplitude_m, partial)
         raise
     return _document(args, params, rig, settings, amplitude_m, result)
+
+
+def _harmonic_balance_document(args, params, rig, settings, amplitude_m, freqs, equilibrium) -> dict:
+    """``--method hbm``: the same document, its rows from ``hbm_sweep_rows`` (same schema, plus
+    stability, branch and multiplier keys)."""
+    import time
+    from types import SimpleNamespace
+
+    from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
+
+    start = time.perf_counter()
+    rows = hbm_sweep_rows(params, freqs, amplitude_m, args.direction, equilibrium=equilibrium)
+    result = SimpleNamespace(as_dicts=lambda: rows, complete=True, wall_time_s=time.perf_counter() - start,
+                             simulated_time_s=None)
+    doc = _document(args, params, rig, settings, amplitude_m, result)
+    doc["settings"] = {"method": "hbm", "n_harmonics": 9}
+    return doc
 
 
 def _document(args, params, rig, settings, amplitude_m, result) -> dict:

@@ -45,6 +45,11 @@ class StopSide:
             return 0.0 * e
         return self.rate_n_per_m * e + self.progressive_n_per_m3 * e * e * e
 
+    def stiffness_n_per_m(self, penetration_m):
+        """d(force)/d(penetration) = k1 + 3 k3 e^2 for e > 0, else 0 (N/m; e in m, arrays too)."""
+        e = np.maximum(np.asarray(penetration_m, dtype=float), 0.0)
+        return np.where(e > 0.0, self.rate_n_per_m + 3.0 * self.progressive_n_per_m3 * e * e, 0.0)
+
 
 @dataclass(frozen=True)
 class EndStops:
@@ -65,3 +70,9 @@ class EndStops:
         if v < -self.rebound.clearance_m:
             return -self.rebound.force_n(-travel_m - self.rebound.clearance_m)
         return 0.0 * travel_m
+
+    def stiffness_n_per_m(self, travel_m):
+        """Tangent stiffness of the stops at the wheel, d(force_n)/d(travel) (N/m; arrays too)."""
+        d = np.asarray(travel_m, dtype=float)
+        return self.bump.stiffness_n_per_m(d - self.bump.clearance_m) \
+            + self.rebound.stiffness_n_per_m(-d - self.rebound.clearance_m)

@@ -93,9 +93,14 @@ class _SuspensionMixin:
         return f
 
     def wheel_rate_n_per_m(self, travel_m=0.0):
-        """Tangent stiffness at the wheel, MR^2 K(s) (N/m), at wheel travel d (m) from static."""
+        """Tangent stiffness at the wheel, MR^2 K(s) plus the end stops' (N/m), at wheel travel
+        d (m) from static: the derivative of :meth:`wheel_force_n`."""
         mr = self.motion_ratio.ratio
-        return mr * mr * self._spring_stiffness(self._s_static + mr * np.asarray(travel_m, dtype=float))
+        d = np.asarray(travel_m, dtype=float)
+        k = mr * mr * self._spring_stiffness(self._s_static + mr * d)
+        if self.end_stops is not None:
+            k = k + self.end_stops.stiffness_n_per_m(d)
+        return k
 
     @property
     def equilibrium_wheel_rate_n_per_m(self) -> float:

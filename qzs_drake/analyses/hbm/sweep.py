@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from qzs_drake.analyses.hbm.branches import frequency_response
+from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
 from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows
 from qzs_drake.analyses.stepped_sine import check_frequencies
 
@@ -73,10 +74,36 @@ def hbm_sweep_rows(params, freqs_hz, amplitude_m, direction: str = "up", n_harmo
     cannot answer (node snaps, no stable periodic orbit) come from the Drake stepped sine at that
     frequency when ``time_domain_fallback`` and ``params`` is a parameter set (not a bare model)."""
     model = as_model(params, **options)
-    fr = hbm_frequency_response(model, freqs_hz, amplitude_m, n_harmonics)
     fallback = stepped_sine_fallback(params, model, amplitude_m) if time_domain_fallback and model is not params \
         else None
+    try:
+        fr = hbm_frequency_response(model, freqs_hz, amplitude_m, n_harmonics)
+    except NewtonFailure as exc:
+        if fallback is None:
+            raise
+        return time_domain_rows(check_frequencies(freqs_hz), direction, fallback,
+                                f"harmonic balance found no periodic solution to start from ({exc}); "
+                                "answered in the time domain")
     return sweep_rows(fr, check_frequencies(freqs_hz), direction, settings, fallback)
+
+
+def time_domain_rows(freqs_hz, direction: str, time_domain, reason: str) -> list:
+    """Every row of an up / down / both sweep from the time-domain fallback (``sweep_rows``'
+    ``time_domain``), each carrying ``reason`` as a warning: the answer when harmonic balance has no
+    branch to follow (no periodic solution found at the start of the range)."""
+    freqs = sorted(float(f) for f in freqs_hz)
+    plan = ([("up", f) for f in freqs] if direction in ("up", "both") else []) + \
+           ([("down", f) for f in reversed(freqs)] if direction in ("down", "both") else [])
+    rows, state = [], None
+    for way, f in plan:
+        row, state = time_domain(f, way, state)
+        row = dict(row)
+        row.update(method="stepped_sine", fallback="time_domain", branch_id=None, branch_kind=None,
+                   stability=None, largest_multiplier=None, largest_multiplier_complex=None, n_harmonics=None,
+                   h_change_db=None, converged_in_h=None,
+                   warnings=list(row.get("warnings") or []) + [reason])
+        rows.append(row)
+    return rows
 
 
 def hbm_transmissibility_curves(params, amplitude_mm: float, frequencies_hz, direction: str = "both", *,
