@@ -43,7 +43,6 @@ def test_frf_sweep_direction_gives_the_stable_answer(tmp_path):
     (["seed-000", "--json", "/no/such/dir/out.json"], "--json"),
 ])
 def test_bad_input_exits_2_naming_the_culprit(argv, culprit, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(argv)
-    assert exc.value.code == EXIT_INPUT
-    assert culprit in capsys.readouterr().err
+    assert main(argv) == EXIT_INPUT  # the shared runner: exit status returned, no traceback
+    err = capsys.readouterr().err
+    assert culprit in err and "Traceback" not in err

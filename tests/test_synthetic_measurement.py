@@ -307,7 +307,7 @@ def test_cli_writes_and_reports_errors_with_exit_codes(tmp_path, capsys):
     config.write_text(json.dumps(too_heavy))
     assert main([str(config), "--out", str(tmp_path / "heavy"), "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("error: true model (mass_kg 1010.7") and "no stable equilibrium" in err
+    assert "error: true model (mass_kg 1010.7" in err and "Traceback" not in err and "no stable equilibrium" in err
     config.write_text("{")
     assert main([str(config), "--out", str(tmp_path / "broken")]) == 2
     assert "line 1" in capsys.readouterr().err

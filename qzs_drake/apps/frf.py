@@ -24,7 +24,9 @@ import sys
 import time
 from pathlib import Path
 
-from qzs_drake.errors import ComputationError, InputError, QzsError
+from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
+from qzs_drake.errors import ComputationError, InputError
+from qzs_drake.output_paths import OutputTransaction, probe_output_file
 
 FORMAT = "qzs-frf/1"
 DIRECTIONS = ("branches", "up", "down", "both")
@@ -34,26 +36,33 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m qzs_drake.frf",
                                  description="Nonlinear frequency response by harmonic balance with continuation, "
                                              "Floquet stability and branch switching.",
-                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                                 epilog="example: python -m qzs_drake.frf seed-000 --mass-kg 10.7 --c-n-s-per-mm 0.2 "
+                                        "--amplitude-mm-pk-pk 0.5 --freqs-hz 4:26:0.1 --json frf.json --plot frf.png\n"
+                                        "exit status: 0 done, 2 bad input or output path, 3 computation failed, "
+                                        "130 interrupted",
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("model", help="a shipped parameter set (seed-000, dmax, traditional, paper) or a parameter file")
     g = ap.add_argument_group("model")
-    g.add_argument("--mass-kg", type=float, help="disk stack: suspended mass (default: the file's)")
-    g.add_argument("--c-n-s-per-mm", type=float, help="disk stack: viscous damping (N s/mm), replaces the file's")
-    g.add_argument("--mu", type=float, help="disk stack: Coulomb coefficient (force mu m g)")
-    g.add_argument("--excitation", choices=("hub", "road"), default="hub", help="quarter car: hub- or road-driven")
+    g.add_argument("--mass-kg", type=finite_float(low=0.0), help="disk stack: suspended mass (default: the file's)")
+    g.add_argument("--c-n-s-per-mm", type=finite_float(low=0.0, low_inclusive=True), help="disk stack: viscous damping (N s/mm), replaces the file's")
+    g.add_argument("--mu", type=finite_float(low=0.0, low_inclusive=True), help="disk stack: Coulomb coefficient (force mu m g)")
+    g.add_argument("--excitation", choices=("hub", "road"), default="hub",
+                   help="quarter car: hub- or road-driven (default hub)")
     g = ap.add_argument_group("excitation")
     amp = g.add_mutually_exclusive_group()
-    amp.add_argument("--amplitude-mm-pk-pk", type=float, help="excitation displacement, peak-to-peak (mm); default 0.5")
-    amp.add_argument("--amplitude-mm", type=float, help="excitation displacement amplitude, 0-to-peak (mm)")
-    g.add_argument("--freqs-hz", default="4:26:0.1", help="start:stop:step (inclusive) or a comma list, Hz")
+    amp.add_argument("--amplitude-mm-pk-pk", type=finite_float(low=0.0, high=1e4), help="excitation displacement, peak-to-peak (mm); default 0.5")
+    amp.add_argument("--amplitude-mm", type=finite_float(low=0.0, high=5e3), help="excitation displacement amplitude, 0-to-peak (mm)")
+    g.add_argument("--freqs-hz", default="4:26:0.1", help="start:stop:step (inclusive) or a comma list, Hz (default 4:26:0.1)")
     g.add_argument("--direction", choices=DIRECTIONS, default="branches",
-                   help="branches: every solution at every frequency; up/down/both: the stepped sine's answer")
+                   help="branches: every solution at every frequency (default); up/down/both: the stepped sine's answer")
     g = ap.add_argument_group("harmonic balance")
-    g.add_argument("--harmonics", type=int, default=9, help="H, harmonics of the forcing frequency")
+    g.add_argument("--harmonics", type=positive_int(1), default=9,
+                   help="H, harmonics of the forcing frequency (1..60, default 9)")
     g = ap.add_argument_group("output")
     g.add_argument("--json", metavar="OUT.json", help="write the document as JSON ('-': stdout)")
-    g.add_argument("--plot", metavar="OUT.png", help="draw the branches (PNG)")
-    g.add_argument("--quiet", action="store_true", help="no table")
+    g.add_argument("--plot", metavar="OUT.png", help="draw the branches (.png, .pdf, .svg ...)")
+    g.add_argument("-q", "--quiet", action="store_true", help="no table")
+    add_common_flags(ap)
     return ap
 
 
@@ -77,10 +86,11 @@ def _check(args):
             raise InputError(f"{flag}: must be a finite number {'>' if strict else '>='} 0, got {v!r}")
     if not 1 <= args.harmonics <= 60:
         raise InputError(f"--harmonics: must be an integer in 1..60, got {args.harmonics!r}")
-    if args.json and args.json != "-" and not Path(args.json).resolve().parent.is_dir():
-        raise InputError(f"--json: the directory of {args.json!r} does not exist")
-    if args.plot and not Path(args.plot).resolve().parent.is_dir():
-        raise InputError(f"--plot: the directory of {args.plot!r} does not exist")
+    inputs = [args.model] if Path(args.model).suffix == ".json" else []
+    if args.json and args.json != "-":
+        probe_output_file(args.json, "--json", inputs=inputs)
+    if args.plot:
+        probe_output_file(args.plot, "--plot", plot=True, inputs=inputs)
     return freqs, amplitude_m
 
 
@@ -142,22 +152,21 @@ def _table(doc) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        doc = run(args)
-        text = json.dumps(doc, indent=1, allow_nan=False)
-        if args.json == "-":
-            sys.stdout.write(text + "\n")
-        elif args.json:
-            Path(args.json).write_text(text + "\n")
+def _main(argv) -> int:
+    args = build_parser().parse_args(argv)
+    doc = run(args)
+    text = json.dumps(doc, indent=1, allow_nan=False)
+    with OutputTransaction() as tx:  # the JSON and the plot as one unit
+        if args.json and args.json != "-":
+            tx.write_text(args.json, text + "\n")
         if args.plot:
-            plot(doc, args.plot)
-    except QzsError as exc:
-        parser.exit(exc.exit_code, f"{parser.prog}: error: {exc}\n")
-    except OSError as exc:
-        parser.exit(2, f"{parser.prog}: error: cannot write output: {exc}\n")
-    if not args.quiet and args.json != "-":
+            plot(doc, tx.path(Path(args.plot)))
+    if args.json == "-":
+        sys.stdout.write(text + "\n")
+    elif not args.quiet:
         print(_table(doc))
     return 0
+
+
+def main(argv=None) -> int:
+    return run_command(_main, argv, prog="python -m qzs_drake.frf")

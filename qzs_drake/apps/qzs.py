@@ -17,6 +17,9 @@ COMMANDS = {
     "sweep": ("qzs_drake.apps.sweep", "stepped-sine transmissibility sweep (disk stack)"),
     "compare": ("qzs_drake.apps.compare", "quarter-car comparison: modes, sweeps, roads, bump, comfort"),
     "calibrate": ("qzs_drake.apps.calibrate", "calibrate a model against a qzs-measurement/1 folder"),
+    "frf": ("qzs_drake.apps.frf", "nonlinear frequency response by harmonic balance: branches, stability"),
+    "study": ("qzs_drake.apps.study", "design study / Monte Carlo over a model (local pool or Dask)"),
+    "synthesize": ("qzs_drake.apps.synthesize", "write a synthetic qzs-measurement/1 folder from a model"),
 }
 
 

@@ -18,11 +18,15 @@ import os
 import sys
 import time
 
-from qzs_drake.errors import EXIT_COMPUTATION, EXIT_INTERRUPTED, EXIT_OK, InputError, QzsError
+from qzs_drake.apps.cli import add_common_flags, run_command
+from qzs_drake.errors import EXIT_INTERRUPTED, EXIT_OK, InputError
 
 
 def build_parser():
     p = argparse.ArgumentParser(prog="python -m qzs_drake.study", description=__doc__,
+                                epilog="example: python -m qzs_drake.study seed-000-tolerance --out tol_out "
+                                       "--dask-local 2\nexit status: 0 done, 2 bad input or output path, "
+                                       "3 the study could not run, 130 interrupted (rerun to resume)",
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", nargs="?", help="a study file or a shipped study's name (see --list)")
     p.add_argument("--out", help="output folder (created; must be new, empty or an earlier run's)")
@@ -37,6 +41,7 @@ def build_parser():
     p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     p.add_argument("--list", action="store_true", help="list the shipped studies and exit")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_common_flags(p)
     return p
 
 
@@ -135,25 +140,12 @@ def body(args) -> int:
     return EXIT_OK
 
 
-def run_cli(fn, argv, prog="study") -> int:
-    """Parse ``argv``, run ``fn(args)`` and map the project's errors to exit codes (2 input,
-    3 computation, 130 interrupt).  One small function, to be swapped for the shared runner."""
-    args = build_parser().parse_args(argv)
-    try:
-        return fn(args)
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except QzsError as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return exc.exit_code
-    except Exception as exc:  # noqa: BLE001 - anything else: the study could not run
-        print(f"{prog}: error: the study could not run: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return EXIT_COMPUTATION
+def _main(argv) -> int:
+    return body(build_parser().parse_args(argv))
 
 
 def main(argv=None) -> int:
-    return run_cli(body, argv)
+    return run_command(_main, argv, prog="python -m qzs_drake.study")
 
 
 if __name__ == "__main__":

@@ -16,6 +16,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from qzs_drake.apps.cli import add_common_flags, run_command
+
 
 def build_parser():
     p = argparse.ArgumentParser(prog="python -m qzs_drake.synthesize", description=__doc__,
@@ -23,22 +25,22 @@ def build_parser():
     p.add_argument("config", help="JSON configuration (model, effects, runs, sensors, hum, shaker, ...)")
     p.add_argument("--out", required=True, help="measurement folder to write (must be absent or empty)")
     p.add_argument("--overwrite", action="store_true", help="replace a non-empty output folder")
-    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    add_common_flags(p)
     return p
 
 
-def main(argv=None):
+def _main(argv) -> int:
     from qzs_drake.analyses.synthetic import load_config, write_synthetic_measurement
-    from qzs_drake.errors import QzsError
 
     args = build_parser().parse_args(argv)
     progress = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    try:
-        result = write_synthetic_measurement(load_config(args.config), args.out, overwrite=args.overwrite,
-                                             progress=progress)
-    except QzsError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return exc.exit_code
+    result = write_synthetic_measurement(load_config(args.config), args.out, overwrite=args.overwrite,
+                                         progress=progress)
     print(f"wrote {result.folder}: {len(result.runs)} run(s)"
           f"{', static test' if result.static is not None else ''}; truth in {result.folder / 'truth.json'}")
     return 0
+
+
+def main(argv=None) -> int:
+    return run_command(_main, argv, prog="python -m qzs_drake.synthesize")
