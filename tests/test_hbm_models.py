@@ -66,18 +66,43 @@ STACKS = {
 }
 
 
-@pytest.mark.parametrize("case", ["two different disks", "three different disks", "linear spring"])
-def test_isolator_forces_equal_drake_derivatives(case):
+# Compressions (m) to sample per region: inside [0, flat] (fraction of flat), past the first seat
+# stop (one disk on its seat, the others not: where each stack's first disk touches, by
+# DiskStack.track_path), lifted off (D < 0: no stack force, the dampers still act).
+REGIONS = {
+    "inside": {"two different disks": (0.1, 0.9), "three different disks": (0.1, 0.9), "linear spring": (0.1, 0.9)},
+    "past a seat": {"two different disks": (1.97e-3, 2.1e-3), "three different disks": (3.27e-3, 4.5e-3)},
+    "lifted off": {"two different disks": (-0.3e-3, -0.01e-3), "three different disks": (-0.3e-3, -0.01e-3)},
+}
+
+
+@pytest.mark.parametrize("case,region", [(c, r) for r, cs in REGIONS.items() for c in cs])
+def test_isolator_forces_equal_drake_derivatives(case, region):
+    """At sampled states inside the stops, past a seat stop and lifted off, the HB model's force on the
+    mass equals the Drake plant's (with its dampers) and its partials equal central differences of
+    the Drake derivatives."""
     diagram, plant, model = _linear_case() if case == "linear spring" else _isolator_case(STACKS[case])
-    flat = 1.2e-3 if case == "linear spring" else model.spring.flat_m
+    lo, hi = REGIONS[region][case]
+    if region == "inside":
+        flat = 1.2e-3 if case == "linear spring" else model.spring.flat_m
+        lo, hi = lo * flat, hi * flat
     for _ in range(12):
         xb, vb = RNG.uniform(-2e-4, 2e-4), RNG.uniform(-0.02, 0.02)
-        D = RNG.uniform(0.1, 0.9) * flat
+        D = RNG.uniform(lo, hi)
+        if region == "past a seat":  # the physics layer's own split: a disk is on its seat here
+            st, _ = STACKS[case].track_state(D)
+            assert any(s > d.stop_deflection_m for s, d in zip(st.disk_deflections_m, STACKS[case].disks))
         x, v = xb - D, RNG.uniform(-0.02, 0.02)
         deriv = _drake_acc(diagram, plant, (xb, vb), [x, v])
         fs = model.forces(np.array([[x]]), np.array([[v]]), np.array([xb]), np.array([vb]))
         a = fs.force[0, 0] / model.mass_kg
-        assert abs(a - deriv[1]) <= 1e-8 * 9.81, (case, a, deriv[1])  # node solved to 1e-9 of the force scale
+        # node solved to 1e-9 of the force scale
+        assert abs(a - deriv[1]) <= 1e-8 * max(9.81, abs(deriv[1])), (case, region, a, deriv[1])
+        if region == "lifted off":  # free flight: gravity and the dampers only
+            f_dampers = sum(float(t.evaluate({"D": np.array([D]), "Ddot": np.array([vb - v]),
+                                              "F_spring": np.array([0.0]), "v": np.array([v])})[0][0])
+                            for t in model.dampers)
+            assert abs(a - (f_dampers / model.mass_kg - 9.81)) < 1e-9
         # partials against central differences of the Drake derivative
         h = 1e-9
         for val, (dx, dv, dxb, dvb) in ((fs.d_q[0, 0, 0], (h, 0, 0, 0)), (fs.d_qdot[0, 0, 0], (0, h, 0, 0)),
@@ -85,7 +110,7 @@ def test_isolator_forces_equal_drake_derivatives(case):
             up = _drake_acc(diagram, plant, (xb + dxb, vb + dvb), [x + dx, v + dv])[1]
             dn = _drake_acc(diagram, plant, (xb - dxb, vb - dvb), [x - dx, v - dv])[1]
             fd = (up - dn) / (2 * h) * model.mass_kg
-            assert abs(val - fd) <= 1e-4 * max(abs(fd), 1.0) + 1e-3, (case, val, fd)
+            assert abs(val - fd) <= 1e-4 * max(abs(fd), 1.0) + 1e-3, (case, region, val, fd)
 
 
 def test_every_registered_damper_kind_has_a_drake_counterpart_and_the_same_force():
@@ -147,3 +172,22 @@ def test_node_snap_is_flagged_for_the_time_domain():
     small = 1.1e-4 + 0.5e-4 * np.sin(tau)  # a small orbit on one branch: no snap
     ok = model.check_orbit((-small)[:, None], np.zeros((64, 1)), np.zeros(64), np.zeros(64))
     assert not ok.fallback
+
+
+@pytest.mark.parametrize("case", ["two different disks", "three different disks"])
+def test_vectorised_split_equals_the_physics_layer_per_sample(case):
+    """StackSpring's node solve over an array of compressions (inside, past a seat stop, near the
+    seats) equals ``DiskStack.track_state`` sample by sample, and its force ``stack_force_on_mass_n``
+    of the bonded force: 0 for D <= 0."""
+    stack = STACKS[case]
+    spring = StackSpring(stack)
+    hi = REGIONS["past a seat"][case][1]
+    D = np.linspace(-0.2e-3, hi, 41)
+    s, ok = spring.split(D)
+    F, _, _ = spring.force_and_stiffness(D)
+    assert np.all(ok)
+    for Dj, sj, Fj in zip(D, s, F):
+        st, _ = stack.track_state(float(Dj))
+        assert np.max(np.abs(sj - st.disk_deflections_m)) < 1e-9 * stack.disks[0].cone_height_m, (Dj, sj)
+        assert Fj == (0.0 if Dj <= 0 else pytest.approx(st.force_n, rel=1e-9))
+    assert np.any(s > spring.stops_m)  # the array does reach past a seat

@@ -111,3 +111,34 @@ def test_non_identical_stack_matches_the_stepped_sine():
     for r, t in zip(rows, td):
         for k in ("first_harmonic", "peak_to_peak", "rms"):
             assert abs(r["transmissibility_db"][k] - t["transmissibility_db"][k]) < DB, (r["frequency_hz"], k)
+
+
+def _two_disk_params(top_stop_clearance_mm=None):
+    stack = DiskStack([ConedDisk.from_mm(34.5, 22.4, 0.5, 0.6, 200, force_form="seed",
+                                         stop_clearance_mm=top_stop_clearance_mm),
+                       ConedDisk.from_mm(34.5, 22.4, 0.55, 0.55, 200, force_form="seed")])
+    base = load_disk_stack_parameters("seed-000", mass_kg=8.0, c_n_s_per_m=200.0)
+    from dataclasses import replace
+
+    return replace(base, stack=stack, name="two different disks")
+
+
+@pytest.mark.parametrize("clearance_mm,freqs,what", [(0.3, [11.0, 13.0], "meets its seat"),
+                                                    (None, [9.0, 15.0], "lifts off")])
+def test_rows_on_a_seat_or_lifting_off_are_flagged_and_answered_in_the_time_domain(clearance_mm, freqs, what):
+    """The top disk's seat 0.3 mm past flat, 13 Hz: the orbit presses it onto its seat; default seats,
+    15 Hz: the orbit lifts off (compression below 0).  Those rows are flagged (not converged in H, a
+    warning naming the seat / the lift-off) and answered by the Drake stepped sine, equal to Drake's own
+    sweep within 0.05 dB; the first row's orbit stays inside [0, stops] and is pure harmonic balance."""
+    params = _two_disk_params(clearance_mm)
+    rows = hbm_sweep_rows(params, freqs, AMPLITUDE_M, "up")
+    td = stepped_sine_sweep(disk_stack_rig(params), freqs, AMPLITUDE_M, "up").as_dicts()
+    inside, hit = rows
+    assert inside["method"] == "hbm" and inside["fallback"] is None and inside["converged_in_h"]
+    assert not any("seat" in w or "lifts off" in w for w in inside["warnings"])
+    assert hit["method"] == "stepped_sine" and hit["fallback"] == "time_domain"
+    assert hit["converged_in_h"] is False
+    assert any(what in w and "time-domain fallback" in w for w in hit["warnings"]), hit["warnings"]
+    for r, t in zip(rows, td):
+        for k in ("first_harmonic", "peak_to_peak", "rms"):
+            assert abs(r["transmissibility_db"][k] - t["transmissibility_db"][k]) < DB, (r["frequency_hz"], k)

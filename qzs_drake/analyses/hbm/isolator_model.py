@@ -29,6 +29,7 @@ import numpy as np
 
 from qzs_drake.analyses.hbm.damper_terms import terms_from_spec
 from qzs_drake.analyses.hbm.model import ForceSamples, OrbitCheck, Signal
+from qzs_drake.physics.disk_stack import stack_force_on_mass_n
 
 
 @dataclass
@@ -49,7 +50,13 @@ class LinearSpring:
 
 
 class StackSpring:
-    """A ``DiskStack`` evaluated on arrays of compressions, node solved per sample (see module)."""
+    """A ``DiskStack`` evaluated on arrays of compressions, node solved per sample (see module).
+
+    The same physics as the Drake plant (``qzs_drake.systems.disk_stack_plant``): every disk's
+    law with its seat contact (``ConedDisk.force_with_stop_n``), the node solved by
+    ``TwoDiskNode.solve`` (two disks) or Newton on the force equality with the contacts, finished
+    by ``DiskStack.track_state`` where it fails (more disks), and lift-off applied on top by
+    ``stack_force_on_mass_n`` (for D <= 0 or a tensile elastic force the stack force is 0)."""
 
     def __init__(self, stack, equilibrium: str = "lowest", tolerance_n: float = 1e-9):
         self.stack = stack
@@ -61,6 +68,8 @@ class StackSpring:
         self.symmetric = all(d == first for d in self.disks) and not first.stationary_deflections_m()
         self._memo: dict = {}  # number of samples -> last disk deflections (N, n)
         self.flat_m = sum(d.cone_height_m for d in self.disks)
+        #: deflection (m) of each disk at which it meets its seat (``ConedDisk.stop_deflection_m``)
+        self.stops_m = np.array([d.stop_deflection_m for d in self.disks])
 
     def static_deflection_m(self, load_n: float) -> float:
         stable = self.stack.stable_equilibria_for_load(load_n)
@@ -78,50 +87,73 @@ class StackSpring:
             prev = out[j]
         return out
 
+    def _disk_laws(self, s):
+        """Forces (N) and tangent stiffnesses (N/m), (N, n), of every disk with its seat contact."""
+        f = np.stack([d.force_with_stop_n(s[:, i]) for i, d in enumerate(self.disks)], axis=1)
+        k = np.stack([d.stiffness_with_stop_n_per_m(s[:, i]) for i, d in enumerate(self.disks)], axis=1)
+        return f, k
+
+    def _split_two(self, D):
+        """Two disks: ``TwoDiskNode.solve`` (closed-form cubic, contacts), from the branch (memo)."""
+        prev = None
+        if not self.stack.has_unique_split:
+            s = self._memo.get(D.size)
+            prev = (s if s is not None else self._start(D))[:, 1]
+        sol = self.stack.node.solve(D, prev)
+        s = np.stack([sol.top_deflection_m, sol.node_deflection_m], axis=1)
+        ok = np.asarray(sol.internally_stable, bool)
+        if not self.stack.has_unique_split and np.all(ok):
+            self._memo[D.size] = s
+        return s, ok
+
+    def _split_many(self, D):
+        """More disks: vectorised Newton on P_i(s_i) = P_N(s_N) (contacts included) from the branch;
+        samples where it does not converge are finished by ``DiskStack.track_state``."""
+        s = self._memo.get(D.size)
+        if s is None:
+            s = self._start(D)
+        prev = s.copy()
+        s = s.copy()
+        s[:, -1] = D - s[:, :-1].sum(axis=1)
+        n = self.n
+        with np.errstate(all="ignore"):
+            for _ in range(25):
+                f, k = self._disk_laws(s)
+                r = f[:, :-1] - f[:, -1:]
+                if not np.all(np.isfinite(r)) or np.max(np.abs(r)) <= self._tol:
+                    break
+                J = np.einsum("ti,ij->tij", k[:, :-1], np.eye(n - 1)) + k[:, -1, None, None]
+                try:
+                    s[:, :-1] -= np.linalg.solve(J, r[..., None])[..., 0]
+                except np.linalg.LinAlgError:
+                    break
+                s[:, -1] = D - s[:, :-1].sum(axis=1)
+            f, k = self._disk_laws(s)
+            bad = ~(np.isfinite(s).all(axis=1) & (np.max(np.abs(f[:, :-1] - f[:, -1:]), axis=1) <= 1e3 * self._tol))
+        for j in np.flatnonzero(bad):
+            st, _ = self.stack.track_state(float(D[j]), list(prev[j]))
+            s[j] = st.disk_deflections_m
+        f, k = self._disk_laws(s)
+        J = np.einsum("ti,ij->tij", k[:, :-1], np.eye(n - 1)) + k[:, -1, None, None]
+        ok = np.all(np.linalg.eigvalsh(J) > 0.0, axis=1)
+        if np.all(ok):
+            self._memo[D.size] = s
+        return s, ok
+
     def split(self, D):
-        """Disk deflections (N, n) and a per-sample flag: internally stable solution found."""
+        """Disk deflections (N, n) of the bonded stack and a per-sample flag: internally stable
+        solution found."""
         D = np.asarray(D, dtype=float)
         if self.n == 1:
             return D[:, None], np.ones(D.shape, bool)
         if self.symmetric:
             return np.repeat(D[:, None] / self.n, self.n, axis=1), np.ones(D.shape, bool)
-        s = self._memo.get(D.size)
-        if s is None:
-            s = self._start(D)
-        s = s.copy()
-        s[:, -1] = D - s[:, :-1].sum(axis=1)
-        disks = self.disks
-        ok = np.zeros(D.shape, bool)
-        for _ in range(25):
-            f = np.stack([d.force_n(s[:, i]) for i, d in enumerate(disks)], axis=1)
-            k = np.stack([d.stiffness_n_per_m(s[:, i]) for i, d in enumerate(disks)], axis=1)
-            r = f[:, :-1] - f[:, -1:]
-            if np.max(np.abs(r)) <= self._tol:
-                break
-            if self.n == 2:
-                step = r[:, 0] / (k[:, 0] + k[:, 1])
-                s[:, 0] -= step
-            else:
-                J = np.einsum("ti,ij->tij", k[:, :-1], np.eye(self.n - 1)) + k[:, -1, None, None]
-                s[:, :-1] -= np.linalg.solve(J, r[..., None])[..., 0]
-            s[:, -1] = D - s[:, :-1].sum(axis=1)
-        k = np.stack([d.stiffness_n_per_m(s[:, i]) for i, d in enumerate(disks)], axis=1)
-        f = np.stack([d.force_n(s[:, i]) for i, d in enumerate(disks)], axis=1)
-        converged = np.max(np.abs(f[:, :-1] - f[:, -1:]), axis=1) <= 1e3 * self._tol
-        if self.n == 2:
-            stable = k[:, 0] + k[:, 1] > 0.0
-        else:
-            J = np.einsum("ti,ij->tij", k[:, :-1], np.eye(self.n - 1)) + k[:, -1, None, None]
-            stable = np.all(np.linalg.eigvalsh(J) > 0.0, axis=1)
-        ok = converged & stable
-        if np.all(ok):
-            self._memo[D.size] = s
-        return s, ok
+        return self._split_two(D) if self.n == 2 else self._split_many(D)
 
     def snaps_along(self, D) -> int:
         """How many times the node snaps going once round the closed orbit of compressions ``D``
         (branch tracking sample by sample, ``DiskStack.track_state``, after one settling lap)."""
-        if self.n == 1 or self.symmetric:
+        if self.n == 1 or self.symmetric or self.stack.has_unique_split:
             return 0
         prev = list(self.split(D)[0][0])
         snaps = 0
@@ -132,29 +164,56 @@ class StackSpring:
                 snaps += int(snapped and lap == 1)
         return snaps
 
-    def force_and_stiffness(self, D):
+    def bonded_force_and_stiffness(self, D):
+        """The bonded stack (no lift-off): (F (N), dF/dD (N/m) = 1 / sum(1/k_i), ok, s (N, n))."""
+        D = np.asarray(D, dtype=float)
         if self.symmetric:  # identical monotone disks: s_i = D / n, k_series = k(D / n) / n
-            s = np.asarray(D, dtype=float) / self.n
+            s = D / self.n
             d = self.disks[0]
-            return d.force_n(s), d.stiffness_n_per_m(s) / self.n, np.ones(s.shape, bool)
+            return (d.force_with_stop_n(s), d.stiffness_with_stop_n_per_m(s) / self.n, np.ones(s.shape, bool),
+                    np.repeat(s[:, None], self.n, axis=1))
         s, ok = self.split(D)
-        last = self.disks[-1]
-        F = last.force_n(s[:, -1])
-        k = np.stack([d.stiffness_n_per_m(s[:, i]) for i, d in enumerate(self.disks)], axis=1)
+        f, k = self._disk_laws(s)
         with np.errstate(divide="ignore"):
             ks = 1.0 / np.sum(1.0 / k, axis=1)
         ks = np.where(np.any(k == 0.0, axis=1), 0.0, ks)
-        return F, ks, ok
+        return f[:, -1], ks, ok, s
+
+    def force_and_stiffness(self, D):
+        """(F (N) on the mass, dF/dD (N/m), ok): the bonded force, or 0 once lifted off
+        (``stack_force_on_mass_n``; its derivative is 0 there)."""
+        D = np.asarray(D, dtype=float)
+        F_el, ks, ok, _ = self.bonded_force_and_stiffness(D)
+        F = stack_force_on_mass_n(D, F_el)
+        return F, np.where(F > 0.0, ks, 0.0), ok
+
+    def contact_warnings(self, D) -> list:
+        """Warnings for an orbit of compressions ``D`` that meets a seat or lifts off: there the force
+        law is extremely stiff (k_c) or non-smooth, and harmonic balance does not converge in H."""
+        D = np.asarray(D, dtype=float)
+        F_el, _, _, s = self.bonded_force_and_stiffness(D)
+        out = []
+        for i, d in enumerate(self.disks):
+            peak = float(np.max(s[:, i]))
+            if peak > self.stops_m[i]:
+                out.append(f"disk {i + 1} meets its seat on this orbit (deflection up to {peak * 1e3:.4g} mm, "
+                           f"{(peak - self.stops_m[i]) * 1e6:.3g} um past its stop at {self.stops_m[i] * 1e3:.4g} mm; "
+                           f"seat contact stiffness "
+                           f"{d.contact_stiffness_n_per_m:.3g} N/m): harmonic balance does not converge in H, "
+                           f"time-domain fallback")
+        lifted = stack_force_on_mass_n(D, F_el) <= 0.0
+        if np.any(lifted):
+            out.append(f"the stack lifts off on this orbit (compression down to {np.min(D) * 1e3:.4g} mm, "
+                       f"{int(np.sum(lifted))} of {D.size} samples with no stack force): the force is "
+                       f"non-smooth, harmonic balance does not converge in H, time-domain fallback")
+        return out
 
     def valid_range_warnings(self, D) -> list:
-        out = []
-        if np.min(D) < 0.0:
-            out.append(f"stack compression below 0 (min {np.min(D) * 1e3:.4g} mm): the stack would lift "
-                       f"off its seat, outside the model")
+        """Past flat but short of the seats: the Almen-Laszlo extrapolation the seed uses."""
         if np.max(D) > self.flat_m:
-            out.append(f"stack compression past flat (max {np.max(D) * 1e3:.4g} mm > {self.flat_m * 1e3:.4g} mm): "
-                       f"outside the Almen-Laszlo model's range")
-        return out
+            return [f"stack compression past flat (max {np.max(D) * 1e3:.4g} mm > {self.flat_m * 1e3:.4g} mm): "
+                    f"outside the Almen-Laszlo model's range"]
+        return []
 
 
 @dataclass
@@ -210,6 +269,11 @@ class IsolatorModel:
     def check_orbit(self, q, qdot, xb, vb) -> OrbitCheck:
         D = xb - q[:, 0]
         check = OrbitCheck(self.spring.valid_range_warnings(D))
+        if isinstance(self.spring, StackSpring):
+            contact = self.spring.contact_warnings(D)
+            if contact:  # a seat or lift-off: no convergence in H, the time domain answers
+                check.fallback, check.converges_in_h = True, False
+                check.warnings.extend(contact)
         if isinstance(self.spring, StackSpring) and self.spring.n > 1:
             _, ok = self.spring.split(D)
             snaps = self.spring.snaps_along(D)

@@ -58,10 +58,13 @@ class ForceSamples:
 class OrbitCheck:
     """What a model says about a whole orbit: ``warnings`` (text, e.g. outside the valid range) and
     ``fallback`` (True: harmonic balance is the wrong tool here, use the time domain; the reason is
-    in ``warnings``)."""
+    in ``warnings``); ``converges_in_h`` (False: the force law is too stiff or non-smooth on this
+    orbit -- a seat contact, lift-off -- for the Fourier series to converge in H, whatever one
+    H-step says)."""
 
     warnings: list = field(default_factory=list)
     fallback: bool = False
+    converges_in_h: bool = True
 
 
 class HarmonicModel(Protocol):

@@ -16,8 +16,10 @@ plus ``method`` ("hbm"), ``stability`` ("stable"/"unstable"), ``branch_id``, ``b
 ``n_harmonics``, ``h_change_db`` (largest change of the three dB values when H grows by
 ``h_check_extra`` nu harmonics -- one Newton step at the larger H from the padded solution,
 which to first order is the whole change: the row's own convergence check in H; the row
-reports the larger H's answer), ``converged_in_h`` (h_change_db below ``h_tolerance_db``) and
-``warnings`` (outside the model's valid range, node snaps, not converged in H, no stable
+reports the larger H's answer), ``converged_in_h`` (h_change_db below ``h_tolerance_db``, and
+False on an orbit the model says cannot converge in H: a disk on its seat, the stack lifting
+off; a time-domain fallback row keeps that False, else None) and ``warnings`` (outside the
+model's valid range, seat contact, lift-off, node snaps, not converged in H, no stable
 periodic solution).
 
 Sweeps (:func:`sweep_rows`): an up (down) sweep follows a stable branch segment for as long
@@ -132,13 +134,14 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
         change = max(abs(tr[k] - base[k]) for k in ("first_harmonic", "peak_to_peak", "rms"))
     except np.linalg.LinAlgError:
         use, y_use, tr, change = hb, y, base, math.inf
-    converged = change <= settings.h_tolerance_db
-    if not converged:
+    check = use.model.check_orbit(*use.orbit(y_use, lam, use.basis.tau, use.basis.E))
+    # a seat contact or lift-off on the orbit: the series does not converge in H, whatever one step says
+    converged = change <= settings.h_tolerance_db and check.converges_in_h
+    if change > settings.h_tolerance_db:
         warnings.append(f"not converged in H: the transmissibility changes by {change:.3g} dB from H = "
                         f"{hb.n_harmonics} to {hb2.n_harmonics}")
     fl = floquet(use, y_use, lam)
     stable = fl.stable()
-    check = use.model.check_orbit(*use.orbit(y_use, lam, use.basis.tau, use.basis.E))
     warnings.extend(check.warnings)
     comps = components(use, tr["output_coefficients"], f, settings.component_threshold)
     periodic = use.subharmonic == 1 or all(c["kind"] == "harmonic" for c in comps)
@@ -217,7 +220,8 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
     """Rows of an up, down or both-ways sweep answered from the branches of ``fr`` (module docstring).
 
     ``time_domain(frequency_hz, direction, start_state) -> (row, end_state)``: the fallback for rows
-    that harmonic balance cannot answer (node snaps, no stable periodic orbit), started from the
+    that harmonic balance cannot answer (node snaps, seat contact, lift-off, no stable periodic
+    orbit), started from the
     state the sweep is in (the previous row's HB orbit at phase 0, or the previous fallback's end
     state), as a stepped sine would be; its row replaces the HB row, keeping the HB row's
     warnings, with ``method`` "stepped_sine" and ``fallback`` "time_domain"."""
@@ -265,7 +269,8 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
             td = dict(td)
             td.update(method="stepped_sine", fallback="time_domain", warnings=row["warnings"], branch_id=None,
                       branch_kind=None, stability=None, largest_multiplier=None,
-                      largest_multiplier_complex=None, n_harmonics=None, h_change_db=None, converged_in_h=None)
+                      largest_multiplier_complex=None, n_harmonics=None, h_change_db=None,
+                      converged_in_h=False if row["converged_in_h"] is False else None)
             row = td
         else:
             q, qd, _, _ = br.hb.orbit(y, lam, np.zeros(1), br.hb.basis.uniform_synthesis(1))
