@@ -10,8 +10,9 @@ Cases (issue 9): the 12-frequency sweep 4:26:2 Hz, up, base 0.5 mm pk-pk, c 0.2 
   switching, one row per frequency with its own convergence check in H), the best of
   ``--repeat`` runs (default 7; CPU time, ``time.process_time``; the first run includes numpy's warm-up).
 
-Checks: the same answers within 0.05 dB (all three transmissibilities, every frequency) and the
-same frequencies answered as period-2.  Floor 20x, aim 50x.  CPU times on a shared machine
+Checks: the same answers within 0.05 dB (all three transmissibilities, every frequency), the
+same frequencies answered as period-2, and every row pure harmonic balance (both cases stay
+inside [0, seat stops]: no seat contact, no lift-off, no time-domain fallback row).  Floor 20x, aim 50x.  CPU times on a shared machine
 are noisy: re-run with ``nice -n 0`` on an idle machine.
 
     python benchmarks/hbm_seed000.py [--repeat 7] [--json]
@@ -62,6 +63,7 @@ def run_case(mass_kg, repeat, scipy_mod):
     periods_agree = all((r["period_multiple"] == 2) == (s["period_multiple"] == 2) for r, s in zip(rows, ref))
     return {"mass_kg": mass_kg, "scipy_dop853_s": t_scipy, "hbm_s": t_hbm, "hbm_runs_s": times,
             "ratio": t_scipy / t_hbm, "max_difference_db": diff, "periods_agree": periods_agree,
+            "hbm_fallback_rows": sum(1 for r in rows if r.get("fallback")),
             "period_2_hz": [r["frequency_hz"] for r in rows if r["period_multiple"] == 2]}
 
 
@@ -76,13 +78,15 @@ def main(argv=None) -> int:
            "cases": cases, "ratio": min(c["ratio"] for c in cases),
            "scipy_dop853_s": sum(c["scipy_dop853_s"] for c in cases), "hbm_s": sum(c["hbm_s"] for c in cases),
            "max_difference_db": max(c["max_difference_db"] for c in cases),
-           "ok": all(c["max_difference_db"] < 0.05 and c["periods_agree"] and c["ratio"] >= 20 for c in cases)}
+           "ok": all(c["max_difference_db"] < 0.05 and c["periods_agree"] and c["ratio"] >= 20
+                     and c["hbm_fallback_rows"] == 0 for c in cases)}
     if args.json:
         print(json.dumps(out))
     else:
         for c in cases:
             print(f"{c['mass_kg']:5.1f} kg: scipy {c['scipy_dop853_s']:.3f} s, HBM {c['hbm_s']:.4f} s, "
-                  f"ratio {c['ratio']:.1f}x, max |dB| {c['max_difference_db']:.4f}, period-2 at {c['period_2_hz']}")
+                  f"ratio {c['ratio']:.1f}x, max |dB| {c['max_difference_db']:.4f}, period-2 at {c['period_2_hz']}, "
+                  f"fallback rows {c['hbm_fallback_rows']}")
         print(f"worst ratio {out['ratio']:.1f}x (floor 20x, aim 50x); ok: {out['ok']}")
     return 0 if out["ok"] else 1
 

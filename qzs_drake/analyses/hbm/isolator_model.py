@@ -7,18 +7,29 @@ unloaded configuration, D = x_b - x the stack compression:
 
 Spring laws (one physics source, ``qzs_drake.physics``):
 
-* :class:`StackSpring`: coned disks in series (any number, not necessarily identical).
-  The massless nodes are solved at every time sample (vectorised Newton on the force
-  equality P_1(s_1) = ... = P_N(s_N), sum s_i = D, from the previous solution at the same
-  sample: the branch is followed, as the Drake plant follows it in time).  The stack
-  stiffness is dF/dD = 1 / sum(1/k_i).  Identical monotone disks (h/t below the
-  zero-stiffness ratio, e.g. seed 000) share D equally: s_i = D / N exactly.  A sample
-  where the branch has no internally stable solution (the node would snap) makes
-  :meth:`IsolatorModel.check_orbit` ask for the time-domain fallback.
+* :class:`StackSpring`: coned disks in series (any number, not necessarily identical), with
+  the plant's physics: every disk's Almen-Laszlo law plus its seat contact past
+  ``stop_deflection_m`` (``ConedDisk.force_with_stop_n``, F = k_c p^2 / (p + w)), and
+  lift-off (``physics.disk_stack.stack_force_on_mass_n``: for D <= 0, or a tensile elastic
+  force, the stack force on the mass is 0 and so is its derivative).  The massless nodes
+  are solved at every time sample: two disks by ``TwoDiskNode.solve`` (closed-form cubic,
+  contacts by safeguarded Newton, the stable root nearest the branch's previous solution),
+  more disks by vectorised Newton on the force equality P_1(s_1) = ... = P_N(s_N),
+  sum s_i = D (contacts included), finished by ``DiskStack.track_state`` where it fails.
+  The branch is followed from the previous solution at the same sample, as the Drake plant
+  follows it in time.  The stack stiffness is dF/dD = 1 / sum(1/k_i) (k_i with the contact).
+  Identical monotone disks (h/t below the zero-stiffness ratio, e.g. seed 000) share D
+  equally: s_i = D / N exactly.  A sample where the branch has no internally stable
+  solution (the node would snap) makes :meth:`IsolatorModel.check_orbit` ask for the
+  time-domain fallback.
 * :class:`LinearSpring`: F = k D (the linear-spring rig of the measurement format).
 
-Valid range: a compression below 0 (the stack would lift off its seat) or past flat
-(sum of the cone heights) is outside the model and is reported by ``check_orbit``.
+Valid range.  Past flat (sum of the cone heights) but short of the seats the model is the
+Almen-Laszlo extrapolation the seed uses: a warning, still harmonic balance.  An orbit
+that presses a disk onto its seat (k_c ~ 2e11 N/m for the seed disk) or lifts off (the
+force has a kink at D = 0) has a force too stiff or non-smooth for the Fourier series to
+converge in H: ``check_orbit`` says so (``converges_in_h`` False, a warning naming the seat
+or the lift-off) and asks for the time-domain fallback (the Drake stepped sine).
 """
 
 from __future__ import annotations
