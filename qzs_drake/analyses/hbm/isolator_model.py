@@ -100,9 +100,8 @@ class StackSpring:
 
     def _disk_laws(self, s):
         """Forces (N) and tangent stiffnesses (N/m), (N, n), of every disk with its seat contact."""
-        f = np.stack([d.force_with_stop_n(s[:, i]) for i, d in enumerate(self.disks)], axis=1)
-        k = np.stack([d.stiffness_with_stop_n_per_m(s[:, i]) for i, d in enumerate(self.disks)], axis=1)
-        return f, k
+        laws = [_disk_law(d, s[:, i]) for i, d in enumerate(self.disks)]
+        return np.stack([f for f, _ in laws], axis=1), np.stack([k for _, k in laws], axis=1)
 
     def _split_two(self, D):
         """Two disks: ``TwoDiskNode.solve`` (closed-form cubic, contacts), from the branch (memo)."""
@@ -176,25 +175,25 @@ class StackSpring:
         return snaps
 
     def bonded_force_and_stiffness(self, D):
-        """The bonded stack (no lift-off): (F (N), dF/dD (N/m) = 1 / sum(1/k_i), ok, s (N, n))."""
+        """The bonded stack (no lift-off): (F (N), dF/dD (N/m) = 1 / sum(1/k_i), ok)."""
         D = np.asarray(D, dtype=float)
         if self.symmetric:  # identical monotone disks: s_i = D / n, k_series = k(D / n) / n
-            s = D / self.n
-            d = self.disks[0]
-            return (d.force_with_stop_n(s), d.stiffness_with_stop_n_per_m(s) / self.n, np.ones(s.shape, bool),
-                    np.repeat(s[:, None], self.n, axis=1))
+            f, k = _disk_law(self.disks[0], D / self.n)
+            return f, k / self.n, np.ones(D.shape, bool)
         s, ok = self.split(D)
         f, k = self._disk_laws(s)
         with np.errstate(divide="ignore"):
             ks = 1.0 / np.sum(1.0 / k, axis=1)
         ks = np.where(np.any(k == 0.0, axis=1), 0.0, ks)
-        return f[:, -1], ks, ok, s
+        return f[:, -1], ks, ok
 
     def force_and_stiffness(self, D):
         """(F (N) on the mass, dF/dD (N/m), ok): the bonded force, or 0 once lifted off
         (``stack_force_on_mass_n``; its derivative is 0 there)."""
         D = np.asarray(D, dtype=float)
-        F_el, ks, ok, _ = self.bonded_force_and_stiffness(D)
+        F_el, ks, ok = self.bonded_force_and_stiffness(D)
+        if D.size and np.min(D) > 0.0 and np.min(F_el) > 0.0:  # in contact everywhere: F_el unchanged
+            return F_el, ks, ok
         F = stack_force_on_mass_n(D, F_el)
         return F, np.where(F > 0.0, ks, 0.0), ok
 
@@ -202,7 +201,8 @@ class StackSpring:
         """Warnings for an orbit of compressions ``D`` that meets a seat or lifts off: there the force
         law is extremely stiff (k_c) or non-smooth, and harmonic balance does not converge in H."""
         D = np.asarray(D, dtype=float)
-        F_el, _, _, s = self.bonded_force_and_stiffness(D)
+        F_el, _, _ = self.bonded_force_and_stiffness(D)
+        s = self.split(D)[0]
         out = []
         for i, d in enumerate(self.disks):
             peak = float(np.max(s[:, i]))
@@ -225,6 +225,15 @@ class StackSpring:
             return [f"stack compression past flat (max {np.max(D) * 1e3:.4g} mm > {self.flat_m * 1e3:.4g} mm): "
                     f"outside the Almen-Laszlo model's range"]
         return []
+
+
+def _disk_law(disk, s):
+    """(F (N), dF/ds (N/m)) of ``disk`` with its seat contact at the deflections ``s`` (array, m):
+    ``force_with_stop_n`` and ``stiffness_with_stop_n_per_m``, or -- where no sample reaches the
+    stop, so the contact term is exactly 0 -- the plain law (the plant's contact-free path)."""
+    if s.size and np.max(s) <= disk.stop_deflection_m:
+        return disk.force_n(s), disk.stiffness_n_per_m(s)
+    return disk.force_with_stop_n(s), disk.stiffness_with_stop_n_per_m(s)
 
 
 @dataclass
