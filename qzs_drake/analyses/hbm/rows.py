@@ -221,10 +221,10 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
 
     ``time_domain(frequency_hz, direction, start_state) -> (row, end_state)``: the fallback for rows
     that harmonic balance cannot answer (node snaps, seat contact, lift-off, no stable periodic
-    orbit), started from the
-    state the sweep is in (the previous row's HB orbit at phase 0, or the previous fallback's end
-    state), as a stepped sine would be; its row replaces the HB row, keeping the HB row's
-    warnings, with ``method`` "stepped_sine" and ``fallback`` "time_domain"."""
+    orbit), started from the state the sweep is in (the previous row's HB orbit at phase 0, or the
+    previous fallback's end state), as a stepped sine would be; its row replaces the HB row, keeping
+    the HB row's warnings, with ``method`` "stepped_sine" and ``fallback`` "time_domain"
+    (``converged_in_h`` False where the model said the orbit cannot converge in H)."""
     if direction not in DIRECTIONS:
         raise ValueError(f"direction: must be one of {DIRECTIONS}, got {direction!r}")
     freqs = sorted(float(f) for f in frequencies_hz)
