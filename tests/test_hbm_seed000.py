@@ -86,11 +86,17 @@ def test_stable_orbits_started_in_drake_stay_periodic_and_match(case):
 
 
 def test_warnings_for_rows_outside_the_valid_range():
-    """At 11.2 kg the stack works around flat (its QZS point): rows whose orbit passes flat say so;
-    at 10.7 kg and 22 Hz the orbit stays inside and the row has no warning."""
+    """The same range checks as the stepped sine (``analyses.validity``): at 11.2 kg the stack works
+    around flat (its QZS point, inside the usable stroke of flat plus one cone height), so neither
+    method warns; past the stroke both say so; at 10.7 kg and 22 Hz the orbit stays inside."""
     p112 = load_disk_stack_parameters("seed-000", mass_kg=11.2, c_n_s_per_m=200.0)
     rows = hbm_sweep_rows(p112, [4.0, 26.0], AMPLITUDE_M, "up")
-    assert all(any("past flat" in w for w in r["warnings"]) for r in rows)
+    td = stepped_sine_sweep(disk_stack_rig(p112), [4.0, 26.0], AMPLITUDE_M, "up").as_dicts()
+    assert [r["warnings"] for r in rows] == [r["warnings"] for r in td] == [[], []]
+    spring = disk_stack_model(p112).spring
+    stroke_m = sum(d.cone_height_m for d in p112.stack.disks) + max(d.cone_height_m for d in p112.stack.disks)
+    assert any("far past flat" in w for w in spring.valid_range_warnings(np.array([1.0e-3, stroke_m + 1e-4])))
+    assert spring.valid_range_warnings(np.array([1.0e-3, stroke_m - 1e-4])) == []
     p107 = load_disk_stack_parameters("seed-000", mass_kg=10.7, c_n_s_per_m=200.0)
     (row,) = hbm_sweep_rows(p107, [22.0], AMPLITUDE_M, "up")
     assert row["warnings"] == [] and row["converged_in_h"]

@@ -33,7 +33,7 @@ def test_disk_stack_warnings_name_tension_and_bottoming():
     disks = np.array([[1.5e-3, 0.3e-3]])
     w = disk_stack_warnings(stack, disks.sum(axis=1), disks)
     assert w == ["disk 1 far past flat: deflection up to 1.5 mm (flat at 0.705 mm, inverted by more than its "
-                 "cone height); it would bottom out"]
+                 "cone height): on its seat"]
 
 
 def test_disk_deflections_from_logged_positions():

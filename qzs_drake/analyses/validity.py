@@ -6,7 +6,8 @@ An empty list means the record stayed inside the range the model was made for.
 
 Disk stack (coned disks in series, seed 000; Almen-Laszlo, DIN EN 16983):
   * total compression D < 0: the stack would be in tension; a real stack is not attached
-    to the mass, which lifts off (the force law is extrapolated below zero deflection);
+    to the mass, which lifts off (modelled by the plant: the stack force is zero there,
+    ``physics.disk_stack.stack_force_on_mass_n``; the landing is an ideal contact);
   * a disk's deflection s_i < 0 (the same, for one disk) or s_i > 2 h0_i: inverted by more
     than its cone height;
   * D > sum(h0) + max(h0): the whole stack that far past flat.
@@ -14,7 +15,7 @@ Disk stack (coned disks in series, seed 000; Almen-Laszlo, DIN EN 16983):
   ``DiskStack.stable_equilibria_for_load``): a QZS stack works around flat (h/t near
   sqrt(2) has its zero stiffness there), but further on the disks would be inverted far
   past flat, which a real stack cannot reach (they bottom out on each other or the seats),
-  and the force law's cubic is extrapolated.
+  and the plant's stiff seat contact (``ConedDisk.force_with_stop_n``) takes over.
   These are computed from the logged deflections and the public geometry
   (``DiskStack.disks``, ``ConedDisk.cone_height_m``), so they hold whatever end-stop model
   the plant carries.
@@ -45,12 +46,12 @@ def disk_stack_warnings(stack, deflection_m, disk_deflections_m=None) -> list:
     lo, hi, flat = float(D.min()), float(D.max()), float(h0.sum())
     stroke = flat + float(h0.max())
     if lo < -tol:
-        out.append(f"stack in tension: deflection down to {lo * 1e3:.4g} mm (< 0); a real stack would "
-                   f"lift off the mass, the force law is extrapolated below zero")
+        out.append(f"stack in tension: deflection down to {lo * 1e3:.4g} mm (< 0): the mass lifted off the "
+                   f"stack and flew (the plant models lift-off; the landing is an ideal, lossless contact)")
     if hi > stroke + tol:
         out.append(f"stack far past flat: deflection up to {hi * 1e3:.4g} mm (flat at {flat * 1e3:.4g} mm, "
-                   f"usable stroke {stroke * 1e3:.4g} mm); the disks would bottom out, the force law's "
-                   f"cubic is extrapolated")
+                   f"usable stroke {stroke * 1e3:.4g} mm): the disks are on their seats (the plant's stiff "
+                   f"elastic seat contact, no loss; the Almen-Laszlo cubic is used up to the seats)")
     if disk_deflections_m is not None:
         s = np.asarray(disk_deflections_m, dtype=float).reshape(D.size, -1)
         for i in range(s.shape[1]):
@@ -59,7 +60,7 @@ def disk_stack_warnings(stack, deflection_m, disk_deflections_m=None) -> list:
                 out.append(f"disk {i + 1} in tension: deflection down to {smin * 1e3:.4g} mm (< 0)")
             if smax > 2.0 * h0[i] + tol:
                 out.append(f"disk {i + 1} far past flat: deflection up to {smax * 1e3:.4g} mm (flat at "
-                           f"{h0[i] * 1e3:.4g} mm, inverted by more than its cone height); it would bottom out")
+                           f"{h0[i] * 1e3:.4g} mm, inverted by more than its cone height): on its seat")
     return out
 
 

@@ -220,11 +220,12 @@ class StackSpring:
         return out
 
     def valid_range_warnings(self, D) -> list:
-        """Past flat but short of the seats: the Almen-Laszlo extrapolation the seed uses."""
-        if np.max(D) > self.flat_m:
-            return [f"stack compression past flat (max {np.max(D) * 1e3:.4g} mm > {self.flat_m * 1e3:.4g} mm): "
-                    f"outside the Almen-Laszlo model's range"]
-        return []
+        """The stepped sine's range checks (``qzs_drake.analyses.validity.disk_stack_warnings``: the
+        stack's usable stroke is flat plus one cone height), on the compression record; lift-off
+        (D < 0) and the seats are flagged by ``check_orbit`` itself."""
+        from qzs_drake.analyses.validity import disk_stack_warnings
+
+        return disk_stack_warnings(self.stack, np.maximum(np.asarray(D, dtype=float), 0.0))
 
 
 def _disk_law(disk, s):
