@@ -17,7 +17,9 @@ from qzs_drake.systems.dampers import (CoulombDamper, QuadraticDamper, SpringEdg
                                        ViscousDamper, ViscousDamper_)
 from qzs_drake.systems.disk_stack_plant import DiskStackPlant, DiskStackPlant_
 from qzs_drake.systems.linear_spring_plant import LinearSpringPlant, LinearSpringPlant_
+from qzs_drake.systems.quarter_car_plant import HubDrivenSprungMass_, QuarterCarPlant_
 from qzs_drake.systems.sensor_delay import SensorDelay, SensorDelay_
+from qzs_drake.systems.suspension_elements import LinearSuspension_, ObliqueSpringSuspension_
 
 
 def _systems():
@@ -33,7 +35,9 @@ def _systems():
 
 
 @pytest.mark.parametrize("template", [SineBaseExcitation_, SweptSineBaseExcitation_, MeasuredBaseAcceleration_,
-                                      ViscousDamper_, DiskStackPlant_, LinearSpringPlant_, SensorDelay_])
+                                      ViscousDamper_, DiskStackPlant_, LinearSpringPlant_, SensorDelay_,
+                                      QuarterCarPlant_, HubDrivenSprungMass_, LinearSuspension_,
+                                      ObliqueSpringSuspension_])
 def test_templates_declare_float_and_autodiff_only(template):
     template[float]
     template[AutoDiffXd]

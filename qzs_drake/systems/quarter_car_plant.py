@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -43,7 +44,7 @@ def _value(x):
     return x if isinstance(x, float) else x.value()
 
 
-@TemplateSystem.define("QuarterCarPlant_")
+@TemplateSystem.define("QuarterCarPlant_", T_list=(float, AutoDiffXd))
 def QuarterCarPlant_(T):
     class Impl(LeafSystem_[T]):
         """Two-mass quarter car with a unilateral tyre.  See the module docstring.
@@ -149,7 +150,7 @@ def QuarterCarPlant_(T):
     return Impl
 
 
-@TemplateSystem.define("HubDrivenSprungMass_")
+@TemplateSystem.define("HubDrivenSprungMass_", T_list=(float, AutoDiffXd))
 def HubDrivenSprungMass_(T):
     class Impl(LeafSystem_[T]):
         """The sprung mass alone on its suspension, the wheel hub's motion imposed (seed 001 Sec. 6).

@@ -33,6 +33,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -141,7 +142,7 @@ def _check_load(static_wheel_load_n):
     return check_bounds(static_wheel_load_n, "static_wheel_load_n", low=0.0, low_inclusive=True)
 
 
-@TemplateSystem.define("LinearSuspension_")
+@TemplateSystem.define("LinearSuspension_", T_list=(float, AutoDiffXd))
 def LinearSuspension_(T):
     class Impl(_SuspensionMixin, LeafSystem_[T]):
         """Traditional strut: linear spring K (N/m) and damper c (N s/m) along the strut.
@@ -176,7 +177,7 @@ def LinearSuspension_(T):
     return Impl
 
 
-@TemplateSystem.define("ObliqueSpringSuspension_")
+@TemplateSystem.define("ObliqueSpringSuspension_", T_list=(float, AutoDiffXd))
 def ObliqueSpringSuspension_(T):
     class Impl(_SuspensionMixin, LeafSystem_[T]):
         """QZS strut: the oblique-spring mechanism (exact geometry) plus a damper c (N s/m).
