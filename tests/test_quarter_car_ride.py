@@ -62,3 +62,21 @@ def test_integrators_agree_on_a_road_run():
     assert a.comfort_wk_rms_m_s2 == pytest.approx(b.comfort_wk_rms_m_s2, rel=1e-3)
     assert a.tyre_load_rms_n == pytest.approx(b.tyre_load_rms_n, rel=1e-3)
     assert a.tyre_off_road_fraction == 0.0
+
+
+def test_ride_metrics_carry_the_iso2631_clause_6_3_measures():
+    """A ride's metrics give VDV, MTVV and the crest factor of the Wk-weighted chassis acceleration,
+    and the standard's verdict on the r.m.s.; they equal iso2631.comfort_metrics on the same window."""
+    from qzs_drake.analyses.iso2631 import comfort_metrics
+    from qzs_drake.analyses.ride_metrics import bump_test
+
+    result = bump_test(load_quarter_car_parameters("traditional"), 0.05)
+    m, rec = result.metrics, result.record
+    w = rec.window(*m.window_s)
+    ref = comfort_metrics(rec.a_s_m_s2[w], rec.sample_rate_hz)
+    assert m.comfort_wk_rms_m_s2 == ref.weighted_rms_m_s2
+    assert (m.comfort_vdv_m_s1_75, m.comfort_mtvv_m_s2, m.comfort_crest_factor) == (
+        ref.vdv_m_s1_75, ref.mtvv_m_s2, ref.crest_factor)
+    # a bump is a shock: the r.m.s. alone does not describe it (ISO 2631-1 clause 6.3.3)
+    assert m.comfort_rms_sufficient is False and m.comfort_rms_insufficient_reasons
+    assert m.comfort_crest_factor > 1.0 and m.comfort_vdv_m_s1_75 > 0.0

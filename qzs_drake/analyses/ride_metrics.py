@@ -26,7 +26,7 @@ import numpy as np
 from pydrake.systems.framework import OutputPortSelection
 from pydrake.systems.primitives import Linearize
 
-from qzs_drake.analyses.iso2631 import comfort_class, weighted_rms
+from qzs_drake.analyses.iso2631 import comfort_class, comfort_metrics
 from qzs_drake.analyses.linearization import modes_from_state_matrix
 from qzs_drake.diagrams.quarter_car import build_quarter_car_diagram, set_rest
 from qzs_drake.analyses.validity import quarter_car_warnings
@@ -203,9 +203,16 @@ class RideMetrics:
     tyre_off_road_fraction: float  # share of samples with the tyre unloaded
     window_s: tuple
     warnings: tuple = ()  # where the record left the model's valid range (analyses.validity)
+    # ISO 2631-1:1997 clause 6.3 (analyses.iso2631.comfort_metrics): when the r.m.s. is not enough
+    comfort_vdv_m_s1_75: float = float("nan")  # vibration dose value of the Wk-weighted chassis acceleration
+    comfort_mtvv_m_s2: float = float("nan")  # maximum transient vibration value (1 s running r.m.s.)
+    comfort_crest_factor: float = float("nan")
+    comfort_rms_sufficient: bool = True  # False: crest > 9, MTVV/a_w > 1.5 or VDV/(a_w T^1/4) > 1.75
+    comfort_rms_insufficient_reasons: tuple = ()
 
     def as_dict(self) -> dict:
-        return dict(self.__dict__, window_s=list(self.window_s), warnings=list(self.warnings))
+        return dict(self.__dict__, window_s=list(self.window_s), warnings=list(self.warnings),
+                    comfort_rms_insufficient_reasons=list(self.comfort_rms_insufficient_reasons))
 
 
 def ride_metrics(record: RideRecord, t_start_s: float | None = None, t_end_s: float | None = None) -> RideMetrics:
@@ -214,7 +221,8 @@ def ride_metrics(record: RideRecord, t_start_s: float | None = None, t_end_s: fl
     if np.count_nonzero(w) < 8:
         raise ValueError(f"ride_metrics: window [{t_start_s}, {t_end_s}] s holds fewer than 8 samples")
     a_s, a_u = record.a_s_m_s2[w], record.a_u_m_s2[w]
-    aw = weighted_rms(a_s, record.sample_rate_hz)
+    comfort = comfort_metrics(a_s, record.sample_rate_hz)
+    aw = comfort.weighted_rms_m_s2
     travel = record.travel_m[w]
     tyre = record.dynamic_tyre_load_n[w]
     unloaded = tyre <= -record.static_tyre_load_n * (1.0 - 1e-9)
@@ -228,7 +236,10 @@ def ride_metrics(record: RideRecord, t_start_s: float | None = None, t_end_s: fl
         suspension_travel_rms_mm=float(np.sqrt(np.mean(travel ** 2))) * 1e3,
         suspension_travel_max_mm=float(np.max(np.abs(travel))) * 1e3,
         tyre_load_rms_n=float(np.sqrt(np.mean(tyre ** 2))), tyre_off_road_fraction=off,
-        window_s=(float(record.t_s[w][0]), float(record.t_s[w][-1])), warnings=warnings)
+        window_s=(float(record.t_s[w][0]), float(record.t_s[w][-1])), warnings=warnings,
+        comfort_vdv_m_s1_75=comfort.vdv_m_s1_75, comfort_mtvv_m_s2=comfort.mtvv_m_s2,
+        comfort_crest_factor=comfort.crest_factor, comfort_rms_sufficient=comfort.rms_sufficient,
+        comfort_rms_insufficient_reasons=tuple(comfort.reasons))
 
 
 # --------------------------------------------------------------------------- bump
