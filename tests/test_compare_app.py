@@ -86,3 +86,25 @@ def test_module_entry_point_help():
                          timeout=120)
     assert res.returncode == 0
     assert "--no-sweep" in res.stdout and "--json" in res.stdout and "traditional" in res.stdout
+
+
+def test_table_marks_a_resonance_found_outside_the_models_range():
+    """A resonance whose sweep point carries warnings (e.g. the stops beyond their usable
+    compression) is marked in the table, with a footnote; a clean one is not."""
+    from qzs_drake.apps.compare import OUT_OF_RANGE_MARK, format_table
+
+    def model(warn):
+        return {"equilibrium_stiffness_n_per_mm": 1.0, "equilibrium_strut_stiffness_n_per_mm": 1.0,
+                "minimum_strut_stiffness_n_per_mm": 1.0, "qzs_band_wheel_travel_mm": None,
+                "other_stable_equilibria_wheel_travel_mm": [], "linear_frequencies_hz": [1.0],
+                "resonance": {"50": {"frequency_hz": 14.9, "peak": 4.0, "direction": "up"}},
+                "transmissibility": [{"amplitude_mm": 50.0, "direction": "up", "frequency_hz": [1.0, 15.0],
+                                      "warnings": [[], ["stop beyond its usable compression"] if warn else []]}],
+                "road_attenuation": {}, "bump_attenuation": None, "returns_to_equilibrium_after_bump": None,
+                "bump": None, "comfort_wk_rms_m_s2": None, "comfort_class": None,
+                "suspension_travel_rms_mm": None, "tyre_load_rms_n": None, "primary_road": None}
+
+    marked = format_table({"models": {"a": model(True)}})
+    clean = format_table({"models": {"a": model(False)}})
+    assert OUT_OF_RANGE_MARK in marked and "left the model's range" in marked
+    assert OUT_OF_RANGE_MARK not in clean and "left the model's range" not in clean

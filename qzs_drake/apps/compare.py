@@ -67,6 +67,23 @@ def _cell(v, fmt="{:.3f}"):
     return fmt.format(v)
 
 
+OUT_OF_RANGE_MARK = " (!)"
+
+
+def _resonance_out_of_range(model: dict, amplitude: str) -> bool:
+    """True when the sweep point that gives the resonance at ``amplitude`` carries warnings."""
+    res = model["resonance"].get(amplitude)
+    if not res:
+        return False
+    for c in model.get("transmissibility") or []:
+        if f"{float(c['amplitude_mm']):g}" == f"{float(amplitude):g}" and c["direction"] == res["direction"]:
+            warnings = c.get("warnings") or []
+            if warnings:  # the sweep point nearest the (interpolated) peak
+                i = min(range(len(c["frequency_hz"])), key=lambda k: abs(c["frequency_hz"][k] - res["frequency_hz"]))
+                return bool(warnings[i])
+    return False
+
+
 def format_table(table: dict) -> str:
     models = table["models"]
     names = list(models)
@@ -86,8 +103,9 @@ def format_table(table: dict) -> str:
     amps = sorted({a for m in models.values() for a in m["resonance"]}, key=float)
     for a in amps:
         row(f"resonance @{a} mm: f (Hz) / peak", lambda m, a=a: "-" if a not in m["resonance"] else
-            "{:.3f} / {:.3f} {}".format(m["resonance"][a]["frequency_hz"], m["resonance"][a]["peak"],
-                                       m["resonance"][a]["direction"]))
+            "{:.3f} / {:.3f} {}{}".format(m["resonance"][a]["frequency_hz"], m["resonance"][a]["peak"],
+                                         m["resonance"][a]["direction"],
+                                         OUT_OF_RANGE_MARK if _resonance_out_of_range(m, a) else ""))
     roads = [k for m in models.values() for k in m["road_attenuation"]]
     for k in dict.fromkeys(roads):
         row(f"attenuation {k}", lambda m, k=k: _cell(m["road_attenuation"].get(k)))
@@ -106,6 +124,9 @@ def format_table(table: dict) -> str:
         lines.append(label.ljust(w0) + "  " + "  ".join(str(c).rjust(w) for c, w in zip(cells, widths)))
         if j == 0:
             lines.append("-" * len(lines[0]))
+    if any(_resonance_out_of_range(m, a) for m in models.values() for a in m["resonance"]):
+        lines.append(f"({OUT_OF_RANGE_MARK.strip()}: that point of the sweep left the model's range, e.g. the end stops "
+                     "beyond their usable compression; see the warnings)")
     primary = next((m["primary_road"] for m in models.values() if m["primary_road"]), None)
     if primary:
         lines.append(f"(comfort, travel and tyre load on {primary}; attenuation = a_rms chassis / a_rms wheel)")
