@@ -112,7 +112,8 @@ def stack_force_on_mass_n(total_deflection_m, elastic_force_n):
 def _series_stiffness(ks) -> float:
     if any(k == 0.0 for k in ks):
         return 0.0
-    return 1.0 / sum(1.0 / k for k in ks)
+    compliance = sum(1.0 / k for k in ks)
+    return 1.0 / compliance if compliance != 0.0 else math.inf  # a vertical tangent of F(D)
 
 
 def _internally_stable(ks) -> bool:
@@ -160,8 +161,11 @@ class DiskStack:
     def has_unique_split(self) -> bool:
         """True when every D has exactly one configuration (no branches, no snap-through).
 
-        Two disks: k_top + k_bottom > 0 everywhere; otherwise every disk's stiffness > 0.
+        One disk: always (there is no node).  Two disks: k_top + k_bottom > 0 everywhere;
+        otherwise every disk's stiffness > 0.
         """
+        if len(self.disks) == 1:
+            return True
         if self.node is not None:
             return self.node.unique
         return all(d.stiffness_n_per_m(d.cone_height_m) > 0.0 for d in self.disks)
@@ -210,6 +214,17 @@ class DiskStack:
         return _unique_states(sorted(states, key=lambda st: st.force_n), self._h_max)
 
     def _enumerate_by_force(self, D: float) -> list[StackState]:
+        """Every split of D for N > 2 disks, by the common force F (see ``enumerate_states``).
+
+        For each combination of monotone branches, g(F) = sum_i s_i(F) - D is sampled on a
+        force grid that is dense wherever a branch is short in force (near the folds, where
+        s_i(F) behaves like a square root; identical disks in the negative-stiffness band
+        have a band only a few newtons wide), every sign change is refined on the exact
+        branch deflections (Brent's method on the closed-form cubic roots), and the split
+        is polished by Newton in the disk deflections.
+        """
+        from scipy.optimize import brentq
+
         span = abs(D) + 3.0 * self._h_max
         tables = [self._branch_tables(d, span) for d in self.disks]
         f_lo = max(min(t[0][0] for t in tab) for tab in tables)
@@ -219,12 +234,23 @@ class DiskStack:
         # a few times the force at the stops, geometric beyond.
         f_cap = min(f_hi, 4.0 * max(abs(float(d.force_n(min(d.stop_deflection_m, span)))) for d in self.disks)
                     + self._force_scale)
-        grid = np.linspace(f_lo, f_cap, 20001)
+        grid = [np.linspace(f_lo, f_cap, 20001), np.asarray(ends)]
         if f_hi > f_cap:
-            grid = np.union1d(grid, np.geomspace(f_cap, f_hi, 4001))
-        forces = np.union1d(grid, ends)  # branch ends on the grid
+            grid.append(np.geomspace(f_cap, f_hi, 4001))
+        # Where a disk's force is multi-valued (between its turning forces) every branch's
+        # own table points (uniform in s, so dense in F at the folds) join the grid.
+        for d, tab in zip(self.disks, tables):
+            turns = _turns(d)
+            if len(turns) == 2:
+                lo, hi = sorted(float(d.force_with_stop_n(t)) for t in turns)
+                margin = 0.05 * (hi - lo) + 1e-9 * self._force_scale
+                for f_tab, _ in tab:
+                    grid.append(f_tab[(f_tab >= lo - margin) & (f_tab <= hi + margin)])
+        forces = np.unique(np.concatenate(grid))
+        forces = forces[(forces >= f_lo) & (forces <= f_hi)]
         states = []
-        for combo in itertools.product(*tables):
+        for combo_index in itertools.product(*(range(len(tab)) for tab in tables)):
+            combo = [tab[j] for tab, j in zip(tables, combo_index)]
             inside = np.ones_like(forces, dtype=bool)
             total = np.zeros_like(forces)
             for f_tab, s_tab in combo:
@@ -233,11 +259,29 @@ class DiskStack:
             r = np.where(inside, total - D, np.nan)
             sign_change = np.flatnonzero((r[:-1] * r[1:] <= 0.0) & np.isfinite(r[:-1]) & np.isfinite(r[1:]))
             for k in sign_change:
-                w = r[k] / (r[k] - r[k + 1]) if r[k] != r[k + 1] else 0.0
-                F = forces[k] + w * (forces[k + 1] - forces[k])
-                guess = [float(np.interp(F, f_tab, s_tab)) for f_tab, s_tab in combo]
+
+                def deflections(F):
+                    out = []
+                    for d, (f_tab, s_tab) in zip(self.disks, combo):
+                        lo, hi = min(s_tab[0], s_tab[-1]), max(s_tab[0], s_tab[-1])
+                        s = self._deflection_on_branch(d, (lo, hi), F)
+                        out.append(float(np.interp(F, f_tab, s_tab)) if s is None else float(s))
+                    return out
+
+                def g(F):
+                    return sum(deflections(F)) - D
+
+                a, b = float(forces[k]), float(forces[k + 1])
+                ga, gb = g(a), g(b)
+                if ga == 0.0 or gb == 0.0 or ga * gb > 0.0:  # the tables' sign change, not the exact one
+                    F = a if abs(ga) <= abs(gb) else b
+                else:
+                    F = brentq(g, a, b, xtol=1e-14 * max(1.0, abs(a)), rtol=4.0 * np.finfo(float).eps)
+                guess = deflections(F)
                 guess[-1] = D - sum(guess[:-1])
                 split = self.newton_split(D, guess, check_continuity=False)
+                if split is None and abs(sum(deflections(F)) - D) <= 1e-9 * self._h_max:
+                    split = guess
                 if split is not None:
                     states.append(self.state_from_disk_deflections(split))
         return states
@@ -314,13 +358,16 @@ class DiskStack:
         """Disk deflections at D by Newton from a previous split; None if it fails.
 
         Fails (None) when it does not converge, or when it lands further than a quarter
-        of the largest cone height from the previous split (a different branch).
+        of the largest cone height from the previous split (a different branch).  One
+        disk: nothing to solve, the split is [D].
         """
         disks = self.disks
         n = len(disks)
         prev = [float(v) for v in previous_disk_deflections_m]
         if len(prev) != n:
             raise ValueError(f"newton_split: expected {n} disk deflections, got {len(prev)}")
+        if n == 1:
+            return [float(D)]
         tol = tol_force_n if tol_force_n is not None else 1e-11 * self._force_scale
         # Predictor: share the change in D in proportion to each disk's compliance.
         dD = D - sum(prev)
