@@ -2,9 +2,17 @@
 
 A backend is ``backend(model: str, params, options) -> (frequency_hz, transmissibility_db)``
 (ascending frequencies; ``model`` is ``"disk stack"`` or ``"quarter car"``; ``options`` as
-parsed below).  ``FREQUENCY_RESPONSE_BACKENDS`` is the registry: ``"stepped_sine"`` (the
-time-domain stepped sine of ``qzs_drake.analyses.stepped_sine``) is built in; a harmonic
-balance backend is added with ``register_frequency_response_backend("harmonic_balance", fn)``.
+parsed below).  ``FREQUENCY_RESPONSE_BACKENDS`` is the registry; two are built in, registered when this
+module is imported (so every pool or Dask worker that evaluates a design has them):
+
+* ``"stepped_sine"``: the time-domain stepped sine of ``qzs_drake.analyses.stepped_sine``;
+* ``"harmonic_balance"``: harmonic balance with continuation and Floquet stability
+  (``qzs_drake.analyses.hbm.sweep``): the same sweep rows (an up sweep follows the stable
+  branch, a down sweep too, ``both`` takes the larger at each frequency); rows harmonic
+  balance cannot answer (the node snaps, no stable periodic orbit) come from the stepped
+  sine at that frequency, and a design whose branches do not reach every frequency of the
+  grid (the continuation stopped short) is swept by the stepped sine (a logged warning).
+
 ``"auto"`` (the default) takes ``harmonic_balance`` when registered, else ``stepped_sine``.
 
 Summary of the curve (``summarise``):
@@ -20,12 +28,14 @@ Summary of the curve (``summarise``):
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numpy as np
 
 from qzs_drake.analyses.study.jsonpos import join_path
 
+_log = logging.getLogger(__name__)
 FREQUENCY_RESPONSE_BACKENDS: dict = {}
 MEASURES = ("first_harmonic", "peak_to_peak", "rms")
 DIRECTIONS = ("up", "down", "both")
@@ -155,4 +165,43 @@ def _stepped_sine(model, params, options):
     return np.array(fs), np.array([by_f[f] for f in fs])
 
 
+def _harmonic_balance(model, params, options):
+    """Harmonic balance (``qzs_drake.analyses.hbm.sweep``), the stepped sine's drop-in: the disk
+    stack through ``hbm_sweep_rows`` (base displacement ``amplitude_mm_pk_pk`` / 2, 0-pk), the
+    quarter car through ``hbm_transmissibility_curves`` (hub-driven, ``amplitude_mm_0_pk``), in
+    the study's ``direction``; with ``both`` the larger of the up and down values at each
+    frequency, as ``_stepped_sine``."""
+    from qzs_drake.errors import ComputationError
+
+    try:
+        return _harmonic_balance_curve(model, params, options)
+    except ComputationError as exc:
+        _log.warning("frequency response of %s: harmonic balance could not answer (%s); stepped sine instead",
+                     getattr(params, "name", model), exc)
+        return _stepped_sine(model, params, options)
+
+
+def _harmonic_balance_curve(model, params, options):
+    freqs = options["frequencies_hz"]
+    by_f = {}
+    if model == "disk stack":
+        from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
+
+        rows = hbm_sweep_rows(params, freqs, options["amplitude_mm_pk_pk"] * 0.5e-3, options["direction"])
+        for r in rows:
+            v = r["transmissibility_db"][options["measure"]]
+            by_f[float(r["frequency_hz"])] = max(v, by_f.get(float(r["frequency_hz"]), -math.inf))
+    else:
+        from qzs_drake.analyses.hbm.sweep import hbm_transmissibility_curves
+
+        curves = hbm_transmissibility_curves(params, options["amplitude_mm_0_pk"], freqs, options["direction"])
+        attr = "first_harmonic_ratio" if options["measure"] == "first_harmonic" else "ratio"
+        for c in curves:
+            for fq, r in zip(c.frequency_hz, getattr(c, attr)):
+                by_f[float(fq)] = max(20.0 * math.log10(r), by_f.get(float(fq), -math.inf))
+    fs = sorted(by_f)
+    return np.array(fs), np.array([by_f[f] for f in fs])
+
+
 register_frequency_response_backend("stepped_sine", _stepped_sine)
+register_frequency_response_backend("harmonic_balance", _harmonic_balance)
