@@ -5,9 +5,13 @@ Cases (a Monte Carlo over the mass, no cache, so every design is computed):
 
 * ``statics``: seed-000 statics (equilibria, loading path of 801 points, QZS band);
 * ``linear``: seed-000 Drake ``Linearize`` at the static equilibrium;
-* ``frequency_response``: seed-000 stepped sine (the built-in backend; harmonic balance
-  plugs in as another backend), 11.2 kg +/- 0.2 kg, c 0.05 N s/mm, 0.5 mm pk-pk,
-  8 frequencies 4-26 Hz, sweep up;
+* ``frequency_response``: seed-000 stepped sine, 11.2 kg +/- 0.2 kg, c 0.05 N s/mm,
+  0.5 mm pk-pk, 8 frequencies 4-26 Hz, sweep up;
+* ``frequency_response_small`` and ``frequency_response_hbm``: the same designs and
+  outputs by the stepped sine and by harmonic balance (the ``harmonic_balance`` backend,
+  what ``auto`` picks): 10.7-11.2 kg, 0.1 mm pk-pk, 13 frequencies 3-15 Hz, sweep up (at
+  0.5 mm pk-pk harmonic balance finds no orbit from rest and the backend falls back to
+  the stepped sine, so that case would time the stepped sine twice);
 * ``time_domain``: the dMax quarter car over seed 001's 50 mm bump (10 s, RK5) and an
   ISO 8608 class E road at 15 m/s, 60 m (``ride``).
 
@@ -17,7 +21,8 @@ worker waited for a core.  Each executor is warmed up first (its workers spawned
 two designs per worker that are not timed; the timed run is then ``DEFAULT_N[case]`` designs.  The machine these numbers were
 measured on is shared (2 cores, other jobs running): numbers are noisy; re-run with
 
-    python benchmarks/study_throughput.py [--cases statics linear frequency_response time_domain]
+    python benchmarks/study_throughput.py [--cases statics linear frequency_response
+                                           frequency_response_small frequency_response_hbm time_domain]
                                           [--scale 1] [--no-dask]
 """
 
@@ -36,6 +41,12 @@ CASES = {
     "frequency_response": ("seed-000", {"path": "mass_kg", "range": [11.0, 11.4]}, {"frequency_response": {
         "backend": "stepped_sine", "frequencies_hz": {"start": 4, "stop": 26, "num": 8},
         "amplitude_mm_pk_pk": 0.5, "direction": "up"}}),
+    "frequency_response_small": ("seed-000", {"path": "mass_kg", "range": [10.7, 11.2]}, {"frequency_response": {
+        "backend": "stepped_sine", "frequencies_hz": {"start": 3, "stop": 15, "num": 13},
+        "amplitude_mm_pk_pk": 0.1, "direction": "up"}}),
+    "frequency_response_hbm": ("seed-000", {"path": "mass_kg", "range": [10.7, 11.2]}, {"frequency_response": {
+        "backend": "harmonic_balance", "frequencies_hz": {"start": 3, "stop": 15, "num": 13},
+        "amplitude_mm_pk_pk": 0.1, "direction": "up"}}),
     "time_domain": ("dmax", {"path": "sprung_mass_kg", "range": [98.0, 100.0]}, {"ride": {
         "roads": [{"iso_class": "E", "speed_m_s": 15}], "road_length_m": 80, "bump_amplitude_mm": 50}}),
 }
@@ -49,7 +60,8 @@ def study_for(case, n, seed=0):
                                    "outputs": outputs}), f"<benchmark {case}>")
 
 
-DEFAULT_N = {"statics": 64, "linear": 128, "frequency_response": 8, "time_domain": 8}
+DEFAULT_N = {"statics": 64, "linear": 128, "frequency_response": 8, "frequency_response_small": 8,
+             "frequency_response_hbm": 32, "time_domain": 8}
 
 
 def timed(case, n, executor, batch_size=1):

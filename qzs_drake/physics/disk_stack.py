@@ -249,8 +249,7 @@ class DiskStack:
         forces = np.unique(np.concatenate(grid))
         forces = forces[(forces >= f_lo) & (forces <= f_hi)]
         states = []
-        for combo_index in itertools.product(*(range(len(tab)) for tab in tables)):
-            combo = [tab[j] for tab, j in zip(tables, combo_index)]
+        for combo in itertools.product(*tables):
             inside = np.ones_like(forces, dtype=bool)
             total = np.zeros_like(forces)
             for f_tab, s_tab in combo:
@@ -259,32 +258,31 @@ class DiskStack:
             r = np.where(inside, total - D, np.nan)
             sign_change = np.flatnonzero((r[:-1] * r[1:] <= 0.0) & np.isfinite(r[:-1]) & np.isfinite(r[1:]))
             for k in sign_change:
-
-                def deflections(F):
-                    out = []
-                    for d, (f_tab, s_tab) in zip(self.disks, combo):
-                        lo, hi = min(s_tab[0], s_tab[-1]), max(s_tab[0], s_tab[-1])
-                        s = self._deflection_on_branch(d, (lo, hi), F)
-                        out.append(float(np.interp(F, f_tab, s_tab)) if s is None else float(s))
-                    return out
-
-                def g(F):
-                    return sum(deflections(F)) - D
-
                 a, b = float(forces[k]), float(forces[k + 1])
-                ga, gb = g(a), g(b)
+                ga, gb = (sum(self._combo_deflections(combo, F)) - D for F in (a, b))
                 if ga == 0.0 or gb == 0.0 or ga * gb > 0.0:  # the tables' sign change, not the exact one
                     F = a if abs(ga) <= abs(gb) else b
                 else:
-                    F = brentq(g, a, b, xtol=1e-14 * max(1.0, abs(a)), rtol=4.0 * np.finfo(float).eps)
-                guess = deflections(F)
+                    F = brentq(lambda f, c=combo: sum(self._combo_deflections(c, f)) - D, a, b,
+                               xtol=1e-14 * max(1.0, abs(a)), rtol=4.0 * np.finfo(float).eps)
+                guess = self._combo_deflections(combo, F)
+                exact = abs(sum(guess) - D) <= 1e-9 * self._h_max
                 guess[-1] = D - sum(guess[:-1])
                 split = self.newton_split(D, guess, check_continuity=False)
-                if split is None and abs(sum(deflections(F)) - D) <= 1e-9 * self._h_max:
+                if split is None and exact:  # Newton fails only next to a fold: the branch values stand
                     split = guess
                 if split is not None:
                     states.append(self.state_from_disk_deflections(split))
         return states
+
+    def _combo_deflections(self, combo, F):
+        """Each disk's deflection (m) at force F on its branch of ``combo`` (tables from
+        ``_branch_tables``): the closed-form root on that branch, the table where it has none."""
+        out = []
+        for d, (f_tab, s_tab) in zip(self.disks, combo):
+            s = self._deflection_on_branch(d, (min(s_tab[0], s_tab[-1]), max(s_tab[0], s_tab[-1])), F)
+            out.append(float(np.interp(F, f_tab, s_tab)) if s is None else float(s))
+        return out
 
     def _branch_tables(self, disk: ConedDisk, span: float, n: int = 4001):
         """Each monotone branch of F(s) on [-span, span], as (F ascending, s) tables."""
