@@ -161,3 +161,20 @@ def test_symmetric_split_past_the_band_is_found(n, h_over_t, D_mm):
     assert any(st.disk_deflections_m == pytest.approx((D / n,) * n, rel=1e-9) for st in stable)
     st, _ = DiskStack([disk] * n).track_state(D)
     assert st.force_n == pytest.approx(float(disk.force_n(D / n)), rel=1e-9)
+
+
+def test_a_continuum_of_splits_at_n_cone_heights_is_sampled():
+    # identical disks at D = 3 h0: the roots of P(s) = F sum to 3 h0 for every F in the
+    # falling band (Vieta; the cubic is point-symmetric about flat), so every F gives a split
+    stack = DiskStack([STEEP_DISK] * 3)
+    D = 3 * STEEP_DISK.cone_height_m
+    states = stack.enumerate_states(D)
+    assert 20 < len(states) <= 6 * 16 + 27  # sampled, not thousands
+    lo, hi = STEEP_DISK.stationary_deflections_m()
+    for st in states:
+        forces = [float(STEEP_DISK.force_n(x)) for x in st.disk_deflections_m]
+        assert max(forces) - min(forces) < 1e-8 * max(forces)
+        assert sum(st.disk_deflections_m) == pytest.approx(D, rel=1e-12)
+    spread = [st for st in states if sorted(st.disk_deflections_m)[0] < lo < sorted(st.disk_deflections_m)[1] < hi
+              < sorted(st.disk_deflections_m)[2]]
+    assert len({round(st.force_n, 3) for st in spread}) >= 10  # one disk on each branch, many forces

@@ -47,6 +47,10 @@ from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.two_disk_node import TwoDiskNode
 
 
+#: more sign changes than this along one combination of branches is a continuum of splits
+_MAX_ROOTS_PER_COMBINATION = 16
+
+
 class NoEquilibriumError(ValueError):
     """A load that the stack cannot carry in any configuration."""
 
@@ -257,6 +261,11 @@ class DiskStack:
                 total += np.interp(forces, f_tab, s_tab)
             r = np.where(inside, total - D, np.nan)
             sign_change = np.flatnonzero((r[:-1] * r[1:] <= 0.0) & np.isfinite(r[:-1]) & np.isfinite(r[1:]))
+            if len(sign_change) > _MAX_ROOTS_PER_COMBINATION:
+                # g vanishes along a whole stretch: a continuum of splits (identical disks at
+                # D = n h0, one on each branch: the cubic is point-symmetric about flat).  Sampled.
+                pick = np.linspace(0, len(sign_change) - 1, _MAX_ROOTS_PER_COMBINATION).round().astype(int)
+                sign_change = sign_change[pick]
             for k in sign_change:
                 a, b = float(forces[k]), float(forces[k + 1])
                 ga, gb = (sum(self._combo_deflections(combo, F)) - D for F in (a, b))
