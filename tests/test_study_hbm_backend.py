@@ -85,3 +85,19 @@ def test_a_design_harmonic_balance_cannot_answer_falls_back_to_the_stepped_sine(
     ss = run_study(_study("stepped_sine", [10.7], 0.2, freqs)).table.iloc[0]
     assert hb["status"] == "ok"
     assert hb["frequency_response.peak_transmissibility_db"] == ss["frequency_response.peak_transmissibility_db"]
+
+
+def test_quarter_car_agrees_with_the_stepped_sine():
+    # the dMax quarter car, hub-driven, 10 mm 0-pk (seed 001's transmissibility)
+    def study(backend):
+        return parse_study(json.dumps({
+            "schema": "qzs-study/1", "name": "qc", "model": "dmax",
+            "variables": [{"path": "sprung_mass_kg", "values": [99.0]}], "sampling": {"method": "grid"},
+            "outputs": {"frequency_response": {"backend": backend, "amplitude_mm_0_pk": 10.0,
+                                               "frequencies_hz": [0.8, 1.0, 1.2, 1.5, 2.0, 3.0, 5.0, 8.0]}}}), "qc.json")
+
+    hb = run_study(study("harmonic_balance")).table.iloc[0]
+    ss = run_study(study("stepped_sine")).table.iloc[0]
+    assert hb["status"] == ss["status"] == "ok"
+    for col in ("peak_transmissibility_db", "isolation_start_frequency_hz"):
+        assert hb[f"frequency_response.{col}"] == pytest.approx(ss[f"frequency_response.{col}"], abs=0.01)

@@ -148,21 +148,29 @@ def _stepped_sine(model, params, options):
         res = stepped_sine_sweep(disk_stack_rig(params), freqs, options["amplitude_mm_pk_pk"] * 0.5e-3,
                                  direction=options["direction"], analyse_components=False)
         key = {"first_harmonic": "first_harmonic_db", "peak_to_peak": "peak_to_peak_db", "rms": "rms_db"}
-        by_f = {}
-        for p in res.points:
-            v = getattr(p.transmissibility, key[options["measure"]])
-            by_f[p.frequency_hz] = max(v, by_f.get(p.frequency_hz, -math.inf))
-    else:
-        from qzs_drake.analyses.quarter_car_rig import transmissibility_curves
+        return _larger_per_frequency((p.frequency_hz, getattr(p.transmissibility, key[options["measure"]]))
+                                     for p in res.points)
+    from qzs_drake.analyses.quarter_car_rig import transmissibility_curves
 
-        curves = transmissibility_curves(params, options["amplitude_mm_0_pk"], freqs, options["direction"])
-        by_f = {}
-        attr = "first_harmonic_ratio" if options["measure"] == "first_harmonic" else "ratio"
-        for c in curves:
-            for fq, r in zip(c.frequency_hz, getattr(c, attr)):
-                by_f[float(fq)] = max(20.0 * math.log10(r), by_f.get(float(fq), -math.inf))
+    return _curves_db(transmissibility_curves(params, options["amplitude_mm_0_pk"], freqs, options["direction"]),
+                      options["measure"])
+
+
+def _larger_per_frequency(pairs):
+    """(frequency Hz, dB) pairs -> ascending frequencies and, at each, the larger value (up and
+    down sweeps of ``direction: both``)."""
+    by_f = {}
+    for f, v in pairs:
+        by_f[float(f)] = max(v, by_f.get(float(f), -math.inf))
     fs = sorted(by_f)
     return np.array(fs), np.array([by_f[f] for f in fs])
+
+
+def _curves_db(curves, measure):
+    """Quarter-car ``TransmissibilityCurve`` s -> (frequencies, dB), first harmonic or RMS ratio."""
+    attr = "first_harmonic_ratio" if measure == "first_harmonic" else "ratio"
+    return _larger_per_frequency((fq, 20.0 * math.log10(r)) for c in curves
+                                 for fq, r in zip(c.frequency_hz, getattr(c, attr)))
 
 
 def _harmonic_balance(model, params, options):
@@ -183,24 +191,15 @@ def _harmonic_balance(model, params, options):
 
 def _harmonic_balance_curve(model, params, options):
     freqs = options["frequencies_hz"]
-    by_f = {}
     if model == "disk stack":
         from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 
         rows = hbm_sweep_rows(params, freqs, options["amplitude_mm_pk_pk"] * 0.5e-3, options["direction"])
-        for r in rows:
-            v = r["transmissibility_db"][options["measure"]]
-            by_f[float(r["frequency_hz"])] = max(v, by_f.get(float(r["frequency_hz"]), -math.inf))
-    else:
-        from qzs_drake.analyses.hbm.sweep import hbm_transmissibility_curves
+        return _larger_per_frequency((r["frequency_hz"], r["transmissibility_db"][options["measure"]]) for r in rows)
+    from qzs_drake.analyses.hbm.sweep import hbm_transmissibility_curves
 
-        curves = hbm_transmissibility_curves(params, options["amplitude_mm_0_pk"], freqs, options["direction"])
-        attr = "first_harmonic_ratio" if options["measure"] == "first_harmonic" else "ratio"
-        for c in curves:
-            for fq, r in zip(c.frequency_hz, getattr(c, attr)):
-                by_f[float(fq)] = max(20.0 * math.log10(r), by_f.get(float(fq), -math.inf))
-    fs = sorted(by_f)
-    return np.array(fs), np.array([by_f[f] for f in fs])
+    return _curves_db(hbm_transmissibility_curves(params, options["amplitude_mm_0_pk"], freqs, options["direction"]),
+                      options["measure"])
 
 
 register_frequency_response_backend("stepped_sine", _stepped_sine)
