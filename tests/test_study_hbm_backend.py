@@ -11,6 +11,7 @@ import pytest
 
 from qzs_drake.analyses.study import parse_study, run_study
 from qzs_drake.analyses.study.frequency_response import FREQUENCY_RESPONSE_BACKENDS, resolve_backend
+from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -76,15 +77,22 @@ def test_direction_amplitude_and_measure_reach_harmonic_balance(monkeypatch):
         assert calls[-1] == (freqs, pytest.approx(0.15e-3), direction)  # 0.3 mm pk-pk = 0.15 mm 0-pk
 
 
-def test_a_design_harmonic_balance_cannot_answer_falls_back_to_the_stepped_sine(caplog):
+def test_a_design_harmonic_balance_cannot_answer_falls_back_to_the_stepped_sine():
     # at 0.2 mm pk-pk harmonic balance finds no periodic solution from rest at 6.86 Hz (the
-    # start of this range): that design is swept in the time domain, with a warning
+    # start of this range): hbm_sweep_rows answers that sweep in the time domain (each row says
+    # so), and the design's peak is the stepped sine's
+    from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
+
     freqs = [7.0, 7.5, 8.0]
+    params = load_disk_stack_parameters("seed-000", mass_kg=10.7)
+    rows = hbm_sweep_rows(params, freqs, 0.1e-3, "up")
+    assert all(r["fallback"] == "time_domain" for r in rows)
+    assert all(any("no periodic solution" in w for w in r["warnings"]) for r in rows)
     hb = run_study(_study("harmonic_balance", [10.7], 0.2, freqs)).table.iloc[0]
-    assert "stepped sine instead" in caplog.text
     ss = run_study(_study("stepped_sine", [10.7], 0.2, freqs)).table.iloc[0]
     assert hb["status"] == "ok"
-    assert hb["frequency_response.peak_transmissibility_db"] == ss["frequency_response.peak_transmissibility_db"]
+    assert hb["frequency_response.peak_transmissibility_db"] == pytest.approx(
+        ss["frequency_response.peak_transmissibility_db"], abs=0.05)
 
 
 def test_quarter_car_agrees_with_the_stepped_sine():
