@@ -358,7 +358,7 @@ def make_effect(name: str, **parameters) -> Effect:
     >>> make_effect("spring_edge_friction", w=0.7)
     Traceback (most recent call last):
     ...
-    qzs_drake.params.loading.ParameterError: spring_edge_friction.parameters.w: must be <= 0.5, got 0.7
+    qzs_drake.checks.ParameterError: spring_edge_friction.parameters.w: must be <= 0.5, got 0.7
     """
     return effect_from_dict({"effect": name, "parameters": parameters}, name)
 
