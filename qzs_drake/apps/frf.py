@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -74,16 +73,10 @@ def _check(args):
     except ValueError as exc:
         raise InputError(str(exc)) from None
     if args.amplitude_mm is not None:
-        amplitude_m, name, value = args.amplitude_mm * 1e-3, "--amplitude-mm", args.amplitude_mm
+        amplitude_m = args.amplitude_mm * 1e-3  # finite and > 0: checked at the flag
     else:
         pk = 0.5 if args.amplitude_mm_pk_pk is None else args.amplitude_mm_pk_pk
-        amplitude_m, name, value = 0.5e-3 * pk, "--amplitude-mm-pk-pk", pk
-    if not (math.isfinite(amplitude_m) and amplitude_m > 0):
-        raise InputError(f"{name}: must be a finite amplitude > 0 mm, got {value!r}")
-    for flag, v, strict in (("--mass-kg", args.mass_kg, True), ("--c-n-s-per-mm", args.c_n_s_per_mm, False),
-                            ("--mu", args.mu, False)):
-        if v is not None and not (math.isfinite(v) and (v > 0 if strict else v >= 0)):
-            raise InputError(f"{flag}: must be a finite number {'>' if strict else '>='} 0, got {v!r}")
+        amplitude_m = 0.5e-3 * pk
     if not 1 <= args.harmonics <= 60:
         raise InputError(f"--harmonics: must be an integer in 1..60, got {args.harmonics!r}")
     inputs = [args.model] if Path(args.model).suffix == ".json" else []
