@@ -57,14 +57,18 @@ def test_tyre_lift_off_is_flagged_and_matches_the_plant_with_its_hard_contact():
         assert abs(row["transmissibility_db"][k] - td["transmissibility_db"][k]) < 0.01, k
 
 
-def test_no_periodic_start_falls_back_to_the_time_domain_with_a_warning():
-    """With its end stops, road-driven dmax at 30 mm near 9 Hz gives harmonic balance no periodic
-    solution to start from: every row comes from the Drake stepped sine, says so, and equals it."""
+def test_with_its_end_stops_the_road_driven_car_still_matches_the_stepped_sine():
+    """The shipped dmax has bump and rebound stops: road-driven at 30 mm and 9 Hz (tyre off the road
+    about 60 % of the period) harmonic balance finds the orbit (the start ramps the amplitude from
+    the previous step's solution) and equals the plant within 0.01 dB."""
+    from qzs_drake.analyses.stepped_sine import SweepSettings
+
     params = load_quarter_car_parameters("dmax")
     assert params.end_stops is not None
-    (row,) = hbm_sweep_rows(params, [9.0], 30e-3, "up", excitation="road")
-    assert row["fallback"] == "time_domain" and row["method"] == "stepped_sine"
-    assert any("no periodic solution" in w for w in row["warnings"])
-    (td,) = stepped_sine_sweep(quarter_car_rig(params, excitation="road"), [9.0], 30e-3, "up").as_dicts()
-    assert row["frequency_hz"] == td["frequency_hz"]
-    assert set(td) <= set(row)
+    (row,) = hbm_sweep_rows(params, [9.0], 30e-3, "up", excitation="road", time_domain_fallback=False)
+    assert row["converged_in_h"]
+    (td,) = stepped_sine_sweep(quarter_car_rig(params, excitation="road"), [9.0], 30e-3, "up",
+                               SweepSettings(settle_periods=20, record_periods=8, samples_per_period=128,
+                                             max_periods=400), analyse_components=False).as_dicts()
+    for k in ("first_harmonic", "peak_to_peak", "rms"):
+        assert abs(row["transmissibility_db"][k] - td["transmissibility_db"][k]) < 0.01, k

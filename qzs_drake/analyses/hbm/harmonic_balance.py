@@ -279,11 +279,11 @@ def solve_from_rest(hb: HarmonicBalance, lam, ramp_steps: int = 8, tol: float = 
     from dataclasses import replace
 
     A = hb.amplitude_m
-    y = None
+    prev_Q = None  # the previous amplitude's solution: each step starts from it
     total = 0
     for a in np.linspace(0.1 * A, A, ramp_steps):
         sub = replace(hb, amplitude_m=float(a))
-        Q = sub.coefficients(sub.initial_unknowns(lam)) if y is None else prev_Q
+        Q = sub.coefficients(sub.initial_unknowns(lam)) if prev_Q is None else prev_Q
         y_sub, it = solve_at(sub, sub.unknowns(Q), lam, tol)
         prev_Q = sub.coefficients(y_sub)
         total += it
