@@ -219,7 +219,7 @@ def test_static_file_direction_column_is_checked(tmp_path):
     lines = path.read_text().splitlines()
     n = len(lines) - 1
     dirs = ["loading"] * 8 + ["unloading"] * 8
-    dirs[12] = "loading"
+    dirs[12] = "up"
     path.write_text("\n".join([lines[0] + ",direction"] + [f"{ln},{d}" for ln, d in zip(lines[1:], dirs)]) + "\n")
     err = refusal(folder)
     assert n == 16 and err.line == 14 and err.column == "direction"

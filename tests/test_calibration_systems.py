@@ -10,8 +10,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
 
 from qzs_drake.analyses.calibration.measurement import read_measurement
-from qzs_drake.analyses.calibration.model import (ModelSpec, base_trajectory, build_model_diagram, prepare_run,
-                                                  set_initial_state, simulate_run, simulation_window, stack_force_n)
+from qzs_drake.analyses.calibration.model import ModelSpec
+from qzs_drake.analyses.calibration.run_input import prepare_run
+from qzs_drake.analyses.calibration.simulation import (base_trajectory, build_model_diagram, set_initial_state,
+                                                       simulate_run, simulation_window)
+from qzs_drake.analyses.calibration.stack_force import stack_force_n
 from qzs_drake.diagrams.simulation import make_simulator
 from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack

@@ -110,6 +110,21 @@ class StaticTest:
     force_n: np.ndarray
     loading: np.ndarray
     note: str = ""
+    direction: np.ndarray | None = None  # +1 compressing, -1 releasing, per point (see motion_direction)
+    time_s: np.ndarray | None = None  # the optional time_s column
+    velocity_m_s: np.ndarray | None = None  # the optional velocity_mm_s column, in m/s
+
+    def __post_init__(self):
+        if self.direction is None:
+            object.__setattr__(self, "direction", np.where(np.asarray(self.loading, dtype=bool), 1.0, -1.0))
+
+    @property
+    def both_directions(self) -> bool:
+        """True when the test holds both directions of motion (at least 5 % of the points
+        each): only then can a force that reverses with the motion (friction) be told from
+        the rig's zero."""
+        up = float(np.mean(self.direction > 0))
+        return 0.05 <= up <= 0.95
 
 
 @dataclass(frozen=True)
@@ -523,12 +538,64 @@ def read_run_file(path: Path, name: str, frequency_hz: float, amplitude_mm_pk_pk
                base_disp, mass_disp)
 
 
+def motion_direction(deflection_m, velocity_m_s=None) -> np.ndarray:
+    """+1 where the deflection grows (compressing), -1 where it falls, per point.
+
+    From ``velocity_m_s`` (its sign; a zero keeps the previous sign) when the file gives a
+    velocity; otherwise from the path itself with hysteresis: the direction reverses only
+    once the deflection has come back from its running extreme by more than
+    delta = max(6 x the sensor noise, 0.2 % of the stroke) (the noise from the second
+    differences, sd(diff2) / sqrt(6) for white noise), so that sensor noise near a turning
+    point makes no false reversals.  The points between a turning point and its detection
+    are assigned to the new direction (the reversal is placed at the extreme).
+    """
+    d = np.asarray(deflection_m, dtype=float)
+    n = d.size
+    if velocity_m_s is not None:
+        v = np.asarray(velocity_m_s, dtype=float)
+        sgn = np.sign(v)
+        first = next((x for x in sgn if x != 0), 1.0)
+        out = np.empty(n)
+        cur = first
+        for i, x in enumerate(sgn):
+            cur = x if x != 0 else cur
+            out[i] = cur
+        return out
+    noise = float(np.std(np.diff(d, 2)) / math.sqrt(6.0)) if n > 3 else 0.0
+    delta = max(6.0 * noise, 0.002 * float(np.ptp(d)), 1e-12)
+    out = np.empty(n)
+    # initial direction: the first move beyond delta
+    moved = np.flatnonzero(np.abs(d - d[0]) > delta)
+    cur = 1.0 if not moved.size or d[moved[0]] > d[0] else -1.0
+    ext_i = 0
+    start = 0
+    for i in range(n):
+        if (d[i] - d[ext_i]) * cur > 0:
+            ext_i = i
+        elif abs(d[i] - d[ext_i]) > delta:
+            out[start:ext_i + 1] = cur
+            start = ext_i + 1
+            cur = -cur
+            ext_i = i
+    out[start:] = cur
+    return out
+
+
 def read_static_file(path: Path, name: str, note: str = "") -> StaticTest:
-    """static.csv: deflection_mm, force_n (loading first, then unloading); optional direction."""
-    _, cols, _ = read_csv_columns(path, [STATIC_COLUMNS], optional=("direction",))
+    """static.csv: deflection_mm, force_n in the order measured (loading only, or one or more
+    load/unload cycles; signed force; any zero); optional ``time_s``, ``velocity_mm_s`` and
+    ``direction`` (``loading``/``unloading``, this project's addition) columns."""
+    _, cols, _ = read_csv_columns(path, [STATIC_COLUMNS], optional=("direction", "time_s", "velocity_mm_s"))
     d = cols["deflection_mm"]
     if d.size < 3:
         raise MeasurementError(path, f"only {d.size} points; a static test needs at least 3", line=d.size + 1)
+    t = cols.get("time_s")
+    if t is not None:
+        bad = np.flatnonzero(np.diff(t) <= 0.0)
+        if bad.size:
+            raise MeasurementError(path, f"time {float(t[bad[0] + 1])!r} s does not increase", line=int(bad[0]) + 3,
+                                   column="time_s")
+    vel = cols["velocity_mm_s"] * 1e-3 if "velocity_mm_s" in cols else None
     if "direction" in cols:
         dirs = cols["direction"]
         for i, v in enumerate(dirs):
@@ -536,12 +603,9 @@ def read_static_file(path: Path, name: str, note: str = "") -> StaticTest:
                 raise MeasurementError(path, f"{str(v)!r}: expected 'loading' or 'unloading'", line=i + 2,
                                        column="direction")
         loading = dirs == "loading"
-        first_unloading = int(np.argmin(loading)) if not loading.all() else loading.size
-        if loading[first_unloading:].any():
-            i = first_unloading + int(np.argmax(loading[first_unloading:]))
-            raise MeasurementError(path, "a loading point after unloading began (loading first, then "
-                                   "unloading)", line=i + 2, column="direction")
+        direction = np.where(loading, 1.0, -1.0)
     else:
-        turn = int(np.argmax(d))  # first sample of the largest deflection ends the loading branch
-        loading = np.arange(d.size) <= turn
-    return StaticTest(name, d * 1e-3, cols["force_n"].copy(), loading, note)
+        direction = motion_direction(d * 1e-3, vel)
+        loading = direction > 0
+    return StaticTest(name, d * 1e-3, cols["force_n"].copy(), loading, note, direction,
+                      None if t is None else t.copy(), vel)

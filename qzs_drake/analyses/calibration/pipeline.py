@@ -32,7 +32,9 @@ from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, can
                                                     modulus_candidate)
 from qzs_drake.analyses.calibration.errors import run_error, summary
 from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementError, read_measurement
-from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, Predictor, prepare_run
+from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec
+from qzs_drake.analyses.calibration.pool import Predictor
+from qzs_drake.analyses.calibration.run_input import prepare_run
 from qzs_drake.analyses.calibration.refit import OutputError
 from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from_inputs, damping_law_fit,
                                                       describing_functions, phase_delay, signature_regression)
@@ -85,6 +87,8 @@ class CalibrationResult:
     equation_error: object = None
     run_inputs: list = field(default_factory=list)
     diagnostics: dict = field(default_factory=dict)
+    static_before_n: object = None  # the static test's predictions (N) at the measured points
+    static_after_n: object = None
 
 
 class _Progress:
@@ -120,12 +124,17 @@ def calibrate(measurement_dir, out_dir=None, jobs=None, progress=_stderr, plots=
                                f"mass: {exc}") from None
     result = CalibrationResult({}, m, spec0, spec0)
     static = None
-    if m.static_test is not None and m.stack is not None:
-        say(f"static test {m.static_test.file}: fitting the stack's static model")
-        static = fit_static(m.static_test, m.stack, progress=say)
+    if m.static_test is not None:
+        say(f"static test {m.static_test.file}: fitting the {'stack' if m.stack is not None else 'spring'}'s "
+            "static model")
+        static = fit_static(m.static_test, m.stack, progress=say, linear_stiffness_n_per_m=m.linear_stiffness_n_per_m)
         result.static = static
     if m.runs:
         _dynamic(m, spec0, static, result, jobs, accuracy, say)
+    if static is not None:
+        # predictions as they will be written (the report's errors recompute from the files)
+        result.static_before_n = rep.round_trip(static.model_force_n(static.baseline))
+        result.static_after_n = rep.round_trip(static.model_force_n())
     result.report = _report(m, result, static, say)
     if out_dir is not None:
         rep.write_atomically(Path(out_dir), lambda tmp: _write(tmp, result, plots))
@@ -148,7 +157,7 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
         say(f"declared model: output error S = {S0:.6g} for N = {oe.n_samples} samples (noise floor S ~ N)")
         spec1, S1, preds1, fixed = spec0, S0, preds0, []
         include_geometry, include_edge = True, True
-        if static is not None:
+        if static is not None and spec0.stack is not None:
             # the static test settles the stack's structure; its parameters that matter in
             # the dynamics are refit with the simulation, and stay free in every later refit
             include_geometry = False
@@ -175,7 +184,7 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
                 say(f"with the static test's findings ({', '.join(static.accepted)}): S = {S1:.6g}")
         v_typ = _typical_velocity(ee)
         candidates = candidates_for(spec0, m.damping.model, v_typ, include_geometry, include_edge)
-        if static is not None:
+        if static is not None and spec0.stack is not None:
             candidates = [c for c in candidates if c.name not in static.accepted]
         diag = _diagnostics(m, ee, spec1, preds0, candidates)
         result.diagnostics.update(diag)
@@ -243,8 +252,12 @@ def _errors(m, predictions):
 
 def _effect_parameters(name, values, keys, spec_after, spec0):
     params = dict(zip(keys, values))
-    if name == "coulomb_friction" and "mu" in params:
-        params["friction_force_n"] = params["mu"] * spec_after.mass_kg * spec_after.gravity_m_s2
+    if name == "coulomb_friction":
+        # the contract: force_n always (N); mu beside it where the model has a mass to carry it
+        if "friction_force_n" in params:
+            params = {"force_n": params.pop("friction_force_n"), **params}
+        elif "mu" in params:
+            params = {"force_n": params["mu"] * spec_after.mass_kg * spec_after.gravity_m_s2, **params}
     elif name == "mass_offset":
         params["mass_kg"] = spec0.mass_kg + params["mass_offset_kg"]
     elif name == "spring_mismatch":
@@ -322,7 +335,7 @@ def _report(m, result, static, say) -> dict:
                                  for k in keys if k in static.params_final)
                 source = "static test + dynamic refit"
             else:
-                keys = [k for k in static.params_final if _static_key_belongs(name, k)]
+                keys = list(static.effect_keys.get(name, ()))
                 values = [static.params_final[k] for k in keys]
                 note, source = "", "static test"
             if step.kind == "refit":
@@ -383,6 +396,8 @@ def _report(m, result, static, say) -> dict:
             unexplained.append(f"{r['file']}: NRMSE after {r['nrmse_after']:.3g} is {r['nrmse_after'] / r['noise_floor_nrmse']:.2g} "
                                f"x its noise floor {r['noise_floor_nrmse']:.3g}")
     if static is not None:
+        report["static_error_before"] = static_error(static, result.static_before_n)
+        report["static_error_after"] = static_error(static, result.static_after_n)
         rms = static.rms_n()
         if rms > UNEXPLAINED_RATIO * static.noise_n:
             unexplained.append(f"static test: residual {rms:.3g} N rms above its noise estimate {static.noise_n:.3g} N")
@@ -417,18 +432,17 @@ def _report(m, result, static, say) -> dict:
     return rep.json_ready(report)
 
 
+def static_error(static, predicted_n) -> dict:
+    """The contract's static error of a prediction at the measured points: rms of
+    (model - measured) along the measured path, and that over rms(F - mean F)."""
+    r = np.asarray(predicted_n) - static.force_n
+    rms = float(np.sqrt(np.mean(r ** 2)))
+    ac = float(np.sqrt(np.mean((static.force_n - static.force_n.mean()) ** 2)))
+    return {"rms_residual_n": rms, "nrmse": rms / ac if ac > 0 else None}
+
+
 def static_file(m):
     return m.static_test.file if m.static_test else None
-
-
-def _static_key_belongs(name, key):
-    if name == "spring_mismatch":
-        return key.startswith("disk") and key.endswith("cone_height_mm")
-    if name == "bottoming_contact":
-        return key.startswith("contact_")
-    if name == "spring_edge_friction":
-        return key == "w"
-    return key == name
 
 
 def _runs_below_contact(result, static) -> bool:
@@ -453,6 +467,11 @@ def _write(tmp: Path, result: CalibrationResult, plots: bool):
             path = folder / run.file
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(rep.prediction_csv(run.time_s, values, run.output_column))
+    if result.static is not None:
+        d_mm = result.measurement.static_test.deflection_m * 1e3
+        for folder, values in ((tmp, result.static_after_n), (tmp / "before", result.static_before_n)):
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / "static.csv").write_text(rep.static_csv(d_mm, values))
     (tmp / "report.json").write_text(json.dumps(result.report, indent=2) + "\n")
     if not plots:
         return

@@ -75,7 +75,7 @@ class OutputError:
     """
 
     def __init__(self, predictor, runs, run_inputs, window_s=None, run_in_s=None):
-        from qzs_drake.analyses.calibration.model import window_start
+        from qzs_drake.analyses.calibration.simulation import window_start
 
         self.predictor = predictor
         self.runs = list(runs)

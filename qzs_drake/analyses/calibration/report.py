@@ -67,6 +67,13 @@ def prediction_csv(time_s, values, column: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def static_csv(deflection_mm, force_n) -> str:
+    """``deflection_mm,force_n`` at the measured points, in the measured order."""
+    lines = ["deflection_mm,force_n"]
+    lines += [f"{TIME_FORMAT.format(float(d))},{v}" for d, v in zip(deflection_mm, format_values(force_n))]
+    return "\n".join(lines) + "\n"
+
+
 def write_atomically(out_dir: Path, writer) -> Path:
     """Call ``writer(tmp_folder)`` and move the folder to ``out_dir``; on error remove it."""
     out = Path(out_dir)
@@ -201,28 +208,31 @@ def plot_restoring_force(path, surface_before, surface_after, files):
     _finish(fig, axes, path)
 
 
+def draw_static_loops(fit, ax_loops, ax_residual=None):
+    """Static loops along the measured path: measured, declared (before) and calibrated
+    (after) forces against deflection; and the residuals (model - measured) in measured order."""
+    d = fit.deflection_m * 1e3
+    ax_loops.plot(d, fit.force_n, "k.", ms=2, label="measured")
+    before = fit.model_force_n(fit.baseline)
+    after = fit.model_force_n()
+    ax_loops.plot(d, before, "-", color="tab:red", lw=1, label="declared (before; zero fitted)")
+    ax_loops.plot(d, after, "-", color="tab:blue", lw=1, label="calibrated (after)")
+    ax_loops.set_xlabel("deflection (mm, rig zero)")
+    ax_loops.set_ylabel("force (N)")
+    ax_loops.legend(fontsize=7)
+    if ax_residual is not None:
+        i = np.arange(d.size)
+        ax_residual.plot(i, before - fit.force_n, "-", color="tab:red", lw=1, label="before")
+        ax_residual.plot(i, after - fit.force_n, "-", color="tab:blue", lw=1, label="after")
+        ax_residual.axhline(0, color="k", lw=0.5)
+        ax_residual.set_xlabel("point, in measured order")
+        ax_residual.set_ylabel("model - measured (N)")
+        ax_residual.legend(fontsize=8)
+
+
 def plot_static(path, fit):
     fig, axes = _subplots(1, 2, figsize=(12, 4.2))
-    d = fit.deflection_m * 1e3
-    ax = axes[0]
-    for mask, label, mk in ((fit.loading, "loading", "o"), (~fit.loading, "unloading", "s")):
-        ax.plot(d[mask], fit.force_n[mask], mk, mfc="none", color="k", label=f"measured, {label}")
-    grid = np.linspace(d.min(), d.max(), 300) * 1e-3
-    for state, label, color in ((fit.baseline, "declared stack (zero fitted)", "tab:red"),
-                                (fit.final, "fitted model", "tab:blue")):
-        for load, ls in ((True, "-"), (False, "--")):
-            ax.plot(grid * 1e3, state.force_n(grid, np.full(grid.size, load)), ls, color=color,
-                    label=f"{label}, {'loading' if load else 'unloading'}")
-    ax.set_xlabel("deflection (mm, rig zero)")
-    ax.set_ylabel("force (N)")
-    ax.legend(fontsize=7)
-    ax = axes[1]
-    ax.plot(d, fit.residual_n(fit.baseline), "o-", color="tab:red", label="declared stack")
-    ax.plot(d, fit.residual_n(), "o-", color="tab:blue", label="fitted model")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlabel("deflection (mm)")
-    ax.set_ylabel("measured - model (N)")
-    ax.legend(fontsize=8)
+    draw_static_loops(fit, axes[0], axes[1])
     _finish(fig, axes, path)
 
 

@@ -1,25 +1,43 @@
-"""Fitting the stack's static model to a quasi-static force-deflection test (static.csv).
+"""Fitting the rig's static model to a quasi-static force-deflection test (static.csv).
 
-Model of the measured force at rig deflection d (m):
+Model of the measured force at rig deflection d (m), along the measured path (sigma = +1
+while the deflection grows, -1 while it falls: measurement.motion_direction):
 
     D = d - d0                                   (the rig's zero need not be the unloaded height)
-    F(d) = F_el(max(D, 0)) / (1 - w sigma)       DIN EN 16984 edge friction, sigma = +1 loading,
-                                                 -1 unloading (F/(1-w) up, F/(1+w) down)
-         + F_c sigma                             a constant friction force (coulomb_friction)
+    F_el(D) = stack force F_s(max(D, 0))         a disk stack: Almen-Laszlo, DIN EN 16983 per disk,
+                                                 series, massless node (stack_force.stack_force_n)
+            = k D + k2 D^2 + k3 D^3              a spring declared linear; k2, k3 are the
+                                                 ``nonlinear_stiffness`` effect (polynomial terms)
+    F(d) = F_el(D) / (1 - w sigma)               DIN EN 16984 edge friction (F/(1-w) up, F/(1+w) down)
+         + F_f                                   a constant friction force (coulomb_friction):
+                                                 F_f = F_c sigma, or, with ``backlash``, the force
+                                                 of a gap b in series with a contact of stiffness
+                                                 k_e and a Coulomb slider F_c (below)
          + k_c max(0, D - D_c)^2                 bottoming_contact (this project's name): the
-                                                 disks bottom out on each other or the seats
+                                                 spring bottoms out (disks on each other, a stop)
 
-F_el is the Almen-Laszlo stack force of the declared stack (DIN EN 16983 per disk, series,
-massless node; model.stack_force_n).  d0 is always fitted (a nuisance of the rig).
+Backlash (dead band after each reversal).  The friction element is reached through a gap
+of width b: with slider position p and u = d - p, the transmitted force is
+k_e dz(u, b/2) (dz the dead-zone function, zero for |u| < b/2), and the slider slips
+(p follows) once that force reaches F_c.  After a reversal the force falls from +F_c to
+zero over F_c / k_e, stays near zero across the gap b, and rises to -F_c over F_c / k_e:
+the shape of a band-brake damper's loops (Downey et al. 2016, Eng. Struct. 113:287).
+b = 0 and k_e -> inf give the ideal F_c sigma.
+
+d0 is always fitted (a nuisance of the rig).  A force that reverses with the motion is
+told from the zero only when the test holds both directions: on a loading-only test the
+friction candidates are not tried (StaticTest.both_directions).
 
 The candidates are tried one at a time (forward selection): every declared parameter the
-seed tuned (cone height h0 and Young's modulus E of all disks), one disk's cone height
-(spring_mismatch), the edge friction w (split proportional to the force), a constant
-friction force F_c (split 2 F_c at every load: coulomb_friction, e.g. in guides or seats)
-and the contact (D_c, k_c).  The noise variance is
-estimated from the model with every candidate in (sigma^2 = SSR / (n - p)); a candidate is
-added when it lowers SSR / sigma^2 by more than max(p ln n, 0.01 n) (the same rule as the
-dynamic selection, selection.gain_threshold).
+seed tuned (cone height h0 and Young's modulus E of all disks; or the linear spring's k),
+one disk's cone height (spring_mismatch), the polynomial terms (nonlinear_stiffness,
+linear springs), the edge friction w (split proportional to the force), a constant
+friction force F_c (coulomb_friction), the backlash gap (once friction is in), and the
+contact (D_c, k_c).  The noise variance is estimated from the model with every
+candidate in (sigma^2 = SSR / (n - p)); a candidate is added when it lowers
+SSR / sigma^2 by more than max(p ln n, 0.01 n) (the Bayesian information criterion with
+the noise known, Schwarz 1978, and a 1 %-of-the-noise floor: the same rule as the dynamic
+selection, selection.gain_threshold).
 """
 
 from __future__ import annotations
@@ -32,20 +50,61 @@ from scipy.optimize import least_squares
 
 from qzs_drake.analyses.calibration.effects import (Candidate, Param, cone_height_candidate, edge_friction_candidate,
                                                     mismatch_candidate, modulus_candidate)
-from qzs_drake.analyses.calibration.model import stack_force_n
 from qzs_drake.analyses.calibration.refit import standard_errors
 from qzs_drake.analyses.calibration.selection import gain_threshold
+from qzs_drake.analyses.calibration.stack_force import stack_force_n
 from qzs_drake.physics.disk_stack import DiskStack
+
+
+def backlash_friction_n(d_m, direction, friction_force_n: float, gap_m: float, contact_stiffness_n_per_m: float,
+                        initial_force_n: float | None = None):
+    """Force (N) of a Coulomb slider F_c reached through a gap b and a contact stiffness k_e,
+    along the path d (m) (see the module).  The element's state at the first point is not
+    measured: it starts at ``initial_force_n`` (clipped to +-F_c; e.g. the measured force
+    minus the elastic one there), or in slip in the path's first direction."""
+    d = np.asarray(d_m, dtype=float)
+    a = 0.5 * gap_m
+    e = friction_force_n / contact_stiffness_n_per_m
+    reach = a + e
+    if initial_force_n is None:
+        p = float(d[0]) - float(direction[0]) * reach
+    else:
+        f0 = min(max(float(initial_force_n), -friction_force_n), friction_force_n)
+        u0 = a + f0 / contact_stiffness_n_per_m if f0 > 0 else (-a + f0 / contact_stiffness_n_per_m if f0 < 0 else 0.0)
+        p = float(d[0]) - u0
+    out = np.empty(d.size)
+    Fc, k = friction_force_n, contact_stiffness_n_per_m
+    for i, x in enumerate(d.tolist()):
+        u = x - p
+        if u >= reach:
+            p = x - reach
+            out[i] = Fc
+        elif u <= -reach:
+            p = x + reach
+            out[i] = -Fc
+        elif u > a:
+            out[i] = k * (u - a)
+        elif u < -a:
+            out[i] = k * (u + a)
+        else:
+            out[i] = 0.0
+    return out
 
 
 @dataclass(frozen=True)
 class StaticState:
-    """Parameters of the static model (SI)."""
+    """Parameters of the static model (SI).  Exactly one of ``stack`` and
+    ``linear_stiffness_n_per_m``."""
 
-    stack: DiskStack
+    stack: DiskStack | None = None
+    linear_stiffness_n_per_m: float | None = None
     zero_offset_m: float = 0.0
+    k2_n_per_m2: float = 0.0  # nonlinear_stiffness (linear springs): k2 D^2 + k3 D^3
+    k3_n_per_m3: float = 0.0
     edge_friction: float = 0.0
     friction_force_n: float = 0.0  # a constant (Coulomb) friction force in the rig
+    backlash_m: float = 0.0  # gap in series with the friction element
+    engagement_stiffness_n_per_m: float = math.inf  # contact stiffness k_e of that element
     contact_deflection_m: float = math.inf
     contact_stiffness_n_per_m2: float = 0.0
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
@@ -53,51 +112,135 @@ class StaticState:
     def with_(self, **changes) -> "StaticState":
         return replace(self, _cache={} if "stack" in changes else self._cache, **changes)
 
-    def force_n(self, deflection_m, loading) -> np.ndarray:
-        D = np.asarray(deflection_m, dtype=float) - self.zero_offset_m
-        sigma = np.where(np.asarray(loading, dtype=bool), 1.0, -1.0)
-        F = stack_force_n(self.stack, np.maximum(D, 0.0), self._cache) / (1.0 - self.edge_friction * sigma)
+    def elastic_force_n(self, D_m) -> np.ndarray:
+        """F_el(D) (N) at compressions D (m) from the unloaded spring."""
+        D = np.asarray(D_m, dtype=float)
+        if self.stack is not None:
+            return stack_force_n(self.stack, np.maximum(D, 0.0), self._cache)
+        return (self.linear_stiffness_n_per_m + (self.k2_n_per_m2 + self.k3_n_per_m3 * D) * D) * D
+
+    def force_n(self, deflection_m, direction, initial_force_n: float | None = None) -> np.ndarray:
+        """Model force (N) at the rig deflections (m) along the measured path.  ``direction``:
+        +1/-1 per point (a boolean ``loading`` mask is read as +1 loading, -1 unloading);
+        ``initial_force_n``: the measured force at the first point (sets the backlash
+        element's unmeasured initial state)."""
+        d = np.asarray(deflection_m, dtype=float)
+        sigma = np.asarray(direction)
+        sigma = np.where(sigma, 1.0, -1.0) if sigma.dtype == bool else np.asarray(sigma, dtype=float)
+        D = d - self.zero_offset_m
+        F = self.elastic_force_n(D) / (1.0 - self.edge_friction * sigma)
         if self.friction_force_n:
-            F = F + self.friction_force_n * sigma * (D > 0)
+            if self.backlash_m > 0 or math.isfinite(self.engagement_stiffness_n_per_m):
+                f0 = None
+                if initial_force_n is not None:
+                    f0 = initial_force_n - float(self.elastic_force_n(D[:1])[0] / (1.0 - self.edge_friction * sigma[0]))
+                Ff = backlash_friction_n(d, sigma, self.friction_force_n, self.backlash_m,
+                                         self.engagement_stiffness_n_per_m, f0)
+            else:
+                Ff = self.friction_force_n * sigma
+            F = F + (Ff * (D > 0) if self.stack is not None else Ff)
         if self.contact_stiffness_n_per_m2 > 0 and math.isfinite(self.contact_deflection_m):
             F = F + self.contact_stiffness_n_per_m2 * np.maximum(D - self.contact_deflection_m, 0.0) ** 2
         return F
 
 
-def offset_param(d_max_m: float) -> Param:
+def offset_param(d_min_m: float, d_max_m: float | None = None) -> Param:
+    """The rig's zero d0 (mm), within a stroke's length of the measured range."""
+    if d_max_m is None:  # (d_max) alone: a test that starts at the rig's zero
+        d_min_m, d_max_m = 0.0, d_min_m
+    span = max(d_max_m - d_min_m, 1e-6)
     return Param("zero_offset_mm", lambda s: s.zero_offset_m * 1e3, lambda s, v: s.with_(zero_offset_m=v * 1e-3),
-                 -0.5 * d_max_m * 1e3, 0.5 * d_max_m * 1e3, step=0.002)
+                 (d_min_m - span) * 1e3, (d_max_m + span) * 1e3, step=0.002)
 
 
-def contact_candidate(d_max_m: float, force_scale_n: float) -> Candidate:
-    k_ref = force_scale_n / (0.2 * d_max_m) ** 2
+def at_upper_bound(params, values) -> list:
+    """Keys of the parameters that end at a finite upper bound: the data push them past
+    the range where the effect's physics holds, so the effect does not explain them."""
+    out = []
+    for p, v in zip(params, values):
+        if math.isfinite(p.upper) and v >= p.upper - 1e-6 * max(abs(p.upper), 1e-12):
+            out.append(p.key)
+    return out
+
+
+def contact_candidate(d_max_m: float, force_scale_n: float, d_min_m: float = 0.0) -> Candidate:
+    span = d_max_m - d_min_m
+    k_ref = force_scale_n / (0.2 * span) ** 2
     return Candidate("bottoming_contact", "effect", (
-        Param("contact_deflection_mm", lambda s: min(s.contact_deflection_m, 2 * d_max_m) * 1e3,
-              lambda s, v: s.with_(contact_deflection_m=v * 1e-3), 0.3 * d_max_m * 1e3, 1.5 * d_max_m * 1e3,
-              step=0.005, scan=(0.5 * d_max_m * 1e3, 0.98 * d_max_m * 1e3)),
+        Param("contact_deflection_mm", lambda s: min(s.contact_deflection_m, d_min_m + 2 * span) * 1e3,
+              lambda s, v: s.with_(contact_deflection_m=v * 1e-3), (d_min_m + 0.3 * span) * 1e3,
+              (d_min_m + 1.5 * span) * 1e3, step=0.005,
+              scan=((d_min_m + 0.5 * span) * 1e3, (d_min_m + 0.98 * span) * 1e3)),
         Param("contact_stiffness_n_per_mm2", lambda s: s.contact_stiffness_n_per_m2 * 1e-6 or k_ref * 1e-6,
               lambda s, v: s.with_(contact_stiffness_n_per_m2=max(v, 0.0) * 1e6), 0.0, math.inf,
               step=0.01 * k_ref * 1e-6)),
-        "stiff end stop where the disks bottom out: k_c max(0, D - D_c)^2")
+        "stiff end stop where the spring bottoms out: k_c max(0, D - D_c)^2")
 
 
 def constant_friction_candidate(force_scale_n: float) -> Candidate:
-    """A friction force of constant size (guides, seats): F + F_c sigma -- the static face of
-    ``coulomb_friction`` (whose force is mu m g in the dynamic model)."""
+    """A friction force of constant size (guides, seats, a friction device): F + F_c sigma --
+    the static face of ``coulomb_friction`` (whose force is mu m g in the dynamic model)."""
     return Candidate("coulomb_friction", "effect", (
         Param("friction_force_n", lambda s: s.friction_force_n, lambda s, v: s.with_(friction_force_n=max(v, 0.0)),
-              0.0, force_scale_n, step=0.01, scan=(0.0, 0.1 * force_scale_n)),),
-        "a constant friction force in the rig: the loading and unloading curves split by 2 F_c at every load")
+              0.0, force_scale_n, step=max(0.01, 1e-4 * force_scale_n), scan=(0.0, 0.8 * force_scale_n)),),
+        "a constant friction force: the curves split by 2 F_c at every load, independent of the spring force")
 
 
-def static_candidates(state: StaticState, d_max_m: float, force_scale_n: float) -> list:
-    out = [cone_height_candidate(state), modulus_candidate(state)]
-    if len(state.stack.disks) > 1:
-        out.append(mismatch_candidate(state))
-    out.append(edge_friction_candidate(static_only=True))
-    out.append(constant_friction_candidate(force_scale_n))
-    out.append(contact_candidate(d_max_m, force_scale_n))
+def backlash_candidate(d_span_m: float, force_scale_n: float) -> Candidate:
+    """The gap b and the contact stiffness k_e of the friction element (see backlash_friction_n)."""
+    k_ref = force_scale_n / (0.02 * d_span_m)
+    return Candidate("backlash", "effect", (
+        Param("backlash_mm", lambda s: s.backlash_m * 1e3, lambda s, v: s.with_(backlash_m=max(v, 0.0) * 1e-3),
+              0.0, 0.5 * d_span_m * 1e3, step=max(1e-3, 1e-3 * d_span_m * 1e3), scan=(0.0, 0.3 * d_span_m * 1e3)),
+        Param("engagement_stiffness_n_per_mm",
+              lambda s: (s.engagement_stiffness_n_per_m if math.isfinite(s.engagement_stiffness_n_per_m)
+                         else 10.0 * k_ref) * 1e-3,
+              lambda s, v: s.with_(engagement_stiffness_n_per_m=max(v, 1e-9) * 1e3), 1e-6 * k_ref * 1e-3,
+              1e4 * k_ref * 1e-3, step=0.01 * k_ref * 1e-3)),
+        "a dead band after each reversal: a gap b in series with the friction element (contact stiffness k_e)")
+
+
+def linear_stiffness_candidate(declared_k_n_per_m: float) -> Candidate:
+    k = declared_k_n_per_m * 1e-3
+    return Candidate("k_n_per_mm", "refit", (
+        Param("k_n_per_mm", lambda s: s.linear_stiffness_n_per_m * 1e-3,
+              lambda s, v: s.with_(linear_stiffness_n_per_m=v * 1e3), -1e6, 1e6, step=max(1e-3 * abs(k), 1e-9),
+              scan=(0.0, 2.0 * k)),), "declared spring stiffness re-estimated")
+
+
+def nonlinear_stiffness_candidate(d_span_m: float, force_scale_n: float) -> Candidate:
+    """Polynomial terms k2 D^2 + k3 D^3 of a spring declared linear (report: N/mm^2, N/mm^3)."""
+    s2 = force_scale_n / d_span_m ** 2 * 1e-6
+    s3 = force_scale_n / d_span_m ** 3 * 1e-9
+    return Candidate("nonlinear_stiffness", "effect", (
+        Param("k2_n_per_mm2", lambda s: s.k2_n_per_m2 * 1e-6, lambda s, v: s.with_(k2_n_per_m2=v * 1e6),
+              -1e9, 1e9, step=1e-3 * s2),
+        Param("k3_n_per_mm3", lambda s: s.k3_n_per_m3 * 1e-9, lambda s, v: s.with_(k3_n_per_m3=v * 1e9),
+              -1e9, 1e9, step=1e-3 * s3)),
+        "the spring's force law departs from the declared linear one: F = k D + k2 D^2 + k3 D^3")
+
+
+def static_candidates(state: StaticState, d_max_m: float, force_scale_n: float, both_directions: bool = True,
+                      d_min_m: float = 0.0) -> list:
+    span = max(d_max_m - d_min_m, 1e-9)
+    if state.stack is not None:
+        out = [cone_height_candidate(state), modulus_candidate(state)]
+        if len(state.stack.disks) > 1:
+            out.append(mismatch_candidate(state))
+    else:
+        out = [linear_stiffness_candidate(state.linear_stiffness_n_per_m),
+               nonlinear_stiffness_candidate(span, force_scale_n)]
+    if both_directions:
+        out.append(edge_friction_candidate(static_only=True))
+        out.append(constant_friction_candidate(force_scale_n))
+        out.append(backlash_candidate(span, force_scale_n))
+    out.append(contact_candidate(d_max_m, force_scale_n, d_min_m))
     return out
+
+
+def _available(candidate, state) -> bool:
+    """Backlash acts on the friction element: it is a candidate once friction is in."""
+    return candidate.name != "backlash" or state.friction_force_n > 0
 
 
 def _fit(state, params, d, F, loading, scan_first=True):
@@ -111,14 +254,16 @@ def _fit(state, params, d, F, loading, scan_first=True):
 
     def resid(x):
         try:
-            r = make(x).force_n(d, loading) - F
-        except (ValueError, RuntimeError):
+            r = make(x).force_n(d, loading, F[0]) - F
+        except (ValueError, RuntimeError, ZeroDivisionError):
             return np.full(F.size, 1e6)
         return np.where(np.isfinite(r), r, 1e6)
 
     x0 = np.array([p.get(state) for p in params], dtype=float)
     if scan_first and params[0].scan:
-        grid = np.linspace(*params[0].scan, 21)
+        from qzs_drake.analyses.calibration.selection import scan_grid
+
+        grid = np.unique(np.concatenate([np.linspace(*params[0].scan, 21), scan_grid(*params[0].scan, 9)]))
         costs = []
         for v in grid:
             x = x0.copy()
@@ -176,46 +321,96 @@ class StaticFit:
     accepted: list  # candidate names, in order
     params_final: dict  # every fitted parameter of the final model (report units)
     std_errors_final: dict
+    direction: np.ndarray | None = None  # +1/-1 per point (None: from ``loading``)
+    both_directions: bool = True
+    effect_keys: dict = field(default_factory=dict)  # accepted candidate -> its parameter keys
+    rejected: dict = field(default_factory=dict)  # candidate -> why it was rejected on physical grounds
+
+    def __post_init__(self):
+        if self.direction is None:
+            self.direction = np.where(self.loading, 1.0, -1.0)
+
+    def model_force_n(self, state=None) -> np.ndarray:
+        """The model's force at the measured points, in the measured order (N)."""
+        s = self.final if state is None else state
+        return s.force_n(self.deflection_m, self.direction, float(self.force_n[0]))
 
     def residual_n(self, state=None) -> np.ndarray:
-        s = self.final if state is None else state
-        return self.force_n - s.force_n(self.deflection_m, self.loading)
+        """measured - model (N); the contract's static residual is its negative."""
+        return self.force_n - self.model_force_n(state)
+
+    def error(self, state=None) -> dict:
+        """The contract's static error: rms of (model - measured) and that over rms(F - mean F)."""
+        r = self.residual_n(state)
+        rms = float(np.sqrt(np.mean(r ** 2)))
+        ac = float(np.sqrt(np.mean((self.force_n - self.force_n.mean()) ** 2)))
+        return {"rms_residual_n": rms, "nrmse": rms / ac if ac > 0 else None}
 
     def rms_n(self, state=None) -> float:
         return float(np.sqrt(np.mean(self.residual_n(state) ** 2)))
 
 
-def fit_static(static_test, declared_stack: DiskStack, progress=print) -> StaticFit:
-    """Fit the static model to ``static_test`` (measurement.StaticTest), forward selection."""
+def fit_static(static_test, declared_stack: DiskStack | None = None, progress=print,
+               linear_stiffness_n_per_m: float | None = None) -> StaticFit:
+    """Fit the static model to ``static_test`` (measurement.StaticTest), forward selection.
+
+    The declared spring: ``declared_stack`` (a disk stack) or ``linear_stiffness_n_per_m``.
+    """
     progress = progress or (lambda msg: None)
     d = np.asarray(static_test.deflection_m, dtype=float)
     F = np.asarray(static_test.force_n, dtype=float)
-    loading = np.asarray(static_test.loading, dtype=bool)
-    d_max = float(np.max(d))
-    declared = StaticState(declared_stack)
-    off = offset_param(d_max)
-    baseline, ssr0, _, _ = _fit(declared, [off], d, F, loading, scan_first=False)
-    cands = static_candidates(declared, d_max, float(np.max(np.abs(F))))
+    direction = np.asarray(static_test.direction, dtype=float)
+    d_max, d_min = float(np.max(d)), float(np.min(d))
+    if declared_stack is not None:
+        declared = StaticState(declared_stack)
+    else:
+        declared = StaticState(linear_stiffness_n_per_m=float(linear_stiffness_n_per_m))
+    off = offset_param(d_min, d_max)
+    if declared.stack is None:
+        # a linear spring's zero: the offset that centres the declared line on the data (closed form)
+        k = declared.linear_stiffness_n_per_m
+        declared = declared.with_(zero_offset_m=float(np.mean(d - F / k)) if k else 0.0)
+    baseline, ssr0, _, _ = _fit(declared, [off], d, F, direction, scan_first=False)
+    both = bool(getattr(static_test, "both_directions", True))
+    cands = static_candidates(declared, d_max, float(np.max(np.abs(F))), both, d_min)
+    if not both:
+        progress("  static: one direction of motion only: friction (a force that reverses with the motion) "
+                 "cannot be told from the rig's zero; friction candidates not tried")
     # noise from the model with every candidate in
     full_params = [off] + [p for c in cands for p in c.params]
     full = baseline
     for c in cands:  # one candidate at a time first: a good start for the joint fit
-        full, _, _, _ = _fit(full, list(c.params) + [off], d, F, loading)
-    full, ssr_full, _, _ = _fit(full, full_params, d, F, loading, scan_first=False)
+        full, _, _, _ = _fit(full, list(c.params) + [off], d, F, direction)
+    full, ssr_full, _, _ = _fit(full, full_params, d, F, direction, scan_first=False)
     dof = max(F.size - len(full_params), 1)
     sigma2 = max(ssr_full / dof, 1e-12 * float(np.mean(F ** 2)))
-    progress(f"  static: {F.size} points; declared stack (zero offset fitted) rms residual "
+    progress(f"  static: {F.size} points; declared spring (zero offset fitted) rms residual "
              f"{math.sqrt(ssr0 / F.size):.4g} N; noise estimate {math.sqrt(sigma2):.4g} N (all candidates, {dof} dof)")
     state, ssr = baseline, ssr0
     params_in = [off]
     remaining = list(cands)
     steps, accepted = [], []
+    rejected = {}
     while remaining:
         trials = []
         for c in remaining:
-            s, ssr_c, vals, ses = _fit(state, list(c.params) + params_in, d, F, loading)
+            if not _available(c, state):
+                continue
+            s, ssr_c, vals, ses = _fit(state, list(c.params) + params_in, d, F, direction)
             trials.append((ssr_c, c, s, vals, ses))
+        if not trials:
+            break
         trials.sort(key=lambda t: t[0])
+        for t in list(trials):
+            bound = at_upper_bound(t[1].params, t[3][:len(t[1].params)])
+            if bound:
+                progress(f"  static: {t[1].name} rejected: {', '.join(bound)} at its physical bound")
+                rejected[t[1].name] = (f"not added: {', '.join(bound)} ends at its physical bound (the data push it "
+                                       "beyond the range where this effect's physics holds)")
+                trials.remove(t)
+                remaining.remove(t[1])
+        if not trials:
+            break
         ssr_c, c, s, vals, ses = trials[0]
         thr = gain_threshold(F.size, len(c.params))
         ok = (ssr - ssr_c) / sigma2 > thr
@@ -235,10 +430,11 @@ def fit_static(static_test, declared_stack: DiskStack, progress=print) -> Static
         params_in = list(c.params) + params_in
         accepted.append(c.name)
         remaining.remove(c)
-    final, ssr, vals, ses = _fit(state, params_in, d, F, loading, scan_first=False)
+    final, ssr, vals, ses = _fit(state, params_in, d, F, direction, scan_first=False)
     keys = [p.key for p in params_in]
-    return StaticFit(declared, baseline, final, d, F, loading, math.sqrt(sigma2), steps, accepted,
-                     dict(zip(keys, vals)), dict(zip(keys, ses)))
+    effect_keys = {c.name: [p.key for p in c.params] for c in cands if c.name in accepted}
+    return StaticFit(declared, baseline, final, d, F, direction > 0, math.sqrt(sigma2), steps, accepted,
+                     dict(zip(keys, vals)), dict(zip(keys, ses)), direction, both, effect_keys, rejected)
 
 
 def hysteresis_split(deflection_m, force_n, loading) -> dict:

@@ -1,0 +1,95 @@
+"""The one process pool of the calibration: simulations of independent runs in parallel."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
+
+from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, SimulationError
+from qzs_drake.analyses.calibration.simulation import simulate_run
+
+_WORKER_RUNS = None
+
+
+def _init_worker(run_inputs):
+    global _WORKER_RUNS
+    _WORKER_RUNS = run_inputs
+    import pydrake.systems.analysis  # noqa: F401  (import once per worker, not per task)
+
+
+def _worker_task(args):
+    return _simulate_local(_WORKER_RUNS, args)
+
+
+def _mp_context():
+    """fork where the platform has it (workers start at once, inherit the imports, and a
+    caller's script needs no ``if __name__ == "__main__"`` guard); spawn elsewhere."""
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+
+
+def available_cores() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class Predictor:
+    """Simulates a model on every run, in parallel processes (independent runs).
+
+    ``jobs``: worker processes (default: the available cores, at most the number of runs);
+    1 simulates in this process.  Use as a context manager so the workers are shut down.
+    """
+
+    def __init__(self, run_inputs, jobs: int | None = None, accuracy: float = DEFAULT_ACCURACY):
+        self.run_inputs = list(run_inputs)
+        self.accuracy = accuracy
+        n = available_cores() if jobs is None else int(jobs)
+        self.jobs = max(1, min(n, len(self.run_inputs)))
+        self._pool = None
+        self.simulations = 0
+        if self.jobs > 1:
+            self._pool = ProcessPoolExecutor(self.jobs, mp_context=_mp_context(),
+                                             initializer=_init_worker, initargs=(self.run_inputs,))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
+            self._pool = None
+
+    def predict_many(self, specs_and_runs, accuracy: float | None = None, window_s=None, run_in_s=None):
+        """Predictions for a list of (spec, run index) pairs, in order (see simulate_run).
+
+        A simulation that fails gives its SimulationError in its place (not raised)."""
+        acc = self.accuracy if accuracy is None else accuracy
+        tasks = [(spec, i, acc, window_s, run_in_s) for spec, i in specs_and_runs]
+        self.simulations += len(tasks)
+        if self._pool is None:
+            return [_simulate_local(self.run_inputs, t) for t in tasks]
+        return list(self._pool.map(_worker_task, tasks))
+
+    def predict(self, spec: ModelSpec, runs=None, accuracy: float | None = None):
+        """Predictions of ``spec`` for the runs (indices; default all); raises the first failure."""
+        idx = range(len(self.run_inputs)) if runs is None else runs
+        out = self.predict_many([(spec, i) for i in idx], accuracy)
+        for p in out:
+            if isinstance(p, SimulationError):
+                raise p
+        return out
+
+
+def _simulate_local(run_inputs, task):
+    """A Prediction, or the SimulationError (returned, not raised: the caller decides)."""
+    spec, index, accuracy, window_s, run_in_s = task
+    try:
+        return simulate_run(spec, run_inputs[index], accuracy, window_s, run_in_s)
+    except SimulationError as exc:
+        return exc

@@ -1,0 +1,142 @@
+"""The Drake simulation of a ModelSpec driven by a run's measured base motion (see model)."""
+
+from __future__ import annotations
+
+import numpy as np
+from dataclasses import dataclass
+
+from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, SimulationError
+from qzs_drake.analyses.calibration.run_input import RunInput
+
+def build_model_diagram(spec: ModelSpec, base_trajectory):
+    """(diagram, plant, damper or None) for ``spec`` driven by a base PiecewisePolynomial (m)."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import TrajectorySource
+
+    from qzs_drake.systems.combined_damper import CombinedDamper
+    from qzs_drake.systems.disk_stack_plant import DiskStackPlant
+    from qzs_drake.systems.linear_spring_plant import LinearSpringPlant
+
+    builder = DiagramBuilder()
+    source = builder.AddNamedSystem("measured_base_motion", TrajectorySource(base_trajectory, output_derivative_order=2))
+    if spec.stack is not None:
+        plant = DiskStackPlant(spec.stack, spec.mass_kg, spec.gravity_m_s2)
+    else:
+        plant = LinearSpringPlant(spec.linear_stiffness_n_per_m, spec.mass_kg, spec.gravity_m_s2)
+    builder.AddNamedSystem("plant", plant)
+    builder.Connect(source.get_output_port(), plant.GetInputPort("base_motion"))
+    damper = None
+    # (ViscousDamperCpp would take the damper out of Python for viscous-only models, but
+    # measured on these records it makes RK5 take ~40 % more steps and is slower overall)
+    if spec.has_damping:
+        damper = builder.AddNamedSystem("damper", CombinedDamper(*spec.damper_parameters))
+        builder.Connect(plant.GetOutputPort("stack_kinematics"), damper.get_input_port())
+        builder.Connect(damper.get_output_port(), plant.GetInputPort("external_force"))
+    builder.ExportOutput(plant.GetOutputPort("mass_acceleration"), "mass_acceleration")
+    builder.ExportOutput(plant.GetOutputPort("mass_state"), "mass_state")
+    return builder.Build(), plant, damper
+
+
+def base_trajectory(run_input: RunInput):
+    from pydrake.trajectories import PiecewisePolynomial
+
+    return PiecewisePolynomial.CubicHermite(run_input.ext_time_s, run_input.ext_base_disp_m[None, :],
+                                            run_input.ext_base_vel_m_s[None, :])
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """The model's mass signal at the record's times (SI: m/s^2 or m) and solver statistics.
+
+    ``first_index``: the prediction covers the record's samples from this index on (0 for
+    the whole record; a refit may simulate only the record's last part).
+    """
+
+    file: str
+    values: np.ndarray
+    steps: int
+    derivative_evaluations: int
+    first_index: int = 0
+
+
+def window_start(run_input: RunInput, window_s: float | None) -> int:
+    """First sample of the last max(window_s, 4 periods) of the record (0: all of it)."""
+    if window_s is None:
+        return 0
+    t = run_input.time_s
+    span = max(window_s, 4.0 / run_input.frequency_hz)
+    return int(max(0, np.searchsorted(t, t[-1] - span)))
+
+
+def simulation_window(spec: ModelSpec, ri: RunInput, window_s=None, run_in_s=None):
+    """(first predicted sample, start time, end time, query times) of a simulation.
+
+    The model's output at record time t_k is its mass signal at t_k - delay (sensor delay:
+    the mass channel is late), so the queries are shifted and the run-in starts earlier.
+    """
+    first = window_start(ri, window_s)
+    query = ri.time_s[first:] - spec.delay_s
+    run_in = spec.run_in_s(ri.frequency_hz) if run_in_s is None else run_in_s
+    t_start = max(float(ri.time_s[first] - run_in - max(spec.delay_s, 0.0)), float(ri.ext_time_s[0]))
+    t_end = min(float(query[-1]) + 1e-6, float(ri.ext_time_s[-1]))
+    if query[0] < t_start or query[-1] > ri.ext_time_s[-1]:
+        raise SimulationError(f"{ri.file}: delay {spec.delay_s!r} s reaches outside the prepared input")
+    return first, t_start, t_end, query
+
+
+def set_initial_state(spec: ModelSpec, ri: RunInput, plant, context, traj, t_start: float):
+    """Time t_start; the mass at the static compression plus the record's periodic relative
+    motion there (z, dz/dt from the harmonic fits), the stack's node on its loading branch."""
+    context.SetTime(t_start)
+    xb = float(traj.value(t_start)[0, 0])
+    vb = float(traj.EvalDerivative(t_start, 1)[0, 0])
+    try:
+        D_static = spec.static_deflection_m()
+    except ValueError as exc:
+        raise SimulationError(f"{ri.file}: the model has no static equilibrium: {exc}") from None
+    if spec.stack is not None:
+        plant.set_static_equilibrium(context, base_position_m=xb)
+    plant.GetMyMutableContextFromRoot(context).SetContinuousState(
+        np.array([xb - (D_static + float(ri.relative(t_start))), vb - float(ri.relative(t_start, 1))]))
+
+
+def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT_ACCURACY,
+                 window_s: float | None = None, run_in_s: float | None = None) -> Prediction:
+    """Simulate ``spec`` driven by the run's measured base motion; predict the mass channel.
+
+    ``window_s``: predict only the record's last max(window_s, 4 periods) (refits);
+    ``run_in_s``: run-in before the first predicted sample (default ``spec.run_in_s``).
+    """
+    from qzs_drake.diagrams.simulation import make_simulator
+
+    ri = run_input
+    traj = base_trajectory(ri)
+    diagram, plant, _ = build_model_diagram(spec, traj)
+    first, t_start, t_end, query = simulation_window(spec, ri, window_s, run_in_s)
+    simulator = make_simulator(diagram, "runge_kutta5", accuracy, max_step_s=0.01)
+    context = simulator.get_mutable_context()
+    set_initial_state(spec, ri, plant, context, traj, t_start)
+    integrator = simulator.get_mutable_integrator()
+    try:
+        simulator.Initialize()
+        integrator.StartDenseIntegration()
+        simulator.AdvanceTo(t_end)
+        dense = integrator.StopDenseIntegration()
+    except RuntimeError as exc:
+        raise SimulationError(f"{ri.file}: simulation failed at t = {context.get_time():.6f} s "
+                              f"(record starts at {ri.time_s[0]:.6f} s): {exc}") from None
+    state = dense.vector_values(query)
+    if ri.quantity == "displacement":
+        values = state[0]
+    else:
+        xbq = traj.vector_values(query)[0]
+        vbq = traj.derivative(1).vector_values(query)[0]
+        D = xbq - state[0]
+        Ddot = vbq - state[1]
+        F = spec.spring_force_n(D)
+        values = (F + spec.damping_force_n(D, Ddot, F)) / spec.mass_kg - spec.gravity_m_s2
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        raise SimulationError(f"{ri.file}: the prediction is not finite at t = {ri.time_s[first + bad[0]]:.6f} s")
+    return Prediction(ri.file, values, integrator.get_num_steps_taken(), integrator.get_num_derivative_evaluations(),
+                      first)
