@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass, field
 
 from qzs_drake.analyses.calibration.model import ModelSpec  # noqa: F401  (the specs these act on)
+from qzs_drake.analyses.calibration.physics_checks import DELAY_MAX_S
 from qzs_drake.physics.disk_stack import DiskStack
 
 VOCABULARY = ("coulomb_friction", "spring_edge_friction", "quadratic_damping", "mass_offset",
@@ -51,6 +52,13 @@ class Candidate:
     kind: str  # "effect" | "refit"
     params: tuple
     description: str = ""
+    signature: str = ""  # physics check on acceptance: "delay", "friction" or "" (physics_checks)
+    acts_on: str = "relative"  # velocity-dependent forces: "relative" (stack) or "absolute" (ground)
+
+    @property
+    def key(self) -> str:
+        """Unique among the candidates: the name, with "(absolute)" for a ground-fixed one."""
+        return self.name if self.acts_on == "relative" else f"{self.name} (absolute)"
 
     def values(self, spec: ModelSpec) -> list:
         return [p.get(spec) for p in self.params]
@@ -137,7 +145,7 @@ def mu_param() -> Param:
 
 def coulomb_candidate(velocity_scale_m_s: float = 0.04) -> Candidate:
     return Candidate("coulomb_friction", "effect", (mu_param(), velocity_scale_param(velocity_scale_m_s)),
-                     "Coulomb friction F = mu m g tanh(dD/dt / v_s) (seed 000 Fig. 5)")
+                     "Coulomb friction F = mu m g tanh(dD/dt / v_s) (seed 000 Fig. 5)", signature="friction")
 
 
 def edge_friction_candidate(static_only: bool = False, velocity_scale_m_s: float = 0.04) -> Candidate:
@@ -148,6 +156,32 @@ def edge_friction_candidate(static_only: bool = False, velocity_scale_m_s: float
                      (w,) if static_only else (w, velocity_scale_param(velocity_scale_m_s)),
                      "friction in the disks (DIN EN 16984): F/(1 - w) loading, F/(1 + w) unloading, "
                      "sgn smoothed as tanh(dD/dt / v_s)")
+
+
+def absolute_candidates(declared, velocity_scale_m_s: float, c_ref: float) -> list:
+    """Viscous, Coulomb and quadratic damping between the mass and the ground (acts_on
+    absolute: on the mass velocity, systems.absolute_damper).  The Coulomb force is in N
+    (a guide's friction does not scale with the mass)."""
+    load = declared.mass_kg * declared.gravity_m_s2
+    c2_step = 0.02 * c_ref / max(velocity_scale_m_s, 1e-6)
+    return [
+        Candidate("viscous_damping", "effect",
+                  (Param("c_abs_n_s_per_mm", lambda s: s.c_abs_n_s_per_m * 1e-3,
+                         lambda s, v: s.with_(c_abs_n_s_per_m=max(v, 0.0) * 1e3), 0.0, 1e3, step=0.02 * c_ref * 1e-3,
+                         scan=(0.0, 6.0 * c_ref * 1e-3)),),
+                  "viscous damping between the mass and the ground (air, a bearing): c_a v", acts_on="absolute"),
+        Candidate("coulomb_friction", "effect",
+                  (Param("force_n", lambda s: s.friction_abs_n, lambda s, v: s.with_(friction_abs_n=max(v, 0.0)),
+                         0.0, 2.0 * load, step=1e-3 * load, scan=(0.0, 0.1 * load)),
+                   velocity_scale_param(velocity_scale_m_s)),
+                  "dry friction between the mass and the ground (a guide, a wall): F_a tanh(v / v_s) against the "
+                  "mass velocity", acts_on="absolute"),
+        Candidate("quadratic_damping", "effect",
+                  (Param("c2_abs_n_s2_per_m2", lambda s: s.c2_abs_n_s2_per_m2,
+                         lambda s, v: s.with_(c2_abs_n_s2_per_m2=max(v, 0.0)), 0.0, math.inf, step=c2_step,
+                         scan=(0.0, 400.0 * c2_step)),),
+                  "velocity-squared drag on the mass (air): c2_a v |v|", acts_on="absolute"),
+    ]
 
 
 def candidates_for(declared: ModelSpec, declared_damping_model: str, velocity_scale_m_s: float,
@@ -202,8 +236,14 @@ def candidates_for(declared: ModelSpec, declared_damping_model: str, velocity_sc
                                         scan=(0.7e-3 * declared.linear_stiffness_n_per_m,
                                               1.3e-3 * declared.linear_stiffness_n_per_m)),),
                                  "declared spring stiffness re-estimated"))
+    out += absolute_candidates(declared, velocity_scale_m_s, c_ref)
+    out.append(Candidate("sensor_gain", "effect",
+                         (Param("gain", lambda s: s.sensor_gain, lambda s, v: s.with_(sensor_gain=v), 0.5, 2.0,
+                                step=1e-3, scan=(0.8, 1.25)),),
+                         "the mass channel reads a constant factor off (a wrong sensitivity in the acquisition)"))
     out.append(Candidate("sensor_delay", "effect",
                          (Param("delay_ms", lambda s: s.delay_s * 1e3, lambda s, v: s.with_(delay_s=v * 1e-3),
-                                -50.0, 50.0, step=0.05, scan=(-10.0, 10.0)),),
-                         "time skew between the channels (mass channel late when > 0)"))
+                                0.0, DELAY_MAX_S * 1e3, step=0.05, scan=(0.0, DELAY_MAX_S * 1e3)),),
+                         "time skew between the channels (mass channel late; physically bounded to "
+                         f"[0, {DELAY_MAX_S * 1e3:g}] ms)", signature="delay"))
     return out

@@ -40,6 +40,7 @@ import numpy as np
 
 from qzs_drake.physics.disk_stack import DiskStack
 from qzs_drake.analyses.calibration.stack_force import stack_force_n
+from qzs_drake.systems.absolute_damper import absolute_force_law
 from qzs_drake.systems.combined_damper import combined_force_law
 from qzs_drake.systems.dampers import DEFAULT_VELOCITY_SCALE_M_S
 
@@ -67,6 +68,11 @@ class ModelSpec:
     c2_n_s2_per_m2: float = 0.0
     delay_s: float = 0.0  # the mass channel lags the base channel by this
     velocity_scale_m_s: float = DEFAULT_VELOCITY_SCALE_M_S
+    # acts_on "absolute": between the mass and the ground, on the mass velocity (AbsoluteDamper)
+    c_abs_n_s_per_m: float = 0.0
+    friction_abs_n: float = 0.0
+    c2_abs_n_s2_per_m2: float = 0.0
+    sensor_gain: float = 1.0  # the mass channel reads this factor times the true signal
     _cache: dict = field(default_factory=dict, compare=False, repr=False, hash=False)
 
     def __post_init__(self):
@@ -76,12 +82,15 @@ class ModelSpec:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"ModelSpec.{name}: must be finite and > 0, got {float(v)!r}")
-        for name in ("c_n_s_per_m", "mu", "edge_friction", "c2_n_s2_per_m2"):
+        for name in ("c_n_s_per_m", "mu", "edge_friction", "c2_n_s2_per_m2", "c_abs_n_s_per_m", "friction_abs_n",
+                     "c2_abs_n_s2_per_m2"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"ModelSpec.{name}: must be finite and >= 0, got {float(v)!r}")
         if self.edge_friction >= 1.0:
             raise ValueError(f"ModelSpec.edge_friction: must be < 1, got {self.edge_friction!r}")
+        if not (math.isfinite(self.sensor_gain) and self.sensor_gain > 0):
+            raise ValueError(f"ModelSpec.sensor_gain: must be finite and > 0, got {self.sensor_gain!r}")
         if not math.isfinite(self.delay_s):
             raise ValueError(f"ModelSpec.delay_s: must be finite, got {self.delay_s!r}")
 
@@ -112,6 +121,15 @@ class ModelSpec:
     def has_damping(self) -> bool:
         return any(self.damper_parameters[:4])
 
+    @property
+    def absolute_damper_parameters(self) -> tuple:
+        """Parameters of AbsoluteDamper / absolute_force_law, in its order."""
+        return (self.c_abs_n_s_per_m, self.friction_abs_n, self.c2_abs_n_s2_per_m2, self.velocity_scale_m_s)
+
+    @property
+    def has_absolute_damping(self) -> bool:
+        return any(self.absolute_damper_parameters[:3])
+
     # ----------------------------------------------------------- forces
     def spring_force_n(self, D_m, with_stiffness: bool = False):
         """Elastic force of the stack / spring (N) at compressions D (m), vectorised.
@@ -124,10 +142,17 @@ class ModelSpec:
             return (F, np.full(D.shape, self.linear_stiffness_n_per_m)) if with_stiffness else F
         return stack_force_n(self.stack, D, self._cache, with_stiffness)
 
-    def damping_force_n(self, D_m, Ddot_m_s, spring_force_n) -> np.ndarray:
-        """Force of the CombinedDamper (N, on the mass, upward), vectorised."""
-        return combined_force_law(np.tanh, self.damper_parameters, np.asarray(D_m), np.asarray(Ddot_m_s),
-                                  np.asarray(spring_force_n))
+    def damping_force_n(self, D_m, Ddot_m_s, spring_force_n, mass_velocity_m_s=None) -> np.ndarray:
+        """Force of the CombinedDamper and the AbsoluteDamper (N, on the mass, upward), vectorised.
+
+        ``mass_velocity_m_s``: the mass's own velocity (needed when the model has absolute damping)."""
+        F = combined_force_law(np.tanh, self.damper_parameters, np.asarray(D_m), np.asarray(Ddot_m_s),
+                               np.asarray(spring_force_n))
+        if self.has_absolute_damping:
+            if mass_velocity_m_s is None:
+                raise ValueError("ModelSpec.damping_force_n: absolute damping needs the mass velocity")
+            F = F + absolute_force_law(np.tanh, self.absolute_damper_parameters, np.asarray(mass_velocity_m_s))
+        return F
 
     def static_deflection_m(self) -> float:
         """Compression at static equilibrium under gravity (lowest stable one for a stack)."""
@@ -143,7 +168,8 @@ class ModelSpec:
 
     def run_in_s(self, frequency_hz: float) -> float:
         """Five viscous time constants 2 m / c, within [1, 3] s, rounded up to whole periods."""
-        tau = 2.0 * self.mass_kg / self.c_n_s_per_m if self.c_n_s_per_m > 0 else math.inf
+        c = self.c_n_s_per_m + self.c_abs_n_s_per_m
+        tau = 2.0 * self.mass_kg / c if c > 0 else math.inf
         seconds = min(MAX_RUN_IN_S, max(MIN_RUN_IN_S, 5.0 * tau))
         return math.ceil(seconds * frequency_hz - 1e-9) / frequency_hz
 

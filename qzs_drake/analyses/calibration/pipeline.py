@@ -34,7 +34,7 @@ from qzs_drake.analyses.calibration.errors import run_error, summary
 from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementError, read_measurement
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec
 from qzs_drake.analyses.calibration.pool import Predictor
-from qzs_drake.analyses.calibration.run_input import prepare_run
+from qzs_drake.analyses.calibration.run_input import prepare_runs
 from qzs_drake.analyses.calibration.refit import OutputError
 from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from_inputs, damping_law_fit,
                                                       describing_functions, phase_delay, signature_regression)
@@ -144,7 +144,7 @@ def calibrate(measurement_dir, out_dir=None, jobs=None, progress=_stderr, plots=
 
 # ------------------------------------------------------------------ dynamics
 def _dynamic(m, spec0, static, result, jobs, accuracy, say):
-    run_inputs = [prepare_run(r, m.sample_rate_hz) for r in m.runs]
+    run_inputs = prepare_runs(m.runs, m.sample_rate_hz)
     result.run_inputs = run_inputs
     ee = EquationError(cycles_from_inputs(run_inputs))
     result.equation_error = ee
@@ -228,7 +228,7 @@ def _diagnostics(m, ee, spec, preds_before, candidates) -> dict:
 
 def _typical_velocity(ee) -> float:
     """Median over runs of the relative velocity amplitude (m/s) the harmonic fits give."""
-    _, zd, _ = ee.states(0.0)
+    _, zd, _, _ = ee.states(0.0)
     return float(np.median(np.max(np.abs(zd), axis=1)))
 
 
@@ -256,6 +256,8 @@ def _effect_parameters(name, values, keys, spec_after, spec0):
         # the contract: force_n always (N); mu beside it where the model has a mass to carry it
         if "friction_force_n" in params:
             params = {"force_n": params.pop("friction_force_n"), **params}
+        elif "force_n" in params:
+            params["mu"] = params["force_n"] / (spec_after.mass_kg * spec_after.gravity_m_s2)
         elif "mu" in params:
             params = {"force_n": params["mu"] * spec_after.mass_kg * spec_after.gravity_m_s2, **params}
     elif name == "mass_offset":
@@ -356,7 +358,8 @@ def _report(m, result, static, say) -> dict:
         if c.kind == "refit":
             refit.update(dict(zip(keys, values)))
         else:
-            effects.append({"effect": c.name, "parameters": _effect_parameters(c.name, values, keys, spec1, spec0),
+            effects.append({"effect": c.name, "acts_on": c.acts_on,
+                            "parameters": _effect_parameters(c.name, values, keys, spec1, spec0),
                             "standard_errors": dict(zip(keys, dec.std_errors or [])),
                             "evidence": _evidence(c.name, dec, diag, static), "source": "dynamic runs"})
     if sel is not None:
@@ -373,22 +376,36 @@ def _report(m, result, static, say) -> dict:
     report["effects_added"] = effects
     report["error_after"] = summary(after)
     runs = []
-    floors = {}
+    floors, broadband_floors, noise_rows = {}, {}, []
     for run, ri, b, a in zip(m.runs, result.run_inputs, before, after):
-        floor = ri.mass.noise_rms / float(np.sqrt(np.mean((run.mass - run.mass.mean()) ** 2)))
+        ac = float(np.sqrt(np.mean((run.mass - run.mass.mean()) ** 2)))
+        mn = ri.mass_noise
+        sensor_var = float(np.var(mn.sensor)) + mn.broadband_rms ** 2
+        floor = math.sqrt(sensor_var) / ac  # what a perfect model scores on the raw signal
         floors[run.file] = floor
+        broadband_floors[run.file] = mn.broadband_rms / ac
         runs.append({"file": run.file, "error_before_db": b.error_db, "error_after_db": a.error_db,
                      "nrmse_before": b.nrmse, "nrmse_after": a.nrmse, "noise_floor_nrmse": floor,
-                     "frequency_hz": run.frequency_hz})
+                     "broadband_floor_nrmse": mn.broadband_rms / ac, "frequency_hz": run.frequency_hz})
+        noise_rows.append({"file": run.file, "mass": mn.as_dict(), "base": ri.base_noise.as_dict()})
     report["runs"] = runs
     # ---- beyond the contract
     if floors:
-        report["noise_floor"] = {"waveform_nrmse": float(np.mean(list(floors.values()))),
-                                 "definition": "RMS of the measured mass signal minus its fit by every harmonic of f up to "
-                                               "0.45 fs (dof-corrected), over its AC RMS: the NRMSE a perfect model "
-                                               "would show -- an upper estimate when the record holds non-periodic "
-                                               "content that the model reproduces (its response to the base sensor's "
-                                               "noise, aliased stick-slip harmonics)"}
+        mains = sorted({r["mass"]["mains_hz"] for r in noise_rows if r["mass"]["mains_hz"]})
+        report["noise_floor"] = {
+            "waveform_nrmse": float(np.mean(list(floors.values()))),
+            "broadband_waveform_nrmse": float(np.mean(list(broadband_floors.values()))),
+            "mains_hz": mains[0] if mains else None,
+            "mean_variance_shares_mass": {k: float(np.mean([r["mass"]["variance_shares"][k] for r in noise_rows]))
+                                          for k in ("model", "mains", "drift", "broadband")},
+            "definition": "each channel is split by one least-squares fit into the model's part (the forcing "
+                          "harmonics k f and the sub-harmonics j f/2, j f/3 found in it) and the sensors' part: mains "
+                          "lines (the 50 or 60 Hz family detected from the record, off the forcing harmonics), drift "
+                          "(Legendre degree 1-3) and broadband noise. waveform_nrmse is the NRMSE a perfect model "
+                          "shows on the raw signal (sensor part and broadband over the AC RMS); the loop stops on the "
+                          "broadband part alone (the target of its output error is the signal without mains and "
+                          "drift), so hum cannot pass for a model at its floor",
+            "treated_as_measurement_noise": noise_rows}
     report["effects_not_added"] = not_added
     unexplained = []
     for r in runs:
@@ -448,7 +465,7 @@ def static_file(m):
 def _runs_below_contact(result, static) -> bool:
     if result.equation_error is None:
         return True
-    z, _, _ = result.equation_error.states(0.0)
+    z = result.equation_error.states(0.0)[0]
     Dc = static.final.contact_deflection_m - static.final.zero_offset_m
     try:
         D0 = result.spec_after.static_deflection_m()

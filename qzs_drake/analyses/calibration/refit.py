@@ -84,7 +84,10 @@ class OutputError:
         self.sigma = []
         self.targets = []
         for run, ri in zip(self.runs, self.run_inputs):
-            y = np.asarray(run.mass, dtype=float)[window_start(ri, window_s):]
+            # the target is the mass signal without what its sensor adds (mains lines, drift);
+            # sigma its broadband noise (noise_model): S ~ N means the floor, whatever the hum
+            full = run.mass if ri.mass_target is None else ri.mass_target
+            y = np.asarray(full, dtype=float)[window_start(ri, window_s):]
             if run.quantity == "displacement":
                 y = y - y.mean()
             self.targets.append(y)

@@ -67,8 +67,9 @@ class Cycle:
             self._basis[key] = np.exp(1j * np.outer(t, k * 2.0 * math.pi * self.frequency_hz))
         return self._basis[key]
 
-    def relative_state(self, delay_s: float = 0.0, n_points: int = GRID_POINTS):
-        """(z m, dz/dt m/s, mass acceleration m/s^2) on one period, the mass channel advanced by delay_s.
+    def relative_state(self, delay_s: float = 0.0, n_points: int = GRID_POINTS, gain: float = 1.0):
+        """(z m, dz/dt m/s, mass acceleration m/s^2, mass velocity m/s) on one period, the mass
+        channel advanced by delay_s and divided by its sensor gain.
 
         Harmonics that are not significant (signals.Periodic.significant) are dropped first.
         """
@@ -82,15 +83,19 @@ class Cycle:
         kw = np.arange(1, K + 1) * 2.0 * math.pi * self.frequency_hz
         if delay_s:
             mc = mc * np.exp(1j * kw * delay_s)
+        if gain != 1.0:
+            mc = mc / gain
         E = self._grid_basis(n_points, K)
         if self.quantity == "acceleration":
             z_c = (b - mc) / (1j * kw) ** 2
             acc_c = mc  # AC-coupled: no mean
+            vel_c = mc / (1j * kw)
         else:
             z_c = b - mc
             acc_c = mc * (1j * kw) ** 2
-        M = E @ np.column_stack([z_c, z_c * (1j * kw), acc_c])
-        return M[:, 0].real, M[:, 1].real, M[:, 2].real
+            vel_c = mc * (1j * kw)
+        M = E @ np.column_stack([z_c, z_c * (1j * kw), acc_c, vel_c])
+        return M[:, 0].real, M[:, 1].real, M[:, 2].real, M[:, 3].real
 
 
 def cycles_from_inputs(run_inputs) -> list:
@@ -105,16 +110,17 @@ class EquationError:
         self.n_points = n_points
         self._states = {}
 
-    def states(self, delay_s: float):
-        key = round(float(delay_s), 12)
+    def states(self, delay_s: float, gain: float = 1.0):
+        """(z, dz/dt, mass acceleration, mass velocity), runs x points (see Cycle.relative_state)."""
+        key = (round(float(delay_s), 12), round(float(gain), 12))
         if key not in self._states:
             if len(self._states) > 64:
                 self._states.clear()
-            z, zd, a = zip(*(c.relative_state(delay_s, self.n_points) for c in self.cycles))
-            self._states[key] = (np.array(z), np.array(zd), np.array(a))
+            z, zd, a, v = zip(*(c.relative_state(delay_s, self.n_points, gain) for c in self.cycles))
+            self._states[key] = (np.array(z), np.array(zd), np.array(a), np.array(v))
         return self._states[key]
 
-    def mean_deflection_m(self, spec: ModelSpec, z, zdot) -> np.ndarray:
+    def mean_deflection_m(self, spec: ModelSpec, z, zdot, v=None) -> np.ndarray:
         """Per run, the mean compression D0 with mean_t F_model(D0 + z, dz/dt) = m g (Newton).
 
         The slope is the mean spring stiffness (the dampers' dependence on D, through the
@@ -126,7 +132,7 @@ class EquationError:
         for _ in range(40):
             D = D0[:, None] + z
             F, k = spec.spring_force_n(D, with_stiffness=True)
-            total = F + spec.damping_force_n(D, zdot, F)
+            total = F + spec.damping_force_n(D, zdot, F, v)
             slope = np.maximum(k.mean(axis=1), 1e-3)
             step = np.clip((total.mean(axis=1) - load) / slope, -2e-4, 2e-4)
             D0 = D0 - step
@@ -135,15 +141,15 @@ class EquationError:
         return D0
 
     @staticmethod
-    def _total_force(spec, D, zdot):
+    def _total_force(spec, D, zdot, v=None):
         F = spec.spring_force_n(D)
-        return F + spec.damping_force_n(D, zdot, F)
+        return F + spec.damping_force_n(D, zdot, F, v)
 
     def residual_force(self, spec: ModelSpec):
         """(e in N (runs x points), z, dz/dt, measured restoring force m(a+g) - m g in N)."""
-        z, zd, a = self.states(spec.delay_s)
-        D0 = self.mean_deflection_m(spec, z, zd)
-        model = self._total_force(spec, D0[:, None] + z, zd) - spec.mass_kg * spec.gravity_m_s2
+        z, zd, a, v = self.states(spec.delay_s, spec.sensor_gain)
+        D0 = self.mean_deflection_m(spec, z, zd, v)
+        model = self._total_force(spec, D0[:, None] + z, zd, v) - spec.mass_kg * spec.gravity_m_s2
         measured = spec.mass_kg * a
         return measured - model, z, zd, measured
 
@@ -189,7 +195,7 @@ def signature_regression(ee: EquationError, spec: ModelSpec, candidates, folds=2
             ck = -float(np.sum(sig[train] * r0[train]) / max(np.sum(sig[train] ** 2), 1e-300))
             held_total += float(np.sum(r0[test] ** 2))
             held_gain += float(np.sum(r0[test] ** 2) - np.sum((r0[test] + ck * sig[test]) ** 2))
-        out.append({"candidate": cand.name, "coefficient": coef, "residual_share": share,
+        out.append({"candidate": cand.key, "coefficient": coef, "residual_share": share,
                     "held_out_share": held_gain / held_total if held_total else 0.0,
                     "signature": sig})
     out.sort(key=lambda d: -d["held_out_share"])

@@ -57,7 +57,8 @@ SCREEN_FRACTION = 0.5  # a candidate whose screened gain is below half the thres
 SCREEN_BELOW = 100.0  # ... screened only while S - N < 100 thresholds (far above, every candidate promises)
 REFIT_WINDOW_S = 0.5  # refit iterations score each record's last 0.5 s (at least 4 periods) ...
 REFIT_RUN_IN_S = 0.3  # ... after this run-in; the decision is made on the whole records
-RUNNER_UP_RATIO = 0.95
+RUNNER_UP_RATIO = 0.8  # rivals within 80 % of the best held-out share are refit and compared in simulation
+MAX_RIVALS = 3
 KAPPA = 0.01
 SCAN_POINTS = 17
 MAX_ROUNDS = 4
@@ -200,6 +201,30 @@ class _Screen:
         return max(self.S0 - S1, line) * self.scale
 
 
+def physics_check(cand, spec_before, res, preds_null, oe, ee) -> tuple:
+    """(passes, note): the candidate's signature across runs (physics_checks)."""
+    from qzs_drake.analyses.calibration import physics_checks as pc
+    from qzs_drake.analyses.calibration.residuals import damping_law_fit, describing_functions
+
+    n = len(cand.params)
+    bound = pc.at_bound(cand.params, res.values[:n], cand.values(spec_before))
+    if bound:
+        return False, f"{', '.join(bound)} ends on the bound of its physical range"
+    kind = getattr(cand, "signature", "")
+    if kind == "delay":
+        if isinstance(preds_null, Exception):
+            return False, "the model without the delay cannot be simulated"
+        fd = pc.phase_errors(oe.runs, preds_null)
+        ok, note, _ = pc.delay_signature([a for a, _ in fd], [b for _, b in fd], res.spec.delay_s)
+        return ok, note
+    if kind == "friction":
+        rows = describing_functions(ee, spec_before)
+        v = [r["relative_velocity_amplitude_m_s"] for r in rows]
+        spread = max(v) / max(min(v), 1e-300) if v else 1.0
+        return pc.friction_signature(damping_law_fit(rows), len(rows), spread)
+    return True, ""
+
+
 def refit_and_score(oe, oe_fast, spec, params, start=None, progress=None):
     """Refit ``params`` on the windowed objective, then score the result on whole records.
 
@@ -228,6 +253,7 @@ class Decision:
     std_errors: list | None = None
     note: str = ""
     screen_gain: float | None = None
+    physics: str = ""  # what the physics check found (physics_checks)
 
     @property
     def gain(self):
@@ -237,7 +263,7 @@ class Decision:
 
     def as_dict(self) -> dict:
         c = self.candidate
-        d = {"candidate": c.name, "kind": c.kind, "accepted": self.accepted,
+        d = {"candidate": c.name, "acts_on": c.acts_on, "kind": c.kind, "accepted": self.accepted,
              "equation_error_held_out_share": _round(self.held_out_share),
              "screened_gain": _round(self.screen_gain), "tested_in_simulation": self.tested}
         if self.tested:
@@ -249,6 +275,8 @@ class Decision:
             d["equation_error_estimate"] = {p.key: v for p, v in zip(c.params, self.ee_values)}
         if self.note:
             d["note"] = self.note
+        if self.physics:
+            d["physics_check"] = self.physics
         return d
 
 
@@ -281,7 +309,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
     """
     remaining = list(candidates)
     accepted = []
-    decisions = {c.name: Decision(c) for c in remaining}
+    decisions = {c.key: Decision(c) for c in remaining}
     S_cur, preds_cur = S_start, predictions_start
     params_in_model = list(fixed_params)
     N = oe.n_samples
@@ -302,11 +330,11 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
             joint = list(cand.params) + params_in_model
             fitted, _ = ee_fit(ee, spec, joint)
             share = held_out_share(ee, spec, joint, start_spec=fitted, baseline_params=params_in_model)
-            dec = decisions[cand.name]
+            dec = decisions[cand.key]
             dec.held_out_share = share
             dec.ee_values = [p.get(fitted) for p in cand.params]
             ranked.append((share, cand, fitted))
-            progress(f"  equation error, {cand.name:22s}: held-out share {share:+.3f}, estimate "
+            progress(f"  equation error, {cand.key:22s}: held-out share {share:+.3f}, estimate "
                      + ", ".join(f"{p.key} = {v:.5g}" for p, v in zip(cand.params, dec.ee_values)))
         ranked = sorted((r for r in ranked if r[0] > MIN_HELD_OUT_SHARE), key=lambda r: -r[0])
         if not ranked:
@@ -319,7 +347,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
             if screen is not None:
                 share, cand, fitted = ranked[0]
                 promise = screen.promise(cand, fitted)
-                dec = decisions[cand.name]
+                dec = decisions[cand.key]
                 dec.screen_gain = promise
                 thr = gain_threshold(N, len(cand.params))
                 progress(f"  screen {cand.name:22s}: promised gain {promise:.5g} (threshold {thr:.5g})")
@@ -329,7 +357,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                     ranked = ranked[1:]
                     continue
             best_share = ranked[0][0]
-            contenders = [ranked[0]] + [r for r in ranked[1:2] if r[0] >= RUNNER_UP_RATIO * best_share]
+            contenders = [ranked[0]] + [r for r in ranked[1:MAX_RIVALS] if r[0] >= RUNNER_UP_RATIO * best_share]
             ranked = ranked[len(contenders):]
             trials += len(contenders)
             results = []
@@ -341,14 +369,25 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                     res = refit_and_score(oe, oe_fast, spec, params, start, progress)
                 except SimulationError as exc:
                     # from its equation-error estimate the model cannot be simulated: not added
-                    decisions[cand.name].note = f"not added: the refit could not simulate the model ({exc})"
+                    decisions[cand.key].note = f"not added: the refit could not simulate the model ({exc})"
                     progress(f"  {cand.name}: refit failed: {exc}")
                     continue
                 # the gain is the candidate's own: against the refit model with the candidate
                 # put back to its null value (the parameters already in the model keep their
                 # new values, so their own improvement is not counted as the candidate's)
-                (S_null, _), = oe.evaluate([cand.apply(res.spec, cand.values(spec))])
-                dec = decisions[cand.name]
+                (S_null, preds_null), = oe.evaluate([cand.apply(res.spec, cand.values(spec))])
+                dec = decisions[cand.key]
+                ok, why = physics_check(cand, spec, res, preds_null, oe, ee)
+                dec.physics = why
+                if not ok:
+                    dec.tested = True
+                    dec.S_before, dec.S_after = min(S_cur, S_null), res.S
+                    dec.threshold = gain_threshold(N, len(cand.params))
+                    dec.values = res.values[:len(cand.params)]
+                    dec.std_errors = res.std_errors[:len(cand.params)]
+                    dec.note = f"not added: its physics does not fit: {why}"
+                    progress(f"  {cand.name}: rejected on physics: {why}")
+                    continue
                 dec.tested = True
                 dec.S_before, dec.S_after = min(S_cur, S_null), res.S
                 dec.threshold = gain_threshold(N, len(cand.params))
@@ -363,9 +402,9 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                 continue
             results.sort(key=lambda rc: rc[0].S)
             best_res, best_cand = results[0]
-            dec = decisions[best_cand.name]
+            dec = decisions[best_cand.key]
             for res, cand in results:
-                d = decisions[cand.name]
+                d = decisions[cand.key]
                 if d.gain <= d.threshold:
                     d.note = (f"not added: its gain {d.gain:.6g} is within the noise (threshold {d.threshold:.6g} "
                               f"= max(p ln N, {KAPPA:g} N), N = {N})")
@@ -379,10 +418,10 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                         dec.note = (f"{other.name} fits almost as well (S {other_res.S:.6g} against "
                                     f"{best_res.S:.6g}, a difference within the threshold {dec.threshold:.6g}): "
                                     "these data do not tell them apart")
-                        decisions[other.name].note = f"fits almost as well as {best_cand.name}; not added"
+                        decisions[other.key].note = f"fits almost as well as {best_cand.name}; not added"
                         remaining.remove(other)
                     else:
-                        decisions[other.name].note = ""  # tried again in the next round
+                        decisions[other.key].note = ""  # tried again in the next round
                 accepted.append(dec)
                 remaining.remove(best_cand)
                 spec = best_res.spec

@@ -13,6 +13,9 @@ def build_model_diagram(spec: ModelSpec, base_trajectory):
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import TrajectorySource
 
+    from pydrake.systems.primitives import Adder
+
+    from qzs_drake.systems.absolute_damper import AbsoluteDamper
     from qzs_drake.systems.combined_damper import CombinedDamper
     from qzs_drake.systems.disk_stack_plant import DiskStackPlant
     from qzs_drake.systems.linear_spring_plant import LinearSpringPlant
@@ -28,10 +31,23 @@ def build_model_diagram(spec: ModelSpec, base_trajectory):
     damper = None
     # (ViscousDamperCpp would take the damper out of Python for viscous-only models, but
     # measured on these records it makes RK5 take ~40 % more steps and is slower overall)
+    forces = []
     if spec.has_damping:
         damper = builder.AddNamedSystem("damper", CombinedDamper(*spec.damper_parameters))
         builder.Connect(plant.GetOutputPort("stack_kinematics"), damper.get_input_port())
-        builder.Connect(damper.get_output_port(), plant.GetInputPort("external_force"))
+        forces.append(damper.get_output_port())
+    if spec.has_absolute_damping:
+        # acts_on "absolute": reads the mass state, not the stack kinematics
+        ground = builder.AddNamedSystem("ground_damper", AbsoluteDamper(*spec.absolute_damper_parameters))
+        builder.Connect(plant.GetOutputPort("mass_state"), ground.get_input_port())
+        forces.append(ground.get_output_port())
+    if len(forces) == 1:
+        builder.Connect(forces[0], plant.GetInputPort("external_force"))
+    elif forces:
+        adder = builder.AddNamedSystem("damping_forces", Adder(len(forces), 1))
+        for i, port in enumerate(forces):
+            builder.Connect(port, adder.get_input_port(i))
+        builder.Connect(adder.get_output_port(), plant.GetInputPort("external_force"))
     builder.ExportOutput(plant.GetOutputPort("mass_acceleration"), "mass_acceleration")
     builder.ExportOutput(plant.GetOutputPort("mass_state"), "mass_state")
     return builder.Build(), plant, damper
@@ -127,14 +143,14 @@ def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT
                               f"(record starts at {ri.time_s[0]:.6f} s): {exc}") from None
     state = dense.vector_values(query)
     if ri.quantity == "displacement":
-        values = state[0]
+        values = state[0] * spec.sensor_gain
     else:
         xbq = traj.vector_values(query)[0]
         vbq = traj.derivative(1).vector_values(query)[0]
         D = xbq - state[0]
         Ddot = vbq - state[1]
         F = spec.spring_force_n(D)
-        values = (F + spec.damping_force_n(D, Ddot, F)) / spec.mass_kg - spec.gravity_m_s2
+        values = ((F + spec.damping_force_n(D, Ddot, F, state[1])) / spec.mass_kg - spec.gravity_m_s2) * spec.sensor_gain
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size:
         raise SimulationError(f"{ri.file}: the prediction is not finite at t = {ri.time_s[first + bad[0]]:.6f} s")

@@ -1,0 +1,95 @@
+"""Is a candidate's physics in the data, not only its numbers? (issue 7 point 3)
+
+An effect lowers the misfit because it has free parameters; it is accepted only when the
+residual it removes has the signature its physics predicts, the same in every run:
+
+* ``at_bound``: a refit parameter that ends on a finite bound of its physical range (a
+  stiffness driven to its floor, a friction factor to its cap) is not a fit of that
+  physics: the data push it past where the effect holds.  A bound that is the
+  parameter's null value (no effect: zero friction, zero delay) does not count.
+* ``delay_signature``: a sensor delay tau shifts every harmonic's phase by 2 pi f tau:
+  across runs the first-harmonic phase error of the model *without* the delay must lie
+  on a line through the origin, dphi_r = 2 pi f_r tau (R^2 of the through-origin line
+  >= DELAY_MIN_R2), each run's own tau_r = dphi_r / (2 pi f_r) must agree with it (spread
+  <= DELAY_MAX_SPREAD of tau, or 0.05 ms), and tau is within [0, DELAY_MAX_S] (a late
+  mass channel; an anti-aliasing filter or a sample-and-hold skew is a few samples).
+  With one run a delay cannot be told from a phase error of the model: not testable.
+* ``friction_signature``: dry friction's equivalent viscous damping is 4 F_c / (pi w |Z|)
+  (equivalent linearisation, Worden & Tomlinson 2001 ch. 2): it falls as the relative
+  velocity amplitude grows.  Across at least three runs of different amplitude, the
+  damping error of the current model must follow 1/(w|Z|) at least as well as a constant
+  (viscous) does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from qzs_drake.analyses.harmonics import first_harmonic
+
+DELAY_MAX_S = 5e-3
+DELAY_MIN_R2 = 0.8
+DELAY_MAX_SPREAD = 0.3
+FRICTION_R2_MARGIN = 0.05
+
+
+def at_bound(params, values, null_values) -> list:
+    """Keys of parameters that end on a finite bound other than their null value."""
+    out = []
+    for p, v, v0 in zip(params, values, null_values):
+        for bound in (p.lower, p.upper):
+            if math.isfinite(bound) and abs(v - bound) <= 1e-6 * max(abs(bound), abs(p.step), 1e-12) \
+                    and abs(bound - v0) > 1e-12 * max(abs(bound), 1.0):
+                out.append(p.key)
+    return out
+
+
+def phase_errors(runs, predictions, quantity_scale=None):
+    """Per run (frequency Hz, model-minus-measured first-harmonic phase rad) on each prediction's window."""
+    out = []
+    for run, p in zip(runs, predictions):
+        t = run.time_s[p.first_index:]
+        y = run.mass[p.first_index:]
+        hm = first_harmonic(t, y, run.frequency_hz)
+        hp = first_harmonic(t, p.values, run.frequency_hz)
+        out.append((run.frequency_hz, math.remainder(hp.phase_rad - hm.phase_rad, 2.0 * math.pi)))
+    return out
+
+
+def delay_signature(freqs_hz, dphi_rad, delay_s: float) -> tuple:
+    """(passes, note, statistics) of the cross-run test for a sensor delay (module)."""
+    f = np.asarray(freqs_hz, dtype=float)
+    p = np.asarray(dphi_rad, dtype=float)
+    if f.size < 2 or np.ptp(f) <= 0:
+        return False, "one frequency only: a delay cannot be told from a phase error of the model", {}
+    w = 2.0 * math.pi * f
+    tau = float(w @ p / (w @ w))
+    ss = float(p @ p)
+    r2 = 1.0 - float(np.sum((p - w * tau) ** 2)) / ss if ss > 0 else 0.0
+    per_run = p / w
+    spread = float(np.std(per_run))
+    stats = {"delay_from_phase_ms": tau * 1e3, "r2_through_origin": r2, "per_run_delay_ms": (per_run * 1e3).tolist(),
+             "spread_ms": spread * 1e3, "fitted_delay_ms": delay_s * 1e3}
+    if not 0.0 <= delay_s <= DELAY_MAX_S:
+        return False, f"delay {delay_s * 1e3:.3g} ms outside the physical range [0, {DELAY_MAX_S * 1e3:g}] ms", stats
+    if r2 < DELAY_MIN_R2:
+        return False, (f"the phase error without the delay is not a line through the origin in frequency (R^2 "
+                       f"{r2:.2f} < {DELAY_MIN_R2}): a model error, not a time skew"), stats
+    if spread > max(DELAY_MAX_SPREAD * abs(tau), 5e-5):
+        return False, (f"the runs' own delays disagree (spread {spread * 1e3:.3g} ms about {tau * 1e3:.3g} ms): "
+                       "not the same skew in every run"), stats
+    return True, (f"the phase error without it is 2 pi f tau across {f.size} runs (R^2 {r2:.2f} through the origin, "
+                  f"runs' delays {np.min(per_run) * 1e3:.3g}-{np.max(per_run) * 1e3:.3g} ms)"), stats
+
+
+def friction_signature(law: dict, n_runs: int, amplitude_spread: float) -> tuple:
+    """(passes, note) for dry friction from residuals.damping_law_fit of the model before it."""
+    if n_runs < 3 or amplitude_spread < 1.2:
+        return True, "too few runs or amplitudes to test the amplitude dependence (not tested)"
+    fr, vi = law["friction"]["r2"], law["viscous"]["r2"]
+    if fr + FRICTION_R2_MARGIN < vi:
+        return False, (f"the damping error does not fall with amplitude as friction's does (1/(w|Z|) R^2 {fr:.2f} "
+                       f"against constant {vi:.2f})")
+    return True, f"the damping error falls with amplitude as 1/(w|Z|) (R^2 {fr:.2f}; constant {vi:.2f})"
