@@ -8,7 +8,9 @@ integrator are written again, in plain numpy, from their sources:
       K1 = (1/pi) ((d-1)/d)^2 / ((d+1)/(d-1) - 2/ln d),  d = De/Di;
 * series stack: massless node, P_top(D - u) = P_bottom(u), Newton on u, warm-started;
 * edge friction: DIN EN 16984, F_R = F / (1 - w sgn(dD/dt)) (loading F/(1-w), unloading F/(1+w));
-* Coulomb: mu m g sgn(dD/dt); quadratic: c2 dD/dt |dD/dt|; viscous c dD/dt.
+* Coulomb: mu m g sgn(dD/dt); quadratic: c2 dD/dt |dD/dt|; viscous c dD/dt; friction
+  between the mass and the ground: -F_a sgn(dx/dt) on the mass's own velocity;
+  a spring declared linear may really be k D + k3 D^3 (a hardening spring);
   sgn is regularised with the truth's own velocity scale (0.5 mm/s, half the model's
   default): the model under test never has exactly the truth's friction law.
 * integration: classical fixed-step RK4, all runs of a measurement at once (vectorised),
@@ -17,8 +19,9 @@ integrator are written again, in plain numpy, from their sources:
 
 The measured signals carry what a rig gives: the shaker does not obey the command (its
 gain is off by a few per cent and it adds 2nd and 3rd harmonics to the base
-acceleration), sensors add white noise, the record starts at an arbitrary time, and a
-sensor delay (if any) skews the mass channel.  ``write_measurement`` writes a
+acceleration), sensors add white noise (and, when asked, mains hum at 50 Hz with its
+3rd harmonic, and a slow drift), the record starts at an arbitrary time, a sensor delay
+(if any) skews the mass channel and a sensor gain (if any) scales it.  ``write_measurement`` writes a
 qzs-measurement/1 folder exactly as the contract describes it.
 """
 
@@ -70,9 +73,10 @@ def disk_stiffness(disk: Disk, s):
 class Spring:
     """Elastic force of the stack (or a linear spring) as a function of compression D (m)."""
 
-    def __init__(self, disks=None, k_n_per_m=None):
+    def __init__(self, disks=None, k_n_per_m=None, k3_n_per_m3=0.0):
         self.disks = tuple(disks) if disks else None
         self.k = k_n_per_m
+        self.k3 = k3_n_per_m3
         self.u = None  # node state (bottom-disk deflection), warm start
         if self.disks:
             self.coeffs = [d.coefficients() for d in self.disks]
@@ -88,7 +92,7 @@ class Spring:
 
     def force(self, D):
         if self.k is not None:
-            return self.k * D
+            return self.k * D + self.k3 * D ** 3
         n = len(self.disks)
         if n == 1:
             return self._p(0, D)
@@ -115,8 +119,14 @@ class Spring:
 
     def equilibrium(self, load_n):
         """Smallest compression carrying ``load_n`` (bisection on the tracked loading path)."""
-        if self.k is not None:
+        if self.k is not None and not self.k3:
             return load_n / self.k
+        if self.k is not None:  # k D + k3 D^3 = load: the one real root (monotone), bisection
+            lo, hi = 0.0, load_n / self.k
+            for _ in range(200):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if self.force(mid) < load_n else (lo, mid)
+            return 0.5 * (lo + hi)
         D = np.linspace(0.0, 0.02, 4001)
         F = self.static_curve(D)
         i = int(np.argmax(F >= load_n))
@@ -147,10 +157,13 @@ class TruthRig:
     c2_n_s2_per_m2: float = 0.0
     delay_s: float = 0.0  # the mass channel lags the base channel
     friction_velocity_m_s: float = 5e-4
+    friction_abs_n: float = 0.0  # friction between the mass and the ground, on the mass velocity
+    k3_n_per_mm3: float = 0.0  # cubic term of a spring declared linear
+    sensor_gain: float = 1.0  # the mass channel reads this factor times the truth
 
     def spring(self):
         if self.k_n_per_mm is not None:
-            return Spring(k_n_per_m=self.k_n_per_mm * 1e3)
+            return Spring(k_n_per_m=self.k_n_per_mm * 1e3, k3_n_per_m3=self.k3_n_per_mm3 * 1e9)
         return Spring(disks=self.disks)
 
 
@@ -169,6 +182,8 @@ class Rig:
     disp_noise_mm: float = 0.0005
     distortion: tuple = ((2, 0.05), (3, 0.03))  # (order, amplitude relative to the fundamental's acceleration)
     gain_error_rms: float = 0.03
+    mains_m_s2: float = 0.0  # 50 Hz hum amplitude on both acceleration channels (plus a 150 Hz line, 40 %)
+    drift_m_s2: float = 0.0  # slow drift of both acceleration channels (a random cubic over the record)
     sample_rate_hz: float = 1000.0
     record_s: float = 2.0
     settle_s: float = 2.0
@@ -251,6 +266,7 @@ def simulate(case: Case):
     t_half = 0.5 * h * np.arange(2 * n_total + 1)
     xb_h, vb_h, _ = _base_motion(t_half[:, None], A, w, phase, harm, 1.0)
     c2, w_edge = truth.c2_n_s2_per_m2, truth.w_edge
+    Fa = truth.friction_abs_n
 
     def accel(j, x, v):
         D = xb_h[j] - x
@@ -265,6 +281,8 @@ def simulate(case: Case):
                 Ff = Ff + F * (1.0 / (1.0 - w_edge * sgn) - 1.0)
         if c2:
             Ff = Ff + c2 * Dd * np.abs(Dd)
+        if Fa:
+            Ff = Ff - Fa * np.tanh(v / vt)
         return (F + Ff) * (1.0 / m) - G
 
     x = np.full(R, -D0)
@@ -298,13 +316,24 @@ def simulate(case: Case):
         t0 = float(rng.uniform(0.0, 100.0))
         rec = {"time_s": np.round(t0 + t_rec - t_rec[0], 9), "frequency_hz": float(f[r]),
                "true_base_acc_m_s2": ab[:, r], "true_mass_acc_m_s2": acc_fine[idx, r]}
-        mass_acc = acc_fine[idx - delay_steps, r]
-        mass_x = x_fine[idx - delay_steps, r]
+        mass_acc = acc_fine[idx - delay_steps, r] * truth.sensor_gain
+        mass_x = x_fine[idx - delay_steps, r] * truth.sensor_gain
         # clean_mass: the mass channel without its sensor noise (delay included), file units
         if rig.quantity == "acceleration":
-            rec["base_acc_m_s2"] = ab[:, r] + rig.acc_noise_m_s2 * rng.standard_normal(n_rec)
-            rec["clean_mass"] = mass_acc
-            rec["mass_acc_m_s2"] = mass_acc + rig.acc_noise_m_s2 * rng.standard_normal(n_rec)
+            sensor = [np.zeros(n_rec), np.zeros(n_rec)]
+            tt = rec["time_s"]
+            for ch in range(2):
+                if rig.mains_m_s2:
+                    ph = rng.uniform(0, 2 * math.pi, 2)
+                    sensor[ch] += rig.mains_m_s2 * (np.sin(2 * math.pi * 50.0 * tt + ph[0])
+                                                    + 0.4 * np.sin(2 * math.pi * 150.0 * tt + ph[1]))
+                if rig.drift_m_s2:
+                    x = np.linspace(-1.0, 1.0, n_rec)
+                    sensor[ch] += rig.drift_m_s2 * np.polynomial.polynomial.polyval(x, rng.uniform(-1, 1, 4))
+            rec["base_acc_m_s2"] = ab[:, r] + sensor[0] + rig.acc_noise_m_s2 * rng.standard_normal(n_rec)
+            rec["clean_mass"] = mass_acc + sensor[1]  # without the broadband noise: the floor's reference
+            rec["mass_acc_m_s2"] = rec["clean_mass"] + rig.acc_noise_m_s2 * rng.standard_normal(n_rec)
+            rec["model_mass"] = mass_acc  # what a perfect model of the rig predicts
         else:
             rec["base_disp_mm"] = 1e3 * xb[:, r] + 3.0 + rig.disp_noise_mm * rng.standard_normal(n_rec)
             rec["clean_mass"] = 1e3 * mass_x + 7.5
@@ -317,7 +346,10 @@ def static_curve(case: Case, n_points: int = 24):
     """Truth static test: loading 0 -> D_max, then unloading, DIN EN 16984 edge friction."""
     truth = case.truth
     spring = truth.spring()
-    D_max = 1.25e-3 * sum(d.h0_mm for d in truth.disks)  # past flat
+    if truth.disks:
+        D_max = 1.25e-3 * sum(d.h0_mm for d in truth.disks)  # past flat
+    else:  # a spring declared linear: three times its static compression
+        D_max = 3.0 * spring.equilibrium(truth.mass_kg * G)
     up = np.linspace(0.0, D_max, n_points)
     down = up[::-1]
     F_up = spring.static_curve(up) / (1.0 - truth.w_edge)
@@ -370,7 +402,7 @@ def noise_floor_nrmse(runs, quantity: str) -> float:
     out = []
     for rec in runs:
         y = rec[col]
-        clean = rec["clean_mass"]
+        clean = rec.get("model_mass", rec["clean_mass"])
         if quantity == "displacement":
             d = (clean - clean.mean()) - (y - y.mean())
         else:
@@ -420,4 +452,22 @@ def cases():
         "spring_mismatch": _stack_case(
             "spring_mismatch", {"disks": (NOMINAL_DISK, replace(NOMINAL_DISK, h0_mm=0.60))}, static_test=True),
         "sensor_delay": _linear_case("sensor_delay", {"delay_s": 0.0015}),
+    }
+
+
+def effect_cases():
+    """Cases for the effects and records of issue 7 (tests/test_calibration_effects.py)."""
+    hum = Rig(mains_m_s2=0.05, drift_m_s2=0.03)
+    return {
+        # friction between the mass and the ground, driven below resonance (f_n 5.5 Hz): the mass
+        # follows the base, so a relative damper sees almost no motion while a ground-fixed one
+        # sees the whole base velocity
+        "absolute_friction": _linear_case("absolute_friction", {"friction_abs_n": 0.03},
+                                          frequencies_hz=(1.5, 2.0, 2.5, 3.0, 4.0), amplitude_mm_pk_pk=2.0),
+        "sensor_gain": _linear_case("sensor_gain", {"sensor_gain": 1.08}),
+        # nothing undeclared, but 50 Hz hum (and its 150 Hz line) and drift on both channels
+        "mains_hum": _stack_case("mains_hum", rig=hum),
+        # one run only: Coulomb friction in the stack
+        "single_run": _stack_case("single_run", {"mu_coulomb": 0.01}, frequencies_hz=(9.0,),
+                                  rig=Rig(record_s=3.0)),
     }

@@ -173,3 +173,37 @@ def test_output_folder_has_everything_the_contract_asks_for(workdir):
                 "static.png"):
         assert (out / png).stat().st_size > 10_000
     assert not [p for p in out.parent.iterdir() if ".partial-" in p.name]
+
+
+@pytest.mark.slow
+def test_calibrated_model_json_is_a_model_the_sweep_accepts_and_it_reproduces_the_error_after(workdir):
+    """OUT_DIR/model.json, swept with ``python -m qzs_drake.sweep`` at the runs' frequencies and
+    amplitude, gives the calibrated model's transmissibility: its error against the measured
+    first-harmonic transmissibility is the report's error after (the sweep drives a pure sine,
+    the runs the measured, distorted base motion: 0.3 dB allowed)."""
+    import subprocess
+    import sys
+
+    report, _, meas, out = run_case("c_wrong", workdir)
+    doc = json.loads((out / "model.json").read_text())
+    assert doc["schema"] == "qzs-calibrated-model/1"
+    assert doc["damping"]["c_n_s_per_mm"] == pytest.approx(report["parameters_refit"]["c_n_s_per_mm"])
+    meta = json.loads((meas / "meta.json").read_text())
+    freqs = [r["excitation"]["frequency_hz"] for r in meta["runs"]]
+    proc = subprocess.run([sys.executable, "-m", "qzs_drake.sweep", str(out / "model.json"), "--freqs-hz",
+                           ",".join(f"{f:g}" for f in freqs), "--amplitude-mm-pk-pk",
+                           f"{CASES['c_wrong'].amplitude_mm_pk_pk:g}", "--json", "-", "--quiet"],
+                          capture_output=True, text=True, timeout=110)
+    assert proc.returncode == 0, proc.stderr
+    rows = {r["frequency_hz"]: r["transmissibility_db"]["first_harmonic"] for r in json.loads(proc.stdout)["rows"]}
+
+    def amp(t, y, f):
+        A = np.column_stack([np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t), np.ones_like(t)])
+        a, b, _ = np.linalg.lstsq(A, y, rcond=None)[0]
+        return math.hypot(a, b)
+
+    for run, row in zip(meta["runs"], report["runs"]):
+        data = np.loadtxt(meas / run["file"], delimiter=",", skiprows=1)
+        f = run["excitation"]["frequency_hz"]
+        t_meas_db = 20 * math.log10(amp(data[:, 0], data[:, 2], f) / amp(data[:, 0], data[:, 1], f))
+        assert rows[f] - t_meas_db == pytest.approx(row["error_after_db"], abs=0.3), f

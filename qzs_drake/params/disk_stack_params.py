@@ -92,6 +92,10 @@ def load_disk_stack_parameters(name_or_path, **overrides) -> DiskStackParameters
     ``overrides`` replace top-level fields after validation, e.g. ``mass_kg=11.2``.
     """
     path = resolve_parameter_file(name_or_path, SCHEMA)
+    from qzs_drake.params import calibrated_model  # a calibration's OUT_DIR/model.json
+
+    if calibrated_model.is_calibrated_model(path):
+        return with_overrides(calibrated_model.as_disk_stack_parameters(path), **overrides)
     data = read_json(path)
     where = str(path)
     check_keys(data, where, required=("schema", "name", "mass_kg", "stack"),

@@ -103,8 +103,11 @@ class Basis:
         all_mains = mains[50] + mains[60]
         groups = {"harmonics": harmonics}
         for n in SUBHARMONIC_DENOMINATORS:
+            # a family is resolved only when the record holds at least 10 of its periods (a
+            # shorter one confounds f / n with the drift)
             lines = [j * f / n for j in range(1, SUBHARMONIC_MAX_ORDER * n + 1) if j % n and j * f / n < top]
-            groups[f"sub{n}"] = _distinct(lines, all_mains, self.resolution_hz)
+            resolved = (t[-1] - t[0]) * f / n >= 10.0
+            groups[f"sub{n}"] = _distinct(lines, all_mains, self.resolution_hz) if resolved else []
         groups["mains50"], groups["mains60"] = mains[50], mains[60]
         self.lines = groups
         degree = DRIFT_DEGREE if t.size > 40 * (DRIFT_DEGREE + 1) else 0
@@ -117,8 +120,22 @@ class Basis:
                 w = 2.0 * math.pi * fr
                 cols += [np.cos(w * t), np.sin(w * t)]
             self.index[name] = list(range(start, len(cols)))
-        self.A = np.column_stack(cols)
-        self.G = self.A.T @ self.A
+        A = np.column_stack(cols)
+        if degree:
+            # drift is what the forcing harmonics cannot represent: its columns are made
+            # orthogonal to the mean and the harmonics (a short record's low harmonics and a
+            # cubic are nearly collinear; what they share is left to the model)
+            H = A[:, [0] + self.index["harmonics"]]
+            D0 = A[:, 1:degree + 1]
+            coef, *_ = np.linalg.lstsq(H, D0, rcond=None)
+            D = D0 - H @ coef
+            # a drift shape the harmonics hold to 90 % of its variance cannot be told from the
+            # response: no drift column there
+            keep = np.sum(D * D, axis=0) > 0.1 * np.sum(D0 * D0, axis=0)
+            D[:, ~keep] = 0.0
+            A[:, 1:degree + 1] = D
+        self.A = A
+        self.G = A.T @ A
 
     def _projections(self, y):
         key = id(y)
@@ -128,18 +145,16 @@ class Basis:
 
     def fit(self, y, groups):
         """(coefficients by group, residual sigma (dof-corrected), columns used) for ``groups``."""
-        idx = [i for g in groups for i in self.index[g]]
+        idx = [i for g in groups for i in self.index[g] if self.G[i, i] > 0]
         G = self.G[np.ix_(idx, idx)]
         b = self._projections(y)[idx]
-        ridge = 1e-12 * np.trace(G) / max(len(idx), 1)
+        ridge = 1e-10 * np.trace(G) / max(len(idx), 1)
         x = np.linalg.solve(G + ridge * np.eye(len(idx)), b)
         ssr = max(float(y @ y - 2.0 * x @ b + x @ G @ x), 0.0)
         dof = max(y.size - len(idx), 1)
-        out, k = {}, 0
-        for g in groups:
-            n = len(self.index[g])
-            out[g] = x[k:k + n]
-            k += n
+        full = np.zeros(self.A.shape[1])
+        full[idx] = x
+        out = {g: full[self.index[g][0]:self.index[g][-1] + 1] if self.index[g] else np.zeros(0) for g in groups}
         return out, math.sqrt(ssr / dof), idx
 
     def component(self, coefficients, group):

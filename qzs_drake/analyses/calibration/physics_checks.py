@@ -35,10 +35,17 @@ DELAY_MAX_SPREAD = 0.3
 FRICTION_R2_MARGIN = 0.05
 
 
+REGULARISATION_KEYS = ("velocity_scale_mm_s",)  # the smoothed sgn's scale: a numerical choice, not physics
+GAIN_MAX_SPREAD = 0.05
+
+
 def at_bound(params, values, null_values) -> list:
-    """Keys of parameters that end on a finite bound other than their null value."""
+    """Keys of parameters that end on a finite bound other than their null value (the smoothed
+    sgn's velocity scale is a regularisation, bounded on purpose: not checked)."""
     out = []
     for p, v, v0 in zip(params, values, null_values):
+        if p.key in REGULARISATION_KEYS:
+            continue
         for bound in (p.lower, p.upper):
             if math.isfinite(bound) and abs(v - bound) <= 1e-6 * max(abs(bound), abs(p.step), 1e-12) \
                     and abs(bound - v0) > 1e-12 * max(abs(bound), 1.0):
@@ -82,6 +89,26 @@ def delay_signature(freqs_hz, dphi_rad, delay_s: float) -> tuple:
                        "not the same skew in every run"), stats
     return True, (f"the phase error without it is 2 pi f tau across {f.size} runs (R^2 {r2:.2f} through the origin, "
                   f"runs' delays {np.min(per_run) * 1e3:.3g}-{np.max(per_run) * 1e3:.3g} ms)"), stats
+
+
+def gain_signature(runs, predictions_without_gain, gain: float) -> tuple:
+    """(passes, note): a wrong sensitivity scales every run's first harmonic by the same factor:
+    the measured / model first-harmonic amplitude ratios of the model without the gain agree
+    (relative spread <= GAIN_MAX_SPREAD) and their mean is the fitted gain within that spread."""
+    if len(runs) < 2:
+        return False, "one run only: a gain cannot be told from a model error"
+    ratios = []
+    for run, p in zip(runs, predictions_without_gain):
+        t = run.time_s[p.first_index:]
+        hm = first_harmonic(t, run.mass[p.first_index:], run.frequency_hz).amplitude
+        hp = first_harmonic(t, p.values, run.frequency_hz).amplitude
+        ratios.append(hm / hp if hp > 0 else math.inf)
+    r = np.asarray(ratios)
+    spread = float(np.std(r) / np.mean(r)) if np.all(np.isfinite(r)) else math.inf
+    if spread > GAIN_MAX_SPREAD:
+        return False, (f"the runs' amplitude ratios disagree ({np.min(r):.3g}-{np.max(r):.3g}, spread {spread:.1%}): "
+                       "not one sensitivity error")
+    return True, f"every run's first harmonic is off by the same factor ({np.mean(r):.4g}, spread {spread:.1%})"
 
 
 def friction_signature(law: dict, n_runs: int, amplitude_spread: float) -> tuple:

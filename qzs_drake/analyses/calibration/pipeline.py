@@ -28,8 +28,9 @@ import numpy as np
 
 from qzs_drake.analyses.calibration import report as rep
 from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, candidates_for, cone_height_candidate,
-                                                    coulomb_candidate, edge_friction_candidate, mismatch_candidate,
-                                                    modulus_candidate)
+                                                    coulomb_candidate, edge_friction_candidate, effect_of,
+                                                    evidence_text, mismatch_candidate, modulus_candidate,
+                                                    report_parameters)
 from qzs_drake.analyses.calibration.errors import run_error, summary
 from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementError, read_measurement
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec
@@ -250,66 +251,6 @@ def _errors(m, predictions):
     return out
 
 
-def _effect_parameters(name, values, keys, spec_after, spec0):
-    params = dict(zip(keys, values))
-    if name == "coulomb_friction":
-        # the contract: force_n always (N); mu beside it where the model has a mass to carry it
-        if "friction_force_n" in params:
-            params = {"force_n": params.pop("friction_force_n"), **params}
-        elif "force_n" in params:
-            params["mu"] = params["force_n"] / (spec_after.mass_kg * spec_after.gravity_m_s2)
-        elif "mu" in params:
-            params = {"force_n": params["mu"] * spec_after.mass_kg * spec_after.gravity_m_s2, **params}
-    elif name == "mass_offset":
-        params["mass_kg"] = spec0.mass_kg + params["mass_offset_kg"]
-    elif name == "spring_mismatch":
-        params["declared_cone_height_mm"] = spec0.stack.disks[-1].cone_height_m * 1e3
-    return params
-
-
-def _evidence(name, dec, diag, static):
-    parts = []
-    reg = {r["candidate"]: r for r in diag.get("signature_regression", [])}
-    law = diag.get("damping_law", {})
-    if name in reg:
-        r = reg[name]
-        parts.append(f"regressing the declared model's restoring-force residual on its signature explains "
-                     f"{r['held_out_share']:.0%} of it on held-out runs")
-    if dec is not None and dec.held_out_share is not None:
-        parts.append(f"fitted to the equation error it removes {dec.held_out_share:.0%} of the held-out residual")
-    if name in ("coulomb_friction", "spring_edge_friction") and law:
-        parts.append(f"the equivalent-damping error falls as 1/(w|Z|) across runs (R^2 {law['friction']['r2']:.2f}; "
-                     f"viscous R^2 {law['viscous']['r2']:.2f}), as friction does")
-    if name == "quadratic_damping" and law:
-        parts.append(f"the equivalent-damping error grows with the relative velocity amplitude (R^2 "
-                     f"{law['quadratic']['r2']:.2f}; viscous R^2 {law['viscous']['r2']:.2f})")
-    if name in ("c_n_s_per_mm", "viscous_damping") and law:
-        parts.append(f"the equivalent-damping error is the same at every amplitude and frequency (R^2 "
-                     f"{law['viscous']['r2']:.2f})")
-    if name == "sensor_delay" and "phase" in diag:
-        fit = diag["phase"]["fit"]
-        parts.append(f"the first-harmonic phase error grows linearly with frequency ({fit['delay_s'] * 1e3:.3g} ms "
-                     f"per 2 pi f, R^2 {fit['r2']:.2f}) while the amplitude error does not")
-    if name in ("mass_offset", "cone_height_mm", "youngs_modulus_gpa", "spring_mismatch", "k_n_per_mm"):
-        parts.append("the residual is in phase with the relative displacement (an equivalent-stiffness error that "
-                     "moves the resonance)")
-    if static is not None and name in [s.candidate for s in static.steps if s.accepted]:
-        step = next(s for s in static.steps if s.candidate == name)
-        parts.append(f"the static test's force residual drops from {math.sqrt(step.ssr_before / static.force_n.size):.3g} "
-                     f"to {math.sqrt(step.ssr_after / static.force_n.size):.3g} N rms with it")
-        if name == "spring_edge_friction":
-            h = hysteresis_split(static.deflection_m, static.force_n, static.loading)
-            if h["w"].size:
-                parts.append(f"loading and unloading curves split by {np.mean(h['split_n']):.3g} N on average "
-                             f"(w = split / (2 mean force) = {np.median(h['w']):.3g})")
-    if dec is not None and dec.tested:
-        parts.append(f"in simulation the output error falls from {dec.S_before:.6g} to {dec.S_after:.6g} "
-                     f"(threshold {dec.threshold:.4g})")
-        if dec.note:
-            parts.append(dec.note)
-    return "; ".join(parts) + "."
-
-
 def _report(m, result, static, say) -> dict:
     spec0, spec1 = result.spec_before, result.spec_after
     report = {"format": rep.REPORT_FORMAT, "measurement": m.name}
@@ -340,12 +281,19 @@ def _report(m, result, static, say) -> dict:
                 keys = list(static.effect_keys.get(name, ()))
                 values = [static.params_final[k] for k in keys]
                 note, source = "", "static test"
+            static_only_model = bool(m.runs) and spec0.stack is None  # not carried into the dynamic model
             if step.kind == "refit":
-                refit.update(dict(zip(keys, values)))
+                if not static_only_model:
+                    refit.update(dict(zip(keys, values)))
                 continue
-            entry = {"effect": name, "parameters": _effect_parameters(name, values, keys, spec1, spec0),
-                     "evidence": _evidence(name, None, diag, static) + (f" ({note})" if note else ""),
+            entry = {"effect": name, "parameters": report_parameters(name, dict(zip(keys, values)), spec1, spec0),
+                     "evidence": evidence_text(name, "relative", None, diag, static) + (f" ({note})" if note else ""),
                      "source": source}
+            if effect_of(dyn.get(name) or _named(name)).velocity_dependent:
+                entry = {"effect": name, "acts_on": "relative", **{k: v for k, v in entry.items() if k != "effect"}}
+            if static_only_model:
+                entry["note"] = ("static test only: the dynamic model of a linear-spring rig does not take the static "
+                                 "fit over (which static test belongs to the runs is the experimenter's call)")
             if name == "bottoming_contact":
                 entry["note"] = ("static test only: the dynamic model has no contact system; the runs' compression "
                                  "stays below the contact onset" if _runs_below_contact(result, static)
@@ -358,10 +306,15 @@ def _report(m, result, static, say) -> dict:
         if c.kind == "refit":
             refit.update(dict(zip(keys, values)))
         else:
-            effects.append({"effect": c.name, "acts_on": c.acts_on,
-                            "parameters": _effect_parameters(c.name, values, keys, spec1, spec0),
-                            "standard_errors": dict(zip(keys, dec.std_errors or [])),
-                            "evidence": _evidence(c.name, dec, diag, static), "source": "dynamic runs"})
+            entry = {"effect": c.name}
+            if effect_of(c).velocity_dependent:
+                entry["acts_on"] = c.acts_on
+            entry.update({"parameters": report_parameters(c.name, dict(zip(keys, values)), spec1, spec0),
+                          "standard_errors": dict(zip(keys, dec.std_errors or [])),
+                          "evidence": evidence_text(c, c.acts_on, dec, diag, static), "source": "dynamic runs"})
+            if effect_of(c).velocity_dependent:
+                entry["why_acts_on"] = _why_acts_on(c, sel)
+            effects.append(entry)
     if sel is not None:
         for dec in sel.decisions:
             if not dec.accepted:
@@ -431,7 +384,19 @@ def _report(m, result, static, say) -> dict:
             "largest_residuals": [{"deflection_mm": float(static.deflection_m[i] * 1e3),
                                    "branch": "loading" if static.loading[i] else "unloading",
                                    "residual_n": float(resid[i])} for i in worst],
-            "steps": [s.as_dict() for s in static.steps]}
+            "steps": [s.as_dict() for s in static.steps],
+            "rejected_on_physics": static.rejected,
+            "both_directions": static.both_directions}
+        if "nonlinear_stiffness" in static.accepted and m.runs and spec0.stack is None:
+            unexplained.append("the static test's force law is not the declared linear spring (nonlinear_stiffness "
+                               "in the static fit); the dynamic model keeps a linear spring (its tangent stiffness "
+                               "refit at most): fine for small motions about the operating point only")
+    if m.runs:
+        unexplained += missing_resonances(m.runs, before, after)
+        report["residual_whiteness"] = residual_whiteness(m.runs, result.run_inputs, result.predictions_after)
+        sel = result.selection
+        if sel is not None and sel.final_refit is not None and sel.final_refit.jacobian is not None:
+            report["fitted_parameters"] = fitted_parameter_statistics(sel)
     report["unexplained"] = unexplained
     report["vocabulary"] = {"contract": list(VOCABULARY), "added_by_this_project": list(ADDED_NAMES)}
     report["model_before"] = spec_summary(spec0)
@@ -447,6 +412,108 @@ def _report(m, result, static, say) -> dict:
     say(f"error before: {report['error_before']}; after: {report['error_after']}")
     say(f"parameters refit: {refit}; effects added: {[e['effect'] for e in effects]}")
     return rep.json_ready(report)
+
+
+def missing_resonances(runs, before, after, min_error_db=1.5, min_peak_db=2.0) -> list:
+    """Sentences on peaks of the measured transmissibility (a local maximum by min_peak_db over
+    its neighbours in frequency) where the calibrated model stays more than min_error_db off:
+    a resonance the model lacks."""
+    order = sorted(range(len(runs)), key=lambda i: runs[i].frequency_hz)
+    T = [20 * math.log10(before[i].transmissibility_measured) for i in order]
+    out = []
+    for j in range(len(order)):
+        left = T[j - 1] if j > 0 else -math.inf
+        right = T[j + 1] if j + 1 < len(order) else -math.inf
+        i = order[j]
+        if T[j] - max(left, right) > min_peak_db and abs(after[i].error_db) > min_error_db:
+            out.append(f"the measured transmissibility peaks at {runs[i].frequency_hz:g} Hz ({T[j]:.1f} dB, "
+                       f"{T[j] - max(left, right):.1f} dB above its neighbours) where the calibrated model is "
+                       f"{after[i].error_db:+.1f} dB off: a resonance the single-degree-of-freedom model lacks "
+                       "(a second mode, a mounting resonance)")
+    return out
+
+
+def residual_whiteness(runs, run_inputs, predictions, max_lag=20) -> list:
+    """Per run: autocorrelation of the final residual (model - measured without its sensor
+    part) at lags 1..max_lag; white noise keeps 95 % of them within +-1.96 / sqrt(N)."""
+    out = []
+    for run, ri, pred in zip(runs, run_inputs, predictions):
+        y = ri.mass_target * run.output_scale
+        r = np.asarray(pred, dtype=float) - y
+        if run.quantity == "displacement":
+            r = r - r.mean()
+        r = r - r.mean()
+        d = float(r @ r)
+        lags = range(1, min(max_lag, r.size - 1) + 1)
+        rho = [float(r[:-k] @ r[k:]) / d if d > 0 else 0.0 for k in lags]
+        bound = 1.96 / math.sqrt(r.size)
+        outside = float(np.mean(np.abs(rho) > bound)) if rho else 0.0
+        out.append({"file": run.file, "lag1": rho[0] if rho else None, "autocorrelation": rho,
+                    "bound_95": bound, "share_outside": outside, "white": outside <= 0.1})
+    return out
+
+
+def fitted_parameter_statistics(sel) -> dict:
+    """Every parameter of the final joint refit: value, standard error (scaled by the residual
+    variance in noise units, S / (N - p), when the model is not at its floor) and correlations."""
+    from qzs_drake.analyses.calibration.refit import correlation_matrix
+
+    res = sel.final_refit
+    keys = [p.key for p in sel.params]
+    J = res.jacobian
+    n, p = J.shape
+    scale = math.sqrt(max(1.0, res.S / max(n - p, 1)))
+    return {"keys": keys, "values": dict(zip(keys, res.values)),
+            "standard_errors": dict(zip(keys, [v * scale for v in res.std_errors])),
+            "residual_variance_in_noise_units": res.S / max(n - p, 1),
+            "correlation": correlation_matrix(J),
+            "note": "from the last joint refit of every accepted parameter (windowed records); standard errors "
+                    "from (J^T J)^-1 scaled by S / (N - p) when above 1 (the misfit, not only the noise)"}
+
+
+def calibrated_model_document(result) -> dict:
+    """OUT_DIR/model.json (qzs_drake.params.calibrated_model): the final model, usable by sweep and linearize."""
+    from qzs_drake.params.calibrated_model import model_document
+
+    m = result.measurement
+    spec = result.spec_after
+    static = result.static
+    if static is not None and not m.runs and spec.stack is None and static.final.linear_stiffness_n_per_m:
+        spec = spec.with_(linear_stiffness_n_per_m=max(static.final.linear_stiffness_n_per_m, 1e-9))
+    elif static is not None and not m.runs and spec.stack is not None:
+        spec = spec.with_(stack=static.final.stack)
+    r = result.report
+    calibration = {"measurement": m.name, "report": "report.json", "error_after": r.get("error_after"),
+                   "effects_added": [e["effect"] for e in r.get("effects_added", [])],
+                   "parameters_refit": r.get("parameters_refit", {})}
+    if "static_error_after" in r:
+        calibration["static_error_after"] = r["static_error_after"]
+    note = ("mass_kg is the measurement's placeholder (a static-only test)" if not m.runs else "")
+    return model_document(spec, f"calibrated-{m.name}", f"calibrated from {m.name} by qzs_drake.calibrate. {note}".strip(),
+                          m.force_form, static.params_final if static is not None else None, calibration)
+
+
+def _named(name):
+    from qzs_drake.analyses.calibration.effects import Candidate
+
+    return Candidate(name, "", ())
+
+
+def _why_acts_on(cand, sel) -> str:
+    """Why the relative or the absolute form was chosen: the rival form's outcome."""
+    other = "absolute" if cand.acts_on == "relative" else "relative"
+    effect = effect_of(cand)
+    rival = next((d for d in sel.decisions if effect_of(d.candidate) is effect and d.candidate.acts_on == other), None)
+    if rival is None:
+        return f"only the {cand.acts_on} form was a candidate"
+    if rival.tested and rival.S_after is not None:
+        return (f"the {other} form was refit too and left S = {rival.S_after:.6g} against {sel.S:.6g} for the "
+                f"{cand.acts_on} one at the end")
+    share = rival.held_out_share
+    text = (f"the {other} form explains {share:+.0%} of the held-out equation error (this one "
+            f"{next((d.held_out_share for d in sel.decisions if d.candidate is cand), 0.0) or 0.0:+.0%})"
+            if share is not None else f"the {other} form was not reached")
+    return f"{text}; {rival.note}" if rival.note else text
 
 
 def static_error(static, predicted_n) -> dict:
@@ -490,6 +557,7 @@ def _write(tmp: Path, result: CalibrationResult, plots: bool):
             folder.mkdir(parents=True, exist_ok=True)
             (folder / "static.csv").write_text(rep.static_csv(d_mm, values))
     (tmp / "report.json").write_text(json.dumps(result.report, indent=2) + "\n")
+    (tmp / "model.json").write_text(json.dumps(rep.json_ready(calibrated_model_document(result)), indent=2) + "\n")
     if not plots:
         return
     if m.runs:
@@ -511,5 +579,7 @@ def _write(tmp: Path, result: CalibrationResult, plots: bool):
         unit = "mass acceleration (m/s^2)" if m.runs[0].quantity == "acceleration" else "mass displacement (mm)"
         rep.plot_waveforms(tmp / "waveforms.png", m.runs, result.predictions_before, result.predictions_after,
                            m.runs[0].output_scale, unit)
+        rep.plot_residual_spectra(tmp / "residual_spectrum.png", m.runs, result.predictions_after,
+                                  result.report["noise_floor"]["treated_as_measurement_noise"], m.runs[0].output_scale)
     if result.static is not None:
         rep.plot_static(tmp / "static.png", result.static)

@@ -53,6 +53,19 @@ def standard_errors(J: np.ndarray, sigma2: float = 1.0) -> list:
     return [math.inf if bad else float(math.sqrt(v)) for v, bad in zip(var, lost)]
 
 
+def correlation_matrix(J: np.ndarray) -> list:
+    """Correlations of the fitted parameters from (J^T J)^-1 (pseudo-inverse; NaN where a
+    parameter's variance is not finite)."""
+    J = np.asarray(J, dtype=float)
+    norms = np.sqrt(np.sum(J * J, axis=0))
+    norms = np.where(norms > 0, norms, 1.0)
+    C = np.linalg.pinv((J / norms).T @ (J / norms), rcond=1e-10)
+    d = np.sqrt(np.clip(np.diag(C), 0.0, None))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        R = C / np.outer(d, d)
+    return [[float(v) if math.isfinite(v) else math.nan for v in row] for row in R]
+
+
 @dataclass
 class RefitResult:
     spec: ModelSpec
@@ -64,6 +77,7 @@ class RefitResult:
     simulations: int
     converged: bool
     history: list  # S after each accepted step
+    jacobian: object = None  # the last Jacobian of the normalised residual (for the report's statistics)
 
 
 class OutputError:
@@ -237,4 +251,4 @@ class OutputError:
                 break
         se = standard_errors(J) if J is not None else [math.nan] * len(params)
         return RefitResult(make(x), [float(v) for v in x], se,
-                           S, preds, it, self.predictor.simulations - sims0, converged, history)
+                           S, preds, it, self.predictor.simulations - sims0, converged, history, J)

@@ -236,6 +236,46 @@ def plot_static(path, fit):
     _finish(fig, axes, path)
 
 
+def draw_residual_spectrum(ax, time_s, residual, frequency_hz, mains_lines_hz=(), max_hz=None, title=""):
+    """Amplitude spectrum (Hann window, amplitude-corrected) of a residual, with the forcing
+    harmonics k f (grey dashed) and the mains lines treated as sensor noise (red dotted)."""
+    t = np.asarray(time_s, dtype=float)
+    r = np.asarray(residual, dtype=float) - np.mean(residual)
+    w = np.hanning(r.size)
+    spec = np.abs(np.fft.rfft(r * w)) * 2.0 / np.sum(w)
+    fr = np.fft.rfftfreq(r.size, d=float(np.median(np.diff(t))))
+    top = max_hz or min(fr[-1], 12.0 * frequency_hz, 1000.0)
+    sel = fr <= top
+    ax.semilogy(fr[sel], np.maximum(spec[sel], 1e-12), "-", color="k", lw=0.7)
+    k = np.arange(1, int(top / frequency_hz) + 1)
+    for i, fk in enumerate(k * frequency_hz):
+        ax.axvline(fk, color="0.6", ls="--", lw=0.6, label="forcing harmonics k f" if i == 0 else None)
+    for i, fm in enumerate(x for x in mains_lines_hz if x <= top):
+        ax.axvline(fm, color="tab:red", ls=":", lw=1.0, label="mains lines (sensor noise)" if i == 0 else None)
+    ax.set_xlabel("frequency (Hz)", fontsize=7)
+    ax.set_ylabel("residual amplitude", fontsize=7)
+    ax.tick_params(labelsize=7)
+    if title:
+        ax.set_title(title, fontsize=8)
+
+
+def plot_residual_spectra(path, runs, predictions_after, noise_rows, scale):
+    n = len(runs)
+    cols = min(3, n)
+    rows = int(math.ceil(n / cols))
+    fig, axes = _subplots(rows, cols, figsize=(4.2 * cols, 2.6 * rows), squeeze=False)
+    for k, (run, pred, noise) in enumerate(zip(runs, predictions_after, noise_rows)):
+        ax = axes[k // cols][k % cols]
+        y = run.mass * scale
+        draw_residual_spectrum(ax, run.time_s, np.asarray(pred) - y, run.frequency_hz,
+                               noise["mass"]["mains_lines_hz"], title=f"{run.file}: after - measured")
+        if k == 0:
+            ax.legend(fontsize=6)
+    for k in range(n, rows * cols):
+        axes[k // cols][k % cols].axis("off")
+    _finish(fig, axes, path, dpi=100)
+
+
 def plot_waveforms(path, runs, before, after, scale, unit):
     n = len(runs)
     cols = min(3, n)

@@ -217,6 +217,10 @@ def physics_check(cand, spec_before, res, preds_null, oe, ee) -> tuple:
         fd = pc.phase_errors(oe.runs, preds_null)
         ok, note, _ = pc.delay_signature([a for a, _ in fd], [b for _, b in fd], res.spec.delay_s)
         return ok, note
+    if kind == "gain":
+        if isinstance(preds_null, Exception):
+            return False, "the model without the gain cannot be simulated"
+        return pc.gain_signature(oe.runs, preds_null, res.spec.sensor_gain)
     if kind == "friction":
         rows = describing_functions(ee, spec_before)
         v = [r["relative_velocity_amplitude_m_s"] for r in rows]
@@ -294,6 +298,8 @@ class SelectionResult:
     accepted: list = field(default_factory=list)  # Decisions, in order of acceptance
     decisions: list = field(default_factory=list)  # every candidate's Decision
     simulations: int = 0
+    final_refit: object = None  # the RefitResult of the last accepted round: every accepted parameter, jointly
+    params: list = field(default_factory=list)  # the Params of that refit, in its order
 
 
 def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predictions_start,
@@ -316,6 +322,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
     sims0 = oe.predictor.simulations
     oe_fast = oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S)
     stop_note = ""
+    final_refit, final_params = None, []
     for _ in range(max_rounds):
         if not remaining:
             break
@@ -426,6 +433,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                 remaining.remove(best_cand)
                 spec = best_res.spec
                 S_cur, preds_cur = best_res.S, best_res.predictions
+                final_refit, final_params = best_res, list(best_cand.params) + params_in_model
                 params_in_model = params_in_model + list(best_cand.params)
                 # refit values of the parameters accepted earlier move with the new one
                 for earlier in accepted[:-1]:
@@ -444,4 +452,4 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
             else:
                 d.note = "not added: candidates ranked higher failed the noise test and the selection stopped"
     return SelectionResult(spec, S_cur, preds_cur, accepted, list(decisions.values()),
-                           oe.predictor.simulations - sims0)
+                           oe.predictor.simulations - sims0, final_refit, final_params)

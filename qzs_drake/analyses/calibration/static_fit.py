@@ -48,8 +48,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import least_squares
 
-from qzs_drake.analyses.calibration.effects import (Candidate, Param, cone_height_candidate, edge_friction_candidate,
-                                                    mismatch_candidate, modulus_candidate)
+from qzs_drake.analyses.calibration.effects import Param, static_candidates
 from qzs_drake.analyses.calibration.refit import standard_errors
 from qzs_drake.analyses.calibration.selection import gain_threshold
 from qzs_drake.analyses.calibration.stack_force import stack_force_n
@@ -163,84 +162,9 @@ def at_upper_bound(params, values) -> list:
     return out
 
 
-def contact_candidate(d_max_m: float, force_scale_n: float, d_min_m: float = 0.0) -> Candidate:
-    span = d_max_m - d_min_m
-    k_ref = force_scale_n / (0.2 * span) ** 2
-    return Candidate("bottoming_contact", "effect", (
-        Param("contact_deflection_mm", lambda s: min(s.contact_deflection_m, d_min_m + 2 * span) * 1e3,
-              lambda s, v: s.with_(contact_deflection_m=v * 1e-3), (d_min_m + 0.3 * span) * 1e3,
-              (d_min_m + 1.5 * span) * 1e3, step=0.005,
-              scan=((d_min_m + 0.5 * span) * 1e3, (d_min_m + 0.98 * span) * 1e3)),
-        Param("contact_stiffness_n_per_mm2", lambda s: s.contact_stiffness_n_per_m2 * 1e-6 or k_ref * 1e-6,
-              lambda s, v: s.with_(contact_stiffness_n_per_m2=max(v, 0.0) * 1e6), 0.0, math.inf,
-              step=0.01 * k_ref * 1e-6)),
-        "stiff end stop where the spring bottoms out: k_c max(0, D - D_c)^2")
-
-
-def constant_friction_candidate(force_scale_n: float) -> Candidate:
-    """A friction force of constant size (guides, seats, a friction device): F + F_c sigma --
-    the static face of ``coulomb_friction`` (whose force is mu m g in the dynamic model)."""
-    return Candidate("coulomb_friction", "effect", (
-        Param("friction_force_n", lambda s: s.friction_force_n, lambda s, v: s.with_(friction_force_n=max(v, 0.0)),
-              0.0, force_scale_n, step=max(0.01, 1e-4 * force_scale_n), scan=(0.0, 0.8 * force_scale_n)),),
-        "a constant friction force: the curves split by 2 F_c at every load, independent of the spring force")
-
-
-def backlash_candidate(d_span_m: float, force_scale_n: float) -> Candidate:
-    """The gap b and the contact stiffness k_e of the friction element (see backlash_friction_n)."""
-    k_ref = force_scale_n / (0.02 * d_span_m)
-    return Candidate("backlash", "effect", (
-        Param("backlash_mm", lambda s: s.backlash_m * 1e3, lambda s, v: s.with_(backlash_m=max(v, 0.0) * 1e-3),
-              0.0, 0.5 * d_span_m * 1e3, step=max(1e-3, 1e-3 * d_span_m * 1e3), scan=(0.0, 0.3 * d_span_m * 1e3)),
-        Param("engagement_stiffness_n_per_mm",
-              lambda s: (s.engagement_stiffness_n_per_m if math.isfinite(s.engagement_stiffness_n_per_m)
-                         else 10.0 * k_ref) * 1e-3,
-              lambda s, v: s.with_(engagement_stiffness_n_per_m=max(v, 1e-9) * 1e3), 1e-6 * k_ref * 1e-3,
-              1e4 * k_ref * 1e-3, step=0.01 * k_ref * 1e-3)),
-        "a dead band after each reversal: a gap b in series with the friction element (contact stiffness k_e)")
-
-
-def linear_stiffness_candidate(declared_k_n_per_m: float) -> Candidate:
-    k = declared_k_n_per_m * 1e-3
-    return Candidate("k_n_per_mm", "refit", (
-        Param("k_n_per_mm", lambda s: s.linear_stiffness_n_per_m * 1e-3,
-              lambda s, v: s.with_(linear_stiffness_n_per_m=v * 1e3), -1e6, 1e6, step=max(1e-3 * abs(k), 1e-9),
-              scan=(0.0, 2.0 * k)),), "declared spring stiffness re-estimated")
-
-
-def nonlinear_stiffness_candidate(d_span_m: float, force_scale_n: float) -> Candidate:
-    """Polynomial terms k2 D^2 + k3 D^3 of a spring declared linear (report: N/mm^2, N/mm^3)."""
-    s2 = force_scale_n / d_span_m ** 2 * 1e-6
-    s3 = force_scale_n / d_span_m ** 3 * 1e-9
-    return Candidate("nonlinear_stiffness", "effect", (
-        Param("k2_n_per_mm2", lambda s: s.k2_n_per_m2 * 1e-6, lambda s, v: s.with_(k2_n_per_m2=v * 1e6),
-              -1e9, 1e9, step=1e-3 * s2),
-        Param("k3_n_per_mm3", lambda s: s.k3_n_per_m3 * 1e-9, lambda s, v: s.with_(k3_n_per_m3=v * 1e9),
-              -1e9, 1e9, step=1e-3 * s3)),
-        "the spring's force law departs from the declared linear one: F = k D + k2 D^2 + k3 D^3")
-
-
-def static_candidates(state: StaticState, d_max_m: float, force_scale_n: float, both_directions: bool = True,
-                      d_min_m: float = 0.0) -> list:
-    span = max(d_max_m - d_min_m, 1e-9)
-    if state.stack is not None:
-        out = [cone_height_candidate(state), modulus_candidate(state)]
-        if len(state.stack.disks) > 1:
-            out.append(mismatch_candidate(state))
-    else:
-        out = [linear_stiffness_candidate(state.linear_stiffness_n_per_m),
-               nonlinear_stiffness_candidate(span, force_scale_n)]
-    if both_directions:
-        out.append(edge_friction_candidate(static_only=True))
-        out.append(constant_friction_candidate(force_scale_n))
-        out.append(backlash_candidate(span, force_scale_n))
-    out.append(contact_candidate(d_max_m, force_scale_n, d_min_m))
-    return out
-
-
 def _available(candidate, state) -> bool:
-    """Backlash acts on the friction element: it is a candidate once friction is in."""
-    return candidate.name != "backlash" or state.friction_force_n > 0
+    """A candidate may need another effect in the model first (backlash acts on the friction element)."""
+    return candidate.available is None or candidate.available(state)
 
 
 def _fit(state, params, d, F, loading, scan_first=True):

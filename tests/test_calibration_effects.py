@@ -1,0 +1,83 @@
+"""Issue 7's effects and records on the independent truth simulator (tests/calibration_truth.py):
+friction between the mass and the ground driven below resonance, a wrong sensor gain, mains
+hum with drift on both channels, and a single-run measurement.
+
+Tolerances (relative to the truth's value): absolute friction force 10 %, gain 1 %, Coulomb
+mu 10 %; waveform NRMSE after <= 1.25 x the NRMSE of the truth's own noise-free model
+against the record (the floor a perfect model reaches on the raw signal, hum included).
+"""
+
+import math
+
+import pytest
+
+import calibration_truth as truth
+from qzs_drake.analyses.calibration import calibrate
+
+CASES = truth.effect_cases()
+_RESULTS = {}
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    return tmp_path_factory.mktemp("calibration_effects")
+
+
+def run_case(name, workdir):
+    if name not in _RESULTS:
+        folder, runs = truth.write_measurement(CASES[name], workdir / name)
+        _RESULTS[name] = (calibrate(folder, None, progress=None).report, runs)
+    return _RESULTS[name]
+
+
+def _floor(name, runs):
+    return truth.noise_floor_nrmse(runs, CASES[name].rig.quantity)
+
+
+def test_absolute_friction_below_resonance_is_found_on_the_mass(workdir):
+    report, runs = run_case("absolute_friction", workdir)
+    effects = [(e["effect"], e.get("acts_on")) for e in report["effects_added"]]
+    assert effects == [("coulomb_friction", "absolute")], report["effects_added"]
+    force = report["effects_added"][0]["parameters"]["force_n"]
+    assert force == pytest.approx(CASES["absolute_friction"].truth.friction_abs_n, rel=0.10)
+    assert report["error_after"]["waveform_nrmse"] <= 1.25 * _floor("absolute_friction", runs)
+    assert report["error_before"]["waveform_nrmse"] > 2.0 * _floor("absolute_friction", runs)
+
+
+@pytest.mark.slow
+def test_sensor_gain_is_found(workdir):
+    report, runs = run_case("sensor_gain", workdir)
+    assert [e["effect"] for e in report["effects_added"]] == ["sensor_gain"]
+    assert report["effects_added"][0]["parameters"]["gain"] == pytest.approx(1.08, rel=0.01)
+    assert report["parameters_refit"] == {}
+    assert report["error_after"]["waveform_nrmse"] <= 1.25 * _floor("sensor_gain", runs)
+
+
+def test_mains_hum_and_drift_are_measurement_noise_not_model(workdir):
+    report, runs = run_case("mains_hum", workdir)
+    assert report["effects_added"] == [] and report["parameters_refit"] == {}
+    noise = report["noise_floor"]
+    assert noise["mains_hz"] == 50.0
+    shares = noise["mean_variance_shares_mass"]
+    # the truth's hum: 0.05 m/s^2 at 50 Hz and 0.02 at 150 Hz against the mass's own signal
+    assert shares["mains"] > 0.01 and shares["model"] > 0.8
+    for row, f in zip(noise["treated_as_measurement_noise"], CASES["mains_hum"].frequencies_hz):
+        for line in (50.0, 150.0):  # a line on a forcing harmonic k f is left to the model
+            on_harmonic = abs(line / f - round(line / f)) < 1e-9
+            assert (line in row["mass"]["mains_lines_hz"]) != on_harmonic, (f, row["mass"]["mains_lines_hz"])
+    # the raw NRMSE after is the truth's own floor (hum and noise), and the loop knew it
+    assert report["error_after"]["waveform_nrmse"] <= 1.1 * _floor("mains_hum", runs)
+    assert noise["broadband_waveform_nrmse"] < 0.5 * noise["waveform_nrmse"]
+
+
+def test_single_run_measurement(workdir):
+    report, runs = run_case("single_run", workdir)
+    assert [e["effect"] for e in report["effects_added"]] == ["coulomb_friction"]
+    p = report["effects_added"][0]["parameters"]
+    assert p["mu"] == pytest.approx(0.01, rel=0.10)
+    assert p["force_n"] == pytest.approx(0.01 * truth.STACK_MASS_KG * truth.G, rel=0.10)
+    assert report["effects_added"][0]["acts_on"] == "relative"
+    assert report["error_after"]["waveform_nrmse"] <= 1.25 * _floor("single_run", runs)
+    # a delay cannot be tested across runs with one run: it is never added
+    assert all(e["effect"] != "sensor_delay" for e in report["effects_added"])
+    assert math.isfinite(report["error_after"]["transmissibility_error_db"])
