@@ -66,3 +66,44 @@ def test_static_predictions_are_written_and_recompute_the_errors(friction_damper
         assert report[key]["rms_residual_n"] == pytest.approx(rms, rel=1e-9)
         assert report[key]["nrmse"] == pytest.approx(rms / ac, rel=1e-9)
     assert json.loads((out / "report.json").read_text())["format"] == "qzs-calibration-report/1"
+
+
+# ---------------------------------------------------------------- QZS linkage isolator
+# A linkage-type QZS isolator on a shaker (MIT, Wang 2026), a trimmed copy (5 runs, 0.8 s
+# each; tests/data/README.md).  No answer key (PROVENANCE: "treat as a robustness case"):
+# the declared model (a light-damped 3 Hz linear isolator) predicts ~27 dB too little
+# transmission; 50 Hz mains hum carries about half of the mass channel's variance; a
+# second mode near 30 Hz; the static test (loading only) is a QZS curve, not a line.
+
+@pytest.fixture(scope="module")
+def qzs_linkage(tmp_path_factory):
+    out = tmp_path_factory.mktemp("qzs") / "out"
+    return calibrate(REAL / "qzs_linkage_isolator", out, progress=None, plots=False, jobs=2).report
+
+
+@pytest.mark.slow
+def test_qzs_linkage_hum_is_measurement_noise_and_the_floor_is_not_fooled(qzs_linkage):
+    report = qzs_linkage
+    noise = report["noise_floor"]
+    assert noise["mains_hz"] == 50.0
+    # PROVENANCE: 50 Hz hum in both channels, strong; the floor the loop stops on is the broadband part
+    assert noise["mean_variance_shares_mass"]["mains"] > 0.3
+    assert noise["broadband_waveform_nrmse"] < 0.2 < noise["waveform_nrmse"]
+    assert report["error_after"]["transmissibility_error_db"] < 0.3 * report["error_before"]["transmissibility_error_db"]
+
+
+@pytest.mark.slow
+def test_qzs_linkage_delay_only_with_its_cross_run_signature_and_the_unexplained_is_named(qzs_linkage):
+    report = qzs_linkage
+    for e in report["effects_added"]:
+        if e["effect"] == "sensor_delay":
+            assert 0.0 <= e["parameters"]["delay_ms"] <= 5.0
+            assert "2 pi f tau across" in e["evidence"]
+    for d in report["effects_not_added"]:
+        if d.get("candidate") == "sensor_delay" and d.get("tested_in_simulation"):
+            assert d["parameters"]["delay_ms"] >= 0.0
+    text = " ".join(report["unexplained"])
+    assert "resonance" in text and "30 Hz" in text  # the second mode near 30 Hz
+    assert "not the declared linear spring" in text  # the QZS linkage is not linear
+    static = {e["effect"]: e for e in report["effects_added"] if e.get("source") == "static test"}
+    assert "nonlinear_stiffness" in static and "coulomb_friction" not in static  # loading only: no friction

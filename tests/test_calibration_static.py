@@ -112,3 +112,48 @@ def test_static_only_measurement_through_the_command_line(tmp_path):
     assert st["rms_residual_final_n"] < st["rms_residual_declared_n"]
     assert len(st["largest_residuals"]) == 3 and math.isfinite(st["largest_residuals"][0]["residual_n"])
     assert (out / "static.png").stat().st_size > 10_000
+
+
+def test_synthetic_static_curve_of_a_hardening_spring_declared_linear_is_nonlinear_stiffness():
+    """The truth: k D + k3 D^3 (k 1.19 N/mm, k3 0.01 N/mm^3), loading then unloading, no
+    friction; declared: the linear k.  The static fit must add nonlinear_stiffness with k3
+    within 5 %, and no friction (the two branches coincide)."""
+    from qzs_drake.analyses.calibration.measurement import StaticTest, motion_direction
+
+    case = truth._linear_case("hardening", {"k3_n_per_mm3": 0.01})
+    case.static_noise_n = 0.01
+    D, F = truth.static_curve(case, n_points=60)
+    st = StaticTest("synthetic", D * 1e-3, F, motion_direction(D * 1e-3) > 0, "", motion_direction(D * 1e-3))
+    fit = fit_static(st, None, progress=None, linear_stiffness_n_per_m=truth.LINEAR_K * 1e3)
+    assert "nonlinear_stiffness" in fit.accepted
+    assert not {"coulomb_friction", "spring_edge_friction", "backlash"} & set(fit.accepted)
+    assert fit.params_final["k3_n_per_mm3"] == pytest.approx(0.01, rel=0.05)
+    assert fit.error()["rms_residual_n"] < 0.1 * fit.error(fit.baseline)["rms_residual_n"]
+
+
+def test_synthetic_backlash_loop_is_coulomb_friction_with_backlash():
+    """A friction device written here from its description (not the code under test): a
+    slider of 500 N reached through a 2 mm gap with 1000 N/mm contacts, driven through two
+    triangle cycles of +-10 mm; no spring (declared k 1 N/mm)."""
+    from qzs_drake.analyses.calibration.measurement import StaticTest, motion_direction
+
+    x = np.concatenate([np.linspace(-10, 10, 200), np.linspace(10, -10, 200), np.linspace(-10, 10, 200),
+                        np.linspace(10, -10, 200)])
+    Fc, half_gap, k = 500.0, 1.0, 1000.0
+    p, force = x[0] + half_gap + Fc / k, []  # start just reversed: in slip downwards
+    for xi in x:
+        u = xi - p
+        f = k * (u - half_gap) if u > half_gap else (k * (u + half_gap) if u < -half_gap else 0.0)
+        if f > Fc:
+            p, f = xi - half_gap - Fc / k, Fc
+        elif f < -Fc:
+            p, f = xi + half_gap + Fc / k, -Fc
+        force.append(f)
+    F = np.array(force) + np.random.default_rng(3).normal(0, 5.0, x.size)
+    direction = motion_direction(x * 1e-3)
+    st = StaticTest("synthetic", x * 1e-3, F, direction > 0, "", direction)
+    fit = fit_static(st, None, progress=None, linear_stiffness_n_per_m=1e3)
+    assert fit.accepted[:2] == ["coulomb_friction", "backlash"]
+    assert fit.params_final["friction_force_n"] == pytest.approx(Fc, rel=0.03)
+    assert fit.params_final["backlash_mm"] == pytest.approx(2.0, rel=0.1)
+    assert fit.params_final["engagement_stiffness_n_per_mm"] == pytest.approx(k, rel=0.2)

@@ -42,6 +42,7 @@ from qzs_drake.physics.disk_stack import DiskStack
 from qzs_drake.analyses.calibration.stack_force import stack_force_n
 from qzs_drake.systems.absolute_damper import absolute_force_law
 from qzs_drake.systems.combined_damper import combined_force_law
+from qzs_drake.systems.polynomial_spring_plant import polynomial_spring_force
 from qzs_drake.systems.dampers import DEFAULT_VELOCITY_SCALE_M_S
 
 MAX_RUN_IN_S = 3.0
@@ -73,6 +74,9 @@ class ModelSpec:
     friction_abs_n: float = 0.0
     c2_abs_n_s2_per_m2: float = 0.0
     sensor_gain: float = 1.0  # the mass channel reads this factor times the true signal
+    # nonlinear_stiffness of a spring declared linear: F = k D + k2 D^2 + k3 D^3 (PolynomialSpringPlant)
+    k2_n_per_m2: float = 0.0
+    k3_n_per_m3: float = 0.0
     _cache: dict = field(default_factory=dict, compare=False, repr=False, hash=False)
 
     def __post_init__(self):
@@ -138,8 +142,9 @@ class ModelSpec:
         """
         D = np.asarray(D_m, dtype=float)
         if self.stack is None:
-            F = self.linear_stiffness_n_per_m * D
-            return (F, np.full(D.shape, self.linear_stiffness_n_per_m)) if with_stiffness else F
+            k, k2, k3 = self.linear_stiffness_n_per_m, self.k2_n_per_m2, self.k3_n_per_m3
+            F = polynomial_spring_force((k, k2, k3), D)
+            return (F, k + (2.0 * k2 + 3.0 * k3 * D) * D) if with_stiffness else F
         return stack_force_n(self.stack, D, self._cache, with_stiffness)
 
     def damping_force_n(self, D_m, Ddot_m_s, spring_force_n, mass_velocity_m_s=None) -> np.ndarray:
@@ -158,7 +163,19 @@ class ModelSpec:
         """Compression at static equilibrium under gravity (lowest stable one for a stack)."""
         load = self.mass_kg * self.gravity_m_s2
         if self.stack is None:
-            return load / self.linear_stiffness_n_per_m
+            D = load / self.linear_stiffness_n_per_m
+            if self.k2_n_per_m2 or self.k3_n_per_m3:  # Newton from the linear answer, on a rising branch
+                for _ in range(60):
+                    F, k = self.spring_force_n(np.array([D]), with_stiffness=True)
+                    if not k[0] > 0:
+                        raise ValueError(f"the polynomial spring has no stable equilibrium under {load:.4g} N")
+                    step = (F[0] - load) / k[0]
+                    D -= step
+                    if abs(step) < 1e-15 + 1e-12 * abs(D):
+                        break
+                else:
+                    raise ValueError(f"the polynomial spring has no equilibrium under {load:.4g} N")
+            return D
         if "static" not in self._cache:
             self._cache["static"] = self.stack.stable_equilibria_for_load(load)[0].total_deflection_m
         return self._cache["static"]

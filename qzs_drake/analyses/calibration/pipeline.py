@@ -578,7 +578,7 @@ def _write(tmp: Path, result: CalibrationResult, plots: bool):
                                  (z1, zd1, meas1, meas1 - e1), [r.file for r in m.runs])
         unit = "mass acceleration (m/s^2)" if m.runs[0].quantity == "acceleration" else "mass displacement (mm)"
         rep.plot_waveforms(tmp / "waveforms.png", m.runs, result.predictions_before, result.predictions_after,
-                           m.runs[0].output_scale, unit)
+                           m.runs[0].output_scale, unit, [ri.mass_target for ri in result.run_inputs])
         rep.plot_residual_spectra(tmp / "residual_spectrum.png", m.runs, result.predictions_after,
                                   result.report["noise_floor"]["treated_as_measurement_noise"], m.runs[0].output_scale)
     if result.static is not None:

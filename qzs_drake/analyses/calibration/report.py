@@ -276,7 +276,9 @@ def plot_residual_spectra(path, runs, predictions_after, noise_rows, scale):
     _finish(fig, axes, path, dpi=100)
 
 
-def plot_waveforms(path, runs, before, after, scale, unit):
+def plot_waveforms(path, runs, before, after, scale, unit, targets=None):
+    """Measured against before and after, last two periods of each run; ``targets``: the
+    measured signals without their sensor part (mains, drift), drawn in grey when given."""
     n = len(runs)
     cols = min(3, n)
     rows = int(math.ceil(n / cols))
@@ -291,6 +293,10 @@ def plot_waveforms(path, runs, before, after, scale, unit):
         if run.quantity == "displacement":
             y, b, a = y - y.mean(), b - b.mean(), a - a.mean()
         ax.plot(t[sel] - t[sel][0], y[sel], "k.", ms=2, label="measured")
+        if targets is not None:
+            c = targets[k] * scale
+            c = c - c.mean() if run.quantity == "displacement" else c
+            ax.plot(t[sel] - t[sel][0], c[sel], "-", color="0.6", lw=1.5, label="measured - mains - drift")
         ax.plot(t[sel] - t[sel][0], b[sel], "-", color="tab:red", lw=1, label="before")
         ax.plot(t[sel] - t[sel][0], a[sel], "-", color="tab:blue", lw=1, label="after")
         ax.set_title(f"{run.file} ({run.frequency_hz:g} Hz)", fontsize=8)

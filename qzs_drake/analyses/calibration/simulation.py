@@ -19,11 +19,15 @@ def build_model_diagram(spec: ModelSpec, base_trajectory):
     from qzs_drake.systems.combined_damper import CombinedDamper
     from qzs_drake.systems.disk_stack_plant import DiskStackPlant
     from qzs_drake.systems.linear_spring_plant import LinearSpringPlant
+    from qzs_drake.systems.polynomial_spring_plant import PolynomialSpringPlant
 
     builder = DiagramBuilder()
     source = builder.AddNamedSystem("measured_base_motion", TrajectorySource(base_trajectory, output_derivative_order=2))
     if spec.stack is not None:
         plant = DiskStackPlant(spec.stack, spec.mass_kg, spec.gravity_m_s2)
+    elif spec.k2_n_per_m2 or spec.k3_n_per_m3:
+        plant = PolynomialSpringPlant(spec.linear_stiffness_n_per_m, spec.k2_n_per_m2, spec.k3_n_per_m3, spec.mass_kg,
+                                      spec.gravity_m_s2)
     else:
         plant = LinearSpringPlant(spec.linear_stiffness_n_per_m, spec.mass_kg, spec.gravity_m_s2)
     builder.AddNamedSystem("plant", plant)

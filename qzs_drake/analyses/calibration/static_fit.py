@@ -188,12 +188,21 @@ def _fit(state, params, d, F, loading, scan_first=True):
         from qzs_drake.analyses.calibration.selection import scan_grid
 
         grid = np.unique(np.concatenate([np.linspace(*params[0].scan, 21), scan_grid(*params[0].scan, 9)]))
-        costs = []
+        # a second scanned parameter of the same candidate (e.g. backlash's contact stiffness,
+        # which trades against the gap): a grid over both
+        second = (np.geomspace(*params[1].scan, 9) if len(params) > 1 and params[1].scan and params[1].scan[0] > 0
+                  else [None])
+        best, best_cost = x0.copy(), math.inf
         for v in grid:
-            x = x0.copy()
-            x[0] = v
-            costs.append(float(np.sum(resid(x) ** 2)))
-        x0[0] = grid[int(np.argmin(costs))]
+            for w in second:
+                x = x0.copy()
+                x[0] = v
+                if w is not None:
+                    x[1] = w
+                c = float(np.sum(resid(x) ** 2))
+                if c < best_cost:
+                    best, best_cost = x, c
+        x0 = best
     lo = np.array([p.lower for p in params])
     hi = np.array([p.upper for p in params])
     x0 = np.clip(x0, lo, hi)
@@ -308,8 +317,17 @@ def fit_static(static_test, declared_stack: DiskStack | None = None, progress=pr
     full, ssr_full, _, _ = _fit(full, full_params, d, F, direction, scan_first=False)
     dof = max(F.size - len(full_params), 1)
     sigma2 = max(ssr_full / dof, 1e-12 * float(np.mean(F ** 2)))
+    # the residual of a densely sampled test is not white (stiction oscillations, sensor
+    # filtering): n points carry the information of n_eff = n (1 - rho) / (1 + rho)
+    # independent ones (AR(1), rho the lag-1 autocorrelation of the full model's residual),
+    # so gains in noise units are divided by n / n_eff and the threshold uses n_eff
+    r_full = F - full.force_n(d, direction, float(F[0]))
+    rho = float(np.clip(np.corrcoef(r_full[:-1], r_full[1:])[0, 1], 0.0, 0.99)) if F.size > 3 else 0.0
+    n_eff = max(F.size * (1.0 - rho) / (1.0 + rho), 2.0)
+    inflation = F.size / n_eff
     progress(f"  static: {F.size} points; declared spring (zero offset fitted) rms residual "
-             f"{math.sqrt(ssr0 / F.size):.4g} N; noise estimate {math.sqrt(sigma2):.4g} N (all candidates, {dof} dof)")
+             f"{math.sqrt(ssr0 / F.size):.4g} N; noise estimate {math.sqrt(sigma2):.4g} N (all candidates, {dof} dof); "
+             f"residual lag-1 autocorrelation {rho:.3f}: {n_eff:.0f} effective points")
     state, ssr = baseline, ssr0
     params_in = [off]
     remaining = list(cands)
@@ -335,18 +353,24 @@ def fit_static(static_test, declared_stack: DiskStack | None = None, progress=pr
                 remaining.remove(t[1])
         if not trials:
             break
+        # a sub-model that fits better than the joint fit of every candidate (a local minimum
+        # of that larger fit) bounds the noise from above too
+        for t in trials:
+            sigma2 = min(sigma2, max(t[0] / max(F.size - len(t[1].params) - len(params_in), 1),
+                                     1e-12 * float(np.mean(F ** 2))))
         ssr_c, c, s, vals, ses = trials[0]
-        thr = gain_threshold(F.size, len(c.params))
-        ok = (ssr - ssr_c) / sigma2 > thr
+        thr = gain_threshold(int(round(n_eff)), len(c.params))
+        sigma2_eff = sigma2 * inflation
+        ok = (ssr - ssr_c) / sigma2_eff > thr
         keys = [p.key for p in list(c.params) + params_in]
         step = StaticStep(c.name, c.kind, ok, ssr, ssr_c, thr, dict(zip(keys, vals)), dict(zip(keys, ses)),
-                          sigma2, {t[1].name: t[0] for t in trials})
-        if ok and len(trials) > 1 and (trials[1][0] - ssr_c) / sigma2 < thr:
+                          sigma2_eff, {t[1].name: t[0] for t in trials})
+        if ok and len(trials) > 1 and (trials[1][0] - ssr_c) / sigma2_eff < thr:
             step.note = (f"{trials[1][1].name} fits almost as well (SSR {trials[1][0]:.5g} against {ssr_c:.5g} N^2, "
                          f"a difference within the threshold): these data do not tell them apart")
         steps.append(step)
         progress(f"  static: best next {c.name}: SSR {ssr:.5g} -> {ssr_c:.5g} N^2, gain "
-                 f"{(ssr - ssr_c) / sigma2:.4g} noise units (threshold {thr:.3g}): "
+                 f"{(ssr - ssr_c) / sigma2_eff:.4g} noise units (threshold {thr:.3g}): "
                  f"{'added' if ok else 'not added'}")
         if not ok:
             break

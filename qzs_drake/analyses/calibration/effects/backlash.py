@@ -25,7 +25,7 @@ class Backlash(Effect):
                   lambda s: (s.engagement_stiffness_n_per_m if s.engagement_stiffness_n_per_m < 1e300
                              else 10.0 * k_ref) * 1e-3,
                   lambda s, v: s.with_(engagement_stiffness_n_per_m=max(v, 1e-9) * 1e3), 1e-6 * k_ref * 1e-3,
-                  1e4 * k_ref * 1e-3, step=0.01 * k_ref * 1e-3)),
+                  1e4 * k_ref * 1e-3, step=0.01 * k_ref * 1e-3, scan=(0.05 * k_ref * 1e-3, 20.0 * k_ref * 1e-3))),
             "a dead band after each reversal: a gap b in series with the friction element (contact stiffness k_e)",
             available=lambda state: state.friction_force_n > 0)]
 

@@ -13,6 +13,19 @@ class NonlinearStiffness(Effect):
     name = "nonlinear_stiffness"
     system = "PolynomialSpringPlant"
 
+    def dynamic_candidates(self, ctx):
+        """The cubic term k3 of a spring declared linear, scaled by the static compression D0:
+        k3 D0^2 within +-30 % of k on the scan (a hardening or softening spring)."""
+        d = ctx.declared
+        if d.stack is not None or not ctx.include_geometry:
+            return []
+        D0 = d.static_deflection_m()
+        k3_ref = d.linear_stiffness_n_per_m / max(D0, 1e-9) ** 2 * 1e-9
+        return [Candidate(self.name, "effect", (
+            Param("k3_n_per_mm3", lambda s: s.k3_n_per_m3 * 1e-9, lambda s, v: s.with_(k3_n_per_m3=v * 1e9),
+                  -10.0 * k3_ref, 10.0 * k3_ref, step=1e-3 * k3_ref, scan=(-0.3 * k3_ref, 0.3 * k3_ref)),),
+            "a cubic term in the spring's force law: F = k D + k3 D^3")]
+
     def static_candidates(self, ctx):
         if ctx.state.stack is not None:
             return []
