@@ -174,3 +174,34 @@ def test_a_model_that_cannot_be_simulated_says_which_run_and_why(linear_run):
     spec = ModelSpec(mass_kg=60.0, stack=DiskStack([disk, disk]), c_n_s_per_m=150.0)
     with pytest.raises(SimulationError, match=r"sine_10Hz\.csv: the model has no static equilibrium"):
         simulate_run(spec, linear_run)
+
+
+def test_calibrated_model_file_round_trips_every_parameter(tmp_path):
+    """model.json (qzs_drake.params.calibrated_model) written from a ModelSpec and read back."""
+    import json
+    import math
+
+    from qzs_drake.params.calibrated_model import load_model_spec, model_document
+
+    spec = ModelSpec(mass_kg=1.3, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0, mu=0.01, edge_friction=0.0,
+                     c2_n_s2_per_m2=40.0, delay_s=1.5e-3, c_abs_n_s_per_m=2.0, friction_abs_n=0.03,
+                     c2_abs_n_s2_per_m2=5.0, sensor_gain=1.08, k3_n_per_m3=2e7, velocity_scale_m_s=5e-4)
+    path = tmp_path / "model.json"
+    path.write_text(json.dumps(model_document(spec, "x")))
+    back = load_model_spec(path)
+    for name in ("mass_kg", "linear_stiffness_n_per_m", "c_n_s_per_m", "mu", "c2_n_s2_per_m2", "delay_s",
+                 "c_abs_n_s_per_m", "friction_abs_n", "c2_abs_n_s2_per_m2", "sensor_gain", "k3_n_per_m3",
+                 "velocity_scale_m_s"):
+        assert math.isclose(getattr(back, name), getattr(spec, name), rel_tol=1e-12), name
+
+
+def test_absolute_damper_opposes_the_mass_velocity():
+    """F = -(c v + F_a tanh(v / v_s) + c2 v |v|): by hand at v = 0.1 m/s."""
+    import math
+
+    from qzs_drake.systems.absolute_damper import AbsoluteDamper
+
+    d = AbsoluteDamper(2.0, 0.5, 3.0, 0.01)
+    v = 0.1
+    assert d.force_n(v) == pytest.approx(-(2.0 * v + 0.5 * math.tanh(v / 0.01) + 3.0 * v * v))
+    assert d.force_n(-v) == pytest.approx(-d.force_n(v))

@@ -14,7 +14,8 @@ Schema (units in every key; the ``stack``/``spring`` objects are those of meta.j
      "damping": {"model": "viscous+coulomb", "c_n_s_per_mm": ..., "mu": ..., "velocity_scale_mm_s": ...},
      "effects": {"spring_edge_friction": {"w": ...}, "quadratic_damping": {"c2_n_s2_per_m2": ...},
                  "absolute": {"c_n_s_per_mm": ..., "friction_force_n": ..., "c2_n_s2_per_m2": ...},
-                 "sensor_delay": {"delay_ms": ...}, "sensor_gain": {"gain": ...}},
+                 "sensor_delay": {"delay_ms": ...}, "sensor_gain": {"gain": ...},
+                 "nonlinear_stiffness": {"k2_n_per_mm2": ..., "k3_n_per_mm3": ...}},
      "static_model": {...},        # the static test's fitted parameters (report units), if any
      "calibration": {"measurement": ..., "error_after": {...}, "static_error_after": {...}}}
 
@@ -61,6 +62,8 @@ def model_document(spec, name: str, description: str = "", force_form: str = "di
                                "c2_n_s2_per_m2": spec.c2_abs_n_s2_per_m2}
     if spec.delay_s:
         effects["sensor_delay"] = {"delay_ms": spec.delay_s * 1e3}
+    if spec.k2_n_per_m2 or spec.k3_n_per_m3:
+        effects["nonlinear_stiffness"] = {"k2_n_per_mm2": spec.k2_n_per_m2 * 1e-6, "k3_n_per_mm3": spec.k3_n_per_m3 * 1e-9}
     if spec.sensor_gain != 1.0:
         effects["sensor_gain"] = {"gain": spec.sensor_gain}
     doc["effects"] = effects
@@ -115,7 +118,9 @@ def load_model_spec(path):
                      friction_abs_n=float(ab.get("friction_force_n", 0.0)),
                      c2_abs_n_s2_per_m2=float(ab.get("c2_n_s2_per_m2", 0.0)),
                      delay_s=float(e.get("sensor_delay", {}).get("delay_ms", 0.0)) * 1e-3,
-                     sensor_gain=float(e.get("sensor_gain", {}).get("gain", 1.0)))
+                     sensor_gain=float(e.get("sensor_gain", {}).get("gain", 1.0)),
+                     k2_n_per_m2=float(e.get("nonlinear_stiffness", {}).get("k2_n_per_mm2", 0.0)) * 1e6,
+                     k3_n_per_m3=float(e.get("nonlinear_stiffness", {}).get("k3_n_per_mm3", 0.0)) * 1e9)
 
 
 def as_disk_stack_parameters(path):

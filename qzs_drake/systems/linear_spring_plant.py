@@ -6,6 +6,10 @@ Same ports and conventions as :class:`qzs_drake.systems.disk_stack_plant.DiskSta
 
     m x'' = -m g + k D + F_ext
 
+or, with the polynomial terms of the ``nonlinear_stiffness`` effect (a spring declared
+linear that is really a QZS linkage, a hardening spring or a magnet pair),
+F(D) = k D + k2 D^2 + k3 D^3 in place of k D (``PolynomialSpringPlant``).
+
 Ports:
   inputs  ``base_motion`` [x_b m, v_b m/s, a_b m/s^2], ``external_force`` [N, upward]
           (unconnected = 0)
@@ -28,12 +32,14 @@ def LinearSpringPlant_(T):
     class Impl(LeafSystem_[T]):
         """Mass ``mass_kg`` on a linear spring of stiffness ``stiffness_n_per_m`` (N/m)."""
 
-        def _construct(self, stiffness_n_per_m, mass_kg, gravity_m_s2=9.81, converter=None):
+        def _construct(self, stiffness_n_per_m, mass_kg, gravity_m_s2=9.81, k2_n_per_m2=0.0, k3_n_per_m3=0.0,
+                       converter=None):
             LeafSystem_[T].__init__(self, converter)
             check_bounds(stiffness_n_per_m, "stiffness_n_per_m", low=0.0)
             check_bounds(mass_kg, "mass_kg", low=0.0)
             check_bounds(gravity_m_s2, "gravity_m_s2", low=0.0, low_inclusive=True)
             self.stiffness_n_per_m = float(stiffness_n_per_m)
+            self.coefficients = (self.stiffness_n_per_m, float(k2_n_per_m2), float(k3_n_per_m3))
             self.mass_kg = float(mass_kg)
             self.gravity_m_s2 = float(gravity_m_s2)
             self._state_index = self.DeclareContinuousState(1, 1, 0)
@@ -50,7 +56,11 @@ def LinearSpringPlant_(T):
                                          prerequisites_of_calc={self.nothing_ticket()})
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.stiffness_n_per_m, other.mass_kg, other.gravity_m_s2, converter=converter)
+            Impl._construct(self, other.stiffness_n_per_m, other.mass_kg, other.gravity_m_s2, *other.coefficients[1:],
+                            converter=converter)
+
+        def _spring(self, D):
+            return polynomial_spring_force(self.coefficients, D)
 
         def _deflection(self, context):
             xc = context.get_continuous_state_vector()
@@ -59,7 +69,7 @@ def LinearSpringPlant_(T):
 
         def _acceleration(self, context):
             D, _ = self._deflection(context)
-            force = self.stiffness_n_per_m * D
+            force = self._spring(D)
             if self._force_port.HasValue(context):
                 force = force + self._force_port.Eval(context)[0]
             return force / self.mass_kg - self.gravity_m_s2
@@ -69,11 +79,11 @@ def LinearSpringPlant_(T):
 
         def _calc_kinematics(self, context, output):
             D, Ddot = self._deflection(context)
-            output.SetFromVector(np.array([D, Ddot, self.stiffness_n_per_m * D]))
+            output.SetFromVector(np.array([D, Ddot, self._spring(D)]))
 
         def _calc_force(self, context, output):
             D, _ = self._deflection(context)
-            output.SetAtIndex(0, self.stiffness_n_per_m * D)
+            output.SetAtIndex(0, self._spring(D))
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             vec = derivatives.get_mutable_vector()
@@ -81,7 +91,9 @@ def LinearSpringPlant_(T):
             vec.SetAtIndex(1, self._acceleration(context))
 
         def static_equilibrium(self, base_position_m=0.0, extra_force_n=0.0):
-            """(mass position m, static compression m) under gravity: D = (m g - F) / k."""
+            """(mass position m, static compression m) under gravity: D = (m g - F) / k (linear spring)."""
+            if any(self.coefficients[1:]):
+                raise NotImplementedError("static_equilibrium: a polynomial spring (use ModelSpec.static_deflection_m)")
             D = (self.mass_kg * self.gravity_m_s2 - extra_force_n) / self.stiffness_n_per_m
             return base_position_m - D, D
 
@@ -95,3 +107,15 @@ def LinearSpringPlant_(T):
 
 
 LinearSpringPlant = LinearSpringPlant_[None]
+
+
+def polynomial_spring_force(coefficients, D):
+    """k D + k2 D^2 + k3 D^3 (N) for ``coefficients`` = (k N/m, k2 N/m^2, k3 N/m^3), any scalar type."""
+    k, k2, k3 = coefficients
+    return ((k3 * D + k2) * D + k) * D
+
+
+def PolynomialSpringPlant(stiffness_n_per_m, k2_n_per_m2, k3_n_per_m3, mass_kg, gravity_m_s2=9.81):
+    """The plant of a spring F = k D + k2 D^2 + k3 D^3 (nonlinear_stiffness): a LinearSpringPlant
+    with its polynomial terms (same ports)."""
+    return LinearSpringPlant(stiffness_n_per_m, mass_kg, gravity_m_s2, k2_n_per_m2, k3_n_per_m3)

@@ -42,7 +42,7 @@ from qzs_drake.physics.disk_stack import DiskStack
 from qzs_drake.analyses.calibration.stack_force import stack_force_n
 from qzs_drake.systems.absolute_damper import absolute_force_law
 from qzs_drake.systems.combined_damper import combined_force_law
-from qzs_drake.systems.polynomial_spring_plant import polynomial_spring_force
+from qzs_drake.systems.linear_spring_plant import polynomial_spring_force
 from qzs_drake.systems.dampers import DEFAULT_VELOCITY_SCALE_M_S
 
 MAX_RUN_IN_S = 3.0

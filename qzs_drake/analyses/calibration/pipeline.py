@@ -6,14 +6,18 @@
    if it is refused);
 2. simulate the declared model (meta.json as written) driven by the measured base
    motion, every run in parallel (model.Predictor): ``error_before``;
-3. static test, if any: fit the stack's static model (static_fit.fit_static); what it
+   The record's sensor part (mains lines, drift: noise_model) is taken out of the
+   target and the base input; the floor is the broadband noise;
+3. static test, if any, with or without runs, for a stack or a linear spring: fit the
+   static model along the measured path (static_fit.fit_static); for a stack what it
    settles (geometry, edge friction, bottoming) is carried into the dynamic model;
 4. trace the residual (residuals: restoring-force surface, signature regression,
    describing functions, cross-channel phase) and choose effects by forward selection
    with held-out runs and a noise-level threshold (selection.forward_selection), each
    refit with the simulation in the loop (refit.OutputError);
-5. write report.json, the final and the declared model's predictions and the plots,
-   atomically (report.write_atomically).
+5. write report.json, the final and the declared model's predictions (runs and static
+   test), model.json (qzs_drake.params.calibrated_model) and the plots, atomically
+   (report.write_atomically).
 """
 
 from __future__ import annotations

@@ -180,10 +180,13 @@ def signature_regression(ee: EquationError, spec: ModelSpec, candidates, folds=2
     fold_of = np.arange(n_runs) % folds
     out = []
     for cand in candidates:
-        moved, step = cand.signature_spec(spec)
-        if moved is None:
-            continue
-        sig = (ee.residuals(moved) - r0) / step  # d residual / d parameter
+        try:
+            moved, step = cand.signature_spec(spec)
+            if moved is None:
+                continue
+            sig = (ee.residuals(moved) - r0) / step  # d residual / d parameter
+        except (ValueError, RuntimeError, FloatingPointError):
+            continue  # one step along the candidate leaves the model without a solution
         coef = -float(np.sum(sig * r0) / max(np.sum(sig * sig), 1e-300))
         total = float(np.sum(r0 ** 2))
         share = 1.0 - float(np.sum((r0 + coef * sig) ** 2)) / total

@@ -15,9 +15,9 @@ Forward selection, one candidate at a time (effects.candidates_for):
 
 2. Decide (with the simulation).  If the output error S is already within the threshold
    below of the noise floor N, no gain can pass and the selection stops.  Otherwise the
-   best candidate (and the runner-up, when its held-out share is within 10 % of the
+   best candidate (and up to two rivals, when their held-out share is within 80 % of the
    best: effects that look alike in the equation error, e.g. Coulomb and edge friction
-   at one load) is added to the Drake model and all parameters chosen so far are refit
+   at one load, relative and absolute damping, viscous and friction) is added to the Drake model and all parameters chosen so far are refit
    by output error (refit.OutputError); if it fails, the next ones in the ranking are
    tried (at most MAX_TRIALS_PER_ROUND per round).  When the misfit is moderate (S - N
    below 100 thresholds), each candidate is first screened with one short simulation at
@@ -36,7 +36,12 @@ Forward selection, one candidate at a time (effects.candidates_for):
    the second says that the gain must be more than KAPPA = 1 % of the noise's own sum of
    squares -- an effect that changes the misfit by less is within the noise, whatever its
    statistical significance.  Otherwise it is not added, and the report says so with
-   the numbers.  When two contenders' S differ by less than that threshold the data
+   the numbers.  A candidate whose gain passes must also pass its physics check
+   (physics_checks: a delay's phase error linear in frequency and the same in every
+   run, friction's equivalent damping falling with amplitude, a gain's constant
+   amplitude ratio, no parameter on the bound of its physical range); a model that
+   cannot be simulated (no equilibrium for a mass, a diverging refit) is a rejected
+   candidate, never a crash.  When two contenders' S differ by less than that threshold the data
    cannot tell them apart; the better is taken and the ambiguity reported.
 """
 
@@ -335,8 +340,14 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
         for cand in remaining:
             # the candidate's parameter first (it is scanned), then those already in the model
             joint = list(cand.params) + params_in_model
-            fitted, _ = ee_fit(ee, spec, joint)
-            share = held_out_share(ee, spec, joint, start_spec=fitted, baseline_params=params_in_model)
+            try:
+                fitted, _ = ee_fit(ee, spec, joint)
+                share = held_out_share(ee, spec, joint, start_spec=fitted, baseline_params=params_in_model)
+            except (ValueError, RuntimeError, FloatingPointError) as exc:
+                # an infeasible candidate (e.g. a mass the stack cannot carry) is a rejected one
+                decisions[cand.key].note = f"not added: the model with it has no solution ({exc})"
+                progress(f"  equation error, {cand.key:22s}: infeasible ({exc})")
+                continue
             dec = decisions[cand.key]
             dec.held_out_share = share
             dec.ee_values = [p.get(fitted) for p in cand.params]

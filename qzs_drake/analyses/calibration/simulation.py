@@ -18,8 +18,7 @@ def build_model_diagram(spec: ModelSpec, base_trajectory):
     from qzs_drake.systems.absolute_damper import AbsoluteDamper
     from qzs_drake.systems.combined_damper import CombinedDamper
     from qzs_drake.systems.disk_stack_plant import DiskStackPlant
-    from qzs_drake.systems.linear_spring_plant import LinearSpringPlant
-    from qzs_drake.systems.polynomial_spring_plant import PolynomialSpringPlant
+    from qzs_drake.systems.linear_spring_plant import LinearSpringPlant, PolynomialSpringPlant
 
     builder = DiagramBuilder()
     source = builder.AddNamedSystem("measured_base_motion", TrajectorySource(base_trajectory, output_derivative_order=2))

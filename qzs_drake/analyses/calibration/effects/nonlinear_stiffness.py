@@ -1,6 +1,6 @@
 """``nonlinear_stiffness`` (added by the format's additions): the force law of a spring declared
 linear departs from it: polynomial terms F = k D + k2 D^2 + k3 D^3 (static test: in
-static_fit.StaticState.elastic_force_n; the dynamic model: systems.polynomial_spring_plant).
+static_fit.StaticState.elastic_force_n; the dynamic model: systems.linear_spring_plant.PolynomialSpringPlant).
 Signature: a path-independent force residual, the same on the loading and unloading branches."""
 
 from __future__ import annotations
