@@ -59,7 +59,7 @@ class CoulombFriction(Effect):
     def evidence(self, ctx):
         out = ev.regression(ctx, self.name if ctx.acts_on == "relative" else f"{self.name} (absolute)")
         law = ctx.diagnostics.get("damping_law", {})
-        if law and ctx.decision is not None and ctx.acts_on == "relative":
+        if law and ctx.decision is not None and ctx.acts_on == "relative" and not ctx.decision.physics:
             out.append(f"the equivalent-damping error falls as 1/(w|Z|) across runs (R^2 {law['friction']['r2']:.2f}; "
                        f"viscous R^2 {law['viscous']['r2']:.2f}), as friction does")
         if ctx.acts_on == "absolute" and ctx.decision is not None:

@@ -27,7 +27,7 @@ class SpringEdgeFriction(Effect):
     def evidence(self, ctx):
         out = ev.regression(ctx, self.name)
         law = ctx.diagnostics.get("damping_law", {})
-        if law and ctx.decision is not None:
+        if law and ctx.decision is not None and not ctx.decision.physics:
             out.append(f"the equivalent-damping error falls as 1/(w|Z|) across runs (R^2 {law['friction']['r2']:.2f}; "
                        f"viscous R^2 {law['viscous']['r2']:.2f}), as friction does")
         out += ev.static_step(ctx, self.name)
