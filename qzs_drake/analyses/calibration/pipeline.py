@@ -419,9 +419,9 @@ def _report(m, result, static, say) -> dict:
 
 
 def missing_resonances(runs, before, after, min_error_db=1.5, min_peak_db=2.0) -> list:
-    """Sentences on peaks of the measured transmissibility (a local maximum by min_peak_db over
-    its neighbours in frequency) where the calibrated model stays more than min_error_db off:
-    a resonance the model lacks."""
+    """Sentences on peaks of the measured transmissibility (a local maximum in frequency, at
+    least min_peak_db above one neighbour) where the calibrated model stays more than
+    min_error_db off: a resonance the model lacks; and every run still more than 3 dB off."""
     order = sorted(range(len(runs)), key=lambda i: runs[i].frequency_hz)
     T = [20 * math.log10(before[i].transmissibility_measured) for i in order]
     out = []
@@ -429,11 +429,16 @@ def missing_resonances(runs, before, after, min_error_db=1.5, min_peak_db=2.0) -
         left = T[j - 1] if j > 0 else -math.inf
         right = T[j + 1] if j + 1 < len(order) else -math.inf
         i = order[j]
-        if T[j] - max(left, right) > min_peak_db and abs(after[i].error_db) > min_error_db:
+        lower = min(x for x in (left, right) if math.isfinite(x)) if len(order) > 1 else T[j]
+        if T[j] >= max(left, right) and T[j] - lower > min_peak_db and abs(after[i].error_db) > min_error_db:
             out.append(f"the measured transmissibility peaks at {runs[i].frequency_hz:g} Hz ({T[j]:.1f} dB, "
-                       f"{T[j] - max(left, right):.1f} dB above its neighbours) where the calibrated model is "
+                       f"{T[j] - lower:.1f} dB above a neighbour) where the calibrated model is "
                        f"{after[i].error_db:+.1f} dB off: a resonance the single-degree-of-freedom model lacks "
                        "(a second mode, a mounting resonance)")
+    off = [i for i in order if abs(after[i].error_db) > 3.0]
+    if off:
+        out.append("the calibrated model stays more than 3 dB off at " + ", ".join(
+            f"{runs[i].frequency_hz:g} Hz ({after[i].error_db:+.1f} dB)" for i in off))
     return out
 
 
