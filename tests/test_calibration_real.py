@@ -69,7 +69,7 @@ def test_static_predictions_are_written_and_recompute_the_errors(friction_damper
 
 
 # ---------------------------------------------------------------- QZS linkage isolator
-# A linkage-type QZS isolator on a shaker (MIT, Wang 2026), a trimmed copy (5 runs, 0.8 s
+# A linkage-type QZS isolator on a shaker (MIT, Wang 2026), a trimmed copy (4 runs, 0.8 s
 # each; tests/data/README.md).  No answer key (PROVENANCE: "treat as a robustness case"):
 # the declared model (a light-damped 3 Hz linear isolator) predicts ~27 dB too little
 # transmission; 50 Hz mains hum carries about half of the mass channel's variance; a
@@ -78,7 +78,8 @@ def test_static_predictions_are_written_and_recompute_the_errors(friction_damper
 @pytest.fixture(scope="module")
 def qzs_linkage(tmp_path_factory):
     out = tmp_path_factory.mktemp("qzs") / "out"
-    return calibrate(REAL / "qzs_linkage_isolator", out, progress=None, plots=False, jobs=2).report
+    # accuracy 1e-6 (not the default 1e-8): this case tests robustness and honesty, not digits
+    return calibrate(REAL / "qzs_linkage_isolator", out, progress=None, plots=False, jobs=2, accuracy=1e-6).report
 
 
 @pytest.mark.slow
