@@ -6,14 +6,18 @@
    if it is refused);
 2. simulate the declared model (meta.json as written) driven by the measured base
    motion, every run in parallel (model.Predictor): ``error_before``;
-3. static test, if any: fit the stack's static model (static_fit.fit_static); what it
+   The record's sensor part (mains lines, drift: noise_model) is taken out of the
+   target and the base input; the floor is the broadband noise;
+3. static test, if any, with or without runs, for a stack or a linear spring: fit the
+   static model along the measured path (static_fit.fit_static); for a stack what it
    settles (geometry, edge friction, bottoming) is carried into the dynamic model;
 4. trace the residual (residuals: restoring-force surface, signature regression,
    describing functions, cross-channel phase) and choose effects by forward selection
    with held-out runs and a noise-level threshold (selection.forward_selection), each
    refit with the simulation in the loop (refit.OutputError);
-5. write report.json, the final and the declared model's predictions and the plots,
-   atomically (report.write_atomically).
+5. write report.json, the final and the declared model's predictions (runs and static
+   test), model.json (qzs_drake.params.calibrated_model) and the plots, atomically
+   (report.write_atomically).
 """
 
 from __future__ import annotations
@@ -28,11 +32,14 @@ import numpy as np
 
 from qzs_drake.analyses.calibration import report as rep
 from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, candidates_for, cone_height_candidate,
-                                                    coulomb_candidate, edge_friction_candidate, mismatch_candidate,
-                                                    modulus_candidate)
+                                                    coulomb_candidate, edge_friction_candidate, effect_of,
+                                                    evidence_text, mismatch_candidate, modulus_candidate,
+                                                    report_parameters)
 from qzs_drake.analyses.calibration.errors import run_error, summary
 from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementError, read_measurement
-from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, Predictor, prepare_run
+from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec
+from qzs_drake.analyses.calibration.pool import Predictor
+from qzs_drake.analyses.calibration.run_input import prepare_runs
 from qzs_drake.analyses.calibration.refit import OutputError
 from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from_inputs, damping_law_fit,
                                                       describing_functions, phase_delay, signature_regression)
@@ -85,6 +92,8 @@ class CalibrationResult:
     equation_error: object = None
     run_inputs: list = field(default_factory=list)
     diagnostics: dict = field(default_factory=dict)
+    static_before_n: object = None  # the static test's predictions (N) at the measured points
+    static_after_n: object = None
 
 
 class _Progress:
@@ -120,12 +129,17 @@ def calibrate(measurement_dir, out_dir=None, jobs=None, progress=_stderr, plots=
                                f"mass: {exc}") from None
     result = CalibrationResult({}, m, spec0, spec0)
     static = None
-    if m.static_test is not None and m.stack is not None:
-        say(f"static test {m.static_test.file}: fitting the stack's static model")
-        static = fit_static(m.static_test, m.stack, progress=say)
+    if m.static_test is not None:
+        say(f"static test {m.static_test.file}: fitting the {'stack' if m.stack is not None else 'spring'}'s "
+            "static model")
+        static = fit_static(m.static_test, m.stack, progress=say, linear_stiffness_n_per_m=m.linear_stiffness_n_per_m)
         result.static = static
     if m.runs:
         _dynamic(m, spec0, static, result, jobs, accuracy, say)
+    if static is not None:
+        # predictions as they will be written (the report's errors recompute from the files)
+        result.static_before_n = rep.round_trip(static.model_force_n(static.baseline))
+        result.static_after_n = rep.round_trip(static.model_force_n())
     result.report = _report(m, result, static, say)
     if out_dir is not None:
         rep.write_atomically(Path(out_dir), lambda tmp: _write(tmp, result, plots))
@@ -135,7 +149,7 @@ def calibrate(measurement_dir, out_dir=None, jobs=None, progress=_stderr, plots=
 
 # ------------------------------------------------------------------ dynamics
 def _dynamic(m, spec0, static, result, jobs, accuracy, say):
-    run_inputs = [prepare_run(r, m.sample_rate_hz) for r in m.runs]
+    run_inputs = prepare_runs(m.runs, m.sample_rate_hz)
     result.run_inputs = run_inputs
     ee = EquationError(cycles_from_inputs(run_inputs))
     result.equation_error = ee
@@ -148,7 +162,7 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
         say(f"declared model: output error S = {S0:.6g} for N = {oe.n_samples} samples (noise floor S ~ N)")
         spec1, S1, preds1, fixed = spec0, S0, preds0, []
         include_geometry, include_edge = True, True
-        if static is not None:
+        if static is not None and spec0.stack is not None:
             # the static test settles the stack's structure; its parameters that matter in
             # the dynamics are refit with the simulation, and stay free in every later refit
             include_geometry = False
@@ -175,7 +189,7 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
                 say(f"with the static test's findings ({', '.join(static.accepted)}): S = {S1:.6g}")
         v_typ = _typical_velocity(ee)
         candidates = candidates_for(spec0, m.damping.model, v_typ, include_geometry, include_edge)
-        if static is not None:
+        if static is not None and spec0.stack is not None:
             candidates = [c for c in candidates if c.name not in static.accepted]
         diag = _diagnostics(m, ee, spec1, preds0, candidates)
         result.diagnostics.update(diag)
@@ -219,7 +233,7 @@ def _diagnostics(m, ee, spec, preds_before, candidates) -> dict:
 
 def _typical_velocity(ee) -> float:
     """Median over runs of the relative velocity amplitude (m/s) the harmonic fits give."""
-    _, zd, _ = ee.states(0.0)
+    _, zd, _, _ = ee.states(0.0)
     return float(np.median(np.max(np.abs(zd), axis=1)))
 
 
@@ -239,60 +253,6 @@ def _errors(m, predictions):
         s = run.output_scale
         out.append(run_error(run.file, run.time_s, run.base * s, run.mass * s, pred, run.frequency_hz, run.quantity))
     return out
-
-
-def _effect_parameters(name, values, keys, spec_after, spec0):
-    params = dict(zip(keys, values))
-    if name == "coulomb_friction" and "mu" in params:
-        params["friction_force_n"] = params["mu"] * spec_after.mass_kg * spec_after.gravity_m_s2
-    elif name == "mass_offset":
-        params["mass_kg"] = spec0.mass_kg + params["mass_offset_kg"]
-    elif name == "spring_mismatch":
-        params["declared_cone_height_mm"] = spec0.stack.disks[-1].cone_height_m * 1e3
-    return params
-
-
-def _evidence(name, dec, diag, static):
-    parts = []
-    reg = {r["candidate"]: r for r in diag.get("signature_regression", [])}
-    law = diag.get("damping_law", {})
-    if name in reg:
-        r = reg[name]
-        parts.append(f"regressing the declared model's restoring-force residual on its signature explains "
-                     f"{r['held_out_share']:.0%} of it on held-out runs")
-    if dec is not None and dec.held_out_share is not None:
-        parts.append(f"fitted to the equation error it removes {dec.held_out_share:.0%} of the held-out residual")
-    if name in ("coulomb_friction", "spring_edge_friction") and law:
-        parts.append(f"the equivalent-damping error falls as 1/(w|Z|) across runs (R^2 {law['friction']['r2']:.2f}; "
-                     f"viscous R^2 {law['viscous']['r2']:.2f}), as friction does")
-    if name == "quadratic_damping" and law:
-        parts.append(f"the equivalent-damping error grows with the relative velocity amplitude (R^2 "
-                     f"{law['quadratic']['r2']:.2f}; viscous R^2 {law['viscous']['r2']:.2f})")
-    if name in ("c_n_s_per_mm", "viscous_damping") and law:
-        parts.append(f"the equivalent-damping error is the same at every amplitude and frequency (R^2 "
-                     f"{law['viscous']['r2']:.2f})")
-    if name == "sensor_delay" and "phase" in diag:
-        fit = diag["phase"]["fit"]
-        parts.append(f"the first-harmonic phase error grows linearly with frequency ({fit['delay_s'] * 1e3:.3g} ms "
-                     f"per 2 pi f, R^2 {fit['r2']:.2f}) while the amplitude error does not")
-    if name in ("mass_offset", "cone_height_mm", "youngs_modulus_gpa", "spring_mismatch", "k_n_per_mm"):
-        parts.append("the residual is in phase with the relative displacement (an equivalent-stiffness error that "
-                     "moves the resonance)")
-    if static is not None and name in [s.candidate for s in static.steps if s.accepted]:
-        step = next(s for s in static.steps if s.candidate == name)
-        parts.append(f"the static test's force residual drops from {math.sqrt(step.ssr_before / static.force_n.size):.3g} "
-                     f"to {math.sqrt(step.ssr_after / static.force_n.size):.3g} N rms with it")
-        if name == "spring_edge_friction":
-            h = hysteresis_split(static.deflection_m, static.force_n, static.loading)
-            if h["w"].size:
-                parts.append(f"loading and unloading curves split by {np.mean(h['split_n']):.3g} N on average "
-                             f"(w = split / (2 mean force) = {np.median(h['w']):.3g})")
-    if dec is not None and dec.tested:
-        parts.append(f"in simulation the output error falls from {dec.S_before:.6g} to {dec.S_after:.6g} "
-                     f"(threshold {dec.threshold:.4g})")
-        if dec.note:
-            parts.append(dec.note)
-    return "; ".join(parts) + "."
 
 
 def _report(m, result, static, say) -> dict:
@@ -322,15 +282,22 @@ def _report(m, result, static, say) -> dict:
                                  for k in keys if k in static.params_final)
                 source = "static test + dynamic refit"
             else:
-                keys = [k for k in static.params_final if _static_key_belongs(name, k)]
+                keys = list(static.effect_keys.get(name, ()))
                 values = [static.params_final[k] for k in keys]
                 note, source = "", "static test"
+            static_only_model = bool(m.runs) and spec0.stack is None  # not carried into the dynamic model
             if step.kind == "refit":
-                refit.update(dict(zip(keys, values)))
+                if not static_only_model:
+                    refit.update(dict(zip(keys, values)))
                 continue
-            entry = {"effect": name, "parameters": _effect_parameters(name, values, keys, spec1, spec0),
-                     "evidence": _evidence(name, None, diag, static) + (f" ({note})" if note else ""),
+            entry = {"effect": name, "parameters": report_parameters(name, dict(zip(keys, values)), spec1, spec0),
+                     "evidence": evidence_text(name, "relative", None, diag, static) + (f" ({note})" if note else ""),
                      "source": source}
+            if effect_of(dyn.get(name) or _named(name)).velocity_dependent:
+                entry = {"effect": name, "acts_on": "relative", **{k: v for k, v in entry.items() if k != "effect"}}
+            if static_only_model:
+                entry["note"] = ("static test only: the dynamic model of a linear-spring rig does not take the static "
+                                 "fit over (which static test belongs to the runs is the experimenter's call)")
             if name == "bottoming_contact":
                 entry["note"] = ("static test only: the dynamic model has no contact system; the runs' compression "
                                  "stays below the contact onset" if _runs_below_contact(result, static)
@@ -343,9 +310,15 @@ def _report(m, result, static, say) -> dict:
         if c.kind == "refit":
             refit.update(dict(zip(keys, values)))
         else:
-            effects.append({"effect": c.name, "parameters": _effect_parameters(c.name, values, keys, spec1, spec0),
-                            "standard_errors": dict(zip(keys, dec.std_errors or [])),
-                            "evidence": _evidence(c.name, dec, diag, static), "source": "dynamic runs"})
+            entry = {"effect": c.name}
+            if effect_of(c).velocity_dependent:
+                entry["acts_on"] = c.acts_on
+            entry.update({"parameters": report_parameters(c.name, dict(zip(keys, values)), spec1, spec0),
+                          "standard_errors": dict(zip(keys, dec.std_errors or [])),
+                          "evidence": evidence_text(c, c.acts_on, dec, diag, static), "source": "dynamic runs"})
+            if effect_of(c).velocity_dependent:
+                entry["why_acts_on"] = _why_acts_on(c, sel)
+            effects.append(entry)
     if sel is not None:
         for dec in sel.decisions:
             if not dec.accepted:
@@ -360,22 +333,36 @@ def _report(m, result, static, say) -> dict:
     report["effects_added"] = effects
     report["error_after"] = summary(after)
     runs = []
-    floors = {}
+    floors, broadband_floors, noise_rows = {}, {}, []
     for run, ri, b, a in zip(m.runs, result.run_inputs, before, after):
-        floor = ri.mass.noise_rms / float(np.sqrt(np.mean((run.mass - run.mass.mean()) ** 2)))
+        ac = float(np.sqrt(np.mean((run.mass - run.mass.mean()) ** 2)))
+        mn = ri.mass_noise
+        sensor_var = float(np.var(mn.sensor)) + mn.broadband_rms ** 2
+        floor = math.sqrt(sensor_var) / ac  # what a perfect model scores on the raw signal
         floors[run.file] = floor
+        broadband_floors[run.file] = mn.broadband_rms / ac
         runs.append({"file": run.file, "error_before_db": b.error_db, "error_after_db": a.error_db,
                      "nrmse_before": b.nrmse, "nrmse_after": a.nrmse, "noise_floor_nrmse": floor,
-                     "frequency_hz": run.frequency_hz})
+                     "broadband_floor_nrmse": mn.broadband_rms / ac, "frequency_hz": run.frequency_hz})
+        noise_rows.append({"file": run.file, "mass": mn.as_dict(), "base": ri.base_noise.as_dict()})
     report["runs"] = runs
     # ---- beyond the contract
     if floors:
-        report["noise_floor"] = {"waveform_nrmse": float(np.mean(list(floors.values()))),
-                                 "definition": "RMS of the measured mass signal minus its fit by every harmonic of f up to "
-                                               "0.45 fs (dof-corrected), over its AC RMS: the NRMSE a perfect model "
-                                               "would show -- an upper estimate when the record holds non-periodic "
-                                               "content that the model reproduces (its response to the base sensor's "
-                                               "noise, aliased stick-slip harmonics)"}
+        mains = sorted({r["mass"]["mains_hz"] for r in noise_rows if r["mass"]["mains_hz"]})
+        report["noise_floor"] = {
+            "waveform_nrmse": float(np.mean(list(floors.values()))),
+            "broadband_waveform_nrmse": float(np.mean(list(broadband_floors.values()))),
+            "mains_hz": mains[0] if mains else None,
+            "mean_variance_shares_mass": {k: float(np.mean([r["mass"]["variance_shares"][k] for r in noise_rows]))
+                                          for k in ("model", "mains", "drift", "broadband")},
+            "definition": "each channel is split by one least-squares fit into the model's part (the forcing "
+                          "harmonics k f and the sub-harmonics j f/2, j f/3 found in it) and the sensors' part: mains "
+                          "lines (the 50 or 60 Hz family detected from the record, off the forcing harmonics), drift "
+                          "(Legendre degree 1-3) and broadband noise. waveform_nrmse is the NRMSE a perfect model "
+                          "shows on the raw signal (sensor part and broadband over the AC RMS); the loop stops on the "
+                          "broadband part alone (the target of its output error is the signal without mains and "
+                          "drift), so hum cannot pass for a model at its floor",
+            "treated_as_measurement_noise": noise_rows}
     report["effects_not_added"] = not_added
     unexplained = []
     for r in runs:
@@ -383,6 +370,8 @@ def _report(m, result, static, say) -> dict:
             unexplained.append(f"{r['file']}: NRMSE after {r['nrmse_after']:.3g} is {r['nrmse_after'] / r['noise_floor_nrmse']:.2g} "
                                f"x its noise floor {r['noise_floor_nrmse']:.3g}")
     if static is not None:
+        report["static_error_before"] = static_error(static, result.static_before_n)
+        report["static_error_after"] = static_error(static, result.static_after_n)
         rms = static.rms_n()
         if rms > UNEXPLAINED_RATIO * static.noise_n:
             unexplained.append(f"static test: residual {rms:.3g} N rms above its noise estimate {static.noise_n:.3g} N")
@@ -399,7 +388,19 @@ def _report(m, result, static, say) -> dict:
             "largest_residuals": [{"deflection_mm": float(static.deflection_m[i] * 1e3),
                                    "branch": "loading" if static.loading[i] else "unloading",
                                    "residual_n": float(resid[i])} for i in worst],
-            "steps": [s.as_dict() for s in static.steps]}
+            "steps": [s.as_dict() for s in static.steps],
+            "rejected_on_physics": static.rejected,
+            "both_directions": static.both_directions}
+        if "nonlinear_stiffness" in static.accepted and m.runs and spec0.stack is None:
+            unexplained.append("the static test's force law is not the declared linear spring (nonlinear_stiffness "
+                               "in the static fit); the dynamic model keeps a linear spring (its tangent stiffness "
+                               "refit at most): fine for small motions about the operating point only")
+    if m.runs:
+        unexplained += missing_resonances(m.runs, before, after)
+        report["residual_whiteness"] = residual_whiteness(m.runs, result.run_inputs, result.predictions_after)
+        sel = result.selection
+        if sel is not None and sel.final_refit is not None and sel.final_refit.jacobian is not None:
+            report["fitted_parameters"] = fitted_parameter_statistics(sel)
     report["unexplained"] = unexplained
     report["vocabulary"] = {"contract": list(VOCABULARY), "added_by_this_project": list(ADDED_NAMES)}
     report["model_before"] = spec_summary(spec0)
@@ -417,24 +418,130 @@ def _report(m, result, static, say) -> dict:
     return rep.json_ready(report)
 
 
+def missing_resonances(runs, before, after, min_error_db=1.5, min_peak_db=2.0) -> list:
+    """Sentences on peaks of the measured transmissibility (a local maximum in frequency, at
+    least min_peak_db above one neighbour) where the calibrated model stays more than
+    min_error_db off: a resonance the model lacks; and every run still more than 3 dB off."""
+    order = sorted(range(len(runs)), key=lambda i: runs[i].frequency_hz)
+    T = [20 * math.log10(before[i].transmissibility_measured) for i in order]
+    out = []
+    for j in range(len(order)):
+        left = T[j - 1] if j > 0 else -math.inf
+        right = T[j + 1] if j + 1 < len(order) else -math.inf
+        i = order[j]
+        lower = min(x for x in (left, right) if math.isfinite(x)) if len(order) > 1 else T[j]
+        if T[j] >= max(left, right) and T[j] - lower > min_peak_db and abs(after[i].error_db) > min_error_db:
+            out.append(f"the measured transmissibility peaks at {runs[i].frequency_hz:g} Hz ({T[j]:.1f} dB, "
+                       f"{T[j] - lower:.1f} dB above a neighbour) where the calibrated model is "
+                       f"{after[i].error_db:+.1f} dB off: a resonance the single-degree-of-freedom model lacks "
+                       "(a second mode, a mounting resonance)")
+    off = [i for i in order if abs(after[i].error_db) > 3.0]
+    if off:
+        out.append("the calibrated model stays more than 3 dB off at " + ", ".join(
+            f"{runs[i].frequency_hz:g} Hz ({after[i].error_db:+.1f} dB)" for i in off))
+    return out
+
+
+def residual_whiteness(runs, run_inputs, predictions, max_lag=20) -> list:
+    """Per run: autocorrelation of the final residual (model - measured without its sensor
+    part) at lags 1..max_lag; white noise keeps 95 % of them within +-1.96 / sqrt(N)."""
+    out = []
+    for run, ri, pred in zip(runs, run_inputs, predictions):
+        y = ri.mass_target * run.output_scale
+        r = np.asarray(pred, dtype=float) - y
+        if run.quantity == "displacement":
+            r = r - r.mean()
+        r = r - r.mean()
+        d = float(r @ r)
+        lags = range(1, min(max_lag, r.size - 1) + 1)
+        rho = [float(r[:-k] @ r[k:]) / d if d > 0 else 0.0 for k in lags]
+        bound = 1.96 / math.sqrt(r.size)
+        outside = float(np.mean(np.abs(rho) > bound)) if rho else 0.0
+        out.append({"file": run.file, "lag1": rho[0] if rho else None, "autocorrelation": rho,
+                    "bound_95": bound, "share_outside": outside, "white": outside <= 0.1})
+    return out
+
+
+def fitted_parameter_statistics(sel) -> dict:
+    """Every parameter of the final joint refit: value, standard error (scaled by the residual
+    variance in noise units, S / (N - p), when the model is not at its floor) and correlations."""
+    from qzs_drake.analyses.calibration.refit import correlation_matrix
+
+    res = sel.final_refit
+    keys = [p.key for p in sel.params]
+    J = res.jacobian
+    n, p = J.shape
+    scale = math.sqrt(max(1.0, res.S / max(n - p, 1)))
+    return {"keys": keys, "values": dict(zip(keys, res.values)),
+            "standard_errors": dict(zip(keys, [v * scale for v in res.std_errors])),
+            "residual_variance_in_noise_units": res.S / max(n - p, 1),
+            "correlation": correlation_matrix(J),
+            "note": "from the last joint refit of every accepted parameter (windowed records); standard errors "
+                    "from (J^T J)^-1 scaled by S / (N - p) when above 1 (the misfit, not only the noise)"}
+
+
+def calibrated_model_document(result) -> dict:
+    """OUT_DIR/model.json (qzs_drake.params.calibrated_model): the final model, usable by sweep and linearize."""
+    from qzs_drake.params.calibrated_model import model_document
+
+    m = result.measurement
+    spec = result.spec_after
+    static = result.static
+    if static is not None and not m.runs and spec.stack is None and static.final.linear_stiffness_n_per_m:
+        spec = spec.with_(linear_stiffness_n_per_m=max(static.final.linear_stiffness_n_per_m, 1e-9))
+    elif static is not None and not m.runs and spec.stack is not None:
+        spec = spec.with_(stack=static.final.stack)
+    r = result.report
+    calibration = {"measurement": m.name, "report": "report.json", "error_after": r.get("error_after"),
+                   "effects_added": [e["effect"] for e in r.get("effects_added", [])],
+                   "parameters_refit": r.get("parameters_refit", {})}
+    if "static_error_after" in r:
+        calibration["static_error_after"] = r["static_error_after"]
+    note = ("mass_kg is the measurement's placeholder (a static-only test)" if not m.runs else "")
+    return model_document(spec, f"calibrated-{m.name}", f"calibrated from {m.name} by qzs_drake.calibrate. {note}".strip(),
+                          m.force_form, static.params_final if static is not None else None, calibration)
+
+
+def _named(name):
+    from qzs_drake.analyses.calibration.effects import Candidate
+
+    return Candidate(name, "", ())
+
+
+def _why_acts_on(cand, sel) -> str:
+    """Why the relative or the absolute form was chosen: the rival form's outcome."""
+    other = "absolute" if cand.acts_on == "relative" else "relative"
+    effect = effect_of(cand)
+    rival = next((d for d in sel.decisions if effect_of(d.candidate) is effect and d.candidate.acts_on == other), None)
+    if rival is None:
+        return f"only the {cand.acts_on} form was a candidate"
+    if rival.tested and rival.S_after is not None:
+        return (f"the {other} form was refit too and left S = {rival.S_after:.6g} against {sel.S:.6g} for the "
+                f"{cand.acts_on} one at the end")
+    share = rival.held_out_share
+    text = (f"the {other} form explains {share:+.0%} of the held-out equation error (this one "
+            f"{next((d.held_out_share for d in sel.decisions if d.candidate is cand), 0.0) or 0.0:+.0%})"
+            if share is not None else f"the {other} form was not reached")
+    return f"{text}; {rival.note}" if rival.note else text
+
+
+def static_error(static, predicted_n) -> dict:
+    """The contract's static error of a prediction at the measured points: rms of
+    (model - measured) along the measured path, and that over rms(F - mean F)."""
+    r = np.asarray(predicted_n) - static.force_n
+    rms = float(np.sqrt(np.mean(r ** 2)))
+    ac = float(np.sqrt(np.mean((static.force_n - static.force_n.mean()) ** 2)))
+    return {"rms_residual_n": rms, "nrmse": rms / ac if ac > 0 else None}
+
+
 def static_file(m):
     return m.static_test.file if m.static_test else None
-
-
-def _static_key_belongs(name, key):
-    if name == "spring_mismatch":
-        return key.startswith("disk") and key.endswith("cone_height_mm")
-    if name == "bottoming_contact":
-        return key.startswith("contact_")
-    if name == "spring_edge_friction":
-        return key == "w"
-    return key == name
 
 
 def _runs_below_contact(result, static) -> bool:
     if result.equation_error is None:
         return True
-    z, _, _ = result.equation_error.states(0.0)
+    z = result.equation_error.states(0.0)[0]
     Dc = static.final.contact_deflection_m - static.final.zero_offset_m
     try:
         D0 = result.spec_after.static_deflection_m()
@@ -453,7 +560,13 @@ def _write(tmp: Path, result: CalibrationResult, plots: bool):
             path = folder / run.file
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(rep.prediction_csv(run.time_s, values, run.output_column))
+    if result.static is not None:
+        d_mm = result.measurement.static_test.deflection_m * 1e3
+        for folder, values in ((tmp, result.static_after_n), (tmp / "before", result.static_before_n)):
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / "static.csv").write_text(rep.static_csv(d_mm, values))
     (tmp / "report.json").write_text(json.dumps(result.report, indent=2) + "\n")
+    (tmp / "model.json").write_text(json.dumps(rep.json_ready(calibrated_model_document(result)), indent=2) + "\n")
     if not plots:
         return
     if m.runs:
@@ -474,6 +587,8 @@ def _write(tmp: Path, result: CalibrationResult, plots: bool):
                                  (z1, zd1, meas1, meas1 - e1), [r.file for r in m.runs])
         unit = "mass acceleration (m/s^2)" if m.runs[0].quantity == "acceleration" else "mass displacement (mm)"
         rep.plot_waveforms(tmp / "waveforms.png", m.runs, result.predictions_before, result.predictions_after,
-                           m.runs[0].output_scale, unit)
+                           m.runs[0].output_scale, unit, [ri.mass_target for ri in result.run_inputs])
+        rep.plot_residual_spectra(tmp / "residual_spectrum.png", m.runs, result.predictions_after,
+                                  result.report["noise_floor"]["treated_as_measurement_noise"], m.runs[0].output_scale)
     if result.static is not None:
         rep.plot_static(tmp / "static.png", result.static)

@@ -70,6 +70,13 @@ CALIBRATION_OUTPUT_PATTERNS = ("report.json", "model.json", "static.csv", "*.png
                                "before/*", "before/*/*")
 
 
+def static_csv(deflection_mm, force_n) -> str:
+    """``deflection_mm,force_n`` at the measured points, in the measured order."""
+    lines = ["deflection_mm,force_n"]
+    lines += [f"{TIME_FORMAT.format(float(d))},{v}" for d, v in zip(deflection_mm, format_values(force_n))]
+    return "\n".join(lines) + "\n"
+
+
 def write_atomically(out_dir: Path, writer) -> Path:
     """Call ``writer(tmp_folder)`` and swap the folder in as ``out_dir``; on error remove it.
 
@@ -197,32 +204,77 @@ def plot_restoring_force(path, surface_before, surface_after, files):
     _finish(fig, axes, path)
 
 
+def draw_static_loops(fit, ax_loops, ax_residual=None):
+    """Static loops along the measured path: measured, declared (before) and calibrated
+    (after) forces against deflection; and the residuals (model - measured) in measured order."""
+    d = fit.deflection_m * 1e3
+    ax_loops.plot(d, fit.force_n, "k.", ms=2, label="measured")
+    before = fit.model_force_n(fit.baseline)
+    after = fit.model_force_n()
+    ax_loops.plot(d, before, "-", color="tab:red", lw=1, label="declared (before; zero fitted)")
+    ax_loops.plot(d, after, "-", color="tab:blue", lw=1, label="calibrated (after)")
+    ax_loops.set_xlabel("deflection (mm, rig zero)")
+    ax_loops.set_ylabel("force (N)")
+    ax_loops.legend(fontsize=7)
+    if ax_residual is not None:
+        i = np.arange(d.size)
+        ax_residual.plot(i, before - fit.force_n, "-", color="tab:red", lw=1, label="before")
+        ax_residual.plot(i, after - fit.force_n, "-", color="tab:blue", lw=1, label="after")
+        ax_residual.axhline(0, color="k", lw=0.5)
+        ax_residual.set_xlabel("point, in measured order")
+        ax_residual.set_ylabel("model - measured (N)")
+        ax_residual.legend(fontsize=8)
+
+
 def plot_static(path, fit):
     fig, axes = _subplots(1, 2, figsize=(12, 4.2))
-    d = fit.deflection_m * 1e3
-    ax = axes[0]
-    for mask, label, mk in ((fit.loading, "loading", "o"), (~fit.loading, "unloading", "s")):
-        ax.plot(d[mask], fit.force_n[mask], mk, mfc="none", color="k", label=f"measured, {label}")
-    grid = np.linspace(d.min(), d.max(), 300) * 1e-3
-    for state, label, color in ((fit.baseline, "declared stack (zero fitted)", "tab:red"),
-                                (fit.final, "fitted model", "tab:blue")):
-        for load, ls in ((True, "-"), (False, "--")):
-            ax.plot(grid * 1e3, state.force_n(grid, np.full(grid.size, load)), ls, color=color,
-                    label=f"{label}, {'loading' if load else 'unloading'}")
-    ax.set_xlabel("deflection (mm, rig zero)")
-    ax.set_ylabel("force (N)")
-    ax.legend(fontsize=7)
-    ax = axes[1]
-    ax.plot(d, fit.residual_n(fit.baseline), "o-", color="tab:red", label="declared stack")
-    ax.plot(d, fit.residual_n(), "o-", color="tab:blue", label="fitted model")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlabel("deflection (mm)")
-    ax.set_ylabel("measured - model (N)")
-    ax.legend(fontsize=8)
+    draw_static_loops(fit, axes[0], axes[1])
     _finish(fig, axes, path)
 
 
-def plot_waveforms(path, runs, before, after, scale, unit):
+def draw_residual_spectrum(ax, time_s, residual, frequency_hz, mains_lines_hz=(), max_hz=None, title=""):
+    """Amplitude spectrum (Hann window, amplitude-corrected) of a residual, with the forcing
+    harmonics k f (grey dashed) and the mains lines treated as sensor noise (red dotted)."""
+    t = np.asarray(time_s, dtype=float)
+    r = np.asarray(residual, dtype=float) - np.mean(residual)
+    w = np.hanning(r.size)
+    spec = np.abs(np.fft.rfft(r * w)) * 2.0 / np.sum(w)
+    fr = np.fft.rfftfreq(r.size, d=float(np.median(np.diff(t))))
+    top = max_hz or min(fr[-1], 12.0 * frequency_hz, 1000.0)
+    sel = fr <= top
+    ax.semilogy(fr[sel], np.maximum(spec[sel], 1e-12), "-", color="k", lw=0.7)
+    k = np.arange(1, int(top / frequency_hz) + 1)
+    for i, fk in enumerate(k * frequency_hz):
+        ax.axvline(fk, color="0.6", ls="--", lw=0.6, label="forcing harmonics k f" if i == 0 else None)
+    for i, fm in enumerate(x for x in mains_lines_hz if x <= top):
+        ax.axvline(fm, color="tab:red", ls=":", lw=1.0, label="mains lines (sensor noise)" if i == 0 else None)
+    ax.set_xlabel("frequency (Hz)", fontsize=7)
+    ax.set_ylabel("residual amplitude", fontsize=7)
+    ax.tick_params(labelsize=7)
+    if title:
+        ax.set_title(title, fontsize=8)
+
+
+def plot_residual_spectra(path, runs, predictions_after, noise_rows, scale):
+    n = len(runs)
+    cols = min(3, n)
+    rows = int(math.ceil(n / cols))
+    fig, axes = _subplots(rows, cols, figsize=(4.2 * cols, 2.6 * rows), squeeze=False)
+    for k, (run, pred, noise) in enumerate(zip(runs, predictions_after, noise_rows)):
+        ax = axes[k // cols][k % cols]
+        y = run.mass * scale
+        draw_residual_spectrum(ax, run.time_s, np.asarray(pred) - y, run.frequency_hz,
+                               noise["mass"]["mains_lines_hz"], title=f"{run.file}: after - measured")
+        if k == 0:
+            ax.legend(fontsize=6)
+    for k in range(n, rows * cols):
+        axes[k // cols][k % cols].axis("off")
+    _finish(fig, axes, path, dpi=100)
+
+
+def plot_waveforms(path, runs, before, after, scale, unit, targets=None):
+    """Measured against before and after, last two periods of each run; ``targets``: the
+    measured signals without their sensor part (mains, drift), drawn in grey when given."""
     n = len(runs)
     cols = min(3, n)
     rows = int(math.ceil(n / cols))
@@ -237,6 +289,10 @@ def plot_waveforms(path, runs, before, after, scale, unit):
         if run.quantity == "displacement":
             y, b, a = y - y.mean(), b - b.mean(), a - a.mean()
         ax.plot(t[sel] - t[sel][0], y[sel], "k.", ms=2, label="measured")
+        if targets is not None:
+            c = targets[k] * scale
+            c = c - c.mean() if run.quantity == "displacement" else c
+            ax.plot(t[sel] - t[sel][0], c[sel], "-", color="0.6", lw=1.5, label="measured - mains - drift")
         ax.plot(t[sel] - t[sel][0], b[sel], "-", color="tab:red", lw=1, label="before")
         ax.plot(t[sel] - t[sel][0], a[sel], "-", color="tab:blue", lw=1, label="after")
         ax.set_title(f"{run.file} ({run.frequency_hz:g} Hz)", fontsize=8)

@@ -1,14 +1,6 @@
-"""The vocabulary: effects a declared model may lack, and declared parameters that may be wrong.
+"""Parameters, candidates and the Effect base class of the registry (effects/__init__.py).
 
-Names from ../shared/spec/measurement-format.md (``coulomb_friction``,
-``spring_edge_friction``, ``quadratic_damping``, ``mass_offset``, ``spring_mismatch``,
-``sensor_delay``) plus two this project adds (documented in the README):
-
-* ``viscous_damping`` -- viscous damping when the declared model has none (declared
-  ``coulomb``);
-* ``bottoming_contact`` -- the stiff end stop where the disks bottom out against each
-  other or the seats (static tests only: F_c = k_c max(0, D - D_c)^2, a contact
-  stiffening that grows with penetration).
+The vocabulary: effects a declared model may lack, and declared parameters that may be wrong.
 
 Each candidate is a ``Candidate`` of one or more ``Param``: a value in report units (the
 key says the unit), how to read it from a ModelSpec and how to set it.  ``kind`` is
@@ -24,9 +16,6 @@ from dataclasses import dataclass, field
 from qzs_drake.analyses.calibration.model import ModelSpec  # noqa: F401  (the specs these act on)
 from qzs_drake.physics.disk_stack import DiskStack
 
-VOCABULARY = ("coulomb_friction", "spring_edge_friction", "quadratic_damping", "mass_offset",
-              "spring_mismatch", "sensor_delay")
-ADDED_NAMES = ("viscous_damping", "bottoming_contact")
 
 
 @dataclass(frozen=True)
@@ -51,6 +40,14 @@ class Candidate:
     kind: str  # "effect" | "refit"
     params: tuple
     description: str = ""
+    signature: str = ""  # physics check on acceptance: "delay", "friction" or "" (physics_checks)
+    acts_on: str = "relative"  # velocity-dependent forces: "relative" (stack) or "absolute" (ground)
+    available: object = field(default=None, compare=False, repr=False)  # state -> bool: may it be tried now?
+
+    @property
+    def key(self) -> str:
+        """Unique among the candidates: the name, with "(absolute)" for a ground-fixed one."""
+        return self.name if self.acts_on == "relative" else f"{self.name} (absolute)"
 
     def values(self, spec: ModelSpec) -> list:
         return [p.get(spec) for p in self.params]
@@ -137,7 +134,7 @@ def mu_param() -> Param:
 
 def coulomb_candidate(velocity_scale_m_s: float = 0.04) -> Candidate:
     return Candidate("coulomb_friction", "effect", (mu_param(), velocity_scale_param(velocity_scale_m_s)),
-                     "Coulomb friction F = mu m g tanh(dD/dt / v_s) (seed 000 Fig. 5)")
+                     "Coulomb friction F = mu m g tanh(dD/dt / v_s) (seed 000 Fig. 5)", signature="friction")
 
 
 def edge_friction_candidate(static_only: bool = False, velocity_scale_m_s: float = 0.04) -> Candidate:
@@ -150,60 +147,66 @@ def edge_friction_candidate(static_only: bool = False, velocity_scale_m_s: float
                      "sgn smoothed as tanh(dD/dt / v_s)")
 
 
-def candidates_for(declared: ModelSpec, declared_damping_model: str, velocity_scale_m_s: float,
-                   include_geometry: bool = True, include_edge_friction: bool = True) -> list:
-    """Every candidate for a dynamic calibration of ``declared``.
+# ------------------------------------------------------------------ registry
+@dataclass(frozen=True)
+class DynamicContext:
+    """What an effect needs to propose its dynamic candidates."""
 
-    ``velocity_scale_m_s``: typical relative velocity amplitude of the runs (m/s), for
-    the scale of the quadratic coefficient's step.  ``include_geometry``: stack/spring
-    refits and spring_mismatch (False when a static test has settled the stack);
-    ``include_edge_friction``: False when a static test shows no loading/unloading split.
+    declared: object  # ModelSpec
+    damping_model: str  # declared_damping.model
+    velocity_scale_m_s: float  # typical relative velocity amplitude of the runs
+    c_ref_n_s_per_m: float  # a damping scale (the declared c, or 2 zeta sqrt(k m) at zeta 0.02)
+    include_geometry: bool = True
+    include_edge_friction: bool = True
+
+
+@dataclass(frozen=True)
+class StaticContext:
+    """What an effect needs to propose its static candidates."""
+
+    state: object  # static_fit.StaticState (declared)
+    d_min_m: float
+    d_max_m: float
+    force_scale_n: float
+    both_directions: bool
+
+
+@dataclass
+class EvidenceContext:
+    """What an effect's evidence text may cite."""
+
+    decision: object = None  # selection.Decision (dynamic runs) or None
+    diagnostics: dict = field(default_factory=dict)
+    static: object = None  # static_fit.StaticFit or None
+    acts_on: str = "relative"
+    candidate_name: str = ""  # the candidate's own name (an Effect may propose several)
+
+
+class Effect:
+    """One effect of the vocabulary (or one declared parameter that may be wrong).
+
+    ``name``: the report's name; ``kind``: "effect" (effects_added) or "refit"
+    (parameters_refit); ``vocabulary``: "contract" or "project" (a name this project adds,
+    documented in its README); ``velocity_dependent``: it has an ``acts_on``;
+    ``system``: how it enters the Drake model.
     """
-    m = declared.mass_kg
-    c_ref = max(declared.c_n_s_per_m, 2.0 * 0.02 * math.sqrt(m * max(declared.tangent_stiffness_n_per_m(
-        declared.static_deflection_m()), 1.0)))
-    out = []
-    c_param = Param("c_n_s_per_mm", lambda s: s.c_n_s_per_m * 1e-3,
-                    lambda s, v: s.with_(c_n_s_per_m=max(v, 0.0) * 1e3), 0.0, 1e3, step=0.02 * c_ref * 1e-3,
-                    scan=(0.0, 6.0 * c_ref * 1e-3))
-    if declared_damping_model in ("viscous", "viscous+coulomb"):
-        out.append(Candidate("c_n_s_per_mm", "refit", (c_param,), "declared viscous c re-estimated"))
-    else:
-        out.append(Candidate("viscous_damping", "effect", (c_param,), "viscous damping the declared model lacks"))
-    if declared_damping_model in ("coulomb", "viscous+coulomb"):
-        out.append(Candidate("mu", "refit", (mu_param(),), "declared Coulomb mu re-estimated"))
-    else:
-        out.append(coulomb_candidate(velocity_scale_m_s))
-    if declared.stack is not None and include_edge_friction:
-        out.append(edge_friction_candidate(velocity_scale_m_s=velocity_scale_m_s))
-    c2_step = 0.02 * c_ref / max(velocity_scale_m_s, 1e-6)
-    out.append(Candidate("quadratic_damping", "effect",
-                         (Param("c2_n_s2_per_m2", lambda s: s.c2_n_s2_per_m2,
-                                lambda s, v: s.with_(c2_n_s2_per_m2=max(v, 0.0)), 0.0, math.inf, step=c2_step,
-                                scan=(0.0, 400.0 * c2_step)),),
-                         "velocity-squared damping c2 dD/dt |dD/dt|"))
-    if declared.stack is not None:
-        m0 = declared.mass_kg
-        out.append(Candidate("mass_offset", "effect",
-                             (Param("mass_offset_kg", lambda s, m0=m0: s.mass_kg - m0,
-                                    lambda s, v, m0=m0: s.with_(mass_kg=m0 + v), -0.5 * m0, m0, step=0.002 * m0,
-                                    scan=(-0.25 * m0, 0.25 * m0)),),
-                             "undeclared mass on the stack (changes the operating point and the inertia)"))
-    if include_geometry:
-        if declared.stack is not None:
-            out += [cone_height_candidate(declared), modulus_candidate(declared)]
-            if len(declared.stack.disks) > 1:
-                out.append(mismatch_candidate(declared))
-        else:
-            out.append(Candidate("k_n_per_mm", "refit",
-                                 (Param("k_n_per_mm", lambda s: s.linear_stiffness_n_per_m * 1e-3,
-                                        lambda s, v: s.with_(linear_stiffness_n_per_m=max(v, 1e-6) * 1e3),
-                                        1e-6, 1e6, step=0.002 * declared.linear_stiffness_n_per_m * 1e-3,
-                                        scan=(0.7e-3 * declared.linear_stiffness_n_per_m,
-                                              1.3e-3 * declared.linear_stiffness_n_per_m)),),
-                                 "declared spring stiffness re-estimated"))
-    out.append(Candidate("sensor_delay", "effect",
-                         (Param("delay_ms", lambda s: s.delay_s * 1e3, lambda s, v: s.with_(delay_s=v * 1e-3),
-                                -50.0, 50.0, step=0.05, scan=(-10.0, 10.0)),),
-                         "time skew between the channels (mass channel late when > 0)"))
-    return out
+
+    name = ""
+    kind = "effect"
+    vocabulary = "contract"
+    velocity_dependent = False
+    system = ""
+    description = ""
+
+    def dynamic_candidates(self, ctx: DynamicContext) -> list:
+        return []
+
+    def static_candidates(self, ctx: StaticContext) -> list:
+        return []
+
+    def report_parameters(self, params: dict, spec_after, spec_declared) -> dict:
+        return dict(params)
+
+    def evidence(self, ctx: EvidenceContext) -> list:
+        """Sentences (no final full stop) on the residual signature that pointed here."""
+        return []
