@@ -185,3 +185,21 @@ def test_json_to_a_path_or_stdout_in_every_command(tmp_path, capsys):
         assert calibrate_app.main([str(meas), "--out", str(tmp_path / "out"), "--json", str(where), "--quiet"]) == 2
         assert "--json" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["lin.json", "m"]
+
+
+def test_library_calibrate_refuses_an_overlapping_out_dir_before_computing(tmp_path, monkeypatch):
+    """calibrate(MEAS, OUT) from Python, with MEAS inside an earlier output OUT: refused up front
+    (InputError naming out_dir) and MEAS is untouched, as from the command line."""
+    import pytest
+
+    from qzs_drake.analyses.calibration import pipeline
+    from qzs_drake.errors import InputError
+    from test_calibration_measurement import write_small
+
+    out = tmp_path / "out"
+    meas = write_small(out / "meas")
+    before = _listing(meas)
+    monkeypatch.setattr(pipeline, "declared_spec", lambda m: (_ for _ in ()).throw(AssertionError("computed")))
+    with pytest.raises(InputError, match="out_dir"):
+        pipeline.calibrate(meas, out)
+    assert _listing(meas) == before

@@ -14,7 +14,7 @@
 4. trace the residual (residuals: restoring-force surface, signature regression,
    describing functions, cross-channel phase) and choose effects by forward selection
    with held-out runs and a noise-level threshold (selection.forward_selection), each
-   refit with the simulation in the loop (refit.OutputError);
+   refit with the simulation in the loop (refit.OutputErrorCost);
 5. write report.json, the final and the declared model's predictions (runs and static
    test), model.json (qzs_drake.params.calibrated_model) and the plots, atomically
    (report.write_atomically).
@@ -23,7 +23,6 @@
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,7 +39,7 @@ from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementE
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec
 from qzs_drake.analyses.calibration.pool import Predictor
 from qzs_drake.analyses.calibration.run_input import prepare_runs
-from qzs_drake.analyses.calibration.refit import OutputError
+from qzs_drake.analyses.calibration.refit import OutputErrorCost
 from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from_inputs, damping_law_fit,
                                                       describing_functions, phase_delay, signature_regression)
 from qzs_drake.analyses.calibration.selection import (REFIT_RUN_IN_S, REFIT_WINDOW_S, forward_selection,
@@ -106,13 +105,12 @@ class _Progress:
             self.sink(f"[{time.perf_counter() - self.t0:7.1f} s] {msg}")
 
 
-def _stderr(msg):
-    print(msg, file=sys.stderr, flush=True)
-
-
-def calibrate(measurement_dir, out_dir=None, jobs=None, progress=_stderr, plots=True,
+def calibrate(measurement_dir, out_dir=None, jobs=None, progress=None, plots=True,
               accuracy: float = DEFAULT_ACCURACY) -> CalibrationResult:
-    """Calibrate the measurement in ``measurement_dir``; write to ``out_dir`` (if given)."""
+    """Calibrate the measurement in ``measurement_dir``; write to ``out_dir`` (if given).
+
+    ``progress``: a callable taking one line of text per step (e.g. ``print``), or None
+    (silent, the default: the library never prints)."""
     say = _Progress(progress)
     m = read_measurement(measurement_dir)
     if out_dir is not None:
@@ -155,7 +153,7 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
     result.equation_error = ee
     with Predictor(run_inputs, jobs=jobs, accuracy=accuracy) as predictor:
         say(f"simulating the declared model on {len(run_inputs)} run(s) ({predictor.jobs} process(es))")
-        oe = OutputError(predictor, m.runs, run_inputs)
+        oe = OutputErrorCost(predictor, m.runs, run_inputs)
         (S0, preds0), = oe.evaluate([spec0], strict=True)
         result.diagnostics["S_before"] = S0
         result.diagnostics["n_samples"] = oe.n_samples

@@ -80,7 +80,7 @@ class RefitResult:
     jacobian: object = None  # the last Jacobian of the normalised residual (for the report's statistics)
 
 
-class OutputError:
+class OutputErrorCost:
     """The output-error objective of a measurement, evaluated by simulation.
 
     ``window_s``/``run_in_s``: score only each record's last max(window_s, 4 periods),
@@ -110,8 +110,8 @@ class OutputError:
             self.sigma.append(max(sigma, floor))
         self.n_samples = int(sum(y.size for y in self.targets))
 
-    def windowed(self, window_s: float, run_in_s: float) -> "OutputError":
-        return OutputError(self.predictor, self.runs, self.run_inputs, window_s, run_in_s)
+    def windowed(self, window_s: float, run_in_s: float) -> "OutputErrorCost":
+        return OutputErrorCost(self.predictor, self.runs, self.run_inputs, window_s, run_in_s)
 
     def residual(self, predictions) -> np.ndarray:
         parts = []

@@ -12,7 +12,6 @@ recomputing the errors from the files gets the report's numbers to the last digi
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -23,30 +22,16 @@ TIME_FORMAT = "{:.12g}"
 VALUE_FORMAT = "{:.10g}"
 
 
-class OutputError(ValueError):
-    """OUT_DIR cannot be used (names the path and why)."""
-
-
 def check_out_dir(out_dir, measurement_dir) -> Path:
-    """Refuse an OUT_DIR that would overwrite data; return it as a Path (not created)."""
-    out = Path(out_dir)
-    meas = Path(measurement_dir).resolve()
-    if out.resolve() == meas:
-        raise OutputError(f"{out}: OUT_DIR must not be the measurement folder")
-    if out.exists():
-        if not out.is_dir():
-            raise OutputError(f"{out}: exists and is not a folder")
-        if any(out.iterdir()) and not _is_calibration_output(out):
-            raise OutputError(f"{out}: exists and is not a calibration output (no report.json of format "
-                              f"{REPORT_FORMAT}); refusing to overwrite it")
-    return out
+    """Refuse, before anything is computed, an OUT_DIR that would overwrite data (an
+    :class:`~qzs_drake.errors.InputError` naming it): the same check as the command line's
+    ``--out`` (:func:`qzs_drake.output_paths.check_replaceable_folder`: no overlap with the
+    measurement, not the current folder, a writable parent, and an existing folder only if it
+    holds nothing but a calibration's files).  Returns it as a Path (not created)."""
+    from qzs_drake.output_paths import check_replaceable_folder
 
-
-def _is_calibration_output(path: Path) -> bool:
-    try:
-        return json.loads((path / "report.json").read_text()).get("format") == REPORT_FORMAT
-    except (OSError, ValueError, AttributeError):
-        return False
+    return check_replaceable_folder(out_dir, "calibrate", flag="out_dir", inputs=[measurement_dir],
+                                    legacy_report_format=REPORT_FORMAT, legacy_patterns=CALIBRATION_OUTPUT_PATTERNS)
 
 
 def format_values(values) -> list:

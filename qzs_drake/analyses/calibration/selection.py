@@ -18,7 +18,7 @@ Forward selection, one candidate at a time (effects.candidates_for):
    best candidate (and up to two rivals, when their held-out share is within 80 % of the
    best: effects that look alike in the equation error, e.g. Coulomb and edge friction
    at one load, relative and absolute damping, viscous and friction) is added to the Drake model and all parameters chosen so far are refit
-   by output error (refit.OutputError); if it fails, the next ones in the ranking are
+   by output error (refit.OutputErrorCost); if it fails, the next ones in the ranking are
    tried (at most MAX_TRIALS_PER_ROUND per round).  When the misfit is moderate (S - N
    below 100 thresholds), each candidate is first screened with one short simulation at
    its equation-error estimate: the gain there, or the best along the line to it (a
@@ -308,7 +308,7 @@ class SelectionResult:
 
 
 def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predictions_start,
-                      fixed_params=(), progress=print, max_rounds: int = MAX_ROUNDS) -> SelectionResult:
+                      fixed_params=(), progress=lambda msg: None, max_rounds: int = MAX_ROUNDS) -> SelectionResult:
     """Add candidates one at a time while the simulation's gain exceeds the noise threshold.
 
     ``fixed_params``: parameters already in the model (e.g. from a static test) that are

@@ -283,7 +283,7 @@ class StaticFit:
         return float(np.sqrt(np.mean(self.residual_n(state) ** 2)))
 
 
-def fit_static(static_test, declared_stack: DiskStack | None = None, progress=print,
+def fit_static(static_test, declared_stack: DiskStack | None = None, progress=lambda msg: None,
                linear_stiffness_n_per_m: float | None = None) -> StaticFit:
     """Fit the static model to ``static_test`` (measurement.StaticTest), forward selection.
 
