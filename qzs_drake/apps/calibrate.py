@@ -4,8 +4,12 @@ Calibrate a qzs-measurement/1 folder (the measurement format of the qzs_drake pr
 simulate the declared model driven by the measured base motion (error_before), trace the
 residual to the missing physics, add the effects the data support, refit with the Drake
 simulation in the loop (error_after), and write OUT_DIR/report.json, the final predictions
-(OUT_DIR/<run file>), the declared model's predictions (OUT_DIR/before/<run file>) and PNG
-plots.  Progress goes to stderr.
+(OUT_DIR/<run file>), the declared model's predictions (OUT_DIR/before/<run file>), the
+static test's predictions (OUT_DIR/static.csv, OUT_DIR/before/static.csv), the calibrated
+model (OUT_DIR/model.json: sweep and linearize take it as their model argument) and PNG
+plots.  A static-only measurement ("runs": []) is calibrated on its static test alone.
+Progress goes to stderr.  The format is documented in the project's
+docs/measurement-format.md (the qzs_drake repository).
 
 OUT_DIR must not be, hold or sit inside the measurement folder.  An existing OUT_DIR is
 replaced only if it holds nothing but an earlier calibration's files; nothing is written
@@ -76,11 +80,35 @@ def _main(argv):
             return 0
         with OutputTransaction() as tx:
             tx.write_text(args.json, text + "\n")
-    print(f"{r['measurement']}: error before {r['error_before']}, after {r['error_after']}")
-    print(f"  parameters refit: {r['parameters_refit']}")
-    print(f"  effects added: {[e['effect'] for e in r['effects_added']] or 'none'}")
-    print(f"  written to {args.out}")
+    print(summary_text(r, args.out))
     return 0
+
+
+def _number(v, fmt="{:.4g}") -> str:
+    return "-" if v is None else fmt.format(v)
+
+
+def summary_text(report: dict, out_dir) -> str:
+    """The report in a few lines of text (the JSON is ``report.json``; ``--json -`` prints it)."""
+    lines = [f"{report['measurement']}:"]
+    b, a = report.get("error_before") or {}, report.get("error_after") or {}
+    if b.get("waveform_nrmse") is not None or a.get("waveform_nrmse") is not None:
+        lines.append(f"  runs: transmissibility error {_number(b.get('transmissibility_error_db'))} dB -> "
+                     f"{_number(a.get('transmissibility_error_db'))} dB, waveform NRMSE "
+                     f"{_number(b.get('waveform_nrmse'))} -> {_number(a.get('waveform_nrmse'))}")
+    sb, sa = report.get("static_error_before"), report.get("static_error_after")
+    if sb is not None:
+        lines.append(f"  static test: rms residual {_number(sb.get('rms_residual_n'))} N -> "
+                     f"{_number((sa or {}).get('rms_residual_n'))} N (NRMSE {_number(sb.get('nrmse'))} -> "
+                     f"{_number((sa or {}).get('nrmse'))})")
+    refit = report.get("parameters_refit") or {}
+    lines.append("  parameters refit: " + (", ".join(f"{k} {_number(v)}" for k, v in refit.items()) or "none"))
+    added = report.get("effects_added") or []
+    lines.append("  effects added: " + ("; ".join(
+        f"{e['effect']}" + (f" ({e['acts_on']})" if e.get("acts_on") else "") + " "
+        + ", ".join(f"{k} {_number(v)}" for k, v in (e.get("parameters") or {}).items()) for e in added) or "none"))
+    lines.append(f"  written to {out_dir} (report.json, model.json, predictions, plots)")
+    return "\n".join(lines)
 
 
 def main(argv=None) -> int:
