@@ -57,6 +57,3 @@ def CombinedDamper(c_n_s_per_m=0.0, friction_force_n=0.0, edge_friction_coeffici
                              f"got {edge_friction_coefficient!r}")
     return _CombinedDamper_[None](c_n_s_per_m, friction_force_n, edge_friction_coefficient,
                                   c2_n_s2_per_m2, velocity_scale_m_s)
-
-
-CombinedDamper_ = _CombinedDamper_
