@@ -29,6 +29,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import calibration_truth as truth  # noqa: E402
 
+TARGET_S = 60.0  # issue 7 point 12: the whole command under 60 s wall on 2 cores
+
 
 def benchmark_case():
     base = truth._stack_case("benchmark_12runs", {"mu_coulomb": 0.01},
@@ -66,8 +68,8 @@ def main(argv=None):
     print(f"  error after  {report['error_after']} (noise floor NRMSE {report['noise_floor']['waveform_nrmse']:.4g})")
     print(f"  parameters refit {report['parameters_refit']}")
     print(f"  effects added {[(e['effect'], e['parameters']) for e in report['effects_added']]}")
-    print(f"  target: < 120 s -> {'met' if elapsed < 120 else 'NOT met'}")
-    return 0 if elapsed < 120 else 1
+    print(f"  target (issue 7): < 60 s on 2 cores -> {'met' if elapsed < TARGET_S else 'NOT met'}")
+    return 0 if elapsed < TARGET_S else 1
 
 
 if __name__ == "__main__":
