@@ -8,6 +8,7 @@ adding its module to :data:`COMMANDS` (the module has ``main(argv) -> int``).
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 
 from qzs_drake import __version__
@@ -27,18 +28,27 @@ def usage() -> str:
     width = max(map(len, COMMANDS))
     lines = ["usage: qzs COMMAND [ARGS...]   (qzs COMMAND --help for its flags)", "", "commands:"]
     lines += [f"  {name:<{width}}  {text}" for name, (_, text) in COMMANDS.items()]
-    lines += ["", "example: qzs linearize seed-000 --mass-kg 10.7 --json",
+    lines += ["", "example: qzs linearize seed-000 --mass-kg 10.7 --json -",
               "exit status: 0 done, 2 bad input or output path, 3 computation failed, 130 interrupted"]
     return "\n".join(lines)
+
+
+def _say(text: str) -> None:
+    """Print to stdout; a reader that went away (``qzs --help | head``) ends it quietly."""
+    try:
+        print(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        sys.stdout = open(os.devnull, "w")
 
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help"):
-        print(usage())
+        _say(usage())
         return 0 if argv else 2
     if argv[0] == "--version":
-        print(f"qzs_drake {__version__}")
+        _say(f"qzs_drake {__version__}")
         return 0
     if argv[0] not in COMMANDS:
         print(f"qzs: error: unknown command {argv[0]!r}; one of {', '.join(COMMANDS)}", file=sys.stderr)
