@@ -33,6 +33,7 @@ DELAY_MAX_S = 5e-3
 DELAY_MIN_R2 = 0.8
 DELAY_MAX_SPREAD = 0.3
 FRICTION_R2_MARGIN = 0.05
+FRICTION_R2_EVIDENCE = 0.5  # below this for both laws the amplitude test is inconclusive (no veto)
 
 
 REGULARISATION_KEYS = ("velocity_scale_mm_s",)  # the smoothed sgn's scale: a numerical choice, not physics
@@ -116,6 +117,12 @@ def friction_signature(law: dict, n_runs: int, amplitude_spread: float) -> tuple
     if n_runs < 3 or amplitude_spread < 1.2:
         return True, "too few runs or amplitudes to test the amplitude dependence (not tested)"
     fr, vi = law["friction"]["r2"], law["viscous"]["r2"]
+    if max(fr, vi) < FRICTION_R2_EVIDENCE:
+        # neither law explains how the damping error varies across runs: the check has no evidence
+        # either way (real rigs with one amplitude per frequency, a second mode, hum), so it must not
+        # veto; the simulation against its rivals decides
+        return True, (f"inconclusive: neither 1/(w|Z|) (R^2 {fr:.2f}) nor a constant (R^2 {vi:.2f}) explains the "
+                      f"damping error across runs; decided by the simulation")
     if fr + FRICTION_R2_MARGIN < vi:
         return False, (f"the damping error does not fall with amplitude as friction's does (1/(w|Z|) R^2 {fr:.2f} "
                        f"against constant {vi:.2f})")
