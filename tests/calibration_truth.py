@@ -470,4 +470,32 @@ def effect_cases():
         # one run only: Coulomb friction in the stack
         "single_run": _stack_case("single_run", {"mu_coulomb": 0.01}, frequencies_hz=(9.0,),
                                   rig=Rig(record_s=3.0)),
+        "qzs_mass_offset": qzs_mass_offset_case(),
+        # a hardening spring declared linear, seen in the dynamics alone (no static test): 2 mm pk-pk
+        # around the resonance, so that the orbit spans enough of the force law to bend it
+        "nonlinear_stiffness": _linear_case("nonlinear_stiffness", {"k3_n_per_mm3": 0.003}, amplitude_mm_pk_pk=2.0,
+                                            frequencies_hz=(3.0, 4.5, 5.5, 6.5, 8.0, 11.0)),
     }
+
+
+# A geometry unlike the seed's (h0/t = 1.40, just under sqrt(2): a near-flat disk whose
+# minimum stiffness, at s = h0, is 3.46 N/mm against 26.2 N/mm for the seed disk).
+QZS_DISK = Disk(40.0, 20.4, 0.6, 0.84, 200.0, 0.3)
+
+
+def qzs_flat_mass_kg(disk: Disk = QZS_DISK) -> float:
+    """The mass (kg) a stack of identical disks carries at the disk's minimum stiffness (s = h0)."""
+    A, B, h = disk.coefficients()
+    return disk_force(disk, h) / G
+
+
+def qzs_mass_offset_case() -> Case:
+    """Issue 7's miss: an undeclared 0.6 kg at a quasi-zero-stiffness operating point.  The
+    declared 14.8 kg sits on the flat (f_n 1.9 Hz); the truth's 15.4 kg is 0.6 kg past it (f_n
+    6.8 Hz), so the runs at 13 Hz lie near the 2:1 parametric resonance of the softened spring.
+    A quiet accelerometer (0.002 m/s^2 rms) puts the floor near NRMSE 0.012."""
+    m_flat = qzs_flat_mass_kg()
+    declared = round(m_flat, 1)
+    truth = TruthRig(mass_kg=declared + 0.6, disks=(QZS_DISK, QZS_DISK), c_n_s_per_mm=C_TRUE)
+    return Case("qzs_mass_offset", truth, Rig(acc_noise_m_s2=0.002), declared,
+                declared_disks=(QZS_DISK, QZS_DISK), declared_damping={"model": "viscous", "c_n_s_per_mm": C_TRUE})

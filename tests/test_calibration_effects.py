@@ -1,6 +1,7 @@
 """Issue 7's effects and records on the independent truth simulator (tests/calibration_truth.py):
 friction between the mass and the ground driven below resonance, a wrong sensor gain, mains
-hum with drift on both channels, and a single-run measurement.
+hum with drift on both channels, a single-run measurement, and an undeclared mass at a
+quasi-zero-stiffness operating point.
 
 Tolerances (relative to the truth's value): absolute friction force 10 %, gain 1 %, Coulomb
 mu 10 %; waveform NRMSE after <= 1.25 x the NRMSE of the truth's own noise-free model
@@ -78,6 +79,42 @@ def test_single_run_measurement(workdir):
     assert p["force_n"] == pytest.approx(0.01 * truth.STACK_MASS_KG * truth.G, rel=0.10)
     assert report["effects_added"][0]["acts_on"] == "relative"
     assert report["error_after"]["waveform_nrmse"] <= 1.25 * _floor("single_run", runs)
+    # one run: the data held out are blocks of time, in the equation error and in simulation
+    held = report["diagnostics"]["held_out"]
+    assert held["equation_error"].startswith("alternate blocks of time (4 blocks")
+    assert held["simulation"].startswith("the record's first ")
     # a delay cannot be tested across runs with one run: it is never added
     assert all(e["effect"] != "sensor_delay" for e in report["effects_added"])
     assert math.isfinite(report["error_after"]["transmissibility_error_db"])
+
+
+def test_undeclared_mass_at_a_quasi_zero_stiffness_point_reaches_the_floor(workdir):
+    """Issue 7: the loop found 0.595 of 0.6 kg and stopped at 4x its floor.  The cause: a
+    simulation started on the static compression, not on the orbit's mean (an asymmetric
+    spring drifts), kicked a free mode that near the 2:1 resonance outlived the run-in."""
+    report, runs = run_case("qzs_mass_offset", workdir)
+    case = CASES["qzs_mass_offset"]
+    assert [e["effect"] for e in report["effects_added"]] == ["mass_offset"], report["effects_added"]
+    assert report["parameters_refit"] == {}
+    offset = report["effects_added"][0]["parameters"]["mass_offset_kg"]
+    assert offset == pytest.approx(case.truth.mass_kg - case.declared_mass_kg, rel=0.01)
+    floor = _floor("qzs_mass_offset", runs)
+    assert report["error_after"]["waveform_nrmse"] <= 1.25 * floor
+    assert report["error_before"]["waveform_nrmse"] > 10 * floor
+    assert report["unexplained"] == [], report["unexplained"]
+
+
+def test_a_hardening_spring_declared_linear_is_found_in_the_dynamics_alone(workdir):
+    """No static test: the orbit at 2 mm pk-pk spans enough of F = k D + k3 D^3 to tell a cubic
+    term from a wrong linear k (the same tangent stiffness at the operating point)."""
+    report, runs = run_case("nonlinear_stiffness", workdir)
+    assert [e["effect"] for e in report["effects_added"]] == ["nonlinear_stiffness"], report["effects_added"]
+    assert report["parameters_refit"] == {}
+    k3 = report["effects_added"][0]["parameters"]["k3_n_per_mm3"]
+    assert k3 == pytest.approx(CASES["nonlinear_stiffness"].truth.k3_n_per_mm3, rel=0.05)
+    floor = _floor("nonlinear_stiffness", runs)
+    assert report["error_after"]["waveform_nrmse"] <= 1.25 * floor
+    assert report["error_before"]["waveform_nrmse"] > 10 * floor
+    # the wrong linear k was the rival, and the simulation told them apart
+    rival = {d["candidate"]: d for d in report["effects_not_added"]}["k_n_per_mm"]
+    assert rival["tested_in_simulation"] and rival["output_error_after"] > 100 * report["solver"]["samples"]

@@ -19,6 +19,17 @@ residual it removes has the signature its physics predicts, the same in every ru
   velocity amplitude grows.  Across at least three runs of different amplitude, the
   damping error of the current model must follow 1/(w|Z|) at least as well as a constant
   (viscous) does.
+* ``resonance_signature``: a mass error moves the resonance.  Under base excitation without
+  a force sensor the data fix the apparent natural frequency of every run, w_a^2 =
+  Re(A_1 / Z_1) (A_1, Z_1 the first harmonics of the mass acceleration and of the
+  compression); a model's w_a^2 is K_eq / m (its equivalent stiffness over its mass).  An
+  undeclared mass changes the operating point on a nonlinear spring and the inertia: the
+  declared model's error is in phase with the compression (a stiffness-like error, not a
+  damping or phase one: |Delta K_eq| >= |w Delta C_eq| summed over runs), it has one sign in
+  at least RESONANCE_MIN_SIGN_SHARE of the runs, and the fitted mass must remove at least
+  RESONANCE_MIN_REMOVED of that frequency error (RMS over runs).  (For a linear spring a
+  mass error is a k/m error and cannot be told from a stiffness error: the loop offers a
+  mass offset only on a nonlinear spring.)
 """
 
 from __future__ import annotations
@@ -36,6 +47,8 @@ FRICTION_R2_MARGIN = 0.05
 FRICTION_R2_EVIDENCE = 0.5  # below this for both laws the amplitude test is inconclusive (no veto)
 
 
+RESONANCE_MIN_SIGN_SHARE = 0.75
+RESONANCE_MIN_REMOVED = 0.5
 REGULARISATION_KEYS = ("velocity_scale_mm_s",)  # the smoothed sgn's scale: a numerical choice, not physics
 GAIN_MAX_SPREAD = 0.05
 
@@ -127,3 +140,49 @@ def friction_signature(law: dict, n_runs: int, amplitude_spread: float) -> tuple
         return False, (f"the damping error does not fall with amplitude as friction's does (1/(w|Z|) R^2 {fr:.2f} "
                        f"against constant {vi:.2f})")
     return True, f"the damping error falls with amplitude as 1/(w|Z|) (R^2 {fr:.2f}; constant {vi:.2f})"
+
+
+def apparent_natural_frequencies_hz(rows, mass_kg: float) -> tuple:
+    """(measured, model) apparent natural frequency per run (Hz) from residuals.describing_functions
+    rows: f_a = sqrt(K_eq / m) / (2 pi), signed (a negative K_eq gives -sqrt(-K_eq / m))."""
+    def f(k):
+        return math.copysign(math.sqrt(abs(k) / mass_kg), k) / (2.0 * math.pi)
+    return (np.array([f(r["k_eq_measured_n_per_m"]) for r in rows]),
+            np.array([f(r["k_eq_model_n_per_m"]) for r in rows]))
+
+
+def resonance_signature(rows_before, rows_after, mass_before_kg: float, mass_after_kg: float) -> tuple:
+    """(passes, note, statistics) for a mass error (module).  ``rows_*``:
+    residuals.describing_functions of the model without and with the candidate."""
+    if not rows_before:
+        return False, "no run to test how the mass moves the resonance", {}
+    dk = np.array([r["k_eq_measured_n_per_m"] - r["k_eq_model_n_per_m"] for r in rows_before])
+    wdc = np.array([2.0 * math.pi * r["frequency_hz"] * (r["c_eq_measured_n_s_per_m"] - r["c_eq_model_n_s_per_m"])
+                    for r in rows_before])
+    f_meas, f_before = apparent_natural_frequencies_hz(rows_before, mass_before_kg)
+    _, f_after = apparent_natural_frequencies_hz(rows_after, mass_after_kg)
+    err_before = f_before - f_meas
+    err_after = f_after - f_meas
+    rms_before = float(np.sqrt(np.mean(err_before ** 2)))
+    rms_after = float(np.sqrt(np.mean(err_after ** 2)))
+    sign_share = float(max(np.mean(err_before > 0), np.mean(err_before < 0)))
+    in_phase = float(np.sum(np.abs(dk)))
+    quadrature = float(np.sum(np.abs(wdc)))
+    stats = {"apparent_natural_frequency_measured_hz": f_meas.tolist(),
+             "apparent_natural_frequency_before_hz": f_before.tolist(),
+             "apparent_natural_frequency_after_hz": f_after.tolist(),
+             "frequency_error_rms_before_hz": rms_before, "frequency_error_rms_after_hz": rms_after,
+             "same_sign_share": sign_share, "in_phase_n_per_m": in_phase, "quadrature_n_per_m": quadrature}
+    if in_phase < quadrature:
+        return False, (f"the declared model's error is mostly out of phase with the compression (damping-like: "
+                       f"sum |w dC_eq| {quadrature:.4g} N/m against sum |dK_eq| {in_phase:.4g} N/m): "
+                       "a mass error would be in phase"), stats
+    if sign_share < RESONANCE_MIN_SIGN_SHARE:
+        return False, (f"the declared model's apparent natural frequency is too high in some runs and too low in "
+                       f"others ({sign_share:.0%} of one sign): not one mass error"), stats
+    if rms_after > (1.0 - RESONANCE_MIN_REMOVED) * rms_before:
+        return False, (f"the fitted mass does not move the resonance to the data's (apparent natural frequency "
+                       f"error {rms_before:.3g} Hz rms before, {rms_after:.3g} Hz after)"), stats
+    return True, (f"the mass moves the resonance to the data's: apparent natural frequency error "
+                  f"{rms_before:.3g} Hz rms before, {rms_after:.3g} Hz after, one sign in {sign_share:.0%} of the runs, "
+                  f"in phase with the compression"), stats

@@ -41,7 +41,8 @@ from qzs_drake.analyses.calibration.pool import Predictor
 from qzs_drake.analyses.calibration.run_input import prepare_runs
 from qzs_drake.analyses.calibration.refit import OutputErrorCost
 from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from_inputs, damping_law_fit,
-                                                      describing_functions, phase_delay, signature_regression)
+                                                      describing_functions, phase_delay, signature_regression,
+                                                      time_block_cycles)
 from qzs_drake.analyses.calibration.selection import (REFIT_RUN_IN_S, REFIT_WINDOW_S, forward_selection,
                                                       refit_and_score)
 from qzs_drake.analyses.calibration.static_fit import fit_static, hysteresis_split
@@ -151,6 +152,8 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
     result.run_inputs = run_inputs
     ee = EquationError(cycles_from_inputs(run_inputs))
     result.equation_error = ee
+    # the selection's held-out folds alternate runs; a single run is cut into blocks of time
+    ee_select = ee if len(m.runs) > 1 else EquationError(time_block_cycles(m.runs[0], run_inputs[0]))
     with Predictor(run_inputs, jobs=jobs, accuracy=accuracy) as predictor:
         say(f"simulating the declared model on {len(run_inputs)} run(s) ({predictor.jobs} process(es))")
         oe = OutputErrorCost(predictor, m.runs, run_inputs)
@@ -189,14 +192,24 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
         candidates = candidates_for(spec0, m.damping.model, v_typ, include_geometry, include_edge)
         if static is not None and spec0.stack is not None:
             candidates = [c for c in candidates if c.name not in static.accepted]
-        diag = _diagnostics(m, ee, spec1, preds0, candidates)
+        diag = _diagnostics(m, ee, spec1, preds0, candidates, ee_select)
         result.diagnostics.update(diag)
         say("tracing the residual: signature regression on the declared model's restoring-force residual")
         for r in diag["signature_regression"]:
             say(f"  {r['candidate']:22s} held-out share {r['held_out_share']:+.3f} coefficient {r['coefficient']:+.4g}")
         say("selecting effects (equation error with held-out runs; simulation refit; noise threshold)")
-        sel = forward_selection(ee, oe, spec1, candidates, S1, preds1, fixed_params=fixed, progress=say)
+        if ee_select is not ee:
+            say(f"one run: held-out data are blocks of time ({len(ee_select.cycles)} blocks in the equation error; "
+                "in simulation, parameters fitted on the record's end are judged on its beginning)")
+        sel = forward_selection(ee_select, oe, spec1, candidates, S1, preds1, fixed_params=fixed, progress=say)
         result.selection = sel
+        n_ee = len(ee_select.cycles)
+        result.diagnostics["held_out"] = {
+            "equation_error": (f"alternate runs ({n_ee} runs, 2 folds)" if ee_select is ee else
+                               f"alternate blocks of time ({n_ee} blocks of whole periods, 2 folds)"),
+            "simulation": ("whole records (refits score each record's end)" if sel.held_out_samples is None else
+                           f"the record's first {sel.held_out_samples} samples, which the refits (on its end) "
+                           "never see")}
         result.spec_after = sel.spec
         result.diagnostics["S_after"] = sel.S
         result.diagnostics["simulations"] = predictor.simulations
@@ -213,8 +226,8 @@ def _to_file_units(values, run) -> np.ndarray:
     return rep.round_trip(v)
 
 
-def _diagnostics(m, ee, spec, preds_before, candidates) -> dict:
-    reg = signature_regression(ee, spec, candidates)
+def _diagnostics(m, ee, spec, preds_before, candidates, ee_select=None) -> dict:
+    reg = signature_regression(ee if ee_select is None else ee_select, spec, candidates)
     rows = describing_functions(ee, spec)
     law = damping_law_fit(rows)
     freqs, dphi = [], []
@@ -405,7 +418,7 @@ def _report(m, result, static, say) -> dict:
     report["model_after"] = spec_summary(spec1)
     if m.runs:
         report["diagnostics"] = {k: diag[k] for k in ("signature_regression", "describing_functions", "damping_law",
-                                                      "phase") if k in diag}
+                                                      "phase", "held_out") if k in diag}
         report["solver"] = {"integrator": "runge_kutta5", "accuracy": DEFAULT_ACCURACY,
                             "simulations": diag.get("simulations"), "processes": diag.get("jobs"),
                             "output_error_before": diag.get("S_before"), "output_error_after": diag.get("S_after"),

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qzs_drake.analyses.calibration.model import ModelSpec
-from qzs_drake.analyses.calibration.signals import Periodic
+from qzs_drake.analyses.calibration.signals import Periodic, fit_periodic
 
 GRID_POINTS = 128
 
@@ -98,8 +98,67 @@ class Cycle:
         return M[:, 0].real, M[:, 1].real, M[:, 2].real, M[:, 3].real
 
 
+
+def mean_deflection_m(spec: ModelSpec, z, zdot, v=None) -> np.ndarray:
+    """Per run (rows of ``z``), the mean compression D0 (m) of a periodic orbit: Newton on
+    mean_t F_model(D0 + z, dz/dt) = m g, since the mass's mean acceleration is zero.
+
+    ``z``, ``zdot``: the zero-mean relative motion (m, m/s) on one period, runs x points;
+    ``v``: the mass velocity (m/s), needed by absolute damping.  With an asymmetric spring
+    (a disk stack near its flat) D0 differs from the static compression: the orbit drifts
+    (for F = k D + k2 D^2, D0 - D_static ~ -k2 <z^2> / k).  The slope is the mean spring
+    stiffness (the dampers' dependence on D, through the edge friction's F_spring, is
+    left out of the slope: Newton still converges).
+    """
+    z = np.atleast_2d(np.asarray(z, dtype=float))
+    zdot = np.atleast_2d(np.asarray(zdot, dtype=float))
+    load = spec.mass_kg * spec.gravity_m_s2
+    D0 = np.full(z.shape[0], spec.static_deflection_m())
+    tol = 1e-12 + 1e-10 * abs(float(D0[0]))
+    for _ in range(40):
+        D = D0[:, None] + z
+        F, k = spec.spring_force_n(D, with_stiffness=True)
+        total = F + spec.damping_force_n(D, zdot, F, v)
+        slope = np.maximum(k.mean(axis=1), 1e-3)
+        step = np.clip((total.mean(axis=1) - load) / slope, -2e-4, 2e-4)
+        D0 = D0 - step
+        if np.max(np.abs(step)) < tol:
+            break
+    return D0
+
 def cycles_from_inputs(run_inputs) -> list:
     return [Cycle(ri.file, ri.frequency_hz, ri.quantity, ri.base, ri.mass) for ri in run_inputs]
+
+
+
+MIN_BLOCK_PERIODS = 4  # a time block holds at least this many periods of the forcing
+MAX_BLOCKS = 4
+
+
+def time_block_cycles(run, run_input, max_blocks: int = MAX_BLOCKS) -> list:
+    """One run's record cut into blocks of whole periods, one Cycle per block (harmonic fits
+    of the cleaned channels on that block alone), so that a single-run measurement can
+    still hold data out: the equation error's folds alternate blocks of time instead of
+    runs (issue 7 point 3).  Fewer than two blocks of MIN_BLOCK_PERIODS periods: the whole
+    record's cycle.  Block k is named ``"<file> [block k/n]"``."""
+    ri = run_input
+    t = np.asarray(ri.time_s, dtype=float)
+    f = ri.frequency_hz
+    periods = int(math.floor((t[-1] - t[0]) * f + 1e-9))
+    n_blocks = min(int(max_blocks), periods // MIN_BLOCK_PERIODS)
+    whole = Cycle(ri.file, f, ri.quantity, ri.base, ri.mass)
+    if n_blocks < 2:
+        return [whole]
+    base_clean = np.asarray(run.base, dtype=float) - ri.base_noise.sensor
+    mass_clean = np.asarray(ri.mass_target, dtype=float)
+    span = (periods // n_blocks) / f
+    out = []
+    for k in range(n_blocks):
+        sel = (t >= t[0] + k * span - 1e-12) & (t < t[0] + (k + 1) * span - 1e-12)
+        base = fit_periodic(t[sel], base_clean[sel], f, ri.n_harmonics)
+        mass = fit_periodic(t[sel], mass_clean[sel], f, ri.n_harmonics)
+        out.append(Cycle(f"{ri.file} [block {k + 1}/{n_blocks}]", f, ri.quantity, base, mass))
+    return out
 
 
 class EquationError:
@@ -121,24 +180,8 @@ class EquationError:
         return self._states[key]
 
     def mean_deflection_m(self, spec: ModelSpec, z, zdot, v=None) -> np.ndarray:
-        """Per run, the mean compression D0 with mean_t F_model(D0 + z, dz/dt) = m g (Newton).
-
-        The slope is the mean spring stiffness (the dampers' dependence on D, through the
-        edge friction's F_spring, is left out of the slope: Newton still converges).
-        """
-        load = spec.mass_kg * spec.gravity_m_s2
-        D0 = np.full(z.shape[0], spec.static_deflection_m())
-        tol = 1e-12 + 1e-10 * abs(float(D0[0]))
-        for _ in range(40):
-            D = D0[:, None] + z
-            F, k = spec.spring_force_n(D, with_stiffness=True)
-            total = F + spec.damping_force_n(D, zdot, F, v)
-            slope = np.maximum(k.mean(axis=1), 1e-3)
-            step = np.clip((total.mean(axis=1) - load) / slope, -2e-4, 2e-4)
-            D0 = D0 - step
-            if np.max(np.abs(step)) < tol:
-                break
-        return D0
+        """Per run, the orbit's mean compression (module function ``mean_deflection_m``)."""
+        return mean_deflection_m(spec, z, zdot, v)
 
     @staticmethod
     def _total_force(spec, D, zdot, v=None):

@@ -41,7 +41,10 @@ Forward selection, one candidate at a time (effects.candidates_for):
    run, friction's equivalent damping falling with amplitude, a gain's constant
    amplitude ratio, no parameter on the bound of its physical range); a model that
    cannot be simulated (no equilibrium for a mass, a diverging refit) is a rejected
-   candidate, never a crash.  When two contenders' S differ by less than that threshold the data
+   candidate, never a crash.  With a single run, held-out data are blocks of time: the
+   equation error's folds alternate blocks of whole periods (residuals.time_block_cycles),
+   and the gains are measured on the record's beginning, which the refits (on its end)
+   never see (_Score).  When two contenders' S differ by less than that threshold the data
    cannot tell them apart; the better is taken and the ambiguity reported.
 """
 
@@ -67,6 +70,7 @@ MAX_RIVALS = 3
 KAPPA = 0.01
 SCAN_POINTS = 17
 MAX_ROUNDS = 4
+MIN_HELD_OUT_S = 1.0  # a single run's held-out beginning (see _Score)
 
 
 def gain_threshold(n_samples: int, n_new_params: int) -> float:
@@ -206,6 +210,38 @@ class _Screen:
         return max(self.S0 - S1, line) * self.scale
 
 
+class _Score:
+    """The S and N that decisions compare.  Several runs: the whole records (the refit's
+    window is each record's end, and every run is scored).  One run: the record's
+    beginning only, before the refit's window: the refit never sees it, so a candidate's
+    gain there is a gain on held-out time (issue 7 point 3).  A beginning shorter than
+    MIN_HELD_OUT_S (or four periods) is too short to judge on: the whole record is used."""
+
+    def __init__(self, oe, oe_fast):
+        self.oe = oe
+        self.first = None
+        if len(oe.runs) == 1:
+            first = int(oe.targets[0].size - oe_fast.targets[0].size)
+            ri = oe.run_inputs[0]
+            span = float(ri.time_s[first] - ri.time_s[0]) if first > 0 else 0.0
+            if span >= max(MIN_HELD_OUT_S, 4.0 / ri.frequency_hz):
+                self.first = first
+
+    @property
+    def held_out(self) -> bool:
+        return self.first is not None
+
+    @property
+    def N(self) -> int:
+        return self.oe.n_samples if self.first is None else self.first
+
+    def S(self, S_whole: float, predictions) -> float:
+        if self.first is None or not math.isfinite(S_whole) or isinstance(predictions, Exception):
+            return S_whole
+        r = self.oe.residual(predictions)[:self.first]
+        return float(r @ r)
+
+
 def physics_check(cand, spec_before, res, preds_null, oe, ee) -> tuple:
     """(passes, note): the candidate's signature across runs (physics_checks)."""
     from qzs_drake.analyses.calibration import physics_checks as pc
@@ -226,6 +262,10 @@ def physics_check(cand, spec_before, res, preds_null, oe, ee) -> tuple:
         if isinstance(preds_null, Exception):
             return False, "the model without the gain cannot be simulated"
         return pc.gain_signature(oe.runs, preds_null, res.spec.sensor_gain)
+    if kind == "resonance":
+        ok, note, _ = pc.resonance_signature(describing_functions(ee, spec_before), describing_functions(ee, res.spec),
+                                             spec_before.mass_kg, res.spec.mass_kg)
+        return ok, note
     if kind == "friction":
         rows = describing_functions(ee, spec_before)
         v = [r["relative_velocity_amplitude_m_s"] for r in rows]
@@ -305,6 +345,7 @@ class SelectionResult:
     simulations: int = 0
     final_refit: object = None  # the RefitResult of the last accepted round: every accepted parameter, jointly
     params: list = field(default_factory=list)  # the Params of that refit, in its order
+    held_out_samples: int | None = None  # one run: the samples at its beginning that decisions were judged on
 
 
 def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predictions_start,
@@ -326,6 +367,10 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
     N = oe.n_samples
     sims0 = oe.predictor.simulations
     oe_fast = oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S)
+    score = _Score(oe, oe_fast)
+    if score.held_out:
+        progress(f"  one run: gains are judged on its first {score.N} samples, which the refits (on its last "
+                 f"{oe_fast.n_samples}) never see")
     stop_note = ""
     final_refit, final_params = None, []
     for _ in range(max_rounds):
@@ -397,44 +442,48 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                 dec = decisions[cand.key]
                 ok, why = physics_check(cand, spec, res, preds_null, oe, ee)
                 dec.physics = why
+                S_before_dec = min(score.S(S_cur, preds_cur), score.S(S_null, preds_null))
+                S_after_dec = score.S(res.S, res.predictions)
                 if not ok:
                     dec.tested = True
-                    dec.S_before, dec.S_after = min(S_cur, S_null), res.S
-                    dec.threshold = gain_threshold(N, len(cand.params))
+                    dec.S_before, dec.S_after = S_before_dec, S_after_dec
+                    dec.threshold = gain_threshold(score.N, len(cand.params))
                     dec.values = res.values[:len(cand.params)]
                     dec.std_errors = res.std_errors[:len(cand.params)]
                     dec.note = f"not added: its physics does not fit: {why}"
                     progress(f"  {cand.name}: rejected on physics: {why}")
                     continue
                 dec.tested = True
-                dec.S_before, dec.S_after = min(S_cur, S_null), res.S
-                dec.threshold = gain_threshold(N, len(cand.params))
+                dec.S_before, dec.S_after = S_before_dec, S_after_dec
+                dec.threshold = gain_threshold(score.N, len(cand.params))
                 dec.values = res.values[:len(cand.params)]
                 dec.std_errors = res.std_errors[:len(cand.params)]
                 results.append((res, cand))
-                progress(f"  {cand.name}: S {dec.S_before:.6g} -> {res.S:.6g} (gain {dec.gain:.6g}, threshold "
-                         f"{dec.threshold:.6g}; N = {N})")
+                progress(f"  {cand.name}: S {dec.S_before:.6g} -> {dec.S_after:.6g} (gain {dec.gain:.6g}, threshold "
+                         f"{dec.threshold:.6g}; N = {score.N}{', held-out time' if score.held_out else ''})")
             if not results:
                 for _, cand, _ in contenders:
                     remaining.remove(cand)
                 continue
-            results.sort(key=lambda rc: rc[0].S)
+            results.sort(key=lambda rc: decisions[rc[1].key].S_after)
             best_res, best_cand = results[0]
             dec = decisions[best_cand.key]
             for res, cand in results:
                 d = decisions[cand.key]
                 if d.gain <= d.threshold:
                     d.note = (f"not added: its gain {d.gain:.6g} is within the noise (threshold {d.threshold:.6g} "
-                              f"= max(p ln N, {KAPPA:g} N), N = {N})")
+                              f"= max(p ln N, {KAPPA:g} N), N = {score.N}"
+                              f"{' samples of held-out time' if score.held_out else ''})")
             if dec.gain > dec.threshold:
                 added = True
                 dec.accepted = True
                 dec.note = ""
                 if len(results) > 1:
                     other_res, other = results[1]
-                    if other_res.S - best_res.S < dec.threshold:
-                        dec.note = (f"{other.name} fits almost as well (S {other_res.S:.6g} against "
-                                    f"{best_res.S:.6g}, a difference within the threshold {dec.threshold:.6g}): "
+                    S_other, S_best = decisions[other.key].S_after, dec.S_after
+                    if S_other - S_best < dec.threshold:
+                        dec.note = (f"{other.name} fits almost as well (S {S_other:.6g} against "
+                                    f"{S_best:.6g}, a difference within the threshold {dec.threshold:.6g}): "
                                     "these data do not tell them apart")
                         decisions[other.key].note = f"fits almost as well as {best_cand.name}; not added"
                         remaining.remove(other)
@@ -463,4 +512,5 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
             else:
                 d.note = "not added: candidates ranked higher failed the noise test and the selection stopped"
     return SelectionResult(spec, S_cur, preds_cur, accepted, list(decisions.values()),
-                           oe.predictor.simulations - sims0, final_refit, final_params)
+                           oe.predictor.simulations - sims0, final_refit, final_params,
+                           score.N if score.held_out else None)

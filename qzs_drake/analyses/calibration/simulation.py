@@ -103,14 +103,29 @@ def simulation_window(spec: ModelSpec, ri: RunInput, window_s=None, run_in_s=Non
     return first, t_start, t_end, query
 
 
+def orbit_mean_deflection_m(spec: ModelSpec, ri: RunInput) -> float:
+    """The model's mean compression (m) on the run's measured periodic relative motion."""
+    from qzs_drake.analyses.calibration.residuals import Cycle, mean_deflection_m
+
+    z, zd, _, v = Cycle(ri.file, ri.frequency_hz, ri.quantity, ri.base, ri.mass).relative_state(
+        spec.delay_s, gain=spec.sensor_gain)
+    D0 = float(mean_deflection_m(spec, z, zd, v)[0])
+    if not np.isfinite(D0):
+        raise ValueError(f"no mean compression for the orbit (Newton gave {D0})")
+    return D0
+
+
 def set_initial_state(spec: ModelSpec, ri: RunInput, plant, context, traj, t_start: float):
-    """Time t_start; the mass at the static compression plus the record's periodic relative
-    motion there (z, dz/dt from the harmonic fits), the stack's node on its loading branch."""
+    """Time t_start; the mass at the model's mean compression of the orbit plus the record's
+    periodic relative motion there (z, dz/dt from the harmonic fits), the stack's node on its
+    loading branch.  The mean is not the static compression: an asymmetric spring drifts
+    (residuals.mean_deflection_m); starting the orbit off its mean kicks the free mode, which
+    near a quasi-zero-stiffness point (or a 2:1 parametric resonance) outlives any run-in."""
     context.SetTime(t_start)
     xb = float(traj.value(t_start)[0, 0])
     vb = float(traj.EvalDerivative(t_start, 1)[0, 0])
     try:
-        D_static = spec.static_deflection_m()
+        D_static = orbit_mean_deflection_m(spec, ri)
     except ValueError as exc:
         raise SimulationError(f"{ri.file}: the model has no static equilibrium: {exc}") from None
     if spec.stack is not None:

@@ -40,7 +40,7 @@ class Candidate:
     kind: str  # "effect" | "refit"
     params: tuple
     description: str = ""
-    signature: str = ""  # physics check on acceptance: "delay", "friction" or "" (physics_checks)
+    signature: str = ""  # physics check on acceptance: "delay", "gain", "friction", "resonance" or "" (physics_checks)
     acts_on: str = "relative"  # velocity-dependent forces: "relative" (stack) or "absolute" (ground)
     available: object = field(default=None, compare=False, repr=False)  # state -> bool: may it be tried now?
 

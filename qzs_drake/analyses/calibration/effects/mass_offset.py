@@ -1,5 +1,6 @@
 """``mass_offset``: undeclared mass on the stack (changes the operating point and the inertia;
-the plant's mass).  Signature: an equivalent-stiffness error that moves the resonance."""
+the plant's mass).  Signature: an equivalent-stiffness error that moves the resonance, and the
+fitted mass moves it back (physics_checks.resonance_signature)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ class MassOffset(Effect):
                           (Param("mass_offset_kg", lambda s, m0=m0: s.mass_kg - m0,
                                  lambda s, v, m0=m0: s.with_(mass_kg=m0 + v), -0.5 * m0, m0, step=0.002 * m0,
                                  scan=(-0.25 * m0, 0.25 * m0)),),
-                          "undeclared mass on the stack (changes the operating point and the inertia)")]
+                          "undeclared mass on the stack (changes the operating point and the inertia)",
+                          signature="resonance")]
 
     def report_parameters(self, params, spec_after, spec_declared):
         return {**params, "mass_kg": spec_declared.mass_kg + params["mass_offset_kg"]}
