@@ -75,7 +75,7 @@ def model_document(spec, name: str, description: str = "", force_form: str = "di
 
 
 def _read(path):
-    from qzs_drake.params.loading import ParameterError, read_json
+    from qzs_drake.params.loading import ParameterError, check_schema, read_json
 
     data = read_json(path)
     if data.get("schema") != SCHEMA:
@@ -85,6 +85,7 @@ def _read(path):
             raise ParameterError(f"{path}: missing required key {key!r}")
     if ("stack" in data) == ("spring" in data):
         raise ParameterError(f"{path}: give exactly one of 'stack' or 'spring'")
+    check_schema(data, SCHEMA, path)  # before the loose reads of the callers: every value typed and bounded
     return data
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from qzs_drake.physics.coned_disk import FORCE_FORMS, ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack
-from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json, string,
+from qzs_drake.params.loading import (ParameterError, check_keys, check_schema, number, read_json, string,
                                       resolve_parameter_file)
 
 SCHEMA = "qzs-disk-stack/1"
@@ -128,6 +128,7 @@ def load_disk_stack_parameters(name_or_path, **overrides) -> DiskStackParameters
         description=string(data, "description", where, default=""),
         citations=_citations(data, where),
     )
+    check_schema(data, SCHEMA, where)  # after the checks above, whose messages come first
     return with_overrides(params, **overrides)
 
 

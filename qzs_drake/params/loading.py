@@ -226,3 +226,52 @@ def resolve_parameter_file(name_or_path, schema: str) -> Path:
     raise ParameterError(
         f"unknown parameter set {str(name_or_path)!r}; shipped {schema} sets are "
         f"{sorted(shipped)} (or give a path to a .json file)")
+
+
+def line_of(positions: dict, text: str, keypath) -> int | None:
+    """The 1-based line of ``keypath`` (or of its nearest enclosing value) in ``text``, from
+    :func:`json_value_positions`; None when nothing of it is there."""
+    keypath = tuple(keypath)
+    while keypath not in positions and keypath:
+        keypath = keypath[:-1]
+    pos = positions.get(keypath)
+    return None if pos is None else text.count("\n", 0, pos) + 1
+
+
+def check_schema(data: dict, format_name: str, where, path=None) -> None:
+    """Validate a parsed parameter file against its shipped JSON Schema (:mod:`qzs_drake.schemas`).
+
+    Runs after a parser's own checks, so that their messages come first; a departure they
+    missed is refused the same way: ParameterError naming the file, the line and the key path.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed document.
+    format_name : str
+        Its format, e.g. ``"qzs-disk-stack/1"``.
+    where : str or Path
+        What the message names first: the file.
+    path : str or Path, optional
+        The file to find the line in (default ``where``); one that cannot be read back
+        gives a message without a line.
+
+    Raises
+    ------
+    ParameterError
+        ``"<file>: line <n>: <key path>: <what is wrong>"``.
+    """
+    from qzs_drake.schemas import first_problem
+
+    problem = first_problem(data, format_name)
+    if problem is None:
+        return
+    line = None
+    try:
+        text = Path(where if path is None else path).read_text(encoding="utf-8-sig")
+        line = line_of(json_value_positions(text), text, problem.keypath)
+    except (OSError, ValueError, IndexError):
+        pass
+    at = f"line {line}: " if line else ""
+    raise ParameterError(f"{where}: {at}{keypath_name(problem.keypath) or '(top level)'}: {problem.message} "
+                         f"(schema {format_name})")

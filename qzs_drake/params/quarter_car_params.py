@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from qzs_drake.params.loading import (ParameterError, check_keys, number, read_json, string,
+from qzs_drake.params.loading import (ParameterError, check_keys, check_schema, number, read_json, string,
                                       resolve_parameter_file, shipped_parameter_sets)
 from qzs_drake.physics.end_stops import EndStops, StopSide
 from qzs_drake.physics.oblique_spring import NoEquilibriumError, ObliqueSpringMechanism
@@ -212,6 +212,7 @@ def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterC
         end_stops=parse_end_stops(data["end_stops"], f"{where}: end_stops") if "end_stops" in data else None,
     )
     check_static_equilibrium(params, where)
+    check_schema(data, SCHEMA, where, source_path or None)  # after the checks above, whose messages come first
     return params
 
 

@@ -268,10 +268,22 @@ def read_measurement(folder) -> Measurement:
     static = None
     if static_meta is not None:
         static = _read_static_entry(meta, root, static_meta)
+    _check_schema(meta)
     return Measurement(root=root, name=root.resolve().name, description=str(d.get("description", "")),
                        sample_rate_hz=fs, mass_kg=mass_kg, gravity_m_s2=gravity, damping=damping,
                        runs=tuple(runs), stack=stack, linear_stiffness_n_per_m=k_lin,
                        force_form=force_form, static_test=static, warnings=tuple(warnings), meta=d)
+
+
+def _check_schema(meta: _Meta) -> None:
+    """meta.json against the shipped JSON Schema (qzs_drake/schemas/measurement.schema.json),
+    after the checks above, whose messages come first; a departure they missed is refused
+    naming the line and the key path."""
+    from qzs_drake.schemas import first_problem
+
+    problem = first_problem(meta.data, FORMAT)
+    if problem is not None:
+        raise meta.error(problem.keypath, f"{problem.message} (schema {FORMAT})")
 
 
 def _read_stack(meta: _Meta, obj):

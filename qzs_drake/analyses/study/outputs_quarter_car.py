@@ -65,6 +65,8 @@ def road_name(road: dict) -> str:
 def _parse_ride(obj, where, path):
     where.keys(obj, path, optional=("roads", "road_length_m", "road_seed", "bump_amplitude_mm"))
     roads = []
+    if not isinstance(obj.get("roads", []), list):
+        raise where.error(join_path(path, "roads"), f"expected a list of roads, got {obj['roads']!r}")
     for i, r in enumerate(obj.get("roads", [])):
         p = join_path(join_path(path, "roads"), i)
         where.keys(r, p, required=("iso_class", "speed_m_s"), optional=("band_hz",))

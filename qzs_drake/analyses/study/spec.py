@@ -205,7 +205,19 @@ def parse_study(text: str, file: str = "<study>", base_dir: str | None = None) -
             size *= len(v.marginal.values)
         if size > 1_000_000:
             raise w.error("variables", f"the grid has {size} designs; more than 1000000")
+    _check_schema(data, w)
     return study
+
+
+def _check_schema(data: dict, w: Where) -> None:
+    """The study file against the shipped JSON Schema (qzs_drake/schemas/study.schema.json),
+    after the checks above, whose messages come first."""
+    from qzs_drake.params.loading import keypath_name
+    from qzs_drake.schemas import first_problem
+
+    problem = first_problem(data, SCHEMA)
+    if problem is not None:
+        raise w.error(keypath_name(problem.keypath), f"{problem.message} (schema {SCHEMA})")
 
 
 def _parse_variables(items, w: Where, model_data, method):
