@@ -1,4 +1,5 @@
-"""The scripts in diagrams/ build every diagram and render it to SVG (needs Graphviz dot)."""
+"""The render scripts in diagrams/ (render_<name>.py) build every diagram with the builders of
+qzs_drake.diagrams and render it to SVG (needs Graphviz dot)."""
 
 import runpy
 import shutil
@@ -6,7 +7,17 @@ from pathlib import Path
 
 import pytest
 
-SCRIPTS = sorted((Path(__file__).resolve().parents[1] / "diagrams").glob("*.py"))
+DIAGRAMS_DIR = Path(__file__).resolve().parents[1] / "diagrams"
+SCRIPTS = sorted(DIAGRAMS_DIR.glob("render_*.py"))
+
+
+def test_every_script_in_diagrams_is_a_render_script():
+    """The names say which is which: diagrams/ renders, qzs_drake/diagrams builds."""
+    assert SCRIPTS and sorted(DIAGRAMS_DIR.glob("*.py")) == SCRIPTS
+    assert "render" in (DIAGRAMS_DIR / "README.md").read_text()
+    import qzs_drake.diagrams
+
+    assert "builders" in qzs_drake.diagrams.__doc__
 
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed (apt-get install graphviz)")

@@ -87,8 +87,8 @@ class DrakeHarmonicRig:
     ``input_index`` / ``output_index`` of their value is the signal.  Samples are read
     through the context (``AdvanceTo`` each sample time, then ``Eval``): no loggers, so
     only the samples themselves shorten the integrator's steps.  ``initialize(root_context)``
-    sets the operating point (None: leave the context as it is).  Names and units label
-    reports and plots.
+    sets the operating point (None: leave the context as it is).  The signal names label
+    reports; the amplitude unit labels error messages.
     """
 
     simulator: object
@@ -100,7 +100,6 @@ class DrakeHarmonicRig:
     initialize_context: Callable | None = None
     input_name: str = "input"
     output_name: str = "output"
-    signal_unit: str = ""
     amplitude_unit: str = ""
     description: str = ""
     parts: object = None  # whatever the builder wants to hand back (e.g. the DiskStackDiagram)

@@ -1,6 +1,6 @@
 """Build the seed-001 quarter-car diagrams and render them to SVG.
 
-    python diagrams/quarter_car_suspension.py [OUT_DIR]     (default: diagrams/)
+    python diagrams/render_quarter_car_suspension.py [OUT_DIR]     (default: diagrams/)
 """
 
 import sys

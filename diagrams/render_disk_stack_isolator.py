@@ -1,6 +1,6 @@
 """Build the seed-000 disk-stack isolator diagrams and render them to SVG.
 
-    python diagrams/disk_stack_isolator.py [OUT_DIR]     (default: diagrams/)
+    python diagrams/render_disk_stack_isolator.py [OUT_DIR]     (default: diagrams/)
 """
 
 import sys
