@@ -69,6 +69,58 @@ def add_common_flags(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     return parser
 
 
+def add_output_flags(parser: argparse.ArgumentParser, *, json_what: str, plot_what: str | None = None,
+                     quiet_help: str = "no table"):
+    """The "output" group of a command that writes one document and maybe one figure.
+
+    ``--json OUT.json`` (``'-'``: stdout), ``--plot OUT.png`` (when ``plot_what`` is given;
+    the suffix picks the format) and ``-q`` / ``--quiet``.  Check them before computing with
+    :func:`probe_output_flags`.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+    json_what : str
+        What the JSON holds, for the help ("the rows": "write the rows as JSON ('-': stdout)").
+    plot_what : str, optional
+        What the plot draws, for the help; None: no ``--plot`` flag.
+    quiet_help : str
+        The help of ``--quiet`` (what it silences).
+
+    Returns
+    -------
+    argparse._ArgumentGroup
+        The group, for commands that add more output flags to it.
+
+    Examples
+    --------
+    >>> p = argparse.ArgumentParser(prog="demo")
+    >>> _ = add_output_flags(p, json_what="the rows", plot_what="the curves")
+    >>> args = p.parse_args(["--json", "-", "-q"])
+    >>> args.json, args.plot, args.quiet
+    ('-', None, True)
+    """
+    g = parser.add_argument_group("output")
+    g.add_argument("--json", metavar="OUT.json", help=f"write {json_what} as JSON ('-': stdout)")
+    if plot_what is not None:
+        g.add_argument("--plot", metavar="OUT.png", help=f"draw {plot_what} (.png, .pdf, .svg ...)")
+    g.add_argument("-q", "--quiet", action="store_true", help=quiet_help)
+    return g
+
+
+def probe_output_flags(args: argparse.Namespace, inputs=()) -> None:
+    """Refuse, before anything is computed, a ``--json`` or ``--plot`` path that cannot be
+    written or would overwrite one of ``inputs`` (:func:`qzs_drake.output_paths.probe_output_file`:
+    an :class:`~qzs_drake.errors.InputError` naming the flag); ``--json -`` is stdout."""
+    from qzs_drake.output_paths import probe_output_file
+
+    if args.json and args.json != "-":
+        probe_output_file(args.json, "--json", inputs=list(inputs))
+    if getattr(args, "plot", None):
+        probe_output_file(args.plot, "--plot", plot=True, inputs=list(inputs))
+
+
 def finite_float(low: float | None = None, high: float | None = None, *, low_inclusive: bool = False,
                  high_inclusive: bool = True):
     """An argparse ``type``: a finite float within (low, high] (inclusiveness as given).

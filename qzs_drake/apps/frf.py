@@ -23,9 +23,10 @@ import sys
 import time
 from pathlib import Path
 
-from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
+from qzs_drake.apps.cli import (add_common_flags, add_output_flags, finite_float, positive_int,
+                                probe_output_flags, run_command)
 from qzs_drake.errors import ComputationError, InputError
-from qzs_drake.output_paths import OutputTransaction, probe_output_file
+from qzs_drake.output_paths import OutputTransaction
 
 FORMAT = "qzs-frf/1"
 DIRECTIONS = ("branches", "up", "down", "both")
@@ -57,10 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     g = ap.add_argument_group("harmonic balance")
     g.add_argument("--harmonics", type=positive_int(1), default=9,
                    help="H, harmonics of the forcing frequency (1..60, default 9)")
-    g = ap.add_argument_group("output")
-    g.add_argument("--json", metavar="OUT.json", help="write the document as JSON ('-': stdout)")
-    g.add_argument("--plot", metavar="OUT.png", help="draw the branches (.png, .pdf, .svg ...)")
-    g.add_argument("-q", "--quiet", action="store_true", help="no table")
+    add_output_flags(ap, json_what="the document", plot_what="the branches", quiet_help="no table")
     add_common_flags(ap)
     return ap
 
@@ -80,10 +78,7 @@ def _check(args):
     if not 1 <= args.harmonics <= 60:
         raise InputError(f"--harmonics: must be an integer in 1..60, got {args.harmonics!r}")
     inputs = [args.model] if Path(args.model).suffix == ".json" else []
-    if args.json and args.json != "-":
-        probe_output_file(args.json, "--json", inputs=inputs)
-    if args.plot:
-        probe_output_file(args.plot, "--plot", plot=True, inputs=inputs)
+    probe_output_flags(args, inputs)
     return freqs, amplitude_m
 
 

@@ -11,9 +11,9 @@ import argparse
 import json
 import sys
 
-from qzs_drake.apps.cli import add_common_flags, run_command
+from qzs_drake.apps.cli import add_common_flags, probe_output_flags, run_command
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
-from qzs_drake.output_paths import OutputTransaction, probe_output_file
+from qzs_drake.output_paths import OutputTransaction
 from qzs_drake.params.loading import resolve_parameter_file
 
 PROG = "python -m qzs_drake.linearize"
@@ -37,8 +37,7 @@ def _main(argv):
 
     args = build_parser().parse_args(argv)
     params, equilibrium = load_model(args, args.params)
-    if args.json and args.json != "-":
-        probe_output_file(args.json, "--json", inputs=[resolve_parameter_file(args.params, "qzs-disk-stack/1")])
+    probe_output_flags(args, [resolve_parameter_file(args.params, "qzs-disk-stack/1")])
     report = linearize_disk_stack(params, which=equilibrium)
     if args.json:
         text = json.dumps(report.to_dict(), indent=2, allow_nan=False)

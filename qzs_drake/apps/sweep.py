@@ -22,11 +22,12 @@ from pathlib import Path
 
 from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, disk_stack_rig
 from qzs_drake.analyses.stepped_sine import DIRECTIONS, SweepPoint, SweepSettings, check_frequencies, stepped_sine_sweep
-from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
+from qzs_drake.apps.cli import (add_common_flags, add_output_flags, finite_float, positive_int,
+                                probe_output_flags, run_command)
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.diagrams.simulation import SimulationBudget
 from qzs_drake.errors import ComputationError, InputError
-from qzs_drake.output_paths import OutputTransaction, probe_output_file
+from qzs_drake.output_paths import OutputTransaction
 from qzs_drake.plotting.frequency_response import KINDS, plot_sweep  # noqa: F401  (KINDS: the rows' keys)
 
 FORMAT = "qzs-sweep/1"
@@ -133,10 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "past it the sweep stops with exit 3 and keeps its finished rows")
     g.add_argument("--yes", action="store_true",
                    help=f"run even when the estimated time exceeds {LONG_RUN_S / 3600:g} h")
-    g = ap.add_argument_group("output")
-    g.add_argument("--json", metavar="OUT.json", help="write the rows as JSON ('-': stdout)")
-    g.add_argument("--plot", metavar="OUT.png", help="draw the transmissibility curves (.png, .pdf, .svg ...)")
-    g.add_argument("-q", "--quiet", action="store_true", help="no progress line, no table")
+    add_output_flags(ap, json_what="the rows", plot_what="the transmissibility curves",
+                     quiet_help="no progress line, no table")
     add_common_flags(ap)
     return ap
 
@@ -189,10 +188,7 @@ def prepare(args):
                                  steady_tolerance=args.steady_tolerance)
     except ValueError as exc:
         raise InputError(f"--{str(exc).split(':')[0].replace('_', '-')}: {exc}") from None
-    if args.json and args.json != "-":
-        probe_output_file(args.json, "--json", inputs=[_input_path(args)])
-    if args.plot:
-        probe_output_file(args.plot, "--plot", plot=True, inputs=[_input_path(args)])
+    probe_output_flags(args, [_input_path(args)])
     directions = 2 if args.direction == "both" else 1
     estimate = estimate_wall_time_s(freqs, settings, directions, args.max_step_s,
                                     _natural_frequency_hz(params, equilibrium))
