@@ -27,4 +27,5 @@ def main(out_dir=None):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else None)
+    for path in main(sys.argv[1] if len(sys.argv) > 1 else None):
+        print(path)

@@ -169,7 +169,41 @@ class DrakeHarmonicRig:
 
 @dataclass(frozen=True)
 class SweepSettings:
-    """How long to settle and record, how densely to sample, how strictly to judge."""
+    """How long to settle and record, how densely to sample, how strictly to judge.
+
+    Parameters
+    ----------
+    settle_periods : int
+        Forcing periods simulated before the first record at each frequency (>= 0).
+    record_periods : int
+        Periods per record (>= 2); while the record is not steady the settling doubles.
+    samples_per_period : int
+        Uniform samples per forcing period (>= 8).
+    max_periods : int
+        Most periods at one frequency, settling and recording together.
+    steady_tolerance : float
+        Relative waveform change between periods that counts as steady, in (0, 1).
+    component_threshold : float
+        Smallest spectral line reported, relative to the largest, in (0, 1).
+    peak_upsample : int
+        Band-limited upsampling for the peak-to-peak ratio (>= 1).
+    min_steady_periods : int, optional
+        Steady periods needed to stop (default: two thirds of ``record_periods``, >= 2).
+
+    Raises
+    ------
+    ValueError
+        A value out of its range, naming the field.
+
+    Examples
+    --------
+    >>> SweepSettings(settle_periods=2, record_periods=3).steady_periods_needed
+    2
+    >>> SweepSettings(record_periods=1)
+    Traceback (most recent call last):
+    ...
+    ValueError: record_periods: must be an integer >= 2, got 1
+    """
 
     settle_periods: int = 8
     record_periods: int = 12
@@ -265,8 +299,35 @@ class SweepResult:
         return [p.as_dict() for p in self.points]
 
 
-def check_frequencies(frequencies_hz, name="frequencies_hz") -> list[float]:
-    """A non-empty list of finite frequencies > 0 (Hz); the error names ``name`` and the entry."""
+def check_frequencies(frequencies_hz: Sequence[float], name: str = "frequencies_hz") -> list[float]:
+    """A non-empty list of finite frequencies > 0 (Hz); the error names ``name`` and the entry.
+
+    Parameters
+    ----------
+    frequencies_hz : sequence of float
+        Frequencies, Hz.
+    name : str
+        What the error message calls them (a flag, a key).
+
+    Returns
+    -------
+    list of float
+        The frequencies, in the order given.
+
+    Raises
+    ------
+    ValueError
+        Not a sequence of numbers, empty, or an entry that is not finite and > 0.
+
+    Examples
+    --------
+    >>> check_frequencies([4, 5.5])
+    [4.0, 5.5]
+    >>> check_frequencies([4.0, -1.0], "--freqs-hz")
+    Traceback (most recent call last):
+    ...
+    ValueError: --freqs-hz[1]: every frequency must be finite and > 0 Hz, got -1.0
+    """
     try:
         values = [float(f) for f in frequencies_hz]
     except (TypeError, ValueError):
@@ -297,6 +358,65 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
     If the sweep stops early (Ctrl-C, or a :class:`~qzs_drake.errors.ComputationError` at one
     frequency), the exception carries the finished frequencies as ``exc.partial_result``
     (a ``SweepResult`` with ``complete=False``), so a caller can keep them.
+
+    Parameters
+    ----------
+    rig : HarmonicRig
+        The model: :func:`qzs_drake.analyses.disk_stack_rig.disk_stack_rig`,
+        :func:`qzs_drake.analyses.quarter_car_rig.quarter_car_rig`, any
+        :class:`DrakeHarmonicRig`, or anything with the :class:`HarmonicRig` methods.
+    frequencies_hz : sequence of float
+        Excitation frequencies, Hz (each finite and > 0).
+    amplitude : float or callable
+        Excitation amplitude in the rig's unit (``rig.amplitude_unit``), or
+        ``amplitude(frequency_hz)``.
+    direction : {"up", "down", "both"}
+    settings : SweepSettings, optional
+        Settling, recording, sampling and the steady-state test (default ``SweepSettings()``).
+    progress : callable, optional
+        ``progress(done, total, point)`` after each frequency.
+    keep_records : bool
+        Keep each point's analysed record ``(t_s, input, output)``.
+    analyse_components : bool
+        Look for sub-harmonics and other lines in each record (``SweepPoint.components``).
+
+    Returns
+    -------
+    SweepResult
+        ``points`` in the order simulated; ``as_dicts()`` gives the rows of
+        ``python -m qzs_drake.sweep --json``.
+
+    Raises
+    ------
+    ValueError
+        Bad frequencies, direction or amplitude (before anything runs).
+    qzs_drake.errors.ComputationError
+        A simulation failed or diverged (with ``partial_result``).
+
+    Examples
+    --------
+    A rig that returns the exact steady state of a base-excited linear oscillator
+    (m 1 kg, c 2 N s/m, k 1000 N/m) answers with the closed-form transmissibility:
+
+    >>> import numpy as np
+    >>> class LinearRig:
+    ...     input_name, output_name = "base_acc_m_s2", "mass_acc_m_s2"
+    ...     def initialize(self): self.t = 0.0
+    ...     def time_s(self): return self.t
+    ...     def set_excitation(self, f, amplitude, t0): self.w, self.a, self.t0 = 2 * np.pi * f, amplitude, t0
+    ...     def advance_to(self, t): self.t = t
+    ...     def sample(self, times):
+    ...         h = (1000 + 2j * self.w) / (1000 - self.w ** 2 + 2j * self.w)
+    ...         u = self.a * np.exp(1j * self.w * (np.asarray(times) - self.t0))
+    ...         self.t = float(times[-1])
+    ...         return u.imag, (h * u).imag
+    >>> result = stepped_sine_sweep(LinearRig(), [2.0, 5.0, 8.0], 1.0,
+    ...                             settings=SweepSettings(settle_periods=0, record_periods=3))
+    >>> w = 2 * np.pi * np.array([2.0, 5.0, 8.0])
+    >>> closed_db = 20 * np.log10(abs((1000 + 2j * w) / (1000 - w ** 2 + 2j * w)))
+    >>> got_db = [p.transmissibility.first_harmonic_db for p in result.points]
+    >>> bool(np.allclose(got_db, closed_db, atol=1e-9)), result.points[1].periodic_at_forcing_period
+    (True, True)
     """
     freqs = sorted(check_frequencies(frequencies_hz))
     if direction not in DIRECTIONS:

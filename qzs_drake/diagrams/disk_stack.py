@@ -64,6 +64,66 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
     as diagram outputs of the same names (for ``analyses.linearization``).
     ``plant``: any plant with the ``DiskStackPlant`` ports, e.g. a
     ``LinearSpringPlant``, used instead of building one from ``stack`` and ``mass_kg``.
+
+    Parameters
+    ----------
+    params : DiskStackParameters, optional
+        The isolator (mass, stack, declared damping, gravity).
+    stack : DiskStack, optional
+        Replaces ``params.stack`` (or is the stack when no ``params``).
+    mass_kg, gravity_m_s2 : float, optional
+        Replace those of ``params`` (kg, m/s^2; gravity defaults to 9.81).
+    source : pydrake System, optional
+        Base excitation with a ``base_motion`` output [x_b (m), v_b (m/s), a_b (m/s^2)].
+    dampers, extra_dampers : list of pydrake System
+        Damper systems (``qzs_drake.systems.dampers``), each with input ``stack_kinematics``
+        and output ``force`` (N, upward on the mass).
+    log_signals : tuple of str
+        Signals to log, of ``LOGGED_SIGNALS``; read them back with ``DiskStackDiagram.log``.
+    log_period_s : float, optional
+        Logging period, s (None: every integrator step).
+    export_base_input, export_force_input : bool
+        Export the plant's ``base_motion`` input / an ``external_force`` input (N).
+    frozen_split : sequence of float, optional
+        Disk deflections (m) that fix the node's branch (for ``Linearize``).
+    export_outputs : tuple of str
+        Plant outputs exported as diagram outputs of the same names.
+    plant : pydrake System, optional
+        A plant with the ``DiskStackPlant`` ports, used as is.
+
+    Returns
+    -------
+    DiskStackDiagram
+        ``diagram`` (named ``disk_stack_isolator``), ``plant``, ``source``, ``dampers`` and
+        ``loggers`` by signal name.
+
+    Raises
+    ------
+    ValueError
+        Neither ``params`` nor ``stack`` and ``mass_kg`` nor ``plant``; an unknown signal.
+
+    Examples
+    --------
+    Seed 000's isolator at rest in its static equilibrium: the stack carries the weight m g,
+    and with no excitation the mass does not move.
+
+    >>> from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+    >>> from qzs_drake.diagrams.simulation import make_simulator
+    >>> params = load_disk_stack_parameters("seed-000")
+    >>> built = build_disk_stack_diagram(params, log_signals=("mass_acceleration",))
+    >>> sorted(s.get_name() for s in built.diagram.GetSystems())
+    ['base_excitation', 'disk_stack', 'log_mass_acceleration', 'viscous_damper']
+    >>> simulator = make_simulator(built.diagram)
+    >>> context = simulator.get_mutable_context()
+    >>> x_m = built.plant.set_static_equilibrium(context)  # the mass position, m (below 0: sunk)
+    >>> force_n = built.plant.GetOutputPort("stack_force").Eval(built.plant.GetMyContextFromRoot(context))[0]
+    >>> bool(abs(force_n - params.mass_kg * params.gravity_m_s2) < 1e-9), bool(x_m < 0)
+    (True, True)
+    >>> simulator.AdvanceTo(0.2)  # doctest: +ELLIPSIS
+    <pydrake.systems.analysis.SimulatorStatus object at ...>
+    >>> t_s, acc_m_s2 = built.log(context, "mass_acceleration")
+    >>> bool(abs(acc_m_s2).max() < 1e-9)
+    True
     """
     if params is not None:
         stack = stack or params.stack

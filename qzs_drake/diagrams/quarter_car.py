@@ -83,6 +83,54 @@ def build_quarter_car_diagram(params, road=None, *, source=None, suspension=None
     ``harmonic_road_sine(built.source).set_sine``).  ``suspension`` replaces the element built from
     ``params``.  ``export_road_input=True`` builds no source: the plant's ``road`` input
     becomes the diagram's input port (for ``Linearize``).
+
+    Parameters
+    ----------
+    params : QuarterCarParameters
+        ``load_quarter_car_parameters("traditional")`` etc.
+    road : RoadProfile, optional
+        A road profile (``qzs_drake.physics.road_profiles``), played by a C++ source.
+    source : pydrake System, optional
+        Any system with a ``road`` output [z_r (m), z_r' (m/s)].
+    suspension : pydrake System, optional
+        Replaces the element built from ``params`` (``suspension_from_params``).
+    log_signals : tuple of str
+        Signals to log, of ``QUARTER_CAR_SIGNALS``.
+    log_period_s : float, optional
+        Logging period, s (None: every integrator step).
+    export_road_input : bool
+        Export the plant's ``road`` input instead of building a source.
+    road_dt_s : float, optional
+        Sample period of the played road profile, s.
+
+    Returns
+    -------
+    QuarterCarDiagram
+        ``diagram``, ``plant``, ``suspension``, ``source``, ``params`` and ``loggers``.
+
+    Raises
+    ------
+    ValueError
+        Both a road and a source, or a source with ``export_road_input``; an unknown signal.
+    TypeError
+        ``road`` that is not a RoadProfile.
+
+    Examples
+    --------
+    At rest (:func:`set_rest`) the tyre carries both masses and the suspension the sprung one:
+
+    >>> from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+    >>> car = load_quarter_car_parameters("dmax")
+    >>> built = build_quarter_car_diagram(car)
+    >>> context = built.diagram.CreateDefaultContext()
+    >>> set_rest(built, context)
+    >>> plant_context = built.plant.GetMyContextFromRoot(context)
+    >>> tyre_n = built.plant.GetOutputPort("tyre_force").Eval(plant_context)[0]
+    >>> bool(abs(tyre_n - (car.sprung_mass_kg + car.unsprung_mass_kg) * car.gravity_m_s2) < 1e-6)
+    True
+    >>> wheel_n = built.suspension.GetOutputPort("force").Eval(built.suspension.GetMyContextFromRoot(context))[0]
+    >>> bool(abs(wheel_n - car.static_wheel_load_n) < 1e-6)
+    True
     """
     _check_signals(log_signals, QUARTER_CAR_SIGNALS)
     builder = DiagramBuilder()
@@ -133,6 +181,36 @@ def build_hub_driven_diagram(params, source=None, *, suspension=None, log_signal
 
     ``source``: any system with a ``base_motion`` output [y, y', y''] (default a
     ``SineBaseExcitation`` of zero amplitude, settable per context with ``set_sine``).
+
+    Parameters
+    ----------
+    params : QuarterCarParameters
+        The car (its sprung mass and suspension; the wheel's motion is imposed).
+    source : pydrake System, optional
+        Hub motion [y (m), y' (m/s), y'' (m/s^2)] on a ``base_motion`` output.
+    suspension : pydrake System, optional
+        Replaces the element built from ``params``.
+    log_signals : tuple of str
+        Signals to log, of ``HUB_SIGNALS``.
+    log_period_s : float, optional
+        Logging period, s.
+
+    Returns
+    -------
+    QuarterCarDiagram
+        With ``plant`` the ``HubDrivenSprungMass`` and ``source`` the hub excitation.
+
+    Examples
+    --------
+    >>> from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+    >>> built = build_hub_driven_diagram(load_quarter_car_parameters("traditional"))
+    >>> built.diagram.get_name(), sorted(built.loggers)[:3]
+    ('hub_driven_traditional', ['accelerations', 'base_motion', 'state'])
+    >>> context = built.diagram.CreateDefaultContext()
+    >>> set_rest(built, context)
+    >>> acc = built.plant.GetOutputPort("accelerations").Eval(built.plant.GetMyContextFromRoot(context))
+    >>> bool(abs(acc).max() < 1e-9)
+    True
     """
     _check_signals(log_signals, HUB_SIGNALS)
     builder = DiagramBuilder()
@@ -157,6 +235,17 @@ def build_hub_driven_diagram(params, source=None, *, suspension=None, log_signal
 
 
 def set_rest(built: QuarterCarDiagram, root_context) -> None:
-    """Put the plant at rest in its static equilibrium (zero state)."""
+    """Put the plant at rest in its static equilibrium (zero state).
+
+    The quarter-car plants measure their states from the static equilibrium, so rest is
+    the zero state (see :func:`build_quarter_car_diagram` for an example).
+
+    Parameters
+    ----------
+    built : QuarterCarDiagram
+        From :func:`build_quarter_car_diagram` or :func:`build_hub_driven_diagram`.
+    root_context : pydrake Context
+        The diagram's context (changed in place).
+    """
     ctx = built.plant.GetMyMutableContextFromRoot(root_context)
     ctx.SetContinuousState(np.zeros(ctx.num_continuous_states()))

@@ -8,7 +8,27 @@ from pathlib import Path
 
 
 def render_svg(diagram, path, max_depth: int = 1) -> Path:
-    """Write ``path`` (.svg) from ``diagram.GetGraphvizString``; the .dot source beside it."""
+    """Write ``path`` (.svg) from ``diagram.GetGraphvizString``; the .dot source beside it.
+
+    Parameters
+    ----------
+    diagram : pydrake Diagram
+        What to draw.
+    path : str or Path
+        The SVG file to write (its folder is created); the ``.dot`` file goes beside it.
+    max_depth : int
+        How many levels of nested diagrams to expand.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    RuntimeError
+        Graphviz ``dot`` is not installed, or it failed (its message included).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     dot_source = diagram.GetGraphvizString(max_depth=max_depth)
@@ -23,12 +43,22 @@ def render_svg(diagram, path, max_depth: int = 1) -> Path:
     return path
 
 
-def render_all(diagrams_by_file, out_dir) -> list:
-    """Render ``{file name: diagram}`` into ``out_dir``; print and return the SVG paths.
+def render_all(diagrams_by_file: dict, out_dir) -> list[Path]:
+    """Render ``{file name: diagram}`` into ``out_dir``; return the SVG paths.
 
-    The entry point of the scripts in the repository's ``diagrams/`` folder.
+    What the ``render_<name>.py`` scripts in the repository's ``diagrams/`` folder call
+    (they print the paths).
+
+    Parameters
+    ----------
+    diagrams_by_file : dict
+        ``{"name.svg": diagram}``.
+    out_dir : str or Path
+        The folder to write into.
+
+    Returns
+    -------
+    list of Path
+        The SVG files, in the order given.
     """
-    paths = [render_svg(diagram, Path(out_dir) / name) for name, diagram in diagrams_by_file.items()]
-    for p in paths:
-        print(p)
-    return paths
+    return [render_svg(diagram, Path(out_dir) / name) for name, diagram in diagrams_by_file.items()]

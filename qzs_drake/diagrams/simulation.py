@@ -197,7 +197,23 @@ def guarded(simulator, what: str = "simulation", target_s: float | None = None):
 
 
 def advance_to(simulator, t_s: float, what: str = "simulation") -> None:
-    """``simulator.AdvanceTo(t_s)`` under its budget (see :func:`guarded`)."""
+    """``simulator.AdvanceTo(t_s)`` under its budget (see :func:`guarded`).
+
+    Parameters
+    ----------
+    simulator : pydrake.systems.analysis.Simulator
+        From :func:`make_simulator` (its budget applies).
+    t_s : float
+        Simulation time to reach, s.
+    what : str
+        What the error message calls this simulation.
+
+    Raises
+    ------
+    qzs_drake.errors.ComputationError
+        A budget stop, an integrator failure or an exception in the model: what, when
+        (the time reached) and the state there.
+    """
     with guarded(simulator, what, t_s):
         simulator.AdvanceTo(t_s)
 
@@ -211,6 +227,49 @@ def make_simulator(diagram, integrator: str = DEFAULT_INTEGRATOR, accuracy: floa
     which error-controlled integrators with witness functions need.  ``budget``
     (default ``SimulationBudget()``) is installed as the simulator's monitor; advance with
     :func:`advance_to` to get its stops as ComputationError.
+
+    Parameters
+    ----------
+    diagram : pydrake System
+        What to simulate (any Drake system or diagram).
+    integrator : str
+        A Drake integrator scheme name (see the module docstring; default ``"runge_kutta5"``).
+    accuracy : float
+        Target accuracy, in (0, 1) (default 1e-8; ignored by fixed-step schemes).
+    max_step_s : float
+        Largest step, s (the step of a fixed-step scheme).
+    context : pydrake Context, optional
+        A context of ``diagram`` to simulate in (default: a new one).
+    budget : SimulationBudget, optional
+        Limits on steps per simulated second and wall time (default ``SimulationBudget()``).
+
+    Returns
+    -------
+    pydrake.systems.analysis.Simulator
+
+    Raises
+    ------
+    ValueError
+        An accuracy outside (0, 1), a step that is not finite and > 0, an unknown scheme.
+
+    Examples
+    --------
+    A Drake integrator fed a constant 2: x(t) = 2 t.
+
+    >>> from pydrake.systems.framework import DiagramBuilder
+    >>> from pydrake.systems.primitives import ConstantVectorSource, Integrator
+    >>> builder = DiagramBuilder()
+    >>> source = builder.AddSystem(ConstantVectorSource([2.0]))
+    >>> integ = builder.AddSystem(Integrator(1))
+    >>> _ = builder.Connect(source.get_output_port(), integ.get_input_port())
+    >>> simulator = make_simulator(builder.Build())
+    >>> advance_to(simulator, 1.5, "integrator demo")
+    >>> float(simulator.get_context().get_continuous_state_vector()[0])
+    3.0
+    >>> make_simulator(integ, accuracy=2.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: make_simulator: accuracy must be in (0, 1), got 2.0
     """
     if isinstance(accuracy, bool) or not (isinstance(accuracy, (int, float)) and 0 < accuracy < 1):
         raise ValueError(f"make_simulator: accuracy must be in (0, 1), got {accuracy!r}")
