@@ -55,7 +55,45 @@ class Backbone:
 def backbone(model, amplitudes_m, n_harmonics: int = 15, frequency_guess_hz: float | None = None,
              tolerance: float = 1e-11) -> Backbone:
     """The backbone of a 1-DOF model at the first-harmonic amplitudes ``amplitudes_m`` (m, ascending
-    from small), starting from the linearised frequency (or ``frequency_guess_hz``)."""
+    from small), starting from the linearised frequency (or ``frequency_guess_hz``).
+
+    Parameters
+    ----------
+    model : HB model
+        A 1-DOF model; its damping and excitation are left out (undamped free oscillation).
+    amplitudes_m : sequence of float
+        First-harmonic amplitudes, m, ascending from small.
+    n_harmonics : int
+        H, harmonics in the Fourier series of the oscillation.
+    frequency_guess_hz : float, optional
+        Where to start (default: the linearised natural frequency).
+    tolerance : float
+        Newton tolerance on the scaled residual.
+
+    Returns
+    -------
+    Backbone
+        ``frequency_hz``, ``peak_to_peak_m``, ``mean_m`` and the cosine ``coefficients`` per amplitude.
+
+    Raises
+    ------
+    ValueError
+        A model with more than one DOF.
+    qzs_drake.analyses.hbm.harmonic_balance.NewtonFailure
+        No free oscillation found at an amplitude.
+
+    Examples
+    --------
+    The undamped Duffing oscillator q'' + q + q^3 = 0 against its exact backbone (elliptic
+    integral, :func:`~qzs_drake.analyses.hbm.duffing.backbone_frequency_rad_s`):
+
+    >>> import numpy as np
+    >>> from qzs_drake.analyses.hbm.duffing import DuffingModel, backbone_frequency_rad_s
+    >>> bb = backbone(DuffingModel(), [0.1, 0.5, 1.0])
+    >>> exact_hz = [backbone_frequency_rad_s(q, 1.0, 1.0, 1.0) / (2 * np.pi) for q in bb.peak_to_peak_m / 2]
+    >>> bool(np.allclose(bb.frequency_hz, exact_hz, rtol=1e-6))
+    True
+    """
     amps = np.asarray(amplitudes_m, dtype=float)
     if model.n_dof != 1:
         raise ValueError(f"backbone: 1-DOF models only (got {model.n_dof} DOF)")

@@ -260,7 +260,60 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
                        settings: ContinuationSettings | None = None, omega_ref_rad_s: float | None = None,
                        start_y=None) -> FrequencyResponse:
     """Every branch of periodic responses of ``model`` at excitation amplitude ``amplitude_m`` (0-pk, m)
-    between ``f_min_hz`` and ``f_max_hz`` (see the module docstring)."""
+    between ``f_min_hz`` and ``f_max_hz`` (see the module docstring).
+
+    Parameters
+    ----------
+    model : HB model
+        :func:`qzs_drake.analyses.hbm.models.hb_model` of a parameter set, an
+        ``IsolatorModel``, a quarter-car model or a ``DuffingModel``.
+    amplitude_m : float
+        Excitation amplitude, m (0-pk; the model's excitation signal).
+    f_min_hz, f_max_hz : float
+        The frequency range, Hz (0 < f_min_hz < f_max_hz).
+    n_harmonics : int
+        H, harmonics of the forcing frequency in the Fourier series.
+    switch_branches : bool
+        Follow the period-2 / period-3 branches born at period doublings (triplings).
+    tolerance_hz : float
+        How closely bifurcations are located, Hz.
+    settings : ContinuationSettings, optional
+        Step control of the continuation.
+    omega_ref_rad_s : float, optional
+        Frequency scale of the unknowns (default: the range's geometric mean).
+    start_y : array, optional
+        Starting unknowns at ``f_min_hz`` (default: solved from rest).
+
+    Returns
+    -------
+    FrequencyResponse
+        ``branches`` (each with ``frequency_hz``, ``stable``, ``multipliers``) and
+        ``bifurcations`` (``kind``: "fold", "period_doubling", ...; ``frequency_hz``).
+
+    Raises
+    ------
+    ValueError
+        A bad frequency range.
+    qzs_drake.analyses.hbm.harmonic_balance.NewtonFailure
+        No periodic solution at the start of the range.
+
+    Examples
+    --------
+    The hardening Duffing oscillator q'' + 0.05 q' + q + q^3 = 0.1 sin(w t) with one harmonic:
+    every point of the branch solves the single-harmonic balance of Nayfeh & Mook in closed
+    form, and the branch bends over in two folds (the jump up and the jump down).
+
+    >>> import numpy as np
+    >>> from qzs_drake.analyses.hbm.duffing import DuffingModel, single_harmonic_amplitude_residual
+    >>> fr = frequency_response(DuffingModel(), 1.0, 0.1, 0.3, n_harmonics=1)
+    >>> branch = fr.branches[0]
+    >>> a = np.array([np.hypot(*branch.hb.coefficients(y)[1:3, 0]) for y in branch.y])
+    >>> residual = single_harmonic_amplitude_residual(a, 2 * np.pi * branch.frequency_hz, 1.0, 0.05, 1.0, 1.0, 0.1)
+    >>> bool(np.abs(residual).max() < 1e-6 * 0.1 ** 2)
+    True
+    >>> sum(b.kind == "fold" for b in fr.bifurcations), bool(branch.stable.all())
+    (2, False)
+    """
     if not (0.0 < f_min_hz < f_max_hz and math.isfinite(f_max_hz)):
         raise ValueError(f"frequencies: need 0 < f_min_hz < f_max_hz, got {f_min_hz!r}, {f_max_hz!r}")
     w_ref = omega_ref_rad_s or 2.0 * math.pi * math.sqrt(f_min_hz * f_max_hz)

@@ -41,7 +41,35 @@ MODEL_BUILDERS = {"DiskStackParameters": _disk_stack, "QuarterCarParameters": _q
 
 def hb_model(params, **options):
     """The HB model of ``params`` (see the module docstring); ``options``: ``excitation`` ("hub"/"road")
-    and ``signal`` ("displacement"/"acceleration") for a quarter car, ``equilibrium`` for a stack."""
+    and ``signal`` ("displacement"/"acceleration") for a quarter car, ``equilibrium`` for a stack.
+
+    Parameters
+    ----------
+    params : DiskStackParameters, QuarterCarParameters or ModelSpec
+        A parameter set (a registry by type: ``MODEL_BUILDERS``).
+    **options
+        ``excitation``, ``signal`` (quarter car); ``equilibrium`` (disk stack).
+
+    Returns
+    -------
+    HB model
+        ``IsolatorModel`` (1 DOF), ``HubDrivenModel`` (1 DOF) or ``RoadDrivenModel`` (2 DOF).
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        A type with no model, or a bad option.
+
+    Examples
+    --------
+    >>> m = hb_model(load_parameters("dmax"), excitation="road")
+    >>> type(m).__name__, m.n_dof
+    ('RoadDrivenModel', 2)
+    >>> hb_model(object())
+    Traceback (most recent call last):
+    ...
+    qzs_drake.errors.InputError: model: no harmonic-balance model for object; known: ['DiskStackParameters', 'ModelSpec', 'QuarterCarParameters']
+    """
     builder = MODEL_BUILDERS.get(type(params).__name__)
     if builder is None:
         raise InputError(f"model: no harmonic-balance model for {type(params).__name__}; known: "
@@ -51,7 +79,32 @@ def hb_model(params, **options):
 
 def load_parameters(name_or_path, **overrides):
     """A shipped name or a parameter file, through the project's loaders (disk stack first, then
-    quarter car); the error names the file and both schemas when neither reads it."""
+    quarter car); the error names the file and both schemas when neither reads it.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped set ("seed-000", "traditional", "dmax", ...) or a parameter file.
+    **overrides
+        ``mass_kg``, ``c_n_s_per_m``, ``mu`` (disk stack); ``sprung_mass_kg``,
+        ``damping_n_s_per_m`` (quarter car); None values are ignored.
+
+    Returns
+    -------
+    DiskStackParameters or QuarterCarParameters
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        Neither loader reads it (both messages included).
+
+    Examples
+    --------
+    >>> type(load_parameters("seed-000", mass_kg=11.2)).__name__
+    'DiskStackParameters'
+    >>> load_parameters("traditional").name
+    'traditional'
+    """
     from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
     from qzs_drake.params.loading import ParameterError
     from qzs_drake.params.quarter_car_params import load_quarter_car_parameters

@@ -28,8 +28,31 @@ def as_model(params, **options):
     return hb_model(params, **options) if type(params).__name__ in MODEL_BUILDERS else params
 
 
-def hbm_frequency_response(params, freqs_hz, amplitude_m, n_harmonics: int = 9, **options):
-    """The :class:`~qzs_drake.analyses.hbm.branches.FrequencyResponse` over the range of ``freqs_hz``."""
+def hbm_frequency_response(params, freqs_hz, amplitude_m: float, n_harmonics: int = 9, **options):
+    """The :class:`~qzs_drake.analyses.hbm.branches.FrequencyResponse` over the range of ``freqs_hz``.
+
+    Parameters
+    ----------
+    params : parameter set or HB model
+        ``DiskStackParameters``, ``QuarterCarParameters``, a calibration ``ModelSpec`` (made
+        into a model by :func:`~qzs_drake.analyses.hbm.models.hb_model` with ``options``), or
+        a model itself.
+    freqs_hz : sequence of float
+        The frequencies; the branches cover their range with a 2 % margin each side.
+    amplitude_m : float
+        Excitation amplitude, m (0-pk).
+    n_harmonics : int
+        H, harmonics of the forcing frequency.
+
+    Returns
+    -------
+    FrequencyResponse
+
+    Raises
+    ------
+    ValueError
+        Bad frequencies or amplitude.
+    """
     freqs = check_frequencies(freqs_hz)
     if not (isinstance(amplitude_m, (int, float)) and math.isfinite(amplitude_m) and amplitude_m > 0):
         raise ValueError(f"amplitude_m: must be a finite number > 0 (m, 0-pk), got {amplitude_m!r}")
@@ -72,7 +95,50 @@ def hbm_sweep_rows(params, freqs_hz, amplitude_m, direction: str = "up", n_harmo
                    settings: RowSettings = RowSettings(), time_domain_fallback: bool = True, **options) -> list:
     """Rows of an up / down / both sweep by harmonic balance (see the module docstring).  Rows HB
     cannot answer (node snaps, no stable periodic orbit) come from the Drake stepped sine at that
-    frequency when ``time_domain_fallback`` and ``params`` is a parameter set (not a bare model)."""
+    frequency when ``time_domain_fallback`` and ``params`` is a parameter set (not a bare model).
+
+    Parameters
+    ----------
+    params : parameter set or HB model
+        As for :func:`hbm_frequency_response`.
+    freqs_hz : sequence of float
+        Sweep frequencies, Hz.
+    amplitude_m : float
+        Excitation amplitude, m (0-pk).
+    direction : {"up", "down", "both"}
+    n_harmonics : int
+        H, harmonics of the forcing frequency.
+    settings : RowSettings
+        What each row reports (components threshold, peak-to-peak sampling, H check).
+    time_domain_fallback : bool
+        Answer the rows HB cannot with the Drake stepped sine (parameter sets only).
+    **options
+        For :func:`~qzs_drake.analyses.hbm.models.hb_model`: ``excitation``, ``signal``
+        (quarter car), ``equilibrium`` (disk stack).
+
+    Returns
+    -------
+    list of dict
+        The rows of ``stepped_sine_sweep(...).as_dicts()`` (``frequency_hz``, ``direction``,
+        ``transmissibility_db`` {"first_harmonic", "peak_to_peak", "rms"}, ...) plus
+        ``stability``, ``branch_id``, ``largest_multiplier``, ``n_harmonics``, ``h_change_db``.
+
+    Examples
+    --------
+    A linear isolator (k 1000 N/m, m 1 kg, c 2 N s/m): the rows' first-harmonic
+    transmissibility is the closed form sqrt((k^2 + (c w)^2) / ((k - m w^2)^2 + (c w)^2)).
+
+    >>> import numpy as np
+    >>> from qzs_drake.analyses.hbm.damper_terms import term
+    >>> from qzs_drake.analyses.hbm.isolator_model import linear_spring_model
+    >>> model = linear_spring_model(1000.0, 1.0, dampers=[term("viscous", c_n_s_per_m=2.0)])
+    >>> rows = hbm_sweep_rows(model, [4.0, 5.0, 6.0], 1e-3, n_harmonics=3)
+    >>> w = 2 * np.pi * np.array([r["frequency_hz"] for r in rows])
+    >>> closed_db = 10 * np.log10((1000 ** 2 + (2 * w) ** 2) / ((1000 - w ** 2) ** 2 + (2 * w) ** 2))
+    >>> got_db = [r["transmissibility_db"]["first_harmonic"] for r in rows]
+    >>> bool(np.allclose(got_db, closed_db, atol=1e-6)), [r["stability"] for r in rows]
+    (True, ['stable', 'stable', 'stable'])
+    """
     model = as_model(params, **options)
     fallback = stepped_sine_fallback(params, model, amplitude_m) if time_domain_fallback and model is not params \
         else None
@@ -110,7 +176,27 @@ def hbm_transmissibility_curves(params, amplitude_mm: float, frequencies_hz, dir
                                 excitation: str = "hub", signal: str = "displacement", n_harmonics: int = 9) -> list:
     """The quarter car's ``transmissibility_curves`` (``qzs_drake.analyses.quarter_car_rig``) by harmonic
     balance: one ``TransmissibilityCurve`` per direction, RMS and first-harmonic ratios, ``periodic``
-    as the stepped sine means it -- the drop-in for ``compare --method hbm``."""
+    as the stepped sine means it -- the drop-in for ``compare --method hbm``.
+
+    Parameters
+    ----------
+    params : QuarterCarParameters
+        The car.
+    amplitude_mm : float
+        Hub (or road) amplitude, mm (0-pk).
+    frequencies_hz : sequence of float
+        Sweep frequencies, Hz.
+    direction : {"up", "down", "both"}
+    excitation : {"hub", "road"}
+    signal : {"displacement", "acceleration"}
+    n_harmonics : int
+        H, harmonics of the forcing frequency.
+
+    Returns
+    -------
+    list of TransmissibilityCurve
+        One per direction swept, frequencies ascending.
+    """
     from qzs_drake.analyses.quarter_car_rig import TransmissibilityCurve
 
     rows = hbm_sweep_rows(params, frequencies_hz, amplitude_mm * 1e-3, direction, n_harmonics,
