@@ -38,7 +38,34 @@ def _num(text: str) -> float:
 
 
 def parse_road_key(key: str) -> dict:
-    """'iso_E_15mps' -> ISO class E at 15 m/s; 'band_1_3p5hz' -> the 1-3.5 Hz band road."""
+    """'iso_E_15mps' -> ISO class E at 15 m/s; 'band_1_3p5hz' -> the 1-3.5 Hz band road.
+
+    Parameters
+    ----------
+    key : str
+        ``iso_<A-H>_<speed>mps`` or ``band_<low>_<high>hz``; ``p`` is a decimal point.
+
+    Returns
+    -------
+    dict
+        ``{"kind": "iso", "road_class", "speed_m_s"}`` or ``{"kind": "band", "f_min_hz", "f_max_hz"}``.
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        An unknown key, a speed <= 0, or a band with low >= high (naming ``--roads``).
+
+    Examples
+    --------
+    >>> parse_road_key("iso_c_22p5mps")
+    {'kind': 'iso', 'road_class': 'C', 'speed_m_s': 22.5}
+    >>> parse_road_key("band_1_3p5hz")
+    {'kind': 'band', 'f_min_hz': 1.0, 'f_max_hz': 3.5}
+    >>> parse_road_key("band_3_1hz")
+    Traceback (most recent call last):
+    ...
+    qzs_drake.errors.InputError: --roads band_3_1hz: need 0 < low < high Hz
+    """
     m = _ISO_KEY.match(key)
     if m:
         speed = _num(m.group(2))
@@ -57,6 +84,35 @@ def parse_road_key(key: str) -> dict:
 
 @dataclass(frozen=True)
 class Settings:
+    """What a comparison runs (``python -m qzs_drake.compare``'s flags).
+
+    Parameters
+    ----------
+    amplitudes_mm : tuple of float
+        Sweep amplitudes, mm (0-pk hub or road motion).
+    frequencies_hz : tuple of float
+        Sweep frequencies, Hz.
+    directions : {"up", "down", "both"}
+    excitation : {"hub", "road"}
+        What the sweeps drive.
+    roads : tuple of str
+        Road keys (:func:`parse_road_key`); the first is the primary road of the table.
+    road_length_m : float
+        Length of each road run, m.
+    road_seed : int
+        Seed of the random roads.
+    band_road_class : str
+        ISO 8608 class of the band-limited roads' spectrum level.
+    band_speed_m_s : float
+        Speed on the band-limited roads, m/s.
+    bump_amplitude_mm : float
+        Height of the bump, mm.
+    sweep, run_roads, bump : bool
+        Which task kinds run.
+    method : str
+        How the sweeps are computed, a key of ``SWEEP_METHODS`` ("stepped_sine", "hbm").
+    """
+
     amplitudes_mm: tuple
     frequencies_hz: tuple
     directions: str
@@ -166,8 +222,34 @@ def _tasks(models, s: Settings):
     return sorted(tasks, key=lambda t: order[t[0]])
 
 
-def run_comparison(models, settings: Settings, jobs: int = 1, progress=None) -> dict:
-    """Run every task; returns raw results {model: {"static":.., "sweep": {a:..}, "road": {k:..}, "bump":..}}."""
+def run_comparison(models: dict, settings: Settings, jobs: int = 1, progress=None) -> dict:
+    """Run every task; returns raw results {model: {"static":.., "sweep": {a:..}, "road": {k:..}, "bump":..}}.
+
+    Parameters
+    ----------
+    models : dict
+        ``{key: QuarterCarParameters}``, e.g. ``{"traditional": load_quarter_car_parameters("traditional")}``.
+    settings : Settings
+        What to run.
+    jobs : int
+        Worker processes (1: in this process).
+    progress : callable, optional
+        ``progress(text)`` after each task (which model, which task, its seconds).
+
+    Returns
+    -------
+    dict
+        Raw results per model key; :func:`summarise` makes the table of them.
+
+    Raises
+    ------
+    qzs_drake.errors.ComputationError
+        A simulation failed (the other workers are stopped).
+
+    Examples
+    --------
+    See :func:`summarise`.
+    """
     tasks = _tasks(models, settings)
     raw = {k: {"sweep": {}, "road": {}} for k in models}
     done = 0
@@ -213,8 +295,48 @@ def _fmt_amp(a: float) -> str:
     return f"{a:g}"
 
 
-def summarise(models, raw, settings: Settings) -> dict:
-    """The JSON table (issue 3 point 5 shape, plus details)."""
+def summarise(models: dict, raw: dict, settings: Settings) -> dict:
+    """The JSON table (issue 3 point 5 shape, plus details).
+
+    Parameters
+    ----------
+    models : dict
+        ``{key: QuarterCarParameters}``, as given to :func:`run_comparison`.
+    raw : dict
+        :func:`run_comparison`'s result.
+    settings : Settings
+        The settings it ran with.
+
+    Returns
+    -------
+    dict
+        ``{"models": {key: row}, "settings": {...}}``: per model the equilibrium wheel rate
+        (N/mm), the linear (undamped) frequencies (Hz), resonances, road and bump
+        attenuation, comfort, travel, tyre load, the QZS band and ``warnings``
+        (:func:`model_warnings`); what ``python -m qzs_drake.compare --json`` writes.
+
+    Examples
+    --------
+    Statics and linear modes only (no sweep, road or bump): the traditional car's two
+    frequencies are those of the undamped two-mass system with the wheel rate MR^2 k:
+
+    >>> import numpy as np
+    >>> from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+    >>> car = load_quarter_car_parameters("traditional")
+    >>> settings = Settings(amplitudes_mm=(), frequencies_hz=(1.0,), directions="up", excitation="hub",
+    ...                     roads=(), road_length_m=100.0, road_seed=0, band_road_class="C",
+    ...                     band_speed_m_s=20.0, bump_amplitude_mm=50.0, sweep=False, run_roads=False, bump=False)
+    >>> table = summarise({"traditional": car}, run_comparison({"traditional": car}, settings), settings)
+    >>> row = table["models"]["traditional"]
+    >>> k_w = car.motion_ratio ** 2 * car.suspension.stiffness_n_per_m
+    >>> K = np.array([[k_w, -k_w], [-k_w, k_w + car.tyre_stiffness_n_per_m]])
+    >>> M = np.diag([car.sprung_mass_kg, car.unsprung_mass_kg])
+    >>> closed_hz = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
+    >>> bool(np.allclose(row["linear_frequencies_hz"], closed_hz, rtol=1e-9))
+    True
+    >>> bool(np.isclose(row["equilibrium_stiffness_n_per_mm"], k_w * 1e-3)), row["warnings"]
+    (True, [])
+    """
     out = {}
     for key, p in models.items():
         r = raw[key]
@@ -279,10 +401,27 @@ def _sweep_warnings(curves, what) -> list:
     return out
 
 
-def model_warnings(params, raw_model, settings: Settings, row: dict) -> list:
+def model_warnings(params, raw_model: dict, settings: Settings, row: dict) -> list[str]:
     """Where a model's row leaves the range the model was made for (text, one per finding):
     travel past the stops or deeper than their usable compression, the tyre off the ground,
-    an absurd static sag, an excitation amplitude beyond the travel."""
+    an absurd static sag, an excitation amplitude beyond the travel.
+
+    Parameters
+    ----------
+    params : QuarterCarParameters
+        The model.
+    raw_model : dict
+        Its entry of :func:`run_comparison`'s result.
+    settings : Settings
+        The settings it ran with.
+    row : dict
+        Its row of the table being built (:func:`summarise`).
+
+    Returns
+    -------
+    list of str
+        One line per finding, naming the task (sweep amplitude, road, bump) and where.
+    """
     limit = params.wheel_travel_limit_m
     out = []
     if params.suspension.type == "linear":

@@ -100,7 +100,50 @@ def run_study(study, out_dir=None, executor=None, progress=None, retry_failed: b
     in this process); ``progress(done, total, record)``; ``retry_failed``: recompute designs
     cached as failed; ``batch_size``: designs per task (``evaluate.evaluate_batch``; results
     are cached when their batch returns).  KeyboardInterrupt propagates after the finished
-    designs are cached."""
+    designs are cached.
+
+    Parameters
+    ----------
+    study : Study, str or Path
+        A parsed study (:func:`~qzs_drake.analyses.study.spec.parse_study`), a shipped name
+        or a study file.
+    out_dir : str or Path, optional
+        Folder for the results table, the cache and the manifest (new, empty or an earlier
+        run's); None writes nothing.
+    executor : optional
+        ``SerialExecutor()`` (default), ``ProcessPoolStudyExecutor(n)`` or ``DaskStudyExecutor(...)``.
+    progress : callable, optional
+        ``progress(done, total, record)`` after each design.
+    retry_failed : bool
+        Recompute designs cached as failed.
+    batch_size : int
+        Designs per task (>= 1).
+
+    Returns
+    -------
+    StudyResult
+        ``table`` (pandas DataFrame: one row per design, the variables and the outputs by
+        column, ``status``), ``summary`` (targets, sensitivities).
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        A bad study, ``out_dir`` or ``batch_size``.
+
+    Examples
+    --------
+    The static load of each design is m g:
+
+    >>> import json
+    >>> from qzs_drake.analyses.study.spec import parse_study
+    >>> study = parse_study(json.dumps({
+    ...     "schema": "qzs-study/1", "name": "mass", "model": "seed-000",
+    ...     "variables": [{"path": "mass_kg", "values": [10.7, 11.2]}],
+    ...     "sampling": {"method": "grid"}, "outputs": {"statics": {"n_points": 101}}}))
+    >>> table = run_study(study).table
+    >>> [round(x, 9) for x in table["statics.load_n"]] == [round(m * 9.81, 9) for m in (10.7, 11.2)]
+    True
+    """
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise InputError(f"--batch: must be an integer >= 1, got {batch_size!r}")
     if not isinstance(study, Study):

@@ -137,11 +137,24 @@ class Study:
 
 
 def shipped_studies() -> dict[str, Path]:
-    """Shipped study files (``qzs_drake/studies/*.json``) by name."""
+    """Shipped study files (``qzs_drake/studies/*.json``) by name.
+
+    Examples
+    --------
+    >>> sorted(shipped_studies())
+    ['dmax-damping-kh', 'seed-000-tolerance']
+    """
     return {p.stem: p for p in sorted(STUDIES_DIR.glob("*.json"))}
 
 
 def resolve_study(name_or_path) -> Path:
+    """The file of a shipped study's name, or ``name_or_path`` itself when it is a file.
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        Neither (the message lists the shipped names).
+    """
     shipped = shipped_studies()
     if str(name_or_path) in shipped:
         return shipped[str(name_or_path)]
@@ -152,7 +165,30 @@ def resolve_study(name_or_path) -> Path:
 
 
 def load_study(name_or_path) -> Study:
-    """Read and check a study file (a shipped name or a path); InputError names the culprit."""
+    """Read and check a study file (a shipped name or a path); InputError names the culprit.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped study (:func:`shipped_studies`) or a ``qzs-study/1`` file; a model path
+        in it is relative to the file.
+
+    Returns
+    -------
+    Study
+        See :func:`parse_study`.
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        An unknown name, an unreadable file, or anything :func:`parse_study` refuses.
+
+    Examples
+    --------
+    >>> study = load_study("dmax-damping-kh")
+    >>> study.method, [v.column for v in study.variables], len(study.designs())
+    ('grid', ['suspension.damping_n_s_per_mm', 'suspension.oblique_stiffness_n_per_mm'], 9)
+    """
     path = resolve_study(name_or_path)
     try:
         text = path.read_text()
@@ -162,6 +198,47 @@ def load_study(name_or_path) -> Study:
 
 
 def parse_study(text: str, file: str = "<study>", base_dir: str | None = None) -> Study:
+    """Parse and check the text of a ``qzs-study/1`` file (module docstring; schema
+    ``qzs_drake/schemas/study.schema.json``).
+
+    Strict JSON; the model is resolved and parsed by its own loader; every variable's path
+    must exist in it and be a number; the outputs are those its model kind offers; last,
+    the document is validated against the shipped JSON Schema.
+
+    Parameters
+    ----------
+    text : str
+        The study file's text.
+    file : str
+        What the messages call it.
+    base_dir : str, optional
+        Where a model path is relative to (None: the current folder).
+
+    Returns
+    -------
+    Study
+        ``variables``, ``method``, ``n``, ``seed``, ``outputs``, ``targets``; ``designs()``
+        draws the sample, ``output_columns()`` names the results.
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        ``"<file>: line <n>: <key path>: <what is wrong>"``.
+
+    Examples
+    --------
+    >>> import json
+    >>> text = json.dumps({"schema": "qzs-study/1", "name": "mass", "model": "seed-000",
+    ...                    "variables": [{"path": "mass_kg", "values": [10.7, 11.2]}],
+    ...                    "sampling": {"method": "grid"}, "outputs": {"statics": {"n_points": 101}}})
+    >>> study = parse_study(text)
+    >>> [d.values for d in study.designs()], study.output_columns()[0]
+    ([{'mass_kg': 10.7}, {'mass_kg': 11.2}], 'statics.load_n')
+    >>> parse_study(text.replace('"grid"', '"gird"'), "my-study.json")
+    Traceback (most recent call last):
+    ...
+    qzs_drake.errors.InputError: my-study.json: line 1: sampling.method: must be one of ['grid', 'monte_carlo', 'lhs', 'sobol', 'saltelli'], got 'gird'
+    """
     try:
         data, lines = loads_with_lines(text)
     except JsonSyntaxError as exc:
