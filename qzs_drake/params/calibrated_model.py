@@ -39,7 +39,43 @@ SCHEMA = "qzs-calibrated-model/1"
 
 def model_document(spec, name: str, description: str = "", force_form: str = "din", static_params=None,
                    calibration=None) -> dict:
-    """The model.json document of a calibration ModelSpec (analyses.calibration.model)."""
+    """The model.json document of a calibration ModelSpec (analyses.calibration.model).
+
+    Parameters
+    ----------
+    spec : ModelSpec
+        The model (SI): spring (stack or linear), damping and every added effect.
+    name, description : str
+        For the document.
+    force_form : {"din", "seed"}
+        The stack's force form.
+    static_params : dict, optional
+        The static test's fitted parameters (report units), kept as ``static_model``.
+    calibration : dict, optional
+        Where it comes from (measurement, errors after), kept as ``calibration``.
+
+    Returns
+    -------
+    dict
+        A ``qzs-calibrated-model/1`` document (file units: mm, N/mm, N s/mm, ms), valid
+        against ``qzs_drake/schemas/calibrated-model.schema.json``.
+
+    Examples
+    --------
+    Written and read back (:func:`load_model_spec`):
+
+    >>> import json, tempfile, pathlib
+    >>> from qzs_drake.analyses.calibration.model import ModelSpec
+    >>> spec = ModelSpec(mass_kg=1.3, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0, delay_s=1.5e-3)
+    >>> doc = model_document(spec, "demo")
+    >>> doc["spring"], sorted(doc["effects"])
+    ({'model': 'linear', 'k_n_per_mm': 1.19}, ['sensor_delay'])
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "model.json"
+    >>> _ = path.write_text(json.dumps(doc))
+    >>> back = load_model_spec(path)
+    >>> bool(abs(back.delay_s - 1.5e-3) < 1e-15 and abs(back.linear_stiffness_n_per_m - 1190.0) < 1e-9)
+    True
+    """
     doc = {"schema": SCHEMA, "name": name, "description": description, "mass_kg": spec.mass_kg,
            "gravity_m_s2": spec.gravity_m_s2, "force_form": force_form}
     if spec.stack is not None:
@@ -90,7 +126,7 @@ def _read(path):
 
 
 def is_calibrated_model(path) -> bool:
-    """True when ``path`` is a JSON file of this schema."""
+    """True when ``path`` is a JSON file of this schema (False for anything unreadable)."""
     try:
         return json.loads(Path(path).read_text()).get("schema") == SCHEMA
     except (OSError, ValueError, AttributeError):
@@ -98,7 +134,24 @@ def is_calibrated_model(path) -> bool:
 
 
 def load_model_spec(path):
-    """The full calibrated ModelSpec (every effect), for the calibration's own simulation."""
+    """The full calibrated ModelSpec (every effect), for the calibration's own simulation.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``qzs-calibrated-model/1`` file (a calibration's ``OUT_DIR/model.json``).
+
+    Returns
+    -------
+    ModelSpec
+        SI (see :func:`model_document` for an example).
+
+    Raises
+    ------
+    ParameterError
+        Not of this schema, a missing key, or a departure from its JSON Schema: the message
+        names the file, the line and the key path.
+    """
     from qzs_drake.analyses.calibration.model import ModelSpec
     from qzs_drake.params.disk_stack_params import parse_stack
     from qzs_drake.params.loading import number
@@ -125,7 +178,24 @@ def load_model_spec(path):
 
 
 def as_disk_stack_parameters(path):
-    """DiskStackParameters for the disk-stack analyses (sweep, linearize): see the module."""
+    """DiskStackParameters for the disk-stack analyses (sweep, linearize): see the module.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``qzs-calibrated-model/1`` file with a ``stack``.
+
+    Returns
+    -------
+    DiskStackParameters
+        The stack, the mass and the relative viscous / Coulomb damping; effects the
+        disk-stack rig has no system for are dropped with a warning naming them.
+
+    Raises
+    ------
+    ParameterError
+        A linear-spring model, or a file :func:`load_model_spec` would refuse.
+    """
     from qzs_drake.params.disk_stack_params import DampingSpec, DiskStackParameters, parse_stack
     from qzs_drake.params.loading import ParameterError, number
 

@@ -104,6 +104,38 @@ def load_disk_stack_parameters(name_or_path, **overrides) -> DiskStackParameters
     """Load a shipped set by name (``"seed-000"``) or any file of schema qzs-disk-stack/1.
 
     ``overrides`` replace top-level fields after validation, e.g. ``mass_kg=11.2``.
+    A calibration's ``model.json`` (schema qzs-calibrated-model/1) is read too
+    (:func:`qzs_drake.params.calibrated_model.as_disk_stack_parameters`).
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped set (``shipped_parameter_sets("qzs-disk-stack/1")``) or a JSON file.
+    **overrides
+        ``mass_kg`` (kg), ``c_n_s_per_m`` (N s/m), ``mu`` (-): see :func:`with_overrides`.
+
+    Returns
+    -------
+    DiskStackParameters
+        SI inside: ``mass_kg``, ``stack`` (a DiskStack, top first), ``damping``
+        (DampingSpec, N s/m), ``gravity_m_s2``.
+
+    Raises
+    ------
+    ParameterError
+        An unknown name, bad JSON, an unknown or missing key, a value out of its bound, or a
+        departure from ``qzs_drake/schemas/disk-stack.schema.json``: the message names the
+        file, the line (where JSON gives it) and the key path.
+
+    Examples
+    --------
+    >>> p = load_disk_stack_parameters("seed-000", mass_kg=11.2)
+    >>> p.mass_kg, len(p.stack.disks), p.damping.model, round(p.damping.c_n_s_per_m, 9)
+    (11.2, 2, 'viscous', 50.0)
+    >>> load_disk_stack_parameters("seed-001")
+    Traceback (most recent call last):
+    ...
+    qzs_drake.checks.ParameterError: unknown parameter set 'seed-001'; shipped qzs-disk-stack/1 sets are ['seed-000'] (or give a path to a .json file)
     """
     path = resolve_parameter_file(name_or_path, SCHEMA)
     from qzs_drake.params import calibrated_model  # a calibration's OUT_DIR/model.json
@@ -139,8 +171,35 @@ def _citations(data, where) -> tuple:
     return tuple(value)
 
 
-def with_overrides(params: DiskStackParameters, mass_kg=None, c_n_s_per_m=None, mu=None):
-    """A copy with the mass and/or damping numbers replaced, each checked."""
+def with_overrides(params: DiskStackParameters, mass_kg: float | None = None, c_n_s_per_m: float | None = None,
+                   mu: float | None = None) -> DiskStackParameters:
+    """A copy with the mass and/or damping numbers replaced, each checked.
+
+    Parameters
+    ----------
+    params : DiskStackParameters
+    mass_kg : float, optional
+        The mass, kg (> 0).
+    c_n_s_per_m : float, optional
+        Viscous damping, N s/m (>= 0); the damping model gains "viscous".
+    mu : float, optional
+        Coulomb friction coefficient (>= 0; force mu m g); the model gains "coulomb".
+
+    Returns
+    -------
+    DiskStackParameters
+
+    Raises
+    ------
+    ParameterError
+        A value that is not a finite number in its range (naming it).
+
+    Examples
+    --------
+    >>> p = with_overrides(load_disk_stack_parameters("seed-000"), mu=0.01)
+    >>> p.damping.model, p.damping.mu
+    ('viscous+coulomb', 0.01)
+    """
     from dataclasses import replace
 
     if mass_kg is not None:

@@ -15,7 +15,34 @@ PARAMS_DIR = Path(__file__).resolve().parent
 
 def read_json(path) -> dict:
     """Parse a JSON file (UTF-8, a byte-order mark allowed); syntax errors, duplicate keys
-    and non-finite numbers (NaN, Infinity, 1e400) name file, line and key path."""
+    and non-finite numbers (NaN, Infinity, 1e400) name file, line and key path.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    dict
+        The top-level object.
+
+    Raises
+    ------
+    ParameterError
+        No such file, not UTF-8, invalid JSON, a duplicate key, a non-finite number, or a
+        top level that is not an object.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "p.json"
+    >>> _ = path.write_text('{"a": 1,\\n "b": {"c": NaN}}')
+    >>> read_json(path)
+    Traceback (most recent call last):
+    ...
+    qzs_drake.checks.ParameterError: .../p.json: line 2: b.c: must be a finite number, got NaN
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
@@ -53,7 +80,13 @@ class JsonContentError(ValueError):
 
 
 def keypath_name(keypath) -> str:
-    """('stack', 'springs', 1, 'thickness_mm') -> 'stack.springs[1].thickness_mm'."""
+    """('stack', 'springs', 1, 'thickness_mm') -> 'stack.springs[1].thickness_mm'.
+
+    Examples
+    --------
+    >>> keypath_name(("stack", "springs", 1, "thickness_mm"))
+    'stack.springs[1].thickness_mm'
+    """
     out = ""
     for k in keypath:
         out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
@@ -62,7 +95,17 @@ def keypath_name(keypath) -> str:
 
 def loads_strict(text: str):
     """``json.loads`` that refuses duplicate keys and NaN / Infinity / overflowing numbers
-    (:class:`JsonContentError` with the key path and line); a leading BOM is dropped."""
+    (:class:`JsonContentError` with the key path and line); a leading BOM is dropped.
+
+    Examples
+    --------
+    >>> loads_strict('{"a": [1, 2.5]}')
+    {'a': [1, 2.5]}
+    >>> loads_strict('{"a": 1,\\n "a": 2}')
+    Traceback (most recent call last):
+    ...
+    qzs_drake.params.loading.JsonContentError: line 2: a: duplicate key (each key may appear once)
+    """
     text = text[1:] if text.startswith("\ufeff") else text
     flagged = []
 
@@ -159,7 +202,15 @@ def _locate_problem(text: str) -> JsonContentError:
 
 
 def check_keys(obj: dict, where: str, required=(), optional=()) -> None:
-    """Refuse unknown keys and missing required keys; ``where`` is e.g. 'file.json: stack.springs[1]'."""
+    """Refuse unknown keys and missing required keys; ``where`` is e.g. 'file.json: stack.springs[1]'.
+
+    Examples
+    --------
+    >>> check_keys({"a": 1, "bb": 2}, "f.json: x", required=("a",), optional=("b",))
+    Traceback (most recent call last):
+    ...
+    qzs_drake.checks.ParameterError: f.json: x: unknown key(s) ['bb']; allowed keys are ['a', 'b']
+    """
     if not isinstance(obj, dict):
         raise ParameterError(f"{where}: expected a JSON object, got {type(obj).__name__}")
     allowed = set(required) | set(optional)
@@ -173,7 +224,17 @@ def check_keys(obj: dict, where: str, required=(), optional=()) -> None:
 
 def number(obj: dict, key: str, where: str, *, low=None, high=None, low_inclusive=False,
            high_inclusive=True, default=None) -> float:
-    """A finite number within (low, high]; the message names ``where.key`` and the bound."""
+    """A finite number within (low, high]; the message names ``where.key`` and the bound.
+
+    Examples
+    --------
+    >>> number({"mass_kg": 2}, "mass_kg", "f.json", low=0.0)
+    2.0
+    >>> number({"mass_kg": 0}, "mass_kg", "f.json", low=0.0)
+    Traceback (most recent call last):
+    ...
+    qzs_drake.checks.ParameterError: f.json.mass_kg: must be > 0.0, got 0.0
+    """
     if key not in obj:
         if default is not None:
             return float(default)
@@ -202,7 +263,13 @@ def string(obj: dict, key: str, where: str, default=None) -> str:
 
 
 def shipped_parameter_sets(schema: str) -> dict[str, Path]:
-    """Names of shipped parameter files (params/*.json) whose "schema" is ``schema``."""
+    """Names of shipped parameter files (params/*.json) whose "schema" is ``schema``.
+
+    Examples
+    --------
+    >>> sorted(shipped_parameter_sets("qzs-quarter-car/1"))
+    ['dmax', 'paper', 'traditional']
+    """
     out = {}
     for p in sorted(PARAMS_DIR.glob("*.json")):
         try:
@@ -214,7 +281,18 @@ def shipped_parameter_sets(schema: str) -> dict[str, Path]:
 
 
 def resolve_parameter_file(name_or_path, schema: str) -> Path:
-    """A shipped set's name (e.g. 'seed-000') or a path to a JSON file of that schema."""
+    """A shipped set's name (e.g. 'seed-000') or a path to a JSON file of that schema.
+
+    Raises
+    ------
+    ParameterError
+        A ``.json`` path that does not exist, or a name that is no shipped set (listing them).
+
+    Examples
+    --------
+    >>> resolve_parameter_file("seed-000", "qzs-disk-stack/1").name
+    'seed-000.json'
+    """
     shipped = shipped_parameter_sets(schema)
     if str(name_or_path) in shipped:
         return shipped[str(name_or_path)]

@@ -182,6 +182,9 @@ def check_static_equilibrium(params: QuarterCarParameters, where: str = "") -> N
 
 
 def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterCarParameters:
+    """A parsed qzs-quarter-car/1 document -> QuarterCarParameters (``where`` starts every
+    message; ``source_path``, the file, gives the schema check its lines).  What
+    :func:`load_quarter_car_parameters` does after reading the file."""
     check_keys(data, where,
                required=("schema", "name", "sprung_mass_kg", "unsprung_mass_kg", "tyre", "motion_ratio",
                          "suspension"),
@@ -220,6 +223,34 @@ def load_quarter_car_parameters(name_or_path, **overrides) -> QuarterCarParamete
     """A shipped set by name ("traditional", "dmax", "paper") or any qzs-quarter-car/1 file.
 
     ``overrides`` (SI): see :func:`with_overrides`.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped set (:func:`shipped_quarter_car_sets`) or a JSON file.
+    **overrides
+        ``sprung_mass_kg``, ``unsprung_mass_kg``, ``tyre_stiffness_n_per_m``,
+        ``tyre_damping_n_s_per_m``, ``motion_ratio``, ``damping_n_s_per_m``, ``name``.
+
+    Returns
+    -------
+    QuarterCarParameters
+        SI inside (strut values for the suspension; see the module docstring).
+
+    Raises
+    ------
+    ParameterError
+        Bad JSON, an unknown or missing key, a value out of its bound, a QZS strut with no
+        stable equilibrium under the load, or a departure from
+        ``qzs_drake/schemas/quarter-car.schema.json``: the message names file, line and key.
+
+    Examples
+    --------
+    >>> car = load_quarter_car_parameters("dmax")
+    >>> car.is_qzs, car.suspension.mechanism.n_oblique
+    (True, 4)
+    >>> bool(abs(car.static_wheel_load_n - car.sprung_mass_kg * car.gravity_m_s2) < 1e-12)
+    True
     """
     path = resolve_parameter_file(name_or_path, SCHEMA)
     params = parse_quarter_car(read_json(path), str(path), str(path))
@@ -227,14 +258,55 @@ def load_quarter_car_parameters(name_or_path, **overrides) -> QuarterCarParamete
 
 
 def shipped_quarter_car_sets() -> list[str]:
-    """Names of the shipped qzs-quarter-car/1 sets."""
+    """Names of the shipped qzs-quarter-car/1 sets.
+
+    Examples
+    --------
+    >>> shipped_quarter_car_sets()
+    ['dmax', 'paper', 'traditional']
+    """
     return sorted(shipped_parameter_sets(SCHEMA))
 
 
 def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg=None, unsprung_mass_kg=None,
                    tyre_stiffness_n_per_m=None, tyre_damping_n_s_per_m=None, motion_ratio=None,
                    damping_n_s_per_m=None, name=None) -> QuarterCarParameters:
-    """A copy with numbers replaced (SI), each checked; a QZS set is re-checked for equilibrium."""
+    """A copy with numbers replaced (SI), each checked; a QZS set is re-checked for equilibrium.
+
+    Parameters
+    ----------
+    params : QuarterCarParameters
+    sprung_mass_kg, unsprung_mass_kg : float, optional
+        Masses, kg (> 0).
+    tyre_stiffness_n_per_m : float, optional
+        N/m (> 0).
+    tyre_damping_n_s_per_m : float, optional
+        N s/m (>= 0).
+    motion_ratio : float, optional
+        dL/dz (> 0); a QZS strut's stroke limit follows it.
+    damping_n_s_per_m : float, optional
+        The strut's damping, N s/m (>= 0).
+    name : str, optional
+
+    Returns
+    -------
+    QuarterCarParameters
+
+    Raises
+    ------
+    ParameterError
+        A value out of its range, or a QZS strut left with no stable equilibrium.
+
+    Examples
+    --------
+    >>> car = with_overrides(load_quarter_car_parameters("traditional"), sprung_mass_kg=120.0)
+    >>> car.sprung_mass_kg, car.name
+    (120.0, 'traditional')
+    >>> with_overrides(car, motion_ratio=-1.0)
+    Traceback (most recent call last):
+    ...
+    qzs_drake.checks.ParameterError: motion_ratio: must be a finite number > 0, got -1.0
+    """
     changes = {}
     for key, value, low_inclusive in (("sprung_mass_kg", sprung_mass_kg, False),
                                       ("unsprung_mass_kg", unsprung_mass_kg, False),
