@@ -7,7 +7,7 @@ import subprocess
 from pathlib import Path
 
 
-def render_svg(diagram, path, max_depth: int = 1) -> Path:
+def render_svg(diagram, path: str | Path, max_depth: int = 1) -> Path:
     """Write ``path`` (.svg) from ``diagram.GetGraphvizString``; the .dot source beside it.
 
     Parameters
@@ -43,7 +43,7 @@ def render_svg(diagram, path, max_depth: int = 1) -> Path:
     return path
 
 
-def render_all(diagrams_by_file: dict, out_dir) -> list[Path]:
+def render_all(diagrams_by_file: dict, out_dir: str | Path) -> list[Path]:
     """Render ``{file name: diagram}`` into ``out_dir``; return the SVG paths.
 
     What the ``render_<name>.py`` scripts in the repository's ``diagrams/`` folder call

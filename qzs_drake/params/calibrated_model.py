@@ -33,12 +33,17 @@ import json
 import math
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # for the annotations only (imported lazily at run time)
+    from qzs_drake.analyses.calibration.model import ModelSpec
+    from qzs_drake.params.disk_stack_params import DiskStackParameters
 
 SCHEMA = "qzs-calibrated-model/1"
 
 
-def model_document(spec, name: str, description: str = "", force_form: str = "din", static_params=None,
-                   calibration=None) -> dict:
+def model_document(spec: "ModelSpec", name: str, description: str = "", force_form: str = "din",
+                   static_params: dict | None = None, calibration: dict | None = None) -> dict:
     """The model.json document of a calibration ModelSpec (analyses.calibration.model).
 
     Parameters
@@ -125,7 +130,7 @@ def _read(path):
     return data
 
 
-def is_calibrated_model(path) -> bool:
+def is_calibrated_model(path: str | Path) -> bool:
     """True when ``path`` is a JSON file of this schema (False for anything unreadable)."""
     try:
         return json.loads(Path(path).read_text()).get("schema") == SCHEMA
@@ -133,7 +138,7 @@ def is_calibrated_model(path) -> bool:
         return False
 
 
-def load_model_spec(path):
+def load_model_spec(path: str | Path) -> "ModelSpec":
     """The full calibrated ModelSpec (every effect), for the calibration's own simulation.
 
     Parameters
@@ -177,7 +182,7 @@ def load_model_spec(path):
                      k3_n_per_m3=float(e.get("nonlinear_stiffness", {}).get("k3_n_per_mm3", 0.0)) * 1e9)
 
 
-def as_disk_stack_parameters(path):
+def as_disk_stack_parameters(path: str | Path) -> "DiskStackParameters":
     """DiskStackParameters for the disk-stack analyses (sweep, linearize): see the module.
 
     Parameters

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from qzs_drake.physics.coned_disk import FORCE_FORMS, ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack
@@ -100,7 +101,7 @@ def parse_damping(obj: dict, where: str) -> DampingSpec:
     return DampingSpec(model=model, c_n_s_per_m=c * 1e3, mu=mu, velocity_scale_m_s=vs * 1e-3)
 
 
-def load_disk_stack_parameters(name_or_path, **overrides) -> DiskStackParameters:
+def load_disk_stack_parameters(name_or_path: str | Path, **overrides) -> DiskStackParameters:
     """Load a shipped set by name (``"seed-000"``) or any file of schema qzs-disk-stack/1.
 
     ``overrides`` replace top-level fields after validation, e.g. ``mass_kg=11.2``.

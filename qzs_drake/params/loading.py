@@ -13,7 +13,7 @@ from pathlib import Path
 PARAMS_DIR = Path(__file__).resolve().parent
 
 
-def read_json(path) -> dict:
+def read_json(path: str | Path) -> dict:
     """Parse a JSON file (UTF-8, a byte-order mark allowed); syntax errors, duplicate keys
     and non-finite numbers (NaN, Infinity, 1e400) name file, line and key path.
 
@@ -79,7 +79,7 @@ class JsonContentError(ValueError):
         return keypath_name(self.keypath) or "(top level)"
 
 
-def keypath_name(keypath) -> str:
+def keypath_name(keypath: tuple) -> str:
     """('stack', 'springs', 1, 'thickness_mm') -> 'stack.springs[1].thickness_mm'.
 
     Examples
@@ -201,7 +201,7 @@ def _locate_problem(text: str) -> JsonContentError:
     return JsonContentError((), 1, "refused")  # pragma: no cover - flagged but not found
 
 
-def check_keys(obj: dict, where: str, required=(), optional=()) -> None:
+def check_keys(obj: dict, where: str, required: tuple = (), optional: tuple = ()) -> None:
     """Refuse unknown keys and missing required keys; ``where`` is e.g. 'file.json: stack.springs[1]'.
 
     Examples
@@ -280,7 +280,7 @@ def shipped_parameter_sets(schema: str) -> dict[str, Path]:
     return out
 
 
-def resolve_parameter_file(name_or_path, schema: str) -> Path:
+def resolve_parameter_file(name_or_path: str | Path, schema: str) -> Path:
     """A shipped set's name (e.g. 'seed-000') or a path to a JSON file of that schema.
 
     Raises
@@ -306,7 +306,7 @@ def resolve_parameter_file(name_or_path, schema: str) -> Path:
         f"{sorted(shipped)} (or give a path to a .json file)")
 
 
-def line_of(positions: dict, text: str, keypath) -> int | None:
+def line_of(positions: dict, text: str, keypath: tuple) -> int | None:
     """The 1-based line of ``keypath`` (or of its nearest enclosing value) in ``text``, from
     :func:`json_value_positions`; None when nothing of it is there."""
     keypath = tuple(keypath)
@@ -316,7 +316,7 @@ def line_of(positions: dict, text: str, keypath) -> int | None:
     return None if pos is None else text.count("\n", 0, pos) + 1
 
 
-def check_schema(data: dict, format_name: str, where, path=None) -> None:
+def check_schema(data: dict, format_name: str, where: str | Path, path: str | Path | None = None) -> None:
     """Validate a parsed parameter file against its shipped JSON Schema (:mod:`qzs_drake.schemas`).
 
     Runs after a parser's own checks, so that their messages come first; a departure they

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 from qzs_drake.params.loading import (ParameterError, check_keys, check_schema, number, read_json, string,
                                       resolve_parameter_file, shipped_parameter_sets)
@@ -219,7 +220,7 @@ def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterC
     return params
 
 
-def load_quarter_car_parameters(name_or_path, **overrides) -> QuarterCarParameters:
+def load_quarter_car_parameters(name_or_path: str | Path, **overrides) -> QuarterCarParameters:
     """A shipped set by name ("traditional", "dmax", "paper") or any qzs-quarter-car/1 file.
 
     ``overrides`` (SI): see :func:`with_overrides`.
@@ -268,9 +269,10 @@ def shipped_quarter_car_sets() -> list[str]:
     return sorted(shipped_parameter_sets(SCHEMA))
 
 
-def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg=None, unsprung_mass_kg=None,
-                   tyre_stiffness_n_per_m=None, tyre_damping_n_s_per_m=None, motion_ratio=None,
-                   damping_n_s_per_m=None, name=None) -> QuarterCarParameters:
+def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg: float | None = None,
+                   unsprung_mass_kg: float | None = None, tyre_stiffness_n_per_m: float | None = None,
+                   tyre_damping_n_s_per_m: float | None = None, motion_ratio: float | None = None,
+                   damping_n_s_per_m: float | None = None, name: str | None = None) -> QuarterCarParameters:
     """A copy with numbers replaced (SI), each checked; a QZS set is re-checked for equilibrium.
 
     Parameters

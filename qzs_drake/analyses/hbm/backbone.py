@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Sequence
 
 import numpy as np
 from scipy.integrate import quad
@@ -52,7 +53,7 @@ class Backbone:
     coefficients: list  # cosine coefficients a_0..a_H (m) per point
 
 
-def backbone(model, amplitudes_m, n_harmonics: int = 15, frequency_guess_hz: float | None = None,
+def backbone(model, amplitudes_m: Sequence[float], n_harmonics: int = 15, frequency_guess_hz: float | None = None,
              tolerance: float = 1e-11) -> Backbone:
     """The backbone of a 1-DOF model at the first-harmonic amplitudes ``amplitudes_m`` (m, ascending
     from small), starting from the linearised frequency (or ``frequency_guess_hz``).

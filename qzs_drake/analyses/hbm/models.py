@@ -10,6 +10,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from qzs_drake.analyses.hbm.damper_terms import term
 from qzs_drake.analyses.hbm.isolator_model import IsolatorModel, LinearSpring, StackSpring, disk_stack_model
 from qzs_drake.analyses.hbm.quarter_car_model import HubDrivenModel, RoadDrivenModel
@@ -77,7 +79,7 @@ def hb_model(params, **options):
     return builder(params, **options)
 
 
-def load_parameters(name_or_path, **overrides):
+def load_parameters(name_or_path: str | Path, **overrides):
     """A shipped name or a parameter file, through the project's loaders (disk stack first, then
     quarter car); the error names the file and both schemas when neither reads it.
 

@@ -13,10 +13,11 @@ descending, "both" up then down.  The branches are computed once over the sweep'
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
 
-from qzs_drake.analyses.hbm.branches import frequency_response
+from qzs_drake.analyses.hbm.branches import FrequencyResponse, frequency_response
 from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
 from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows
 from qzs_drake.analyses.stepped_sine import check_frequencies
@@ -28,7 +29,8 @@ def as_model(params, **options):
     return hb_model(params, **options) if type(params).__name__ in MODEL_BUILDERS else params
 
 
-def hbm_frequency_response(params, freqs_hz, amplitude_m: float, n_harmonics: int = 9, **options):
+def hbm_frequency_response(params, freqs_hz: Sequence[float], amplitude_m: float, n_harmonics: int = 9,
+                           **options) -> FrequencyResponse:
     """The :class:`~qzs_drake.analyses.hbm.branches.FrequencyResponse` over the range of ``freqs_hz``.
 
     Parameters
@@ -91,7 +93,7 @@ def stepped_sine_fallback(params, model, amplitude_m):
     return answer
 
 
-def hbm_sweep_rows(params, freqs_hz, amplitude_m, direction: str = "up", n_harmonics: int = 9,
+def hbm_sweep_rows(params, freqs_hz: Sequence[float], amplitude_m: float, direction: str = "up", n_harmonics: int = 9,
                    settings: RowSettings = RowSettings(), time_domain_fallback: bool = True, **options) -> list:
     """Rows of an up / down / both sweep by harmonic balance (see the module docstring).  Rows HB
     cannot answer (node snaps, no stable periodic orbit) come from the Drake stepped sine at that
@@ -172,7 +174,7 @@ def time_domain_rows(freqs_hz, direction: str, time_domain, reason: str) -> list
     return rows
 
 
-def hbm_transmissibility_curves(params, amplitude_mm: float, frequencies_hz, direction: str = "both", *,
+def hbm_transmissibility_curves(params, amplitude_mm: float, frequencies_hz: Sequence[float], direction: str = "both", *,
                                 excitation: str = "hub", signal: str = "displacement", n_harmonics: int = 9) -> list:
     """The quarter car's ``transmissibility_curves`` (``qzs_drake.analyses.quarter_car_rig``) by harmonic
     balance: one ``TransmissibilityCurve`` per direction, RMS and first-harmonic ratios, ``periodic``

@@ -15,6 +15,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 from qzs_drake.errors import InputError
 from qzs_drake.analyses.study import paths as P
@@ -93,8 +94,8 @@ def make_tasks(study: Study):
     return designs, keys, tasks, refused
 
 
-def run_study(study, out_dir=None, executor=None, progress=None, retry_failed: bool = False,
-              batch_size: int = 1) -> StudyResult:
+def run_study(study: Study | str | Path, out_dir: str | Path | None = None, executor=None,
+              progress: Callable | None = None, retry_failed: bool = False, batch_size: int = 1) -> StudyResult:
     """Run ``study`` (a Study, a shipped name or a path).  ``out_dir``: results, cache and
     manifest (None: no files, no cache); ``executor``: see ``executors.py`` (default: serial,
     in this process); ``progress(done, total, record)``; ``retry_failed``: recompute designs

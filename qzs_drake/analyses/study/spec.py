@@ -147,7 +147,7 @@ def shipped_studies() -> dict[str, Path]:
     return {p.stem: p for p in sorted(STUDIES_DIR.glob("*.json"))}
 
 
-def resolve_study(name_or_path) -> Path:
+def resolve_study(name_or_path: str | Path) -> Path:
     """The file of a shipped study's name, or ``name_or_path`` itself when it is a file.
 
     Raises
@@ -164,7 +164,7 @@ def resolve_study(name_or_path) -> Path:
     raise InputError(f"study {str(name_or_path)!r}: neither a shipped study ({sorted(shipped)}) nor a file")
 
 
-def load_study(name_or_path) -> Study:
+def load_study(name_or_path: str | Path) -> Study:
     """Read and check a study file (a shipped name or a path); InputError names the culprit.
 
     Parameters
