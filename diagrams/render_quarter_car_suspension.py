@@ -1,6 +1,6 @@
 """Build the seed-001 quarter-car diagrams and render them to SVG.
 
-    python diagrams/quarter_car_suspension.py [OUT_DIR]     (default: diagrams/)
+    python diagrams/render_quarter_car_suspension.py [OUT_DIR]     (default: diagrams/)
 """
 
 import sys
@@ -24,4 +24,5 @@ def main(out_dir=None):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else None)
+    for path in main(sys.argv[1] if len(sys.argv) > 1 else None):
+        print(path)

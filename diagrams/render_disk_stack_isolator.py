@@ -1,6 +1,6 @@
 """Build the seed-000 disk-stack isolator diagrams and render them to SVG.
 
-    python diagrams/disk_stack_isolator.py [OUT_DIR]     (default: diagrams/)
+    python diagrams/render_disk_stack_isolator.py [OUT_DIR]     (default: diagrams/)
 """
 
 import sys
@@ -27,4 +27,5 @@ def main(out_dir=None):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else None)
+    for path in main(sys.argv[1] if len(sys.argv) > 1 else None):
+        print(path)
