@@ -258,12 +258,36 @@ class SweepResult:
     wall_time_s: float
     simulated_time_s: float
     complete: bool = True  # False: the sweep stopped early (interrupted or failed); points are the finished ones
+    amplitude_unit: str = ""  # the rig's (``HarmonicRig.amplitude_unit``), e.g. "m (0-pk base displacement)"
+    signal_unit: str = ""  # of the input and output signals, e.g. "m/s^2"
 
     def direction(self, direction: str) -> list:
         return [p for p in self.points if p.direction == direction]
 
     def as_dicts(self) -> list:
+        """The JSON rows (``SweepPoint.as_dict``), in the order simulated."""
         return [p.as_dict() for p in self.points]
+
+    def to_dataframe(self):
+        """One row per frequency and direction, units in the column names
+        (:func:`qzs_drake.analyses.sweep_rows.sweep_rows_dataframe`: ``f_hz``, ``direction``,
+        ``transmissibility_db`` ..., ``warnings``); the values are those of :meth:`as_dicts`.
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        from qzs_drake.analyses.sweep_rows import sweep_rows_dataframe
+
+        return sweep_rows_dataframe(self.as_dicts(), self.amplitude_unit or "m", self.signal_unit)
+
+    def plot(self, ax=None):
+        """Transmissibility (dB) against frequency, three definitions, up solid and down dashed
+        (:func:`qzs_drake.plotting.frequency_response.plot_sweep`); draws on ``ax`` (a new
+        Figure without pyplot if None) and returns it."""
+        from qzs_drake.plotting.frequency_response import plot_sweep
+
+        return plot_sweep({"rows": self.as_dicts(), "complete": self.complete}, ax=ax)
 
 
 def check_frequencies(frequencies_hz, name="frequencies_hz") -> list[float]:
@@ -313,6 +337,8 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
                 or amp <= 0.0:
             raise ValueError(f"amplitude: must be a finite number > 0 at {f:g} Hz, got {amp!r}")
         amplitudes[f] = float(amp)
+    units = {"amplitude_unit": str(getattr(rig, "amplitude_unit", "") or ""),
+             "signal_unit": str(getattr(rig, "signal_unit", "") or "")}
     rig.initialize()
     t_begin = rig.time_s()
     wall0 = time.perf_counter()
@@ -332,9 +358,9 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
                 progress(done, len(plan), point)
     except (KeyboardInterrupt, ComputationError) as exc:
         exc.partial_result = SweepResult(tuple(points), settings, time.perf_counter() - wall0,
-                                         rig.time_s() - t_begin, complete=False)
+                                         rig.time_s() - t_begin, complete=False, **units)
         raise
-    return SweepResult(tuple(points), settings, time.perf_counter() - wall0, rig.time_s() - t_begin)
+    return SweepResult(tuple(points), settings, time.perf_counter() - wall0, rig.time_s() - t_begin, **units)
 
 
 def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_components) -> SweepPoint:

@@ -11,7 +11,8 @@ def plot_sweep(doc: dict, ax=None):
     """Transmissibility (dB) against frequency: three definitions, up solid, down dashed;
     open red circles mark responses that were not periodic at the forcing period, black
     triangles the rows whose record left the model's valid range (see their ``warnings``).
-    ``doc``: the ``qzs-sweep/1`` document (``qzs_drake.apps.sweep.run``).  Draws into ``ax``
+    ``doc``: the ``qzs-sweep/1`` document (``qzs_drake.apps.sweep.run``), or just ``{"rows": rows}``
+    (no title then; ``SweepResult.plot``, ``SweepRows.plot``).  Draws into ``ax``
     (a new Figure without pyplot if None); returns the Axes."""
     fig = None
     if ax is None:
@@ -38,9 +39,12 @@ def plot_sweep(doc: dict, ax=None):
                     "^", mfc="none", mec="k", ms=11, label=None if warned else "outside the model's range")
             warned = True
     ax.axhline(0.0, color="0.6", lw=0.8)
-    p, e = doc["parameters"], doc["excitation"]
-    ax.set_title(f"{p['name']}: m {p['mass_kg']:g} kg, c {p['c_n_s_per_mm']:g} N s/mm, mu {p['mu']:g}, "
-                 f"{e['amplitude_mm_pk_pk']:g} mm pk-pk" + ("" if doc.get("complete", True) else " (incomplete)"))
+    if "parameters" in doc and "excitation" in doc:
+        p, e = doc["parameters"], doc["excitation"]
+        ax.set_title(f"{p['name']}: m {p['mass_kg']:g} kg, c {p['c_n_s_per_mm']:g} N s/mm, mu {p['mu']:g}, "
+                     f"{e['amplitude_mm_pk_pk']:g} mm pk-pk" + ("" if doc.get("complete", True) else " (incomplete)"))
+    elif not doc.get("complete", True):
+        ax.set_title("incomplete sweep")
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("transmissibility, base -> mass acceleration (dB)")
     ax.grid(True, alpha=0.3)

@@ -107,6 +107,52 @@ class FrequencyResponse:
     def branch(self, branch_id: int) -> Branch:
         return self.branches[branch_id]
 
+    def curves(self) -> list:
+        """Every continued point of every branch as JSON-able curves
+        (:func:`qzs_drake.analyses.hbm.rows.branch_curves`; ``python -m qzs_drake.frf``'s ``branches``)."""
+        from qzs_drake.analyses.hbm.rows import branch_curves
+
+        return branch_curves(self)
+
+    def to_dataframe(self):
+        """One row per continued point of every branch, units in the column names.
+
+        Columns: ``branch_id``, ``branch_kind`` (``period-1``, ``period-2`` ...), ``f_hz``,
+        ``transmissibility_db`` (first harmonic), ``transmissibility_peak_to_peak_db``,
+        ``transmissibility_rms_db``, ``stable`` (Floquet), ``largest_multiplier`` (modulus; NaN
+        where it overflows).  The values are those of :meth:`curves`.
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        import pandas as pd
+
+        cols = ["branch_id", "branch_kind", "f_hz", "transmissibility_db", "transmissibility_peak_to_peak_db",
+                "transmissibility_rms_db", "stable", "largest_multiplier"]
+        records = []
+        for c in self.curves():
+            t = c["transmissibility_db"]
+            for i, f in enumerate(c["frequency_hz"]):
+                mu = c["largest_multiplier"][i]
+                records.append((c["branch_id"], c["kind"], f, t["first_harmonic"][i], t["peak_to_peak"][i],
+                                t["rms"][i], c["stable"][i], float("nan") if mu is None else mu))
+        return pd.DataFrame.from_records(records, columns=cols)
+
+    def bifurcations_dataframe(self):
+        """One row per located bifurcation: ``kind``, ``f_hz``, ``branch_id``, ``located_within_hz``."""
+        import pandas as pd
+
+        return pd.DataFrame.from_records([(b.kind, b.frequency_hz, b.branch_id, b.bracket_hz) for b in self.bifurcations],
+                                         columns=["kind", "f_hz", "branch_id", "located_within_hz"])
+
+    def plot(self, ax=None, kind: str = "first_harmonic"):
+        """The branches, solid where stable and dashed where not, bifurcations marked
+        (:func:`qzs_drake.plotting.hbm.plot_branches`); returns the Axes drawn on."""
+        from qzs_drake.plotting.hbm import plot_branches
+
+        return plot_branches(self.curves(), [b.as_dict() for b in self.bifurcations], ax=ax, kind=kind)
+
 
 def stability_steps(hb, base_dlam):
     """``at_point`` for the continuation: the Floquet multipliers of every point, and the step in

@@ -20,6 +20,7 @@ from qzs_drake.analyses.hbm.branches import frequency_response
 from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
 from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows
 from qzs_drake.analyses.stepped_sine import check_frequencies
+from qzs_drake.analyses.sweep_rows import SweepRows, signal_unit_from_name
 
 
 def as_model(params, **options):
@@ -69,22 +70,28 @@ def stepped_sine_fallback(params, model, amplitude_m):
 
 
 def hbm_sweep_rows(params, freqs_hz, amplitude_m, direction: str = "up", n_harmonics: int = 9,
-                   settings: RowSettings = RowSettings(), time_domain_fallback: bool = True, **options) -> list:
+                   settings: RowSettings = RowSettings(), time_domain_fallback: bool = True,
+                   **options) -> SweepRows:
     """Rows of an up / down / both sweep by harmonic balance (see the module docstring).  Rows HB
     cannot answer (node snaps, no stable periodic orbit) come from the Drake stepped sine at that
-    frequency when ``time_domain_fallback`` and ``params`` is a parameter set (not a bare model)."""
+    frequency when ``time_domain_fallback`` and ``params`` is a parameter set (not a bare model).
+
+    Returns a :class:`~qzs_drake.analyses.sweep_rows.SweepRows`: the list of row dicts, with
+    ``to_dataframe()`` and ``plot()``."""
     model = as_model(params, **options)
     fallback = stepped_sine_fallback(params, model, amplitude_m) if time_domain_fallback and model is not params \
         else None
+    signal = getattr(model, "output_signal", None)
+    units = {"amplitude_unit": "m", "signal_unit": signal_unit_from_name(getattr(signal, "name", ""))}
     try:
         fr = hbm_frequency_response(model, freqs_hz, amplitude_m, n_harmonics)
     except NewtonFailure as exc:
         if fallback is None:
             raise
-        return time_domain_rows(check_frequencies(freqs_hz), direction, fallback,
-                                f"harmonic balance found no periodic solution to start from ({exc}); "
-                                "answered in the time domain")
-    return sweep_rows(fr, check_frequencies(freqs_hz), direction, settings, fallback)
+        return SweepRows(time_domain_rows(check_frequencies(freqs_hz), direction, fallback,
+                                          f"harmonic balance found no periodic solution to start from ({exc}); "
+                                          "answered in the time domain"), **units)
+    return SweepRows(sweep_rows(fr, check_frequencies(freqs_hz), direction, settings, fallback), **units)
 
 
 def time_domain_rows(freqs_hz, direction: str, time_domain, reason: str) -> list:
