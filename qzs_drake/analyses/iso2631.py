@@ -201,6 +201,12 @@ class ComfortMetrics:
         out["reasons"] = list(self.reasons)
         return out
 
+    def to_dataframe(self):
+        """A one-row ``pandas.DataFrame`` of :meth:`to_dict` (units in the column names)."""
+        import pandas as pd
+
+        return pd.DataFrame.from_records([self.to_dict()])
+
 
 def assess_rms_sufficiency(weighted_rms_m_s2: float, vdv_m_s1_75: float, mtvv_m_s2: float,
                            crest: float, duration_s: float):

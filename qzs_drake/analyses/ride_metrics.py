@@ -150,6 +150,32 @@ class RideRecord:
         hi = np.inf if t_end_s is None else t_end_s
         return (self.t_s >= lo - 1e-12) & (self.t_s <= hi + 1e-12)
 
+    SIGNALS = ("t_s", "road_m", "z_s_m", "z_u_m", "v_s_m_s", "a_s_m_s2", "a_u_m_s2", "travel_m",
+               "dynamic_tyre_load_n")
+
+    def to_dataframe(self, t_start_s=None, t_end_s=None):
+        """The time history, one row per sample (within [t_start_s, t_end_s] if given); columns
+        ``RideRecord.SIGNALS`` (SI, units in the names: ``t_s``, ``a_s_m_s2`` chassis and
+        ``a_u_m_s2`` wheel acceleration, ``travel_m`` wheel travel from static ...).
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        import pandas as pd
+
+        w = self.window(t_start_s, t_end_s)
+        return pd.DataFrame({k: np.asarray(getattr(self, k))[w] for k in self.SIGNALS})
+
+    def plot(self, axes=None, title: str | None = None):
+        """Chassis and wheel acceleration and wheel travel against time
+        (:func:`qzs_drake.plotting.ride.plot_time_histories`; ``axes``: three Axes, or None for a
+        new Figure without pyplot); returns the three Axes."""
+        from qzs_drake.plotting.ride import plot_time_histories
+
+        history = {"t_s": self.t_s, "a_s_m_s2": self.a_s_m_s2, "a_u_m_s2": self.a_u_m_s2, "travel_m": self.travel_m}
+        return plot_time_histories({self.name: history}, self.road_name if title is None else title, axes=axes)
+
 
 def simulate_ride(params, road: RoadProfile, *, duration_s: float | None = None,
                   log_period_s: float = RIDE_LOG_PERIOD_S, integrator: str = RIDE_INTEGRATOR,
@@ -214,6 +240,21 @@ class RideMetrics:
         return dict(self.__dict__, window_s=list(self.window_s), warnings=list(self.warnings),
                     comfort_rms_insufficient_reasons=list(self.comfort_rms_insufficient_reasons))
 
+    def record(self) -> dict:
+        """One flat table record: :meth:`as_dict` with ``window_s`` as ``window_start_s`` and
+        ``window_end_s``."""
+        out = self.as_dict()
+        start, end = out.pop("window_s")
+        return {**out, "window_start_s": start, "window_end_s": end}
+
+    def to_dataframe(self):
+        """The metrics as a one-row ``pandas.DataFrame`` (units in the column names:
+        ``chassis_acc_rms_m_s2``, ``suspension_travel_rms_mm``, ``tyre_load_rms_n`` ...); the
+        values are those of :meth:`as_dict`."""
+        import pandas as pd
+
+        return pd.DataFrame.from_records([self.record()])
+
 
 def ride_metrics(record: RideRecord, t_start_s: float | None = None, t_end_s: float | None = None) -> RideMetrics:
     """Metrics of ``record`` over [t_start_s, t_end_s] (default: all of it)."""
@@ -255,6 +296,21 @@ class BumpResult:
     @property
     def attenuation(self) -> float:
         return self.metrics.attenuation
+
+    def to_dataframe(self):
+        """A one-row ``pandas.DataFrame``: the metrics' columns (:meth:`RideMetrics.to_dataframe`)
+        and ``returns_to_equilibrium``, ``final_travel_mm``, ``final_body_speed_m_s``,
+        ``other_stable_equilibria_mm``."""
+        import pandas as pd
+
+        return pd.DataFrame.from_records([{**self.metrics.record(), "returns_to_equilibrium": self.returns_to_equilibrium,
+                                           "final_travel_mm": self.final_travel_mm,
+                                           "final_body_speed_m_s": self.final_body_speed_m_s,
+                                           "other_stable_equilibria_mm": list(self.other_stable_equilibria_mm)}])
+
+    def plot(self, axes=None):
+        """The bump's time histories (:meth:`RideRecord.plot`); returns the three Axes."""
+        return self.record.plot(axes)
 
 
 def returned_to_equilibrium(record: RideRecord, tolerance_m: float = RETURN_TOLERANCE_M,

@@ -40,6 +40,7 @@ from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec
 from qzs_drake.analyses.calibration.pool import Predictor
 from qzs_drake.analyses.calibration.run_input import prepare_runs
 from qzs_drake.analyses.calibration.refit import OutputErrorCost
+from qzs_drake.analyses.calibration.result import CalibrationResult as _ReportResult
 from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from_inputs, damping_law_fit,
                                                       describing_functions, phase_delay, signature_regression)
 from qzs_drake.analyses.calibration.selection import (REFIT_RUN_IN_S, REFIT_WINDOW_S, forward_selection,
@@ -79,7 +80,7 @@ def spec_summary(spec: ModelSpec) -> dict:
 
 
 @dataclass
-class CalibrationResult:
+class CalibrationResult(_ReportResult):  # the report as a mapping, to_dataframe, plot (result.py)
     report: dict
     measurement: Measurement
     spec_before: ModelSpec
