@@ -90,7 +90,7 @@ def test_transaction_leaves_nothing_on_error(tmp_path):
 @pytest.mark.parametrize("args, match", [(["--json", "{tmp}"], "--json"), (["--out", "{tmp}/afile"], "--out")])
 def test_compare_refuses_a_bad_output_before_computing(tmp_path, capsys, monkeypatch, args, match):
     (tmp_path / "afile").write_text("x")
-    monkeypatch.setattr(compare, "run_comparison", lambda *a, **k: pytest.fail("computed before the probe"))
+    monkeypatch.setattr(compare, "compare_models", lambda *a, **k: pytest.fail("computed before the probe"))
     assert compare.main(["dmax", "--quiet", *[a.format(tmp=tmp_path) for a in args]]) == 2
     assert match in capsys.readouterr().err
     assert _listing(tmp_path) == ["afile"]

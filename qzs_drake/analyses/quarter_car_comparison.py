@@ -2,9 +2,11 @@
 the tasks (statics and linear modes, stepped-sine sweeps, roads, the bump), running them in
 worker processes, the summary table and the range warnings of each model.
 
-``qzs_drake.apps.compare`` only parses the command line, calls :func:`run_comparison` and
-:func:`summarise`, and writes the table and the plots.  Results are plain data (dicts of
-numbers and lists), the same as the command's JSON.
+``qzs_drake.apps.compare`` only parses the command line, calls :func:`compare_models` and
+writes what it returns, a :class:`~qzs_drake.analyses.quarter_car_comparison_result.ComparisonResult`
+(typed task results and summary rows; ``to_json_dict()`` is the command's JSON,
+``to_dataframe()`` and ``plot()`` the result as data).  :func:`run_comparison` and
+:func:`summarise` give the same as plain data (dicts of numbers and lists).
 
 Road keys: ``iso_<A-H>_<speed>mps`` (ISO 8608 class at a speed, e.g. ``iso_E_15mps``,
 ``iso_C_22p5mps``) and ``band_<low>_<high>hz`` (the band-limited road, e.g. ``band_1_3p5hz``);
@@ -19,8 +21,8 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
-import numpy as np
-
+from qzs_drake.analyses.quarter_car_comparison_result import (BumpRun, ComparisonResult, ModelRuns, ModelSummary,
+                                                             RoadRun, StaticRun, SweepRun)
 from qzs_drake.analyses.validity import excitation_warnings
 from qzs_drake.errors import InputError
 
@@ -94,18 +96,14 @@ SWEEP_METHODS = {"stepped_sine": _stepped_sine_curves, "hbm": _harmonic_balance_
 def _task_static(params):
     from qzs_drake.analyses.ride_metrics import linear_modes, static_characteristics
 
-    sc = static_characteristics(params)
-    lm = linear_modes(params)
-    return {"static": {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in sc.__dict__.items()},
-            "linear_frequencies_hz": lm.undamped_frequencies_hz,
-            "modes": [m.__dict__ for m in lm.modes]}
+    return StaticRun(static_characteristics(params), linear_modes(params))
 
 
 def _task_sweep(params, amplitude_mm, frequencies_hz, direction, excitation, method="stepped_sine"):
     from qzs_drake.analyses.quarter_car_rig import resonance
 
     curves = SWEEP_METHODS[method](params, amplitude_mm, frequencies_hz, direction, excitation)
-    return {"curves": [c.as_dict() for c in curves], "resonance": resonance(curves)}
+    return SweepRun(tuple(curves), resonance(curves))
 
 
 def _make_road(spec, settings: Settings):
@@ -128,17 +126,15 @@ def _task_road(params, key, settings: Settings):
     from qzs_drake.analyses.ride_metrics import ride_metrics, simulate_ride
 
     rec = simulate_ride(params, _make_road(parse_road_key(key), settings))
-    m = ride_metrics(rec, ROAD_WARMUP_S)
-    return {"metrics": m.as_dict(), "history": _history(rec, ROAD_WARMUP_S + 8.0, step=2)}
+    return RoadRun(ride_metrics(rec, ROAD_WARMUP_S), _history(rec, ROAD_WARMUP_S + 8.0, step=2))
 
 
 def _task_bump(params, amplitude_mm):
     from qzs_drake.analyses.ride_metrics import bump_test
 
     b = bump_test(params, amplitude_mm * 1e-3)
-    return {"metrics": b.metrics.as_dict(), "returns_to_equilibrium": b.returns_to_equilibrium,
-            "final_travel_mm": b.final_travel_mm, "other_stable_equilibria_mm": b.other_stable_equilibria_mm,
-            "history": _history(b.record)}
+    return BumpRun(b.metrics, b.returns_to_equilibrium, b.final_travel_mm, b.other_stable_equilibria_mm,
+                   _history(b.record))
 
 
 def _run(task):
@@ -166,10 +162,29 @@ def _tasks(models, s: Settings):
     return sorted(tasks, key=lambda t: order[t[0]])
 
 
-def run_comparison(models, settings: Settings, jobs: int = 1, progress=None) -> dict:
-    """Run every task; returns raw results {model: {"static":.., "sweep": {a:..}, "road": {k:..}, "bump":..}}."""
+def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> ComparisonResult:
+    """Run every task of the comparison and summarise it.
+
+    Parameters
+    ----------
+    models : dict
+        Name -> ``QuarterCarParameters`` (``qzs_drake.params.quarter_car_params``).
+    settings : Settings
+        What to run (amplitudes, frequencies, roads, bump, sweep method).
+    jobs : int
+        Worker processes (1: in this process).
+    progress : callable, optional
+        ``progress(done, total, message)`` after each task (``message``: which task, its
+        time); None: silent.
+
+    Returns
+    -------
+    ComparisonResult
+        Typed task results per model, the summary rows; ``to_json_dict()`` is the command's JSON.
+    """
+    t0 = time.perf_counter()
     tasks = _tasks(models, settings)
-    raw = {k: {"sweep": {}, "road": {}} for k in models}
+    runs = {k: ModelRuns() for k in models}
     done = 0
 
     def store(kind, label, result, seconds):
@@ -177,15 +192,15 @@ def run_comparison(models, settings: Settings, jobs: int = 1, progress=None) -> 
         done += 1
         key = label[0]
         if kind == "sweep":
-            raw[key]["sweep"][label[1]] = result
+            runs[key].sweep[label[1]] = result
         elif kind == "road":
-            raw[key]["road"][label[1]] = result
+            runs[key].road[label[1]] = result
         else:
-            raw[key][kind] = result
+            setattr(runs[key], kind, result)
         if progress:
             what = " ".join(str(x) for x in label[1:])
             what = f"{what} mm" if kind == "sweep" else what
-            progress(f"[{done:>2}/{len(tasks)}] {key}: {kind} {what} ({seconds:.1f} s)")
+            progress(done, len(tasks), f"{key}: {kind} {what} ({seconds:.1f} s)")
 
     if jobs <= 1:
         for task in tasks:
@@ -206,7 +221,18 @@ def run_comparison(models, settings: Settings, jobs: int = 1, progress=None) -> 
             pool.shutdown(wait=False, cancel_futures=True)
             raise
         pool.shutdown()
-    return raw
+    table = summarise(models, {k: r.as_dict() for k, r in runs.items()}, settings)
+    return ComparisonResult(dict(models), settings, runs,
+                            {k: ModelSummary(**row) for k, row in table["models"].items()}, table["settings"],
+                            time.perf_counter() - t0)
+
+
+def run_comparison(models, settings: Settings, jobs: int = 1, progress=None) -> dict:
+    """Run every task; returns raw results {model: {"static":.., "sweep": {a:..}, "road": {k:..}, "bump":..}}
+    (plain data: :meth:`ComparisonResult.raw` of :func:`compare_models`).  ``progress``: called with
+    one line of text per finished task ("[ 3/24] dmax: sweep 5.0 mm (12.3 s)")."""
+    say = None if not progress else (lambda done, total, msg: progress(f"[{done:>2}/{total}] {msg}"))
+    return compare_models(models, settings, jobs, say).raw()
 
 
 def _fmt_amp(a: float) -> str:

@@ -19,11 +19,12 @@ until the whole calibration has succeeded, and then all at once.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from pathlib import Path
 
-from qzs_drake.apps.cli import add_common_flags, positive_int, run_command
+from qzs_drake.apps.cli import add_common_flags, positive_int, progress_bar, run_command
 from qzs_drake.errors import InputError
 from qzs_drake.output_paths import OutputTransaction, check_no_overlap, check_replaceable_folder, probe_output_file
 
@@ -44,8 +45,8 @@ def build_parser():
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--json", metavar="PATH",
                    help="also write the report as JSON to PATH ('-': to stdout, instead of the summary)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
-    add_common_flags(p)
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages or bar")
+    add_common_flags(p, progress=True)
     return p
 
 
@@ -70,8 +71,13 @@ def _main(argv):
         if Path(args.json).resolve().is_relative_to(Path(args.out).resolve()):
             raise InputError(f"--json {args.json}: inside --out {args.out}, which is replaced as a whole; "
                              f"the report is there already (report.json)")
-    progress = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    result = calibrate(args.measurement_dir, args.out, jobs=args.jobs, progress=progress, plots=not args.no_plots)
+    bar = progress_bar(args, unit="step", desc="calibrate")
+    if bar is None:
+        progress = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+    else:
+        progress = _bar_progress(bar)
+    with bar or contextlib.nullcontext():
+        result = calibrate(args.measurement_dir, args.out, jobs=args.jobs, progress=progress, plots=not args.no_plots)
     r = result.report
     if args.json:
         text = json.dumps(json_ready(r), indent=2, allow_nan=False)
@@ -82,6 +88,20 @@ def _main(argv):
             tx.write_text(args.json, text + "\n")
     print(summary_text(r, args.out))
     return 0
+
+
+def _bar_progress(bar):
+    """Calibration messages on a :class:`~qzs_drake.apps.cli.ProgressBar`: each message a line above
+    the bar, which counts the steps and the time (the pipeline states no total, so no ETA)."""
+    steps = 0
+
+    def progress(msg: str) -> None:
+        nonlocal steps
+        steps += 1
+        bar.write(msg)
+        bar(steps, None)
+
+    return progress
 
 
 def _number(v, fmt="{:.4g}") -> str:

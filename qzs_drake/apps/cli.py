@@ -13,6 +13,8 @@ Exit status (the same for every command; classes in :mod:`qzs_drake.errors`):
       finished and promised to keep (e.g. the sweep's finished rows) is written first
 ====  =====================================================================================
 
+Long runs show a tqdm progress bar with an ETA on stderr when stderr is a terminal or with
+``--progress`` (:func:`progress_bar`; ``-q`` turns it off; without tqdm installed, no bar).
 ``-v`` / ``-vv`` send the library's ``qzs_drake`` logger to stderr (info / debug); the
 library itself never prints and is silent by default.  No traceback is printed unless
 ``--debug`` is on the command line (numpy's RuntimeWarnings,
@@ -25,7 +27,7 @@ API (small on purpose; new commands use exactly this)::
     def build_parser():
         p = argparse.ArgumentParser(prog="python -m qzs_drake.mycmd")
         p.add_argument("--mass-kg", type=finite_float(low=0.0))   # refuses nan/inf/<=0, names the flag
-        add_common_flags(p)                                        # --debug, --version
+        add_common_flags(p, progress=True)                         # --debug, -v, --version (--progress)
         return p
 
     def _main(argv):                 # parse, compute, write; raise InputError / ComputationError
@@ -54,11 +56,13 @@ import warnings
 from qzs_drake.errors import EXIT_COMPUTATION, EXIT_INPUT, EXIT_INTERRUPTED, QzsError
 
 DEBUG_FLAG = "--debug"
+PROGRESS_FLAG = "--progress"
 
 
-def add_common_flags(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Add the flags every command shares (``--debug``: show tracebacks; ``--version``);
-    returns ``parser``."""
+def add_common_flags(parser: argparse.ArgumentParser, *, progress: bool = False) -> argparse.ArgumentParser:
+    """Add the flags every command shares (``--debug``: show tracebacks; ``-v``; ``--version``)
+    and, with ``progress=True`` (commands with long runs), ``--progress``: a progress bar even
+    when stderr is not a terminal; returns ``parser``."""
     from qzs_drake import __version__
 
     parser.add_argument(DEBUG_FLAG, action="store_true",
@@ -66,7 +70,82 @@ def add_common_flags(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     parser.add_argument("-v", "--verbose", action="count", default=0,
                         help="log the library's steps to stderr (the qzs_drake logger; -v info, -vv debug)")
     parser.add_argument("--version", action="version", version=f"qzs_drake {__version__}")
+    if progress:
+        parser.add_argument(PROGRESS_FLAG, action="store_true",
+                            help="a progress bar with an ETA on stderr (default: when stderr is a terminal; -q turns "
+                                 "it off; needs tqdm: pip install 'qzs_drake[progress]', else no bar)")
     return parser
+
+
+def _tqdm():
+    try:
+        from tqdm import tqdm
+    except ImportError:  # optional (the "progress" extra): no bar, no error
+        return None
+    return tqdm
+
+
+def _stderr_is_terminal() -> bool:
+    try:
+        return bool(sys.stderr.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False
+
+
+def show_progress_bar(args) -> bool:
+    """A bar is shown when tqdm is installed, ``-q``/``--quiet`` is off, and ``--progress`` was
+    given or stderr is a terminal."""
+    if getattr(args, "quiet", False):
+        return False
+    if not (getattr(args, "progress", False) or _stderr_is_terminal()):
+        return False
+    return _tqdm() is not None
+
+
+class ProgressBar:
+    """A tqdm bar on stderr (rate and ETA), fed by the library's progress callbacks.
+
+    Call it as ``bar(done, total, text)`` (``total`` None: unknown, no ETA); ``write(line)``
+    prints a line above the bar.  A context manager: the bar is closed on the way out.  The
+    bar itself appears at the first call.
+    """
+
+    def __init__(self, unit: str = "step", desc: str | None = None):
+        self.unit, self.desc, self.bar = unit, desc, None
+
+    def __call__(self, done: int, total: int | None = None, text: str = "") -> None:
+        if self.bar is None:
+            self.bar = _tqdm()(total=total, unit=self.unit, desc=self.desc, file=sys.stderr, dynamic_ncols=True)
+        elif total is not None and self.bar.total != total:
+            self.bar.total = total
+        self.bar.update(done - self.bar.n)
+        if text:
+            self.bar.set_postfix_str(text, refresh=False)
+        self.bar.refresh()
+
+    def write(self, line: str) -> None:
+        if self.bar is None:
+            print(line, file=sys.stderr, flush=True)
+        else:
+            self.bar.write(line, file=sys.stderr)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+def progress_bar(args, unit: str = "step", desc: str | None = None) -> ProgressBar | None:
+    """A :class:`ProgressBar` if one is to be shown (:func:`show_progress_bar`), else None
+    (the command keeps its own progress lines, or is silent with ``-q``)."""
+    return ProgressBar(unit, desc) if show_progress_bar(args) else None
 
 
 def finite_float(low: float | None = None, high: float | None = None, *, low_inclusive: bool = False,

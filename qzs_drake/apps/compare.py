@@ -21,6 +21,7 @@ tyre load are of the first road in ``--roads``.  Work is spread over ``--jobs`` 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -28,16 +29,16 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from qzs_drake.analyses.quarter_car_comparison import (  # noqa: F401  (the analysis' API, re-exported)
-    DEFAULT_AMPLITUDES_MM, DEFAULT_ROADS, MIN_ROAD_METRIC_S, ROAD_WARMUP_S, SWEEP_METHODS, Settings, model_warnings,
-    parse_road_key, run_comparison, summarise, _tasks)
-from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
+    DEFAULT_AMPLITUDES_MM, DEFAULT_ROADS, MIN_ROAD_METRIC_S, ROAD_WARMUP_S, SWEEP_METHODS, Settings, compare_models,
+    model_warnings, parse_road_key, run_comparison, summarise, _tasks)
+from qzs_drake.analyses.quarter_car_comparison_result import (  # noqa: F401  (re-exported)
+    OUT_OF_RANGE_MARK, WARNING_MARK, format_table, warning_mark as _mark)
+from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, progress_bar, run_command
 from qzs_drake.errors import InputError
 from qzs_drake.output_paths import OutputTransaction, probe_output_dir, probe_output_file
 from qzs_drake.params.quarter_car_params import load_quarter_car_parameters, shipped_quarter_car_sets
-from qzs_drake.plotting.ride import model_colours, plot_static_curves, plot_time_histories, plot_transmissibility
+from qzs_drake.plotting.ride import write_comparison_plots as write_plots  # noqa: F401  (re-exported)
 
 PROG = "python -m qzs_drake.compare"
 
@@ -55,125 +56,6 @@ def _load_models(names):
             key = f"{key}#{seen[key]}"
         models[key] = params
     return models
-
-
-def _cell(v, fmt="{:.3f}"):
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "NO"
-    if isinstance(v, float) and math.isnan(v):
-        return "nan"
-    return fmt.format(v)
-
-
-OUT_OF_RANGE_MARK = " (!)"
-
-
-def _resonance_out_of_range(model: dict, amplitude: str) -> bool:
-    """True when the sweep point that gives the resonance at ``amplitude`` carries warnings."""
-    res = model["resonance"].get(amplitude)
-    if not res:
-        return False
-    for c in model.get("transmissibility") or []:
-        if f"{float(c['amplitude_mm']):g}" == f"{float(amplitude):g}" and c["direction"] == res["direction"]:
-            warnings = c.get("warnings") or []
-            if warnings:  # the sweep point nearest the (interpolated) peak
-                i = min(range(len(c["frequency_hz"])), key=lambda k: abs(c["frequency_hz"][k] - res["frequency_hz"]))
-                return bool(warnings[i])
-    return False
-
-
-def format_table(table: dict) -> str:
-    models = table["models"]
-    names = list(models)
-    rows = [("", names)]
-
-    def row(label, fn):
-        rows.append((label, [fn(models[n]) for n in names]))
-
-    row("equilibrium stiffness, wheel (N/mm)", lambda m: _cell(m["equilibrium_stiffness_n_per_mm"]))
-    row("  at the strut (N/mm)", lambda m: _cell(m["equilibrium_strut_stiffness_n_per_mm"]))
-    row("  strut minimum (N/mm)", lambda m: _cell(m["minimum_strut_stiffness_n_per_mm"]))
-    row("QZS band, wheel travel (mm)", lambda m: "-" if m["qzs_band_wheel_travel_mm"] is None else
-        "{:+.1f} .. {:+.1f}".format(*m["qzs_band_wheel_travel_mm"]))
-    row("other stable equilibria (mm)", lambda m: ", ".join(f"{x:+.1f}" for x in
-                                                            m["other_stable_equilibria_wheel_travel_mm"]) or "-")
-    row("linearised frequencies (Hz)", lambda m: ", ".join(_cell(f, "{:.3f}") for f in m["linear_frequencies_hz"]))
-    amps = sorted({a for m in models.values() for a in m["resonance"]}, key=float)
-    for a in amps:
-        row(f"resonance @{a} mm: f (Hz) / peak", lambda m, a=a: "-" if a not in m["resonance"] else
-            "{:.3f} / {:.3f} {}{}".format(m["resonance"][a]["frequency_hz"], m["resonance"][a]["peak"],
-                                         m["resonance"][a]["direction"],
-                                         OUT_OF_RANGE_MARK if _resonance_out_of_range(m, a) else ""))
-    roads = [k for m in models.values() for k in m["road_attenuation"]]
-    for k in dict.fromkeys(roads):
-        row(f"attenuation {k}", lambda m, k=k: _cell(m["road_attenuation"].get(k)))
-    row("bump attenuation", lambda m: _cell(m["bump_attenuation"]))
-    row("returns to equilibrium after bump", lambda m: _cell(m["returns_to_equilibrium_after_bump"]))
-    row("  final travel after bump (mm)", lambda m: _cell(None if m["bump"] is None else m["bump"]["final_travel_mm"],
-                                                           "{:+.2f}"))
-    row("comfort Wk rms (m/s^2)", lambda m: _cell(m["comfort_wk_rms_m_s2"]))
-    row("  ISO 2631-1 class", lambda m: m["comfort_class"] or "-")
-    row("suspension travel rms (mm)", lambda m: _cell(m["suspension_travel_rms_mm"], "{:.1f}"))
-    row("tyre load rms (N)", lambda m: _cell(m["tyre_load_rms_n"], "{:.0f}"))
-    w0 = max(len(r[0]) for r in rows)
-    widths = [max(len(str(r[1][i])) for r in rows) for i in range(len(names))]
-    lines = []
-    for j, (label, cells) in enumerate(rows):
-        lines.append(label.ljust(w0) + "  " + "  ".join(str(c).rjust(w) for c, w in zip(cells, widths)))
-        if j == 0:
-            lines.append("-" * len(lines[0]))
-    if any(_resonance_out_of_range(m, a) for m in models.values() for a in m["resonance"]):
-        lines.append(f"({OUT_OF_RANGE_MARK.strip()}: that point of the sweep left the model's range, e.g. the end stops "
-                     "beyond their usable compression; see the warnings)")
-    primary = next((m["primary_road"] for m in models.values() if m["primary_road"]), None)
-    if primary:
-        lines.append(f"(comfort, travel and tyre load on {primary}; attenuation = a_rms chassis / a_rms wheel)")
-    return "\n".join(lines)
-
-
-# ------------------------------------------------------------------------ plots
-def write_plots(models, raw, table, settings: Settings, out_dir: Path, path_for=None) -> list:
-    """Write the PNG plots (``qzs_drake.plotting.ride``) to ``out_dir``; ``path_for(final_path)``
-    gives the path to save each one to (an OutputTransaction's temporary; default the final
-    path).  Returns the final paths.  A curve whose table row carries warnings about it is
-    marked in the legend (``WARNING_MARK``)."""
-    out_dir = Path(out_dir)
-    path_for = path_for or (lambda final: final)
-    files = []
-
-    def save(fig, name):
-        files.append(out_dir / name)
-        fig.savefig(path_for(files[-1]), dpi=110, format="png")
-
-    colours = model_colours(models)
-    save(plot_static_curves(models, raw, colours)[0].figure, "static_curves.png")
-    for a in settings.amplitudes_mm:
-        if any(a in raw[k]["sweep"] for k in models):
-            ax = plot_transmissibility(models, raw, a, settings.excitation, colours,
-                                       marks={k: _mark(table, k, f"sweep at {a:g} mm") for k in models})
-            save(ax.figure, f"transmissibility_{a:g}mm.png")
-    for kind, keys in (("road", [k for k in settings.roads if settings.run_roads]),
-                       ("bump", ["bump"] if settings.bump else [])):
-        for rk in keys:
-            histories = {key: (raw[key]["road"].get(rk) if kind == "road" else raw[key].get("bump"))
-                         for key in models}
-            subject = f"road {rk}" if kind == "road" else "bump"
-            title = f"{rk}: time histories" if kind == "road" else f"bump {settings.bump_amplitude_mm:g} mm: time histories"
-            axes = plot_time_histories({k: v["history"] for k, v in histories.items() if v is not None}, title,
-                                       colours, marks={k: _mark(table, k, subject) for k in models})
-            save(axes[0].figure, f"road_{rk}.png" if kind == "road" else "bump.png")
-    return files
-
-
-WARNING_MARK = " [!] outside the model's range (see warnings)"
-
-
-def _mark(table, key, subject) -> str:
-    """The legend mark of a curve whose row has warnings about ``subject`` (e.g. 'bump')."""
-    warnings = table["models"].get(key, {}).get("warnings", []) if table else []
-    return WARNING_MARK if any(w.startswith(subject) for w in warnings) else ""
 
 
 # ------------------------------------------------------------------------- CLI
@@ -224,7 +106,7 @@ def _parser():
     p.add_argument("--jobs", type=positive_int(1), default=os.cpu_count() or 1,
                    help=f"worker processes (default: {os.cpu_count() or 1}, the CPU count)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
-    add_common_flags(p)
+    add_common_flags(p, progress=True)
     return p
 
 
@@ -270,21 +152,6 @@ def settings_from_args(args) -> Settings:
         bump=not args.no_bump, method=args.method)
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
-
-
 def prepare(argv=None):
     """(args, settings, models) for a command line, as ``main`` would run it (for notebooks)."""
     args = _parser().parse_args(argv)
@@ -305,13 +172,18 @@ def _main(argv) -> int:
     t0 = time.perf_counter()
     jobs = min(args.jobs, max(1, len(_tasks(models, settings))))
     say(f"compare: {', '.join(models)}; {len(_tasks(models, settings))} tasks on {jobs} process(es)")
-    raw = run_comparison(models, settings, jobs=jobs, progress=say)
-    table = summarise(models, raw, settings)
+    bar = progress_bar(args, unit="task", desc="compare")
+    if bar is None:
+        progress = None if args.quiet else (lambda done, total, msg: say(f"[{done:>2}/{total}] {msg}"))
+    else:
+        progress = bar
+    with bar or contextlib.nullcontext():
+        result = compare_models(models, settings, jobs=jobs, progress=progress)
     out_dir = Path(args.out)
     created = False
     try:
         with OutputTransaction() as tx:
-            text = json.dumps(_jsonable(table), indent=1, allow_nan=False)
+            text = json.dumps(result.to_json_dict(), indent=1, allow_nan=False)
             if to_file:
                 tx.write_text(args.json, text)
             files = []
@@ -319,7 +191,7 @@ def _main(argv) -> int:
                 if not out_dir.exists():
                     out_dir.mkdir()
                     created = True
-                files = write_plots(models, raw, table, settings, out_dir, path_for=tx.path)
+                files = write_plots(result, out_dir, path_for=tx.path)
     except BaseException:
         if created:
             try:
@@ -330,9 +202,9 @@ def _main(argv) -> int:
     if args.json == "-":
         print(text)
     else:
-        print(format_table(table))
-    for key, m in table["models"].items():
-        for w in m["warnings"]:
+        print(format_table(result))
+    for key, summary in result.summaries.items():
+        for w in summary.warnings:
             print(f"{PROG}: warning: {key}: {w}", file=sys.stderr)
     if to_file:
         say(f"compare: wrote {args.json}")

@@ -18,7 +18,7 @@ import os
 import sys
 import time
 
-from qzs_drake.apps.cli import add_common_flags, run_command
+from qzs_drake.apps.cli import add_common_flags, run_command, show_progress_bar
 from qzs_drake.errors import EXIT_INTERRUPTED, EXIT_OK, InputError
 
 
@@ -40,8 +40,8 @@ def build_parser():
     p.add_argument("--retry-failed", action="store_true", help="recompute designs cached as failed")
     p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     p.add_argument("--list", action="store_true", help="list the shipped studies and exit")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_common_flags(p)
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or lines")
+    add_common_flags(p, progress=True)
     return p
 
 
@@ -60,21 +60,25 @@ def make_executor(args):
 
 
 class ProgressBar:
-    """tqdm when installed, else a line on stderr every few seconds, with rate and ETA."""
+    """A tqdm bar (``use_tqdm``: tqdm installed and stderr a terminal or ``--progress``;
+    ``qzs_drake.apps.cli.show_progress_bar``), else a line on stderr every few seconds, with rate and ETA."""
 
-    def __init__(self, quiet=False):
+    def __init__(self, quiet=False, use_tqdm: bool = True):
         self.quiet, self.bar, self.t0, self.last = quiet, None, time.perf_counter(), 0.0
         self.failed = 0
+        self.use_tqdm = use_tqdm
 
     def __call__(self, done, total, record):
         if record["status"] != "ok" and not record.get("cached"):
             self.failed += 1
         if self.quiet:
             return
-        try:
-            from tqdm import tqdm
-        except ImportError:
-            tqdm = None
+        tqdm = None
+        if self.use_tqdm:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                pass
         if tqdm is not None:
             if self.bar is None:
                 self.bar = tqdm(total=total, unit="design", file=sys.stderr, dynamic_ncols=True)
@@ -107,7 +111,7 @@ def body(args) -> int:
         raise InputError("--out: give an output folder")
     study = load_study(args.study)
     executor = make_executor(args)
-    bar = ProgressBar(args.quiet)
+    bar = ProgressBar(args.quiet, show_progress_bar(args))
     print(f"study {study.name}: {len(study.designs())} designs ({study.method}) of {study.model_source} "
           f"on {executor.description}", file=sys.stderr)
     try:

@@ -15,6 +15,7 @@ other lines) it held.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
@@ -22,7 +23,7 @@ from pathlib import Path
 
 from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, disk_stack_rig
 from qzs_drake.analyses.stepped_sine import DIRECTIONS, SweepPoint, SweepSettings, check_frequencies, stepped_sine_sweep
-from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, run_command
+from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, progress_bar, run_command
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.diagrams.simulation import SimulationBudget
 from qzs_drake.errors import ComputationError, InputError
@@ -136,8 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     g = ap.add_argument_group("output")
     g.add_argument("--json", metavar="OUT.json", help="write the rows as JSON ('-': stdout)")
     g.add_argument("--plot", metavar="OUT.png", help="draw the transmissibility curves (.png, .pdf, .svg ...)")
-    g.add_argument("-q", "--quiet", action="store_true", help="no progress line, no table")
-    add_common_flags(ap)
+    g.add_argument("-q", "--quiet", action="store_true", help="no progress line or bar, no table")
+    add_common_flags(ap, progress=True)
     return ap
 
 
@@ -148,6 +149,19 @@ def stderr_progress(done: int, total: int, point: SweepPoint) -> None:
                      f"T1 {point.transmissibility.first_harmonic_db:+8.3f} dB{flag}"
                      + ("\n" if done == total or flag else ""))
     sys.stderr.flush()
+
+
+def _bar_progress(bar):
+    """The sweep's progress on a :class:`~qzs_drake.apps.cli.ProgressBar` (the last point in its
+    postfix; a point not periodic at f also as a line above the bar)."""
+
+    def progress(done: int, total: int, point: SweepPoint) -> None:
+        text = f"{point.direction} {point.frequency_hz:.3f} Hz T1 {point.transmissibility.first_harmonic_db:+.3f} dB"
+        if not point.periodic_at_forcing_period:
+            bar.write(f"{text}  NOT periodic at f")
+        bar(done, total, text)
+
+    return progress
 
 
 def estimate_wall_time_s(freqs, settings: SweepSettings, directions: int, max_step_s: float,
@@ -224,9 +238,11 @@ def run(args) -> dict:
         raise InputError(f"--integrator {args.integrator}: {exc}") from None
     if args.method == "hbm":
         return _harmonic_balance_document(args, params, rig, settings, amplitude_m, freqs, equilibrium)
+    bar = progress_bar(args, unit="frequency", desc="sweep")
+    progress = None if args.quiet else stderr_progress if bar is None else _bar_progress(bar)
     try:
-        result = stepped_sine_sweep(rig, freqs, amplitude_m, args.direction, settings,
-                                    progress=None if args.quiet else stderr_progress)
+        with bar or contextlib.nullcontext():
+            result = stepped_sine_sweep(rig, freqs, amplitude_m, args.direction, settings, progress=progress)
     except (KeyboardInterrupt, ComputationError) as exc:
         partial = getattr(exc, "partial_result", None)
         if partial is not None:

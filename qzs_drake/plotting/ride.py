@@ -1,6 +1,7 @@
 """Quarter-car plots: static curves, transmissibility, road and bump time histories.
 
-Inputs are the comparison's results as data (``qzs_drake.apps.compare.run_comparison``:
+Inputs are the comparison's results as data (``qzs_drake.analyses.quarter_car_comparison.run_comparison``,
+``ComparisonResult.raw()``:
 ``raw[model]["static"]``, ``["sweep"][amplitude_mm]``, ``["road"][key]``, ``["bump"]``).
 Each function draws into the axes it is given (new ones without pyplot if None) and
 returns them; ``marks`` appends a text to a model's legend label (e.g. a warning mark).
@@ -91,3 +92,43 @@ def plot_time_histories(histories, title, colours=None, axes=None, marks=None):
     if fig is not None:
         fig.tight_layout()
     return axes
+
+
+def write_comparison_plots(result, out_dir, path_for=None) -> list:
+    """Every plot of a quarter-car comparison (``ComparisonResult``,
+    ``qzs_drake.analyses.quarter_car_comparison.compare_models``) as PNG files in ``out_dir``:
+    static curves, transmissibility per amplitude, each road's and the bump's time histories.
+    ``path_for(final_path)`` gives the path to save each one to (an OutputTransaction's
+    temporary; default the final path).  A curve whose model has warnings about it is marked
+    in the legend.  Figures without pyplot (no backend chosen).  Returns the final paths."""
+    from pathlib import Path
+
+    from qzs_drake.analyses.quarter_car_comparison_result import warning_mark
+
+    out_dir = Path(out_dir)
+    path_for = path_for or (lambda final: final)
+    models, settings, raw = result.models, result.settings, result.raw()
+    files = []
+
+    def save(fig, name):
+        files.append(out_dir / name)
+        fig.savefig(path_for(files[-1]), dpi=110, format="png")
+
+    colours = model_colours(models)
+    save(plot_static_curves(models, raw, colours)[0].figure, "static_curves.png")
+    for a in settings.amplitudes_mm:
+        if any(a in raw[k]["sweep"] for k in models):
+            ax = plot_transmissibility(models, raw, a, settings.excitation, colours,
+                                       marks={k: warning_mark(result, k, f"sweep at {a:g} mm") for k in models})
+            save(ax.figure, f"transmissibility_{a:g}mm.png")
+    for kind, keys in (("road", [k for k in settings.roads if settings.run_roads]),
+                       ("bump", ["bump"] if settings.bump else [])):
+        for rk in keys:
+            histories = {key: (raw[key]["road"].get(rk) if kind == "road" else raw[key].get("bump"))
+                         for key in models}
+            subject = f"road {rk}" if kind == "road" else "bump"
+            title = f"{rk}: time histories" if kind == "road" else f"bump {settings.bump_amplitude_mm:g} mm: time histories"
+            axes = plot_time_histories({k: v["history"] for k, v in histories.items() if v is not None}, title,
+                                       colours, marks={k: warning_mark(result, k, subject) for k in models})
+            save(axes[0].figure, f"road_{rk}.png" if kind == "road" else "bump.png")
+    return files

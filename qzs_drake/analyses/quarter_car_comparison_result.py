@@ -1,0 +1,343 @@
+"""The quarter-car comparison's results, typed: per model what each task computed, the summary
+table, and the result as data (``to_dataframe``), text (``format_table``) and plots.
+
+:func:`qzs_drake.analyses.quarter_car_comparison.compare_models` returns a
+:class:`ComparisonResult`; ``python -m qzs_drake.compare`` writes its :meth:`~ComparisonResult.to_json_dict`
+(the command's JSON), prints :func:`format_table` and saves its plots.
+
+* :class:`StaticRun`, :class:`SweepRun`, :class:`RoadRun`, :class:`BumpRun`: one task's result
+  (typed: ``StaticCharacteristics``, ``LinearModes``, ``TransmissibilityCurve``, ``RideMetrics``),
+  each with ``as_dict()``, the plain-data form (``run_comparison``'s, the plots' input);
+* :class:`ModelRuns`: every task of one model;
+* :class:`ModelSummary`: one model's row of the JSON table (its fields in the JSON's order).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+
+# ------------------------------------------------------------------ task results
+@dataclass(frozen=True)
+class StaticRun:
+    """Statics and linear modes of one model (``ride_metrics.static_characteristics``, ``linear_modes``)."""
+
+    characteristics: object  # StaticCharacteristics
+    linear: object  # LinearModes
+
+    def as_dict(self) -> dict:
+        sc, lm = self.characteristics, self.linear
+        return {"static": {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in sc.__dict__.items()},
+                "linear_frequencies_hz": lm.undamped_frequencies_hz,
+                "modes": [m.__dict__ for m in lm.modes]}
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """The transmissibility sweep of one model at one amplitude: one curve per direction."""
+
+    curves: tuple  # TransmissibilityCurve (qzs_drake.analyses.quarter_car_rig)
+    resonance: dict  # quarter_car_rig.resonance: {"frequency_hz", "peak", "direction"}
+
+    def as_dict(self) -> dict:
+        return {"curves": [c.as_dict() for c in self.curves], "resonance": self.resonance}
+
+
+@dataclass(frozen=True)
+class RoadRun:
+    """One road run: its metrics and a decimated time history (lists, SI)."""
+
+    metrics: object  # RideMetrics
+    history: dict  # t_s, road_m, a_s_m_s2, a_u_m_s2, travel_m, z_s_m
+
+    def as_dict(self) -> dict:
+        return {"metrics": self.metrics.as_dict(), "history": self.history}
+
+
+@dataclass(frozen=True)
+class BumpRun:
+    """The bump run: metrics over the bump window, whether the car came back to rest where it started."""
+
+    metrics: object  # RideMetrics
+    returns_to_equilibrium: bool
+    final_travel_mm: float
+    other_stable_equilibria_mm: list
+    history: dict
+
+    def as_dict(self) -> dict:
+        return {"metrics": self.metrics.as_dict(), "returns_to_equilibrium": self.returns_to_equilibrium,
+                "final_travel_mm": self.final_travel_mm, "other_stable_equilibria_mm": self.other_stable_equilibria_mm,
+                "history": self.history}
+
+
+@dataclass
+class ModelRuns:
+    """Every task's result for one model (dicts keyed as the settings name them, in completion order)."""
+
+    static: StaticRun | None = None
+    sweep: dict = field(default_factory=dict)  # amplitude_mm -> SweepRun
+    road: dict = field(default_factory=dict)  # road key -> RoadRun
+    bump: BumpRun | None = None
+
+    def as_dict(self) -> dict:
+        """The plain-data form (``run_comparison``'s per-model dict, the plots' input)."""
+        out = {"sweep": {a: s.as_dict() for a, s in self.sweep.items()},
+               "road": {k: r.as_dict() for k, r in self.road.items()}}
+        if self.static is not None:
+            out["static"] = self.static.as_dict()
+        if self.bump is not None:
+            out["bump"] = self.bump.as_dict()
+        return out
+
+
+# ----------------------------------------------------------------- summary table
+@dataclass(frozen=True)
+class ModelSummary:
+    """One model's row of the comparison table (``python -m qzs_drake.compare --json``'s
+    ``models.<name>``); units in the names, fields in the JSON's order."""
+
+    equilibrium_stiffness_n_per_mm: float
+    linear_frequencies_hz: list
+    resonance: dict  # amplitude text ("5") -> {"frequency_hz", "peak", "direction"}
+    road_attenuation: dict  # road key -> a_rms chassis / a_rms wheel
+    bump_attenuation: float | None
+    returns_to_equilibrium_after_bump: bool | None
+    comfort_wk_rms_m_s2: float | None
+    comfort_class: str | None
+    suspension_travel_rms_mm: float | None
+    tyre_load_rms_n: float | None
+    primary_road: str | None
+    source: str | None
+    suspension_type: str
+    equilibrium_strut_stiffness_n_per_mm: float
+    minimum_strut_stiffness_n_per_mm: float
+    qzs_band_wheel_travel_mm: list | None
+    other_stable_equilibria_wheel_travel_mm: list
+    bump: dict | None
+    roads: dict  # road key -> RideMetrics.as_dict()
+    transmissibility: list  # TransmissibilityCurve.as_dict() of every amplitude
+    warnings: list
+
+    def to_json_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def jsonable(obj):
+    """Plain JSON data: string keys, lists, floats (non-finite -> None), ints, bools."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+SUMMARY_COLUMNS = ("equilibrium_stiffness_n_per_mm", "equilibrium_strut_stiffness_n_per_mm",
+                   "minimum_strut_stiffness_n_per_mm", "bump_attenuation", "returns_to_equilibrium_after_bump",
+                   "comfort_wk_rms_m_s2", "comfort_class", "suspension_travel_rms_mm", "tyre_load_rms_n",
+                   "primary_road", "suspension_type", "source", "linear_frequencies_hz",
+                   "other_stable_equilibria_wheel_travel_mm", "warnings")
+
+
+def _summary_records(models: dict) -> list:
+    out = []
+    for name, s in models.items():
+        band = s["qzs_band_wheel_travel_mm"]
+        row = {"model": name, **{c: s[c] for c in SUMMARY_COLUMNS}}
+        row["qzs_band_low_wheel_travel_mm"] = None if band is None else band[0]
+        row["qzs_band_high_wheel_travel_mm"] = None if band is None else band[1]
+        out.append(row)
+    return out
+
+
+def _transmissibility_records(models: dict) -> list:
+    out = []
+    for name, s in models.items():
+        for c in s["transmissibility"]:
+            for i, f in enumerate(c["frequency_hz"]):
+                out.append({"model": name, "amplitude_mm": c["amplitude_mm"], "direction": c["direction"], "f_hz": f,
+                            "rms_ratio": c["rms_ratio"][i], "first_harmonic_ratio": c["first_harmonic_ratio"][i],
+                            "periodic": c["periodic"][i], "warnings": list(c["warnings"][i])})
+    return out
+
+
+def _resonance_records(models: dict) -> list:
+    return [{"model": name, "amplitude_mm": float(a), "f_hz": r["frequency_hz"], "peak_ratio": r["peak"],
+             "direction": r["direction"]} for name, s in models.items() for a, r in s["resonance"].items()]
+
+
+def _road_records(models: dict) -> list:
+    out = []
+    for name, s in models.items():
+        for key, m in s["roads"].items():
+            start, end = m["window_s"]
+            out.append({"model": name, "road": key, **{k: v for k, v in m.items() if k != "window_s"},
+                        "window_start_s": start, "window_end_s": end})
+    return out
+
+
+# ComparisonResult.to_dataframe(table): each table's rows, from the JSON document's "models"
+TABLES = {"summary": _summary_records, "transmissibility": _transmissibility_records,
+          "resonance": _resonance_records, "roads": _road_records}
+
+
+@dataclass(frozen=True)
+class ComparisonResult:
+    """The quarter-car comparison: the models, the settings, every task's result and the table.
+
+    ``runs[model]``: :class:`ModelRuns`; ``summaries[model]``: :class:`ModelSummary`;
+    ``settings_summary``: the JSON's ``settings`` object; ``wall_time_s``: the whole run.
+    """
+
+    models: dict  # name -> QuarterCarParameters
+    settings: object  # quarter_car_comparison.Settings
+    runs: dict  # name -> ModelRuns
+    summaries: dict  # name -> ModelSummary
+    settings_summary: dict
+    wall_time_s: float = float("nan")
+
+    def raw(self) -> dict:
+        """Every task's result as plain data, ``{model: {"static", "sweep": {amplitude_mm: ..},
+        "road": {key: ..}, "bump"}}`` (``run_comparison``'s form; the plots' input)."""
+        return {k: r.as_dict() for k, r in self.runs.items()}
+
+    def to_json_dict(self) -> dict:
+        """The document ``python -m qzs_drake.compare --json`` writes."""
+        return jsonable({"models": {k: s.to_json_dict() for k, s in self.summaries.items()},
+                         "settings": self.settings_summary})
+
+    def to_dataframe(self, table: str = "summary"):
+        """A tidy ``pandas.DataFrame`` of one of the result's tables (``TABLES``), units in the
+        column names, values those of :meth:`to_json_dict`:
+
+        * ``"summary"``: one row per model (``model``, ``equilibrium_stiffness_n_per_mm``,
+          ``comfort_wk_rms_m_s2``, ``qzs_band_low_wheel_travel_mm`` ..., ``warnings``);
+        * ``"transmissibility"``: one row per model, amplitude, direction and frequency
+          (``amplitude_mm``, ``direction``, ``f_hz``, ``rms_ratio``, ``first_harmonic_ratio``,
+          ``periodic``, ``warnings``);
+        * ``"resonance"``: one row per model and amplitude (``f_hz``, ``peak_ratio``, ``direction``);
+        * ``"roads"``: one row per model and road (the ride metrics, ``window_start_s``, ``window_end_s``).
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        import pandas as pd
+
+        if table not in TABLES:
+            raise ValueError(f"table: one of {', '.join(TABLES)}, got {table!r}")
+        return pd.DataFrame.from_records(TABLES[table](self.to_json_dict()["models"]))
+
+    def plot(self, ax=None, amplitude_mm: float | None = None):
+        """Transmissibility against frequency of every model at one amplitude (default the first
+        swept) (:func:`qzs_drake.plotting.ride.plot_transmissibility`); returns the Axes drawn on."""
+        from qzs_drake.plotting.ride import plot_transmissibility
+
+        swept = [a for a in self.settings.amplitudes_mm if any(a in r.sweep for r in self.runs.values())]
+        if not swept:
+            raise ValueError("plot: this comparison ran no sweep (settings.sweep is False)")
+        a = swept[0] if amplitude_mm is None else float(amplitude_mm)
+        return plot_transmissibility(list(self.models), self.raw(), a, self.settings.excitation, ax=ax,
+                                     marks={k: warning_mark(self, k, f"sweep at {a:g} mm") for k in self.models})
+
+
+# ------------------------------------------------------------------- as text
+OUT_OF_RANGE_MARK = " (!)"
+WARNING_MARK = " [!] outside the model's range (see warnings)"
+
+
+def warning_mark(result, key, subject) -> str:
+    """The legend mark of a curve whose model has warnings about ``subject`` (e.g. 'bump');
+    ``result``: a :class:`ComparisonResult` or its JSON document (or None: no mark)."""
+    if result is None:
+        return ""
+    if isinstance(result, ComparisonResult):
+        warnings = result.summaries[key].warnings if key in result.summaries else []
+    else:
+        warnings = result["models"].get(key, {}).get("warnings", [])
+    return WARNING_MARK if any(w.startswith(subject) for w in warnings) else ""
+
+
+def _cell(v, fmt="{:.3f}"):
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "NO"
+    if isinstance(v, float) and math.isnan(v):
+        return "nan"
+    return fmt.format(v)
+
+
+def resonance_out_of_range(model: dict, amplitude: str) -> bool:
+    """True when the sweep point that gives the resonance at ``amplitude`` carries warnings."""
+    res = model["resonance"].get(amplitude)
+    if not res:
+        return False
+    for c in model.get("transmissibility") or []:
+        if f"{float(c['amplitude_mm']):g}" == f"{float(amplitude):g}" and c["direction"] == res["direction"]:
+            warnings = c.get("warnings") or []
+            if warnings:  # the sweep point nearest the (interpolated) peak
+                i = min(range(len(c["frequency_hz"])), key=lambda k: abs(c["frequency_hz"][k] - res["frequency_hz"]))
+                return bool(warnings[i])
+    return False
+
+
+def format_table(table) -> str:
+    """The comparison as a text table; ``table``: a :class:`ComparisonResult` or its JSON document."""
+    if isinstance(table, ComparisonResult):
+        table = table.to_json_dict()
+    models = table["models"]
+    names = list(models)
+    rows = [("", names)]
+
+    def row(label, fn):
+        rows.append((label, [fn(models[n]) for n in names]))
+
+    row("equilibrium stiffness, wheel (N/mm)", lambda m: _cell(m["equilibrium_stiffness_n_per_mm"]))
+    row("  at the strut (N/mm)", lambda m: _cell(m["equilibrium_strut_stiffness_n_per_mm"]))
+    row("  strut minimum (N/mm)", lambda m: _cell(m["minimum_strut_stiffness_n_per_mm"]))
+    row("QZS band, wheel travel (mm)", lambda m: "-" if m["qzs_band_wheel_travel_mm"] is None else
+        "{:+.1f} .. {:+.1f}".format(*m["qzs_band_wheel_travel_mm"]))
+    row("other stable equilibria (mm)", lambda m: ", ".join(f"{x:+.1f}" for x in
+                                                            m["other_stable_equilibria_wheel_travel_mm"]) or "-")
+    row("linearised frequencies (Hz)", lambda m: ", ".join(_cell(f, "{:.3f}") for f in m["linear_frequencies_hz"]))
+    amps = sorted({a for m in models.values() for a in m["resonance"]}, key=float)
+    for a in amps:
+        row(f"resonance @{a} mm: f (Hz) / peak", lambda m, a=a: "-" if a not in m["resonance"] else
+            "{:.3f} / {:.3f} {}{}".format(m["resonance"][a]["frequency_hz"], m["resonance"][a]["peak"],
+                                         m["resonance"][a]["direction"],
+                                         OUT_OF_RANGE_MARK if resonance_out_of_range(m, a) else ""))
+    roads = [k for m in models.values() for k in m["road_attenuation"]]
+    for k in dict.fromkeys(roads):
+        row(f"attenuation {k}", lambda m, k=k: _cell(m["road_attenuation"].get(k)))
+    row("bump attenuation", lambda m: _cell(m["bump_attenuation"]))
+    row("returns to equilibrium after bump", lambda m: _cell(m["returns_to_equilibrium_after_bump"]))
+    row("  final travel after bump (mm)", lambda m: _cell(None if m["bump"] is None else m["bump"]["final_travel_mm"],
+                                                           "{:+.2f}"))
+    row("comfort Wk rms (m/s^2)", lambda m: _cell(m["comfort_wk_rms_m_s2"]))
+    row("  ISO 2631-1 class", lambda m: m["comfort_class"] or "-")
+    row("suspension travel rms (mm)", lambda m: _cell(m["suspension_travel_rms_mm"], "{:.1f}"))
+    row("tyre load rms (N)", lambda m: _cell(m["tyre_load_rms_n"], "{:.0f}"))
+    w0 = max(len(r[0]) for r in rows)
+    widths = [max(len(str(r[1][i])) for r in rows) for i in range(len(names))]
+    lines = []
+    for j, (label, cells) in enumerate(rows):
+        lines.append(label.ljust(w0) + "  " + "  ".join(str(c).rjust(w) for c, w in zip(cells, widths)))
+        if j == 0:
+            lines.append("-" * len(lines[0]))
+    if any(resonance_out_of_range(m, a) for m in models.values() for a in m["resonance"]):
+        lines.append(f"({OUT_OF_RANGE_MARK.strip()}: that point of the sweep left the model's range, e.g. the end stops "
+                     "beyond their usable compression; see the warnings)")
+    primary = next((m["primary_road"] for m in models.values() if m["primary_road"]), None)
+    if primary:
+        lines.append(f"(comfort, travel and tyre load on {primary}; attenuation = a_rms chassis / a_rms wheel)")
+    return "\n".join(lines)
