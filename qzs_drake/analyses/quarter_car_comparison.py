@@ -19,15 +19,23 @@ import re
 import signal
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from qzs_drake.analyses.quarter_car_comparison_result import (BumpRun, ComparisonResult, ModelRuns, ModelSummary,
                                                              RoadRun, StaticRun, SweepRun)
 from qzs_drake.analyses.validity import excitation_warnings
 from qzs_drake.errors import InputError
 
+# the defaults of Settings and of ``python -m qzs_drake.compare``
 DEFAULT_ROADS = ("iso_E_15mps", "iso_E_25mps", "band_1_3p5hz")
 DEFAULT_AMPLITUDES_MM = (5.0, 25.0, 50.0)
+DEFAULT_F_MIN_HZ = 0.1
+DEFAULT_F_MAX_HZ = 15.0
+DEFAULT_N_FREQUENCIES = 50  # log-spaced over [DEFAULT_F_MIN_HZ, DEFAULT_F_MAX_HZ]
+DEFAULT_ROAD_LENGTH_M = 300.0
+DEFAULT_BAND_ROAD_CLASS = "E"
+DEFAULT_BAND_SPEED_M_S = 15.0
+DEFAULT_BUMP_AMPLITUDE_MM = 50.0
 
 ROAD_WARMUP_S = 2.0  # metrics of a road run start after the 1 s fade-in and 1 s more
 MIN_ROAD_METRIC_S = 3.0  # and need at least this long a record after it
@@ -57,21 +65,36 @@ def parse_road_key(key: str) -> dict:
                      f"iso_C_22p5mps) or band_<low>_<high>hz (e.g. band_1_3p5hz)")
 
 
+def _default_frequencies_hz() -> tuple:
+    from qzs_drake.analyses.quarter_car_rig import default_frequencies_hz
+
+    return tuple(default_frequencies_hz(DEFAULT_F_MIN_HZ, DEFAULT_F_MAX_HZ, DEFAULT_N_FREQUENCIES).tolist())
+
+
 @dataclass(frozen=True)
 class Settings:
-    amplitudes_mm: tuple
-    frequencies_hz: tuple
-    directions: str
-    excitation: str
-    roads: tuple
-    road_length_m: float
-    road_seed: int
-    band_road_class: str
-    band_speed_m_s: float
-    bump_amplitude_mm: float
-    sweep: bool
-    run_roads: bool
-    bump: bool
+    """What the comparison runs; ``Settings()`` is ``python -m qzs_drake.compare``'s defaults.
+
+    Sweeps at ``amplitudes_mm`` (0-pk) over ``frequencies_hz`` in ``directions`` ("up", "down",
+    "both"), ``excitation`` "hub" or "road", by ``method`` (a key of ``SWEEP_METHODS``); the
+    ``roads`` (road keys, the module docstring), ``road_length_m`` long with phases from
+    ``road_seed``, the band road's ISO class and speed (m/s); the bump of ``bump_amplitude_mm``;
+    ``sweep`` / ``run_roads`` / ``bump`` switch each part on or off.
+    """
+
+    amplitudes_mm: tuple = DEFAULT_AMPLITUDES_MM
+    frequencies_hz: tuple = field(default_factory=_default_frequencies_hz)
+    directions: str = "both"
+    excitation: str = "hub"
+    roads: tuple = DEFAULT_ROADS
+    road_length_m: float = DEFAULT_ROAD_LENGTH_M
+    road_seed: int = 0
+    band_road_class: str = DEFAULT_BAND_ROAD_CLASS
+    band_speed_m_s: float = DEFAULT_BAND_SPEED_M_S
+    bump_amplitude_mm: float = DEFAULT_BUMP_AMPLITUDE_MM
+    sweep: bool = True
+    run_roads: bool = True
+    bump: bool = True
     method: str = "stepped_sine"  # a key of SWEEP_METHODS
 
 

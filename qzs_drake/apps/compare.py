@@ -30,8 +30,9 @@ import time
 from pathlib import Path
 
 from qzs_drake.analyses.quarter_car_comparison import (  # noqa: F401  (the analysis' API, re-exported)
-    DEFAULT_AMPLITUDES_MM, DEFAULT_ROADS, MIN_ROAD_METRIC_S, ROAD_WARMUP_S, SWEEP_METHODS, Settings, compare_models,
-    model_warnings, parse_road_key, run_comparison, summarise, _tasks)
+    DEFAULT_AMPLITUDES_MM, DEFAULT_BAND_ROAD_CLASS, DEFAULT_BAND_SPEED_M_S, DEFAULT_BUMP_AMPLITUDE_MM, DEFAULT_F_MAX_HZ,
+    DEFAULT_F_MIN_HZ, DEFAULT_N_FREQUENCIES, DEFAULT_ROAD_LENGTH_M, DEFAULT_ROADS, MIN_ROAD_METRIC_S, ROAD_WARMUP_S,
+    SWEEP_METHODS, Settings, compare_models, model_warnings, parse_road_key, run_comparison, summarise, _tasks)
 from qzs_drake.analyses.quarter_car_comparison_result import (  # noqa: F401  (re-exported)
     OUT_OF_RANGE_MARK, WARNING_MARK, format_table, warning_mark as _mark)
 from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, progress_bar, run_command
@@ -78,12 +79,14 @@ def _parser():
     p.add_argument("--no-roads", action="store_true", help="skip the road runs")
     p.add_argument("--no-bump", action="store_true", help="skip the bump run")
     p.add_argument("--amplitudes-mm", type=finite_float(low=0.0, high=1000.0), nargs="+",
-                   default=list(DEFAULT_AMPLITUDES_MM), metavar="MM", help="sweep amplitudes, 0-pk mm (default: 5 25 50)")
-    p.add_argument("--f-min-hz", type=finite_float(low=0.0, high=1e3), default=0.1,
-                   help="lowest sweep frequency (default 0.1)")
-    p.add_argument("--f-max-hz", type=finite_float(low=0.0, high=1e3), default=15.0,
-                   help="highest sweep frequency (default 15)")
-    p.add_argument("--n-frequencies", type=positive_int(2), default=50, help="log-spaced sweep frequencies (default 50)")
+                   default=list(DEFAULT_AMPLITUDES_MM), metavar="MM",
+                   help=f"sweep amplitudes, 0-pk mm (default: {' '.join(f'{a:g}' for a in DEFAULT_AMPLITUDES_MM)})")
+    p.add_argument("--f-min-hz", type=finite_float(low=0.0, high=1e3), default=DEFAULT_F_MIN_HZ,
+                   help=f"lowest sweep frequency (default {DEFAULT_F_MIN_HZ:g})")
+    p.add_argument("--f-max-hz", type=finite_float(low=0.0, high=1e3), default=DEFAULT_F_MAX_HZ,
+                   help=f"highest sweep frequency (default {DEFAULT_F_MAX_HZ:g})")
+    p.add_argument("--n-frequencies", type=positive_int(2), default=DEFAULT_N_FREQUENCIES,
+                   help=f"log-spaced sweep frequencies (default {DEFAULT_N_FREQUENCIES})")
     p.add_argument("--direction", choices=("up", "down", "both"), default="both",
                    help="sweep direction(s), state carried between frequencies (default both)")
     p.add_argument("--method", choices=tuple(SWEEP_METHODS), default="stepped_sine",
@@ -95,17 +98,18 @@ def _parser():
     p.add_argument("--roads", nargs="+", default=list(DEFAULT_ROADS), metavar="ROAD",
                    help="roads: iso_<A-H>_<speed>mps and/or band_<lo>_<hi>hz, 'p' for a decimal point "
                         f"(default: {' '.join(DEFAULT_ROADS)}); the first sets comfort, travel, tyre load")
-    p.add_argument("--road-length-m", type=finite_float(low=0.0, high=1e5), default=300.0,
-                   help="road length (default 300 m)")
+    p.add_argument("--road-length-m", type=finite_float(low=0.0, high=1e5), default=DEFAULT_ROAD_LENGTH_M,
+                   help=f"road length (default {DEFAULT_ROAD_LENGTH_M:g} m)")
     p.add_argument("--road-seed", type=int, default=0, help="seed of the random road phases (default 0)")
-    p.add_argument("--band-class", default="E", help="ISO class of the band road's spectrum (default E)")
-    p.add_argument("--band-speed-mps", type=finite_float(low=0.0, high=1e3), default=15.0,
-                   help="speed on the band road (default 15)")
-    p.add_argument("--bump-amplitude-mm", type=finite_float(low=0.0, high=1000.0), default=50.0,
-                   help="bump height (default 50 mm)")
+    p.add_argument("--band-class", default=DEFAULT_BAND_ROAD_CLASS,
+                   help=f"ISO class of the band road's spectrum (default {DEFAULT_BAND_ROAD_CLASS})")
+    p.add_argument("--band-speed-mps", type=finite_float(low=0.0, high=1e3), default=DEFAULT_BAND_SPEED_M_S,
+                   help=f"speed on the band road (default {DEFAULT_BAND_SPEED_M_S:g})")
+    p.add_argument("--bump-amplitude-mm", type=finite_float(low=0.0, high=1000.0), default=DEFAULT_BUMP_AMPLITUDE_MM,
+                   help=f"bump height (default {DEFAULT_BUMP_AMPLITUDE_MM:g} mm)")
     p.add_argument("--jobs", type=positive_int(1), default=os.cpu_count() or 1,
                    help=f"worker processes (default: {os.cpu_count() or 1}, the CPU count)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines or bar")
     add_common_flags(p, progress=True)
     return p
 
