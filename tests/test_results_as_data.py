@@ -356,3 +356,42 @@ def test_sweep_command_with_and_without_tqdm(monkeypatch, capsys, tmp_path):
     assert main(args) == 0
     err = capsys.readouterr().err
     assert "[  1/1]" in err and "frequency/s" not in err  # the command's own progress line
+
+
+def test_compare_command_progress_bar_and_quiet(capsys, tmp_path):
+    from qzs_drake.apps.compare import main
+
+    pytest.importorskip("tqdm")
+    args = ["dmax", "traditional", "--no-sweep", "--no-roads", "--no-bump", "--no-plots", "--json", str(tmp_path / "c.json")]
+    assert main([*args, "--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "2/2" in err and "task/s" in err
+    assert main([*args, "--progress", "-q"]) == 0
+    assert capsys.readouterr().err == ""  # -q: no bar, no lines
+
+
+def test_calibrate_messages_on_a_bar_count_steps_without_a_total():
+    from qzs_drake.apps.calibrate import _bar_progress
+
+    class FakeBar:
+        def __init__(self):
+            self.calls, self.lines = [], []
+
+        def __call__(self, done, total=None, text=""):
+            self.calls.append((done, total))
+
+        def write(self, line):
+            self.lines.append(line)
+
+    bar = FakeBar()
+    progress = _bar_progress(bar)
+    for msg in ("read", "static test", "wrote"):
+        progress(msg)
+    assert bar.calls == [(1, None), (2, None), (3, None)] and bar.lines == ["read", "static test", "wrote"]
+
+
+def test_empty_sweep_rows_have_the_columns():
+    from qzs_drake.analyses.sweep_rows import SweepRows
+
+    df = SweepRows([], signal_unit="m/s^2").to_dataframe()
+    assert len(df) == 0 and {"f_hz", "transmissibility_db", "output_first_harmonic_m_s2", "warnings"} <= set(df.columns)

@@ -8,28 +8,22 @@ per sweep row, units in the column names; :class:`SweepRows` is a list of rows (
 
 Columns (in this order; the harmonic-balance ones only when a row has them):
 
-=================================  ==========================================================
-``f_hz``                           excitation frequency (Hz)
-``direction``                      ``up`` or ``down`` (``branch`` for a branch's solutions)
-``transmissibility_db``            first-harmonic transmissibility (dB), the measurement
-                                   contract's definition
-``transmissibility_peak_to_peak_db``  peak-to-peak ratio (dB), seed 000's definition
-``transmissibility_rms_db``        RMS ratio, means removed (dB), seed 001's definition
-``phase_deg``                      first-harmonic phase, output minus input (deg)
-``periodic_at_forcing_period``     steady at f with no sub-harmonic or other line
-``steady``, ``period_multiple``, ``steady_tolerance``, ``periods_simulated``,
-``periods_analysed``               the steady-state check (as in the JSON rows)
-``amplitude_mm``, ``amplitude_mm_pk_pk``  excitation amplitude (0-pk, pk-pk, mm) when the
-                                   rig's amplitude is in metres; otherwise ``amplitude``
-``input_first_harmonic_<unit>``,
-``output_first_harmonic_<unit>``   first-harmonic amplitudes, unit suffix from the rig's
-                                   signal unit (``m_s2``, ``m_s``, ``m``; none if unknown)
-``components``                     labels of the response's spectral lines (``f``, ``2f``, ``f/2``)
-``method`` ... ``fallback``        harmonic balance: ``method``, ``stability``, ``branch_id``,
-                                   ``branch_kind``, ``largest_multiplier``, ``n_harmonics``,
-                                   ``h_change_db``, ``converged_in_h``, ``fallback``
-``warnings``                       the row's range warnings (list of text)
-=================================  ==========================================================
+* ``f_hz``: excitation frequency (Hz); ``direction``: ``up`` or ``down`` (``branch`` for a
+  branch's solutions);
+* ``transmissibility_db``: first-harmonic transmissibility (dB), the measurement contract's
+  definition; ``transmissibility_peak_to_peak_db`` (seed 000's definition);
+  ``transmissibility_rms_db`` (RMS ratio, means removed; seed 001's); ``phase_deg``
+  (first-harmonic phase, output minus input);
+* ``periodic_at_forcing_period``, ``steady``, ``period_multiple``, ``steady_tolerance``,
+  ``periods_simulated``, ``periods_analysed``: the steady-state check, as in the JSON rows;
+* ``amplitude_mm`` and ``amplitude_mm_pk_pk`` (0-pk and pk-pk, mm) when the rig's amplitude is
+  in metres, otherwise ``amplitude`` (the rig's unit);
+* ``input_first_harmonic_<unit>``, ``output_first_harmonic_<unit>``: first-harmonic amplitudes,
+  the suffix from the rig's signal unit (``m_s2``, ``m_s``, ``m``; none if unknown);
+* ``components``: labels of the response's spectral lines (``f``, ``2f``, ``f/2`` ...);
+* harmonic balance: ``method``, ``stability``, ``branch_id``, ``branch_kind``,
+  ``largest_multiplier``, ``n_harmonics``, ``h_change_db``, ``converged_in_h``, ``fallback``;
+* ``warnings``: the row's range warnings (a list of text).
 """
 
 from __future__ import annotations
