@@ -73,6 +73,6 @@ def disk_stack_rig(params, *, dampers=None, extra_dampers=(), integrator: str = 
         input_port=source.GetOutputPort("base_motion"), input_index=2,
         output_port=plant.GetOutputPort("mass_acceleration"), output_index=0,
         initialize_context=initialize, input_name="base_acc_m_s2", output_name="mass_acc_m_s2",
-        amplitude_unit="m (0-pk base displacement)",
+        signal_unit="m/s^2", amplitude_unit="m (0-pk base displacement)",
         description=f"{getattr(params, 'name', 'disk stack')}: base acceleration -> mass acceleration",
         parts=built, monitored_ports=monitored, range_check=range_check)

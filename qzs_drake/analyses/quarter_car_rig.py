@@ -77,6 +77,7 @@ def quarter_car_rig(params, *, excitation: str = "hub", signal: str = "displacem
         phase = math.fmod(-2.0 * math.pi * frequency_hz * phase_zero_time_s, 2.0 * math.pi)
         sine.set_sine(context, amplitude_m=amplitude_m, frequency_hz=frequency_hz, phase_rad=phase)
 
+    unit = "m" if signal == "displacement" else "m/s^2"
     monitored = {"travel_m": (plant.GetOutputPort("suspension_travel"), 0)}
     if excitation == "road":
         monitored["tyre_force_n"] = (plant.GetOutputPort("tyre_force"), 0)
@@ -90,7 +91,7 @@ def quarter_car_rig(params, *, excitation: str = "hub", signal: str = "displacem
         simulator=simulator, set_excitation_in_context=set_excitation,
         input_port=pin, input_index=iin, output_port=pout, output_index=iout,
         initialize_context=lambda context: set_rest(built, context),
-        input_name=f"wheel_{signal}", output_name=f"chassis_{signal}",
+        input_name=f"wheel_{signal}", output_name=f"chassis_{signal}", signal_unit=unit,
         amplitude_unit="m (0-pk, " + ("hub" if excitation == "hub" else "road") + ")",
         description=f"{params.name}: {excitation}-driven, chassis/wheel {signal}", parts=built,
         monitored_ports=monitored, range_check=range_check)

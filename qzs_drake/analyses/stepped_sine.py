@@ -88,7 +88,8 @@ class DrakeHarmonicRig:
     through the context (``AdvanceTo`` each sample time, then ``Eval``): no loggers, so
     only the samples themselves shorten the integrator's steps.  ``initialize(root_context)``
     sets the operating point (None: leave the context as it is).  The signal names label
-    reports; the amplitude unit labels error messages.
+    reports; the signal unit names the result table's columns; the amplitude unit labels
+    error messages.
     """
 
     simulator: object
@@ -100,6 +101,7 @@ class DrakeHarmonicRig:
     initialize_context: Callable | None = None
     input_name: str = "input"
     output_name: str = "output"
+    signal_unit: str = ""  # of the input and output signals (the sweep table's column units)
     amplitude_unit: str = ""
     description: str = ""
     parts: object = None  # whatever the builder wants to hand back (e.g. the DiskStackDiagram)

@@ -51,7 +51,7 @@ Forward selection, one candidate at a time (effects.candidates_for):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -210,6 +210,54 @@ class _Screen:
         return max(self.S0 - S1, line) * self.scale
 
 
+def _backward_elimination(oe, score, spec_start, spec, S, preds, accepted, final_refit, final_params, progress):
+    """After the joint refit, take out every accepted candidate the model no longer needs.
+
+    An effect accepted early can lose its job once later ones are in (a viscous force that
+    stood in for friction before the friction came): the joint refit then drives it to its
+    null value, or leaves it where taking it out costs less than the threshold.  Each one,
+    in the order of the smallest loss, is put back to its value in the starting model (the
+    parameters it shares with another accepted effect stay) and removed when the loss in S
+    is within max(p ln N, KAPPA N).  Returns the (possibly smaller) model and its refit
+    statistics without the removed parameters."""
+    while len(accepted) > 1:
+        trials = []
+        for dec in accepted:
+            cand = dec.candidate
+            shared = {p.key for d in accepted if d is not dec for p in d.candidate.params}
+            own = [p for p in cand.params if p.key not in shared]
+            if not own:
+                continue
+            trial = spec
+            for p in own:
+                trial = p.set(trial, p.get(spec_start))
+            (S_w, preds_w), = oe.evaluate([trial])
+            loss = score.S(S_w, preds_w) - score.S(S, preds)
+            trials.append((loss, dec, own, trial, S_w, preds_w))
+        if not trials:
+            break
+        loss, dec, own, trial, S_w, preds_w = min(trials, key=lambda t: t[0])
+        thr = gain_threshold(score.N, len(own))
+        if not (math.isfinite(loss) and loss <= thr):
+            break
+        progress(f"  {dec.candidate.key}: the joint refit no longer needs it (without it S changes by {loss:+.4g}, "
+                 f"threshold {thr:.4g}): removed")
+        accepted.remove(dec)
+        dec.accepted = False
+        dec.note = (f"added, then removed: after the joint refit of every accepted parameter the model without it "
+                    f"is as good (S changes by {loss:+.4g}, within the threshold {thr:.4g}); the effects added after "
+                    "it explain what it stood in for")
+        spec, S, preds = trial, S_w, preds_w
+        keep = [i for i, p in enumerate(final_params) if p.key not in {q.key for q in own}]
+        if final_refit is not None and len(keep) < len(final_params):
+            J = None if final_refit.jacobian is None else np.asarray(final_refit.jacobian)[:, keep]
+            final_refit = replace(final_refit, spec=spec, S=S, predictions=preds,
+                                  values=[final_refit.values[i] for i in keep],
+                                  std_errors=[final_refit.std_errors[i] for i in keep], jacobian=J)
+            final_params = [final_params[i] for i in keep]
+    return spec, S, preds, final_refit, final_params
+
+
 class _Score:
     """The S and N that decisions compare.  Several runs: the whole records (the refit's
     window is each record's end, and every run is scored).  One run: the record's
@@ -240,6 +288,19 @@ class _Score:
             return S_whole
         r = self.oe.residual(predictions)[:self.first]
         return float(r @ r)
+
+
+def joint_params(first, then) -> list:
+    """``first`` followed by the parameters of ``then`` not already in it, by key: two effects
+    that share a parameter (relative and absolute friction share the smoothed sgn's
+    v_s, one field of the model) refit it once, not as two columns of one direction."""
+    out = list(first)
+    keys = {p.key for p in out}
+    for p in then:
+        if p.key not in keys:
+            out.append(p)
+            keys.add(p.key)
+    return out
 
 
 def physics_check(cand, spec_before, res, preds_null, oe, ee) -> tuple:
@@ -360,6 +421,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
     all fail the noise test.
     """
     remaining = list(candidates)
+    spec_start = spec
     accepted = []
     decisions = {c.key: Decision(c) for c in remaining}
     S_cur, preds_cur = S_start, predictions_start
@@ -384,7 +446,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
         ranked = []
         for cand in remaining:
             # the candidate's parameter first (it is scanned), then those already in the model
-            joint = list(cand.params) + params_in_model
+            joint = joint_params(cand.params, params_in_model)
             try:
                 fitted, _ = ee_fit(ee, spec, joint)
                 share = held_out_share(ee, spec, joint, start_spec=fitted, baseline_params=params_in_model)
@@ -425,7 +487,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
             trials += len(contenders)
             results = []
             for share, cand, fitted in contenders:
-                params = list(cand.params) + params_in_model
+                params = joint_params(cand.params, params_in_model)
                 start = [p.get(fitted) for p in params]
                 progress(f"  simulation refit with {cand.name} ({', '.join(p.key for p in params)})")
                 try:
@@ -493,8 +555,8 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                 remaining.remove(best_cand)
                 spec = best_res.spec
                 S_cur, preds_cur = best_res.S, best_res.predictions
-                final_refit, final_params = best_res, list(best_cand.params) + params_in_model
-                params_in_model = params_in_model + list(best_cand.params)
+                final_refit, final_params = best_res, joint_params(best_cand.params, params_in_model)
+                params_in_model = joint_params(params_in_model, best_cand.params)
                 # refit values of the parameters accepted earlier move with the new one
                 for earlier in accepted[:-1]:
                     earlier.values = [p.get(spec) for p in earlier.candidate.params]
@@ -503,6 +565,9 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                     remaining.remove(cand)
         if not added:
             break
+    if len(accepted) > 1:
+        spec, S_cur, preds_cur, final_refit, final_params = _backward_elimination(
+            oe, score, spec_start, spec, S_cur, preds_cur, accepted, final_refit, final_params, progress)
     for d in decisions.values():
         if not d.tested and not d.note:
             if stop_note:
