@@ -7,9 +7,12 @@ acquisition adds what no mechanical model of the rig produces:
 * mains lines: the power-line frequency (50 or 60 Hz) and its harmonics, picked up by
   the cables and amplifiers.  Which of the two is in the record is detected from the
   record itself (the F-test of each family's lines, below); a line that falls on a forcing
-  harmonic k f cannot be told from the response and is left to the model;
+  harmonic k f cannot be told from the response by its frequency: it is left to the model
+  unless the other runs show that hum of that size is there (run_input.mask_hum_on_harmonics:
+  the harmonic is then masked, in the measurement and the model alike);
 * drift: a slow wander of the sensor's zero (Legendre polynomials of degree 1..3 over
-  the record; an AC-coupled accelerometer's settling, thermal drift of a laser);
+  the record; an AC-coupled accelerometer's settling, thermal drift of a laser), the part
+  the low forcing harmonics share included (the joint fit estimates it without bias);
 * broadband noise: whatever is left.
 
 One joint least-squares fit of a record on [1, drift, model lines, mains lines] splits
@@ -53,6 +56,9 @@ class Decomposition:
     mains_lines_hz: tuple = ()
     subharmonic_denominators: tuple = ()
     shares: dict = field(default_factory=dict)  # variance share of each part (of the AC variance)
+    mains_line_amplitudes: dict = field(default_factory=dict)  # {line Hz: fitted amplitude}, signal units
+    masked_lines_hz: tuple = ()  # mains lines on forcing harmonics judged hum (run_input.mask_hum_on_harmonics)
+    masked_variance: float = 0.0  # their variance (sum of amplitude^2 / 2), signal units squared
 
     @property
     def sensor(self) -> np.ndarray:
@@ -62,7 +68,8 @@ class Decomposition:
     def as_dict(self) -> dict:
         return {"mains_hz": self.mains_hz, "mains_lines_hz": list(self.mains_lines_hz),
                 "subharmonics_found": [f"f/{n}" for n in self.subharmonic_denominators],
-                "broadband_rms": self.broadband_rms, "variance_shares": dict(self.shares)}
+                "broadband_rms": self.broadband_rms, "variance_shares": dict(self.shares),
+                "mains_lines_on_forcing_harmonics_masked_hz": list(self.masked_lines_hz)}
 
 
 SUBHARMONIC_MAX_ORDER = 10  # sub-harmonic lines j f / n up to 10 f
@@ -122,11 +129,11 @@ class Basis:
             self.index[name] = list(range(start, len(cols)))
         A = np.column_stack(cols)
         if degree:
-            # drift is what the forcing harmonics cannot represent: its columns are made
-            # orthogonal to the mean and the harmonics (a short record's low harmonics and a
-            # cubic are nearly collinear; what they share is left to the model)
+            # the drift columns are made orthogonal to the mean and the harmonics, so that a fit
+            # with or without them gives the harmonics the same meaning (a short record's low
+            # harmonics and a cubic are nearly collinear)
             H = A[:, [0] + self.index["harmonics"]]
-            D0 = A[:, 1:degree + 1]
+            D0 = A[:, 1:degree + 1].copy()  # (a slice is a view: A is overwritten below)
             coef, *_ = np.linalg.lstsq(H, D0, rcond=None)
             D = D0 - H @ coef
             # a drift shape the harmonics hold to 90 % of its variance cannot be told from the
@@ -134,6 +141,11 @@ class Basis:
             keep = np.sum(D * D, axis=0) > 0.1 * np.sum(D0 * D0, axis=0)
             D[:, ~keep] = 0.0
             A[:, 1:degree + 1] = D
+            # the fit's drift coefficients d are those of the raw polynomials too (A d_orth =
+            # H (h - C d) + D0 d): the whole drift is D0 d, its harmonic-shared part included
+            self.D0 = np.where(keep, D0, 0.0)
+        else:
+            self.D0 = np.zeros((t.size, 0))
         self.A = A
         self.G = A.T @ A
 
@@ -212,11 +224,19 @@ def decompose(basis: Basis, y, mains_hz: float | None) -> Decomposition:
     for n in found:
         model = model + basis.component(coef, f"sub{n}")
     mains_part = basis.component(coef, mains[0]) if mains else np.zeros(v.size)
-    drift = basis.component(coef, "drift") if "drift" in groups else np.zeros(v.size)
+    # the whole drift, the part the low harmonics share included: the joint least-squares fit
+    # estimates it without bias (the drift's own columns are orthogonalised only so that the
+    # harmonics' coefficients stay those of the response)
+    drift = basis.D0 @ coef["drift"] if "drift" in groups and basis.D0.shape[1] else np.zeros(v.size)
+    model = model - (drift - (basis.component(coef, "drift") if "drift" in groups else 0.0))
     ac = float(np.var(v)) or 1.0
     broadband = v - model - mains_part - drift
     shares = {"model": float(np.var(model)) / ac, "mains": float(np.var(mains_part)) / ac,
               "drift": float(np.var(drift)) / ac, "broadband": float(np.var(broadband)) / ac}
     lines = tuple(basis.lines[mains[0]]) if mains else ()
+    amplitudes = {}
+    if mains:
+        c = coef[mains[0]]
+        amplitudes = {float(x): float(a) for x, a in zip(lines, np.hypot(c[0::2], c[1::2]))}
     return Decomposition(basis.f, model, mains_part, drift, sigma, mains_hz if mains else None, lines,
-                         tuple(found), shares)
+                         tuple(found), shares, amplitudes)

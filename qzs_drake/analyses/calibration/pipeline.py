@@ -349,7 +349,7 @@ def _report(m, result, static, say) -> dict:
     for run, ri, b, a in zip(m.runs, result.run_inputs, before, after):
         ac = float(np.sqrt(np.mean((run.mass - run.mass.mean()) ** 2)))
         mn = ri.mass_noise
-        sensor_var = float(np.var(mn.sensor)) + mn.broadband_rms ** 2
+        sensor_var = float(np.var(mn.sensor)) + mn.broadband_rms ** 2 + mn.masked_variance
         floor = math.sqrt(sensor_var) / ac  # what a perfect model scores on the raw signal
         floors[run.file] = floor
         broadband_floors[run.file] = mn.broadband_rms / ac
@@ -370,7 +370,8 @@ def _report(m, result, static, say) -> dict:
             "definition": "each channel is split by one least-squares fit into the model's part (the forcing "
                           "harmonics k f and the sub-harmonics j f/2, j f/3 found in it) and the sensors' part: mains "
                           "lines (the 50 or 60 Hz family detected from the record, off the forcing harmonics), drift "
-                          "(Legendre degree 1-3) and broadband noise. waveform_nrmse is the NRMSE a perfect model "
+                          "(Legendre degree 1-3) and broadband noise; a mains line on a forcing harmonic is hum's, and masked in "
+                          "model and measurement alike, when the other runs show hum of its size there. waveform_nrmse is the NRMSE a perfect model "
                           "shows on the raw signal (sensor part and broadband over the AC RMS); the loop stops on the "
                           "broadband part alone (the target of its output error is the signal without mains and "
                           "drift), so hum cannot pass for a model at its floor",

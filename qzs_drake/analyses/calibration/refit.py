@@ -8,7 +8,8 @@ harmonic fit, signals.fit_periodic):
 
     S(theta) = sum_r sum_k ((y_model,r(t_k; theta) - y_r(t_k)) / sigma_r)^2
 
-(displacements with their means removed, since the sensors have arbitrary offsets).
+(the residual taken blind to a constant and a cubic drift, since the sensors have arbitrary
+offsets and slow drift, and to forcing harmonics that mains hum owns: nuisance_basis).
 A model that is right up to noise has S close to N = sum_r N_r, the number of samples.
 
 Minimisation: Levenberg-Marquardt (Marquardt 1963) with a forward-difference Jacobian,
@@ -66,6 +67,28 @@ def correlation_matrix(J: np.ndarray) -> list:
     return [[float(v) if math.isfinite(v) else math.nan for v in row] for row in R]
 
 
+DRIFT_DEGREE = 3  # as the noise model's drift (noise_model.DRIFT_DEGREE)
+
+
+def nuisance_basis(time_s, frequency_hz: float, masked_orders=()) -> np.ndarray:
+    """Orthonormal columns (samples x q) of what a residual must not be scored on: the
+    sensors' zero and its slow drift (a constant and Legendre polynomials of degree 1..3
+    over the scored samples: the part of a drift that the low forcing harmonics share is
+    left in the harmonic fit's target, so it is taken out of the comparison instead, from
+    model and measurement alike), and the forcing harmonics that mains hum owns
+    (run_input.mask_hum_on_harmonics).  A few columns per run: S of a right model stays N
+    less a few units."""
+    t = np.asarray(time_s, dtype=float)
+    x = 2.0 * (t - t[0]) / max(t[-1] - t[0], 1e-300) - 1.0
+    degree = DRIFT_DEGREE if t.size > 40 * (DRIFT_DEGREE + 1) else 0
+    cols = [np.ones(t.size)] + [np.polynomial.legendre.Legendre.basis(k)(x) for k in range(1, degree + 1)]
+    for k in masked_orders:
+        w = 2.0 * math.pi * k * frequency_hz
+        cols += [np.cos(w * t), np.sin(w * t)]
+    Q, _ = np.linalg.qr(np.column_stack(cols))
+    return Q
+
+
 @dataclass
 class RefitResult:
     spec: ModelSpec
@@ -97,6 +120,7 @@ class OutputErrorCost:
         self.window_s, self.run_in_s = window_s, run_in_s
         self.sigma = []
         self.targets = []
+        self.nuisance = []  # per run: orthonormal columns the residual is blind to (nuisance_basis)
         for run, ri in zip(self.runs, self.run_inputs):
             # the target is the mass signal without what its sensor adds (mains lines, drift);
             # sigma its broadband noise (noise_model): S ~ N means the floor, whatever the hum
@@ -108,16 +132,19 @@ class OutputErrorCost:
             sigma = ri.mass.noise_rms
             floor = 1e-6 * float(np.sqrt(np.mean((y - y.mean()) ** 2)))  # a noise-free record
             self.sigma.append(max(sigma, floor))
+            self.nuisance.append(nuisance_basis(ri.time_s[window_start(ri, window_s):], ri.frequency_hz,
+                                                getattr(ri, "masked_orders", ())))
         self.n_samples = int(sum(y.size for y in self.targets))
 
     def windowed(self, window_s: float, run_in_s: float) -> "OutputErrorCost":
         return OutputErrorCost(self.predictor, self.runs, self.run_inputs, window_s, run_in_s)
 
     def residual(self, predictions) -> np.ndarray:
+        """Normalised residual of every run, blind to what the sensors own (nuisance_basis)."""
         parts = []
-        for run, y, s, p in zip(self.runs, self.targets, self.sigma, predictions):
-            m = p.values - p.values.mean() if run.quantity == "displacement" else p.values
-            parts.append((m - y) / s)
+        for y, s, p, Q in zip(self.targets, self.sigma, predictions, self.nuisance):
+            r = (p.values - y) / s
+            parts.append(r - Q @ (Q.T @ r))
         return np.concatenate(parts)
 
     def run_statistics(self, predictions) -> list:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from qzs_drake.analyses.calibration.noise_model import Basis, decompose, detect_mains
+from qzs_drake.analyses.calibration.noise_model import LINE_SIGMAS, Basis, decompose, detect_mains
 from qzs_drake.analyses.calibration.signals import Periodic, fit_periodic, n_harmonics, uniform_times
 
 from qzs_drake.analyses.calibration.model import MAX_RUN_IN_S  # noqa: E402
@@ -32,6 +32,7 @@ class RunInput:
     mass_target: np.ndarray | None = None  # the mass signal without its sensor part (mains, drift), SI
     base_noise: object = None  # noise_model.Decomposition of each channel
     mass_noise: object = None
+    masked_orders: tuple = ()  # harmonic orders k of the mass channel that hum owns (not scored)
 
     @property
     def target(self) -> np.ndarray:
@@ -45,7 +46,77 @@ def prepare_runs(runs, sample_rate_hz: float, mains_hz="detect") -> list:
     if mains_hz == "detect":
         mains_hz = detect_mains([(b, r.mass) for b, r in zip(bases, runs)]
                                 + [(b, r.base) for b, r in zip(bases, runs)])
-    return [prepare_run(r, sample_rate_hz, mains_hz, b) for r, b in zip(runs, bases)]
+    prepared = [prepare_run(r, sample_rate_hz, mains_hz, b) for r, b in zip(runs, bases)]
+    return mask_hum_on_harmonics(prepared, mains_hz, sample_rate_hz) if mains_hz else prepared
+
+
+HUM_RATIO = 3.0  # a forcing harmonic on a mains line is hum's when below this many times hum's own size
+
+
+def _hum_prior(decompositions, line_hz: float) -> float | None:
+    """Median amplitude of the mains line ``line_hz`` in the runs where it was fitted (None: none)."""
+    amps = [a for d in decompositions for x, a in d.mains_line_amplitudes.items() if abs(x - line_hz) < 1e-6]
+    return float(np.median(amps)) if amps else None
+
+
+def _line_amplitude(time_s, y, line_hz: float) -> float:
+    """Amplitude of the sinusoid at ``line_hz`` in ``y`` (least squares with a mean)."""
+    t = np.asarray(time_s, dtype=float)
+    w = 2.0 * math.pi * line_hz
+    A = np.column_stack([np.ones(t.size), np.cos(w * t), np.sin(w * t)])
+    c, *_ = np.linalg.lstsq(A, np.asarray(y, dtype=float), rcond=None)
+    return float(math.hypot(c[1], c[2]))
+
+
+def mask_hum_on_harmonics(run_inputs, mains_hz: float, sample_rate_hz: float) -> list:
+    """Where a mains line falls on a forcing harmonic k f, frequency cannot tell hum from the
+    response.  The other runs can: hum's amplitude at that line is what they fitted there
+    (its median, if above the record's 5-sigma line detection level).  If the run's own
+    harmonic k is below HUM_RATIO times that, hum owns it:
+    order k is zeroed in both channels' harmonic fits (the equation error, the initial
+    state) and masked in the output error (refit.OutputErrorCost), in the model and the
+    measurement alike.  Larger, the response owns it and it stays (the noise model's rule).
+    A single run, or a line no other run fits, has no prior: nothing is masked."""
+    from dataclasses import replace as _replace
+
+    from qzs_drake.analyses.calibration.noise_model import _top
+
+    out = []
+    for ri in run_inputs:
+        f = ri.frequency_hz
+        resolution = 1.0 / max(float(ri.time_s[-1] - ri.time_s[0]), 1e-9)
+        top = _top(sample_rate_hz)
+        masked, lines, variance = [], [], 0.0
+        for m in range(1, int(top / mains_hz) + 1):
+            line = m * mains_hz
+            k = int(round(line / f))
+            if k < 2 or abs(k * f - line) > resolution:
+                continue  # the fundamental always belongs to the model
+            others = [o.mass_noise for o in run_inputs if o is not ri]
+            prior = _hum_prior(others, line)
+            # only hum that is there: above the 5-sigma detection level of a line in this record
+            detectable = LINE_SIGMAS * ri.mass_noise.broadband_rms * math.sqrt(2.0 / ri.time_s.size)
+            amplitude = _line_amplitude(ri.time_s, ri.mass_target, line)
+            if prior is not None and prior > detectable and amplitude < HUM_RATIO * prior:
+                masked.append(k)
+                lines.append(line)
+                variance += 0.5 * amplitude ** 2
+        if not masked:
+            out.append(ri)
+            continue
+        idx = np.array(masked) - 1
+
+        def zeroed(periodic):
+            c = periodic.coefficients.copy()
+            c[idx[idx < c.size]] = 0.0
+            return Periodic(periodic.frequency_hz, c, periodic.mean, periodic.noise_rms, periodic.n_samples)
+
+        base, mass = zeroed(ri.base), zeroed(ri.mass)
+        relative = (base - mass).derivative(-2) if ri.quantity == "acceleration" else (base - mass).without_mean()
+        out.append(_replace(ri, base=base, mass=mass, relative=relative, masked_orders=tuple(masked),
+                            mass_noise=_replace(ri.mass_noise, masked_lines_hz=tuple(lines),
+                                                masked_variance=variance)))
+    return out
 
 
 def _with_noise(periodic: Periodic, noise_rms: float) -> Periodic:
