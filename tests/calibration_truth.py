@@ -473,6 +473,13 @@ def effect_cases():
         "qzs_mass_offset": qzs_mass_offset_case(),
         # a hardening spring declared linear, seen in the dynamics alone (no static test): 2 mm pk-pk
         # around the resonance, so that the orbit spans enough of the force law to bend it
+        # friction on the ground, a declared c half the truth's, 50 Hz hum (and 150 Hz) and drift on both
+        # channels: 50 Hz falls on forcing harmonics of the 2, 5 and 10 Hz runs, where only the other
+        # runs can tell hum from response; the base's drift, left in, drives the model with a false motion
+        "ground_friction_hum_drift": _linear_case(
+            "ground_friction_hum_drift", {"friction_abs_n": 0.25, "c_n_s_per_mm": 0.012}, declared_c=0.006,
+            rig=Rig(mains_m_s2=0.05, drift_m_s2=0.03), frequencies_hz=(2.0, 3.0, 4.0, 5.0, 7.0, 10.0),
+            amplitude_mm_pk_pk=2.0),
         "nonlinear_stiffness": _linear_case("nonlinear_stiffness", {"k3_n_per_mm3": 0.003}, amplitude_mm_pk_pk=2.0,
                                             frequencies_hz=(3.0, 4.5, 5.5, 6.5, 8.0, 11.0)),
     }

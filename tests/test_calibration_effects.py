@@ -118,3 +118,20 @@ def test_a_hardening_spring_declared_linear_is_found_in_the_dynamics_alone(workd
     # the wrong linear k was the rival, and the simulation told them apart
     rival = {d["candidate"]: d for d in report["effects_not_added"]}["k_n_per_mm"]
     assert rival["tested_in_simulation"] and rival["output_error_after"] > 100 * report["solver"]["samples"]
+
+
+def test_ground_friction_and_a_wrong_c_under_hum_and_drift(workdir):
+    """Two things missing at once, on records whose sensors hum (50 and 150 Hz, on forcing
+    harmonics of three runs) and drift: the loop must find the ground friction and the c,
+    keep no stand-in for them (an absolute viscous damping it tried first), and reach the floor."""
+    report, runs = run_case("ground_friction_hum_drift", workdir)
+    truth_rig = CASES["ground_friction_hum_drift"].truth
+    effects = [(e["effect"], e.get("acts_on")) for e in report["effects_added"]]
+    assert effects == [("coulomb_friction", "absolute")], report["effects_added"]
+    force = report["effects_added"][0]["parameters"]["force_n"]
+    assert force == pytest.approx(truth_rig.friction_abs_n, rel=0.05)
+    assert report["parameters_refit"]["c_n_s_per_mm"] == pytest.approx(truth_rig.c_n_s_per_mm, rel=0.05)
+    assert report["error_after"]["waveform_nrmse"] <= 1.1 * _floor("ground_friction_hum_drift", runs)
+    masked = [r["mass"]["mains_lines_on_forcing_harmonics_masked_hz"]
+              for r in report["noise_floor"]["treated_as_measurement_noise"]]
+    assert 50.0 in masked[0] and 50.0 in masked[3] and 50.0 in masked[5]  # 2, 5 and 10 Hz
