@@ -569,6 +569,9 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
         spec, S_cur, preds_cur, final_refit, final_params = _backward_elimination(
             oe, score, spec_start, spec, S_cur, preds_cur, accepted, final_refit, final_params, progress)
     for d in decisions.values():
+        if d.tested and not d.accepted and not d.note:
+            d.note = (f"not added: in simulation it reached S {d.S_after:.6g}, behind the candidate added in its "
+                      "round; the later rounds did not rank it among their contenders again")
         if not d.tested and not d.note:
             if stop_note:
                 d.note = stop_note
