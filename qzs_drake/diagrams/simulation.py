@@ -202,6 +202,17 @@ def advance_to(simulator, t_s: float, what: str = "simulation") -> None:
         simulator.AdvanceTo(t_s)
 
 
+def reset_budget(simulator) -> None:
+    """A fresh budget monitor (same budget) for a simulator that is reused for a new
+    simulation from an earlier time (its step window and wall clock start again)."""
+    old = _MONITORS.get(id(simulator))
+    budget = old.budget if old is not None else SimulationBudget()
+    diagram = old.diagram if old is not None else simulator.get_system()
+    monitor = _BudgetMonitor(diagram, budget)
+    simulator.set_monitor(monitor)
+    _MONITORS[id(simulator)] = monitor
+
+
 def make_simulator(diagram, integrator: str = DEFAULT_INTEGRATOR, accuracy: float = DEFAULT_ACCURACY,
                    max_step_s: float = DEFAULT_MAX_STEP_S, context=None,
                    budget: SimulationBudget | None = None) -> Simulator:

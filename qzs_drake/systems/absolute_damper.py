@@ -16,12 +16,12 @@ Ports: input ``"mass_state"`` [x m, v m/s] (the plant's ``mass_state`` output), 
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_, NumericParameterIndex
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from qzs_drake.params.loading import check_bounds
 from qzs_drake.systems.combined_damper import combined_force_law
-from qzs_drake.systems.dampers import _tanh
+from qzs_drake.systems.dampers import _as_T, _floats, _tanh
 
 PARAMETER_NAMES = ("c_n_s_per_m", "friction_force_n", "c2_n_s2_per_m2", "velocity_scale_m_s")
 
@@ -46,7 +46,11 @@ def AbsoluteDamper_(T):
             self._values = tuple(float(v) for v in values)
             self._tanh = _tanh(T)
             self._input = self.DeclareVectorInputPort("mass_state", 2)
-            self.DeclareVectorOutputPort("force", 1, self._calc, prerequisites_of_calc={self._input.ticket()})
+            # parameters in the context (default: these values): one diagram, many parameter sets
+            self._param_index = self.DeclareNumericParameter(BasicVector_[T](_as_T(T, self._values)))
+            self._floats = _floats(T)
+            self.DeclareVectorOutputPort("force", 1, self._calc, prerequisites_of_calc={
+                self._input.ticket(), self.numeric_parameter_ticket(NumericParameterIndex(self._param_index))})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._values, converter=converter)
@@ -54,9 +58,24 @@ def AbsoluteDamper_(T):
         def force_n(self, velocity_m_s):
             return absolute_force_law(self._tanh, self._values, velocity_m_s)
 
+        def set_parameters(self, context, values):
+            """Put ``values`` (PARAMETER_NAMES order, SI) in this system's own ``context``."""
+            values = tuple(float(v) for v in values)
+            if len(values) != len(PARAMETER_NAMES):
+                raise ValueError(f"AbsoluteDamper.set_parameters: needs {len(PARAMETER_NAMES)} values "
+                                 f"{PARAMETER_NAMES}, got {len(values)}")
+            for n, v in zip(PARAMETER_NAMES, values):
+                check_bounds(v, f"AbsoluteDamper.{n}", low=0.0, low_inclusive=n != "velocity_scale_m_s")
+            context.get_mutable_numeric_parameter(self._param_index).SetFromVector(_as_T(T, values))
+
+        def parameters_in(self, context) -> tuple:
+            """The parameter values (floats, SI) in this system's ``context``."""
+            return self._floats(context.get_numeric_parameter(self._param_index).get_value())
+
         def _calc(self, context, output):
             u = self._input.Eval(context)
-            output.SetAtIndex(0, absolute_force_law(self._tanh, self._values, u[1]))
+            p = self._floats(context.get_numeric_parameter(self._param_index).get_value())
+            output.SetAtIndex(0, absolute_force_law(self._tanh, p, u[1]))
 
     Impl.__name__ = "AbsoluteDamper"
     return Impl

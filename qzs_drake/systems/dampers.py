@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_, NumericParameterIndex
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from qzs_drake.params.loading import check_bounds
@@ -27,6 +27,21 @@ DEFAULT_VELOCITY_SCALE_M_S = 1e-3
 
 def _tanh(T):
     return math.tanh if T is float else np.tanh
+
+
+def _as_T(T, values):
+    """Float parameter values as a vector of T (constants for AutoDiffXd)."""
+    if T is float:
+        return np.array(values, dtype=float)
+    return np.array([T(float(v)) for v in values], dtype=object)
+
+
+def _floats(T):
+    """A numeric-parameter vector of T as a tuple of floats (the force laws branch on
+    which terms are present; derivatives with respect to damping parameters are not needed)."""
+    if T is float:
+        return lambda vec: tuple(vec.tolist())
+    return lambda vec: tuple(float(v.value()) for v in vec)
 
 
 def damper_template(class_name: str, parameter_names: tuple, force_law, doc: str):
@@ -56,8 +71,13 @@ def damper_template(class_name: str, parameter_names: tuple, force_law, doc: str
                 self._values = tuple(self.parameters[n] for n in parameter_names)
                 self._tanh = _tanh(T)
                 self._input = self.DeclareVectorInputPort("stack_kinematics", 3)
+                # the parameters live in the context (default: the constructor's values), so one
+                # built diagram serves many parameter sets (``set_parameters``)
+                self._param_index = self.DeclareNumericParameter(BasicVector_[T](_as_T(T, self._values)))
+                self._floats = _floats(T)
                 self.DeclareVectorOutputPort("force", 1, self._calc,
-                                             prerequisites_of_calc={self._input.ticket()})
+                                             prerequisites_of_calc={self._input.ticket(),
+                                                                    self.numeric_parameter_ticket(NumericParameterIndex(self._param_index))})
 
             def _construct_copy(self, other, converter=None):
                 Impl._construct(self, *other._values, converter=converter)
@@ -66,9 +86,26 @@ def damper_template(class_name: str, parameter_names: tuple, force_law, doc: str
                 """The force law itself (N), for plots and tests."""
                 return force_law(self._tanh, self._values, deflection_m, deflection_rate_m_s, spring_force_n)
 
+            def set_parameters(self, context, values):
+                """Put ``values`` (in the order of the parameter names, SI) in this system's
+                ``context`` (its own, e.g. ``GetMyMutableContextFromRoot``).  Bounds as the constructor's."""
+                values = tuple(float(v) for v in values)
+                if len(values) != len(parameter_names):
+                    raise ValueError(f"{class_name}.set_parameters: needs {len(parameter_names)} values "
+                                     f"{parameter_names}, got {len(values)}")
+                for n, v in zip(parameter_names, values):
+                    check_bounds(v, f"{class_name}.{n}", low=0.0, low_inclusive=n != "velocity_scale_m_s",
+                                 high=0.999 if n == "friction_coefficient" else None)
+                context.get_mutable_numeric_parameter(self._param_index).SetFromVector(_as_T(T, values))
+
+            def parameters_in(self, context) -> tuple:
+                """The parameter values (floats, SI) in this system's ``context``."""
+                return self._floats(context.get_numeric_parameter(self._param_index).get_value())
+
             def _calc(self, context, output):
                 u = self._input.Eval(context)
-                output.SetAtIndex(0, force_law(self._tanh, self._values, u[0], u[1], u[2]))
+                p = self._floats(context.get_numeric_parameter(self._param_index).get_value())
+                output.SetAtIndex(0, force_law(self._tanh, p, u[0], u[1], u[2]))
 
         Impl.__name__ = class_name
         return Impl

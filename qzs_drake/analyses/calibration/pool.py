@@ -1,4 +1,8 @@
-"""The one process pool of the calibration: simulations of independent runs in parallel."""
+"""The one process pool of the calibration: simulations of independent runs in parallel.
+
+Each process keeps one :class:`~qzs_drake.analyses.calibration.simulation.RunEngine` per
+run it has simulated (a built diagram and Simulator, damping parameters in the context),
+so a refit's simulations of a run reuse one diagram instead of building one each."""
 
 from __future__ import annotations
 
@@ -7,19 +11,21 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, SimulationError
-from qzs_drake.analyses.calibration.simulation import simulate_run
+from qzs_drake.analyses.calibration.simulation import RunEngine
 
 _WORKER_RUNS = None
+_WORKER_ENGINES = {}  # run index -> RunEngine, in a worker process
 
 
 def _init_worker(run_inputs):
     global _WORKER_RUNS
     _WORKER_RUNS = run_inputs
+    _WORKER_ENGINES.clear()
     import pydrake.systems.analysis  # noqa: F401  (import once per worker, not per task)
 
 
 def _worker_task(args):
-    return _simulate_local(_WORKER_RUNS, args)
+    return _simulate_local(_WORKER_RUNS, args, _WORKER_ENGINES)
 
 
 def _mp_context():
@@ -49,6 +55,7 @@ class Predictor:
         n = available_cores() if jobs is None else int(jobs)
         self.jobs = max(1, min(n, len(self.run_inputs)))
         self._pool = None
+        self._engines = {}  # run index -> RunEngine (jobs == 1: in this process)
         self.simulations = 0
         if self.jobs > 1:
             self._pool = ProcessPoolExecutor(self.jobs, mp_context=_mp_context(),
@@ -73,7 +80,7 @@ class Predictor:
         tasks = [(spec, i, acc, window_s, run_in_s) for spec, i in specs_and_runs]
         self.simulations += len(tasks)
         if self._pool is None:
-            return [_simulate_local(self.run_inputs, t) for t in tasks]
+            return [_simulate_local(self.run_inputs, t, self._engines) for t in tasks]
         return list(self._pool.map(_worker_task, tasks))
 
     def predict(self, spec: ModelSpec, runs=None, accuracy: float | None = None):
@@ -86,10 +93,15 @@ class Predictor:
         return out
 
 
-def _simulate_local(run_inputs, task):
-    """A Prediction, or the SimulationError (returned, not raised: the caller decides)."""
+def _simulate_local(run_inputs, task, engines):
+    """A Prediction, or the SimulationError (returned, not raised: the caller decides).
+
+    ``engines``: this process's RunEngine per run index (filled as runs are first seen)."""
     spec, index, accuracy, window_s, run_in_s = task
     try:
-        return simulate_run(spec, run_inputs[index], accuracy, window_s, run_in_s)
+        engine = engines.get(index)
+        if engine is None:
+            engine = engines[index] = RunEngine(run_inputs[index])
+        return engine.simulate(spec, accuracy, window_s, run_in_s)
     except SimulationError as exc:
         return exc

@@ -8,8 +8,16 @@ from dataclasses import dataclass
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, SimulationError
 from qzs_drake.analyses.calibration.run_input import RunInput
 
+MAX_STEP_S = 0.01  # the integrator's largest step (RK5, error-controlled at the accuracy asked for)
+
 def build_model_diagram(spec: ModelSpec, base_trajectory):
     """(diagram, plant, damper or None) for ``spec`` driven by a base PiecewisePolynomial (m)."""
+    diagram, plant, damper, _ = _build(spec, base_trajectory)
+    return diagram, plant, damper
+
+
+def _build(spec: ModelSpec, base_trajectory):
+    """(diagram, plant, damper or None, ground damper or None)."""
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import TrajectorySource
 
@@ -31,7 +39,7 @@ def build_model_diagram(spec: ModelSpec, base_trajectory):
         plant = LinearSpringPlant(spec.linear_stiffness_n_per_m, spec.mass_kg, spec.gravity_m_s2)
     builder.AddNamedSystem("plant", plant)
     builder.Connect(source.get_output_port(), plant.GetInputPort("base_motion"))
-    damper = None
+    damper = ground = None
     # (ViscousDamperCpp would take the damper out of Python for viscous-only models, but
     # measured on these records it makes RK5 take ~40 % more steps and is slower overall)
     forces = []
@@ -53,7 +61,7 @@ def build_model_diagram(spec: ModelSpec, base_trajectory):
         builder.Connect(adder.get_output_port(), plant.GetInputPort("external_force"))
     builder.ExportOutput(plant.GetOutputPort("mass_acceleration"), "mass_acceleration")
     builder.ExportOutput(plant.GetOutputPort("mass_state"), "mass_state")
-    return builder.Build(), plant, damper
+    return builder.Build(), plant, damper, ground
 
 
 def base_trajectory(run_input: RunInput):
@@ -125,37 +133,97 @@ def simulate_run(spec: ModelSpec, run_input: RunInput, accuracy: float = DEFAULT
 
     ``window_s``: predict only the record's last max(window_s, 4 periods) (refits);
     ``run_in_s``: run-in before the first predicted sample (default ``spec.run_in_s``).
+    One simulation; to simulate many models on the same run, keep a :class:`RunEngine`.
     """
-    from qzs_drake.diagrams.simulation import make_simulator
+    return RunEngine(run_input).simulate(spec, accuracy, window_s, run_in_s)
 
-    ri = run_input
-    traj = base_trajectory(ri)
-    diagram, plant, _ = build_model_diagram(spec, traj)
-    first, t_start, t_end, query = simulation_window(spec, ri, window_s, run_in_s)
-    simulator = make_simulator(diagram, "runge_kutta5", accuracy, max_step_s=0.01)
-    context = simulator.get_mutable_context()
-    set_initial_state(spec, ri, plant, context, traj, t_start)
-    integrator = simulator.get_mutable_integrator()
-    try:
-        simulator.Initialize()
-        integrator.StartDenseIntegration()
-        simulator.AdvanceTo(t_end)
-        dense = integrator.StopDenseIntegration()
-    except RuntimeError as exc:
-        raise SimulationError(f"{ri.file}: simulation failed at t = {context.get_time():.6f} s "
-                              f"(record starts at {ri.time_s[0]:.6f} s): {exc}") from None
-    state = dense.vector_values(query)
-    if ri.quantity == "displacement":
-        values = state[0] * spec.sensor_gain
-    else:
-        xbq = traj.vector_values(query)[0]
-        vbq = traj.derivative(1).vector_values(query)[0]
-        D = xbq - state[0]
-        Ddot = vbq - state[1]
-        F = spec.spring_force_n(D)
-        values = ((F + spec.damping_force_n(D, Ddot, F, state[1])) / spec.mass_kg - spec.gravity_m_s2) * spec.sensor_gain
-    bad = np.flatnonzero(~np.isfinite(values))
-    if bad.size:
-        raise SimulationError(f"{ri.file}: the prediction is not finite at t = {ri.time_s[first + bad[0]]:.6f} s")
-    return Prediction(ri.file, values, integrator.get_num_steps_taken(), integrator.get_num_derivative_evaluations(),
-                      first)
+
+def structure_key(spec: ModelSpec) -> tuple:
+    """What a built diagram fixes: the plant (stack or spring, mass, gravity) and which
+    dampers exist.  Everything else of a ModelSpec is set per simulation (damping in the
+    context's numeric parameters; delay and gain act on the output)."""
+    stack = None if spec.stack is None else tuple(spec.stack.disks)
+    return (stack, spec.mass_kg, spec.gravity_m_s2, spec.linear_stiffness_n_per_m, spec.k2_n_per_m2,
+            spec.k3_n_per_m3, spec.has_damping, spec.has_absolute_damping)
+
+
+class RunEngine:
+    """Simulates models on one run with one built diagram and Simulator, reused.
+
+    Parameters live in the Context, as in Drake's pendulum and rimless-wheel examples:
+    the dampers' parameters are numeric parameters set before each simulation, so models
+    that differ only in damping (c, Coulomb mu and v_s, edge friction, c2, the absolute
+    terms) share the diagram, and the sensor delay and gain act on the output.  A model
+    with another :func:`structure_key` (mass, stack, spring, a damper appearing) rebuilds
+    it.  The base trajectory (a cubic Hermite through the prepared input) and its
+    derivative are built once.  Not thread-safe: one engine per run per process.
+    """
+
+    def __init__(self, run_input: RunInput):
+        self.run_input = run_input
+        self.trajectory = base_trajectory(run_input)
+        self.trajectory_rate = self.trajectory.derivative(1)
+        self.builds = 0
+        self._key = None
+        self._built = None
+
+    def _engine(self, spec: ModelSpec):
+        from qzs_drake.diagrams.simulation import make_simulator
+
+        key = structure_key(spec)
+        if self._built is None or key != self._key:
+            self._built = None
+            diagram, plant, damper, ground = _build(spec, self.trajectory)
+            simulator = make_simulator(diagram, "runge_kutta5", DEFAULT_ACCURACY, max_step_s=MAX_STEP_S)
+            self._built, self._key = (plant, damper, ground, simulator), key
+            self.builds += 1
+        return self._built
+
+    def simulate(self, spec: ModelSpec, accuracy: float = DEFAULT_ACCURACY, window_s: float | None = None,
+                 run_in_s: float | None = None) -> Prediction:
+        """As :func:`simulate_run`, on this engine's run."""
+        from pydrake.systems.analysis import ResetIntegratorFromFlags
+
+        from qzs_drake.diagrams.simulation import reset_budget
+
+        ri, traj = self.run_input, self.trajectory
+        first, t_start, t_end, query = simulation_window(spec, ri, window_s, run_in_s)
+        plant, damper, ground, simulator = self._engine(spec)
+        context = simulator.get_mutable_context()
+        if damper is not None:
+            damper.set_parameters(damper.GetMyMutableContextFromRoot(context), spec.damper_parameters)
+        if ground is not None:
+            ground.set_parameters(ground.GetMyMutableContextFromRoot(context), spec.absolute_damper_parameters)
+        # a new integrator each time: a reused one would start from the last simulation's step
+        # size, and a prediction must not depend on what the process simulated before
+        ResetIntegratorFromFlags(simulator, "runge_kutta5", MAX_STEP_S)
+        integrator = simulator.get_mutable_integrator()
+        integrator.set_target_accuracy(accuracy)
+        context.SetAccuracy(accuracy)
+        reset_budget(simulator)
+        set_initial_state(spec, ri, plant, context, traj, t_start)
+        try:
+            simulator.Initialize()
+            integrator.StartDenseIntegration()
+            simulator.AdvanceTo(t_end)
+            dense = integrator.StopDenseIntegration()
+        except RuntimeError as exc:
+            self._built = None  # an interrupted simulator is not reused
+            raise SimulationError(f"{ri.file}: simulation failed at t = {context.get_time():.6f} s "
+                                  f"(record starts at {ri.time_s[0]:.6f} s): {exc}") from None
+        state = dense.vector_values(query)
+        if ri.quantity == "displacement":
+            values = state[0] * spec.sensor_gain
+        else:
+            xbq = traj.vector_values(query)[0]
+            vbq = self.trajectory_rate.vector_values(query)[0]
+            D = xbq - state[0]
+            Ddot = vbq - state[1]
+            F = spec.spring_force_n(D)
+            values = ((F + spec.damping_force_n(D, Ddot, F, state[1])) / spec.mass_kg
+                      - spec.gravity_m_s2) * spec.sensor_gain
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise SimulationError(f"{ri.file}: the prediction is not finite at t = {ri.time_s[first + bad[0]]:.6f} s")
+        return Prediction(ri.file, values, integrator.get_num_steps_taken(), integrator.get_num_derivative_evaluations(),
+                          first)
