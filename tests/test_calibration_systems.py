@@ -167,6 +167,28 @@ def test_vectorised_stack_force_follows_the_loading_path_of_snapping_disks(h0_mm
     assert stack_force_n(stack, D) == pytest.approx([s.force_n for s in stack.track_path(D)], abs=1e-9)
 
 
+@pytest.mark.parametrize("h0_mm, second_mm", [(0.65, 0.60), (0.75, 0.73), (0.705, 0.705)])
+def test_vectorised_stack_force_is_the_stack_tracking_at_many_points_past_the_seats(h0_mm, second_mm):
+    """One solver source: the calibration's vectorised force is DiskStack.track_path's
+    (the physics layer's node solver, end stops included) from unloaded to past both seats."""
+    a = ConedDisk.from_mm(34.5, 22.4, 0.5, h0_mm, 200.0)
+    stack = DiskStack([a, a.with_changes(cone_height_m=second_mm * 1e-3)])
+    stops = sum(d.stop_deflection_m for d in stack.disks)
+    D = np.linspace(0.0, 1.02 * stops, 601)
+    states = stack.track_path(D)
+    F, k = stack_force_n(stack, D, with_stiffness=True)
+    scale = max(s.force_n for s in states[:300])
+    assert F == pytest.approx([s.force_n for s in states], rel=1e-9, abs=1e-9 * scale)
+    assert k == pytest.approx([s.stack_stiffness_n_per_m for s in states], rel=1e-6, abs=1e-6)
+
+
+def test_single_disk_stack_force_includes_the_seat():
+    disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
+    D = np.linspace(0.0, 1.05 * disk.stop_deflection_m, 50)
+    F = stack_force_n(DiskStack([disk]), D)
+    assert F == pytest.approx([s.force_n for s in DiskStack([disk]).track_path(D)], rel=1e-12)
+
+
 def test_a_model_that_cannot_be_simulated_says_which_run_and_why(linear_run):
     from qzs_drake.analyses.calibration.model import SimulationError
 

@@ -283,16 +283,24 @@ class TwoDiskNode:
         tol = 1e-12 * self.length_scale_m
         inside = np.isnan(R) | ((R >= lo_edge[:, None] - tol) & (R <= self.bottom_stop_m + tol))
         fast = np.all(inside, axis=1)
-        slope = self.slope_n_per_m(D[:, None], np.where(np.isnan(R), 0.0, R))
-        stable = ~np.isnan(R) & (slope < 0.0)
-        usable = np.where(stable.any(axis=1)[:, None], stable, ~np.isnan(R))
         n_roots = np.sum(~np.isnan(R), axis=1)
-        # nearest to the previous node deflection; without one, least strain energy
-        dist = np.where(usable, np.abs(R - np.where(np.isnan(prev), 0.0, prev)[:, None]), np.inf)
-        energy = np.where(usable, self._energy_array(D[:, None], np.where(np.isnan(R), 0.0, R)), np.inf)
-        pick = np.where(np.isnan(prev), np.argmin(energy, axis=1), np.argmin(dist, axis=1))
-        pick = np.where(n_roots == 1, np.argmax(~np.isnan(R), axis=1), pick)
-        u = R[np.arange(len(D)), pick]
+        u = R[:, 0].copy()  # one root: the first column (ascending, NaN where absent)
+        multi = np.flatnonzero(n_roots > 1)
+        if multi.size:  # the internally stable root nearest the previous one; without one, least energy
+            Rm, Dm, pm = R[multi], D[multi, None], prev[multi]
+            valid = ~np.isnan(Rm)
+            Rz = np.where(valid, Rm, 0.0)
+            stable = valid & (self.slope_n_per_m(Dm, Rz) < 0.0)
+            usable = np.where(stable.any(axis=1)[:, None], stable, valid)
+            fresh = np.isnan(pm)
+            pick = np.zeros(multi.size, dtype=int)
+            if not fresh.all():
+                dist = np.where(usable, np.abs(Rm - np.where(fresh, 0.0, pm)[:, None]), np.inf)
+                pick = np.argmin(dist, axis=1)
+            if fresh.any():
+                energy = np.where(usable[fresh], self._energy_array(Dm[fresh], Rz[fresh]), np.inf)
+                pick[fresh] = np.argmin(energy, axis=1)
+            u[multi] = Rm[np.arange(multi.size), pick]
         for i in np.flatnonzero(~fast):
             u[i] = self.select(float(D[i]), None if np.isnan(prev[i]) else float(prev[i]))
         kt = self.top.stiffness_with_stop_n_per_m(D - u)

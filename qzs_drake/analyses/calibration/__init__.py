@@ -12,7 +12,7 @@ loop, and writes the report, the predictions and model.json (see pipeline).  Mod
 * noise_model    -- what the sensors add (mains lines detected from the record, drift, broadband)
                     and what the model must explain (forcing harmonics, sub-harmonics): the floor
 * model          -- ModelSpec: every parameter the loop can change (SI)
-* stack_force    -- the vectorised two-disk stack force (to be replaced by the physics layer's)
+* stack_force    -- the vectorised stack force along its loading path (the physics layer's node solver)
 * run_input      -- a run prepared for simulation (harmonic fits, cleaned base motion)
 * simulation     -- the Drake diagram driven by the measured base motion, simulate_run
 * pool           -- the one process pool (Predictor)
