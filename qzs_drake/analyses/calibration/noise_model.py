@@ -84,6 +84,18 @@ def mains_lines(mains_hz, f, fs, resolution_hz):
     return _distinct(lines, harmonics, resolution_hz)
 
 
+def _projection_coefficients(HtH, HtD, H, D):
+    """Least-squares coefficients of the columns D on the columns H, from the normal
+    equations (H^T H) c = H^T D, whose blocks the Gram matrix holds already (sinusoids at
+    distinct harmonics and the mean are well conditioned); ``np.linalg.lstsq`` on H itself
+    where they are not (condition number above 1e8)."""
+    w = np.linalg.eigvalsh(HtH)
+    if w[0] > 1e-8 * w[-1]:
+        return np.linalg.solve(HtH, HtD)
+    coef, *_ = np.linalg.lstsq(H, D, rcond=None)
+    return coef
+
+
 class Basis:
     """Every column a record of these times may need, and its Gram matrix, built once.
 
@@ -121,21 +133,26 @@ class Basis:
                 cols += [np.cos(w * t), np.sin(w * t)]
             self.index[name] = list(range(start, len(cols)))
         A = np.column_stack(cols)
+        G = A.T @ A
         if degree:
             # drift is what the forcing harmonics cannot represent: its columns are made
             # orthogonal to the mean and the harmonics (a short record's low harmonics and a
             # cubic are nearly collinear; what they share is left to the model)
-            H = A[:, [0] + self.index["harmonics"]]
-            D0 = A[:, 1:degree + 1]
-            coef, *_ = np.linalg.lstsq(H, D0, rcond=None)
+            h, d = [0] + self.index["harmonics"], list(range(1, degree + 1))
+            H = A[:, h]
+            D0 = A[:, 1:degree + 1].copy()
+            coef = _projection_coefficients(G[np.ix_(h, h)], G[np.ix_(h, d)], H, D0)
             D = D0 - H @ coef
             # a drift shape the harmonics hold to 90 % of its variance cannot be told from the
             # response: no drift column there
             keep = np.sum(D * D, axis=0) > 0.1 * np.sum(D0 * D0, axis=0)
             D[:, ~keep] = 0.0
             A[:, 1:degree + 1] = D
+            GD = A.T @ D  # the drift rows and columns of the Gram matrix, with the new columns
+            G[:, 1:degree + 1] = GD
+            G[1:degree + 1, :] = GD.T
         self.A = A
-        self.G = A.T @ A
+        self.G = G
 
     def _projections(self, y):
         key = id(y)
