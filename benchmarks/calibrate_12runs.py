@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -54,9 +55,12 @@ def main(argv=None):
     cmd = [sys.executable, "-m", "qzs_drake.calibrate", str(meas), "--out", str(out)]
     if args.jobs:
         cmd += ["--jobs", str(args.jobs)]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"})
     elapsed = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)  # the command and its worker processes
+    cpu_s = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if proc.returncode != 0:
         print(proc.stderr[-4000:])
         raise SystemExit(f"calibration failed with exit status {proc.returncode}")
@@ -64,6 +68,8 @@ def main(argv=None):
     print(proc.stderr.splitlines()[-3] if proc.stderr else "")
     print(f"calibration of 12 runs x 4 s at 2 kHz: {elapsed:.1f} s wall on {os.cpu_count()} core(s) "
           f"({report['solver']['simulations']} simulations in {report['solver']['processes']} process(es))")
+    print(f"  CPU time (user + sys) of the command and its workers: {cpu_s:.1f} s (less sensitive to other load "
+          f"than the wall time)")
     print(f"  error before {report['error_before']}")
     print(f"  error after  {report['error_after']} (noise floor NRMSE {report['noise_floor']['waveform_nrmse']:.4g})")
     print(f"  parameters refit {report['parameters_refit']}")

@@ -60,9 +60,11 @@ def check_output_folder(out_dir, measurement_dir):
 
 def _main(argv):
     from qzs_drake.analyses.calibration.pipeline import calibrate
+    from qzs_drake.analyses.calibration.pool import limit_blas_threads
     from qzs_drake.analyses.calibration.report import json_ready
 
     args = build_parser().parse_args(argv)
+    limit_blas_threads(1)  # the calibration's own process pool is its parallelism (pool.limit_blas_threads)
     check_output_folder(args.out, args.measurement_dir)
     if args.json and args.json != "-":
         probe_output_file(args.json, "--json", inputs=[args.measurement_dir])

@@ -17,10 +17,44 @@ _WORKER_RUNS = None
 _WORKER_ENGINES = {}  # run index -> RunEngine, in a worker process
 
 
+def limit_blas_threads(n: int = 1) -> list:
+    """Limit every OpenBLAS loaded in this process (numpy's, scipy's) to ``n`` threads.
+
+    The calibration's parallelism is its process pool; BLAS threads on top of it
+    oversubscribe the cores, and OpenBLAS's waiting threads burn CPU that the other
+    processes need (measured on 2 shared cores: ``prepare_runs`` of the 12-run benchmark
+    took 15-17 s with numpy's default threads, 1.5 s with one).  Returns the libraries
+    limited (none found: nothing changes).  Environment variables cannot do this once
+    numpy is imported; this calls the libraries' own ``*openblas_set_num_threads*``.
+    """
+    import ctypes
+
+    done = []
+    try:
+        with open("/proc/self/maps") as f:
+            paths = sorted({line.split()[-1] for line in f if "openblas" in line.rsplit("/", 1)[-1].lower()})
+    except OSError:  # pragma: no cover - not Linux
+        return done
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:  # pragma: no cover
+            continue
+        for name in ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
+                     "openblas_set_num_threads64_", "openblas_set_num_threads"):
+            fn = getattr(lib, name, None)
+            if fn is not None:
+                fn(int(n))
+                done.append(path)
+                break
+    return done
+
+
 def _init_worker(run_inputs):
     global _WORKER_RUNS
     _WORKER_RUNS = run_inputs
     _WORKER_ENGINES.clear()
+    limit_blas_threads(1)  # the pool is the parallelism
     import pydrake.systems.analysis  # noqa: F401  (import once per worker, not per task)
 
 
