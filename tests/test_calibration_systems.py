@@ -227,3 +227,52 @@ def test_absolute_damper_opposes_the_mass_velocity():
     v = 0.1
     assert d.force_n(v) == pytest.approx(-(2.0 * v + 0.5 * math.tanh(v / 0.01) + 3.0 * v * v))
     assert d.force_n(-v) == pytest.approx(-d.force_n(v))
+
+
+def test_damper_parameters_live_in_the_context():
+    """Drake numeric parameters: one system, several parameter sets, each in its own context;
+    the force output is recomputed when they change (its cache depends on them)."""
+    damper = CombinedDamper(120.0, 1.3, 0.025, 900.0, 4e-4)
+    ctx = damper.CreateDefaultContext()
+    damper.get_input_port().FixValue(ctx, [1e-3, -2e-3, 100.0])
+    assert damper.parameters_in(ctx) == pytest.approx((120.0, 1.3, 0.025, 900.0, 4e-4))
+    before = damper.get_output_port().Eval(ctx)[0]
+    damper.set_parameters(ctx, (60.0, 0.0, 0.0, 0.0, 4e-4))
+    assert damper.get_output_port().Eval(ctx)[0] == pytest.approx(60.0 * -2e-3, rel=1e-12) != before
+    assert CombinedDamper(60.0).force_n(1e-3, -2e-3, 100.0) == pytest.approx(60.0 * -2e-3)
+    with pytest.raises(ValueError, match="c_n_s_per_m"):
+        damper.set_parameters(ctx, (-1.0, 0.0, 0.0, 0.0, 4e-4))
+    from qzs_drake.systems.absolute_damper import AbsoluteDamper
+
+    ground = AbsoluteDamper(10.0, 0.0, 0.0, 1e-3)
+    gctx = ground.CreateDefaultContext()
+    ground.get_input_port().FixValue(gctx, [0.0, 0.02])
+    assert ground.get_output_port().Eval(gctx)[0] == pytest.approx(-0.2)
+    ground.set_parameters(gctx, (30.0, 0.0, 0.0, 1e-3))
+    assert ground.get_output_port().Eval(gctx)[0] == pytest.approx(-0.6)
+    assert damper.ToAutoDiffXd() is not None and ground.ToAutoDiffXd() is not None
+
+
+def test_a_reused_run_engine_predicts_exactly_what_a_fresh_diagram_does(tmp_path):
+    """One diagram and Simulator per run, reused (parameters in the context): every
+    prediction is bit-identical to a fresh build, whatever was simulated before, and the
+    diagram is rebuilt only when the plant or the set of dampers changes."""
+    from qzs_drake.analyses.calibration.simulation import RunEngine
+
+    m = read_measurement(write_small(tmp_path / "m"))
+    ri = prepare_run(m.runs[0], m.sample_rate_hz)
+    disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
+    base = ModelSpec(mass_kg=11.0, stack=DiskStack([disk, disk]), c_n_s_per_m=150.0)
+    specs = [base, base.with_(mu=0.005, velocity_scale_m_s=5e-4), base.with_(c_n_s_per_m=90.0, c2_n_s2_per_m2=2000.0),
+             base.with_(c_abs_n_s_per_m=30.0, friction_abs_n=0.2), base.with_(mass_kg=11.3), base.with_(delay_s=1e-3),
+             base.with_(mu=0.005, velocity_scale_m_s=5e-4)]
+    engine = RunEngine(ri)
+    for spec in specs:
+        for window in (None, 0.3):
+            fresh = simulate_run(spec, ri, window_s=window)
+            again = engine.simulate(spec, window_s=window)
+            assert np.array_equal(fresh.values, again.values)
+            assert (fresh.steps, fresh.derivative_evaluations) == (again.steps, again.derivative_evaluations)
+    # damping changes reuse the diagram; the ground damper (structure) and the mass (plant)
+    # rebuild it, and so does the return from them
+    assert engine.builds == 4

@@ -50,9 +50,11 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
 
     ``params``: a ``DiskStackParameters`` (``load_disk_stack_parameters("seed-000")``);
     or give ``stack`` and ``mass_kg`` directly.  ``source``: any system with a
-    ``base_motion`` output (default: a ``SineBaseExcitation`` of zero amplitude, whose
+    ``base_motion`` output or a single output, e.g. a ``TrajectorySource`` with
+    ``output_derivative_order=2`` (default: a ``SineBaseExcitation`` of zero amplitude, whose
     amplitude/frequency can be set per context).  ``dampers``: a list of damper systems
-    (default: those of ``params.damping``); ``extra_dampers`` are added to them.
+    (default: those of ``params.damping``); ``extra_dampers`` are added to them; a damper with a ``mass_state`` input and no
+    ``base_motion`` one (``AbsoluteDamper``) reads the plant's ``mass_state``.
     ``log_signals``: which plant/source signals to log; ``log_period_s``: logging period
     (None logs every integrator step).  ``export_base_input=True`` builds no source:
     the plant's ``base_motion`` input becomes the diagram's input port of that name (for
@@ -87,7 +89,7 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
     else:
         source = source if source is not None else SineBaseExcitation(0.0, 1.0)
         builder.AddNamedSystem("base_excitation", source)
-        builder.Connect(source.GetOutputPort("base_motion"), plant.GetInputPort("base_motion"))
+        builder.Connect(_port(source, "output", "base_motion"), plant.GetInputPort("base_motion"))
 
     used = set()
     for damper in dampers:
@@ -100,7 +102,10 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
             if export_base_input:
                 builder.ConnectInput("base_motion", damper.GetInputPort("base_motion"))
             else:
-                builder.Connect(source.GetOutputPort("base_motion"), damper.GetInputPort("base_motion"))
+                builder.Connect(_port(source, "output", "base_motion"), damper.GetInputPort("base_motion"))
+        elif damper.HasInputPort("mass_state"):
+            # ground-fixed dampers (AbsoluteDamper, acts_on "absolute") read the mass's own motion
+            builder.Connect(plant.GetOutputPort("mass_state"), damper.GetInputPort("mass_state"))
         else:
             builder.Connect(plant.GetOutputPort("stack_kinematics"), _port(damper, "input", "stack_kinematics"))
     forces = [_port(damper, "output", "force") for damper in dampers]
@@ -123,7 +128,7 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
     for signal in log_signals:
         if (signal == "node_positions" and plant.GetOutputPort(signal).size() == 0) or (signal == "base_motion" and source is None):
             continue
-        port = source.GetOutputPort(signal) if signal == "base_motion" else plant.GetOutputPort(signal)
+        port = _port(source, "output", signal) if signal == "base_motion" else plant.GetOutputPort(signal)
         logger = LogVectorOutput(port, builder, log_period_s) if log_period_s else LogVectorOutput(port, builder)
         logger.set_name(f"log_{signal}")
         loggers[signal] = logger

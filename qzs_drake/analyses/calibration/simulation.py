@@ -17,19 +17,19 @@ def build_model_diagram(spec: ModelSpec, base_trajectory):
 
 
 def _build(spec: ModelSpec, base_trajectory):
-    """(diagram, plant, damper or None, ground damper or None)."""
-    from pydrake.systems.framework import DiagramBuilder
+    """(diagram, plant, damper or None, ground damper or None), wired by the disk-stack
+    builder (``diagrams.disk_stack.build_disk_stack_diagram``): no loggers (the dense output
+    is read instead), ``mass_acceleration`` and ``mass_state`` exported."""
     from pydrake.systems.primitives import TrajectorySource
 
-    from pydrake.systems.primitives import Adder
-
+    from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
     from qzs_drake.systems.absolute_damper import AbsoluteDamper
     from qzs_drake.systems.combined_damper import CombinedDamper
     from qzs_drake.systems.disk_stack_plant import DiskStackPlant
     from qzs_drake.systems.linear_spring_plant import LinearSpringPlant, PolynomialSpringPlant
 
-    builder = DiagramBuilder()
-    source = builder.AddNamedSystem("measured_base_motion", TrajectorySource(base_trajectory, output_derivative_order=2))
+    source = TrajectorySource(base_trajectory, output_derivative_order=2)
+    source.set_name("measured_base_motion")
     if spec.stack is not None:
         plant = DiskStackPlant(spec.stack, spec.mass_kg, spec.gravity_m_s2)
     elif spec.k2_n_per_m2 or spec.k3_n_per_m3:
@@ -37,31 +37,18 @@ def _build(spec: ModelSpec, base_trajectory):
                                       spec.gravity_m_s2)
     else:
         plant = LinearSpringPlant(spec.linear_stiffness_n_per_m, spec.mass_kg, spec.gravity_m_s2)
-    builder.AddNamedSystem("plant", plant)
-    builder.Connect(source.get_output_port(), plant.GetInputPort("base_motion"))
-    damper = ground = None
     # (ViscousDamperCpp would take the damper out of Python for viscous-only models, but
     # measured on these records it makes RK5 take ~40 % more steps and is slower overall)
-    forces = []
+    damper = ground = None
     if spec.has_damping:
-        damper = builder.AddNamedSystem("damper", CombinedDamper(*spec.damper_parameters))
-        builder.Connect(plant.GetOutputPort("stack_kinematics"), damper.get_input_port())
-        forces.append(damper.get_output_port())
-    if spec.has_absolute_damping:
-        # acts_on "absolute": reads the mass state, not the stack kinematics
-        ground = builder.AddNamedSystem("ground_damper", AbsoluteDamper(*spec.absolute_damper_parameters))
-        builder.Connect(plant.GetOutputPort("mass_state"), ground.get_input_port())
-        forces.append(ground.get_output_port())
-    if len(forces) == 1:
-        builder.Connect(forces[0], plant.GetInputPort("external_force"))
-    elif forces:
-        adder = builder.AddNamedSystem("damping_forces", Adder(len(forces), 1))
-        for i, port in enumerate(forces):
-            builder.Connect(port, adder.get_input_port(i))
-        builder.Connect(adder.get_output_port(), plant.GetInputPort("external_force"))
-    builder.ExportOutput(plant.GetOutputPort("mass_acceleration"), "mass_acceleration")
-    builder.ExportOutput(plant.GetOutputPort("mass_state"), "mass_state")
-    return builder.Build(), plant, damper, ground
+        damper = CombinedDamper(*spec.damper_parameters)
+        damper.set_name("damper")
+    if spec.has_absolute_damping:  # acts_on "absolute": reads the mass state, not the stack kinematics
+        ground = AbsoluteDamper(*spec.absolute_damper_parameters)
+        ground.set_name("ground_damper")
+    built = build_disk_stack_diagram(plant=plant, source=source, dampers=[d for d in (damper, ground) if d is not None],
+                                     log_signals=(), export_outputs=("mass_acceleration", "mass_state"))
+    return built.diagram, plant, damper, ground
 
 
 def base_trajectory(run_input: RunInput):
