@@ -11,7 +11,7 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, SimulationError
-from qzs_drake.analyses.calibration.simulation import RunEngine
+from qzs_drake.analyses.calibration.simulation import Prediction, RunEngine
 
 _WORKER_RUNS = None
 _WORKER_ENGINES = {}  # run index -> RunEngine, in a worker process
@@ -90,6 +90,7 @@ class Predictor:
         self.jobs = max(1, min(n, len(self.run_inputs)))
         self._pool = None
         self._engines = {}  # run index -> RunEngine (jobs == 1: in this process)
+        self._cost = {}  # (run index, window_s, run_in_s) -> derivative evaluations of its last simulation
         self.simulations = 0
         if self.jobs > 1:
             self._pool = ProcessPoolExecutor(self.jobs, mp_context=_mp_context(),
@@ -114,8 +115,19 @@ class Predictor:
         tasks = [(spec, i, acc, window_s, run_in_s) for spec, i in specs_and_runs]
         self.simulations += len(tasks)
         if self._pool is None:
-            return [_simulate_local(self.run_inputs, t, self._engines) for t in tasks]
-        return list(self._pool.map(_worker_task, tasks))
+            out = [_simulate_local(self.run_inputs, t, self._engines) for t in tasks]
+        else:
+            # longest first (the last cost measured for that run and window), so that the
+            # workers finish together; every simulation is deterministic, the order changes no result
+            known = [self._cost.get((i, window_s, run_in_s)) for _, i in specs_and_runs]
+            top = max((c for c in known if c is not None), default=0)
+            order = sorted(range(len(tasks)), key=lambda j: -(top + 1 if known[j] is None else known[j]))
+            futures = {j: self._pool.submit(_worker_task, tasks[j]) for j in order}
+            out = [futures[j].result() for j in range(len(tasks))]
+        for (_, i), p in zip(specs_and_runs, out):
+            if isinstance(p, Prediction):
+                self._cost[(i, window_s, run_in_s)] = p.derivative_evaluations
+        return out
 
     def predict(self, spec: ModelSpec, runs=None, accuracy: float | None = None):
         """Predictions of ``spec`` for the runs (indices; default all); raises the first failure."""
