@@ -7,8 +7,10 @@ and the sensor delay.  ``simulate_run`` builds the diagram
     TrajectorySource (measured base motion, C++) --base_motion--> DiskStackPlant | LinearSpringPlant
           plant --stack_kinematics--> CombinedDamper --force--> plant.external_force
 
-(two Python blocks: the plant and one damper) and integrates it with Drake's
-error-controlled RK5.  The record's samples are not logged (that would force a step per
+(two Python blocks: the plant and one damper; wired by ``diagrams.disk_stack``) and
+integrates it with Drake's error-controlled RK5.  One diagram and Simulator per run are
+reused across simulations (``simulation.RunEngine``): the damping parameters are Drake
+numeric parameters in the Context, so only a new plant (mass, stack, spring) rebuilds it.  The record's samples are not logged (that would force a step per
 sample); the integrator's dense output (Hermite) gives the state at the record's own
 times, and the model's outputs there follow algebraically (the plant's own equations:
 ``mass_acceleration = (F_spring + F_damper) / m - g``).  The sensor delay is the
