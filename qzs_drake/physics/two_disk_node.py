@@ -382,22 +382,31 @@ def _cubic_roots_scaled(c3, c2, c1, c0, L):
 
 def _cubic_roots_scaled_array(c3, c2, c1, c0, L):
     """Vectorised :func:`_cubic_roots_scaled` (the same Cardano / Viete closed form on arrays):
-    an (n, 3) array, ascending, NaN where absent."""
+    an (n, 3) array, ascending, NaN where absent.  The trigonometric (three-root) form is
+    evaluated only on the rows that have three roots."""
     a, b, c, shift, p, q, disc = _depressed_cubic(c3, c2, c1, c0, L)
     one = disc > 0.0
-    sq = np.sqrt(np.where(one, disc, 0.0))
-    y1 = np.cbrt(-0.5 * q + sq) + np.cbrt(-0.5 * q - sq) - shift
-    with np.errstate(invalid="ignore", divide="ignore"):
-        r = 2.0 * np.sqrt(np.where(one, 0.0, np.maximum(-p / 3.0, 0.0)))
-        arg = np.clip(np.where(r > 0.0, 3.0 * q / (p * r), 0.0), -1.0, 1.0)
-    phi = np.arccos(arg) / 3.0
-    three = np.stack([r * np.cos(phi - _TWO_PI_3 * k) - shift for k in range(3)], axis=1)
-    three.sort(axis=1)
-    Y = np.where(one[:, None], np.stack([y1, np.full_like(y1, np.nan), np.full_like(y1, np.nan)], axis=1), three)
+    Y = np.full((np.size(disc), 3), np.nan)
+    if one.any():
+        sq = np.sqrt(disc[one])
+        qo = q[one]
+        Y[one, 0] = np.cbrt(-0.5 * qo + sq) + np.cbrt(-0.5 * qo - sq) - shift[one]
+    three = ~one
+    triple = np.zeros(one.shape, dtype=bool)
+    if three.any():
+        pt, qt = p[three], q[three]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            r = 2.0 * np.sqrt(np.maximum(-pt / 3.0, 0.0))
+            arg = np.clip(np.where(r > 0.0, 3.0 * qt / (pt * r), 0.0), -1.0, 1.0)
+        phi = np.arccos(arg) / 3.0
+        roots = np.stack([r * np.cos(phi - _TWO_PI_3 * k) - shift[three] for k in range(3)], axis=1)
+        roots.sort(axis=1)
+        Y[three] = roots
+        triple[three] = r == 0.0
     dy = (3.0 * Y + 2.0 * a[:, None]) * Y + b[:, None]
     with np.errstate(invalid="ignore", divide="ignore"):
         step = np.where(dy != 0.0, (((Y + a[:, None]) * Y + b[:, None]) * Y + c[:, None]) / dy, 0.0)
     Y = Y - step
     # r == 0 (triple root) gives three equal roots: keep one
-    Y[:, 1:] = np.where((r == 0.0)[:, None] & ~one[:, None], np.nan, Y[:, 1:])
+    Y[:, 1:] = np.where(triple[:, None], np.nan, Y[:, 1:])
     return Y * L
