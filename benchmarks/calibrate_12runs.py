@@ -9,7 +9,8 @@ friction (mu 0.01) that the declared model lacks, and the declared c is half the
 one -- so the loop must refit c and add one effect.  Generating the data is not timed;
 the calibration is timed end to end as a user runs it (``python -m qzs_drake.calibrate``
 in a fresh process: imports, worker start-up, simulations, plots, files).
-Target: under 2 minutes on a 2-core machine.
+Target (issue 7): under 60 s wall on 2 cores.  It also prints the user + sys CPU time of the
+command and its worker processes, which other load on the machine disturbs less.
 """
 
 from __future__ import annotations
