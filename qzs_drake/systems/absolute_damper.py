@@ -70,11 +70,11 @@ def AbsoluteDamper_(T):
 
         def parameters_in(self, context) -> tuple:
             """The parameter values (floats, SI) in this system's ``context``."""
-            return self._floats(context.get_numeric_parameter(self._param_index).get_value())
+            return self._floats(context.get_numeric_parameter(self._param_index))
 
         def _calc(self, context, output):
             u = self._input.Eval(context)
-            p = self._floats(context.get_numeric_parameter(self._param_index).get_value())
+            p = self._floats(context.get_numeric_parameter(self._param_index))
             output.SetAtIndex(0, absolute_force_law(self._tanh, p, u[1]))
 
     Impl.__name__ = "AbsoluteDamper"

@@ -37,11 +37,11 @@ def _as_T(T, values):
 
 
 def _floats(T):
-    """A numeric-parameter vector of T as a tuple of floats (the force laws branch on
+    """A numeric parameter (BasicVector of T) as a tuple of floats (the force laws branch on
     which terms are present; derivatives with respect to damping parameters are not needed)."""
     if T is float:
-        return lambda vec: tuple(vec.tolist())
-    return lambda vec: tuple(float(v.value()) for v in vec)
+        return lambda vec: tuple(vec.get_value().tolist())
+    return lambda vec: tuple(float(v.value()) for v in vec.CopyToVector())  # object arrays are copied
 
 
 def damper_template(class_name: str, parameter_names: tuple, force_law, doc: str):
@@ -100,11 +100,11 @@ def damper_template(class_name: str, parameter_names: tuple, force_law, doc: str
 
             def parameters_in(self, context) -> tuple:
                 """The parameter values (floats, SI) in this system's ``context``."""
-                return self._floats(context.get_numeric_parameter(self._param_index).get_value())
+                return self._floats(context.get_numeric_parameter(self._param_index))
 
             def _calc(self, context, output):
                 u = self._input.Eval(context)
-                p = self._floats(context.get_numeric_parameter(self._param_index).get_value())
+                p = self._floats(context.get_numeric_parameter(self._param_index))
                 output.SetAtIndex(0, force_law(self._tanh, p, u[0], u[1], u[2]))
 
         Impl.__name__ = class_name
