@@ -10,6 +10,7 @@ from qzs_drake.analyses.calibration.run_input import RunInput
 
 MAX_STEP_S = 0.01  # the integrator's largest step (RK5, error-controlled at the accuracy asked for)
 
+
 def build_model_diagram(spec: ModelSpec, base_trajectory):
     """(diagram, plant, damper or None) for ``spec`` driven by a base PiecewisePolynomial (m)."""
     diagram, plant, damper, _ = _build(spec, base_trajectory)
@@ -198,6 +199,9 @@ class RunEngine:
             self._built = None  # an interrupted simulator is not reused
             raise SimulationError(f"{ri.file}: simulation failed at t = {context.get_time():.6f} s "
                                   f"(record starts at {ri.time_s[0]:.6f} s): {exc}") from None
+        except BaseException:
+            self._built = None
+            raise
         state = dense.vector_values(query)
         if ri.quantity == "displacement":
             values = state[0] * spec.sensor_gain
