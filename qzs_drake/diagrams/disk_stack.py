@@ -53,8 +53,9 @@ def build_disk_stack_diagram(params=None, *, stack=None, mass_kg=None, gravity_m
     ``base_motion`` output or a single output, e.g. a ``TrajectorySource`` with
     ``output_derivative_order=2`` (default: a ``SineBaseExcitation`` of zero amplitude, whose
     amplitude/frequency can be set per context).  ``dampers``: a list of damper systems
-    (default: those of ``params.damping``); ``extra_dampers`` are added to them; a damper with a ``mass_state`` input and no
-    ``base_motion`` one (``AbsoluteDamper``) reads the plant's ``mass_state``.
+    (default: those of ``params.damping``); ``extra_dampers`` are added to them; a damper
+    with a ``mass_state`` input and no ``base_motion`` one (``AbsoluteDamper``) reads the
+    plant's ``mass_state``.
     ``log_signals``: which plant/source signals to log; ``log_period_s``: logging period
     (None logs every integrator step).  ``export_base_input=True`` builds no source:
     the plant's ``base_motion`` input becomes the diagram's input port of that name (for

@@ -75,9 +75,9 @@ def damper_template(class_name: str, parameter_names: tuple, force_law, doc: str
                 # built diagram serves many parameter sets (``set_parameters``)
                 self._param_index = self.DeclareNumericParameter(BasicVector_[T](_as_T(T, self._values)))
                 self._floats = _floats(T)
+                parameters = self.numeric_parameter_ticket(NumericParameterIndex(self._param_index))
                 self.DeclareVectorOutputPort("force", 1, self._calc,
-                                             prerequisites_of_calc={self._input.ticket(),
-                                                                    self.numeric_parameter_ticket(NumericParameterIndex(self._param_index))})
+                                             prerequisites_of_calc={self._input.ticket(), parameters})
 
             def _construct_copy(self, other, converter=None):
                 Impl._construct(self, *other._values, converter=converter)

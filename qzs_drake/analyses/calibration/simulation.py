@@ -216,5 +216,5 @@ class RunEngine:
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             raise SimulationError(f"{ri.file}: the prediction is not finite at t = {ri.time_s[first + bad[0]]:.6f} s")
-        return Prediction(ri.file, values, integrator.get_num_steps_taken(), integrator.get_num_derivative_evaluations(),
-                          first)
+        return Prediction(ri.file, values, integrator.get_num_steps_taken(),
+                          integrator.get_num_derivative_evaluations(), first)
