@@ -14,7 +14,8 @@ loop, and writes the report, the predictions and model.json (see pipeline).  Mod
 * model          -- ModelSpec: every parameter the loop can change (SI)
 * stack_force    -- the vectorised stack force along its loading path (the physics layer's node solver)
 * run_input      -- a run prepared for simulation (harmonic fits, cleaned base motion)
-* simulation     -- the Drake diagram driven by the measured base motion, simulate_run
+* simulation     -- the Drake diagram driven by the measured base motion: RunEngine (one built
+                  diagram per run, damping parameters in the context), simulate_run
 * pool           -- the one process pool (Predictor)
 * residuals      -- restoring-force surface, signature regression, describing functions, delay
 * effects/       -- the registry: one file per effect (parameters, system, candidates, evidence)
