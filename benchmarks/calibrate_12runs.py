@@ -9,7 +9,8 @@ friction (mu 0.01) that the declared model lacks, and the declared c is half the
 one -- so the loop must refit c and add one effect.  Generating the data is not timed;
 the calibration is timed end to end as a user runs it (``python -m qzs_drake.calibrate``
 in a fresh process: imports, worker start-up, simulations, plots, files).
-Target: under 2 minutes on a 2-core machine.
+Target (issue 7): under 60 s wall on 2 cores.  It also prints the user + sys CPU time of the
+command and its worker processes, which other load on the machine disturbs less.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -54,9 +56,12 @@ def main(argv=None):
     cmd = [sys.executable, "-m", "qzs_drake.calibrate", str(meas), "--out", str(out)]
     if args.jobs:
         cmd += ["--jobs", str(args.jobs)]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"})
     elapsed = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)  # the command and its worker processes
+    cpu_s = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if proc.returncode != 0:
         print(proc.stderr[-4000:])
         raise SystemExit(f"calibration failed with exit status {proc.returncode}")
@@ -64,6 +69,8 @@ def main(argv=None):
     print(proc.stderr.splitlines()[-3] if proc.stderr else "")
     print(f"calibration of 12 runs x 4 s at 2 kHz: {elapsed:.1f} s wall on {os.cpu_count()} core(s) "
           f"({report['solver']['simulations']} simulations in {report['solver']['processes']} process(es))")
+    print(f"  CPU time (user + sys) of the command and its workers: {cpu_s:.1f} s (less sensitive to other load "
+          f"than the wall time)")
     print(f"  error before {report['error_before']}")
     print(f"  error after  {report['error_after']} (noise floor NRMSE {report['noise_floor']['waveform_nrmse']:.4g})")
     print(f"  parameters refit {report['parameters_refit']}")

@@ -283,16 +283,24 @@ class TwoDiskNode:
         tol = 1e-12 * self.length_scale_m
         inside = np.isnan(R) | ((R >= lo_edge[:, None] - tol) & (R <= self.bottom_stop_m + tol))
         fast = np.all(inside, axis=1)
-        slope = self.slope_n_per_m(D[:, None], np.where(np.isnan(R), 0.0, R))
-        stable = ~np.isnan(R) & (slope < 0.0)
-        usable = np.where(stable.any(axis=1)[:, None], stable, ~np.isnan(R))
         n_roots = np.sum(~np.isnan(R), axis=1)
-        # nearest to the previous node deflection; without one, least strain energy
-        dist = np.where(usable, np.abs(R - np.where(np.isnan(prev), 0.0, prev)[:, None]), np.inf)
-        energy = np.where(usable, self._energy_array(D[:, None], np.where(np.isnan(R), 0.0, R)), np.inf)
-        pick = np.where(np.isnan(prev), np.argmin(energy, axis=1), np.argmin(dist, axis=1))
-        pick = np.where(n_roots == 1, np.argmax(~np.isnan(R), axis=1), pick)
-        u = R[np.arange(len(D)), pick]
+        u = R[:, 0].copy()  # one root: the first column (ascending, NaN where absent)
+        multi = np.flatnonzero(n_roots > 1)
+        if multi.size:  # the internally stable root nearest the previous one; without one, least energy
+            Rm, Dm, pm = R[multi], D[multi, None], prev[multi]
+            valid = ~np.isnan(Rm)
+            Rz = np.where(valid, Rm, 0.0)
+            stable = valid & (self.slope_n_per_m(Dm, Rz) < 0.0)
+            usable = np.where(stable.any(axis=1)[:, None], stable, valid)
+            fresh = np.isnan(pm)
+            pick = np.zeros(multi.size, dtype=int)
+            if not fresh.all():
+                dist = np.where(usable, np.abs(Rm - np.where(fresh, 0.0, pm)[:, None]), np.inf)
+                pick = np.argmin(dist, axis=1)
+            if fresh.any():
+                energy = np.where(usable[fresh], self._energy_array(Dm[fresh], Rz[fresh]), np.inf)
+                pick[fresh] = np.argmin(energy, axis=1)
+            u[multi] = Rm[np.arange(multi.size), pick]
         for i in np.flatnonzero(~fast):
             u[i] = self.select(float(D[i]), None if np.isnan(prev[i]) else float(prev[i]))
         kt = self.top.stiffness_with_stop_n_per_m(D - u)
@@ -374,22 +382,31 @@ def _cubic_roots_scaled(c3, c2, c1, c0, L):
 
 def _cubic_roots_scaled_array(c3, c2, c1, c0, L):
     """Vectorised :func:`_cubic_roots_scaled` (the same Cardano / Viete closed form on arrays):
-    an (n, 3) array, ascending, NaN where absent."""
+    an (n, 3) array, ascending, NaN where absent.  The trigonometric (three-root) form is
+    evaluated only on the rows that have three roots."""
     a, b, c, shift, p, q, disc = _depressed_cubic(c3, c2, c1, c0, L)
     one = disc > 0.0
-    sq = np.sqrt(np.where(one, disc, 0.0))
-    y1 = np.cbrt(-0.5 * q + sq) + np.cbrt(-0.5 * q - sq) - shift
-    with np.errstate(invalid="ignore", divide="ignore"):
-        r = 2.0 * np.sqrt(np.where(one, 0.0, np.maximum(-p / 3.0, 0.0)))
-        arg = np.clip(np.where(r > 0.0, 3.0 * q / (p * r), 0.0), -1.0, 1.0)
-    phi = np.arccos(arg) / 3.0
-    three = np.stack([r * np.cos(phi - _TWO_PI_3 * k) - shift for k in range(3)], axis=1)
-    three.sort(axis=1)
-    Y = np.where(one[:, None], np.stack([y1, np.full_like(y1, np.nan), np.full_like(y1, np.nan)], axis=1), three)
+    Y = np.full((np.size(disc), 3), np.nan)
+    if one.any():
+        sq = np.sqrt(disc[one])
+        qo = q[one]
+        Y[one, 0] = np.cbrt(-0.5 * qo + sq) + np.cbrt(-0.5 * qo - sq) - shift[one]
+    three = ~one
+    triple = np.zeros(one.shape, dtype=bool)
+    if three.any():
+        pt, qt = p[three], q[three]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            r = 2.0 * np.sqrt(np.maximum(-pt / 3.0, 0.0))
+            arg = np.clip(np.where(r > 0.0, 3.0 * qt / (pt * r), 0.0), -1.0, 1.0)
+        phi = np.arccos(arg) / 3.0
+        roots = np.stack([r * np.cos(phi - _TWO_PI_3 * k) - shift[three] for k in range(3)], axis=1)
+        roots.sort(axis=1)
+        Y[three] = roots
+        triple[three] = r == 0.0
     dy = (3.0 * Y + 2.0 * a[:, None]) * Y + b[:, None]
     with np.errstate(invalid="ignore", divide="ignore"):
         step = np.where(dy != 0.0, (((Y + a[:, None]) * Y + b[:, None]) * Y + c[:, None]) / dy, 0.0)
     Y = Y - step
     # r == 0 (triple root) gives three equal roots: keep one
-    Y[:, 1:] = np.where((r == 0.0)[:, None] & ~one[:, None], np.nan, Y[:, 1:])
+    Y[:, 1:] = np.where(triple[:, None], np.nan, Y[:, 1:])
     return Y * L

@@ -1,4 +1,8 @@
-"""The one process pool of the calibration: simulations of independent runs in parallel."""
+"""The one process pool of the calibration: simulations of independent runs in parallel.
+
+Each process keeps one :class:`~qzs_drake.analyses.calibration.simulation.RunEngine` per
+run it has simulated (a built diagram and Simulator, damping parameters in the context),
+so a refit's simulations of a run reuse one diagram instead of building one each."""
 
 from __future__ import annotations
 
@@ -7,19 +11,55 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 
 from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, SimulationError
-from qzs_drake.analyses.calibration.simulation import simulate_run
+from qzs_drake.analyses.calibration.simulation import Prediction, RunEngine
 
 _WORKER_RUNS = None
+_WORKER_ENGINES = {}  # run index -> RunEngine, in a worker process
+
+
+def limit_blas_threads(n: int = 1) -> list:
+    """Limit every OpenBLAS loaded in this process (numpy's, scipy's) to ``n`` threads.
+
+    The calibration's parallelism is its process pool; BLAS threads on top of it
+    oversubscribe the cores, and OpenBLAS's waiting threads burn CPU that the other
+    processes need (measured on 2 shared cores: ``prepare_runs`` of the 12-run benchmark
+    took 15-17 s with numpy's default threads, 1.5 s with one).  Returns the libraries
+    limited (none found: nothing changes).  Environment variables cannot do this once
+    numpy is imported; this calls the libraries' own ``*openblas_set_num_threads*``.
+    """
+    import ctypes
+
+    done = []
+    try:
+        with open("/proc/self/maps") as f:
+            paths = sorted({line.split()[-1] for line in f if "openblas" in line.rsplit("/", 1)[-1].lower()})
+    except OSError:  # pragma: no cover - not Linux
+        return done
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:  # pragma: no cover
+            continue
+        for name in ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
+                     "openblas_set_num_threads64_", "openblas_set_num_threads"):
+            fn = getattr(lib, name, None)
+            if fn is not None:
+                fn(int(n))
+                done.append(path)
+                break
+    return done
 
 
 def _init_worker(run_inputs):
     global _WORKER_RUNS
     _WORKER_RUNS = run_inputs
+    _WORKER_ENGINES.clear()
+    limit_blas_threads(1)  # the pool is the parallelism
     import pydrake.systems.analysis  # noqa: F401  (import once per worker, not per task)
 
 
 def _worker_task(args):
-    return _simulate_local(_WORKER_RUNS, args)
+    return _simulate_local(_WORKER_RUNS, args, _WORKER_ENGINES)
 
 
 def _mp_context():
@@ -49,6 +89,8 @@ class Predictor:
         n = available_cores() if jobs is None else int(jobs)
         self.jobs = max(1, min(n, len(self.run_inputs)))
         self._pool = None
+        self._engines = {}  # run index -> RunEngine (jobs == 1: in this process)
+        self._cost = {}  # (run index, window_s, run_in_s) -> derivative evaluations of its last simulation
         self.simulations = 0
         if self.jobs > 1:
             self._pool = ProcessPoolExecutor(self.jobs, mp_context=_mp_context(),
@@ -73,8 +115,19 @@ class Predictor:
         tasks = [(spec, i, acc, window_s, run_in_s) for spec, i in specs_and_runs]
         self.simulations += len(tasks)
         if self._pool is None:
-            return [_simulate_local(self.run_inputs, t) for t in tasks]
-        return list(self._pool.map(_worker_task, tasks))
+            out = [_simulate_local(self.run_inputs, t, self._engines) for t in tasks]
+        else:
+            # longest first (the last cost measured for that run and window), so that the
+            # workers finish together; every simulation is deterministic, the order changes no result
+            known = [self._cost.get((i, window_s, run_in_s)) for _, i in specs_and_runs]
+            top = max((c for c in known if c is not None), default=0)
+            order = sorted(range(len(tasks)), key=lambda j: -(top + 1 if known[j] is None else known[j]))
+            futures = {j: self._pool.submit(_worker_task, tasks[j]) for j in order}
+            out = [futures[j].result() for j in range(len(tasks))]
+        for (_, i), p in zip(specs_and_runs, out):
+            if isinstance(p, Prediction):
+                self._cost[(i, window_s, run_in_s)] = p.derivative_evaluations
+        return out
 
     def predict(self, spec: ModelSpec, runs=None, accuracy: float | None = None):
         """Predictions of ``spec`` for the runs (indices; default all); raises the first failure."""
@@ -86,10 +139,15 @@ class Predictor:
         return out
 
 
-def _simulate_local(run_inputs, task):
-    """A Prediction, or the SimulationError (returned, not raised: the caller decides)."""
+def _simulate_local(run_inputs, task, engines):
+    """A Prediction, or the SimulationError (returned, not raised: the caller decides).
+
+    ``engines``: this process's RunEngine per run index (filled as runs are first seen)."""
     spec, index, accuracy, window_s, run_in_s = task
     try:
-        return simulate_run(spec, run_inputs[index], accuracy, window_s, run_in_s)
+        engine = engines.get(index)
+        if engine is None:
+            engine = engines[index] = RunEngine(run_inputs[index])
+        return engine.simulate(spec, accuracy, window_s, run_in_s)
     except SimulationError as exc:
         return exc
