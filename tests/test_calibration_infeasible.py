@@ -13,7 +13,8 @@ def test_an_infeasible_candidate_is_rejected_with_its_reason(monkeypatch):
 
     monkeypatch.setattr(selection, "ee_fit", no_equilibrium)
     predictor = SimpleNamespace(simulations=0)
-    oe = SimpleNamespace(n_samples=1000, predictor=predictor, windowed=lambda *a: None, runs=[None, None])
+    oe = SimpleNamespace(n_samples=1000, predictor=predictor, windowed=lambda *a: SimpleNamespace(targets=[]),
+                         runs=[None, None], targets=[], run_inputs=[])
     cand = SimpleNamespace(key="mass_offset", params=[])
     result = selection.forward_selection(None, oe, spec="declared", candidates=[cand], S_start=1e9,
                                          predictions_start=[])

@@ -208,9 +208,7 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
         result.diagnostics["held_out"] = {
             "equation_error": (f"alternate runs ({n_ee} runs, 2 folds)" if ee_select is ee else
                                f"alternate blocks of time ({n_ee} blocks of whole periods, 2 folds)"),
-            "simulation": ("whole records (refits score each record's end)" if sel.held_out_samples is None else
-                           f"the record's first {sel.held_out_samples} samples, which the refits (on its end) "
-                           "never see")}
+            "simulation": sel.held_out}
         result.spec_after = sel.spec
         result.diagnostics["S_after"] = sel.S
         result.diagnostics["simulations"] = predictor.simulations

@@ -41,10 +41,10 @@ Forward selection, one candidate at a time (effects.candidates_for):
    run, friction's equivalent damping falling with amplitude, a gain's constant
    amplitude ratio, no parameter on the bound of its physical range); a model that
    cannot be simulated (no equilibrium for a mass, a diverging refit) is a rejected
-   candidate, never a crash.  With a single run, held-out data are blocks of time: the
-   equation error's folds alternate blocks of whole periods (residuals.time_block_cycles),
-   and the gains are measured on the record's beginning, which the refits (on its end)
-   never see (_Score).  When two contenders' S differ by less than that threshold the data
+   candidate, never a crash.  Every decision in simulation is scored on held-out time:
+   each record's beginning, which the refits (on its end) never see (_Score).  With a
+   single run, the equation error's folds alternate blocks of whole periods too
+   (residuals.time_block_cycles).  When two contenders' S differ by less than that threshold the data
    cannot tell them apart; the better is taken and the ambiguity reported.
 """
 
@@ -259,35 +259,54 @@ def _backward_elimination(oe, score, spec_start, spec, S, preds, accepted, final
 
 
 class _Score:
-    """The S and N that decisions compare.  Several runs: the whole records (the refit's
-    window is each record's end, and every run is scored).  One run: the record's
-    beginning only, before the refit's window: the refit never sees it, so a candidate's
-    gain there is a gain on held-out time (issue 7 point 3).  A beginning shorter than
-    MIN_HELD_OUT_S (or four periods) is too short to judge on: the whole record is used."""
+    """The S and N that decisions compare: held-out time.  The refits see each record's end
+    only (its last max(0.5 s, 4 periods)); a decision (a candidate's gain, one rival against
+    another, a removal) is scored on each record's beginning, which no refit saw (issue 7
+    point 3: candidates compared in simulation on held-out data; with a single run, that is
+    the only data a run can hold out).  A run whose beginning is shorter than
+    MIN_HELD_OUT_S or four periods has no held-out part and is scored whole; when no run
+    has one, decisions use the whole records."""
 
     def __init__(self, oe, oe_fast):
         self.oe = oe
-        self.first = None
-        if len(oe.runs) == 1:
-            first = int(oe.targets[0].size - oe_fast.targets[0].size)
-            ri = oe.run_inputs[0]
+        self.mask = None
+        self.runs_held_out = 0
+        parts = []
+        for y, y_window, ri in zip(oe.targets, oe_fast.targets, oe.run_inputs):
+            first = int(y.size - y_window.size)
             span = float(ri.time_s[first] - ri.time_s[0]) if first > 0 else 0.0
+            keep = np.ones(y.size, dtype=bool)
             if span >= max(MIN_HELD_OUT_S, 4.0 / ri.frequency_hz):
-                self.first = first
+                keep[first:] = False
+                self.runs_held_out += 1
+            parts.append(keep)
+        if self.runs_held_out:
+            self.mask = np.concatenate(parts)
 
     @property
     def held_out(self) -> bool:
-        return self.first is not None
+        return self.mask is not None
 
     @property
     def N(self) -> int:
-        return self.oe.n_samples if self.first is None else self.first
+        return self.oe.n_samples if self.mask is None else int(np.count_nonzero(self.mask))
 
     def S(self, S_whole: float, predictions) -> float:
-        if self.first is None or not math.isfinite(S_whole) or isinstance(predictions, Exception):
+        if self.mask is None or not math.isfinite(S_whole) or isinstance(predictions, Exception):
             return S_whole
-        r = self.oe.residual(predictions)[:self.first]
+        r = self.oe.residual(predictions)[self.mask]
         return float(r @ r)
+
+    def describe(self) -> str:
+        n = len(self.oe.runs)
+        if self.mask is None:
+            return "whole records (no record is long enough to hold out its beginning; the refits score each end)"
+        if n == 1:
+            return f"the record's first {self.N} samples, which the refits (on its end) never see"
+        whole = n - self.runs_held_out
+        return (f"each record's beginning, which the refits (on each end) never see: {self.N} samples of "
+                f"{self.runs_held_out} runs" + (f", and {whole} run(s) too short to hold out, scored whole" if whole
+                                                 else ""))
 
 
 def joint_params(first, then) -> list:
@@ -406,7 +425,8 @@ class SelectionResult:
     simulations: int = 0
     final_refit: object = None  # the RefitResult of the last accepted round: every accepted parameter, jointly
     params: list = field(default_factory=list)  # the Params of that refit, in its order
-    held_out_samples: int | None = None  # one run: the samples at its beginning that decisions were judged on
+    held_out_samples: int | None = None  # the held-out samples decisions were judged on (None: whole records)
+    held_out: str = ""  # what decisions were judged on (_Score.describe)
 
 
 def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predictions_start,
@@ -430,9 +450,7 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
     sims0 = oe.predictor.simulations
     oe_fast = oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S)
     score = _Score(oe, oe_fast)
-    if score.held_out:
-        progress(f"  one run: gains are judged on its first {score.N} samples, which the refits (on its last "
-                 f"{oe_fast.n_samples}) never see")
+    progress(f"  decisions are judged on {score.describe()}")
     stop_note = ""
     final_refit, final_params = None, []
     for _ in range(max_rounds):
@@ -581,4 +599,4 @@ def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predi
                 d.note = "not added: candidates ranked higher failed the noise test and the selection stopped"
     return SelectionResult(spec, S_cur, preds_cur, accepted, list(decisions.values()),
                            oe.predictor.simulations - sims0, final_refit, final_params,
-                           score.N if score.held_out else None)
+                           score.N if score.held_out else None, score.describe())
