@@ -14,6 +14,7 @@ MODULES = [
     "qzs_drake.analyses.synthetic.effects",
     "qzs_drake",
     "qzs_drake.schemas",
+    "qzs_drake.json_data",
     "qzs_drake.params.loading",
     "qzs_drake.params.disk_stack_params",
     "qzs_drake.params.quarter_car_params",

@@ -185,6 +185,13 @@ def test_output_folder_safety_and_exit_codes(tmp_path, capsys):
     assert main([str(study_file), "--out", str(out), "--workers", "1", "--quiet"]) == 0
     assert {"results.csv", "summary.json", "study-manifest.json"} <= {p.name for p in out.iterdir()}
     assert list((out / "plots").glob("*.png"))
+    capsys.readouterr()
+    # --json -: the summary on stdout, the same as the summary.json written beside the results
+    assert main([str(study_file), "--out", str(out), "--workers", "1", "--quiet", "--no-plots", "--json", "-"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["study"] == "cli" and doc["summary"] == json.loads((out / "summary.json").read_text())
+    assert main([str(study_file), "--out", str(tmp_path / "o2"), "--json", str(tmp_path / "nodir" / "s.json")]) == 2
+    assert "--json" in capsys.readouterr().err and not (tmp_path / "o2").exists()
 
 
 def test_stepped_sine_backend_reproduces_the_seed_digest():

@@ -301,7 +301,9 @@ def test_cli_writes_and_reports_errors_with_exit_codes(tmp_path, capsys):
     assert read_measurement(tmp_path / "rig").runs[0].file == "sine_0070dHz.csv"
     assert main([str(config), "--out", str(tmp_path / "rig"), "--quiet"]) == 2  # not empty
     assert "error:" in capsys.readouterr().err
-    assert main([str(config), "--out", str(tmp_path / "rig"), "--quiet", "--overwrite"]) == 0
+    assert main([str(config), "--out", str(tmp_path / "rig"), "--quiet", "--overwrite", "--json", "-"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["runs"] == [{"file": "sine_0070dHz.csv", "frequency_hz": 7.0}] and doc["truth"].endswith("truth.json")
     too_heavy = linear_dict(effects=[{"effect": "mass_offset", "parameters": {"mass_kg": 1e3}}])
     too_heavy["model"] = {"parameters": "seed-000"}
     config.write_text(json.dumps(too_heavy))

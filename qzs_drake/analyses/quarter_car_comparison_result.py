@@ -19,6 +19,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from qzs_drake.json_data import json_ready
+
 
 # ------------------------------------------------------------------ task results
 @dataclass(frozen=True)
@@ -125,20 +127,7 @@ class ModelSummary:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
-def jsonable(obj):
-    """Plain JSON data: string keys, lists, floats (non-finite -> None), ints, bools."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
+jsonable = json_ready  # plain JSON data (qzs_drake.json_data)
 
 
 SUMMARY_COLUMNS = ("equilibrium_stiffness_n_per_mm", "equilibrium_strut_stiffness_n_per_mm",

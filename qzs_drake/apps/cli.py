@@ -117,6 +117,24 @@ def add_output_flags(parser: argparse.ArgumentParser, *, json_what: str, plot_wh
     return g
 
 
+def write_json_flag(args: argparse.Namespace, doc: dict, indent: int = 1) -> None:
+    """Write ``doc`` (made plain by :func:`qzs_drake.json_data.json_ready`) where ``--json``
+    says: a file, written whole or not at all, or stdout for ``'-'``; nothing without it."""
+    import json
+
+    from qzs_drake.json_data import json_ready
+    from qzs_drake.output_paths import OutputTransaction
+
+    if not getattr(args, "json", None):
+        return
+    text = json.dumps(json_ready(doc), indent=indent, allow_nan=False) + "\n"
+    if args.json == "-":
+        sys.stdout.write(text)
+        return
+    with OutputTransaction() as tx:
+        tx.write_text(args.json, text)
+
+
 def probe_output_flags(args: argparse.Namespace, inputs=()) -> None:
     """Refuse, before anything is computed, a ``--json`` or ``--plot`` path that cannot be
     written or would overwrite one of ``inputs`` (:func:`qzs_drake.output_paths.probe_output_file`:

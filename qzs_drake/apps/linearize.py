@@ -8,12 +8,10 @@ schema qzs-disk-stack/1.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
-from qzs_drake.apps.cli import add_common_flags, probe_output_flags, run_command
+from qzs_drake.apps.cli import add_common_flags, probe_output_flags, run_command, write_json_flag
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
-from qzs_drake.output_paths import OutputTransaction
 from qzs_drake.params.loading import resolve_parameter_file
 
 PROG = "python -m qzs_drake.linearize"
@@ -40,12 +38,7 @@ def _main(argv):
     probe_output_flags(args, [resolve_parameter_file(args.params, "qzs-disk-stack/1")])
     report = linearize_disk_stack(params, which=equilibrium)
     if args.json:
-        text = json.dumps(report.to_dict(), indent=2, allow_nan=False)
-        if args.json == "-":
-            print(text)
-        else:
-            with OutputTransaction() as tx:
-                tx.write_text(args.json, text + "\n")
+        write_json_flag(args, report.to_dict(), indent=2)
         return 0
     print(f"{report.parameter_set}: m = {report.mass_kg:g} kg")
     print(f"  equilibrium stack deflection  {report.equilibrium_deflection_mm:10.4f} mm "

@@ -17,8 +17,10 @@ import argparse
 import os
 import sys
 import time
+from pathlib import Path
 
-from qzs_drake.apps.cli import add_common_flags, run_command, show_progress_bar
+from qzs_drake.apps.cli import (add_common_flags, add_output_flags, probe_output_flags, run_command,
+                                show_progress_bar, write_json_flag)
 from qzs_drake.errors import EXIT_INTERRUPTED, EXIT_OK, InputError
 
 
@@ -40,7 +42,8 @@ def build_parser():
     p.add_argument("--retry-failed", action="store_true", help="recompute designs cached as failed")
     p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     p.add_argument("--list", action="store_true", help="list the shipped studies and exit")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or lines")
+    add_output_flags(p, json_what="the summary (targets' probabilities, statistics, Sobol' indices, files)",
+                     quiet_help="no progress bar or lines")
     add_common_flags(p, progress=True)
     return p
 
@@ -109,6 +112,7 @@ def body(args) -> int:
         raise InputError("STUDY: give a study file or a shipped study's name (--list shows them)")
     if not args.out:
         raise InputError("--out: give an output folder")
+    probe_output_flags(args, inputs=[args.study] if Path(args.study).exists() else [])
     study = load_study(args.study)
     executor = make_executor(args)
     bar = ProgressBar(args.quiet, show_progress_bar(args))
@@ -130,6 +134,11 @@ def body(args) -> int:
 
         files += write_study_plots(result, result.out_dir / "plots")
     s = result.summary
+    write_json_flag(args, {"study": study.name, "out_dir": str(result.out_dir), "files": [str(f) for f in files],
+                           "computed": result.computed, "from_cache": result.from_cache,
+                           "wall_time_s": result.wall_time_s, "summary": s})
+    if args.json == "-":
+        return EXIT_OK
     print(f"study {study.name}: {s['n_designs']} designs, {s['status_counts']}; computed {result.computed}, "
           f"from cache {result.from_cache}; {result.wall_time_s:.1f} s")
     for t in s["targets"]:

@@ -1,4 +1,4 @@
-"""``python -m qzs_drake.synthesize CONFIG.json --out DIR [--overwrite] [--quiet]``
+"""``python -m qzs_drake.synthesize CONFIG.json --out DIR [--overwrite] [--json PATH|-] [--quiet]``
 
 Write a synthetic qzs-measurement/1 folder (meta.json with the DECLARED model, one CSV per
 run, static.csv if configured, and truth.json with what the data really hold) from a JSON
@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from qzs_drake.apps.cli import add_common_flags, run_command
+from qzs_drake.apps.cli import add_common_flags, add_output_flags, probe_output_flags, run_command, write_json_flag
 
 
 def build_parser():
@@ -25,7 +25,8 @@ def build_parser():
     p.add_argument("config", help="JSON configuration (model, effects, runs, sensors, hum, shaker, ...)")
     p.add_argument("--out", required=True, help="measurement folder to write (must be absent or empty)")
     p.add_argument("--overwrite", action="store_true", help="replace a non-empty output folder")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    add_output_flags(p, json_what="what was written (folder, runs, static test, truth file)",
+                     quiet_help="no progress messages")
     add_common_flags(p)
     return p
 
@@ -34,9 +35,14 @@ def _main(argv) -> int:
     from qzs_drake.analyses.synthetic import load_config, write_synthetic_measurement
 
     args = build_parser().parse_args(argv)
+    probe_output_flags(args, inputs=[args.config])
     progress = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     result = write_synthetic_measurement(load_config(args.config), args.out, overwrite=args.overwrite,
                                          progress=progress)
+    write_json_flag(args, {"folder": str(result.folder), "runs": [{"file": r.file, "frequency_hz": r.frequency_hz} for r in result.runs],
+                           "static_test": result.static is not None, "truth": str(result.folder / "truth.json")})
+    if args.json == "-":
+        return 0
     print(f"wrote {result.folder}: {len(result.runs)} run(s)"
           f"{', static test' if result.static is not None else ''}; truth in {result.folder / 'truth.json'}")
     return 0

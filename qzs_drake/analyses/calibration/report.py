@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from qzs_drake.json_data import json_ready  # noqa: F401  (re-exported: the report's converter)
+
 REPORT_FORMAT = "qzs-calibration-report/1"
 TIME_FORMAT = "{:.12g}"
 VALUE_FORMAT = "{:.10g}"
@@ -77,22 +79,6 @@ def write_atomically(out_dir: Path, writer) -> Path:
                           legacy_patterns=CALIBRATION_OUTPUT_PATTERNS)
 
 
-def json_ready(obj):
-    """Replace numpy scalars/arrays and non-finite floats (-> None) for json.dumps."""
-    if isinstance(obj, dict):
-        return {str(k): json_ready(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_ready(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return json_ready(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (np.bool_,)):
-        return bool(obj)
-    return obj
 
 
 # ------------------------------------------------------------------ plots

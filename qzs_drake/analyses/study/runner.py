@@ -10,7 +10,6 @@ cached ones included (``record["cached"]``).
 from __future__ import annotations
 
 import json
-import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -25,6 +24,7 @@ from qzs_drake.analyses.study.executors import SerialExecutor
 from qzs_drake.analyses.study.results import (build_table, output_statistics, sensitivity,
                                               target_probabilities)
 from qzs_drake.analyses.study.spec import Study, load_study
+from qzs_drake.json_data import json_ready
 
 MANIFEST = "study-manifest.json"
 MANIFEST_SCHEMA = "qzs-study-output/1"
@@ -218,16 +218,6 @@ def summarise(study, table, computed, from_cache, wall_time_s) -> dict:
             "first_failures": failures}
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def write_results(result: StudyResult) -> list:
     """results.csv, results.parquet (when pyarrow is installed) and summary.json."""
     out = result.out_dir
@@ -241,5 +231,5 @@ def write_results(result: StudyResult) -> list:
         files.append(out / "results.parquet")
         result.table.to_parquet(files[-1], index=False)
     files.append(out / "summary.json")
-    files[-1].write_text(json.dumps(_jsonable(result.summary), indent=1))
+    files[-1].write_text(json.dumps(json_ready(result.summary), indent=1))
     return files
