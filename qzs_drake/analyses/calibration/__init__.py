@@ -17,10 +17,12 @@ loop, and writes the report, the predictions and model.json (see pipeline).  Mod
 * simulation     -- the Drake diagram driven by the measured base motion: RunEngine (one built
                   diagram per run, damping parameters in the context), simulate_run
 * pool           -- the one process pool (Predictor)
-* residuals      -- restoring-force surface, signature regression, describing functions, delay
+* residuals      -- restoring-force surface, the orbit's mean compression, time blocks of one run,
+                    signature regression, describing functions, delay
 * effects/       -- the registry: one file per effect (parameters, system, candidates, evidence)
-* physics_checks -- an effect's signature across runs (delay, friction, gain, bounds)
-* selection      -- forward selection with held-out runs, rivals compared in simulation
+* physics_checks -- an effect's signature across runs (delay, friction, gain, resonance, bounds)
+* selection      -- forward selection (equation error on held-out runs or blocks of time), rivals
+                    compared in simulation on held-out time, backward elimination after the joint refit
 * refit          -- output-error refit with the simulation in the loop; parameter statistics
 * static_fit     -- the static model along the measured path (friction, backlash, contact, ...)
 * report         -- atomic writing of report.json, predictions and plots (``ax=`` drawing helpers)

@@ -7,7 +7,7 @@ acquisition adds what no mechanical model of the rig produces:
 * mains lines: the power-line frequency (50 or 60 Hz) and its harmonics, picked up by
   the cables and amplifiers.  Which of the two is in the record is detected from the
   record itself (the F-test of each family's lines, below); a line that falls on a forcing
-  harmonic k f cannot be told from the response by its frequency: it is left to the model
+  harmonic k f cannot be told from the response by its frequency: the model keeps it
   unless the other runs show that hum of that size is there (run_input.mask_hum_on_harmonics:
   the harmonic is then masked, in the measurement and the model alike);
 * drift: a slow wander of the sensor's zero (Legendre polynomials of degree 1..3 over
