@@ -76,3 +76,43 @@ def test_shared_parameters_are_refit_once():
     a = (_param("friction"), _param("v_s"))
     b = (_param("c_abs"), _param("v_s"))
     assert [p.key for p in joint_params(a, b)] == ["friction", "v_s", "c_abs"]
+
+
+class CountingCost(FakeCost):
+    def __init__(self, *a, **k):
+        super().__init__(*a, **k)
+        self.calls = 0
+
+    def evaluate(self, specs):
+        self.calls += len(specs)
+        return super().evaluate(specs)
+
+
+def test_a_removal_the_refits_local_model_prices_far_above_the_threshold_is_not_simulated():
+    import numpy as np
+
+    from qzs_drake.analyses.calibration.refit import RefitResult
+
+    oe = CountingCost(1e6, c_abs=0.05)
+    spec = Spec(c_abs=0.05, friction=1.0, v_s=0.5)
+    (S, _), = oe.evaluate([spec])
+    oe.calls = 0
+    accepted = _accepted()
+    params = [p for d in accepted for p in d.candidate.params]
+    # the Gauss-Newton model of FakeCost: dS = 1e6 dx^2 per unit row weight, on N rows
+    J = np.zeros((N, len(params)))
+    J[:, 0] = np.sqrt(1e6 / N)  # c_abs: putting it back by 0.05 costs 2500 > 10 x 100
+    J[:, 1] = np.sqrt(1e6 / N)  # friction: putting it back by 1.0 costs 1e6
+    refit = RefitResult(spec, [p.get(spec) for p in params], [0.0] * len(params), S, None, 1, 1, True, [S],
+                        jacobian=J)
+    _backward_elimination(oe, WholeRecords, Spec(), spec, S, None, accepted, refit, params, lambda msg: None)
+    assert oe.calls == 0  # both removals priced far above the threshold: no simulation
+    assert [d.candidate.name for d in accepted] == ["viscous_damping", "coulomb_friction"]
+    # near its null value the same model prices the removal low: it is simulated, and removed
+    spec0 = Spec(c_abs=1e-6, friction=1.0, v_s=0.5)
+    oe = CountingCost(1e6)
+    (S, _), = oe.evaluate([spec0])
+    oe.calls = 0
+    accepted = _accepted()
+    _backward_elimination(oe, WholeRecords, Spec(), spec0, S, None, accepted, refit, params, lambda msg: None)
+    assert oe.calls == 1 and [d.candidate.name for d in accepted] == ["coulomb_friction"]

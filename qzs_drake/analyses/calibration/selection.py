@@ -228,6 +228,8 @@ def _backward_elimination(oe, score, spec_start, spec, S, preds, accepted, final
             own = [p for p in cand.params if p.key not in shared]
             if not own:
                 continue
+            if _removal_clearly_costs(final_refit, final_params, own, spec, spec_start, score, oe):
+                continue
             trial = spec
             for p in own:
                 trial = p.set(trial, p.get(spec_start))
@@ -256,6 +258,32 @@ def _backward_elimination(oe, score, spec_start, spec, S, preds, accepted, final
                                   std_errors=[final_refit.std_errors[i] for i in keep], jacobian=J)
             final_params = [final_params[i] for i in keep]
     return spec, S, preds, final_refit, final_params
+
+
+REMOVAL_SCREEN = 10.0  # a removal the refit's local model prices at this many thresholds is not simulated
+
+
+def _removal_clearly_costs(final_refit, final_params, own, spec, spec_start, score, oe) -> bool:
+    """Does the joint refit's own local model already say that taking ``own`` out costs far more
+    than the threshold?  Gauss-Newton: putting the parameters back by dx (the others held)
+    raises S by about |J dx|^2 (J: the last refit's Jacobian of the normalised residual, on
+    the refit's windows, scaled to the decision's N).  Only a removal priced below
+    REMOVAL_SCREEN thresholds is simulated: an effect the later ones made redundant sits near
+    its null value, where |J dx| is small."""
+    if final_refit is None or getattr(final_refit, "jacobian", None) is None:
+        return False
+    keys = [p.key for p in final_params]
+    try:
+        cols = [keys.index(p.key) for p in own]
+    except ValueError:
+        return False
+    J = np.asarray(final_refit.jacobian)
+    dx = np.array([p.get(spec_start) - p.get(spec) for p in own])
+    n_rows = J.shape[0]
+    if n_rows == 0 or not np.all(np.isfinite(dx)):
+        return False
+    predicted = float(np.sum((J[:, cols] @ dx) ** 2)) * score.N / n_rows
+    return predicted > REMOVAL_SCREEN * gain_threshold(score.N, len(own))
 
 
 class _Score:
