@@ -103,6 +103,16 @@ def _projection_coefficients(HtH, HtD, H, D):
     return coef
 
 
+def offset_and_drift_columns(time_s) -> list:
+    """A constant and the Legendre polynomials of degree 1..DRIFT_DEGREE over the samples'
+    span (none of degree >= 1 for a record of at most 40 (DRIFT_DEGREE + 1) samples): the
+    sensors' zero and slow drift, for the noise model's fit and the output error's blind spot."""
+    t = np.asarray(time_s, dtype=float)
+    degree = DRIFT_DEGREE if t.size > 40 * (DRIFT_DEGREE + 1) else 0
+    x = 2.0 * (t - t[0]) / max(t[-1] - t[0], 1e-300) - 1.0
+    return [np.ones(t.size)] + [np.polynomial.legendre.Legendre.basis(k)(x) for k in range(1, degree + 1)]
+
+
 class Basis:
     """Every column a record of these times may need, and its Gram matrix, built once.
 
@@ -129,9 +139,8 @@ class Basis:
             groups[f"sub{n}"] = _distinct(lines, all_mains, self.resolution_hz) if resolved else []
         groups["mains50"], groups["mains60"] = mains[50], mains[60]
         self.lines = groups
-        degree = DRIFT_DEGREE if t.size > 40 * (DRIFT_DEGREE + 1) else 0
-        x = 2.0 * (t - t[0]) / max(t[-1] - t[0], 1e-300) - 1.0
-        cols = [np.ones(t.size)] + [np.polynomial.legendre.Legendre.basis(k)(x) for k in range(1, degree + 1)]
+        cols = offset_and_drift_columns(t)
+        degree = len(cols) - 1
         self.index = {"mean": [0], "drift": list(range(1, degree + 1))}
         for name, freqs in groups.items():
             start = len(cols)

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qzs_drake.analyses.calibration.model import ModelSpec, SimulationError
+from qzs_drake.analyses.calibration.noise_model import offset_and_drift_columns
 
 MIN_GAIN = 2.0  # S is a sum of squared noise sigmas: a gain of a few units is within the noise
 REL_GAIN = 5e-3  # ... and a gain of 0.5 % of S changes no decision (thresholds are 1 % of N), while an
@@ -67,9 +68,6 @@ def correlation_matrix(J: np.ndarray) -> list:
     return [[float(v) if math.isfinite(v) else math.nan for v in row] for row in R]
 
 
-DRIFT_DEGREE = 3  # as the noise model's drift (noise_model.DRIFT_DEGREE)
-
-
 def nuisance_basis(time_s, frequency_hz: float, masked_orders=()) -> np.ndarray:
     """Orthonormal columns (samples x q) of what a residual must not be scored on: the
     sensors' zero and its slow drift (a constant and Legendre polynomials of degree 1..3
@@ -79,9 +77,7 @@ def nuisance_basis(time_s, frequency_hz: float, masked_orders=()) -> np.ndarray:
     (run_input.mask_hum_on_harmonics).  A few columns per run: S of a right model stays N
     less a few units."""
     t = np.asarray(time_s, dtype=float)
-    x = 2.0 * (t - t[0]) / max(t[-1] - t[0], 1e-300) - 1.0
-    degree = DRIFT_DEGREE if t.size > 40 * (DRIFT_DEGREE + 1) else 0
-    cols = [np.ones(t.size)] + [np.polynomial.legendre.Legendre.basis(k)(x) for k in range(1, degree + 1)]
+    cols = offset_and_drift_columns(t)
     for k in masked_orders:
         w = 2.0 * math.pi * k * frequency_hz
         cols += [np.cos(w * t), np.sin(w * t)]

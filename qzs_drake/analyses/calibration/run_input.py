@@ -61,11 +61,9 @@ def _hum_prior(decompositions, line_hz: float) -> float | None:
 
 def _line_amplitude(time_s, y, line_hz: float) -> float:
     """Amplitude of the sinusoid at ``line_hz`` in ``y`` (least squares with a mean)."""
-    t = np.asarray(time_s, dtype=float)
-    w = 2.0 * math.pi * line_hz
-    A = np.column_stack([np.ones(t.size), np.cos(w * t), np.sin(w * t)])
-    c, *_ = np.linalg.lstsq(A, np.asarray(y, dtype=float), rcond=None)
-    return float(math.hypot(c[1], c[2]))
+    from qzs_drake.analyses.harmonics import harmonic_fit
+
+    return float(harmonic_fit(time_s, y, line_hz, orders=(1,)).amplitudes[0])
 
 
 def mask_hum_on_harmonics(run_inputs, mains_hz: float, sample_rate_hz: float) -> list:
