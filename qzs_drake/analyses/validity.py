@@ -29,50 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
-# A deflection within this fraction of a cone height of a bound is not reported
-# (the logged samples carry integration error of order the accuracy, 1e-6 m).
-TOLERANCE_FRACTION_OF_H0 = 1e-3
-
-
-def disk_stack_warnings(stack, deflection_m, disk_deflections_m=None) -> list:
-    """Warnings for a record of the stack's total compression ``deflection_m`` (m, array)
-    and, optionally, each disk's deflection ``disk_deflections_m`` (m, shape (n, N disks))."""
-    D = np.asarray(deflection_m, dtype=float)
-    if D.size == 0:
-        return []
-    h0 = np.array([d.cone_height_m for d in stack.disks])
-    tol = TOLERANCE_FRACTION_OF_H0 * float(h0.min())
-    out = []
-    lo, hi, flat = float(D.min()), float(D.max()), float(h0.sum())
-    stroke = flat + float(h0.max())
-    if lo < -tol:
-        out.append(f"stack in tension: deflection down to {lo * 1e3:.4g} mm (< 0): the mass lifted off the "
-                   f"stack and flew (the plant models lift-off; the landing is an ideal, lossless contact)")
-    if hi > stroke + tol:
-        out.append(f"stack far past flat: deflection up to {hi * 1e3:.4g} mm (flat at {flat * 1e3:.4g} mm, "
-                   f"usable stroke {stroke * 1e3:.4g} mm): the disks are on their seats (the plant's stiff "
-                   f"elastic seat contact, no loss; the Almen-Laszlo cubic is used up to the seats)")
-    if disk_deflections_m is not None:
-        s = np.asarray(disk_deflections_m, dtype=float).reshape(D.size, -1)
-        for i in range(s.shape[1]):
-            smin, smax = float(s[:, i].min()), float(s[:, i].max())
-            if smin < -tol and not lo < -tol:
-                out.append(f"disk {i + 1} in tension: deflection down to {smin * 1e3:.4g} mm (< 0)")
-            if smax > 2.0 * h0[i] + tol:
-                out.append(f"disk {i + 1} far past flat: deflection up to {smax * 1e3:.4g} mm (flat at "
-                           f"{h0[i] * 1e3:.4g} mm, inverted by more than its cone height): on its seat")
-    return out
-
-
-def disk_deflections_from_positions(mass_position_m, node_positions_m, base_position_m) -> np.ndarray:
-    """Each disk's deflection (m), top first, from the logged positions (m): the mass (top of
-    the stack), the nodes between the disks (top first) and the base.  s_i = p_(i+1) - p_i
-    with p_0 the mass and p_N the base (compression positive)."""
-    x = np.asarray(mass_position_m, dtype=float).reshape(-1, 1)
-    nodes = np.asarray(node_positions_m, dtype=float).reshape(x.shape[0], -1)
-    xb = np.asarray(base_position_m, dtype=float).reshape(-1, 1)
-    p = np.hstack([x, nodes, xb])
-    return np.diff(p, axis=1)
+from qzs_drake.elements.disk_stack import (TOLERANCE_FRACTION_OF_H0, disk_deflections_from_positions,  # noqa: F401
+                                           disk_stack_warnings)
 
 
 def quarter_car_warnings(travel_m, travel_limit_m, tyre_loaded=None, end_stops=None, what: str = "") -> list:

@@ -32,8 +32,12 @@ import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from qzs_drake.elements.end_stops import EndStops as EndStopsElement
+from qzs_drake.elements.oblique_spring import ObliqueSpring
+from qzs_drake.elements.registry import make_element
 from qzs_drake.params.loading import (ParameterError, check_keys, check_schema, number, read_json, string,
                                       resolve_parameter_file, shipped_parameter_sets)
+from qzs_drake.params.model import Body, Excitation, RigModel, Sensor
 from qzs_drake.physics.end_stops import EndStops, StopSide
 from qzs_drake.physics.oblique_spring import NoEquilibriumError, ObliqueSpringMechanism
 
@@ -335,3 +339,56 @@ def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg: float | None
         out = replace(out, name=str(name))
     check_static_equilibrium(out)
     return out
+
+
+# ------------------------------------------------------------------ the quarter car as a rig model
+def quarter_car_model(params: QuarterCarParameters) -> RigModel:
+    """The quarter car as a network (seed 001 Eq. 10): bodies ``sprung`` and ``unsprung``, the
+    excitation node ``road``, and the elements
+
+    * ``suspension`` between sprung and unsprung: the strut's spring at the wheel, through the
+      motion ratio MR (``linear_spring`` of rate MR^2 K, or the ``oblique_spring`` mechanism with
+      MR); positions from the static equilibrium, so its compression there is the static one;
+    * ``strut_damper``: the strut's damper at the wheel, MR^2 c (seed 001 Eq. 24);
+    * ``end_stops`` (when the file has them), at the wheel;
+    * ``tyre`` between unsprung and road: unilateral, its static compression (m_s + m_u) g / k_t,
+      the lift-off kink smoothed by 1e-3 of the static tyre load on arrays (harmonic balance).
+
+    Sensors: ``road``, ``wheel`` and ``chassis`` displacements, ``chassis_accelerometer``;
+    transmissibility wheel -> chassis displacement.  The hub-driven car of seed 001 Sec. 6 is
+    ``model.with_prescribed_body("unsprung")``.
+    """
+    p = params
+    mr = p.motion_ratio
+    between = ("sprung", "unsprung")
+    if p.suspension.type == "linear":
+        k_wheel = mr * mr * p.suspension.stiffness_n_per_m
+        suspension = make_element("linear_spring", "suspension", between, stiffness_n_per_m=k_wheel,
+                                  preload_compression_m=p.static_wheel_load_n / k_wheel)
+    else:
+        mech = p.suspension.mechanism
+        delta = mech.static_equilibrium(p.static_strut_load_n).compression_m
+        suspension = ObliqueSpring.from_mechanism("suspension", between, mech, mr, delta)
+    elements = [suspension, make_element("viscous", "strut_damper", between,
+                                         c_n_s_per_m=mr * mr * p.suspension.damping_n_s_per_m)]
+    if p.end_stops is not None:
+        s = p.end_stops
+        values = {}
+        for side, stop in (("bump", s.bump), ("rebound", s.rebound)):
+            values.update({f"{side}_clearance_m": stop.clearance_m, f"{side}_rate_n_per_m": stop.rate_n_per_m,
+                           f"{side}_progressive_n_per_m3": stop.progressive_n_per_m3,
+                           f"{side}_usable_compression_m": stop.usable_compression_m})
+        elements.append(EndStopsElement("end_stops", between, values, {"source": s.source} if s.source else {}))
+    tyre_load = (p.sprung_mass_kg + p.unsprung_mass_kg) * p.gravity_m_s2
+    elements.append(make_element("tyre", "tyre", ("unsprung", "road"), stiffness_n_per_m=p.tyre_stiffness_n_per_m,
+                                 damping_n_s_per_m=p.tyre_damping_n_s_per_m,
+                                 preload_compression_m=tyre_load / p.tyre_stiffness_n_per_m,
+                                 smoothing_n=1e-3 * tyre_load))
+    sensors = (Sensor("road", "road", "displacement"), Sensor("wheel", "unsprung", "displacement"),
+               Sensor("chassis", "sprung", "displacement"), Sensor("chassis_accelerometer", "sprung", "acceleration"))
+    provenance = {"quarter_car": {"motion_ratio": mr, "wheel_travel_limit_mm": p.wheel_travel_limit_m * 1e3,
+                                  "suspension_type": p.suspension.type,
+                                  "strut_damping_n_s_per_mm": p.suspension.damping_n_s_per_m * 1e-3}}
+    return RigModel(p.name, (Body("sprung", p.sprung_mass_kg), Body("unsprung", p.unsprung_mass_kg)),
+                    tuple(elements), Excitation("road"), sensors, ("wheel", "chassis"), p.gravity_m_s2,
+                    p.description, tuple(p.citations) + tuple(p.derivation), provenance, p.source_path, SCHEMA)

@@ -8,7 +8,8 @@ format (``schema``/``format``)  file                                 what
 ``qzs-measurement/1``           ``measurement.schema.json``          a measurement's ``meta.json``
 ``qzs-study/1``                 ``study.schema.json``                study files
 ``qzs-calibration-report/1``    ``calibration-report.schema.json``   a calibration's ``report.json``
-``qzs-calibrated-model/1``      ``calibrated-model.schema.json``     a calibration's ``model.json``
+``qzs-calibrated-model/1``      ``calibrated-model.schema.json``     an older calibration's ``model.json``
+``qzs-model/1``                 ``model.schema.json``                one model of a rig (every model file)
 ==============================  ===================================  =================================
 
 ``common.schema.json`` holds the definitions they share (a coned disk, damping, a linear
@@ -43,6 +44,7 @@ FORMATS = {
     "qzs-study/1": "study.schema.json",
     "qzs-calibration-report/1": "calibration-report.schema.json",
     "qzs-calibrated-model/1": "calibrated-model.schema.json",
+    "qzs-model/1": "model.schema.json",
 }
 COMMON = "common.schema.json"
 
