@@ -126,8 +126,38 @@ def model_document(model: RigModel, provenance: dict | None = None) -> dict:
     return doc
 
 
+def dumps_document(doc: dict) -> str:
+    """A model document as JSON text a person can read: a top-level key per line, one line per body,
+    element, sensor (a disk stack's disks one per line)."""
+    def inline(value):
+        return json.dumps(value, allow_nan=False)
+
+    lines = ["{"]
+    items = list(doc.items())
+    for k, (key, value) in enumerate(items):
+        end = "," if k < len(items) - 1 else ""
+        if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+            rows = []
+            for v in value:
+                if isinstance(v.get("springs"), list):
+                    head = {kk: vv for kk, vv in v.items() if kk != "springs"}
+                    text = inline(head)[:-1] + ', "springs": [\n' + ",\n".join(
+                        "      " + inline(s) for s in v["springs"]) + "]}"
+                    rows.append("  " + text)
+                else:
+                    rows.append("  " + inline(v))
+            lines.append(f"  {json.dumps(key)}: [\n" + ",\n".join("  " + r for r in rows) + f"]{end}")
+        elif isinstance(value, list) and all(isinstance(v, str) for v in value) and value:
+            lines.append(f"  {json.dumps(key)}: [\n" + ",\n".join("    " + inline(v) for v in value) + f"]{end}")
+        else:
+            lines.append(f"  {json.dumps(key)}: {inline(value)}{end}")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
 def write_model(model: RigModel, path, provenance: dict | None = None) -> None:
-    Path(path).write_text(json.dumps(model_document(model, provenance), indent=1, allow_nan=False) + "\n")
+    """Write ``model`` as a ``qzs-model/1`` file (:func:`dumps_document`)."""
+    Path(path).write_text(dumps_document(model_document(model, provenance)))
 
 
 # ------------------------------------------------------------------ every format
