@@ -114,8 +114,16 @@ class Parameter:
             value = float(value)
         except (TypeError, ValueError):
             raise ParameterError(f"{where}.{self.name}: must be a finite number, got {value!r}") from None
-        return float(check_bounds(value, f"{where}.{self.name}", low=self.low, high=self.high,
-                                  low_inclusive=self.low_inclusive, high_inclusive=self.high_inclusive))
+        check_bounds(value, f"{where}.{self.name}", low=self.low, high=self.high,
+                     low_inclusive=self.low_inclusive, high_inclusive=self.high_inclusive)
+        return self.representable(value)
+
+    def representable(self, value_si: float) -> float:
+        """``value_si`` moved (by at most an ulp) to the nearest value a document can hold exactly in
+        file units (f * file_scale == value): so model -> document -> model is exact."""
+        if self.file_scale == 1.0:
+            return float(value_si)
+        return file_value(value_si, self.file_scale) * self.file_scale
 
     def from_file(self, obj: dict, where: str) -> float:
         """The SI value of this parameter in a document object (its file key, file units), checked

@@ -260,7 +260,8 @@ def with_overrides(model: RigModel, mass_kg: float | None = None, c_n_s_per_m: f
     """A copy with the suspended mass and/or the isolator's damping replaced, each checked.
 
     ``mass_kg``: the mass of :attr:`RigModel.output_body`; ``c_n_s_per_m``: the viscous element
-    between that body and the excitation node (named ``damper``; added when absent);
+    beside that body's spring (between the body and the node its first spring stands on: the
+    base of an isolator, the frame of a two-mass one; named ``damper``, added when absent);
     ``mu``: Coulomb friction of force mu m g there (``friction``; added when absent).
 
     Examples
@@ -273,7 +274,7 @@ def with_overrides(model: RigModel, mass_kg: float | None = None, c_n_s_per_m: f
     if mass_kg is not None:
         check_bounds(mass_kg, "mass_kg", low=0.0, high=1e6)
         model = model.with_body_mass(body, float(mass_kg))
-    between = (body, model.excitation.node)
+    between = (body, support_node(model, body))
     if c_n_s_per_m is not None:
         check_bounds(c_n_s_per_m, "c_n_s_per_m", low=0.0, low_inclusive=True)
         model = _replace_between(model, "viscous", "damper", between, c_n_s_per_m=float(c_n_s_per_m))
@@ -285,6 +286,14 @@ def with_overrides(model: RigModel, mass_kg: float | None = None, c_n_s_per_m: f
         model = _replace_between(model, "coulomb", "friction", between, friction_force_n=force,
                                  velocity_scale_m_s=vs)
     return model
+
+
+def support_node(model: RigModel, body: str) -> str:
+    """The node ``body``'s first spring stands on (the excitation node when it has none)."""
+    for e in model.elements:
+        if e.ROLE == "spring" and e.between[0] == body:
+            return e.between[1]
+    return model.excitation.node
 
 
 def _replace_between(model, type_name, default_name, between, **values):
