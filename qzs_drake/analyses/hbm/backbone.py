@@ -23,6 +23,7 @@ import numpy as np
 from scipy.integrate import quad
 
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, newton
+from qzs_drake.analyses.hbm.model import internal_state_count
 
 
 class _Free:
@@ -79,7 +80,8 @@ def backbone(model, amplitudes_m: Sequence[float], n_harmonics: int = 15, freque
     Raises
     ------
     ValueError
-        A model with more than one DOF.
+        A model with more than one DOF, or with internal states (``n_internal`` > 0: a hysteresis or
+        Maxwell element dissipates; there is no conservative free oscillation to follow).
     qzs_drake.analyses.hbm.harmonic_balance.NewtonFailure
         No free oscillation found at an amplitude.
 
@@ -98,6 +100,9 @@ def backbone(model, amplitudes_m: Sequence[float], n_harmonics: int = 15, freque
     amps = np.asarray(amplitudes_m, dtype=float)
     if model.n_dof != 1:
         raise ValueError(f"backbone: 1-DOF models only (got {model.n_dof} DOF)")
+    if internal_state_count(model):
+        raise ValueError(f"backbone: models without internal states only (got {internal_state_count(model)}: "
+                         "a hysteretic or Maxwell element has no conservative backbone)")
     free = _Free(model)
     scale = float(np.max(amps))
     q0 = float(free.static_state()[0])

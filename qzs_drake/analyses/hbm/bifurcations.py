@@ -22,7 +22,8 @@ det(Phi - I); Neimark-Sacker: max |mu| - 1), until the bracket is narrower than
 Branch switching at a period doubling (or tripling) of the period-nu curve: the solution is
 embedded in the basis of base frequency omega / (m nu) (harmonic k becomes m k, m = 2 or 3,
 :func:`~qzs_drake.analyses.hbm.fourier.embed`).  The linearised HB operator splits into the
-block of harmonics that are multiples of m and the rest; the bifurcation is where the rest
+block of harmonics that are multiples of m and the rest (``HarmonicBalance.odd_indices``: of Q
+and, for a model with internal states, of Z); the bifurcation is where the rest
 becomes singular, and its null vector phi is the new branch's direction (a symmetry-breaking
 pitchfork of the embedded problem).  The new branch is started with the predictor
 z* + ds [phi, 0] and continued; it is stopped when its sub-harmonic content vanishes again

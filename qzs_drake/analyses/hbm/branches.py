@@ -22,7 +22,6 @@ from qzs_drake.analyses.hbm.bifurcations import (Bifurcation, classify, locate, 
                                                  switch_direction)
 from qzs_drake.analyses.hbm.continuation import ContinuationSettings, continue_curve, correct
 from qzs_drake.analyses.hbm.floquet import floquet
-from qzs_drake.analyses.hbm.fourier import embed
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, solve_at, solve_from_rest
 
 log = logging.getLogger(__name__)
@@ -258,8 +257,7 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
         return None
     hb_sub = HarmonicBalance(parent.hb.model, parent.hb.amplitude_m, n_harmonics * nu, nu,
                              parent.hb.omega_ref_rad_s)
-    Q = embed(parent.hb.coefficients(bif.y), factor, hb_sub.n_harmonics)
-    y_star = hb_sub.unknowns(Q)
+    y_star = hb_sub.unknowns_from(parent.hb, bif.y, factor)
     phi, _ = switch_direction(hb_sub, y_star, bif.lam)
     z_star = np.concatenate([y_star, [bif.lam]])
     t = np.concatenate([phi, [0.0]])
@@ -290,7 +288,7 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
         near = [e for e in ends if e is not bif and abs(e.frequency_hz - f_end) < 0.05 * f_end]
         if near:  # end exactly at the parent's bifurcation point (embedded)
             e = min(near, key=lambda e: abs(e.frequency_hz - f_end))
-            y_end = hb_sub.unknowns(embed(parent.hb.coefficients(e.y), factor, hb_sub.n_harmonics))
+            y_end = hb_sub.unknowns_from(parent.hb, e.y, factor)
             if norms[end] > 0.0 and abs(hb_sub.frequency_hz(lams[-1]) - e.frequency_hz) > 0.0:
                 ys, lams = np.vstack([ys, y_end]), np.append(lams, e.lam)
                 mus = mus[:end + 1] + [floquet(hb_sub, y_end, e.lam).multipliers]
@@ -422,15 +420,18 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
 
 def add_subharmonic_branch(fr: FrequencyResponse, nu: int, frequency_hz: float, n_harmonics: int | None = None,
                            start_coefficients=None, amplitudes=(0.5, 1.0, 2.0), phases: int = 4,
-                           tolerance_hz: float = 1e-4, settings: ContinuationSettings | None = None):
+                           tolerance_hz: float = 1e-4, settings: ContinuationSettings | None = None,
+                           start_internal_coefficients=None):
     """Find and follow an f/``nu`` sub-harmonic branch through ``frequency_hz`` that is not born on
     the computed branches (an isolated branch, as the 1/3 sub-harmonic of a hardening oscillator
     usually is: it appears in a pair of folds, not at a local bifurcation of the period-1 branch).
 
     Newton in the omega/nu basis from ``start_coefficients`` (Q, (2 H nu + 1, n), m: e.g. a Fourier
     fit of a time-domain orbit that shows the f/nu line), or else from the linear forced response
-    plus a sub-harmonic of ``amplitudes`` x the excitation amplitude at ``phases`` phases.  A
-    solution with sub-harmonic content is continued both ways, its multipliers and bifurcations
+    plus a sub-harmonic of ``amplitudes`` x the excitation amplitude at ``phases`` phases (in the
+    first coordinate); a model with internal states starts them from ``start_internal_coefficients``
+    (Z, (2 H nu + 1, s), m), or else from the linear forced response.  A solution with sub-harmonic
+    content is continued both ways, its multipliers and bifurcations
     computed, and it is appended to ``fr.branches`` (its bifurcations to ``fr.bifurcations``).
     Returns the Branch, or None when no sub-harmonic solution was found."""
     if nu not in (2, 3):
@@ -440,8 +441,12 @@ def add_subharmonic_branch(fr: FrequencyResponse, nu: int, frequency_hz: float, 
     hb = HarmonicBalance(parent.model, parent.amplitude_m, H, nu, parent.omega_ref_rad_s)
     lam = hb.lam(frequency_hz)
     guesses = []
+    Z = None
+    if hb.s:  # the internal states start from the linear forced response (or as given)
+        Z = hb.internal_coefficients(hb.initial_unknowns(lam)) if start_internal_coefficients is None \
+            else np.asarray(start_internal_coefficients, dtype=float)
     if start_coefficients is not None:
-        guesses.append(hb.unknowns(np.asarray(start_coefficients, dtype=float)))
+        guesses.append(hb.unknowns(np.asarray(start_coefficients, dtype=float), Z))
     else:
         base = hb.coefficients(hb.initial_unknowns(lam))
         for a in amplitudes:
@@ -449,7 +454,7 @@ def add_subharmonic_branch(fr: FrequencyResponse, nu: int, frequency_hz: float, 
                 Q = base.copy()
                 Q[1] += a * hb.amplitude_m * math.cos(ph)
                 Q[2] += a * hb.amplitude_m * math.sin(ph)
-                guesses.append(hb.unknowns(Q))
+                guesses.append(hb.unknowns(Q, Z))
     y0 = None
     for g in guesses:
         try:

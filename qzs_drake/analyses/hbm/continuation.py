@@ -1,6 +1,7 @@
 """Pseudo-arclength continuation of harmonic-balance solutions, with step control, through folds.
 
-Unknowns z = [y, lambda] (scaled, :mod:`qzs_drake.analyses.hbm.harmonic_balance`).  Each step
+Unknowns z = [y, lambda] (scaled, :mod:`qzs_drake.analyses.hbm.harmonic_balance`; y holds Q and,
+for a model with internal states, Z: ``hb.size`` unknowns).  Each step
 (Seydel, *Practical Bifurcation and Stability Analysis*, 3rd ed., Sec. 4.4-4.6; Krack &
 Gross 2019, Sec. 4.2):
 

@@ -12,6 +12,22 @@ Floquet multipliers (Peletan et al., Nonlinear Dyn 72:671, 2013; Krack & Gross 2
 Sec. 5.3; the notes' comparison with Hill's method: no eigenvalue sorting, a multiplier
 at -1 shows directly).  The orbit is stable when every multiplier lies inside the unit
 circle.
+
+With internal first-order states z (a model with ``n_internal`` = s > 0, z' = G(q, q', z, x_b, v_b))
+the variational equation is on [q, q', z], of dimension 2 n + s:
+
+    A = (1/omega_b) [[0, I, 0], [M^-1 dF/dq, M^-1 dF/dq', M^-1 dF/dz], [dG/dq, dG/dq', dG/dz]].
+
+The stability tolerance is the same (|mu| <= 1 + 1e-6 counts as stable).  A multiplier exactly 1
+would mean a periodic solution of the variational equation, i.e. a singular HB Jacobian (a
+fold or branch point, or a neutral internal state as z' = D' without decay, which harmonic
+balance cannot solve for either); on a regular HB solution the internal states' multipliers lie
+strictly inside (for Bouc-Wen a z perturbation alone changes by exp(int dG/dz dt) per period,
+dG/dz = -beta |D'| - gamma D' sgn z: close to 1 for small loops, not on the circle).  Fast or
+non-smooth internal states (a relaxation time short against the period; Bouc-Wen's kinks at the
+velocity reversals, where A jumps and RK4 converges only about linearly) make the default 64 steps
+less accurate, ~1e-3 in the multipliers (tests/test_hbm_internal_states.py): pass ``steps``
+where that matters.
 """
 
 from __future__ import annotations
@@ -42,7 +58,10 @@ class FloquetResult:
 
 
 def state_matrices(hb, y, lam, tau, E=None) -> np.ndarray:
-    """A(tau) (len(tau), 2n, 2n) of the variational equation along the HB orbit."""
+    """A(tau) (len(tau), 2n, 2n) of the variational equation along the HB orbit ((len(tau), 2n + s,
+    2n + s) with internal states)."""
+    if getattr(hb, "s", 0):
+        return _state_matrices_internal(hb, y, lam, tau, E)
     n = hb.n
     q, qd, xb, vb = hb.orbit(y, lam, tau, E)
     fs = hb.model.forces(q, qd, xb, vb)
@@ -56,6 +75,25 @@ def state_matrices(hb, y, lam, tau, E=None) -> np.ndarray:
     A[:, :n, n:] = np.eye(n)
     A[:, n:, :n] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_q)
     A[:, n:, n:] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_qdot)
+    return A / wb
+
+
+def _state_matrices_internal(hb, y, lam, tau, E=None) -> np.ndarray:
+    """A(tau) on [q, q', z] (module docstring)."""
+    n, s = hb.n, hb.s
+    E = hb.basis.synthesis(tau) if E is None else E
+    q, qd, xb, vb = hb.orbit(y, lam, tau, E)
+    z = hb.internal_orbit(y, lam, tau, E)
+    fs, gs = hb.internal_samples(q, qd, xb, vb, z)
+    wb = hb.omega(lam) / hb.subharmonic
+    A = np.zeros((len(tau), 2 * n + s, 2 * n + s))
+    A[:, :n, n:2 * n] = np.eye(n)
+    A[:, n:2 * n, :n] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_q)
+    A[:, n:2 * n, n:2 * n] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_qdot)
+    A[:, n:2 * n, 2 * n:] = np.einsum("ij,tjk->tik", hb.Minv, fs.d_z)
+    A[:, 2 * n:, :n] = gs.d_q
+    A[:, 2 * n:, n:2 * n] = gs.d_qdot
+    A[:, 2 * n:, 2 * n:] = gs.d_z
     return A / wb
 
 

@@ -17,6 +17,28 @@ with x_b = A sin(nu tau), v_b = A omega cos(nu tau).  Its Jacobians, exact:
 Scaling (Krack & Gross Sec. 4.3): the unknowns are y = Q / L with L the excitation
 amplitude (m) and lambda = omega / omega_ref; the residual of coordinate i is divided
 by M_ii omega_ref^2 L.  Everything the continuation sees is O(1).
+
+Internal first-order states (a model with ``n_internal`` = s > 0, :mod:`~qzs_drake.analyses.hbm.model`):
+M q'' = F(q, q', x_b, v_b, z), z' = G(q, q', z, x_b, v_b).  Their Fourier coefficients Z (2 H + 1, s)
+are unknowns too, balanced as the first-order system they are (Krack & Gross 2019, Ch. 2):
+
+    R_q = omega_b^2 Nabla^2 Q M^T - E+ F(E Q, omega_b E Nabla Q, x_b, v_b, E Z)
+    R_z = omega_b Nabla Z - E+ G(E Q, omega_b E Nabla Q, E Z, x_b, v_b)
+
+with the Jacobians, exact (the z columns and rows of the above; (x) the Kronecker product):
+
+    dR_q/dZ = - E+ dF/dz E,   dR_z/dQ = - E+ [dG/dq E + omega_b dG/dq' E Nabla],
+    dR_z/dZ = omega_b Nabla (x) I - E+ dG/dz E,
+    dR_z/domega = (1/nu) [Nabla Z - E+ (dG/dq' . E Nabla Q)] - E+ (dG/dv_b A cos nu tau).
+
+z is a displacement-like state here: Z is scaled by the same L, and the R_z rows are divided by
+omega_ref L.  The unknown vector is
+
+    y = [Q.reshape(-1) / L, Z.reshape(-1) / L]     (size (2 H + 1) (n + s); harmonic-major in each part)
+
+so for s = 0 it is y = Q / L as before; :meth:`HarmonicBalance.coefficients` gives Q,
+:meth:`HarmonicBalance.internal_coefficients` Z.  A model without internal states takes exactly the
+code path it always did (same floats).
 """
 
 from __future__ import annotations
@@ -28,6 +50,8 @@ from functools import cached_property
 import numpy as np
 
 from qzs_drake.analyses.hbm.fourier import basis as shared_basis
+from qzs_drake.analyses.hbm.fourier import embed
+from qzs_drake.analyses.hbm.model import internal_state_count
 from qzs_drake.errors import ComputationError
 
 
@@ -42,7 +66,8 @@ class HarmonicBalance:
     """The HB problem of ``model`` at excitation amplitude ``amplitude_m`` (0-pk, m).
 
     ``n_harmonics``: H, harmonics of the base frequency omega / ``subharmonic`` kept;
-    ``omega_ref_rad_s`` scales the frequency unknown.
+    ``omega_ref_rad_s`` scales the frequency unknown.  ``n``: the model's coordinates, ``s``: its
+    internal states (0 unless the model has ``n_internal``).
     """
 
     model: object
@@ -73,18 +98,53 @@ class HarmonicBalance:
         self._sin = np.sin(nu * b.tau)
         self._cos = np.cos(nu * b.tau)
         self._jacobian_scale = (self.length_scale / np.tile(self.residual_scale, b.size))[:, None]
+        self.s = internal_state_count(self.model)
+        if self.s:
+            s = self.s
+            self.internal_residual_scale = self.omega_ref_rad_s * self.length_scale  # of the R_z rows, m/s
+            rows = np.concatenate([np.tile(self.residual_scale, b.size),
+                                   np.full(b.size * s, self.internal_residual_scale)])
+            self._jacobian_scale = (self.length_scale / rows)[:, None]
+            self._kron_nabla2_M = np.kron(self._nabla2, M)  # [k n + i, m n + j] = (Nabla^2)_km M_ij
+            self._kron_nabla_I = np.kron(b.nabla, np.eye(s))
 
     # ------------------------------------------------------------ layout
     @property
     def size(self) -> int:
-        return self.basis.size * self.n
+        """Number of unknowns, (2 H + 1) (n + s)."""
+        return self.basis.size * (self.n + self.s)
 
     def coefficients(self, y) -> np.ndarray:
         """Q (2 H + 1, n) in m from the scaled unknowns y."""
+        if self.s:
+            return np.asarray(y, dtype=float)[:self.basis.size * self.n].reshape(self.basis.size, self.n) \
+                * self.length_scale
         return np.asarray(y, dtype=float).reshape(self.basis.size, self.n) * self.length_scale
 
-    def unknowns(self, Q) -> np.ndarray:
-        return (np.asarray(Q, dtype=float) / self.length_scale).reshape(-1)
+    def internal_coefficients(self, y) -> np.ndarray:
+        """Z (2 H + 1, s) in m, the internal states' coefficients, from the scaled unknowns y
+        ((2 H + 1, 0) for a model without internal states)."""
+        y = np.asarray(y, dtype=float)
+        return y[self.basis.size * self.n:].reshape(self.basis.size, self.s) * self.length_scale
+
+    def unknowns(self, Q, Z=None) -> np.ndarray:
+        """The scaled unknowns y of the coefficients Q (2 H + 1, n) and, for a model with internal states,
+        Z (2 H + 1, s) (m; required then)."""
+        if not self.s:
+            return (np.asarray(Q, dtype=float) / self.length_scale).reshape(-1)
+        if Z is None:
+            raise ValueError(f"unknowns: the model has {self.s} internal state(s): pass their coefficients Z too")
+        return np.concatenate([(np.asarray(Q, dtype=float) / self.length_scale).reshape(-1),
+                               (np.asarray(Z, dtype=float) / self.length_scale).reshape(-1)])
+
+    def unknowns_from(self, other: HarmonicBalance, y, factor: int = 1) -> np.ndarray:
+        """This problem's unknowns for the solution y of ``other`` (the same model; base frequency
+        ``factor`` times this one's, e.g. 2 for a period doubling), embedded or truncated
+        (:func:`~qzs_drake.analyses.hbm.fourier.embed`), Z with Q."""
+        Q = embed(other.coefficients(y), factor, self.n_harmonics)
+        if not self.s:
+            return self.unknowns(Q)
+        return self.unknowns(Q, embed(other.internal_coefficients(y), factor, self.n_harmonics))
 
     def omega(self, lam) -> float:
         """Excitation frequency (rad/s) of the scaled parameter lambda."""
@@ -99,6 +159,8 @@ class HarmonicBalance:
     def initial_unknowns(self, lam=None) -> np.ndarray:
         """The static state as harmonic 0 plus, at ``lam``, the linearised response about it as the
         forcing harmonic: a start for Newton."""
+        if self.s:
+            return self._initial_unknowns_internal(lam)
         Q = np.zeros((self.basis.size, self.n))
         q0 = np.asarray(self.model.static_state(), dtype=float)
         Q[0] = q0
@@ -114,6 +176,35 @@ class HarmonicBalance:
             Q[2 * nu] = -X.imag
         return self.unknowns(Q)
 
+    def _initial_unknowns_internal(self, lam):
+        """``initial_unknowns`` with internal states: (q0, z0) as harmonic 0 and the linearised response
+        of the coupled second- and first-order equations about it, with q = q0 + Re(X e^{i w t}),
+        z = z0 + Re(W e^{i w t}), x_b = Re(U e^{i w t}), U = -i A:
+
+            [[K - w^2 M + i w C, -F_z], [-G_q - i w G_q', i w I - G_z]] [X; W]
+                = [(F_xb + i w F_vb) U; (G_xb + i w G_vb) U]     (K = -F_q, C = -F_q')."""
+        n, s, size = self.n, self.s, self.basis.size
+        Q, Zc = np.zeros((size, n)), np.zeros((size, s))
+        q0 = np.asarray(self.model.static_state(), dtype=float)
+        get_z0 = getattr(self.model, "static_internal_state", None)
+        z0 = np.zeros(s) if get_z0 is None else np.asarray(get_z0(), dtype=float).reshape(s)
+        Q[0], Zc[0] = q0, z0
+        if lam is not None:
+            w = self.omega(lam)
+            fs, gs = self.internal_samples(q0[None, :], np.zeros((1, n)), np.zeros(1), np.zeros(1), z0[None, :])
+            S = np.empty((n + s, n + s), dtype=complex)
+            S[:n, :n] = -fs.d_q[0] - w * w * self.M - 1j * w * fs.d_qdot[0]
+            S[:n, n:] = -fs.d_z[0]
+            S[n:, :n] = -gs.d_q[0] - 1j * w * gs.d_qdot[0]
+            S[n:, n:] = 1j * w * np.eye(s) - gs.d_z[0]
+            U = -1j * self.amplitude_m  # x_b = A sin = Re(-i A e^{iwt})
+            rhs = np.concatenate([fs.d_xb[0] + 1j * w * fs.d_vb[0], gs.d_xb[0] + 1j * w * gs.d_vb[0]]) * U
+            X = np.linalg.solve(S, rhs)
+            nu = self.subharmonic
+            Q[2 * nu - 1], Q[2 * nu] = X[:n].real, -X[:n].imag
+            Zc[2 * nu - 1], Zc[2 * nu] = X[n:].real, -X[n:].imag
+        return self.unknowns(Q, Zc)
+
     # ------------------------------------------------------------ excitation
     def excitation(self, omega, tau=None):
         """(x_b, v_b) at the AFT phases (or at ``tau``) for excitation frequency omega (rad/s)."""
@@ -126,6 +217,8 @@ class HarmonicBalance:
     def residual(self, y, lam, jacobian: bool = True):
         """Scaled residual r, and (``jacobian``) dr/dy, dr/dlambda."""
         self.evaluations += 1
+        if self.s:
+            return self._residual_internal(y, lam, jacobian)
         if self.n == 1:
             return self._residual_1dof(y, lam, jacobian)
         b, n = self.basis, self.n
@@ -188,6 +281,67 @@ class HarmonicBalance:
         r_lam = ((2.0 * wb * m / nu) * n2c - b.E_plus @ dF_dw) * (self.omega_ref_rad_s / s_r)
         return r, J, r_lam
 
+    def internal_samples(self, q, qdot, xb, vb, z):
+        """(ForceSamples, RateSamples) of a model with internal states at the samples (z: (N, s)),
+        checked for the z partials the protocol asks (``ForceSamples.d_z``)."""
+        fs = self.model.forces(q, qdot, xb, vb, z)
+        if fs.d_z is None:
+            raise TypeError(f"{getattr(self.model, 'name', 'the model')}: n_internal = {self.s} but forces(..., z) "
+                            "returned no d_z (N, n, s)")
+        return fs, self.model.internal_rates(q, qdot, xb, vb, z)
+
+    def _sample_block(self, pairs) -> np.ndarray:
+        """The Jacobian block of -E+ g(samples) in coefficients c: -E+ [sum_p D_p S_p], with ``pairs``
+        [(D_p (N, a, b), S_p (N, 2 H + 1))] the partials of g (a components) in the samples S_p c of
+        the b columns; (2 H + 1) a x (2 H + 1) b, harmonic-major on both sides.  One matrix product."""
+        b = self.basis
+        D0, S0 = pairs[0]
+        X = D0[:, :, :, None] * S0[:, None, None, :]
+        for D, S in pairs[1:]:
+            X = X + D[:, :, :, None] * S[:, None, None, :]
+        N, na, nb, size = X.shape
+        B = (b.E_plus @ X.reshape(N, -1)).reshape(size, na, nb, size)
+        return -B.transpose(0, 1, 3, 2).reshape(size * na, size * nb)
+
+    def _residual_internal(self, y, lam, jacobian):
+        """The residual and Jacobians with internal states (module docstring): rows [R_q, R_z],
+        columns [Q, Z], both harmonic-major."""
+        b, n, s, nu = self.basis, self.n, self.s, self.subharmonic
+        L = self.length_scale
+        y = np.asarray(y, dtype=float)
+        Q = y[:b.size * n].reshape(b.size, n) * L
+        Zc = y[b.size * n:].reshape(b.size, s) * L
+        omega = self.omega(lam)
+        wb = omega / nu
+        q = b.E @ Q
+        Edq = b.E_nabla @ Q  # dq/dtau samples (N, n)
+        qd = wb * Edq
+        z = b.E @ Zc
+        xb, vb = self.excitation(omega)
+        fs, gs = self.internal_samples(q, qd, xb, vb, z)
+        n2Q = self._nabla2 @ Q
+        nZ = b.nabla @ Zc
+        Rq = wb * wb * n2Q @ self.M.T - b.E_plus @ fs.force
+        Rz = wb * nZ - b.E_plus @ gs.rate
+        zs = self.internal_residual_scale
+        r = np.concatenate([(Rq / self.residual_scale).reshape(-1), (Rz / zs).reshape(-1)])
+        if not jacobian:
+            return r
+        E, En = b.E, b.E_nabla
+        J_qq = (wb * wb) * self._kron_nabla2_M + self._sample_block([(fs.d_q, E), (wb * fs.d_qdot, En)])
+        J_qz = self._sample_block([(fs.d_z, E)])
+        J_zq = self._sample_block([(gs.d_q, E), (wb * gs.d_qdot, En)])
+        J_zz = wb * self._kron_nabla_I + self._sample_block([(gs.d_z, E)])
+        J = np.block([[J_qq, J_qz], [J_zq, J_zz]]) * self._jacobian_scale
+        cos = self.amplitude_m * self._cos  # dv_b/domega
+        dF_dw = (fs.d_qdot @ Edq[:, :, None])[:, :, 0] / nu + fs.d_vb * cos[:, None]
+        dG_dw = (gs.d_qdot @ Edq[:, :, None])[:, :, 0] / nu + gs.d_vb * cos[:, None]
+        dRq = (2.0 * wb / nu) * n2Q @ self.M.T - b.E_plus @ dF_dw
+        dRz = nZ / nu - b.E_plus @ dG_dw
+        w_ref = self.omega_ref_rad_s
+        r_lam = np.concatenate([(dRq * w_ref / self.residual_scale).reshape(-1), (dRz * (w_ref / zs)).reshape(-1)])
+        return r, J, r_lam
+
     # ------------------------------------------------------------ the orbit in time
     def orbit(self, y, lam, tau, E=None):
         """(q, qdot, x_b, v_b) at phases ``tau`` (rad of the base frequency), exact trigonometric
@@ -201,6 +355,12 @@ class HarmonicBalance:
         xb, vb = self.excitation(omega, tau)
         return q, qd, xb, vb
 
+    def internal_orbit(self, y, lam, tau, E=None) -> np.ndarray:
+        """z (len(tau), s) in m at phases ``tau``, as :meth:`orbit` gives q ((len(tau), 0) for s = 0);
+        ``lam`` for symmetry with it (z's coefficients do not depend on it)."""
+        E = self.basis.synthesis(tau) if E is None else E
+        return E @ self.internal_coefficients(y)
+
     def signal_coefficients(self, signal, y, lam) -> np.ndarray:
         """Fourier coefficients (2 H + 1,) of a model :class:`~qzs_drake.analyses.hbm.model.Signal`."""
         b = self.basis
@@ -208,6 +368,8 @@ class HarmonicBalance:
         wb = omega / self.subharmonic
         if signal.source == "dof":
             c = self.coefficients(y)[:, signal.index].copy()
+        elif signal.source == "internal":
+            c = self.internal_coefficients(y)[:, signal.index].copy()
         else:
             c = np.zeros(b.size)
             nu = self.subharmonic
@@ -217,8 +379,11 @@ class HarmonicBalance:
 
     @cached_property
     def odd_indices(self) -> np.ndarray:
-        """Unknown indices of harmonics that are not multiples of ``subharmonic`` (the sub-harmonic block)."""
+        """Unknown indices of harmonics that are not multiples of ``subharmonic`` (the sub-harmonic block),
+        of Q and of Z."""
         k = np.repeat(self.basis.harmonic_of_index, self.n)
+        if self.s:
+            k = np.concatenate([k, np.repeat(self.basis.harmonic_of_index, self.s)])
         return np.flatnonzero(k % self.subharmonic != 0)
 
 
@@ -279,12 +444,18 @@ def solve_from_rest(hb: HarmonicBalance, lam, ramp_steps: int = 8, tol: float = 
     from dataclasses import replace
 
     A = hb.amplitude_m
-    prev_Q = None  # the previous amplitude's solution: each step starts from it
+    prev_Q = prev_Z = None  # the previous amplitude's solution (Q, and Z with internal states): each step starts there
     total = 0
     for a in np.linspace(0.1 * A, A, ramp_steps):
         sub = replace(hb, amplitude_m=float(a))
-        Q = sub.coefficients(sub.initial_unknowns(lam)) if prev_Q is None else prev_Q
-        y_sub, it = solve_at(sub, sub.unknowns(Q), lam, tol)
+        if prev_Q is None:
+            y_init = sub.initial_unknowns(lam)
+            Q = sub.coefficients(y_init)
+            Z = sub.internal_coefficients(y_init) if sub.s else None
+        else:
+            Q, Z = prev_Q, prev_Z
+        y_sub, it = solve_at(sub, sub.unknowns(Q, Z), lam, tol)
         prev_Q = sub.coefficients(y_sub)
+        prev_Z = sub.internal_coefficients(y_sub) if sub.s else None
         total += it
-    return hb.unknowns(prev_Q), total
+    return hb.unknowns(prev_Q, prev_Z), total

@@ -40,7 +40,6 @@ import numpy as np
 from qzs_drake.analyses.harmonics import Component
 from qzs_drake.errors import ComputationError
 from qzs_drake.analyses.hbm.floquet import floquet
-from qzs_drake.analyses.hbm.fourier import resample
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance
 
 DIRECTIONS = ("up", "down", "both")
@@ -123,7 +122,7 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
     warnings = list(extra_warnings)
     base = transmissibility(hb, y, lam, settings)
     hb2 = _higher_h(hb, settings.h_check_extra)
-    y2 = hb2.unknowns(resample(hb.coefficients(y), hb2.n_harmonics))
+    y2 = hb2.unknowns_from(hb, y)  # padded with zero harmonics (Z with Q for a model with internal states)
     # one Newton step at the larger H from the padded solution: the change it makes estimates the
     # truncation error (quadratic convergence: the step is the error to first order)
     r2, J2, _ = hb2.residual(y2, lam)
@@ -221,8 +220,9 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
 
     ``time_domain(frequency_hz, direction, start_state) -> (row, end_state)``: the fallback for rows
     that harmonic balance cannot answer (node snaps, seat contact, lift-off, no stable periodic
-    orbit), started from the state the sweep is in (the previous row's HB orbit at phase 0, or the
-    previous fallback's end state), as a stepped sine would be; its row replaces the HB row, keeping
+    orbit), started from the state the sweep is in (the previous row's HB orbit at phase 0, [q, q'] --
+    [q, q', z] for a model with internal states -- or the previous fallback's end state), as a
+    stepped sine would be; its row replaces the HB row, keeping
     the HB row's warnings, with ``method`` "stepped_sine" and ``fallback`` "time_domain"
     (``converged_in_h`` False where the model said the orbit cannot converge in H)."""
     if direction not in DIRECTIONS:
@@ -273,8 +273,11 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
                       converged_in_h=False if row["converged_in_h"] is False else None)
             row = td
         else:
-            q, qd, _, _ = br.hb.orbit(y, lam, np.zeros(1), br.hb.basis.uniform_synthesis(1))
+            E0 = br.hb.basis.uniform_synthesis(1)
+            q, qd, _, _ = br.hb.orbit(y, lam, np.zeros(1), E0)
             state = np.concatenate([q[0], qd[0]])
+            if br.hb.s:
+                state = np.concatenate([state, br.hb.internal_orbit(y, lam, np.zeros(1), E0)[0]])
         rows.append(row)
     return rows
 
