@@ -16,6 +16,7 @@ import pytest
 from qzs_drake.analyses.calibration.measurement import read_measurement
 from qzs_drake.analyses.harmonics import first_harmonic
 from qzs_drake.analyses.synthetic import SyntheticMeasurementConfig, write_synthetic_measurement
+from qzs_drake.elements.registry import element_from_document
 from qzs_drake.errors import InputError
 
 K_N_PER_MM = 1.19
@@ -82,6 +83,11 @@ def test_folder_is_read_by_read_measurement(tmp_path):
     assert [e["effect"] for e in truth["effects"]][:2] == ["coulomb_friction", "spring_edge_friction"]
     assert len(messages) == 4 and out.folder == tmp_path / "rig"
     assert not [p for p in tmp_path.iterdir() if p.name != "rig"]  # no temporary folder left
+    # truth.json's elements are the true RigModel's (the absolute friction between the mass and the ground)
+    elements = [element_from_document(e, f"elements[{i}]") for i, e in enumerate(truth["true_model"]["elements"])]
+    assert elements == list(out.true_model.elements)
+    assert [(e.TYPE, e.between) for e in elements if e.TYPE in ("coulomb", "edge_friction")] == [
+        ("coulomb", ("mass", "ground")), ("edge_friction", ("mass", "base"))]
 
 
 def test_transmissibility_equals_drake_stepped_sine(tmp_path):
@@ -93,7 +99,7 @@ def test_transmissibility_equals_drake_stepped_sine(tmp_path):
     the measured difference (0.0002 dB, the stepped sine's accuracy, disk_stack_rig)."""
     from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
     from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+    from qzs_drake.params.model_file import load_model
 
     freqs = [7.5, 12.0]  # f_n = 7.62 Hz (python -m qzs_drake.linearize seed-000 --c-n-s-per-mm 0.2)
     cfg = SyntheticMeasurementConfig.from_dict({
@@ -102,7 +108,7 @@ def test_transmissibility_equals_drake_stepped_sine(tmp_path):
         "runs": {"frequencies_hz": freqs, "amplitude_mm_pk_pk": 0.2, "record_s": 2.0, "settle_s": 1.0}})
     write_synthetic_measurement(cfg, tmp_path / "rig")
     m = read_measurement(tmp_path / "rig")
-    params = load_disk_stack_parameters("seed-000", c_n_s_per_m=200.0)
+    params = load_model("seed-000", c_n_s_per_m=200.0)
     sweep = stepped_sine_sweep(disk_stack_rig(params), freqs, 0.1e-3, analyse_components=False)
     for run, point in zip(m.runs, sweep.points):
         t_db = 20.0 * math.log10(harmonic(run, "mass_acc_m_s2", run.frequency_hz)[0]
@@ -234,11 +240,60 @@ def test_static_test_closed_forms(tmp_path):
     np.testing.assert_allclose(down[1:6] / up[1:6], (1 - 0.03) / (1 + 0.03), rtol=1e-8)
 
 
+def test_hysteresis_static_loop_closed_form(tmp_path):
+    """Bouc-Wen with n = 1 and shape fraction 0.5 (Ismail et al. 2009, Eqs. 1-2; A = 1,
+    beta = gamma = 1 / (2 z_u)), on a linear spring: from rest z = z_u (1 - exp(-D / z_u))
+    while loading; unloading dz/dD = 1 while z > 0, then |z| = z_u (1 - exp(-s / z_u)) with s
+    the travel since z = 0.  F = k D + k_h z (alpha = 0), signed."""
+    k_h, z_u, d_max = 2e3, 0.5e-3, 3e-3  # N/m, m, m
+    cfg = linear(effects=[{"effect": "hysteresis", "parameters": {"k_n_per_mm": k_h * 1e-3,
+                                                                  "yield_displacement_mm": z_u * 1e3}}],
+                 runs={"frequencies_hz": []}, static_test={"max_deflection_mm": d_max * 1e3, "points_per_branch": 31})
+    write_synthetic_measurement(cfg, tmp_path / "rig")
+    st = read_measurement(tmp_path / "rig").static_test
+    D = st.deflection_m
+    z_max = z_u * (1.0 - math.exp(-d_max / z_u))
+    D_zero = d_max - z_max  # z returns to 0 here while unloading
+    z = np.where(st.loading, z_u * (1.0 - np.exp(-D / z_u)),
+                 np.where(D >= D_zero, z_max - (d_max - D), -z_u * (1.0 - np.exp(-(D_zero - D) / z_u))))
+    expected = K_N_PER_MM * 1e3 * D + k_h * z
+    before = st.loading | (D >= D_zero)
+    np.testing.assert_allclose(st.force_n[before], expected[before], rtol=0, atol=1e-8)
+    # past z = 0 the element's RK4 (hysteretic_path) steps across the kink of |z|: 4.4e-6 N measured
+    np.testing.assert_allclose(st.force_n[~before], expected[~before], rtol=0, atol=2e-5)
+    assert np.sum(~before) > 10
+    assert st.force_n[-1] < -0.5  # signed: the hysteresis pulls back at D = 0
+
+
+@pytest.mark.parametrize("acts_on", ["relative", "absolute"])
+def test_hysteresis_far_from_yield_is_a_spring(tmp_path, acts_on):
+    """A Bouc-Wen element whose yield displacement (10 m) is 2e4 times the motion is a linear
+    spring k_h about the rest state (z = D - D_rest): in the isolator
+    |T| = |k + k_h + i c w| / |k + k_h - m w^2 + i c w|; to the ground |k + i c w| / |k + k_h - m w^2 + i c w|."""
+    k_h, f = 500.0, 4.0
+    cfg = linear(c_n_s_per_mm=0.02, effects=[{"effect": "hysteresis", "parameters": {
+        "k_n_per_mm": k_h * 1e-3, "yield_displacement_mm": 1e4, "acts_on": acts_on}}],
+        runs={"frequencies_hz": [f], "amplitude_mm_pk_pk": 1.0, "record_s": 1.0, "settle_s": 2.0})
+    result = write_synthetic_measurement(cfg, tmp_path / "rig")
+    (run,) = read_measurement(tmp_path / "rig").runs
+    k, m, c, w = K_N_PER_MM * 1e3, MASS_KG, 20.0, 2 * math.pi * f
+    top = k + k_h if acts_on == "relative" else k
+    expected = abs((top + 1j * c * w) / (k + k_h - m * w * w + 1j * c * w))
+    measured = harmonic(run, "mass_acc_m_s2", f)[0] / harmonic(run, "base_acc_m_s2", f)[0]
+    assert measured == pytest.approx(expected, rel=2e-4)  # nonlinearity ~ motion / z_u = 5e-5
+    (bouc_wen,) = result.true_model.elements_of_type("bouc_wen")
+    assert bouc_wen.between == ("mass", "base" if acts_on == "relative" else "ground")
+
+
 # ----------------------------------------------------------------- errors
 @pytest.mark.parametrize("change, words", [
     ({"effects": [{"effect": "magic_friction"}]}, ["effects[0].effect", "magic_friction", "coulomb_friction"]),
     ({"effects": [{"effect": "coulomb_friction", "parameters": {"force_n": -1.0}}]}, ["force_n", "> 0.0"]),
     ({"effects": [{"effect": "viscous_damping"}]}, ["effects[0].parameters", "missing", "c_n_s_per_mm"]),
+    ({"effects": [{"effect": "hysteresis", "parameters": {"k_n_per_mm": 1.0}}]},
+     ["effects[0].parameters", "missing", "yield_displacement_mm"]),
+    ({"effects": [{"effect": "hysteresis", "parameters": {"k_n_per_mm": 1.0, "yield_displacement_mm": 0.1,
+                                                          "shape_fraction": 1.5}}]}, ["shape_fraction", "<= 1.0"]),
     ({"effects": [{"effect": "coulomb_friction", "parameters": {"force_n": 1.0, "mu": 0.1}}]}, ["exactly one"]),
     ({"effects": [{"effect": "spring_edge_friction", "parameters": {"w": 0.7}}]}, ["w", "<= 0.5"]),
     ({"effects": [{"effect": "spring_mismatch", "parameters": {"disk": 0, "cone_height_mm": 0.6}}]},
@@ -318,11 +373,10 @@ def test_cli_writes_and_reports_errors_with_exit_codes(tmp_path, capsys):
 
 def test_typed_config_writes_the_same_files_as_its_json_form(tmp_path):
     from qzs_drake.analyses.synthetic import DeclaredModel, RunPlan, SensorSpec, make_effect
-    from qzs_drake.params.disk_stack_params import DampingSpec
 
     typed = SyntheticMeasurementConfig(
-        declared=DeclaredModel(MASS_KG, DampingSpec("viscous", c_n_s_per_m=100.0),
-                               linear_stiffness_n_per_mm=K_N_PER_MM),
+        declared=DeclaredModel.build(MASS_KG, {"model": "viscous", "c_n_s_per_mm": 0.1},
+                                     linear_stiffness_n_per_mm=K_N_PER_MM),
         effects=(make_effect("quadratic_damping", c2_n_s2_per_m2=40.0),),
         runs=RunPlan(frequencies_hz=(7.0,), amplitude_mm_pk_pk=1.0, record_s=0.2, settle_s=0.1),
         sensors=SensorSpec(acc_noise_rms_m_s2=0.01), seed=4)

@@ -39,7 +39,8 @@ def _main(argv) -> int:
     progress = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     result = write_synthetic_measurement(load_config(args.config), args.out, overwrite=args.overwrite,
                                          progress=progress)
-    write_json_flag(args, {"folder": str(result.folder), "runs": [{"file": r.file, "frequency_hz": r.frequency_hz} for r in result.runs],
+    write_json_flag(args, {"folder": str(result.folder),
+                           "runs": [{"file": r.file, "frequency_hz": r.frequency_hz} for r in result.runs],
                            "static_test": result.static is not None, "truth": str(result.folder / "truth.json")})
     if args.json == "-":
         return 0

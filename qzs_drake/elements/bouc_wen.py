@@ -77,7 +77,8 @@ class BoucWen(Element):
     def hysteretic_path(self, D_path, z0: float = 0.0):
         """z (m) along a quasi-static path of compressions ``D_path`` (arrays, in order) from z0:
         the rate-independent law dz = (1 - beta sgn(dD) |z|^(n-1) z - gamma |z|^n) dD, integrated
-        by RK4 in sub-steps of at most z_u / 50 (error ~1e-9 z_u)."""
+        by RK4 in sub-steps of at most z_u / 50, a sub-step that crosses z = 0 (the kink of |z|)
+        split there (error below 1e-7 z_u)."""
         beta, gamma, n = self._coefficients(self.values)
         D_path = np.asarray(D_path, dtype=float).reshape(-1)
         z = np.empty(D_path.shape)
@@ -87,6 +88,13 @@ class BoucWen(Element):
             az = abs(zv)
             return 1.0 - beta * s * az ** (n - 1.0) * zv - gamma * az ** n
 
+        def rk4(zv, h, s):
+            k1 = slope(zv, s)
+            k2 = slope(zv + 0.5 * h * k1, s)
+            k3 = slope(zv + 0.5 * h * k2, s)
+            k4 = slope(zv + h * k3, s)
+            return zv + h * (k1 + 2.0 * (k2 + k3) + k4) / 6.0
+
         zu = self.values[2]
         prev = D_path[0] if D_path.size else 0.0
         for i, Di in enumerate(D_path):
@@ -94,11 +102,13 @@ class BoucWen(Element):
             dD = (Di - prev) / steps
             s = np.sign(dD)
             for _ in range(steps):
-                k1 = slope(zz, s)
-                k2 = slope(zz + 0.5 * dD * k1, s)
-                k3 = slope(zz + 0.5 * dD * k2, s)
-                k4 = slope(zz + dD * k3, s)
-                zz += dD * (k1 + 2.0 * (k2 + k3) + k4) / 6.0
+                new = rk4(zz, dD, s)
+                if zz != 0.0 and new != 0.0 and (new > 0.0) != (zz > 0.0):
+                    # |z| has a kink at z = 0: step to it (the secant's share of dD), then on
+                    share = zz / (zz - new)
+                    zz = rk4(zz, share * dD, s)
+                    new = rk4(zz, (1.0 - share) * dD, s)
+                zz = new
             z[i] = zz
             prev = Di
         return z

@@ -229,7 +229,8 @@ def static_equilibrium(model, excitation_position_m: float = 0.0, which="lowest"
             positions[model.body_index(b)] = node_position(model, positions, node, excitation_position_m) - D
             loads.update({e.name: load[b] for e in elements if len(elements) == 1})
     else:
-        positions = _newton(model, positions, excitation_position_m)
+        # from the reference configuration moved with the excitation node (at 0: unchanged)
+        positions = _newton(model, positions + float(excitation_position_m), excitation_position_m)
         _check_balance(model, positions, excitation_position_m)
     deflections, forces, internal, splits = {}, {}, {}, {}
     for e in model.elements:

@@ -13,11 +13,14 @@ seed that makes it reproducible::
         "sensors": {"acc_noise_rms_m_s2": 0.004}, "seed": 1})
     result = write_synthetic_measurement(config, "my-synthetic-rig")
 
-It simulates with the project's own Drake diagrams (``DiskStackPlant`` with any stack,
-``LinearSpringPlant``, the dampers of ``systems.dampers``): it shares the project's
-physics, so it is NOT an independent truth for validating the calibration loop (the
-tests keep their own, ``tests/calibration_truth.py``).  It is for users who want data of
-known content to test their own pipeline.
+The declared model (``declared.DeclaredModel``) and the true one are
+:class:`~qzs_drake.params.model.RigModel` s: the truth is the declared isolator with each
+effect's change (an element added, the body's mass, a disk of the stack, a sensor term),
+and ``hysteresis`` adds a Bouc-Wen element (``effects`` module docstring).  It simulates
+with the project's own Drake diagram (``diagrams.rig.build_rig_diagram``: the elements'
+own laws), so it shares the project's physics and is NOT an independent truth for
+validating the calibration loop (the tests keep their own, ``tests/calibration_truth.py``).
+It is for users who want data of known content to test their own pipeline.
 """
 
 from qzs_drake.analyses.synthetic.config import (DriftSpec, HumSpec, RunPlan, SensorSpec, ShakerSpec,

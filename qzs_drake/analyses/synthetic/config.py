@@ -195,8 +195,9 @@ class StaticTestSpec:
 class SyntheticMeasurementConfig:
     """Everything a synthetic measurement is made of (see the module docstring).
 
-    ``declared``: the model meta.json declares; ``effects``: what the truth adds
-    (``qzs_drake.analyses.synthetic.effects``); ``runs``, ``sample_rate_hz`` (Hz),
+    ``declared``: the model meta.json declares (a ``DeclaredModel`` holding its RigModel);
+    ``effects``: what the truth adds (``qzs_drake.analyses.synthetic.effects``: each a change
+    of the RigModel); ``runs``, ``sample_rate_hz`` (Hz),
     ``sensors``, ``hum`` (None: none), ``drift``, ``shaker``, ``static_test`` (None:
     none); ``seed`` makes every random draw reproducible; ``accuracy``: the Drake
     integrator's target accuracy (RK5, ``diagrams.simulation``).
@@ -219,6 +220,9 @@ class SyntheticMeasurementConfig:
         _check_fields(self, "config")
         if int(self.seed) != self.seed:
             raise ParameterError(f"config.seed: must be an integer, got {self.seed!r}")
+        if not isinstance(self.declared, DeclaredModel):
+            raise ParameterError(f"config.declared: expected a DeclaredModel (DeclaredModel.build or from_dict builds "
+                                 f"it), got {type(self.declared).__name__}")
         if not all(isinstance(e, Effect) for e in self.effects):
             raise ParameterError("config.effects: expected Effect objects (effect_from_dict builds them)")
         nyquist = 0.5 * self.sample_rate_hz

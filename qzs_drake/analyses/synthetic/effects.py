@@ -1,97 +1,100 @@
 """The effects a synthetic measurement's TRUE model may hold beyond the declared one.
 
+The truth is a :class:`~qzs_drake.params.model.RigModel`: the declared isolator
+(:mod:`~qzs_drake.analyses.synthetic.declared`: body ``mass``, the spring ``stack`` or
+``spring`` and the declared damping between ``mass`` and ``base``) changed by each effect.
 One class per effect, found by name in :data:`EFFECTS` (``effect_from_dict``); no string
 switches elsewhere.  The names are the measurement format's vocabulary
 (../shared/spec/measurement-format.md), plus ``viscous_damping`` (an extra viscous term:
-a declared c that is wrong).  Every effect is realised by a system the project already
-has, so the truth shares the project's physics:
+a declared c that is wrong) and ``hysteresis`` (a Bouc-Wen element):
 
-========================  ================================================  ======================
-name                      parameters (units in the name)                    realised by
-========================  ================================================  ======================
-``viscous_damping``       ``c_n_s_per_mm``, ``acts_on``                     ``ViscousDamper``
-``coulomb_friction``      ``force_n`` or ``mu``, ``velocity_scale_mm_s``,   ``CoulombDamper``
+========================  ================================================  ==============================
+name                      parameters (units in the name)                    change of the RigModel
+========================  ================================================  ==============================
+``viscous_damping``       ``c_n_s_per_mm``, ``acts_on``                     adds a ``viscous`` element
+``coulomb_friction``      ``force_n`` or ``mu``, ``velocity_scale_mm_s``,   adds a ``coulomb`` element
                           ``acts_on``
-``quadratic_damping``     ``c2_n_s2_per_m2``, ``acts_on``                   ``QuadraticDamper``
-``spring_edge_friction``  ``w``, ``velocity_scale_mm_s``                    ``SpringEdgeFriction``
-``mass_offset``           ``mass_kg`` (added to the declared mass)          the plant's mass
-``spring_mismatch``       ``disk`` (index, top first) and the TRUE values   the plant's stack
+``quadratic_damping``     ``c2_n_s2_per_m2``, ``acts_on``                   adds a ``quadratic_damping``
+``spring_edge_friction``  ``w``, ``velocity_scale_mm_s``                    adds an ``edge_friction``
+                                                                            reading the spring's force
+``hysteresis``            ``k_n_per_mm``, ``yield_displacement_mm``,        adds a ``bouc_wen`` element
+                          ``alpha``, ``shape_fraction``, ``exponent``,
+                          ``acts_on``
+``mass_offset``           ``mass_kg`` (added to the declared mass)          the body ``mass``'s mass
+``spring_mismatch``       ``disk`` (index, top first) and the TRUE values   that disk of element ``stack``
                           of any of meta.json's disk keys
-``sensor_delay``          ``delay_s`` (the mass channel lags)               sampling at t - delay
-``sensor_gain``           ``channel`` ("base" or "mass"), ``gain``          the channel's scale
-========================  ================================================  ======================
+``sensor_delay``          ``delay_s`` (the mass channel lags)               a ``sensor_delay`` term on
+                                                                            every sensor of the mass
+``sensor_gain``           ``channel`` ("base" or "mass"), ``gain``          a ``sensor_gain`` term on
+                                                                            every sensor of that node
+========================  ================================================  ==============================
 
 Build one with :func:`make_effect` (``make_effect("coulomb_friction", force_n=1.0)``) or
-:func:`effect_from_dict` (the JSON form ``{"effect": NAME, "parameters": {...}}``).
+:func:`effect_from_dict` (the JSON form ``{"effect": NAME, "parameters": {...}}``);
+:func:`true_model` applies a list of them to the declared RigModel.
 
-``acts_on``: "relative" (default: inside the isolator, on dD/dt) or "absolute" (between
-the mass and the ground, on the mass's own velocity), as in the format's Additions.
-Coulomb ``mu`` means a friction force mu * m_true * g.  In the static test the friction
-effects acting inside the isolator (relative) take their sliding value (sgn, not tanh:
-a quasi-static test moves much faster than the smoothing scale); viscous and quadratic
-damping vanish there.
+``acts_on``: "relative" (default: inside the isolator, the element between ``mass`` and
+``base``, on dD/dt) or "absolute" (the element between ``mass`` and ``ground``, on the
+mass's own motion), as in the format's Additions.  Coulomb ``mu`` means a friction force
+mu * m_true * g (the mass after every ``mass_offset``).  The elements an effect adds are
+named after it (``coulomb_friction``; ``coulomb_friction_2`` for a second one).
+
+``hysteresis`` (Bouc 1967; Wen 1976; Ismail, Ikhouane & Rodellar 2009, Eqs. 1-2, as
+:mod:`qzs_drake.elements.bouc_wen`): F = alpha k D + (1 - alpha) k z with one internal
+state z, loaded steadily saturating at the ``yield_displacement_mm`` z_u, so the largest
+hysteretic force is (1 - alpha) k z_u.  Parameters in file units: ``k_n_per_mm`` (k, N/mm,
+required), ``yield_displacement_mm`` (z_u, mm, required), ``alpha`` (post- to pre-yield
+stiffness ratio, default 0), ``shape_fraction`` (beta / (beta + gamma), default 0.5),
+``exponent`` (n, 1-20, default 1), ``acts_on``.  At rest the hysteresis is relaxed (z = 0);
+between ``mass`` and ``ground`` its elastic part alpha k D acts on the mass's position from
+the unloaded configuration.
+
+The static test (:mod:`~qzs_drake.analyses.synthetic.static_test`) sees the elements between
+the mass and the base: friction at its sliding value (``quasi_static_force``), viscous and
+quadratic damping nothing, the Bouc-Wen element along its loop (``hysteretic_path``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
-from typing import Callable, ClassVar
+from dataclasses import dataclass, field
+from typing import ClassVar
 
-import numpy as np
-
-from qzs_drake.params.disk_stack_params import SPRING_KEYS
+from qzs_drake.elements.base import NODE_GROUND
+from qzs_drake.elements.disk_stack import DISK_FIELDS, SPRING_KEYS
+from qzs_drake.elements.registry import make_element, sensor_term_class
 from qzs_drake.params.loading import ParameterError, check_keys, number
-from qzs_drake.physics.coned_disk import ConedDisk
-from qzs_drake.physics.disk_stack import DiskStack
+from qzs_drake.params.model import RigModel
 
 ACTS_ON = ("relative", "absolute")
 CHANNELS = ("base", "mass")
-#: dD/dt used for friction laws in the static test, in velocity scales: tanh(1000) == 1
-STATIC_VELOCITY_SCALES = 1e3
+BODY = "mass"
+BASE = "base"
 
 
-@dataclass(frozen=True)
-class ForceTerm:
-    """One force on the mass of the true model (N, upward).
-
-    ``make_system()``: a fresh Drake damper (input ``stack_kinematics``, output ``force``);
-    ``acts_on``: "relative" or "absolute"; ``static_force_n(D_m, F_spring_n, direction)``:
-    its force along a quasi-static path (direction +1 loading, -1 unloading), or None
-    when it has none.
-    """
-
-    name: str
-    make_system: Callable
-    acts_on: str = "relative"
-    static_force_n: Callable | None = None
+def acts_between(acts_on: str) -> tuple:
+    """The nodes of an element acting on the ``"relative"`` (mass, base) or ``"absolute"``
+    (mass, ground) motion."""
+    return (BODY, BASE) if acts_on == "relative" else (BODY, NODE_GROUND)
 
 
-@dataclass(frozen=True)
-class TrueModel:
-    """The model that makes the data.  SI.  Exactly one of ``stack`` / ``linear_stiffness_n_per_m``.
+def spring_of(model: RigModel):
+    """The isolator's spring element (``disk_stack`` or ``linear_spring`` between mass and base)."""
+    springs = [e for e in model.elements_between(BODY, BASE) if e.TYPE in ("disk_stack", "linear_spring")]
+    if len(springs) != 1:
+        raise ParameterError(f"model {model.name!r}: expected one spring between mass and base, got "
+                             f"{[e.name for e in springs]}")
+    return springs[0]
 
-    ``sensor_gains``: (base, mass) factors on every reading of that channel;
-    ``sensor_delay_s``: the mass channel reads the mass's motion delay_s late.
-    """
 
-    mass_kg: float
-    gravity_m_s2: float
-    stack: DiskStack | None = None
-    linear_stiffness_n_per_m: float | None = None
-    forces: tuple = ()
-    sensor_delay_s: float = 0.0
-    sensor_gains: tuple = (1.0, 1.0)
-
-    def as_dict(self) -> dict:
-        """JSON-ready summary (file units) for truth.json."""
-        from qzs_drake.analyses.synthetic.declared import spring_entries
-
-        out = {"mass_kg": self.mass_kg, "gravity_m_s2": self.gravity_m_s2}
-        out.update(spring_entries(self.stack, self.linear_stiffness_n_per_m))
-        out["force_terms"] = [{"name": f.name, "acts_on": f.acts_on} for f in self.forces]
-        out["sensor_delay_s"] = self.sensor_delay_s
-        out["sensor_gain"] = dict(zip(CHANNELS, self.sensor_gains))
-        return out
+def unique_name(model: RigModel, base: str) -> str:
+    """``base``, or ``base_2``, ``base_3``, ... when an element of the model has that name."""
+    names = set(model.elements_by_name())
+    if base not in names:
+        return base
+    i = 2
+    while f"{base}_{i}" in names:
+        i += 1
+    return f"{base}_{i}"
 
 
 @dataclass(frozen=True)
@@ -99,8 +102,9 @@ class Effect:
     """Base class: an effect with validated parameters (``PARAMETERS``: key -> bounds).
 
     Subclasses set ``NAME``, ``PARAMETERS`` = {key: (low, high, default or None,
-    low_inclusive)} for numbers, and override ``change`` (mass, stack, sensors) and/or
-    ``force_terms`` (forces, built after every ``change``).
+    low_inclusive)} for numbers, and override ``change`` (the body's mass, the stack, the
+    sensors: a new RigModel) and/or ``elements`` (the elements it adds, built after every
+    ``change`` from the changed model).
     """
 
     parameters: dict = field(default_factory=dict)
@@ -133,46 +137,39 @@ class Effect:
     def check(self, where: str) -> None:
         """Checks across parameters (e.g. exactly one of two keys)."""
 
-    def change(self, model: TrueModel, where: str) -> TrueModel:
+    def change(self, model: RigModel, where: str) -> RigModel:
+        """The model with this effect's change of mass, stack or sensors (default: none)."""
         return model
 
-    def force_terms(self, model: TrueModel) -> list:
+    def elements(self, model: RigModel, where: str) -> list:
+        """The elements this effect adds to ``model`` (SI; default: none)."""
         return []
 
     def as_dict(self) -> dict:
         return {"effect": self.NAME, "parameters": dict(self.parameters)}
 
 
-def _damper_term(name, make_damper, acts_on, static=None) -> ForceTerm:
-    if acts_on == "absolute":
-        return ForceTerm(name, lambda: absolute_velocity_damper(make_damper()), acts_on, None)
-    return ForceTerm(name, make_damper, acts_on, static)
-
-
-def _friction_static(make_damper, velocity_scale_m_s):
-    def static_force_n(D_m, F_spring_n, direction):
-        damper = make_damper()
-        v = np.asarray(direction, dtype=float) * STATIC_VELOCITY_SCALES * velocity_scale_m_s
-        return np.array([damper.force_n(float(d), float(u), float(f))  # the float law is scalar
-                         for d, u, f in zip(np.asarray(D_m), v, np.asarray(F_spring_n))])
-    return static_force_n
+def _element(model, type_name, name, acts_on, where, **values):
+    try:
+        return make_element(type_name, unique_name(model, name), acts_between(acts_on), **values)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
 
 
 class _OneParameterDamper(Effect):
-    """An effect realised by one damper of ``systems.dampers`` of one parameter (SI =
-    file value * ``SCALE``), acting on the relative or the absolute motion."""
+    """An effect that adds one element of one parameter (SI = file value * ``SCALE``), acting on
+    the relative or the absolute motion."""
 
     CHOICES = {"acts_on": ACTS_ON}
     SCALE: ClassVar[float] = 1.0
+    ELEMENT: ClassVar[str] = ""
+    ELEMENT_PARAMETER: ClassVar[str] = ""
 
-    @staticmethod
-    def damper(value_si: float):
-        raise NotImplementedError
-
-    def force_terms(self, model):
+    def elements(self, model, where):
         (key,) = self.REQUIRED
         value = self.parameters[key] * self.SCALE
-        return [_damper_term(self.NAME, lambda: self.damper(value), self.parameters["acts_on"])]
+        return [_element(model, self.ELEMENT, self.NAME, self.parameters["acts_on"], where,
+                         **{self.ELEMENT_PARAMETER: value})]
 
 
 class ViscousDamping(_OneParameterDamper):
@@ -182,12 +179,7 @@ class ViscousDamping(_OneParameterDamper):
     PARAMETERS = {"c_n_s_per_mm": (0.0, 1e3, None, False)}
     REQUIRED = ("c_n_s_per_mm",)
     SCALE = 1e3  # N s/mm -> N s/m
-
-    @staticmethod
-    def damper(value_si):
-        from qzs_drake.systems.dampers import ViscousDamper
-
-        return ViscousDamper(value_si)
+    ELEMENT, ELEMENT_PARAMETER = "viscous", "c_n_s_per_m"
 
 
 class CoulombFriction(Effect):
@@ -202,19 +194,16 @@ class CoulombFriction(Effect):
         if ("force_n" in self.parameters) == ("mu" in self.parameters):
             raise ParameterError(f"{where}: give exactly one of 'force_n' (N) or 'mu' (force = mu m g)")
 
-    def friction_force_n(self, model: TrueModel) -> float:
+    def friction_force_n(self, model: RigModel) -> float:
+        """F_c (N): ``force_n``, or mu m g with the model's (true) mass."""
         if "force_n" in self.parameters:
             return self.parameters["force_n"]
         return self.parameters["mu"] * model.mass_kg * model.gravity_m_s2
 
-    def force_terms(self, model):
-        from qzs_drake.systems.dampers import CoulombDamper
-
-        force, vs = self.friction_force_n(model), self.parameters["velocity_scale_mm_s"] * 1e-3
-
-        def make():
-            return CoulombDamper(force, vs)
-        return [_damper_term(self.NAME, make, self.parameters["acts_on"], _friction_static(make, vs))]
+    def elements(self, model, where):
+        return [_element(model, "coulomb", self.NAME, self.parameters["acts_on"], where,
+                         friction_force_n=self.friction_force_n(model),
+                         velocity_scale_m_s=self.parameters["velocity_scale_mm_s"] * 1e-3)]
 
 
 class QuadraticDamping(_OneParameterDamper):
@@ -223,29 +212,38 @@ class QuadraticDamping(_OneParameterDamper):
     NAME = "quadratic_damping"
     PARAMETERS = {"c2_n_s2_per_m2": (0.0, 1e7, None, False)}
     REQUIRED = ("c2_n_s2_per_m2",)
-
-    @staticmethod
-    def damper(value_si):
-        from qzs_drake.systems.dampers import QuadraticDamper
-
-        return QuadraticDamper(value_si)
+    ELEMENT, ELEMENT_PARAMETER = "quadratic_damping", "c2_n_s2_per_m2"
 
 
 class SpringEdgeFriction(Effect):
-    """Friction in the disks (DIN EN 16984): F/(1 - w) loading, F/(1 + w) unloading."""
+    """Friction in the disks (DIN EN 16984): F/(1 - w) loading, F/(1 + w) unloading; an
+    ``edge_friction`` element reading the force of the isolator's spring."""
 
     NAME = "spring_edge_friction"
     PARAMETERS = {"w": (0.0, 0.5, None, False), "velocity_scale_mm_s": (0.0, 1e4, 1.0, False)}
     REQUIRED = ("w",)
 
-    def force_terms(self, model):
-        from qzs_drake.systems.dampers import SpringEdgeFriction as Friction
+    def elements(self, model, where):
+        return [_element(model, "edge_friction", self.NAME, "relative", where, spring=spring_of(model).name,
+                         friction_coefficient=self.parameters["w"],
+                         velocity_scale_m_s=self.parameters["velocity_scale_mm_s"] * 1e-3)]
 
-        w, vs = self.parameters["w"], self.parameters["velocity_scale_mm_s"] * 1e-3
 
-        def make():
-            return Friction(w, vs)
-        return [ForceTerm(self.NAME, make, "relative", _friction_static(make, vs))]
+class Hysteresis(Effect):
+    """Bouc-Wen hysteresis (module docstring): a ``bouc_wen`` element, parameters in file units."""
+
+    NAME = "hysteresis"
+    PARAMETERS = {"k_n_per_mm": (0.0, 1e9, None, False), "yield_displacement_mm": (0.0, 1e4, None, False),
+                  "alpha": (0.0, 1.0, 0.0, True), "shape_fraction": (0.0, 1.0, 0.5, True),
+                  "exponent": (1.0, 20.0, 1.0, True)}
+    CHOICES = {"acts_on": ACTS_ON}
+    REQUIRED = ("k_n_per_mm", "yield_displacement_mm")
+
+    def elements(self, model, where):
+        p = self.parameters
+        return [_element(model, "bouc_wen", self.NAME, p["acts_on"], where, stiffness_n_per_m=p["k_n_per_mm"] * 1e3,
+                         alpha=p["alpha"], yield_displacement_m=p["yield_displacement_mm"] * 1e-3,
+                         shape_fraction=p["shape_fraction"], exponent=p["exponent"])]
 
 
 class MassOffset(Effect):
@@ -260,7 +258,10 @@ class MassOffset(Effect):
         if mass <= 0.0:
             raise ParameterError(f"{where}.mass_kg: the true mass {model.mass_kg:g} + "
                                  f"{self.parameters['mass_kg']:g} kg must be > 0")
-        return replace(model, mass_kg=mass)
+        try:
+            return model.with_body_mass(BODY, mass)
+        except ParameterError as exc:
+            raise ParameterError(f"{where}.mass_kg: {exc}") from None
 
 
 class SpringMismatch(Effect):
@@ -282,54 +283,81 @@ class SpringMismatch(Effect):
             raise ParameterError(f"{where}: give at least one true disk value of {list(SPRING_KEYS)}")
 
     def change(self, model, where):
-        if model.stack is None:
+        spring = spring_of(model)
+        if spring.TYPE != "disk_stack":
             raise ParameterError(f"{where}: spring_mismatch needs a disk stack; the declared model is a linear spring")
         i = int(self.parameters["disk"])
-        disks = list(model.stack.disks)
-        if i >= len(disks):
-            raise ParameterError(f"{where}.disk: must be < {len(disks)} (the stack's disks), got {i}")
-        old = disks[i]
-        mm = {"outer_diameter_mm": old.outer_diameter_m * 1e3, "inner_diameter_mm": old.inner_diameter_m * 1e3,
-              "thickness_mm": old.thickness_m * 1e3, "cone_height_mm": old.cone_height_m * 1e3,
-              "youngs_modulus_gpa": old.youngs_modulus_pa * 1e-9, "poisson_ratio": old.poisson_ratio}
-        mm.update({k: v for k, v in self.parameters.items() if k in mm})
+        if i >= spring.n_disks:
+            raise ParameterError(f"{where}.disk: must be < {spring.n_disks} (the stack's disks), got {i}")
+        values = {f"disk{i + 1}_{suffix}": self.parameters[key] * scale
+                  for suffix, _, key, scale in DISK_FIELDS if key in self.parameters}
         try:
-            disks[i] = ConedDisk.from_mm(**mm, force_form=old.force_form,
-                                         stop_clearance_mm=None if old.stop_clearance_m is None
-                                         else old.stop_clearance_m * 1e3)
-        except ValueError as exc:
+            return model.with_element(spring.with_values(**values))
+        except ParameterError as exc:
             raise ParameterError(f"{where}: {exc}") from None
-        return replace(model, stack=DiskStack(disks))
 
 
-class SensorDelay(Effect):
+class _SensorTermEffect(Effect):
+    """An effect that puts a sensor term on every sensor of one node."""
+
+    TERM: ClassVar[str] = ""
+
+    def node(self) -> str:
+        raise NotImplementedError
+
+    def term_values(self, sensor) -> dict:
+        raise NotImplementedError
+
+    def change(self, model, where):
+        node = self.node()
+        sensors = [s for s in model.sensors if s.node == node]
+        if not sensors:
+            raise ParameterError(f"{where}: effect {self.NAME!r} acts on the sensors of {node!r}, and the model has "
+                                 f"none (sensors: {[s.name for s in model.sensors]})")
+        term_class = sensor_term_class(self.TERM)
+        for sensor in sensors:
+            try:
+                term = term_class(self.term_values(sensor), f"{where} (sensor {sensor.name!r})")
+            except ParameterError as exc:
+                raise ParameterError(f"{where}: {exc}") from None
+            model = model.with_sensor_term(sensor.name, term)
+        return model
+
+
+class SensorDelay(_SensorTermEffect):
     """A time skew: the mass channel reads the motion ``delay_s`` late (s, 0 <= delay < 0.1)."""
 
     NAME = "sensor_delay"
     PARAMETERS = {"delay_s": (0.0, 0.1, None, True)}
     REQUIRED = ("delay_s",)
+    TERM = "sensor_delay"
 
-    def change(self, model, where):
-        return replace(model, sensor_delay_s=model.sensor_delay_s + self.parameters["delay_s"])
+    def node(self):
+        return BODY
+
+    def term_values(self, sensor):
+        return {"delay_s": sensor.delay_s + self.parameters["delay_s"]}
 
 
-class SensorGain(Effect):
+class SensorGain(_SensorTermEffect):
     """One channel reads a constant factor off: reading = ``gain`` * truth (0.1 < gain <= 10)."""
 
     NAME = "sensor_gain"
     PARAMETERS = {"gain": (0.1, 10.0, None, False)}
     CHOICES = {"channel": CHANNELS}
     REQUIRED = ("gain",)
+    TERM = "sensor_gain"
 
-    def change(self, model, where):
-        gains = list(model.sensor_gains)
-        gains[CHANNELS.index(self.parameters["channel"])] *= self.parameters["gain"]
-        return replace(model, sensor_gains=tuple(gains))
+    def node(self):
+        return BODY if self.parameters["channel"] == "mass" else BASE
+
+    def term_values(self, sensor):
+        return {"gain": sensor.gain * self.parameters["gain"]}
 
 
 #: Every effect by name.
 EFFECTS = {cls.NAME: cls for cls in (ViscousDamping, CoulombFriction, QuadraticDamping, SpringEdgeFriction,
-                                     MassOffset, SpringMismatch, SensorDelay, SensorGain)}
+                                     MassOffset, SpringMismatch, SensorDelay, SensorGain, Hysteresis)}
 
 
 def make_effect(name: str, **parameters) -> Effect:
@@ -359,6 +387,9 @@ def make_effect(name: str, **parameters) -> Effect:
     Traceback (most recent call last):
     ...
     qzs_drake.checks.ParameterError: spring_edge_friction.parameters.w: must be <= 0.5, got 0.7
+    >>> make_effect("hysteresis", k_n_per_mm=20.0, yield_displacement_mm=0.05).as_dict()["parameters"]
+    {'k_n_per_mm': 20.0, 'yield_displacement_mm': 0.05, 'alpha': 0.0, 'shape_fraction': 0.5, 'exponent': 1.0, \
+'acts_on': 'relative'}
     """
     return effect_from_dict({"effect": name, "parameters": parameters}, name)
 
@@ -372,61 +403,14 @@ def effect_from_dict(obj, where: str) -> Effect:
     return EFFECTS[name].from_parameters(obj.get("parameters", {}), f"{where}.parameters")
 
 
-def true_model(base: TrueModel, declared_terms, effects, where: str = "effects") -> TrueModel:
-    """The declared model with ``effects`` applied: every ``change`` first, then the forces."""
-    model = base
+def true_model(declared: RigModel, effects, where: str = "effects") -> RigModel:
+    """The declared RigModel with ``effects`` applied: every ``change`` first (mass, stack,
+    sensors), then the elements of each effect, in order, built from the changed model (so a
+    Coulomb ``mu`` takes the true mass)."""
+    model = declared
     for i, effect in enumerate(effects):
         model = effect.change(model, f"{where}[{i}].parameters")
-    forces = list(declared_terms)
-    for effect in effects:
-        forces.extend(effect.force_terms(model))
-    return replace(model, forces=tuple(forces))
-
-
-def absolute_velocity_damper(damper):
-    """Wrap ``damper`` (input ``stack_kinematics``) to act on the mass's absolute velocity.
-
-    A Diagram with inputs ``base_motion`` and ``mass_state`` (so the diagram builder
-    connects both) feeding the damper [-x, -v, 0]: its force opposes the mass's own
-    motion, F = f(-v), as a guide or wall fixed to the ground does.
-    """
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import MatrixGain, Multiplexer
-
-    builder = DiagramBuilder()
-    mux = builder.AddNamedSystem("base_and_mass", Multiplexer([3, 2]))
-    select = np.zeros((3, 5))
-    select[0, 3], select[1, 4] = -1.0, -1.0
-    gain = builder.AddNamedSystem("absolute_kinematics", MatrixGain(select))
-    inner = builder.AddNamedSystem("damper", damper)
-    builder.Connect(mux.get_output_port(0), gain.get_input_port())
-    builder.Connect(gain.get_output_port(), inner.GetInputPort("stack_kinematics"))
-    builder.ExportInput(mux.get_input_port(0), "base_motion")
-    builder.ExportInput(mux.get_input_port(1), "mass_state")
-    builder.ExportOutput(inner.GetOutputPort("force"), "force")
-    diagram = builder.Build()
-    diagram.set_name(f"absolute_{damper.get_name() or 'damper'}")
-    return diagram
-
-
-def declared_force_terms(damping, mass_kg: float, gravity_m_s2: float) -> list:
-    """Force terms of a declared ``DampingSpec`` (the dampers ``dampers_from_spec`` builds).
-
-    A declared ``mu`` means F_c = mu m g with the DECLARED mass (meta.json's meaning).
-    """
-    from qzs_drake.systems.dampers import dampers_from_spec
-
-    if damping.model == "none" or (damping.c_n_s_per_m == 0.0 and damping.mu == 0.0):
-        return []
-
-    def make():
-        (system,) = dampers_from_spec(damping, mass_kg, gravity_m_s2)
-        return system
-    static = None
-    if damping.mu > 0.0:
-        from qzs_drake.systems.dampers import CoulombDamper
-
-        vs = damping.velocity_scale_m_s
-        static = _friction_static(lambda: CoulombDamper(damping.mu * mass_kg * gravity_m_s2, vs), vs)
-    return [ForceTerm(f"declared_{damping.model}", make, "relative", static)]
-
+    for i, effect in enumerate(effects):
+        for element in effect.elements(model, f"{where}[{i}].parameters"):
+            model = model.with_element(element)
+    return model

@@ -27,16 +27,21 @@ from typing import Callable
 import numpy as np
 
 from qzs_drake.analyses.synthetic.config import SyntheticMeasurementConfig
-from qzs_drake.analyses.synthetic.effects import TrueModel, declared_force_terms, true_model
+from qzs_drake.analyses.synthetic.declared import spring_entries
+from qzs_drake.analyses.synthetic.effects import BASE, BODY, CHANNELS, spring_of, true_model
 from qzs_drake.analyses.synthetic.sensors import sensor_readings, shaker_motion
 from qzs_drake.analyses.synthetic.simulate import SimulatedRun, simulate_run
 from qzs_drake.analyses.synthetic.static_test import static_test
 from qzs_drake.errors import InputError
+from qzs_drake.params.model import RigModel, Sensor
 
 FORMAT = "qzs-measurement/1"
 TRUTH_FORMAT = "qzs-synthetic-truth/1"
 COLUMN_FORMAT = "%.10g"
 TIME_FORMAT = "%.9f"
+#: the true rig's sensors beside the isolator's accelerometers: a displacement sensor on the base and on the mass
+DISPLACEMENT_SENSORS = (Sensor("base_displacement", BASE, "displacement"),
+                        Sensor("mass_displacement", BODY, "displacement"))
 
 
 @dataclass(frozen=True)
@@ -57,13 +62,13 @@ class SyntheticRun:
 class SyntheticMeasurement:
     """What :func:`write_synthetic_measurement` wrote: ``folder``, ``runs``, ``static``
     ((deflection_mm, force_n, clean force_n) or None), ``truth`` (truth.json's content),
-    ``true_model`` and ``config``."""
+    ``true_model`` (the RigModel that made the data) and ``config``."""
 
     folder: Path
     runs: tuple
     static: tuple | None
     truth: dict
-    true_model: TrueModel
+    true_model: RigModel
     config: SyntheticMeasurementConfig
 
     def noise_floor_nrmse(self) -> float:
@@ -78,11 +83,14 @@ class SyntheticMeasurement:
         return float(np.mean(out)) if out else 0.0
 
 
-def build_true_model(config: SyntheticMeasurementConfig) -> TrueModel:
-    """The declared model plus the configured effects (``effects.true_model``)."""
-    d = config.declared
-    base = TrueModel(d.mass_kg, d.gravity_m_s2, stack=d.stack, linear_stiffness_n_per_m=d.linear_stiffness_n_per_m)
-    return true_model(base, declared_force_terms(d.damping, d.mass_kg, d.gravity_m_s2), config.effects)
+def build_true_model(config: SyntheticMeasurementConfig) -> RigModel:
+    """The RigModel that makes the data: the declared one (``config.declared.model``) with a
+    displacement sensor on the base and on the mass beside its accelerometers, and the
+    configured effects applied (``effects.true_model``)."""
+    model = config.declared.model
+    for sensor in DISPLACEMENT_SENSORS:
+        model = model.with_sensor(sensor)
+    return true_model(model, config.effects)
 
 
 def run_file_name(frequency_hz: float, frequencies_hz) -> str:
@@ -123,7 +131,7 @@ def write_synthetic_measurement(config: SyntheticMeasurementConfig, folder, *, o
         base = shaker_motion(float(f), config, rng)
         sim = simulate_run(model, base, config.runs.settle_s, config.runs.record_s, config.sample_rate_hz,
                            config.accuracy)
-        columns, clean = sensor_readings(sim, model.sensor_gains, config, rng)
+        columns, clean = sensor_readings(sim, config, rng)
         runs.append(SyntheticRun(run_file_name(f, freqs), float(f), columns, clean, sim, base.components))
         if progress is not None:
             progress(f"run {i + 1}/{len(freqs)}: {f:g} Hz, {sim.steps} integrator steps")
@@ -158,12 +166,24 @@ def _truth(config, model, runs) -> dict:
     return {"format": TRUTH_FORMAT,
             "generator": "qzs_drake.analyses.synthetic (the project's own Drake diagrams: not an independent truth)",
             "effects": [e.as_dict() for e in config.effects],
-            "true_model": model.as_dict(),
+            "true_model": truth_entries(model),
             "runs": [{"file": r.file, "frequency_hz": r.frequency_hz,
                       "base_motion_components": [{"amplitude_mm": a * 1e3, "frequency_hz": f, "phase_rad": p}
                                                  for a, f, p in r.base_components],
                       "integrator_steps": r.simulated.steps} for r in runs],
             "config": config.as_dict()}
+
+
+def truth_entries(model: RigModel) -> dict:
+    """truth.json's ``true_model`` (file units): the mass, gravity, the spring in meta.json's keys,
+    ``elements`` (every element of the true RigModel, its ``qzs-model/1`` object), the mass
+    channel's ``sensor_delay_s`` and each channel's ``sensor_gain``."""
+    out = {"mass_kg": model.mass_kg, "gravity_m_s2": model.gravity_m_s2}
+    out.update(spring_entries(spring_of(model)))
+    out["elements"] = [e.to_document() for e in model.elements]
+    out["sensor_delay_s"] = max((s.delay_s for s in model.sensors if s.node == BODY), default=0.0)
+    out["sensor_gain"] = {node: next((s.gain for s in model.sensors if s.node == node), 1.0) for node in CHANNELS}
+    return out
 
 
 def _write_atomically(folder: Path, overwrite, meta, truth, runs, static) -> None:

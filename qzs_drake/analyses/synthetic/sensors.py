@@ -4,7 +4,8 @@ Reading of each channel (base, mass) and quantity (acceleration m/s^2, displacem
 
     reading(t) = gain * truth(t) + offset + drift_rate * (t - t_0) + hum(t) + noise(t)
 
-* ``gain``: the ``sensor_gain`` effect (a wrong sensitivity), 1 otherwise;
+* ``gain``: the ``sensor_gain`` term of the channel's sensor in the true model (a wrong
+  sensitivity; applied with its delay by ``simulate``), 1 otherwise;
 * ``offset``: displacement channels only (a laser's zero), ``SensorSpec.*_disp_offset_mm``;
   accelerometers are AC-coupled (no gravity, no offset);
 * ``hum``: sum over the hum lines of a_l sin(2 pi f_l t + phi_l), phases uniform random,
@@ -53,26 +54,28 @@ def _hum(t, amplitude, config, rng):
     return out
 
 
-def sensor_readings(sim: SimulatedRun, gains, config: SyntheticMeasurementConfig, rng):
+def sensor_readings(sim: SimulatedRun, config: SyntheticMeasurementConfig, rng):
     """(columns, clean): the run file's columns (file units) and the same without hum,
-    drift and noise (``clean``, same keys), for noise-floor checks."""
+    drift and noise (``clean``, same keys), for noise-floor checks.  ``sim`` holds the
+    sensors' readings with their terms (gain, delay)."""
     s, d, hum = config.sensors, config.drift, config.hum
     t = sim.time_s
     tau = t - t[0]
-    gain = dict(zip(("base", "mass"), gains))
     columns, clean = {"time_s": t}, {"time_s": t}
     specs = []
     if s.acceleration:
-        specs += [("base_acc_m_s2", "base", sim.base_acc_m_s2, 0.0, d.base_acc_m_s2_per_s),
-                  ("mass_acc_m_s2", "mass", sim.mass_acc_m_s2, 0.0, d.mass_acc_m_s2_per_s)]
+        specs += [("base_acc_m_s2", sim.base_acc_m_s2, 0.0, d.base_acc_m_s2_per_s),
+                  ("mass_acc_m_s2", sim.mass_acc_m_s2, 0.0, d.mass_acc_m_s2_per_s)]
     if s.displacement:
-        specs += [("base_disp_mm", "base", 1e3 * sim.base_disp_m, s.base_disp_offset_mm, d.base_disp_mm_per_s),
-                  ("mass_disp_mm", "mass", 1e3 * sim.mass_disp_m, s.mass_disp_offset_mm, d.mass_disp_mm_per_s)]
-    for column, channel, truth, offset, drift in specs:
+        specs += [("base_disp_mm", sim.base_disp_m, s.base_disp_offset_mm, d.base_disp_mm_per_s),
+                  ("mass_disp_mm", sim.mass_disp_m, s.mass_disp_offset_mm, d.mass_disp_mm_per_s)]
+    for column, reading, offset, drift in specs:
+        if reading is None:
+            raise InputError(f"true model: no sensor gives the column {column!r}")
         is_acc = column.endswith("_acc_m_s2")
         noise_rms = s.acc_noise_rms_m_s2 if is_acc else s.disp_noise_rms_mm
         hum_amp = 0.0 if hum is None else (hum.acc_amplitude_m_s2 if is_acc else hum.disp_amplitude_mm)
-        seen = gain[channel] * truth + offset
+        seen = (reading if is_acc else 1e3 * reading) + offset
         clean[column] = seen
         columns[column] = (seen + drift * tau + _hum(t, hum_amp, config, rng)
                            + noise_rms * rng.standard_normal(t.size))
