@@ -7,7 +7,8 @@ Both run the same stepped-sine procedure (``qzs_drake.analyses.stepped_sine``: s
 record whole periods sampled at the same times, steady-state check with back-off) and
 the same analysis; only the simulation differs:
 
-* Drake: ``disk_stack_rig`` (DiskStackPlant with its implicit node, RK5 by default);
+* Drake: ``harmonic_rig`` of the seed-000 RigModel (``build_rig_diagram``: ElementForces with the
+  stack's implicit node, BodyPlant; RK5 by default);
 * scipy: written here, independently of qzs_drake's physics and systems --
   ``solve_ivp(method="DOP853", rtol=1e-9)`` on the seed's equations, the seed's form of
   Almen-Laszlo, the massless node solved by Newton from the last split with a brentq
@@ -18,7 +19,9 @@ and the first-harmonic transmissibility is +3.4 dB at 4 Hz and -19.0 dB at 26 Hz
 digest, to its 0.1 dB rounding).  Target: Drake not slower than scipy.
 
     python benchmarks/sweep_seed000.py [--integrator runge_kutta5] [--accuracy 1e-7]
-                                       [--repeat 3] [--no-reference]
+                                       [--repeat 3] [--no-reference] [--json]
+
+``--json``: the results as one JSON document on stdout (the text report goes to stderr).
 
 Two scipy runs: the issue's literal ``rtol=1e-9`` (solve_ivp's default atol 1e-6, which
 for states of a few mm and mm/s is loose), and the same with ``atol=1e-8``, whose error
@@ -28,6 +31,7 @@ against a tight reference matches Drake's (the "equal accuracy" comparison).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -36,9 +40,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, disk_stack_rig
+from qzs_drake.analyses.rig_harmonic import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, harmonic_rig
 from qzs_drake.analyses.stepped_sine import SweepSettings, stepped_sine_sweep
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.params.model_file import load_model
 
 MASS_KG = 11.2
 C_N_S_PER_M = 0.2e3  # 0.2 N s/mm
@@ -171,13 +175,14 @@ class ScipyRig:
 
 
 def drake_sweep(integrator, accuracy, settings, max_step_s=SWEEP_MAX_STEP_S):
-    params = load_disk_stack_parameters("seed-000", mass_kg=MASS_KG, c_n_s_per_m=C_N_S_PER_M)
-    d = params.stack.disks[0]
+    model = load_model("seed-000", mass_kg=MASS_KG, c_n_s_per_m=C_N_S_PER_M)
+    d = model.stack.disks[0]
     # the shipped parameter set is the digest's geometry (the scipy model has it written out)
     assert abs(d.outer_diameter_m - DE_M) < 1e-12 and abs(d.cone_height_m - H_M) < 1e-12
     assert d.force_form == "seed" and abs(d.youngs_modulus_pa - E_PA) < 1.0
+    assert sorted(e.TYPE for e in model.elements) == ["disk_stack", "viscous"]  # the scipy model's two forces
     t0 = time.process_time()
-    rig = disk_stack_rig(params, integrator=integrator, accuracy=accuracy, max_step_s=max_step_s)
+    rig = harmonic_rig(model, integrator=integrator, accuracy=accuracy, max_step_s=max_step_s)
     result = stepped_sine_sweep(rig, FREQUENCIES_HZ, AMPLITUDE_M, "up", settings)
     integ = rig.simulator.get_integrator()
     return result, time.process_time() - t0, integ.get_num_derivative_evaluations()
@@ -215,7 +220,14 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="timed runs of each (best time reported)")
     ap.add_argument("--no-reference", action="store_true",
                     help="skip the tight scipy reference (rtol 1e-12, atol 1e-15) used to state each one's error")
+    ap.add_argument("--json", action="store_true",
+                    help="print the results as one JSON document on stdout (the text report on stderr)")
     args = ap.parse_args(argv)
+    out = sys.stderr if args.json else sys.stdout
+
+    def say(text=""):
+        print(text, file=out)
+
     settings = SweepSettings(samples_per_period=args.samples_per_period)
 
     runs = {"drake": [], "scipy": [], "scipy_eq": []}
@@ -224,54 +236,84 @@ def main(argv=None) -> int:
         runs["scipy"].append(scipy_sweep(settings, args.scipy_rtol, None))
         runs["scipy_eq"].append(scipy_sweep(settings, args.scipy_rtol, args.equal_accuracy_atol))
     best = {k: min(v, key=lambda r: r[1]) for k, v in runs.items()}
-    (drake, t_drake, evals), (plain, t_plain, calls), (eq, t_eq, calls_eq) = best["drake"], best["scipy"], best["scipy_eq"]
+    (drake, t_drake, evals), (plain, t_plain, calls) = best["drake"], best["scipy"]
+    eq, t_eq, calls_eq = best["scipy_eq"]
 
-    print(f"seed 000 sweep: m {MASS_KG} kg, c {C_N_S_PER_M / 1e3} N s/mm, {2e3 * AMPLITUDE_M} mm pk-pk, "
-          f"{FREQUENCIES_HZ[0]}:{FREQUENCIES_HZ[-1]}:2 Hz up; settle {settings.settle_periods}, record "
-          f"{settings.record_periods} periods at {settings.samples_per_period} samples/period, steady tolerance "
-          f"{settings.steady_tolerance:g}")
-    print(f"columns: Drake, scipy (rtol {args.scipy_rtol:g}, default atol), difference; dB")
-    print(f"{'f Hz':>5} | {'Drake T1':>9} {'scipy T1':>9} {'dT1':>8} | {'Drake pp':>9} {'scipy pp':>9} {'dpp':>8} |"
-          f" {'Drake rms':>9} {'scipy rms':>9} {'drms':>8} | periodic  periods")
+    say(f"seed 000 sweep: m {MASS_KG} kg, c {C_N_S_PER_M / 1e3} N s/mm, {2e3 * AMPLITUDE_M} mm pk-pk, "
+        f"{FREQUENCIES_HZ[0]}:{FREQUENCIES_HZ[-1]}:2 Hz up; settle {settings.settle_periods}, record "
+        f"{settings.record_periods} periods at {settings.samples_per_period} samples/period, steady tolerance "
+        f"{settings.steady_tolerance:g}")
+    say(f"columns: Drake, scipy (rtol {args.scipy_rtol:g}, default atol), difference; dB")
+    say(f"{'f Hz':>5} | {'Drake T1':>9} {'scipy T1':>9} {'dT1':>8} | {'Drake pp':>9} {'scipy pp':>9} {'dpp':>8} |"
+        f" {'Drake rms':>9} {'scipy rms':>9} {'drms':>8} | periodic  periods")
     for pd, ps in zip(drake.points, plain.points):
         a, b = pd.transmissibility.as_dict(), ps.transmissibility.as_dict()
         cells = " | ".join(f"{a[k]:+9.4f} {b[k]:+9.4f} {a[k] - b[k]:+8.4f}" for k in KEYS)
-        per = f"{'yes' if pd.periodic_at_forcing_period else 'no':>3}/{'yes' if ps.periodic_at_forcing_period else 'no':<3}"
-        print(f"{pd.frequency_hz:5.0f} | {cells} | {per}  {pd.periods_simulated:>3}/{ps.periods_simulated:<3}")
+        yes_no = ["yes" if p.periodic_at_forcing_period else "no" for p in (pd, ps)]
+        per = f"{yes_no[0]:>3}/{yes_no[1]:<3}"
+        say(f"{pd.frequency_hz:5.0f} | {cells} | {per}  {pd.periods_simulated:>3}/{ps.periods_simulated:<3}")
 
-    print(f"\nCPU time (time.process_time: robust to other load on the machine), best of "
-          f"{max(1, args.repeat)} interleaved runs, model set-up included:")
-    print(f"  Drake {args.integrator}, accuracy {args.accuracy:g}, max step {args.max_step_s:g} s:  {t_drake:6.2f} s  "
-          f"({evals} derivative evaluations, {sum(p.periods_simulated for p in drake.points)} periods)")
-    print(f"  scipy DOP853 rtol {args.scipy_rtol:g}, default atol: {t_plain:6.2f} s  ({calls} rhs calls, "
-          f"{sum(p.periods_simulated for p in plain.points)} periods)   Drake/scipy time {t_drake / t_plain:.2f}")
-    print(f"  scipy DOP853 rtol {args.scipy_rtol:g}, atol {args.equal_accuracy_atol:g}:  {t_eq:6.2f} s  "
-          f"({calls_eq} rhs calls, {sum(p.periods_simulated for p in eq.points)} periods)   "
-          f"Drake/scipy time {t_drake / t_eq:.2f}")
+    say(f"\nCPU time (time.process_time: robust to other load on the machine), best of "
+        f"{max(1, args.repeat)} interleaved runs, model set-up included:")
+    say(f"  Drake {args.integrator}, accuracy {args.accuracy:g}, max step {args.max_step_s:g} s:  {t_drake:6.2f} s  "
+        f"({evals} derivative evaluations, {sum(p.periods_simulated for p in drake.points)} periods)")
+    say(f"  scipy DOP853 rtol {args.scipy_rtol:g}, default atol: {t_plain:6.2f} s  ({calls} rhs calls, "
+        f"{sum(p.periods_simulated for p in plain.points)} periods)   Drake/scipy time {t_drake / t_plain:.2f}")
+    say(f"  scipy DOP853 rtol {args.scipy_rtol:g}, atol {args.equal_accuracy_atol:g}:  {t_eq:6.2f} s  "
+        f"({calls_eq} rhs calls, {sum(p.periods_simulated for p in eq.points)} periods)   "
+        f"Drake/scipy time {t_drake / t_eq:.2f}")
     d_plain, d_eq = max_difference_db(drake, plain), max_difference_db(drake, eq)
-    print(f"max |Drake - scipy (default atol)| dB: {_fmt(d_plain)}")
-    print(f"max |Drake - scipy (atol {args.equal_accuracy_atol:g})| dB: {_fmt(d_eq)}")
+    say(f"max |Drake - scipy (default atol)| dB: {_fmt(d_plain)}")
+    say(f"max |Drake - scipy (atol {args.equal_accuracy_atol:g})| dB: {_fmt(d_eq)}")
 
     ok = True
     for name, diff in (("scipy (default atol)", d_plain), (f"scipy (atol {args.equal_accuracy_atol:g})", d_eq)):
         if max(diff.values()) > AGREE_DB:
-            print(f"FAIL: Drake and {name} differ by more than {AGREE_DB} dB")
+            say(f"FAIL: Drake and {name} differ by more than {AGREE_DB} dB")
             ok = False
     for f, want in DIGEST_DB.items():
         for name, res in (("Drake", drake), ("scipy", plain)):
             got = next(p for p in res.points if p.frequency_hz == f).transmissibility.first_harmonic_db
             if abs(got - want) > 0.05 + 1e-9:
-                print(f"FAIL: {name} first-harmonic transmissibility at {f:g} Hz is {got:+.3f} dB, digest {want:+.1f}")
+                say(f"FAIL: {name} first-harmonic transmissibility at {f:g} Hz is {got:+.3f} dB, digest {want:+.1f}")
                 ok = False
+    reference_errors = None
     if not args.no_reference:
         ref, t_ref, _ = scipy_sweep(settings, 1e-12, 1e-15)
-        print(f"error against a scipy reference (rtol 1e-12, atol 1e-15; {t_ref:.1f} s), max over frequencies, dB:")
+        say(f"error against a scipy reference (rtol 1e-12, atol 1e-15; {t_ref:.1f} s), max over frequencies, dB:")
         for name, res in (("Drake", drake), ("scipy default atol", plain),
                           (f"scipy atol {args.equal_accuracy_atol:g}", eq)):
-            print(f"  {name:>22}: {_fmt(max_difference_db(res, ref), 5)}")
+            say(f"  {name:>22}: {_fmt(max_difference_db(res, ref), 5)}")
+        reference_errors = {name: max_difference_db(res, ref) for name, res in
+                            (("drake", drake), ("scipy", plain), ("scipy_equal_accuracy", eq))}
     if t_drake > t_eq:
-        print("NOTE: Drake was slower than scipy at equal accuracy in this run")
-    print("OK" if ok else "FAILED")
+        say("NOTE: Drake was slower than scipy at equal accuracy in this run")
+    say("OK" if ok else "FAILED")
+    if args.json:
+        doc = {
+            "benchmark": "sweep_seed000",
+            "case": {"mass_kg": MASS_KG, "c_n_s_per_mm": C_N_S_PER_M * 1e-3, "amplitude_mm_pk_pk": 2e3 * AMPLITUDE_M,
+                     "frequencies_hz": FREQUENCIES_HZ, "direction": "up",
+                     "settings": {"settle_periods": settings.settle_periods,
+                                  "record_periods": settings.record_periods,
+                                  "samples_per_period": settings.samples_per_period,
+                                  "steady_tolerance": settings.steady_tolerance}},
+            "repeat": max(1, args.repeat),
+            "drake": {"cpu_s": t_drake, "cpu_s_runs": [r[1] for r in runs["drake"]],
+                      "derivative_evaluations": evals, "periods": sum(p.periods_simulated for p in drake.points),
+                      "integrator": args.integrator, "accuracy": args.accuracy, "max_step_s": args.max_step_s},
+            "scipy": {"cpu_s": t_plain, "rhs_calls": calls, "rtol": args.scipy_rtol, "atol": None},
+            "scipy_equal_accuracy": {"cpu_s": t_eq, "rhs_calls": calls_eq, "rtol": args.scipy_rtol,
+                                     "atol": args.equal_accuracy_atol},
+            "drake_over_scipy_time": t_drake / t_eq,
+            "rows": [{"frequency_hz": pd.frequency_hz, "periodic_at_forcing_period": pd.periodic_at_forcing_period,
+                      "periods_simulated": pd.periods_simulated, "drake_db": pd.transmissibility.as_dict(),
+                      "scipy_db": ps.transmissibility.as_dict()} for pd, ps in zip(drake.points, plain.points)],
+            "max_difference_db": {"scipy": d_plain, "scipy_equal_accuracy": d_eq},
+            "reference_error_db": reference_errors,
+            "ok": ok,
+        }
+        print(json.dumps(doc, indent=1))
     return 0 if ok else 1
 
 

@@ -33,12 +33,17 @@ def test_diagram_script_renders_svg(script, tmp_path):
 
 
 def test_system_names_are_readable():
-    from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
-    from qzs_drake.systems.dampers import SpringEdgeFriction, ViscousDamper
+    # One force system for every element (the damper systems are gone: elements are named in it)
+    from qzs_drake.diagrams.rig import build_rig_diagram
+    from qzs_drake.elements.registry import make_element
+    from qzs_drake.params.model_file import load_model
 
-    built = build_disk_stack_diagram(load_disk_stack_parameters("seed-000"),
-                                     dampers=[ViscousDamper(10.0), ViscousDamper(5.0), SpringEdgeFriction(0.02)])
+    model = (load_model("seed-000", c_n_s_per_m=10.0)
+             .with_element(make_element("viscous", "damper_2", ("mass", "base"), c_n_s_per_m=5.0))
+             .with_element(make_element("edge_friction", "spring_edge_friction", ("mass", "base"),
+                                        friction_coefficient=0.02, spring="stack")))
+    built = build_rig_diagram(model, log_signals=("body_accelerations",))
     names = {s.get_name() for s in built.diagram.GetSystems()}
-    assert {"base_excitation", "disk_stack", "viscous_damper", "viscous_damper_2",
-            "spring_edge_friction", "damping_sum", "log_mass_acceleration"} <= names
+    assert {"excitation_source", "bodies", "element_forces", "log_body_accelerations"} <= names
+    assert built.diagram.get_name() == "rig_seed-000"
+    assert [e.name for e in built.forces.elements] == ["stack", "damper", "damper_2", "spring_edge_friction"]

@@ -6,8 +6,13 @@ positions, an independent computation)."""
 import numpy as np
 import pytest
 
+from qzs_drake.analyses.linearization import linearize_disk_stack
+from qzs_drake.diagrams.rig import build_rig_diagram
 from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack
+from qzs_drake.systems.element_forces import ElementForces
+
+from rig_models import stack_isolator
 
 SEED_DISK = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.705, 200, force_form="seed")  # h/t 1.41: monotone
 STEEP_DISK = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.9, 200, force_form="seed")  # h/t 1.8: a falling band
@@ -51,19 +56,14 @@ def test_one_disk_stack_is_the_disk(disk):
 
 
 def test_one_disk_plant_and_linearisation_give_the_disk_stiffness():
-    from qzs_drake.analyses.linearization import linearize_disk_stack
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
-    from qzs_drake.systems.disk_stack_plant import DiskStackPlant
-
-    params = load_disk_stack_parameters("seed-000")
-    params = params.__class__(**{**params.__dict__, "stack": DiskStack([STEEP_DISK]), "mass_kg": 8.0})
-    plant = DiskStackPlant(params.stack, params.mass_kg)
-    assert not plant.has_branch_state
-    ctx = plant.CreateDefaultContext()
-    plant.get_input_port(0).FixValue(ctx, [0.0, 0.0, 0.0])
-    x = plant.set_static_equilibrium(ctx)
+    model = stack_isolator(DiskStack([STEEP_DISK]), 8.0)
+    forces = ElementForces(model)
+    assert not forces.has_branch_state
+    built = build_rig_diagram(model, log_signals=())
+    ctx = built.diagram.CreateDefaultContext()
+    x = built.set_static_equilibrium(ctx).positions_m[0]
     assert float(STEEP_DISK.force_n(-x)) == pytest.approx(8.0 * 9.81, rel=1e-10)
-    rep = linearize_disk_stack(params)
+    rep = linearize_disk_stack(model)
     k = float(STEEP_DISK.stiffness_n_per_m(rep.equilibrium_deflection_mm * 1e-3))
     assert rep.tangent_stiffness_n_per_mm * 1e3 == pytest.approx(k, rel=1e-9)
     assert rep.undamped_natural_frequency_hz == pytest.approx(np.sqrt(k / 8.0) / (2 * np.pi), rel=1e-9)
@@ -71,11 +71,8 @@ def test_one_disk_plant_and_linearisation_give_the_disk_stiffness():
 
 def test_one_disk_harmonic_balance_matches_the_linear_model_at_small_amplitude():
     from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
-    from qzs_drake.analyses.linearization import linearize_disk_stack
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 
-    params = load_disk_stack_parameters("seed-000")
-    params = params.__class__(**{**params.__dict__, "stack": DiskStack([SEED_DISK]), "mass_kg": 5.0})
+    params = stack_isolator(DiskStack([SEED_DISK]), 5.0)
     rep = linearize_disk_stack(params)
     freqs = [0.5 * rep.undamped_natural_frequency_hz, 2.0 * rep.undamped_natural_frequency_hz]
     rows = hbm_sweep_rows(params, freqs, 1e-6, "up", time_domain_fallback=False)

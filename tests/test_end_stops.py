@@ -7,13 +7,12 @@ import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd
 
-from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
+from qzs_drake.diagrams.rig import build_rig_diagram
 from qzs_drake.diagrams.simulation import make_simulator
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.params.model_file import load_model
 from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack, stack_force_on_mass_n
 from qzs_drake.systems.base_excitation import SineBaseExcitation
-from qzs_drake.systems.disk_stack_plant import DiskStackPlant
 
 G = 9.81
 
@@ -85,25 +84,30 @@ def test_lift_off_law():
 
 
 def _simulate(mass_kg, c_n_s_per_m, amplitude_m, frequency_hz, duration_s):
-    params = load_disk_stack_parameters("seed-000", mass_kg=mass_kg, c_n_s_per_m=c_n_s_per_m)
-    built = build_disk_stack_diagram(params, source=SineBaseExcitation(amplitude_m, frequency_hz),
-                                     log_signals=("base_motion", "mass_state", "mass_acceleration",
-                                                  "stack_kinematics"))
+    model = load_model("seed-000", mass_kg=mass_kg, c_n_s_per_m=c_n_s_per_m)
+    built = build_rig_diagram(model, source=SineBaseExcitation(amplitude_m, frequency_hz),
+                              log_signals=("excitation", "body_state", "body_accelerations", "element_deflections",
+                                           "element_rates", "element_forces"))
     sim = make_simulator(built.diagram, accuracy=1e-6)
     ctx = sim.get_mutable_context()
-    built.plant.set_static_equilibrium(ctx)
+    built.set_static_equilibrium(ctx)
     sim.AdvanceTo(duration_s)
     logs = {name: built.log(ctx, name) for name in built.loggers}
-    return params, logs
+    i = [e.name for e in model.elements].index("stack")
+    t, _ = logs["element_deflections"]
+    # the stack's [D, dD/dt, F], as the old plant's stack_kinematics
+    logs["stack_kinematics"] = (t, np.vstack([logs[name][1][i] for name in ("element_deflections", "element_rates",
+                                                                          "element_forces")]))
+    return model, logs
 
 
 def test_huge_base_motion_bottoms_on_the_stops_and_flies_instead_of_extrapolating():
     # issue 8: sweep seed-000 --mass-kg 11.2 --amplitude-mm-pk-pk 2000 --freqs-hz 10 ran the
     # cubic to +13.6 mm (flat: 1.41 mm) and into tension (-10.8 mm)
-    params, logs = _simulate(11.2, 50.0, 1.0, 10.0, 1.0)
+    model, logs = _simulate(11.2, 50.0, 1.0, 10.0, 1.0)
     _, kin = logs["stack_kinematics"]
     D, _, F = kin
-    stop = sum(d.stop_deflection_m for d in params.stack.disks)  # 2.82 mm
+    stop = sum(d.stop_deflection_m for d in model.stack.disks)  # 2.82 mm
     # impact at ~70 m/s: the stiff seats stop it within 0.7 mm (penetration ~ v sqrt(m/k))
     assert D.max() < stop + 1.0e-3
     assert D.max() > stop  # it did reach the seats
@@ -116,8 +120,8 @@ def test_bouncing_mass_flies_ballistically_and_the_stack_never_pulls():
     _, logs = _simulate(10.7, 0.0, 1.5e-3, 10.0, 1.5)
     t, kin = logs["stack_kinematics"]
     D, _, F = kin
-    _, acc = logs["mass_acceleration"]
-    _, xs = logs["mass_state"]
+    _, acc = logs["body_accelerations"]
+    _, xs = logs["body_state"]
     assert np.all(F >= 0.0)
     flying = D < 0.0
     assert flying.sum() > 10  # it does leave the stack

@@ -8,14 +8,14 @@ import math
 import pytest
 
 from qzs_drake.analyses.linearization import linearize_disk_stack
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack
 
+from rig_models import stack_isolator
+
 
 def _params(disks, mass_kg):
-    base = load_disk_stack_parameters("seed-000")
-    return base.__class__(**{**base.__dict__, "stack": DiskStack(disks), "mass_kg": mass_kg})
+    return stack_isolator(DiskStack(disks), mass_kg)
 
 
 # Two of the seed-000-tolerance study's stacks (designs 1362 and 2026 of qzs_drake/studies/

@@ -8,8 +8,8 @@ import pytest
 
 from qzs_drake.analyses.linearization import linearize_disk_stack
 from qzs_drake.apps.linearize import main as linearize_main
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 from qzs_drake.params.loading import ParameterError, PARAMS_DIR
+from qzs_drake.params.model_file import load_model
 
 
 def _write(tmp_path, mutate):
@@ -21,11 +21,11 @@ def _write(tmp_path, mutate):
 
 
 def test_shipped_set_loads_with_the_digest_geometry():
-    p = load_disk_stack_parameters("seed-000")
+    p = load_model("seed-000")
     assert p.mass_kg == 10.7
     assert [d.height_to_thickness for d in p.stack.disks] == pytest.approx([1.41, 1.41])
     assert p.stack.disks[0].force_form == "seed"
-    assert p.damping.c_n_s_per_m == pytest.approx(50.0)  # 0.05 N s/mm
+    assert p.element("damper").p["c_n_s_per_m"] == pytest.approx(50.0)  # 0.05 N s/mm
 
 
 @pytest.mark.parametrize("mutate,match", [
@@ -35,14 +35,15 @@ def test_shipped_set_loads_with_the_digest_geometry():
     (lambda d: d.update(mass_kg=-2.0), r"mass_kg: must be > 0"),
     (lambda d: d["stack"]["springs"][0].update(thickness_mm=0), r"springs\[0\]\.thickness_mm: must be > 0"),
     (lambda d: d["stack"]["springs"][0].update(youngs_modulus_gpa=-200), r"youngs_modulus_gpa: must be > 0"),
-    (lambda d: d["stack"]["springs"][0].update(inner_diameter_mm=40.0), r"outer_diameter_mm .* must exceed inner_diameter_mm"),
+    (lambda d: d["stack"]["springs"][0].update(inner_diameter_mm=40.0),
+     r"outer_diameter_mm .* must exceed inner_diameter_mm"),
     (lambda d: d.update(force_form="dinn"), r"force_form"),
     (lambda d: d["damping"].update(model="magic"), r"damping\.model"),
 ])
 def test_bad_parameter_files_name_the_culprit(tmp_path, mutate, match):
     path = _write(tmp_path, mutate)
     with pytest.raises(ParameterError, match=match) as info:
-        load_disk_stack_parameters(path)
+        load_model(path)
     assert str(path) in str(info.value)
 
 
@@ -50,18 +51,18 @@ def test_invalid_json_names_line_and_column(tmp_path):
     path = tmp_path / "broken.json"
     path.write_text('{\n  "schema": "qzs-disk-stack/1",\n  "mass_kg": 10.7,,\n}')
     with pytest.raises(ParameterError, match=r"broken.json: line 3, column"):
-        load_disk_stack_parameters(path)
+        load_model(path)
 
 
 def test_unknown_set_lists_the_known_ones():
     with pytest.raises(ParameterError, match=r"seed-000"):
-        load_disk_stack_parameters("seed-999")
+        load_model("seed-999")
 
 
 def test_load_beyond_capacity_is_a_clear_error():
     from qzs_drake.physics.disk_stack import NoEquilibriumError
     with pytest.raises(NoEquilibriumError, match=r"load 196\.2 N.*carries at most"):
-        linearize_disk_stack(load_disk_stack_parameters("seed-000", mass_kg=20.0))
+        linearize_disk_stack(load_model("seed-000", mass_kg=20.0))
 
 
 def test_linearize_app_json_matches_seed(capsys):

@@ -8,34 +8,39 @@ import pytest
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.symbolic import Expression
 
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.elements.registry import make_element
+from qzs_drake.params.model_file import load_model
 from qzs_drake.systems.base_excitation import (MeasuredBaseAcceleration, MeasuredBaseAcceleration_,
                                                SineBaseExcitation, SineBaseExcitation_,
                                                SweptSineBaseExcitation, SweptSineBaseExcitation_)
-from qzs_drake.systems.combined_damper import CombinedDamper
-from qzs_drake.systems.dampers import (CoulombDamper, QuadraticDamper, SpringEdgeFriction, ViscousCoulombDamper,
-                                       ViscousDamper, ViscousDamper_)
-from qzs_drake.systems.disk_stack_plant import DiskStackPlant, DiskStackPlant_
-from qzs_drake.systems.linear_spring_plant import LinearSpringPlant, LinearSpringPlant_
+from qzs_drake.systems.body_plant import BodyPlant, BodyPlant_
+from qzs_drake.systems.element_forces import ElementForces, ElementForces_
 from qzs_drake.systems.quarter_car_plant import HubDrivenSprungMass_, QuarterCarPlant_
 from qzs_drake.systems.sensor_delay import SensorDelay, SensorDelay_
 from qzs_drake.systems.suspension_elements import LinearSuspension_, ObliqueSpringSuspension_
 
 
+def _every_damping_element_model():
+    """Seed 000 with every dissipative element (one force system evaluates them all)."""
+    return (load_model("seed-000", mu=0.01)
+            .with_element(make_element("quadratic_damping", "quadratic", ("mass", "base"), c2_n_s2_per_m2=10.0))
+            .with_element(make_element("edge_friction", "edge_friction", ("mass", "base"), friction_coefficient=0.03,
+                                       spring="stack"))
+            .with_element(make_element("viscous", "absolute", ("mass", "ground"), c_n_s_per_m=5.0)))
+
+
 def _systems():
-    stack = load_disk_stack_parameters("seed-000").stack
     t = np.linspace(0.0, 1.0, 101)
     return [
         SineBaseExcitation(1e-4, 5.0), SweptSineBaseExcitation(1e-4, 2.0, 20.0, 1.0),
         MeasuredBaseAcceleration(t, np.sin(2 * np.pi * 5 * t)),
-        ViscousDamper(50.0), CoulombDamper(1.0, 1e-3), ViscousCoulombDamper(50.0, 1.0, 1e-3),
-        QuadraticDamper(10.0), SpringEdgeFriction(0.03, 1e-3), CombinedDamper(50.0, 1.0, 0.03, 10.0),
-        DiskStackPlant(stack, 10.7), LinearSpringPlant(24.5e3, 10.7), SensorDelay(1e-3, 5e-4),
+        ElementForces(load_model("seed-000")), ElementForces(_every_damping_element_model()),
+        BodyPlant([10.7]), BodyPlant([10.7, 4.0]), SensorDelay(1e-3, 5e-4),
     ]
 
 
 @pytest.mark.parametrize("template", [SineBaseExcitation_, SweptSineBaseExcitation_, MeasuredBaseAcceleration_,
-                                      ViscousDamper_, DiskStackPlant_, LinearSpringPlant_, SensorDelay_,
+                                      ElementForces_, BodyPlant_, SensorDelay_,
                                       QuarterCarPlant_, HubDrivenSprungMass_, LinearSuspension_,
                                       ObliqueSpringSuspension_])
 def test_templates_declare_float_and_autodiff_only(template):
@@ -55,8 +60,11 @@ def test_autodiff_conversion_works_and_symbolic_is_refused(system):
 
 
 def test_autodiff_damper_derivative_is_the_damping():
-    ad = ViscousDamper(50.0).ToAutoDiffXd()
+    model = load_model("seed-000", c_n_s_per_m=50.0)
+    ad = ElementForces(model).ToAutoDiffXd()
     ctx = ad.CreateDefaultContext()
-    ad.get_input_port(0).FixValue(ctx, [AutoDiffXd(1e-3), AutoDiffXd(0.0, [1.0]), AutoDiffXd(100.0)])
-    force = ad.get_output_port(0).Eval(ctx)[0]
+    # the mass at rest 1 mm below the base's reference, the base moving (Ddot = v_b - v)
+    ad.GetInputPort("body_state").FixValue(ctx, [AutoDiffXd(-1e-3), AutoDiffXd(0.0)])
+    ad.GetInputPort("excitation").FixValue(ctx, [AutoDiffXd(0.0), AutoDiffXd(0.0, [1.0]), AutoDiffXd(0.0)])
+    force = ad.GetOutputPort("element_forces").Eval(ctx)[[e.name for e in model.elements].index("damper")]
     assert force.derivatives()[0] == pytest.approx(50.0)  # dF/d(Ddot) = c

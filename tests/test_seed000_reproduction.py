@@ -8,32 +8,32 @@ the forced case c 0.05 N s/mm, x_b = 0.05 sin(2 pi 7 t) mm has super-harmonics o
 import numpy as np
 import pytest
 
-from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
 from qzs_drake.analyses.harmonics import amplitude_spectrum, identify_components
 from qzs_drake.analyses.linearization import linearize_disk_stack
+from qzs_drake.analyses.rig_harmonic import harmonic_rig
 from qzs_drake.analyses.stepped_sine import SweepSettings, stepped_sine_sweep
-from qzs_drake.diagrams.disk_stack import build_disk_stack_diagram
+from qzs_drake.diagrams.rig import build_rig_diagram
 from qzs_drake.diagrams.simulation import make_simulator
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.params.model_file import load_model
 from qzs_drake.systems.base_excitation import SineBaseExcitation
 
 FS = 500.0  # Hz: sampling for the spectra (>= 20 x the highest line analysed)
 
 
-def _simulate(params, amplitude_m, frequency_hz, duration_s, offset_m=0.0, fs=FS):
-    built = build_disk_stack_diagram(params, source=SineBaseExcitation(amplitude_m, frequency_hz),
-                                     log_signals=("mass_acceleration",), log_period_s=1.0 / fs)
+def _simulate(model, amplitude_m, frequency_hz, duration_s, offset_m=0.0, fs=FS):
+    built = build_rig_diagram(model, source=SineBaseExcitation(amplitude_m, frequency_hz),
+                              log_signals=("body_accelerations",), log_period_s=1.0 / fs)
     sim = make_simulator(built.diagram, accuracy=1e-9)
     ctx = sim.get_mutable_context()
-    x_eq = built.plant.set_static_equilibrium(ctx)
+    x_eq = built.set_static_equilibrium(ctx).positions_m[0]
     built.plant.GetMyMutableContextFromRoot(ctx).SetContinuousState([x_eq + offset_m, 0.0])
     sim.AdvanceTo(duration_s)
-    t, a = built.log(ctx, "mass_acceleration")
+    t, a = built.log(ctx, "body_accelerations")
     return t, a[0]
 
 
 def test_free_vibration_spectrum_peak_is_the_linearised_frequency():
-    params = load_disk_stack_parameters("seed-000", c_n_s_per_m=0.0)
+    params = load_model("seed-000", c_n_s_per_m=0.0)
     f_lin = linearize_disk_stack(params).modes[0]["frequency_hz"]
     t, a = _simulate(params, 0.0, 1.0, 12.0, offset_m=1e-6)
     spec = amplitude_spectrum(t, a, whole_periods=False, window="hann")
@@ -46,7 +46,7 @@ def test_free_vibration_spectrum_peak_is_the_linearised_frequency():
 
 
 def test_forced_case_has_super_harmonics_of_7hz():
-    params = load_disk_stack_parameters("seed-000")  # 10.7 kg, c 0.05 N s/mm, seed form
+    params = load_model("seed-000")  # 10.7 kg, c 0.05 N s/mm, seed form
     t, a = _simulate(params, 0.05e-3, 7.0, 6.0, fs=700.0)
     steady = t > 3.0
     analysis = identify_components(t[steady], a[steady], 7.0, relative_threshold=1e-4)
@@ -70,7 +70,7 @@ def operating_region_sweeps():
     freqs = [2.0, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 7.0, 7.5, 8.0, 9.0, 10.0, 12.0, 14.0, 17.0, 20.0]
     out = {}
     for mass in (10.7, 11.2):
-        rig = disk_stack_rig(load_disk_stack_parameters("seed-000", mass_kg=mass))
+        rig = harmonic_rig(load_model("seed-000", mass_kg=mass))
         res = stepped_sine_sweep(rig, freqs, 0.05e-3, direction="up",
                                  settings=SweepSettings(settle_periods=12, record_periods=8),
                                  analyse_components=False)

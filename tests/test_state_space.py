@@ -10,13 +10,14 @@ import pytest
 
 from qzs_drake.analyses.linearization import INPUT_NAMES, OUTPUT_NAMES, linearize_disk_stack
 from qzs_drake.apps.linearize import main as linearize_main
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
-from qzs_drake.systems.disk_stack_plant import DiskStackPlant
+from qzs_drake.params.model_file import load_model
+
+from rig_models import stack_isolator
 
 
 @pytest.fixture(scope="module")
 def report():
-    return linearize_disk_stack(load_disk_stack_parameters("seed-000"))  # 10.7 kg, c 0.05 N s/mm
+    return linearize_disk_stack(load_model("seed-000"))  # 10.7 kg, c 0.05 N s/mm
 
 
 def _sdof(f_hz, k, c, m):
@@ -26,14 +27,15 @@ def _sdof(f_hz, k, c, m):
 
 
 def test_transmissibility_is_the_closed_form_sdof(report):
-    params = load_disk_stack_parameters("seed-000")
-    _, state = DiskStackPlant(params.stack, params.mass_kg).static_equilibrium()
+    params = load_model("seed-000")
+    state = params.stack.stable_equilibria_for_load(params.mass_kg * params.gravity_m_s2)[0]
     k = state.stack_stiffness_n_per_m  # statics: 1 / sum(1/k_i), independent of Linearize
+    c = params.element("damper").p["c_n_s_per_m"]
     f = np.geomspace(0.5, 100.0, 60)
     T = np.abs(report.state_space.transmissibility(f))
-    np.testing.assert_allclose(T, _sdof(f, k, params.damping.c_n_s_per_m, params.mass_kg), rtol=1e-9)
+    np.testing.assert_allclose(T, _sdof(f, k, c, params.mass_kg), rtol=1e-9)
     # peak at the damped resonance, ~ 1/(2 zeta) = 10.25 at 7.62 Hz; -40 dB/decade roll-off region
-    zeta = params.damping.c_n_s_per_m / (2 * math.sqrt(k * params.mass_kg))
+    zeta = c / (2 * math.sqrt(k * params.mass_kg))
     assert np.abs(report.state_space.transmissibility(7.6204)) == pytest.approx(
         math.sqrt(1 + 4 * zeta ** 2) / (2 * zeta), rel=1e-3)
 
@@ -82,11 +84,9 @@ def test_branching_stack_linearises_on_its_frozen_branch():
     from qzs_drake.physics.coned_disk import ConedDisk
     from qzs_drake.physics.disk_stack import DiskStack
 
-    params = load_disk_stack_parameters("seed-000")
     stack = DiskStack([ConedDisk.from_mm(34.5, 22.4, 0.5, 1.3, 200.0), ConedDisk.from_mm(34.5, 22.4, 0.5, 0.4, 200.0)])
     assert not stack.has_unique_split
-    params = params.__class__(**{**params.__dict__, "stack": stack, "mass_kg": 5.0})
-    rep = linearize_disk_stack(params)
+    rep = linearize_disk_stack(stack_isolator(stack, 5.0))
     assert rep.tangent_stiffness_n_per_mm == pytest.approx(rep.static_stiffness_n_per_mm, rel=1e-9)
 
 

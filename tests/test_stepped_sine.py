@@ -13,9 +13,8 @@ from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
 from qzs_drake.analyses.stepped_sine import (DrakeHarmonicRig, SweepSettings, check_frequencies,
                                              stepped_sine_sweep)
 from qzs_drake.diagrams.simulation import make_simulator
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.params.model_file import load_model
 from qzs_drake.systems.base_excitation import SineBaseExcitation
-from qzs_drake.systems.disk_stack_plant import DiskStackPlant
 
 
 def exact_base_transmissibility(r, zeta):
@@ -221,13 +220,13 @@ def test_linear_drake_rig_matches_the_exact_base_excitation_transmissibility():
 
 # --------------------------------------------------------------- disk stack
 def seed_params(mass_kg, c_n_s_per_mm):
-    return load_disk_stack_parameters("seed-000", mass_kg=mass_kg, c_n_s_per_m=c_n_s_per_mm * 1e3)
+    return load_model("seed-000", mass_kg=mass_kg, c_n_s_per_m=c_n_s_per_mm * 1e3)
 
 
 def test_disk_stack_small_amplitude_matches_its_linearisation():
     params = seed_params(10.7, 0.05)
-    _, state = DiskStackPlant(params.stack, params.mass_kg).static_equilibrium()
-    k, m, c = state.stack_stiffness_n_per_m, params.mass_kg, params.damping.c_n_s_per_m
+    state = params.stack.stable_equilibria_for_load(params.mass_kg * params.gravity_m_s2)[0]
+    k, m, c = state.stack_stiffness_n_per_m, params.mass_kg, params.element("damper").p["c_n_s_per_m"]
     fn = math.sqrt(k / m) / (2 * math.pi)
     zeta = c / (2 * math.sqrt(k * m))
     freqs = [0.5 * fn, 0.9 * fn, 1.2 * fn, 2.0 * fn]

@@ -6,8 +6,9 @@ excitation, advance, sample the input and output signals).  :class:`DrakeHarmoni
 implements it for any Drake diagram from a simulator (one diagram, one context, reused
 for every frequency), a function that sets the excitation frequency and amplitude in
 the context, and the two output ports (with an index) whose values are the input and
-output signals.  The disk-stack isolator's rig is
-``qzs_drake.analyses.disk_stack_rig.disk_stack_rig``; the quarter car builds its own.
+output signals.  Any rig model's rig (a sine displacement of its excitation node, its
+transmissibility sensors out) is ``qzs_drake.analyses.rig_harmonic.harmonic_rig``; the
+quarter car builds its own.
 
 Per frequency f (period T = 1/f):
 
@@ -32,7 +33,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Protocol, Sequence
 
 import numpy as np
@@ -53,7 +54,8 @@ class HarmonicRig(Protocol):
     Signals are the rig's *input* (the excitation as measured, e.g. base acceleration)
     and *output* (the response, same unit); their ratio is the transmissibility.
     ``DrakeHarmonicRig`` implements this for any Drake diagram; anything else (a scipy
-    model, a test double) can too.
+    model, a test double) can too.  Optional attribute ``phase_delay_s`` (s): the output
+    channel's delay beyond the input's, taken off the first-harmonic phase (-360 f tau deg).
     """
 
     input_name: str
@@ -89,7 +91,9 @@ class DrakeHarmonicRig:
     only the samples themselves shorten the integrator's steps.  ``initialize(root_context)``
     sets the operating point (None: leave the context as it is).  The signal names label
     reports; the signal unit names the result table's columns; the amplitude unit labels
-    error messages.
+    error messages.  ``input_gain`` / ``output_gain`` multiply the samples (a sensor's gain);
+    ``phase_delay_s`` is the output's delay beyond the input's (s), taken off the
+    first-harmonic phase of every point (``qzs_drake.analyses.rig_harmonic``).
     """
 
     simulator: object
@@ -104,12 +108,18 @@ class DrakeHarmonicRig:
     signal_unit: str = ""  # of the input and output signals (the sweep table's column units)
     amplitude_unit: str = ""
     description: str = ""
-    parts: object = None  # whatever the builder wants to hand back (e.g. the DiskStackDiagram)
+    parts: object = None  # whatever the builder wants to hand back (e.g. the RigDiagram)
     # extra signals sampled with every record, {name: (port, index or None for the whole vector)},
     # and a function of their samples {name: array} returning warnings (text) when the record
     # left the model's valid range; both optional
     monitored_ports: dict = field(default_factory=dict)
     range_check: Callable | None = None
+    # the sensors' terms: a constant factor on the input / output samples (sensor_gain), and the
+    # output's delay minus the input's (s, sensor_delay), applied on the first-harmonic phase
+    # (a delay changes neither amplitudes, peak-to-peak nor RMS of a steady periodic response)
+    input_gain: float = 1.0
+    output_gain: float = 1.0
+    phase_delay_s: float = 0.0
     _contexts: tuple = field(default=None, init=False, repr=False)
     _monitored: dict = field(default_factory=dict, init=False, repr=False)
 
@@ -134,7 +144,9 @@ class DrakeHarmonicRig:
 
     def _port_context(self, port):
         root = self.context
-        return root if port.get_system() is self.simulator.get_system() else port.get_system().GetMyContextFromRoot(root)
+        if port.get_system() is self.simulator.get_system():
+            return root
+        return port.get_system().GetMyContextFromRoot(root)
 
     def _port_contexts(self):
         if self._contexts is None:
@@ -160,6 +172,10 @@ class DrakeHarmonicRig:
                     value = port.Eval(ctx)
                     values.append(value[index] if index is not None else value)
         self._monitored = {name: np.array(v, dtype=float) for name, v in extra.items()}
+        if self.input_gain != 1.0:
+            u *= self.input_gain
+        if self.output_gain != 1.0:
+            y *= self.output_gain
         return u, y
 
     def record_warnings(self) -> list:
@@ -388,7 +404,7 @@ def stepped_sine_sweep(rig: HarmonicRig, frequencies_hz: Sequence[float], amplit
     Parameters
     ----------
     rig : HarmonicRig
-        The model: :func:`qzs_drake.analyses.disk_stack_rig.disk_stack_rig`,
+        The model: :func:`qzs_drake.analyses.rig_harmonic.harmonic_rig`,
         :func:`qzs_drake.analyses.quarter_car_rig.quarter_car_rig`, any
         :class:`DrakeHarmonicRig`, or anything with the :class:`HarmonicRig` methods.
     frequencies_hz : sequence of float
@@ -507,6 +523,10 @@ def _one_frequency(rig, f, amp, way, s: SweepSettings, keep_records, analyse_com
             break
     warnings = tuple(rig.record_warnings()) if hasattr(rig, "record_warnings") else ()
     tr = transmissibility_db(t, u, y, f, peak_upsample=s.peak_upsample)
+    delay = float(getattr(rig, "phase_delay_s", 0.0) or 0.0)
+    if delay:  # the output reads tau late: its first harmonic lags by 360 f tau degrees
+        phase = tr.phase_deg - 360.0 * f * delay
+        tr = replace(tr, phase_deg=phase - 360.0 * math.ceil((phase - 180.0) / 360.0))
     comps = identify_components(t, y, f, relative_threshold=s.component_threshold) if analyse_components else None
     return SweepPoint(
         frequency_hz=f, direction=way, amplitude=amp, transmissibility=tr, steady=ss,

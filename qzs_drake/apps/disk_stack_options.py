@@ -1,32 +1,36 @@
-"""The disk-stack model flags shared by ``linearize`` and ``sweep`` (defined once).
+"""The model flags shared by ``linearize`` and ``sweep`` (defined once).
 
 ``add_model_flags(parser)`` adds ``--mass-kg``, ``--c-n-s-per-mm``, ``--mu`` (each a finite
-number, checked at the flag) and ``--equilibrium``; ``load_model(args)`` loads the
-parameter set with those overrides and returns ``(params, equilibrium)`` where the
-equilibrium choice has been checked against the stable equilibria the stack actually has
-under that mass.  Every refusal is an :class:`~qzs_drake.errors.InputError` naming the
-flag, the parameter file and the mass.
+number, checked at the flag) and ``--equilibrium``; ``load_model(args, name_or_path)`` loads
+any model file (``qzs_drake.params.model_file.load_model``: a shipped name or a file of any
+schema -- ``qzs-model/1``, ``qzs-disk-stack/1``, ``qzs-quarter-car/1``,
+``qzs-calibrated-model/1``) with those overrides, every element of it kept, and returns
+``(model, equilibrium)`` where the equilibrium choice has been checked against the stable
+static equilibria the model actually has under that mass.  Every refusal is an
+:class:`~qzs_drake.errors.InputError` naming the flag, the model file and the mass.
 """
 
 from __future__ import annotations
 
 from qzs_drake.apps.cli import finite_float
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
-from qzs_drake.params.loading import ParameterError, resolve_parameter_file
+from qzs_drake.params.loading import ParameterError
+from qzs_drake.params.model_file import load_model as load_model_file
+from qzs_drake.params.model_file import resolve_model_file
 from qzs_drake.physics.disk_stack import NoEquilibriumError
-
-SCHEMA = "qzs-disk-stack/1"
+from qzs_drake.physics.oblique_spring import NoEquilibriumError as MechanismNoEquilibriumError
 
 
 def add_model_flags(parser, group_title: str | None = "model"):
     """Add the model override flags to ``parser`` (in a group titled ``group_title``)."""
     g = parser.add_argument_group(group_title) if group_title else parser
     g.add_argument("--mass-kg", type=finite_float(low=0.0, high=1e5),
-                   help="suspended mass in kg (default: the parameter file's)")
+                   help="suspended mass in kg (the output body's; default: the model file's)")
     g.add_argument("--c-n-s-per-mm", type=finite_float(low=0.0, high=1e3, low_inclusive=True),
-                   help="viscous damping c in N s/mm; replaces the file's")
+                   help="viscous damping c in N s/mm between the suspended mass and the excitation; replaces the "
+                        "file's")
     g.add_argument("--mu", type=finite_float(low=0.0, high=10.0, low_inclusive=True),
-                   help="Coulomb friction coefficient (force mu m g, seed 000); replaces the file's")
+                   help="Coulomb friction coefficient (force mu m g, seed 000) between the suspended mass and the "
+                        "excitation; replaces the file's")
     g.add_argument("--equilibrium", default="lowest",
                    help="static equilibrium to start from when there are several: lowest, highest "
                         "or an index 0, 1, ... (default lowest)")
@@ -44,22 +48,21 @@ def parse_equilibrium_choice(text: str, flag: str = "--equilibrium"):
 
 
 def load_model(args, parameters: str):
-    """``(params, equilibrium)`` for parsed ``args`` and the ``parameters`` name or path."""
+    """``(model, equilibrium)`` for parsed ``args`` and the ``parameters`` name or path (a
+    :class:`~qzs_drake.params.model.RigModel` with the flags' overrides)."""
     choice = parse_equilibrium_choice(args.equilibrium)
-    params = load_disk_stack_parameters(
-        parameters, mass_kg=args.mass_kg,
-        c_n_s_per_m=None if args.c_n_s_per_mm is None else args.c_n_s_per_mm * 1e3, mu=args.mu)
-    source = resolve_parameter_file(parameters, SCHEMA)
+    model = load_model_file(parameters, mass_kg=args.mass_kg,
+                            c_n_s_per_m=None if args.c_n_s_per_mm is None else args.c_n_s_per_mm * 1e3, mu=args.mu)
+    source = resolve_model_file(parameters)
     mass_text = (f"--mass-kg {args.mass_kg:g}" if args.mass_kg is not None
-                 else f"mass_kg {params.mass_kg:g} (from the file)")
-    load = params.mass_kg * params.gravity_m_s2
+                 else f"mass_kg {model.mass_kg:g} (from the file)")
     try:
-        stable = params.stack.stable_equilibria_for_load(load)
-    except NoEquilibriumError as exc:
-        raise ParameterError(f"{source}: {mass_text}: the stack cannot carry {params.mass_kg:g} kg "
-                             f"({load:.6g} N): {exc}") from None
-    if isinstance(choice, int) and not -len(stable) <= choice < len(stable):
-        raise ParameterError(f"--equilibrium {choice}: {source} with {mass_text} has {len(stable)} stable "
-                             f"equilibri{'um' if len(stable) == 1 else 'a'} (index 0..{len(stable) - 1}, "
-                             f"or lowest / highest)")
-    return params, choice
+        model.static_equilibrium(0.0, choice)
+    except (NoEquilibriumError, MechanismNoEquilibriumError) as exc:
+        raise ParameterError(f"{source}: {mass_text}: no static equilibrium of {model.name!r} under "
+                             f"{model.mass_kg:g} kg: {exc}") from None
+    except ParameterError as exc:
+        if isinstance(choice, int):
+            raise ParameterError(f"--equilibrium {choice}: {source} with {mass_text}: {exc}") from None
+        raise
+    return model, choice

@@ -1,8 +1,11 @@
-"""``python -m qzs_drake.linearize PARAMS [--mass-kg M] [--json]``
+"""``python -m qzs_drake.linearize MODEL [--mass-kg M] [--json]``
 
-Static equilibrium, Drake ``Linearize`` and the natural frequencies and damping ratios
-of a disk-stack isolator.  PARAMS is a shipped set (``seed-000``) or a JSON file of
-schema qzs-disk-stack/1.
+Static equilibrium, Drake ``Linearize`` and the natural frequencies and damping ratios of
+a rig.  MODEL is a shipped model (``seed-000``, ...) or a model file of any schema
+(qzs-model/1, qzs-disk-stack/1, qzs-quarter-car/1, qzs-calibrated-model/1); every element
+of it is linearised (``qzs_drake.analyses.linearization``).  A one-body isolator on a disk
+stack keeps the isolator's signal names in ``A``..``outputs``; ``full_state_space`` has
+every body, sensor and element of any model.
 """
 
 from __future__ import annotations
@@ -10,9 +13,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from qzs_drake.analyses.linearization import has_isolator_view, linearize, linearize_disk_stack
 from qzs_drake.apps.cli import add_common_flags, probe_output_flags, run_command, write_json_flag
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
-from qzs_drake.params.loading import resolve_parameter_file
+from qzs_drake.params.model_file import resolve_model_file
 
 PROG = "python -m qzs_drake.linearize"
 
@@ -22,7 +26,7 @@ def build_parser():
                                 epilog="example: python -m qzs_drake.linearize seed-000 --mass-kg 10.7 --json\n"
                                        "exit status: 0 done, 2 bad input, 3 the computation failed, 130 interrupted",
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("params", help="shipped parameter set (e.g. seed-000) or path to a .json file")
+    p.add_argument("params", help="shipped model (e.g. seed-000) or path to a model .json file (any schema)")
     add_model_flags(p, group_title=None)
     p.add_argument("--json", nargs="?", const="-", metavar="PATH",
                    help="the report as JSON: to PATH, or to stdout when no PATH (or '-') is given")
@@ -31,19 +35,26 @@ def build_parser():
 
 
 def _main(argv):
-    from qzs_drake.analyses.linearization import linearize_disk_stack
-
     args = build_parser().parse_args(argv)
-    params, equilibrium = load_model(args, args.params)
-    probe_output_flags(args, [resolve_parameter_file(args.params, "qzs-disk-stack/1")])
-    report = linearize_disk_stack(params, which=equilibrium)
+    model, equilibrium = load_model(args, args.params)
+    probe_output_flags(args, [resolve_model_file(args.params)])
+    if has_isolator_view(model):
+        report = linearize_disk_stack(model, which=equilibrium)
+    else:
+        report = linearize(model, equilibrium)
     if args.json:
         write_json_flag(args, report.to_dict(), indent=2)
         return 0
-    print(f"{report.parameter_set}: m = {report.mass_kg:g} kg")
-    print(f"  equilibrium stack deflection  {report.equilibrium_deflection_mm:10.4f} mm "
-          f"(disks {', '.join(f'{s:.4f}' for s in report.disk_deflections_mm)} mm)")
-    print(f"  stack force                   {report.stack_force_n:10.3f} N")
+    print(f"{report.parameter_set}: m = {report.mass_kg:g} kg"
+          + (f" ({', '.join(report.bodies)}: {', '.join(f'{m:g}' for m in model.masses_kg)} kg)"
+             if len(report.bodies) > 1 else ""))
+    if report.support_element:
+        disks = (f" (disks {', '.join(f'{s:.4f}' for s in report.disk_deflections_mm)} mm)"
+                 if report.disk_deflections_mm else "")
+        print(f"  equilibrium deflection ({report.support_element}) {report.equilibrium_deflection_mm:10.4f} mm{disks}")
+        print(f"  support force                 {report.stack_force_n:10.3f} N")
+    for body, x in report.positions_mm.items():
+        print(f"  {body} position {x:10.4f} mm")
     print(f"  tangent stiffness (Linearize) {report.tangent_stiffness_n_per_mm:10.4f} N/mm "
           f"(statics {report.static_stiffness_n_per_mm:.4f})")
     print(f"  damping (Linearize)           {report.damping_n_s_per_mm:10.4f} N s/mm")
@@ -52,6 +63,8 @@ def _main(argv):
     for other in report.other_equilibria:
         print(f"  other equilibrium: {other['deflection_mm']:.4f} mm, k {other['tangent_stiffness_n_per_mm']:.3f} N/mm "
               f"({other['classification']})")
+    for note in report.notes:
+        print(f"  note: {note}")
     return 0
 
 

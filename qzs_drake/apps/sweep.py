@@ -1,12 +1,15 @@
-"""``python -m qzs_drake.sweep``: stepped-sine transmissibility sweep of a disk-stack isolator.
+"""``python -m qzs_drake.sweep``: stepped-sine transmissibility sweep of any rig model.
 
     python -m qzs_drake.sweep seed-000 --mass-kg 11.2 --c-n-s-per-mm 0.2 \\
         --amplitude-mm-pk-pk 0.5 --freqs-hz 4:26:2 --json OUT.json --plot OUT.png
 
-Base displacement x_b = A sin(2 pi f t) (seed 000); each frequency starts from the
+The model (a shipped name or a model file of any schema, every element of it simulated:
+``qzs_drake.analyses.rig_harmonic.harmonic_rig``) is driven by a sine displacement of its
+excitation node, x_b = A sin(2 pi f t) for seed 000's base; each frequency starts from the
 previous one's final state (up, down or both), settles, is checked for steady state and
-recorded over whole periods.  Transmissibility = base acceleration -> mass acceleration,
-in dB, three ways: first harmonic (least-squares fit), peak-to-peak (seed 000's
+recorded over whole periods.  Transmissibility = the model's input sensor -> its output
+sensor (seed 000: base acceleration -> mass acceleration; a sensor's gain and delay
+applied), in dB, three ways: first harmonic (least-squares fit), peak-to-peak (seed 000's
 definition) and RMS.  Each row also says whether the response was periodic at the
 forcing period and which spectral components (harmonics k f, sub-harmonics f/2, f/3,
 other lines) it held.
@@ -21,7 +24,9 @@ import math
 import sys
 from pathlib import Path
 
-from qzs_drake.analyses.disk_stack_rig import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, disk_stack_rig
+import numpy as np
+
+from qzs_drake.analyses.rig_harmonic import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, harmonic_rig
 from qzs_drake.analyses.stepped_sine import DIRECTIONS, SweepPoint, SweepSettings, check_frequencies, stepped_sine_sweep
 from qzs_drake.apps.cli import (add_common_flags, add_output_flags, finite_float, positive_int,
                                 probe_output_flags, progress_bar, run_command)
@@ -29,6 +34,8 @@ from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.diagrams.simulation import SimulationBudget
 from qzs_drake.errors import ComputationError, InputError
 from qzs_drake.output_paths import OutputTransaction
+from qzs_drake.params.model_file import model_document, resolve_model_file
+from qzs_drake.params.statics import net_forces
 from qzs_drake.plotting.frequency_response import KINDS, plot_sweep  # noqa: F401  (KINDS: the rows' keys)
 
 FORMAT = "qzs-sweep/1"
@@ -87,21 +94,22 @@ def parse_frequencies(text: str, name: str = "--freqs-hz") -> list[float]:
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog=PROG,
-        description="Stepped-sine transmissibility sweep (base acceleration -> mass acceleration) "
-                    "of a disk-stack isolator.",
+        description="Stepped-sine transmissibility sweep (the model's input sensor -> output sensor; seed 000: "
+                    "base acceleration -> mass acceleration) of any rig model.",
         epilog="example: python -m qzs_drake.sweep seed-000 --mass-kg 11.2 --c-n-s-per-mm 0.2 "
                "--amplitude-mm-pk-pk 0.5 --freqs-hz 4:26:2 --json sweep.json --plot sweep.png\n"
                "exit status: 0 done, 2 bad input or output path, 3 the simulation failed, 130 interrupted "
                "(the finished rows are written)",
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("parameters", help="a shipped parameter set (e.g. seed-000) or a qzs-disk-stack/1 JSON file")
+    ap.add_argument("parameters", help="a shipped model (e.g. seed-000) or a model JSON file of any schema "
+                                       "(qzs-model/1, qzs-disk-stack/1, qzs-quarter-car/1, qzs-calibrated-model/1)")
     add_model_flags(ap)
     g = ap.add_argument_group("excitation")
     amp = g.add_mutually_exclusive_group()
     amp.add_argument("--amplitude-mm-pk-pk", type=finite_float(low=0.0, high=1e4),
-                     help="base displacement, peak-to-peak (mm); default 0.5")
+                     help="excitation (base) displacement, peak-to-peak (mm); default 0.5")
     amp.add_argument("--amplitude-mm", type=finite_float(low=0.0, high=5e3),
-                     help="base displacement amplitude, 0-to-peak (mm)")
+                     help="excitation (base) displacement amplitude, 0-to-peak (mm)")
     g.add_argument("--freqs-hz", default="4:26:2",
                    help="start:stop:step (inclusive) or a comma list, Hz (default 4:26:2)")
     g.add_argument("--direction", choices=DIRECTIONS, default="up",
@@ -122,9 +130,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"most periods spent at one frequency waiting for steady state (default {d.max_periods})")
     g.add_argument("--steady-tolerance", type=finite_float(low=0.0, high=1.0, high_inclusive=False),
                    default=d.steady_tolerance,
-                   help=f"relative period-to-period waveform change accepted as steady (default {d.steady_tolerance:g})")
+                   help=f"relative period-to-period waveform change accepted as steady "
+                        f"(default {d.steady_tolerance:g})")
     g = ap.add_argument_group("integration")
-    g.add_argument("--integrator", default=SWEEP_INTEGRATOR, help=f"a Drake integrator scheme name (default {SWEEP_INTEGRATOR})")
+    g.add_argument("--integrator", default=SWEEP_INTEGRATOR,
+                   help=f"a Drake integrator scheme name (default {SWEEP_INTEGRATOR})")
     g.add_argument("--accuracy", type=finite_float(low=0.0, high=1.0, high_inclusive=False), default=SWEEP_ACCURACY,
                    help="integrator target accuracy (Drake: absolute for states below 1, i.e. m and m/s here; "
                         f"default {SWEEP_ACCURACY:g})")
@@ -184,18 +194,19 @@ def _amplitude_m(args):
     return 0.5 * pk_pk * 1e-3
 
 
-def _natural_frequency_hz(params, equilibrium) -> float:
-    stable = params.stack.stable_equilibria_for_load(params.mass_kg * params.gravity_m_s2)
-    st = stable[0] if equilibrium == "lowest" else stable[-1] if equilibrium == "highest" else stable[equilibrium]
-    k = max(st.stack_stiffness_n_per_m, 0.0)
-    return math.sqrt(k / params.mass_kg) / (2.0 * math.pi)
+def _natural_frequency_hz(model, equilibrium) -> float:
+    """The highest undamped natural frequency (Hz) of the static tangent (M, K) at the equilibrium."""
+    state = model.static_equilibrium(0.0, equilibrium)
+    _, dF_dx = net_forces(model, state.positions_m, 0.0)
+    eig = np.linalg.eigvals(np.linalg.solve(np.diag(model.masses_kg), -dF_dx))
+    return math.sqrt(max(float(np.max(eig.real)), 0.0)) / (2.0 * math.pi)
 
 
 def prepare(args):
     """Check everything the parsed ``args`` ask for (model, frequencies, outputs, cost) before
-    any simulation; returns (params, equilibrium, freqs, settings, amplitude_m)."""
+    any simulation; returns (model, equilibrium, freqs, settings, amplitude_m)."""
     freqs = parse_frequencies(args.freqs_hz)
-    params, equilibrium = load_model(args, args.parameters)
+    model, equilibrium = load_model(args, args.parameters)
     try:
         settings = SweepSettings(settle_periods=args.settle_periods, record_periods=args.record_periods,
                                  samples_per_period=args.samples_per_period, max_periods=args.max_periods,
@@ -205,19 +216,17 @@ def prepare(args):
     probe_output_flags(args, [_input_path(args)])
     directions = 2 if args.direction == "both" else 1
     estimate = estimate_wall_time_s(freqs, settings, directions, args.max_step_s,
-                                    _natural_frequency_hz(params, equilibrium))
+                                    _natural_frequency_hz(model, equilibrium))
     if estimate > LONG_RUN_S and not args.yes:
         raise InputError(f"this sweep ({len(freqs)} frequencies x {directions} direction(s)) would take about "
                          f"{estimate / 3600:.1f} h (estimate); pass --yes to run it anyway, or use fewer "
                          f"frequencies (--freqs-hz)")
     args.wall_budget_s = args.max_wall_s if args.max_wall_s is not None else max(600.0, 10.0 * estimate)
-    return params, equilibrium, freqs, settings, _amplitude_m(args)
+    return model, equilibrium, freqs, settings, _amplitude_m(args)
 
 
 def _input_path(args):
-    from qzs_drake.params.loading import resolve_parameter_file
-
-    return resolve_parameter_file(args.parameters, "qzs-disk-stack/1")
+    return resolve_model_file(args.parameters)
 
 
 def run(args) -> dict:
@@ -225,15 +234,15 @@ def run(args) -> dict:
 
     If it stops early (Ctrl-C, a failed simulation) the exception carries the document of
     the finished rows as ``exc.partial_document`` (``"complete": false``)."""
-    params, equilibrium, freqs, settings, amplitude_m = prepare(args)
+    model, equilibrium, freqs, settings, amplitude_m = prepare(args)
     try:
-        rig = disk_stack_rig(params, integrator=args.integrator, accuracy=args.accuracy,
-                             max_step_s=args.max_step_s, equilibrium=equilibrium,
-                             budget=SimulationBudget(wall_s=args.wall_budget_s))
+        rig = harmonic_rig(model, integrator=args.integrator, accuracy=args.accuracy,
+                           max_step_s=args.max_step_s, equilibrium=equilibrium,
+                           budget=SimulationBudget(wall_s=args.wall_budget_s))
     except ValueError as exc:
         raise InputError(f"--integrator {args.integrator}: {exc}") from None
     if args.method == "hbm":
-        return _harmonic_balance_document(args, params, rig, settings, amplitude_m, freqs, equilibrium)
+        return _harmonic_balance_document(args, model, rig, settings, amplitude_m, freqs, equilibrium)
     bar = progress_bar(args, unit="frequency", desc="sweep")
     progress = None if args.quiet else stderr_progress if bar is None else _bar_progress(bar)
     try:
@@ -242,12 +251,12 @@ def run(args) -> dict:
     except (KeyboardInterrupt, ComputationError) as exc:
         partial = getattr(exc, "partial_result", None)
         if partial is not None:
-            exc.partial_document = _document(args, params, rig, settings, amplitude_m, partial)
+            exc.partial_document = _document(args, model, rig, settings, amplitude_m, partial)
         raise
-    return _document(args, params, rig, settings, amplitude_m, result)
+    return _document(args, model, rig, settings, amplitude_m, result)
 
 
-def _harmonic_balance_document(args, params, rig, settings, amplitude_m, freqs, equilibrium) -> dict:
+def _harmonic_balance_document(args, model, rig, settings, amplitude_m, freqs, equilibrium) -> dict:
     """``--method hbm``: the same document, its rows from ``hbm_sweep_rows`` (same schema, plus
     stability, branch and multiplier keys)."""
     import time
@@ -256,26 +265,52 @@ def _harmonic_balance_document(args, params, rig, settings, amplitude_m, freqs, 
     from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 
     start = time.perf_counter()
-    rows = hbm_sweep_rows(params, freqs, amplitude_m, args.direction, equilibrium=equilibrium)
+    rows = hbm_sweep_rows(model, freqs, amplitude_m, args.direction, equilibrium=equilibrium)
     result = SimpleNamespace(as_dicts=lambda: rows, complete=True, wall_time_s=time.perf_counter() - start,
                              simulated_time_s=None)
-    doc = _document(args, params, rig, settings, amplitude_m, result)
+    doc = _document(args, model, rig, settings, amplitude_m, result)
     doc["settings"] = {"method": "hbm", "n_harmonics": 9}
     return doc
 
 
-def _document(args, params, rig, settings, amplitude_m, result) -> dict:
-    damping = params.damping
+def damping_summary(model) -> dict:
+    """The isolator's damping in the sweep document's terms: the elements between the suspended body
+    and the excitation node (``damping_model`` "none", "viscous", "coulomb", "viscous+coulomb", or
+    every dissipative type of the model joined by "+"), c (N s/mm, the viscous element's) and mu
+    (F_c / (m g), the Coulomb element's)."""
+    between = model.elements_between(model.output_body, model.excitation.node)
+    viscous = [e for e in between if e.TYPE == "viscous"]
+    coulomb = [e for e in between if e.TYPE == "coulomb"]
+    types = ["viscous"] if viscous else []
+    types += ["coulomb"] if coulomb else []
+    for e in model.elements:
+        if e.ROLE in ("damper", "hysteresis") and e not in viscous + coulomb and e.TYPE not in types:
+            types.append(e.TYPE)
+    weight = model.mass_kg * model.gravity_m_s2
+    return {"damping_model": "+".join(types) or "none",
+            "c_n_s_per_mm": sum(e.p["c_n_s_per_m"] for e in viscous) * 1e-3,
+            "mu": sum(e.p["friction_force_n"] for e in coulomb) / weight if weight > 0 else 0.0}
+
+
+def _document(args, model, rig, settings, amplitude_m, result) -> dict:
     rows = result.as_dicts()
+    node = model.excitation.node
+    sensors = model.transmissibility or ("", "")
     return {
         "format": FORMAT,
         "complete": result.complete,
-        "parameters": {"name": params.name, "source": str(args.parameters), "mass_kg": params.mass_kg,
-                       "damping_model": damping.model, "c_n_s_per_mm": damping.c_n_s_per_m * 1e-3,
-                       "mu": damping.mu, "gravity_m_s2": params.gravity_m_s2},
-        "excitation": {"kind": "sine base displacement", "amplitude_mm": amplitude_m * 1e3,
+        "parameters": {"name": model.name, "source": str(args.parameters), "mass_kg": model.mass_kg,
+                       **damping_summary(model), "gravity_m_s2": model.gravity_m_s2,
+                       "bodies": [{"name": b.name, "mass_kg": b.mass_kg} for b in model.bodies],
+                       "elements": [{"name": e.name, "type": e.TYPE, "between": list(e.between)}
+                                    for e in model.elements],
+                       "model": model_document(model)},
+        "excitation": {"kind": "sine base displacement" if node == "base" else f"sine {node} displacement",
+                       "node": node, "amplitude_mm": amplitude_m * 1e3,
                        "amplitude_mm_pk_pk": 2e3 * amplitude_m, "direction": args.direction},
-        "signals": {"input": rig.input_name, "output": rig.output_name},
+        "signals": {"input": rig.input_name, "output": rig.output_name, "input_sensor": sensors[0],
+                    "output_sensor": sensors[1], "input_gain": rig.input_gain, "output_gain": rig.output_gain,
+                    "phase_delay_s": rig.phase_delay_s},
         "settings": {"settle_periods": settings.settle_periods, "record_periods": settings.record_periods,
                      "samples_per_period": settings.samples_per_period, "max_periods": settings.max_periods,
                      "steady_tolerance": settings.steady_tolerance, "integrator": args.integrator,
