@@ -1,7 +1,7 @@
-"""Diagram builders: the Drake ``Diagram`` of each rig, wired from the systems layer.
+"""Diagram builders: the Drake ``Diagram`` of a rig, wired from the systems layer.
 
-``disk_stack.build_disk_stack_diagram`` (the base-excited disk-stack isolator),
-``quarter_car.build_quarter_car_diagram`` / ``build_hub_driven_diagram`` (the quarter cars),
+``rig.build_rig_diagram`` (any rig from its ``RigModel``: its bodies, its elements, an
+excitation source and loggers), ``quarter_car`` (the quarter car's road sources wired to it),
 ``simulation.make_simulator`` (integrator defaults and budgets) and ``render`` (Graphviz
 SVG).  The top-level ``diagrams/`` folder of the repository holds the rendered diagrams and
 the ``render_<name>.py`` scripts that draw them from these builders.

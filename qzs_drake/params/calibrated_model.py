@@ -36,7 +36,17 @@ GROUND_BETWEEN = ("mass", "ground")
 
 
 def parse_calibrated_model(data: dict, where: str, source_path: str = "") -> RigModel:
-    """A parsed ``qzs-calibrated-model/1`` document -> RigModel (see the module docstring)."""
+    """A parsed ``qzs-calibrated-model/1`` document -> RigModel (see the module docstring).
+
+    Examples
+    --------
+    >>> m = parse_calibrated_model({"schema": SCHEMA, "name": "rig", "mass_kg": 1.3,
+    ...                             "spring": {"model": "linear", "k_n_per_mm": 1.19},
+    ...                             "damping": {"model": "viscous", "c_n_s_per_mm": 0.006},
+    ...                             "effects": {"sensor_delay": {"delay_ms": 1.5}}}, "model.json")
+    >>> [e.TYPE for e in m.elements], round(m.sensor("mass_accelerometer").delay_s * 1e3, 9)
+    (['linear_spring', 'viscous'], 1.5)
+    """
     if data.get("schema") != SCHEMA:
         raise ParameterError(f"{where}: schema must be {SCHEMA!r}, got {data.get('schema')!r}")
     for key in ("name", "mass_kg", "damping"):

@@ -45,7 +45,18 @@ def parse_damping_elements(obj: dict, where: str, mass_kg: float, gravity_m_s2: 
                            between=ISOLATOR_BETWEEN) -> list:
     """``{"model": "viscous", "c_n_s_per_mm": 0.05, "mu": 0.0, "velocity_scale_mm_s": 1.0}`` -> the
     elements ``damper`` (viscous) and ``friction`` (coulomb, F_c = mu m g with the declared mass,
-    seed 000 Fig. 5); none for ``"none"``."""
+    seed 000 Fig. 5); none for ``"none"``.
+
+    Examples
+    --------
+    >>> [e.summary() for e in parse_damping_elements({"model": "viscous+coulomb", "c_n_s_per_mm": 0.05,
+    ...                                                "mu": 0.01}, "meta.json: declared_damping", 10.0, 9.81)]
+    ["viscous 'damper' between mass and base", "coulomb 'friction' between mass and base"]
+    >>> parse_damping_elements({"model": "viscous"}, "meta.json: declared_damping", 10.0, 9.81)
+    Traceback (most recent call last):
+    ...
+    qzs_drake.checks.ParameterError: meta.json: declared_damping: model 'viscous' needs c_n_s_per_mm
+    """
     check_keys(obj, where, required=("model",), optional=("c_n_s_per_mm", "mu", "velocity_scale_mm_s"))
     model = obj["model"]
     if model not in DAMPING_MODELS:
