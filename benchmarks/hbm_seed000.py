@@ -6,14 +6,15 @@ Cases (issue 9): the 12-frequency sweep 4:26:2 Hz, up, base 0.5 mm pk-pk, c 0.2 
 * scipy: the stepped sine of ``benchmarks/sweep_seed000.py`` (``ScipyRig``: solve_ivp DOP853,
   rtol 1e-9, the seed's equations written out independently of qzs_drake), run through
   ``stepped_sine_sweep``; its module constant MASS_KG is set per case;
-* HBM: ``hbm_sweep_rows`` (continuation over the range, Floquet stability, period-2 branch
-  switching, one row per frequency with its own convergence check in H), the best of
-  ``--repeat`` runs (default 7; CPU time, ``time.process_time``; the first run includes numpy's warm-up).
+* HBM: ``hbm_sweep_rows`` of ``load_model("seed-000", ...)`` (the rig's NetworkModel; continuation
+  over the range, Floquet stability, period-2 branch switching, one row per frequency with its own
+  convergence check in H), the best of ``--repeat`` runs (default 7; CPU time,
+  ``time.process_time``; the first run includes numpy's warm-up).
 
 Checks: the same answers within 0.05 dB (all three transmissibilities, every frequency), the
 same frequencies answered as period-2, and every row pure harmonic balance (both cases stay
-inside [0, seat stops]: no seat contact, no lift-off, no time-domain fallback row).  Floor 20x, aim 50x.  CPU times on a shared machine
-are noisy: re-run with ``nice -n 0`` on an idle machine.
+inside [0, seat stops]: no seat contact, no lift-off, no time-domain fallback row).  Floor 20x,
+aim 50x.  CPU times on a shared machine are noisy: re-run with ``nice -n 0`` on an idle machine.
 
     python benchmarks/hbm_seed000.py [--repeat 7] [--json]
 """
@@ -29,7 +30,7 @@ from pathlib import Path
 
 from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.params.model_file import load_model
 
 FREQUENCIES_HZ = [float(f) for f in range(4, 27, 2)]
 AMPLITUDE_M = 0.25e-3
@@ -50,11 +51,11 @@ def run_case(mass_kg, repeat, scipy_mod):
     t0 = time.process_time()
     ref = stepped_sine_sweep(scipy_mod.ScipyRig(rtol=1e-9), FREQUENCIES_HZ, AMPLITUDE_M, "up").as_dicts()
     t_scipy = time.process_time() - t0
-    params = load_disk_stack_parameters("seed-000", mass_kg=mass_kg, c_n_s_per_m=C_N_S_PER_M)
+    model = load_model("seed-000", mass_kg=mass_kg, c_n_s_per_m=C_N_S_PER_M)
     times = []
     for _ in range(repeat):
         t0 = time.process_time()
-        rows = hbm_sweep_rows(params, FREQUENCIES_HZ, AMPLITUDE_M, "up")
+        rows = hbm_sweep_rows(model, FREQUENCIES_HZ, AMPLITUDE_M, "up")
         times.append(time.process_time() - t0)
     t_hbm = min(times)
     diff = max(abs(r["transmissibility_db"][k] - s["transmissibility_db"][k]) for r, s in zip(rows, ref) for k in KEYS)

@@ -4,12 +4,12 @@ that ``python -m qzs_drake.compare`` runs.
 Cases: 3 models (traditional, dmax, paper) x 3 hub amplitudes (5, 25, 50 mm) x 50 log-spaced
 frequencies 0.1-15 Hz, up then down (``compare``'s defaults: ``transmissibility_curves`` with
 ``QUARTER_CAR_SWEEP_SETTINGS``, hub-driven, chassis/wheel displacement, RMS ratio).  HBM:
-``hbm_sweep_rows(params, freqs, amplitude, "both")``.  Reported per case and in total: CPU times
-(``time.process_time``), their ratio, and the largest RMS-transmissibility difference in dB, over
-all rows and over the rows where the stepped sine's response is periodic at f (paper at 25 and 50 mm has a
-period-doubling cascade on its period-2 branch, where neither answer is periodic: HBM rows
-there fall back to the Drake stepped sine, and two time-domain runs of a non-periodic
-response from different states need not agree).
+``hbm_sweep_rows(load_model(name), freqs, amplitude, "both", excitation="hub")``.  Reported per case
+and in total: CPU times (``time.process_time``), their ratio, and the largest RMS-transmissibility
+difference in dB, over all rows and over the rows where the stepped sine's response is periodic at
+f (paper at 25 and 50 mm has a period-doubling cascade on its period-2 branch, where neither answer
+is periodic: HBM rows there fall back to the Drake stepped sine, and two time-domain runs of a
+non-periodic response from different states need not agree).
 CPU times on a shared machine are noisy; re-run on an idle one.
 
     python benchmarks/hbm_seed001.py [--models dmax] [--amplitudes-mm 5] [--json]
@@ -26,18 +26,18 @@ import numpy as np
 
 from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 from qzs_drake.analyses.quarter_car_rig import SEED_AMPLITUDES_MM, default_frequencies_hz, transmissibility_curves
-from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+from qzs_drake.params.model_file import load_model
 
 MODELS = ("traditional", "dmax", "paper")
 
 
 def run_case(name, amplitude_mm, freqs):
-    params = load_quarter_car_parameters(name)
+    model = load_model(name)
     t0 = time.process_time()
-    curves = transmissibility_curves(params, amplitude_mm, freqs, "both")
+    curves = transmissibility_curves(model, amplitude_mm, freqs, "both")
     t_drake = time.process_time() - t0
     t0 = time.process_time()
-    rows = hbm_sweep_rows(params, freqs, amplitude_mm * 1e-3, "both")
+    rows = hbm_sweep_rows(model, freqs, amplitude_mm * 1e-3, "both", excitation="hub")
     t_hbm = time.process_time() - t0
     worst, where, worst_periodic = 0.0, None, 0.0
     for c in curves:

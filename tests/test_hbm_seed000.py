@@ -12,11 +12,12 @@ import pytest
 from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
 from qzs_drake.analyses.hbm.branches import frequency_response
 from qzs_drake.analyses.hbm.crosscheck import crosscheck
-from qzs_drake.analyses.hbm.isolator_model import disk_stack_model
+from qzs_drake.analyses.hbm.models import hb_model
 from qzs_drake.analyses.hbm.rows import sweep_rows
 from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.elements.disk_stack import DiskStackElement
+from qzs_drake.params.model_file import load_model
 from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack
 
@@ -26,8 +27,8 @@ DB = 0.05
 
 @pytest.fixture(scope="module")
 def case():
-    params = load_disk_stack_parameters("seed-000", mass_kg=10.7, c_n_s_per_m=200.0)
-    return params, frequency_response(disk_stack_model(params), AMPLITUDE_M, 4.0, 26.0)
+    params = load_model("seed-000", mass_kg=10.7, c_n_s_per_m=200.0)
+    return params, frequency_response(hb_model(params), AMPLITUDE_M, 4.0, 26.0)
 
 
 def test_period_doubling_points_located_and_confirmed_in_the_time_domain(case):
@@ -89,15 +90,20 @@ def test_warnings_for_rows_outside_the_valid_range():
     """The same range checks as the stepped sine (``analyses.validity``): at 11.2 kg the stack works
     around flat (its QZS point, inside the usable stroke of flat plus one cone height), so neither
     method warns; past the stroke both say so; at 10.7 kg and 22 Hz the orbit stays inside."""
-    p112 = load_disk_stack_parameters("seed-000", mass_kg=11.2, c_n_s_per_m=200.0)
+    p112 = load_model("seed-000", mass_kg=11.2, c_n_s_per_m=200.0)
     rows = hbm_sweep_rows(p112, [4.0, 26.0], AMPLITUDE_M, "up")
     td = stepped_sine_sweep(disk_stack_rig(p112), [4.0, 26.0], AMPLITUDE_M, "up").as_dicts()
     assert [r["warnings"] for r in rows] == [r["warnings"] for r in td] == [[], []]
-    spring = disk_stack_model(p112).spring
+    model = hb_model(p112)
     stroke_m = sum(d.cone_height_m for d in p112.stack.disks) + max(d.cone_height_m for d in p112.stack.disks)
-    assert any("far past flat" in w for w in spring.valid_range_warnings(np.array([1.0e-3, stroke_m + 1e-4])))
-    assert spring.valid_range_warnings(np.array([1.0e-3, stroke_m - 1e-4])) == []
-    p107 = load_disk_stack_parameters("seed-000", mass_kg=10.7, c_n_s_per_m=200.0)
+
+    def orbit_warnings(D):  # the model's own check of an orbit of stack compressions D (base at rest)
+        D = np.asarray(D, dtype=float)
+        return model.check_orbit((-D)[:, None], np.zeros((D.size, 1)), np.zeros(D.size), np.zeros(D.size)).warnings
+
+    assert any("far past flat" in w for w in orbit_warnings([1.0e-3, stroke_m + 1e-4]))
+    assert orbit_warnings([1.0e-3, stroke_m - 1e-4]) == []
+    p107 = load_model("seed-000", mass_kg=10.7, c_n_s_per_m=200.0)
     (row,) = hbm_sweep_rows(p107, [22.0], AMPLITUDE_M, "up")
     assert row["warnings"] == [] and row["converged_in_h"]
 
@@ -107,10 +113,7 @@ def test_non_identical_stack_matches_the_stepped_sine():
     Drake's stepped sine within 0.05 dB."""
     stack = DiskStack([ConedDisk.from_mm(34.5, 22.4, 0.5, 0.6, 200, force_form="seed"),
                        ConedDisk.from_mm(34.5, 22.4, 0.55, 0.55, 200, force_form="seed")])
-    base = load_disk_stack_parameters("seed-000", mass_kg=8.0, c_n_s_per_m=200.0)
-    from dataclasses import replace
-
-    params = replace(base, stack=stack, name="two different disks")
+    params = _with_stack(stack)
     freqs = [5.0, 9.0, 15.0]
     rows = hbm_sweep_rows(params, freqs, AMPLITUDE_M, "up")
     td = stepped_sine_sweep(disk_stack_rig(params), freqs, AMPLITUDE_M, "up").as_dicts()
@@ -119,24 +122,27 @@ def test_non_identical_stack_matches_the_stepped_sine():
             assert abs(r["transmissibility_db"][k] - t["transmissibility_db"][k]) < DB, (r["frequency_hz"], k)
 
 
-def _two_disk_params(top_stop_clearance_mm=None):
-    stack = DiskStack([ConedDisk.from_mm(34.5, 22.4, 0.5, 0.6, 200, force_form="seed",
-                                         stop_clearance_mm=top_stop_clearance_mm),
-                       ConedDisk.from_mm(34.5, 22.4, 0.55, 0.55, 200, force_form="seed")])
-    base = load_disk_stack_parameters("seed-000", mass_kg=8.0, c_n_s_per_m=200.0)
-    from dataclasses import replace
-
-    return replace(base, stack=stack, name="two different disks")
+def _with_stack(stack, mass_kg=8.0):
+    """Seed 000's rig (c 0.2 N s/mm) on another stack."""
+    base = load_model("seed-000", mass_kg=mass_kg, c_n_s_per_m=200.0)
+    return base.with_element(DiskStackElement.from_stack("stack", ("mass", "base"), stack)).with_(
+        name="two different disks")
 
 
-@pytest.mark.parametrize("clearance_mm,freqs,what", [(0.3, [11.0, 13.0], "meets its seat"),
-                                                    (None, [9.0, 15.0], "lifts off")])
-def test_rows_on_a_seat_or_lifting_off_are_flagged_and_answered_in_the_time_domain(clearance_mm, freqs, what):
-    """The top disk's seat 0.3 mm past flat, 13 Hz: the orbit presses it onto its seat; default seats,
-    15 Hz: the orbit lifts off (compression below 0).  Those rows are flagged (not converged in H, a
-    warning naming the seat / the lift-off) and answered by the Drake stepped sine, equal to Drake's own
-    sweep within 0.05 dB; the first row's orbit stays inside [0, stops] and is pure harmonic balance."""
-    params = _two_disk_params(clearance_mm)
+def _two_disk_params(top_cone_height_mm=0.6):
+    return _with_stack(DiskStack([ConedDisk.from_mm(34.5, 22.4, 0.5, top_cone_height_mm, 200, force_form="seed"),
+                                  ConedDisk.from_mm(34.5, 22.4, 0.55, 0.55, 200, force_form="seed")]))
+
+
+@pytest.mark.parametrize("top_cone_height_mm,freqs,what", [(0.4, [13.0, 14.0], "meets its seat"),
+                                                          (0.6, [9.0, 15.0], "lifts off")])
+def test_rows_on_a_seat_or_lifting_off_are_flagged_and_answered_in_the_time_domain(top_cone_height_mm, freqs, what):
+    """A top disk of cone height 0.4 mm (its seat at 0.8 mm, one cone height past flat), 14 Hz: the
+    orbit presses it onto its seat; 0.6 mm, 15 Hz: the orbit lifts off (compression below 0).  Those
+    rows are flagged (not converged in H, a warning naming the seat / the lift-off) and answered by the
+    Drake stepped sine, equal to Drake's own sweep within 0.05 dB; the first row's orbit stays inside
+    [0, stops] and is pure harmonic balance."""
+    params = _two_disk_params(top_cone_height_mm)
     rows = hbm_sweep_rows(params, freqs, AMPLITUDE_M, "up")
     td = stepped_sine_sweep(disk_stack_rig(params), freqs, AMPLITUDE_M, "up").as_dicts()
     inside, hit = rows

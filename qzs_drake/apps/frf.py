@@ -9,8 +9,13 @@ stability and bifurcations (``qzs_drake.analyses.hbm``).  Rows use the stepped s
 (``python -m qzs_drake.sweep``) plus stability, branch id, largest multiplier, the H check
 and warnings.  ``--direction branches`` (default) gives every solution at every frequency;
 ``up``/``down``/``both`` give what a stepped sine would see (the stable branch, jumps at
-folds and period doublings).  The model is a shipped name (seed-000, dmax, ...) or a
-parameter file of schema qzs-disk-stack/1 or qzs-quarter-car/1.
+folds and period doublings).  The model is a shipped name (seed-000, dmax, two-mass-isolator,
+...) or a model file of any schema ``qzs_drake.params.model_file.load_model`` reads
+(qzs-model/1, qzs-disk-stack/1, qzs-quarter-car/1, a calibration's qzs-calibrated-model/1):
+every element of it is in the harmonic-balance model (``NetworkModel``; one it cannot represent
+is refused, exit 2), and the transmissibility sensors' gain and delay are applied to the rows
+(the document's ``signals.sensor_terms``).  A quarter car is driven at the hub unless
+``--excitation road``.
 
 Exit codes: 0 ok, 2 bad input (the message names the flag or file), 3 computation failed.
 """
@@ -41,20 +46,28 @@ def build_parser() -> argparse.ArgumentParser:
                                         "exit status: 0 done, 2 bad input or output path, 3 computation failed, "
                                         "130 interrupted",
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("model", help="a shipped parameter set (seed-000, dmax, traditional, paper) or a parameter file")
+    ap.add_argument("model", help="a shipped model (seed-000, dmax, two-mass-isolator, ...) or a model file (any "
+                                   "schema: qzs-model/1, qzs-disk-stack/1, qzs-quarter-car/1, qzs-calibrated-model/1)")
     g = ap.add_argument_group("model")
-    g.add_argument("--mass-kg", type=finite_float(low=0.0), help="disk stack: suspended mass (default: the file's)")
-    g.add_argument("--c-n-s-per-mm", type=finite_float(low=0.0, low_inclusive=True), help="disk stack: viscous damping (N s/mm), replaces the file's")
-    g.add_argument("--mu", type=finite_float(low=0.0, low_inclusive=True), help="disk stack: Coulomb coefficient (force mu m g)")
-    g.add_argument("--excitation", choices=("hub", "road"), default="hub",
+    g.add_argument("--mass-kg", type=finite_float(low=0.0),
+                   help="the suspended mass (the output sensor's body; default: the file's)")
+    g.add_argument("--c-n-s-per-mm", type=finite_float(low=0.0, low_inclusive=True),
+                   help="the viscous damping between that body and the excitation (N s/mm), replaces the file's")
+    g.add_argument("--mu", type=finite_float(low=0.0, low_inclusive=True),
+                   help="Coulomb friction there, force mu m g (replaces the file's)")
+    g.add_argument("--excitation", choices=("hub", "road"), default=None,
                    help="quarter car: hub- or road-driven (default hub)")
     g = ap.add_argument_group("excitation")
     amp = g.add_mutually_exclusive_group()
-    amp.add_argument("--amplitude-mm-pk-pk", type=finite_float(low=0.0, high=1e4), help="excitation displacement, peak-to-peak (mm); default 0.5")
-    amp.add_argument("--amplitude-mm", type=finite_float(low=0.0, high=5e3), help="excitation displacement amplitude, 0-to-peak (mm)")
-    g.add_argument("--freqs-hz", default="4:26:0.1", help="start:stop:step (inclusive) or a comma list, Hz (default 4:26:0.1)")
+    amp.add_argument("--amplitude-mm-pk-pk", type=finite_float(low=0.0, high=1e4),
+                     help="excitation displacement, peak-to-peak (mm); default 0.5")
+    amp.add_argument("--amplitude-mm", type=finite_float(low=0.0, high=5e3),
+                     help="excitation displacement amplitude, 0-to-peak (mm)")
+    g.add_argument("--freqs-hz", default="4:26:0.1",
+                   help="start:stop:step (inclusive) or a comma list, Hz (default 4:26:0.1)")
     g.add_argument("--direction", choices=DIRECTIONS, default="branches",
-                   help="branches: every solution at every frequency (default); up/down/both: the stepped sine's answer")
+                   help="branches: every solution at every frequency (default); up/down/both: the stepped sine's "
+                        "answer")
     g = ap.add_argument_group("harmonic balance")
     g.add_argument("--harmonics", type=positive_int(1), default=9,
                    help="H, harmonics of the forcing frequency (1..60, default 9)")
@@ -82,36 +95,54 @@ def _check(args):
     return freqs, amplitude_m
 
 
+def _model(args):
+    """The NetworkModel of the model argument with the overrides (InputError naming the flag)."""
+    from qzs_drake.analyses.hbm.models import hb_model, is_quarter_car
+    from qzs_drake.params.model_file import load_model
+
+    rig = load_model(args.model, mass_kg=args.mass_kg, mu=args.mu,
+                     c_n_s_per_m=None if args.c_n_s_per_mm is None else args.c_n_s_per_mm * 1e3)
+    excitation = args.excitation
+    if excitation is None:
+        excitation = "hub" if is_quarter_car(rig) else None
+    elif not is_quarter_car(rig):
+        raise InputError(f"--excitation {excitation}: model {rig.name!r} is not a quarter car (its excitation node "
+                         f"is {rig.excitation.node!r}); leave --excitation out")
+    return hb_model(rig, excitation=excitation)
+
+
 def run(args) -> dict:
     """Compute the document the parsed ``args`` describe."""
     from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
-    from qzs_drake.analyses.hbm.models import hb_model, load_parameters
     from qzs_drake.analyses.hbm.rows import branch_curves, branch_rows, sweep_rows
-    from qzs_drake.analyses.hbm.sweep import hbm_frequency_response
+    from qzs_drake.analyses.hbm.sweep import apply_sensor_terms, apply_sensor_terms_to_curves, hbm_frequency_response
 
     freqs, amplitude_m = _check(args)
-    params = load_parameters(args.model, mass_kg=args.mass_kg, mu=args.mu,
-                             c_n_s_per_m=None if args.c_n_s_per_mm is None else args.c_n_s_per_mm * 1e3)
-    model = hb_model(params, excitation=args.excitation)
+    model = _model(args)
     t0 = time.perf_counter()
     try:
         fr = hbm_frequency_response(model, freqs, amplitude_m, args.harmonics)
         rows = branch_rows(fr, freqs) if args.direction == "branches" else sweep_rows(fr, freqs, args.direction)
+        curves = branch_curves(fr)
     except NewtonFailure as exc:
         raise ComputationError(f"harmonic balance of {model.name} at {amplitude_m * 1e3:g} mm: {exc}") from None
     wall = time.perf_counter() - t0
+    described = model.describe()
+    described["source"] = str(args.model) if not described["source"] else described["source"]
     return {
         "format": FORMAT,
-        "model": {"name": model.name, "source": str(args.model), "kind": type(model).__name__,
-                  "mass_kg": getattr(params, "mass_kg", getattr(params, "sprung_mass_kg", None))},
-        "excitation": {"kind": "sine displacement", "amplitude_mm": amplitude_m * 1e3,
-                       "amplitude_mm_pk_pk": 2e3 * amplitude_m, "direction": args.direction},
-        "signals": {"input": model.input_signal.name, "output": model.output_signal.name},
+        "model": {k: described[k] for k in ("name", "source", "schema", "kind", "mass_kg", "bodies", "excitation",
+                                             "elements")},
+        "excitation": {"kind": "sine displacement", "node": model.model.excitation.node,
+                       "amplitude_mm": amplitude_m * 1e3, "amplitude_mm_pk_pk": 2e3 * amplitude_m,
+                       "direction": args.direction},
+        "signals": {"input": model.input_signal.name, "output": model.output_signal.name,
+                    "sensor_terms": described["sensor_terms"], "sensor_terms_applied": True},
         "settings": {"method": "hbm", "n_harmonics": args.harmonics},
         "wall_time_s": wall,
         "bifurcations": [b.as_dict() for b in fr.bifurcations],
-        "branches": branch_curves(fr),
-        "rows": rows,
+        "branches": apply_sensor_terms_to_curves(curves, model),
+        "rows": apply_sensor_terms(rows, model),
     }
 
 
@@ -130,7 +161,8 @@ def plot(doc: dict, path) -> None:
 
 
 def _table(doc) -> str:
-    lines = [f"{'f Hz':>8} {'branch':>6} {'kind':>9} {'T1 dB':>9} {'pk-pk dB':>9} {'RMS dB':>9} {'|mu|max':>8}  stability"]
+    lines = [f"{'f Hz':>8} {'branch':>6} {'kind':>9} {'T1 dB':>9} {'pk-pk dB':>9} {'RMS dB':>9} {'|mu|max':>8}  "
+             f"stability"]
     for r in doc["rows"]:
         t = r["transmissibility_db"]
         lines.append(f"{r['frequency_hz']:8.3f} {r['branch_id']:>6} {r['branch_kind']:>9} {t['first_harmonic']:+9.3f} "

@@ -335,9 +335,14 @@ class DiskStackElement(Element):
 
     @property
     def symmetric(self) -> bool:
-        """Identical monotone disks share D equally: s_i = D / N exactly."""
-        first = self.stack.disks[0]
-        return all(d == first for d in self.stack.disks) and not first.stationary_deflections_m()
+        """Identical monotone disks share D equally: s_i = D / N exactly (decided once per element, which
+        is immutable: harmonic balance asks at every evaluation)."""
+        try:
+            return self._symmetric
+        except AttributeError:
+            first = self.stack.disks[0]
+            self._symmetric = all(d == first for d in self.stack.disks) and not first.stationary_deflections_m()
+            return self._symmetric
 
     def set_orbit_start(self, split) -> None:
         """The static split the orbit's branch following starts from (harmonic balance)."""

@@ -66,6 +66,15 @@ class EndStops(Element):
         k = np.where(eb > 0.0, p[1] + 3.0 * p[2] * eb * eb, 0.0) + np.where(er > 0.0, p[5] + 3.0 * p[6] * er * er, 0.0)
         return {"D": k, "Ddot": np.zeros(D.shape)}
 
+    def force_and_partials(self, D, Ddot, z=None, F_ref=None, p=None):
+        """:meth:`force` and :meth:`partials` on arrays at once (harmonic balance's inner loop): where no
+        sample touches a stop both are exactly 0, without evaluating the laws."""
+        p = self.values if p is None else p
+        D = np.asarray(D, dtype=float)
+        if D.size and float(np.max(D)) <= p[0] and float(np.min(D)) >= -p[4]:
+            return np.zeros(D.shape), {"D": np.zeros(D.shape), "Ddot": np.zeros(D.shape)}
+        return self.force(ARRAY, p, D, Ddot), self.partials(p, D, Ddot)
+
     def quasi_static_force(self, D, direction=1):
         return self.force(ARRAY, self.values, np.asarray(D, dtype=float), 0.0)
 

@@ -86,6 +86,15 @@ class ObliqueSpring(Element):
         L = np.sqrt(delta * delta + a * a)
         return {"D": mr * mr * (Kv + n * Kh - n * Kh * L0 * a * a / L ** 3), "Ddot": np.zeros(delta.shape)}
 
+    def force_and_partials(self, D, Ddot, z=None, F_ref=None, p=None):
+        """:meth:`force` and :meth:`partials` on arrays at once, L computed once (harmonic balance's inner
+        loop); the same expressions, so the same floats."""
+        Kv, Pv, Kh, L0, a, n, _, mr, d0 = self.values if p is None else p
+        delta = d0 + mr * np.asarray(D, dtype=float)
+        L = np.sqrt(delta * delta + a * a)
+        F = mr * (Pv + Kv * delta - n * Kh * (L0 / L - 1.0) * delta)
+        return F, {"D": mr * mr * (Kv + n * Kh - n * Kh * L0 * a * a / L ** 3), "Ddot": np.zeros(delta.shape)}
+
     def quasi_static_force(self, D, direction=1):
         return self.force(ARRAY, self.values, np.asarray(D, dtype=float), 0.0)
 

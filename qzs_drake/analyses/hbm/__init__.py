@@ -3,11 +3,12 @@
 Layers (each its own module):
 
 * :mod:`.fourier` -- the real Fourier basis of the AFT scheme;
-* :mod:`.model` -- what a model provides (forces and partials on sampled states, vectorised);
-  models: :mod:`.isolator_model` (disk stack, any disks; linear spring), :mod:`.quarter_car_model`
-  (hub-driven and road-driven, exact oblique-spring law, smoothed tyre lift-off),
-  :mod:`.duffing` (with closed forms); damper terms: :mod:`.damper_terms` (a registry);
-  :mod:`.models` picks the model for a parameter set;
+* :mod:`.model` -- what a model provides (forces and partials on sampled states, vectorised;
+  internal first-order states);
+* :mod:`.network_model` -- the one model of every rig: :class:`~.network_model.NetworkModel` of a
+  :class:`~qzs_drake.params.model.RigModel` (any bodies, any elements of ``qzs_drake.elements``,
+  internal states, the transmissibility sensors); :mod:`.models` -- :func:`~.models.hb_model`
+  (a quarter car hub- or road-driven); :mod:`.duffing` (with closed forms, for tests);
 * :mod:`.harmonic_balance` -- residual with AFT, analytic Jacobians (also d/domega), scaling;
 * :mod:`.continuation` -- pseudo-arclength with step control through folds;
 * :mod:`.floquet` -- multipliers from the monodromy along the HB orbit (vectorised RK4, log-depth product);

@@ -1,121 +1,108 @@
-"""The harmonic-balance model for a parameter set: a registry by parameter type.
+"""The harmonic-balance model of a rig: one :class:`~qzs_drake.analyses.hbm.network_model.NetworkModel`
+for every :class:`~qzs_drake.params.model.RigModel`.
 
-``hb_model(params)`` accepts what the project's loaders return: ``DiskStackParameters``
-(``load_disk_stack_parameters``: the disk-stack isolator), ``QuarterCarParameters``
-(``load_quarter_car_parameters``: hub- or road-driven), or a calibration ``ModelSpec``
-(disk stack or linear spring, with every damping effect of the calibration vocabulary).
-``load_model(name_or_path)`` reads a shipped name or a file through those loaders
-(schemas qzs-disk-stack/1 and qzs-quarter-car/1).
+``hb_model(model)`` takes what :func:`qzs_drake.params.model_file.load_model` returns for any
+model file (``qzs-model/1``, ``qzs-disk-stack/1``, ``qzs-quarter-car/1``, a calibration's
+``qzs-calibrated-model/1``); ``excitation="hub"`` drives a quarter car at its wheel hub (seed
+001 Sec. 6: ``model.with_prescribed_body("unsprung")``, the tyre dropped), ``"road"`` at
+the road under its tyre.  ``load_hb_model(name_or_path, **overrides)`` reads and builds in
+one step.  Anything harmonic balance cannot represent is refused (``InputError``, exit 2,
+naming the element and its type).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from qzs_drake.analyses.hbm.damper_terms import term
-from qzs_drake.analyses.hbm.isolator_model import IsolatorModel, LinearSpring, StackSpring, disk_stack_model
-from qzs_drake.analyses.hbm.quarter_car_model import HubDrivenModel, RoadDrivenModel
+from qzs_drake.analyses.hbm.network_model import NetworkModel
 from qzs_drake.errors import InputError
+from qzs_drake.params.model import RigModel
+from qzs_drake.params.model_file import load_model
+
+EXCITATIONS = ("hub", "road")
+#: the body a quarter car's hub drive prescribes (seed 001 Sec. 6), and the node its tyre stands on
+HUB_BODY = "unsprung"
+ROAD_NODE = "road"
 
 
-def _quarter_car(params, excitation="hub", signal="displacement", **_):
-    if excitation not in ("hub", "road"):
-        raise InputError(f"excitation: 'hub' or 'road', got {excitation!r}")
-    return (HubDrivenModel if excitation == "hub" else RoadDrivenModel)(params, signal)
+def is_quarter_car(model: RigModel) -> bool:
+    """A road-excited network with a wheel body (``unsprung``) on the road: a quarter car."""
+    return model.is_body(HUB_BODY) and model.excitation.node == ROAD_NODE
 
 
-def _disk_stack(params, equilibrium="lowest", **_):
-    return disk_stack_model(params, equilibrium=equilibrium)
+def hub_driven(model: RigModel) -> RigModel:
+    """The quarter car with its wheel hub's motion prescribed (seed 001 Sec. 6, ``HubDrivenSprungMass``):
+    the ``unsprung`` body becomes the excitation node ``hub``, the tyre is dropped."""
+    if not is_quarter_car(model):
+        raise InputError(f"excitation 'hub': model {model.name!r} is not a quarter car (no body {HUB_BODY!r} on a "
+                         f"{ROAD_NODE!r} excitation; its excitation node is {model.excitation.node!r})")
+    return model.with_prescribed_body(HUB_BODY, "hub")
 
 
-def _model_spec(spec, **_):
-    """A calibration ModelSpec: its spring, and its damping as one combined term (the CombinedDamper law)."""
-    from qzs_drake.systems.combined_damper import PARAMETER_NAMES
-
-    spring = StackSpring(spec.stack) if spec.stack is not None else LinearSpring(spec.linear_stiffness_n_per_m)
-    dampers = [term("combined", **dict(zip(PARAMETER_NAMES, spec.damper_parameters)))] if spec.has_damping else []
-    return IsolatorModel(spring, spec.mass_kg, spec.gravity_m_s2, dampers, name="calibrated model")
-
-
-MODEL_BUILDERS = {"DiskStackParameters": _disk_stack, "QuarterCarParameters": _quarter_car,
-                  "ModelSpec": _model_spec}
-
-
-def hb_model(params, **options):
-    """The HB model of ``params`` (see the module docstring); ``options``: ``excitation`` ("hub"/"road")
-    and ``signal`` ("displacement"/"acceleration") for a quarter car, ``equilibrium`` for a stack.
+def hb_model(model, equilibrium=None, excitation: str | None = None, signal: str | None = None) -> NetworkModel:
+    """The harmonic-balance model of a rig.
 
     Parameters
     ----------
-    params : DiskStackParameters, QuarterCarParameters or ModelSpec
-        A parameter set (a registry by type: ``MODEL_BUILDERS``).
-    **options
-        ``excitation``, ``signal`` (quarter car); ``equilibrium`` (disk stack).
+    model : RigModel or NetworkModel
+        A rig description (``load_model``); a NetworkModel is returned as it is (no options).
+    equilibrium : "lowest", "highest" or int, optional
+        The static equilibrium the orbits start from (a snap-through stack has several);
+        default "lowest".
+    excitation : {"hub", "road"}, optional
+        A quarter car: driven at the hub (the tyre dropped) or at the road.  None: the model's
+        own excitation node.  Refused for a model that is not a quarter car.
+    signal : {"displacement", "velocity", "acceleration"}, optional
+        Read both transmissibility sensors in this quantity (default: the sensors' own).
 
     Returns
     -------
-    HB model
-        ``IsolatorModel`` (1 DOF), ``HubDrivenModel`` (1 DOF) or ``RoadDrivenModel`` (2 DOF).
+    NetworkModel
 
     Raises
     ------
     qzs_drake.errors.InputError
-        A type with no model, or a bad option.
+        Not a rig description, a bad option, or an element harmonic balance cannot represent.
 
     Examples
     --------
-    >>> m = hb_model(load_parameters("dmax"), excitation="road")
-    >>> type(m).__name__, m.n_dof
-    ('RoadDrivenModel', 2)
-    >>> hb_model(object())
+    >>> m = hb_model(load_model("dmax"), excitation="road")
+    >>> type(m).__name__, m.n_dof, m.output_signal.name
+    ('NetworkModel', 2, 'chassis_displacement')
+    >>> hb_model(load_model("dmax"), excitation="hub").n_dof
+    1
+    >>> hb_model(object())  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    qzs_drake.errors.InputError: model: no harmonic-balance model for object; known: ['DiskStackParameters', 'ModelSpec', 'QuarterCarParameters']
+    qzs_drake.errors.InputError: model: harmonic balance needs a RigModel (...load_model), got object
     """
-    builder = MODEL_BUILDERS.get(type(params).__name__)
-    if builder is None:
-        raise InputError(f"model: no harmonic-balance model for {type(params).__name__}; known: "
-                         f"{sorted(MODEL_BUILDERS)}")
-    return builder(params, **options)
+    if isinstance(model, NetworkModel):
+        if excitation is not None or signal is not None or equilibrium not in (None, model.equilibrium):
+            raise InputError("hb_model: options apply to a RigModel; a NetworkModel is already built")
+        return model
+    if not isinstance(model, RigModel):
+        raise InputError(f"model: harmonic balance needs a RigModel (qzs_drake.params.model_file.load_model), got "
+                         f"{type(model).__name__}")
+    if excitation is not None and excitation not in EXCITATIONS:
+        raise InputError(f"excitation: must be one of {list(EXCITATIONS)}, got {excitation!r}")
+    if excitation == "hub":
+        model = hub_driven(model)
+    elif excitation == "road" and not is_quarter_car(model):
+        raise InputError(f"excitation 'road': model {model.name!r} is not a quarter car (its excitation node is "
+                         f"{model.excitation.node!r})")
+    return NetworkModel(model, "lowest" if equilibrium is None else equilibrium, signal)
 
 
-def load_parameters(name_or_path: str | Path, **overrides):
-    """A shipped name or a parameter file, through the project's loaders (disk stack first, then
-    quarter car); the error names the file and both schemas when neither reads it.
-
-    Parameters
-    ----------
-    name_or_path : str or Path
-        A shipped set ("seed-000", "traditional", "dmax", ...) or a parameter file.
-    **overrides
-        ``mass_kg``, ``c_n_s_per_m``, ``mu`` (disk stack); ``sprung_mass_kg``,
-        ``damping_n_s_per_m`` (quarter car); None values are ignored.
-
-    Returns
-    -------
-    DiskStackParameters or QuarterCarParameters
-
-    Raises
-    ------
-    qzs_drake.errors.InputError
-        Neither loader reads it (both messages included).
+def load_hb_model(name_or_path: str | Path, equilibrium=None, excitation: str | None = None,
+                  signal: str | None = None, **overrides) -> NetworkModel:
+    """``hb_model(load_model(name_or_path, **overrides), ...)``: a shipped name or a model file of any
+    schema (``qzs_drake.params.model_file.load_model``; overrides ``mass_kg``, ``c_n_s_per_m``,
+    ``mu`` and a quarter car's own; None values ignored).
 
     Examples
     --------
-    >>> type(load_parameters("seed-000", mass_kg=11.2)).__name__
-    'DiskStackParameters'
-    >>> load_parameters("traditional").name
-    'traditional'
+    >>> m = load_hb_model("seed-000", mass_kg=11.2)
+    >>> m.mass_kg, [e.TYPE for e in m.elements]
+    (11.2, ['disk_stack', 'viscous'])
     """
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
-    from qzs_drake.params.loading import ParameterError
-    from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
-
-    errors = []
-    for loader, keys in ((load_disk_stack_parameters, ("mass_kg", "c_n_s_per_m", "mu")),
-                         (load_quarter_car_parameters, ("sprung_mass_kg", "damping_n_s_per_m"))):
-        try:
-            return loader(name_or_path, **{k: v for k, v in overrides.items() if k in keys and v is not None})
-        except ParameterError as exc:
-            errors.append(str(exc))
-    raise InputError(f"model {name_or_path!r}: not a readable parameter set: " + " | ".join(errors))
+    return hb_model(load_model(name_or_path, **overrides), equilibrium, excitation, signal)
