@@ -70,7 +70,7 @@ CASES = {
 SHIPPED = {name: (lambda name=name: load_model(name)) for name in shipped_models()}
 # seed-000 at its 10.7 kg is period 2 from 8.977 to 16.500 Hz (seed digest): three period-1 points outside
 SHIPPED_SETTINGS = {"seed-000": (0.25e-3, (3.0, 5.0, 7.0), 9), "two-mass-isolator": (0.25e-3, (3.0, 5.0, 7.0), 9),
-                    "bouc-wen-isolator": (0.25e-3, (5.0, 8.0, 12.0), 15),
+                    "bouc-wen-isolator": (0.25e-3, (5.0, 9.0, 16.0), 15),
                     "oblique-spring-isolator": (5e-3, (0.5, 1.0, 2.0), 9),
                     "traditional": (5e-3, (1.0, 3.0, 10.0), 9), "dmax": (5e-3, (1.0, 3.0, 10.0), 9),
                     "paper": (5e-3, (1.0, 2.0, 4.0), 9)}
