@@ -512,7 +512,7 @@ def test_the_bouc_wen_isolator_by_harmonic_balance_equals_the_drake_stepped_sine
     rig = load_model("bouc-wen-isolator")
     assert hb_model(rig).n_internal == 1
     freqs = [3.0, 5.0, 30.0]
-    rows = hbm_sweep_rows(rig, freqs, 0.25e-3, time_domain_fallback=False)
+    rows = hbm_sweep_rows(rig, freqs, 0.25e-3, n_harmonics=15, time_domain_fallback=False)  # z saturates sharply
     td = stepped_sine_sweep(harmonic_rig(rig), freqs, 0.25e-3).as_dicts()
     for r, t in zip(rows, td):
         assert r["stability"] == "stable" and r["converged_in_h"]
