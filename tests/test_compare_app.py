@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from qzs_drake.apps.compare import main, parse_road_key
-from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+from qzs_drake.params.model_file import load_model, model_document
 
 SMALL = ["--n-frequencies", "5", "--f-min-hz", "0.5", "--f-max-hz", "3", "--amplitudes-mm", "5", "25",
          "--roads", "band_1_3p5hz", "iso_C_25mps", "--road-length-m", "130", "--jobs", "2"]
@@ -16,7 +16,7 @@ SMALL = ["--n-frequencies", "5", "--f-min-hz", "0.5", "--f-max-hz", "3", "--ampl
 
 def test_small_run_writes_table_json_and_plots(tmp_path, capsys):
     user = tmp_path / "softer.json"
-    data = json.loads(Path(load_quarter_car_parameters("dmax").source_path).read_text())
+    data = json.loads(Path(load_model("dmax").source).read_text())
     data["name"] = "softer"
     data["suspension"]["damping_n_s_per_mm"] = 0.6
     user.write_text(json.dumps(data))
@@ -43,6 +43,33 @@ def test_small_run_writes_table_json_and_plots(tmp_path, capsys):
     names = {p.name for p in out.glob("*.png")}
     assert {"static_curves.png", "transmissibility_5mm.png", "transmissibility_25mm.png", "bump.png",
             "road_band_1_3p5hz.png", "road_iso_C_25mps.png"} <= names
+
+
+def test_a_users_qzs_model_quarter_car_runs_compare(tmp_path, capsys):
+    """A quarter car written as a ``qzs-model/1`` document (dmax's model, saved and loaded back under
+    another name) runs ``compare`` and gives dmax's numbers exactly: one description, one answer."""
+    doc = model_document(load_model("dmax"))
+    assert doc["schema"] == "qzs-model/1"
+    doc["name"] = "dmax-as-model"
+    path = tmp_path / "car.json"
+    path.write_text(json.dumps(doc))
+    assert load_model(path).source_schema == "qzs-model/1"
+    js = tmp_path / "t.json"
+    assert main(["dmax", str(path), "--n-frequencies", "4", "--f-min-hz", "0.3", "--f-max-hz", "2",
+                 "--amplitudes-mm", "5", "--roads", "band_1_3p5hz", "--road-length-m", "75", "--no-plots",
+                 "--json", str(js), "--quiet", "--out", str(tmp_path / "none")]) == 0
+    models = json.loads(js.read_text())["models"]
+    a, b = models["dmax"], models["dmax-as-model"]
+    assert b["source"] == str(path) and b["suspension_type"] == "oblique_spring"
+    for key in ("equilibrium_stiffness_n_per_mm", "equilibrium_strut_stiffness_n_per_mm",
+                "minimum_strut_stiffness_n_per_mm", "qzs_band_wheel_travel_mm", "linear_frequencies_hz",
+                "resonance", "road_attenuation", "bump_attenuation", "returns_to_equilibrium_after_bump",
+                "comfort_wk_rms_m_s2", "suspension_travel_rms_mm", "tyre_load_rms_n", "transmissibility", "warnings"):
+        assert a[key] == b[key], key
+    assert a["bump_attenuation"] > 0 and a["resonance"]["5"]["peak"] > 1.0
+    # a model that is not a quarter car is refused, naming it
+    assert main(["dmax", "seed-000", "--no-plots", "--quiet"]) == 2
+    assert "seed-000" in capsys.readouterr().err
 
 
 def test_flags_pick_what_runs(tmp_path, capsys):

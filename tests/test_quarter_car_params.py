@@ -1,5 +1,5 @@
-"""Quarter-car parameter sets and suspension elements: shipped sets and their derivation,
-the motion-ratio convention, static curves, and errors that name the parameter."""
+"""Quarter-car parameter sets and their model (the suspension's elements): shipped sets and their
+derivation, the motion-ratio convention, static curves, and errors that name the parameter."""
 
 import json
 import math
@@ -8,19 +8,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pydrake.autodiffutils import AutoDiffXd
+
 from qzs_drake.analyses.ride_metrics import static_characteristics
+from qzs_drake.diagrams.quarter_car import quarter_car_layout
+from qzs_drake.elements.base import AUTODIFF, FLOAT
+from qzs_drake.elements.oblique_spring import ObliqueSpring
 from qzs_drake.params.loading import ParameterError
-from qzs_drake.params.quarter_car_params import (load_quarter_car_parameters, shipped_quarter_car_sets,
-                                                 with_overrides)
-from qzs_drake.physics.oblique_spring import NoEquilibriumError, ObliqueSpringMechanism
-from qzs_drake.systems.suspension_elements import (LinearSuspension, MotionRatio, ObliqueSpringSuspension,
-                                                   suspension_from_params)
+from qzs_drake.params.model_file import load_model
+from qzs_drake.params.quarter_car_params import (load_quarter_car_parameters, quarter_car_model,
+                                                 shipped_quarter_car_sets, with_overrides)
+from qzs_drake.physics.oblique_spring import ObliqueSpringMechanism
 
 
-def _element_force(element, d, d_dot):
-    ctx = element.CreateDefaultContext()
-    element.GetInputPort("suspension_motion").FixValue(ctx, [d, d_dot])
-    return element.GetOutputPort("force").Eval(ctx)[0], element.GetOutputPort("strut").Eval(ctx)
+def _wheel_force(model, d, d_dot):
+    """The suspension's force at the wheel (N, up on the body) at wheel travel d and rate d_dot from
+    static: the sum of its elements' laws (compression D = d)."""
+    return sum(e.force(FLOAT, list(e.values), d, d_dot) for e in quarter_car_layout(model).suspension)
 
 
 def test_shipped_sets_and_their_documentation():
@@ -53,37 +57,48 @@ def test_paper_has_the_seed_minimum_stiffness_and_two_wells():
 
 
 def test_motion_ratio_convention():
-    mr = MotionRatio(0.75)
-    assert mr.strut_motion(0.02, 0.1) == pytest.approx((0.015, 0.075))
-    assert mr.wheel_force(100.0) == pytest.approx(75.0)  # virtual work: F_w dz = F_s dL
-    assert mr.wheel_rate(1000.0) == pytest.approx(562.5)
-    assert mr.wheel_damping(1000.0) == pytest.approx(562.5)  # seed Eq. 24
+    """One convention, MR = dL/dz: strut compression MR d, wheel force MR F_strut (virtual work), wheel
+    rate MR^2 K and wheel damping MR^2 c (seed 001 Eq. 24), for both suspension types."""
+    linear = quarter_car_model(with_overrides(load_quarter_car_parameters("traditional"), motion_ratio=0.75))
+    assert linear.element("suspension").p["stiffness_n_per_m"] == pytest.approx(0.75 ** 2 * 14200.0)
+    assert linear.element("strut_damper").p["c_n_s_per_m"] == pytest.approx(0.75 ** 2 * 1312.0)
+    params = with_overrides(load_quarter_car_parameters("dmax"), motion_ratio=0.75)
+    oblique = quarter_car_model(params).element("suspension")
+    assert oblique.strut_compression(0.02) - oblique.strut_compression(0.0) == pytest.approx(0.015)
+    mech = params.suspension.mechanism
+    for d in (-0.03, 0.0, 0.02):
+        f = oblique.force(FLOAT, list(oblique.values), d, 0.0)
+        assert f == pytest.approx(0.75 * mech.force_n(oblique.strut_compression(d)), rel=1e-12)
+        k = oblique.partials(oblique.values, np.array([d]), np.array([0.0]))["D"][0]
+        assert k == pytest.approx(0.75 ** 2 * mech.stiffness_n_per_m(oblique.strut_compression(d)), rel=1e-12)
     with pytest.raises(ParameterError, match="motion_ratio"):
-        MotionRatio(0.0)
+        with_overrides(load_quarter_car_parameters("traditional"), motion_ratio=0.0)
 
 
 def test_linear_element_force_and_static_state():
-    el = LinearSuspension(14200.0, 1312.0, MotionRatio(0.74627), static_wheel_load_n=981.0)
-    f, strut = _element_force(el, 0.0, 0.0)
-    assert f == pytest.approx(981.0)
-    assert strut[0] == pytest.approx(981.0 / 0.74627 / 14200.0)
-    f2, _ = _element_force(el, 0.01, 0.2)
-    assert f2 - f == pytest.approx(0.74627 ** 2 * (14200.0 * 0.01 + 1312.0 * 0.2))
+    model = load_model("traditional")
+    assert _wheel_force(model, 0.0, 0.0) == pytest.approx(981.0)
+    spring = model.element("suspension")  # at the wheel: its compression from the free length at rest
+    assert spring.p["preload_compression_m"] * 0.74627 == pytest.approx(981.0 / 0.74627 / 14200.0)  # at the strut
+    f2 = _wheel_force(model, 0.01, 0.2)
+    assert f2 - 981.0 == pytest.approx(0.74627 ** 2 * (14200.0 * 0.01 + 1312.0 * 0.2))
 
 
 def test_oblique_element_uses_the_exact_law():
     p = load_quarter_car_parameters("dmax")
-    el = suspension_from_params(p)
-    assert isinstance(el, ObliqueSpringSuspension)
+    model = load_model("dmax")
+    el = model.element("suspension")
+    assert isinstance(el, ObliqueSpring)
     mech, mr = p.suspension.mechanism, p.motion_ratio
-    s0 = el.static_strut_compression_m()
+    s0 = el.strut_compression(0.0)
     assert mech.force_n(s0) == pytest.approx(p.static_strut_load_n, rel=1e-12)
-    for d, v in ((0.0, 0.0), (0.03, -0.1), (-0.05, 0.4)):
-        f, strut = _element_force(el, d, v)
+    for d, v in ((0.0, 0.0), (0.03, -0.1), (-0.05, 0.4)):  # inside the stops
+        f = _wheel_force(model, d, v)
         assert f == pytest.approx(mr * (mech.force_n(s0 + mr * d) + 750.0 * mr * v), rel=1e-12)
-        assert strut[2] * mr == pytest.approx(f)
-    ad = el.ToAutoDiffXd()
-    assert ad.GetInputPort("suspension_motion").size() == 2
+        # AutoDiffXd: the law's derivative is its tangent stiffness MR^2 K(s)
+        ad = el.force(AUTODIFF, list(el.values), AutoDiffXd(d, [1.0]), AutoDiffXd(v, [0.0]))
+        assert ad.value() == pytest.approx(mr * mech.force_n(s0 + mr * d), rel=1e-12)
+        assert ad.derivatives()[0] == pytest.approx(mr * mr * mech.stiffness_n_per_m(s0 + mr * d), rel=1e-9)
 
 
 def test_static_characteristics():
@@ -129,8 +144,8 @@ def test_qzs_geometry_without_equilibrium_under_the_load(tmp_path):
     p = load_quarter_car_parameters("dmax")
     with pytest.raises(ParameterError, match="vertical_preload_n"):
         with_overrides(p, sprung_mass_kg=250.0)
-    with pytest.raises(NoEquilibriumError):
-        ObliqueSpringSuspension(p.suspension.mechanism, 750.0, 0.74627, static_wheel_load_n=3000.0)
+    with pytest.raises(ParameterError, match="no stable"):  # the element alone under 3 kN at the wheel
+        load_model("dmax").element("suspension").static_deflections(3000.0)
 
 
 def test_unknown_set_lists_the_known_ones():

@@ -5,7 +5,7 @@ import pytest
 
 from qzs_drake.analyses.ride_metrics import (attenuation, bump_test, returned_to_equilibrium, ride_metrics,
                                              simulate_ride)
-from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+from qzs_drake.params.model_file import load_model
 from qzs_drake.physics.road_profiles import BumpRoad, HarmonicRoad, band_limited_road
 
 
@@ -19,7 +19,7 @@ def test_attenuation_is_the_ratio_of_rms_with_means_removed():
 def test_linear_car_on_a_harmonic_road_has_the_linear_steady_state():
     """Traditional quarter car, 2 Hz road of 5 mm: the chassis/road amplitude ratio equals the
     closed-form |Z/H| of seed 001 Eq. 15 with the tyre damping zero."""
-    p = load_quarter_car_parameters("traditional")
+    p = load_model("traditional")
     f, H = 2.0, 0.005
     rec = simulate_ride(p, HarmonicRoad(H, f, duration_s=20.0))
     w = rec.window(12.0, 20.0)
@@ -34,7 +34,7 @@ def test_linear_car_on_a_harmonic_road_has_the_linear_steady_state():
 
 @pytest.mark.parametrize("name, returns", [("traditional", True), ("dmax", True), ("paper", False)])
 def test_bump_return_to_equilibrium(name, returns):
-    b = bump_test(load_quarter_car_parameters(name), 0.05)
+    b = bump_test(load_model(name), 0.05)
     assert b.returns_to_equilibrium is returns
     if not returns:  # it settled in the other well, at rest
         assert b.other_stable_equilibria_mm
@@ -44,17 +44,17 @@ def test_bump_return_to_equilibrium(name, returns):
 
 
 def test_small_bump_does_not_move_paper_between_wells():
-    assert bump_test(load_quarter_car_parameters("paper"), 0.005, duration_s=6.0).returns_to_equilibrium
+    assert bump_test(load_model("paper"), 0.005, duration_s=6.0).returns_to_equilibrium
 
 
 def test_returned_to_equilibrium_reads_the_record_end():
-    rec = simulate_ride(load_quarter_car_parameters("dmax"), BumpRoad(0.02, duration_s=1.0))
+    rec = simulate_ride(load_model("dmax"), BumpRoad(0.02, duration_s=1.0))
     assert not returned_to_equilibrium(rec)  # still moving 0.2 s after the bump
     assert returned_to_equilibrium(rec, tolerance_m=1.0, speed_tolerance_m_s=10.0)
 
 
 def test_integrators_agree_on_a_road_run():
-    p = load_quarter_car_parameters("dmax")
+    p = load_model("dmax")
     road = band_limited_road(1.0, 3.5, "E", 15.0, 90.0, seed=5)
     a = ride_metrics(simulate_ride(p, road), 2.0)
     b = ride_metrics(simulate_ride(p, road, integrator="runge_kutta3", accuracy=1e-7), 2.0)
@@ -70,7 +70,7 @@ def test_ride_metrics_carry_the_iso2631_clause_6_3_measures():
     from qzs_drake.analyses.iso2631 import comfort_metrics
     from qzs_drake.analyses.ride_metrics import bump_test
 
-    result = bump_test(load_quarter_car_parameters("traditional"), 0.05)
+    result = bump_test(load_model("traditional"), 0.05)
     m, rec = result.metrics, result.record
     w = rec.window(*m.window_s)
     ref = comfort_metrics(rec.a_s_m_s2[w], rec.sample_rate_hz)

@@ -4,7 +4,6 @@ at any scale, and a simulation budget that reports where it gave up."""
 
 import json
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,7 +14,6 @@ from qzs_drake.apps import compare, linearize, sweep
 from qzs_drake.errors import ComputationError
 from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 from qzs_drake.params.loading import ParameterError, resolve_parameter_file
-from qzs_drake.params.quarter_car_params import load_quarter_car_parameters, with_overrides
 from qzs_drake.physics.polynomial import real_cubic_roots_closed_form
 
 SHORT = ["--settle-periods", "2", "--record-periods", "4", "--max-periods", "10", "--quiet"]
@@ -60,7 +58,13 @@ def test_sweep_rows_warn_when_the_stack_leaves_its_range(tmp_path, capsys):
 
 # --------------------------------------------------------------- quarter car
 def test_end_stop_law_is_the_documented_progressive_elastomer():
-    stops = load_quarter_car_parameters("traditional").end_stops
+    from qzs_drake.elements.base import ARRAY
+    from qzs_drake.params.model_file import load_model
+
+    element = load_model("traditional").element("end_stops")
+    stops = element.law
+    probe = np.array([-0.1, -0.09, -0.08, 0.0, 0.0799, 0.105, 0.11])  # the element's law is the documented one
+    assert element.force(ARRAY, element.values, probe, np.zeros(7)) == pytest.approx(stops.force_n(probe), rel=1e-15)
     # bump: contact at 80 mm, F = 20 N/mm e + 0.3 N/mm^3 e^3; at 25 mm: 500 + 4687.5 N
     assert stops.force_n(0.080 + 0.025) == pytest.approx(20e3 * 0.025 + 0.3e9 * 0.025 ** 3)
     assert stops.force_n(0.105) == pytest.approx(5187.5)
@@ -73,13 +77,14 @@ def test_end_stop_law_is_the_documented_progressive_elastomer():
 
 def test_end_stops_keep_a_large_bump_within_the_stops_usable_compression():
     from qzs_drake.analyses.ride_metrics import bump_test
+    from qzs_drake.params.model_file import load_model
 
-    p = load_quarter_car_parameters("traditional")
+    p = load_model("traditional")
     with_stops = bump_test(p, 0.15, duration_s=4.0)
-    without = bump_test(replace(p, end_stops=None), 0.15, duration_s=4.0)
+    without = bump_test(p.without_element("end_stops"), 0.15, duration_s=4.0)
     peak_with, peak_without = with_stops.record.travel_m.max(), without.record.travel_m.max()
     assert peak_without > 0.080 + 0.025  # 110.8 mm measured: past the 80 mm travel, unchecked
-    assert 0.080 < peak_with < 0.080 + p.end_stops.bump.usable_compression_m
+    assert 0.080 < peak_with < 0.080 + p.element("end_stops").law.bump.usable_compression_m
     assert peak_with < peak_without - 0.005
     assert any("beyond the +/-80 mm travel (no end stops" in w for w in without.metrics.warnings)
     assert not any("beyond its usable compression" in w for w in with_stops.metrics.warnings)
@@ -87,18 +92,22 @@ def test_end_stops_keep_a_large_bump_within_the_stops_usable_compression():
 
 
 def test_quarter_car_warnings_and_compare_row_warnings():
-    p = load_quarter_car_parameters("dmax")
-    stops = p.end_stops
+    from qzs_drake.params.model_file import load_model
+
+    stops = load_model("dmax").element("end_stops").law
     w = quarter_car_warnings(np.array([0.0, 0.125]), 0.08, np.array([True, False]), stops)
     assert "45 mm into the stop, beyond its usable compression of 30 mm" in w[0]
     assert "off the ground 50 %" in w[1]
     assert excitation_warnings(1.0, 0.08, "sweep at 1000 mm")[0].startswith("sweep at 1000 mm: amplitude 1000 mm")
-    # issue 8 point 5: a 1e5 kg sprung mass (124 m of sag) was tabulated without a word
-    heavy = with_overrides(load_quarter_car_parameters("traditional"), sprung_mass_kg=1e5)
+    # issue 8 point 5: a 1e5 kg sprung mass (124 m of sag) was tabulated without a word; its model is
+    # refused now (the tyre would be compressed 12 m), and a 1e4 kg one (12.4 m of sag) is warned about
+    with pytest.raises(ParameterError, match=r"'tyre'.preload_compression_m: must be <= 10"):
+        load_model("traditional", sprung_mass_kg=1e5)
+    heavy = load_model("traditional", sprung_mass_kg=1e4)
     settings = compare.settings_from_args(compare._parser().parse_args(["--amplitudes-mm", "5", "100"]))
     raw = {"sweep": {5.0: {}, 100.0: {}}, "road": {}, "bump": {"metrics": {"warnings": []}}}
     rows = compare.model_warnings(heavy, raw, settings, {})
-    assert any("static sag 124" in r for r in rows)
+    assert any("static sag 12.4 m" in r for r in rows)
     assert any(r.startswith("sweep at 100 mm") for r in rows) and not any(r.startswith("sweep at 5 mm") for r in rows)
     # the plots mark the curves whose row warns about them
     table = {"models": {"heavy": {"warnings": rows}}}
@@ -161,12 +170,18 @@ def test_budget_stops_a_simulation_that_crawls_and_reports_time_and_state():
 def test_quarter_car_sweeps_carry_range_warnings_per_frequency():
     from qzs_drake.analyses.quarter_car_comparison import _sweep_warnings
     from qzs_drake.analyses.quarter_car_rig import quarter_car_rig
+    from qzs_drake.params.model_file import load_model
 
-    p = load_quarter_car_parameters("dmax")
-    rig = quarter_car_rig(p)
+    rig = quarter_car_rig(load_model("dmax"))
     assert rig.range_check({"travel_m": np.array([0.0, 0.05])}) == []
     w = rig.range_check({"travel_m": np.array([-0.1, 0.0, 0.125])})
     assert len(w) == 2 and "45 mm into the stop" in w[0] and "20 mm into the stop" in w[1]
+    # from the monitored samples themselves: travel = hub - chassis
+    assert rig.range_check({"wheel_m": np.array([0.0, 0.125]), "chassis_m": np.array([0.0, 0.0])}) == [w[0]]
+    road = quarter_car_rig(load_model("dmax"), excitation="road")  # the tyre's own law on the samples
+    state = np.array([[0.0, 0.0, 0.0, 0.0], [0.0, 0.05, 0.0, 0.0]])  # z_s, z_u, v_s, v_u
+    lifted = road.range_check({"body_state": state, "road": np.zeros((2, 3))})
+    assert lifted == ["the tyre is off the ground 50 % of the time (no road holding then)"]
     curves = [{"frequency_hz": [1.0, 2.0, 3.0], "direction": "up", "warnings": [[], w, w]}]
     lines = _sweep_warnings(curves, "sweep at 50 mm")
     assert len(lines) == 2 and lines[0].startswith("sweep at 50 mm: wheel travel reaches 125 mm in bump")

@@ -5,14 +5,12 @@ test states the seed's number and is an expected failure with the measured reaso
 README explains it.
 """
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
 from qzs_drake.analyses.quarter_car_rig import resonance, transmissibility_curves
 from qzs_drake.analyses.ride_metrics import bump_test, linear_modes, ride_metrics, simulate_ride
-from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+from qzs_drake.params.model_file import load_model
 from qzs_drake.physics.road_profiles import band_limited_road
 
 
@@ -21,7 +19,7 @@ def models():
     # The seed's MSC Adams models have no bump or rebound stops; the shipped sets do (their
     # "end_stops"), and at 50 mm the hub-driven dMax reaches them at resonance.  The seed is
     # reproduced without them.
-    return {n: replace(load_quarter_car_parameters(n), end_stops=None) for n in ("traditional", "dmax", "paper")}
+    return {n: load_model(n).without_element("end_stops") for n in ("traditional", "dmax", "paper")}
 
 
 def _peak(params, amplitude_mm, f_lo, f_hi, n, direction="up"):
@@ -88,5 +86,5 @@ def test_qzs_better_on_the_1_to_3p5_hz_road(models):
 
 def test_table_2_stiffness_signs(models):
     # Adams: dMax slightly negative at equilibrium (-0.456 N/mm); reference model -4.42 N/mm minimum
-    assert -0.456e3 < models["dmax"].suspension.mechanism.minimum_stiffness_n_per_m < 0
-    assert models["paper"].suspension.mechanism.minimum_stiffness_n_per_m == pytest.approx(-4.42e3, rel=0.01)
+    assert -0.456e3 < models["dmax"].element("suspension").mechanism.minimum_stiffness_n_per_m < 0
+    assert models["paper"].element("suspension").mechanism.minimum_stiffness_n_per_m == pytest.approx(-4.42e3, rel=0.01)

@@ -15,6 +15,7 @@ Road keys: ``iso_<A-H>_<speed>mps`` (ISO 8608 class at a speed, e.g. ``iso_E_15m
 
 from __future__ import annotations
 
+import multiprocessing
 import re
 import signal
 import time
@@ -23,8 +24,14 @@ from dataclasses import dataclass, field
 
 from qzs_drake.analyses.quarter_car_comparison_result import (BumpRun, ComparisonResult, ModelRuns, ModelSummary,
                                                              RoadRun, StaticRun, SweepRun)
+from qzs_drake.analyses.hbm.sweep import hbm_transmissibility_curves
+from qzs_drake.analyses.quarter_car_rig import (default_frequencies_hz, refuse_sensor_terms, resonance,
+                                                transmissibility_curves)
+from qzs_drake.analyses.ride_metrics import bump_test, linear_modes, ride_metrics, simulate_ride, static_characteristics
 from qzs_drake.analyses.validity import excitation_warnings
+from qzs_drake.diagrams.quarter_car import as_quarter_car_model, quarter_car_layout, rest_state
 from qzs_drake.errors import InputError
+from qzs_drake.physics.road_profiles import band_limited_road, iso8608_road
 
 # the defaults of Settings and of ``python -m qzs_drake.compare``
 DEFAULT_ROADS = ("iso_E_15mps", "iso_E_25mps", "band_1_3p5hz")
@@ -93,8 +100,6 @@ def parse_road_key(key: str) -> dict:
 
 
 def _default_frequencies_hz() -> tuple:
-    from qzs_drake.analyses.quarter_car_rig import default_frequencies_hz
-
     return tuple(default_frequencies_hz(DEFAULT_F_MIN_HZ, DEFAULT_F_MAX_HZ, DEFAULT_N_FREQUENCIES).tolist())
 
 
@@ -146,40 +151,30 @@ class Settings:
     method: str = "stepped_sine"  # a key of SWEEP_METHODS
 
 
-def _stepped_sine_curves(params, amplitude_mm, frequencies_hz, direction, excitation):
-    from qzs_drake.analyses.quarter_car_rig import transmissibility_curves
-
-    return transmissibility_curves(params, amplitude_mm, frequencies_hz, direction, excitation=excitation)
+def _stepped_sine_curves(model, amplitude_mm, frequencies_hz, direction, excitation):
+    return transmissibility_curves(model, amplitude_mm, frequencies_hz, direction, excitation=excitation)
 
 
-def _harmonic_balance_curves(params, amplitude_mm, frequencies_hz, direction, excitation):
-    from qzs_drake.analyses.hbm.sweep import hbm_transmissibility_curves
-
-    return hbm_transmissibility_curves(params, amplitude_mm, frequencies_hz, direction, excitation=excitation)
+def _harmonic_balance_curves(model, amplitude_mm, frequencies_hz, direction, excitation):
+    return hbm_transmissibility_curves(model, amplitude_mm, frequencies_hz, direction, excitation=excitation)
 
 
-# How the transmissibility sweeps are computed (``compare --method``): each returns the
-# ``TransmissibilityCurve`` list of ``qzs_drake.analyses.quarter_car_rig.transmissibility_curves``.
+# How the transmissibility sweeps are computed (``compare --method``): each takes the car's RigModel
+# and returns the ``TransmissibilityCurve`` list of ``qzs_drake.analyses.quarter_car_rig.transmissibility_curves``.
 SWEEP_METHODS = {"stepped_sine": _stepped_sine_curves, "hbm": _harmonic_balance_curves}
 
 
 # ------------------------------------------------------------------ worker tasks
-def _task_static(params):
-    from qzs_drake.analyses.ride_metrics import linear_modes, static_characteristics
-
-    return StaticRun(static_characteristics(params), linear_modes(params))
+def _task_static(model):
+    return StaticRun(static_characteristics(model), linear_modes(model))
 
 
-def _task_sweep(params, amplitude_mm, frequencies_hz, direction, excitation, method="stepped_sine"):
-    from qzs_drake.analyses.quarter_car_rig import resonance
-
-    curves = SWEEP_METHODS[method](params, amplitude_mm, frequencies_hz, direction, excitation)
+def _task_sweep(model, amplitude_mm, frequencies_hz, direction, excitation, method="stepped_sine"):
+    curves = SWEEP_METHODS[method](model, amplitude_mm, frequencies_hz, direction, excitation)
     return SweepRun(tuple(curves), resonance(curves))
 
 
 def _make_road(spec, settings: Settings):
-    from qzs_drake.physics.road_profiles import band_limited_road, iso8608_road
-
     if spec["kind"] == "iso":
         return iso8608_road(spec["road_class"], spec["speed_m_s"], settings.road_length_m, seed=settings.road_seed)
     return band_limited_road(spec["f_min_hz"], spec["f_max_hz"], settings.band_road_class,
@@ -193,17 +188,13 @@ def _history(rec, t_end_s=None, step=5):
             "travel_m": rec.travel_m[w][::step].tolist(), "z_s_m": rec.z_s_m[w][::step].tolist()}
 
 
-def _task_road(params, key, settings: Settings):
-    from qzs_drake.analyses.ride_metrics import ride_metrics, simulate_ride
-
-    rec = simulate_ride(params, _make_road(parse_road_key(key), settings))
+def _task_road(model, key, settings: Settings):
+    rec = simulate_ride(model, _make_road(parse_road_key(key), settings))
     return RoadRun(ride_metrics(rec, ROAD_WARMUP_S), _history(rec, ROAD_WARMUP_S + 8.0, step=2))
 
 
-def _task_bump(params, amplitude_mm):
-    from qzs_drake.analyses.ride_metrics import bump_test
-
-    b = bump_test(params, amplitude_mm * 1e-3)
+def _task_bump(model, amplitude_mm):
+    b = bump_test(model, amplitude_mm * 1e-3)
     return BumpRun(b.metrics, b.returns_to_equilibrium, b.final_travel_mm, b.other_stable_equilibria_mm,
                    _history(b.record))
 
@@ -239,7 +230,10 @@ def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> 
     Parameters
     ----------
     models : dict
-        Name -> ``QuarterCarParameters`` (``qzs_drake.params.quarter_car_params``).
+        Name -> quarter-car ``RigModel`` (``qzs_drake.params.model_file.load_model("dmax")``, a
+        ``qzs-model/1`` car) or ``QuarterCarParameters``; each is read by
+        ``qzs_drake.diagrams.quarter_car.quarter_car_layout`` before anything runs (InputError
+        for a model that is not a quarter car, naming what it cannot place).
     settings : Settings
         What to run (amplitudes, frequencies, roads, bump, sweep method).
     jobs : int
@@ -254,6 +248,13 @@ def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> 
         Typed task results per model, the summary rows; ``to_json_dict()`` is the command's JSON.
     """
     t0 = time.perf_counter()
+    models = {k: as_quarter_car_model(m) for k, m in models.items()}
+    for m in models.values():  # refuse a model of another shape before any task runs
+        refuse_sensor_terms(m)
+        if quarter_car_layout(m).hub_driven:
+            raise InputError(f"model {m.name!r} has one body ({m.body_names[0]!r}) on the driven "
+                             f"{m.excitation.node!r}; "
+                             f"the comparison needs the whole car: sprung and unsprung on a tyre to the road")
     tasks = _tasks(models, settings)
     runs = {k: ModelRuns() for k in models}
     done = 0
@@ -277,8 +278,6 @@ def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> 
         for task in tasks:
             store(*_run(task))
     else:
-        import multiprocessing
-
         pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
                                    initializer=_quiet_worker)
         try:
@@ -316,7 +315,7 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
     Parameters
     ----------
     models : dict
-        ``{key: QuarterCarParameters}``, as given to :func:`run_comparison`.
+        ``{key: RigModel or QuarterCarParameters}``, as given to :func:`run_comparison`.
     raw : dict
         :func:`run_comparison`'s result.
     settings : Settings
@@ -336,16 +335,17 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
     frequencies are those of the undamped two-mass system with the wheel rate MR^2 k:
 
     >>> import numpy as np
-    >>> from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
-    >>> car = load_quarter_car_parameters("traditional")
+    >>> from qzs_drake.params.model_file import load_model
+    >>> car = load_model("traditional")
     >>> settings = Settings(amplitudes_mm=(), frequencies_hz=(1.0,), directions="up", excitation="hub",
     ...                     roads=(), road_length_m=100.0, road_seed=0, band_road_class="C",
     ...                     band_speed_m_s=20.0, bump_amplitude_mm=50.0, sweep=False, run_roads=False, bump=False)
     >>> table = summarise({"traditional": car}, run_comparison({"traditional": car}, settings), settings)
     >>> row = table["models"]["traditional"]
-    >>> k_w = car.motion_ratio ** 2 * car.suspension.stiffness_n_per_m
-    >>> K = np.array([[k_w, -k_w], [-k_w, k_w + car.tyre_stiffness_n_per_m]])
-    >>> M = np.diag([car.sprung_mass_kg, car.unsprung_mass_kg])
+    >>> k_w = 0.74627 ** 2 * 14.2e3  # MR^2 K: the file's strut rate 14.2 N/mm at the wheel (seed 001 Eq. 24)
+    >>> k_t = car.element("tyre").p["stiffness_n_per_m"]
+    >>> K = np.array([[k_w, -k_w], [-k_w, k_w + k_t]])
+    >>> M = np.diag(car.masses_kg)
     >>> closed_hz = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
     >>> bool(np.allclose(row["linear_frequencies_hz"], closed_hz, rtol=1e-9))
     True
@@ -354,6 +354,7 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
     """
     out = {}
     for key, p in models.items():
+        car = quarter_car_layout(p)
         r = raw[key]
         st = r["static"]["static"]
         first_road = settings.roads[0] if settings.run_roads and settings.roads else None
@@ -373,8 +374,8 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
             "suspension_travel_rms_mm": primary["suspension_travel_rms_mm"] if primary else None,
             "tyre_load_rms_n": primary["tyre_load_rms_n"] if primary else None,
             "primary_road": first_road,
-            "source": p.source_path,
-            "suspension_type": p.suspension.type,
+            "source": car.model.source,
+            "suspension_type": car.suspension_type,
             "equilibrium_strut_stiffness_n_per_mm": st["equilibrium_strut_stiffness_n_per_m"] * 1e-3,
             "minimum_strut_stiffness_n_per_mm": st["minimum_strut_stiffness_n_per_m"] * 1e-3,
             "qzs_band_wheel_travel_mm": None if band is None else [band[0] * 1e3, band[1] * 1e3],
@@ -416,15 +417,15 @@ def _sweep_warnings(curves, what) -> list:
     return out
 
 
-def model_warnings(params, raw_model: dict, settings: Settings, row: dict) -> list[str]:
+def model_warnings(model_or_params, raw_model: dict, settings: Settings, row: dict) -> list[str]:
     """Where a model's row leaves the range the model was made for (text, one per finding):
     travel past the stops or deeper than their usable compression, the tyre off the ground,
     an absurd static sag, an excitation amplitude beyond the travel.
 
     Parameters
     ----------
-    params : QuarterCarParameters
-        The model.
+    model_or_params : RigModel or QuarterCarParameters
+        The model (``quarter_car_layout`` gives its travel limit and suspension).
     raw_model : dict
         Its entry of :func:`run_comparison`'s result.
     settings : Settings
@@ -437,10 +438,15 @@ def model_warnings(params, raw_model: dict, settings: Settings, row: dict) -> li
     list of str
         One line per finding, naming the task (sweep amplitude, road, bump) and where.
     """
-    limit = params.wheel_travel_limit_m
+    car = quarter_car_layout(model_or_params)
+    limit = car.wheel_travel_limit_m
     out = []
-    if params.suspension.type == "linear":
-        sag = params.static_strut_load_n / params.suspension.stiffness_n_per_m / params.motion_ratio
+    rest = None
+    for e in car.suspension:
+        if e.TYPE != "linear_spring":
+            continue
+        rest = rest or rest_state(car.model)
+        sag = rest.deflections_m[e.name] + e.p["preload_compression_m"]  # at the wheel, from its free length
         if sag > MAX_PLAUSIBLE_SAG_M:
             out.append(f"static sag {sag:.4g} m (spring from its free length) is beyond any plausible "
                        f"suspension ({MAX_PLAUSIBLE_SAG_M:g} m): check sprung_mass_kg and stiffness_n_per_mm")

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from qzs_drake.json_data import json_ready
+from qzs_drake.plotting.ride import WARNING_MARK, plot_transmissibility, warning_mark  # noqa: F401  (re-exported)
 
 
 # ------------------------------------------------------------------ task results
@@ -187,7 +188,7 @@ class ComparisonResult:
     ``settings_summary``: the JSON's ``settings`` object; ``wall_time_s``: the whole run.
     """
 
-    models: dict  # name -> QuarterCarParameters
+    models: dict  # name -> RigModel (the quarter car)
     settings: object  # quarter_car_comparison.Settings
     runs: dict  # name -> ModelRuns
     summaries: dict  # name -> ModelSummary
@@ -229,8 +230,6 @@ class ComparisonResult:
     def plot(self, ax=None, amplitude_mm: float | None = None):
         """Transmissibility against frequency of every model at one amplitude (default the first
         swept) (:func:`qzs_drake.plotting.ride.plot_transmissibility`); returns the Axes drawn on."""
-        from qzs_drake.plotting.ride import plot_transmissibility
-
         swept = [a for a in self.settings.amplitudes_mm if any(a in r.sweep for r in self.runs.values())]
         if not swept:
             raise ValueError("plot: this comparison ran no sweep (settings.sweep is False)")
@@ -241,19 +240,6 @@ class ComparisonResult:
 
 # ------------------------------------------------------------------- as text
 OUT_OF_RANGE_MARK = " (!)"
-WARNING_MARK = " [!] outside the model's range (see warnings)"
-
-
-def warning_mark(result, key, subject) -> str:
-    """The legend mark of a curve whose model has warnings about ``subject`` (e.g. 'bump');
-    ``result``: a :class:`ComparisonResult` or its JSON document (or None: no mark)."""
-    if result is None:
-        return ""
-    if isinstance(result, ComparisonResult):
-        warnings = result.summaries[key].warnings if key in result.summaries else []
-    else:
-        warnings = result["models"].get(key, {}).get("warnings", [])
-    return WARNING_MARK if any(w.startswith(subject) for w in warnings) else ""
 
 
 def _cell(v, fmt="{:.3f}"):
@@ -324,8 +310,8 @@ def format_table(table) -> str:
         if j == 0:
             lines.append("-" * len(lines[0]))
     if any(resonance_out_of_range(m, a) for m in models.values() for a in m["resonance"]):
-        lines.append(f"({OUT_OF_RANGE_MARK.strip()}: that point of the sweep left the model's range, e.g. the end stops "
-                     "beyond their usable compression; see the warnings)")
+        lines.append(f"({OUT_OF_RANGE_MARK.strip()}: that point of the sweep left the model's range, e.g. the end "
+                     "stops beyond their usable compression; see the warnings)")
     primary = next((m["primary_road"] for m in models.values() if m["primary_road"]), None)
     if primary:
         lines.append(f"(comfort, travel and tyre load on {primary}; attenuation = a_rms chassis / a_rms wheel)")

@@ -7,16 +7,25 @@ from rest and so missed the bending of the nonlinear curve near resonance (diges
 every frequency starts from the previous one's final state, up and down
 (``stepped_sine_sweep``).
 
-Two excitations (``excitation``):
+The car is its :class:`~qzs_drake.params.model.RigModel` (``load_model("dmax")``, a
+``qzs-model/1`` quarter car, or ``QuarterCarParameters`` turned into one), its Drake diagram
+the one of ``build_rig_diagram`` (``qzs_drake.diagrams.quarter_car``).  Two excitations
+(``excitation``):
 
 * ``"hub"`` (default, the seed's test): the wheel hub's motion is imposed
-  (``build_hub_driven_diagram``; the lead's ``SineBaseExcitation`` drives it);
-* ``"road"``: the full quarter car on a harmonic road (tyre, wheel hop, lift-off).
+  (``build_hub_driven_diagram``: the unsprung body prescribed, the tyre dropped; a
+  ``SineBaseExcitation`` drives the hub);
+* ``"road"``: the full quarter car on a harmonic road (tyre, wheel hop, lift-off), the
+  ``SineBaseExcitation`` under the tyre.
 
 Signals (``signal``): ``"displacement"`` (default; chassis z_s over wheel z_u, the seed's
 mean-removed RMS ratio) or ``"acceleration"``.  The ratio reported is
 ``10 ** (Transmissibility.rms_db / 20)``; first-harmonic and peak-to-peak ratios are in
 each point's ``transmissibility`` too.
+
+Validity: each record is checked by ``qzs_drake.analyses.validity.quarter_car_warnings`` on the
+wheel travel (from the sampled hub or wheel and chassis positions) and, on a road, the tyre load
+(the tyre elements' own laws on the sampled road and wheel motion).
 """
 
 from __future__ import annotations
@@ -27,17 +36,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from qzs_drake.analyses.stepped_sine import DrakeHarmonicRig, SweepSettings, stepped_sine_sweep
-from qzs_drake.diagrams.quarter_car import build_hub_driven_diagram, build_quarter_car_diagram, set_rest
 from qzs_drake.analyses.validity import quarter_car_warnings
+from qzs_drake.diagrams.quarter_car import (as_quarter_car_model, build_hub_driven_diagram, build_quarter_car_diagram,
+                                            quarter_car_layout, set_rest)
 from qzs_drake.diagrams.simulation import make_simulator
+from qzs_drake.elements.base import FLOAT
+from qzs_drake.errors import InputError
 from qzs_drake.systems.base_excitation import SineBaseExcitation
-from qzs_drake.systems.road_sources import harmonic_road_sine, make_harmonic_road_source
 
 EXCITATIONS = ("hub", "road")
 SIGNALS = ("displacement", "acceleration")
 SWEEP_INTEGRATOR = "runge_kutta5"
 SWEEP_ACCURACY = 1e-7
-SWEEP_MAX_STEP_S = 0.25  # the samples (32 per period) bound the step; a fixed cap would cost 1000 steps per 0.1 Hz period
+# the samples (32 per period) bound the step; a fixed cap would cost 1000 steps per 0.1 Hz period
+SWEEP_MAX_STEP_S = 0.25
 # Short settle/record: every frequency starts from the previous one's state, and the
 # steady-state check backs off (settles longer) whenever a record is not yet periodic.
 QUARTER_CAR_SWEEP_SETTINGS = SweepSettings(settle_periods=3, record_periods=4, samples_per_period=32,
@@ -45,32 +57,82 @@ QUARTER_CAR_SWEEP_SETTINGS = SweepSettings(settle_periods=3, record_periods=4, s
 SEED_AMPLITUDES_MM = (5.0, 25.0, 50.0)
 
 
-def quarter_car_rig(params, *, excitation: str = "hub", signal: str = "displacement",
+def refuse_sensor_terms(model) -> None:
+    """The quarter-car analyses read the bodies' and the road's motion themselves, not the model's
+    sensor channels: a sensor with a term (a gain, a delay) would be silently left out, so it is
+    refused (InputError naming the sensor and the term's type)."""
+    for sensor in model.sensors:
+        for term in sensor.terms:
+            raise InputError(f"model {model.name!r}: sensor {sensor.name!r} has a term of type {term.TYPE!r}; the "
+                             f"quarter-car analyses read the bodies' motion, not the sensors, and cannot apply it")
+
+
+def tyre_forces_n(elements, road_m, road_rate_m_s, wheel_m, wheel_rate_m_s) -> np.ndarray:
+    """The summed force (N) of the tyre ``elements`` (between wheel and road, stateless) over samples of
+    the road and wheel motion: each element's own law on its scalar path (D = z_r - z_u), the one the
+    time domain integrates (an array law may smooth a kink; harmonic balance's tyre does)."""
+    D = np.asarray(road_m, dtype=float) - np.asarray(wheel_m, dtype=float)
+    Dd = np.asarray(road_rate_m_s, dtype=float) - np.asarray(wheel_rate_m_s, dtype=float)
+    out = np.zeros(D.shape)
+    for e in elements:
+        p = list(e.values)
+        force = e.force
+        out += np.fromiter((force(FLOAT, p, d, dd) for d, dd in zip(D.tolist(), Dd.tolist())), float, D.size)
+    return out
+
+
+def quarter_car_rig(model_or_params, *, excitation: str = "hub", signal: str = "displacement",
                     integrator: str = SWEEP_INTEGRATOR, accuracy: float = SWEEP_ACCURACY,
                     max_step_s: float = SWEEP_MAX_STEP_S) -> DrakeHarmonicRig:
     """A ``DrakeHarmonicRig`` for stepped-sine sweeps of a quarter car (amplitude in m, 0-pk).
 
     Input signal: the wheel (hub) motion; output: the chassis motion, both displacement
     (m) or both acceleration (m/s^2).  Starts at rest in the static equilibrium.
+    ``parts`` is the :class:`~qzs_drake.diagrams.quarter_car.QuarterCarDiagram` (``parts.plant``:
+    the bodies, state [q, v]).
+
+    Parameters
+    ----------
+    model_or_params : RigModel or QuarterCarParameters
+        The car (``quarter_car_layout`` reads it; InputError for a model of another shape).
+    excitation : {"hub", "road"}
+    signal : {"displacement", "acceleration"}
+    integrator, accuracy, max_step_s
+        The Drake integrator (defaults :data:`SWEEP_INTEGRATOR`, :data:`SWEEP_ACCURACY`,
+        :data:`SWEEP_MAX_STEP_S`).
+
+    Raises
+    ------
+    InputError
+        A model that is not a quarter car (``quarter_car_layout``), or a sensor with terms
+        (:func:`refuse_sensor_terms`).
+
+    Returns
+    -------
+    DrakeHarmonicRig
+        ``range_check(signals)`` takes the monitored samples (``wheel_m`` and ``chassis_m``, on a
+        road also ``road`` [z_r, z_r'] and ``body_state``), or ``travel_m`` (m, compression +)
+        directly.
     """
     if excitation not in EXCITATIONS:
         raise ValueError(f"excitation: must be one of {EXCITATIONS}, got {excitation!r}")
     if signal not in SIGNALS:
         raise ValueError(f"signal: must be one of {SIGNALS}, got {signal!r}")
+    model = as_quarter_car_model(model_or_params)
+    car = quarter_car_layout(model)
+    refuse_sensor_terms(model)
+    sine = SineBaseExcitation(0.0, 1.0)
     if excitation == "hub":
-        sine = SineBaseExcitation(0.0, 1.0)
-        built = build_hub_driven_diagram(params, source=sine, log_signals=())
-        plant = built.plant
-        if signal == "displacement":
-            pin, iin, pout, iout = sine.GetOutputPort("base_motion"), 0, plant.GetOutputPort("state"), 0
-        else:
-            pin, iin, pout, iout = plant.GetOutputPort("accelerations"), 1, plant.GetOutputPort("accelerations"), 0
+        built = build_hub_driven_diagram(model, source=sine, log_signals=())
     else:
-        source = make_harmonic_road_source(0.0, 1.0)
-        built = build_quarter_car_diagram(params, source=source, log_signals=())
-        sine, plant = harmonic_road_sine(source), built.plant
-        port = plant.GetOutputPort("state" if signal == "displacement" else "accelerations")
-        pin, iin, pout, iout = port, 1, port, 0
+        built = build_quarter_car_diagram(model, source=sine, log_signals=())
+    lay = built.layout
+    quantity = "displacement" if signal == "displacement" else "acceleration"
+    if excitation == "hub":
+        pin, iin = sine.get_output_port(0), (0 if signal == "displacement" else 2)
+    else:
+        pin, iin = built.body_port(lay.unsprung, quantity)
+    pout, iout = built.body_port(lay.sprung, quantity)
     simulator = make_simulator(built.diagram, integrator=integrator, accuracy=accuracy, max_step_s=max_step_s)
 
     def set_excitation(context, frequency_hz, amplitude_m, phase_zero_time_s):
@@ -78,14 +140,39 @@ def quarter_car_rig(params, *, excitation: str = "hub", signal: str = "displacem
         sine.set_sine(context, amplitude_m=amplitude_m, frequency_hz=frequency_hz, phase_rad=phase)
 
     unit = "m" if signal == "displacement" else "m/s^2"
-    monitored = {"travel_m": (plant.GetOutputPort("suspension_travel"), 0)}
-    if excitation == "road":
-        monitored["tyre_force_n"] = (plant.GetOutputPort("tyre_force"), 0)
+    # cheap signals: the source's output and the bodies' state (no extra evaluation of the forces)
+    state_port = built.plant.GetOutputPort("body_state")
+    n = model.n_bodies if excitation == "road" else 1
+    rest = built.static_state
+    i_s = built.model.body_index(lay.sprung)
+    if excitation == "hub":
+        monitored = {"wheel_m": (sine.get_output_port(0), 0), "chassis_m": (state_port, i_s)}
+        static_travel = -float(rest.positions_m[i_s])
+    else:
+        i_u = model.body_index(lay.unsprung)
+        monitored = {"road": (sine.get_output_port(0), None), "body_state": (state_port, None)}
+        static_travel = float(rest.positions_m[i_u] - rest.positions_m[i_s])
+
+    tyre_from_forces = excitation == "road" and any(e.N_STATES for e in lay.tyre)
+    if tyre_from_forces:  # a tyre with internal states: its force as the force system computes it
+        monitored["element_forces"] = (built.forces.GetOutputPort("element_forces"), None)
 
     def range_check(signals):
-        tyre = signals.get("tyre_force_n")
-        return quarter_car_warnings(signals["travel_m"], params.wheel_travel_limit_m,
-                                    None if tyre is None else tyre > 0.0, getattr(params, "end_stops", None))
+        tyre_loaded = None
+        if "travel_m" in signals:
+            travel = signals["travel_m"]
+        elif excitation == "hub":
+            travel = signals["wheel_m"] - signals["chassis_m"] - static_travel
+        else:
+            x = np.atleast_2d(signals["body_state"])
+            travel = x[:, i_u] - x[:, i_s] - static_travel
+            if tyre_from_forces:
+                tyre = np.atleast_2d(signals["element_forces"])[:, list(lay.tyre_indices)].sum(axis=1)
+            else:
+                road = np.atleast_2d(signals["road"])
+                tyre = tyre_forces_n(lay.tyre, road[:, 0], road[:, 1], x[:, i_u], x[:, n + i_u])
+            tyre_loaded = tyre > 0.0
+        return quarter_car_warnings(travel, car.wheel_travel_limit_m, tyre_loaded, car.end_stops)
 
     return DrakeHarmonicRig(
         simulator=simulator, set_excitation_in_context=set_excitation,
@@ -93,7 +180,7 @@ def quarter_car_rig(params, *, excitation: str = "hub", signal: str = "displacem
         initialize_context=lambda context: set_rest(built, context),
         input_name=f"wheel_{signal}", output_name=f"chassis_{signal}", signal_unit=unit,
         amplitude_unit="m (0-pk, " + ("hub" if excitation == "hub" else "road") + ")",
-        description=f"{params.name}: {excitation}-driven, chassis/wheel {signal}", parts=built,
+        description=f"{model.name}: {excitation}-driven, chassis/wheel {signal}", parts=built,
         monitored_ports=monitored, range_check=range_check)
 
 
@@ -125,14 +212,19 @@ def default_frequencies_hz(f_min_hz: float = 0.1, f_max_hz: float = 15.0, n: int
     return np.geomspace(f_min_hz, f_max_hz, int(n))
 
 
-def transmissibility_curves(params, amplitude_mm: float, frequencies_hz=None, direction: str = "both", *,
+def transmissibility_curves(model_or_params, amplitude_mm: float, frequencies_hz=None, direction: str = "both", *,
                             excitation: str = "hub", signal: str = "displacement",
                             settings: SweepSettings = QUARTER_CAR_SWEEP_SETTINGS, progress=None) -> list:
-    """Stepped-sine sweep(s) at one amplitude; returns a TransmissibilityCurve per direction."""
+    """Stepped-sine sweep(s) at one amplitude (mm, 0-pk); returns a TransmissibilityCurve per direction.
+
+    ``model_or_params``: a quarter-car ``RigModel`` or ``QuarterCarParameters``; ``frequencies_hz``
+    default :func:`default_frequencies_hz`; ``direction`` "up", "down" or "both".
+    """
     if not (isinstance(amplitude_mm, (int, float)) and amplitude_mm > 0 and math.isfinite(amplitude_mm)):
         raise ValueError(f"amplitude_mm: must be a finite number > 0, got {amplitude_mm!r}")
     freqs = default_frequencies_hz() if frequencies_hz is None else np.asarray(frequencies_hz, dtype=float)
-    rig = quarter_car_rig(params, excitation=excitation, signal=signal)
+    model = as_quarter_car_model(model_or_params)
+    rig = quarter_car_rig(model, excitation=excitation, signal=signal)
     result = stepped_sine_sweep(rig, freqs, amplitude_mm * 1e-3, direction=direction, settings=settings,
                                 progress=progress, analyse_components=False)
     curves = []
@@ -141,7 +233,7 @@ def transmissibility_curves(params, amplitude_mm: float, frequencies_hz=None, di
         if not pts:
             continue
         curves.append(TransmissibilityCurve(
-            params.name, float(amplitude_mm), way, np.array([p.frequency_hz for p in pts]),
+            model.name, float(amplitude_mm), way, np.array([p.frequency_hz for p in pts]),
             np.array([10.0 ** (p.transmissibility.rms_db / 20.0) for p in pts]),
             np.array([10.0 ** (p.transmissibility.first_harmonic_db / 20.0) for p in pts]),
             np.array([p.periodic_at_forcing_period for p in pts]), [list(p.warnings) for p in pts]))

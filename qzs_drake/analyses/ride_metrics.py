@@ -28,11 +28,15 @@ from pydrake.systems.primitives import Linearize
 
 from qzs_drake.analyses.iso2631 import comfort_class, comfort_metrics
 from qzs_drake.analyses.linearization import modes_from_state_matrix
-from qzs_drake.diagrams.quarter_car import build_quarter_car_diagram, set_rest
+from qzs_drake.analyses.quarter_car_rig import refuse_sensor_terms, tyre_forces_n
 from qzs_drake.analyses.validity import quarter_car_warnings
+from qzs_drake.diagrams.quarter_car import (as_quarter_car_model, build_quarter_car_diagram, quarter_car_layout,
+                                            rest_state, set_rest)
 from qzs_drake.diagrams.simulation import advance_to, make_simulator
+from qzs_drake.errors import ComputationError
+from qzs_drake.params.statics import group_static_deflections
 from qzs_drake.physics.road_profiles import BumpRoad, RoadProfile
-from qzs_drake.systems.suspension_elements import suspension_from_params
+from qzs_drake.plotting.ride import plot_time_histories
 
 RIDE_INTEGRATOR = "runge_kutta5"
 RIDE_ACCURACY = 1e-6
@@ -61,31 +65,117 @@ class StaticCharacteristics:
     other_stable_equilibria_wheel_travel_m: list = field(default_factory=list)
 
 
-def static_characteristics(params, n_points: int = 321, travel_m: float | None = None) -> StaticCharacteristics:
-    """Static curves over +/- ``travel_m`` of wheel travel about static (default the travel limit)."""
-    susp = suspension_from_params(params)
-    mr = params.motion_ratio
-    span = params.wheel_travel_limit_m if travel_m is None else float(travel_m)
+def _rest_rate(element, D) -> np.ndarray:
+    """d(rest force)/dD (N/m) of an elastic element on arrays: its own partials when its law needs no
+    internal state or other element's force, else a central difference of ``rest_force``."""
+    D = np.asarray(D, dtype=float)
+    if not element.N_STATES and not element.REFERENCE and element.ROLE in ("spring", "contact"):
+        return np.asarray(element.partials(element.values, D, np.zeros(D.shape))["D"], dtype=float) * np.ones(D.shape)
+    h = 1e-7
+    return (element.rest_force(D + h) - element.rest_force(D - h)) / (2.0 * h)
+
+
+def _wheel_force_and_rate(car, rest, travel_m):
+    """The suspension's static force (N) and rate (N/m) at the wheel at wheel travels from static (m)."""
+    d = np.asarray(travel_m, dtype=float)
+    force, rate = np.zeros(d.shape), np.zeros(d.shape)
+    for e in car.suspension_springs:
+        D = rest.deflections_m[e.name] + d
+        force = force + np.asarray(e.rest_force(D), dtype=float)
+        rate = rate + _rest_rate(e, D)
+    return force, rate
+
+
+def _qzs_mechanism(car):
+    """The suspension's oblique-spring element when it is the suspension's only spring, else None."""
+    springs = [e for e in car.suspension_springs if e.ROLE == "spring"]
+    obl = car.oblique_spring
+    return obl if obl is not None and springs == [obl] else None
+
+
+def _strut_reference(car, rest) -> float:
+    """The static strut compression (m): the oblique spring's delta from the horizontal position, a
+    single linear spring's compression from its free length (at the strut), else 0 (from static)."""
+    obl = _qzs_mechanism(car)
+    if obl is not None:
+        return float(obl.strut_compression(rest.deflections_m[obl.name]))
+    springs = [e for e in car.suspension_springs if e.ROLE == "spring"]
+    if len(springs) == 1 and springs[0].TYPE == "linear_spring":
+        e = springs[0]
+        return car.motion_ratio * (rest.deflections_m[e.name] + e.p["preload_compression_m"])
+    return 0.0
+
+
+def other_stable_equilibria_m(model_or_params) -> list:
+    """Wheel travels (m, from the static state) of the suspension's other stable equilibria under the
+    static load: the oblique-spring mechanism's exact equilibria within its stroke (seed 001 Sec. 3.1)
+    when it is the only spring, else the stable roots of the suspension's static force."""
+    car = quarter_car_layout(model_or_params)
+    rest = rest_state(car.model)
+    return _other_equilibria(car, rest)
+
+
+def _other_equilibria(car, rest) -> list:
+    mr = car.motion_ratio
+    obl = _qzs_mechanism(car)
+    if obl is not None:
+        s0 = _strut_reference(car, rest)
+        load = rest.forces_n[obl.name] / mr
+        return [(e.compression_m - s0) / mr for e in obl.mechanism.equilibria_for_load(load)
+                if e.stable and abs(e.compression_m - s0) > 1e-9]
+    springs = car.suspension_springs
+    load = sum(rest.forces_n[e.name] for e in springs)
+    D0 = rest.deflections_m[springs[0].name]
+    if any(rest.deflections_m[e.name] != D0 for e in springs):
+        return []
+    roots = group_static_deflections(list(springs), load, f"model {car.model.name!r}: the suspension")
+    return [D - D0 for D in roots if abs(D - D0) > 1e-9]
+
+
+def static_characteristics(model_or_params, n_points: int = 321,
+                           travel_m: float | None = None) -> StaticCharacteristics:
+    """Static curves over +/- ``travel_m`` of wheel travel about static (default the travel limit).
+
+    The wheel force and rate are those of the suspension's elastic elements (its spring, the end
+    stops past their clearance; dampers carry nothing at rest), the strut's are the wheel's / MR
+    and / MR^2 (seed 001 Eq. 24).  For the oblique-spring mechanism (seed 001 Sec. 3.1) the
+    minimum stiffness, the QZS band (where the strut is softer than K_v) and the other stable
+    equilibria are the mechanism's own.
+
+    Parameters
+    ----------
+    model_or_params : RigModel or QuarterCarParameters
+    n_points : int
+    travel_m : float, optional
+        Half span (m); default the model's travel limit (``QuarterCarLayout.wheel_travel_limit_m``).
+
+    Returns
+    -------
+    StaticCharacteristics
+    """
+    car = quarter_car_layout(model_or_params)
+    rest = rest_state(car.model)
+    mr = car.motion_ratio
+    span = car.wheel_travel_limit_m if travel_m is None else float(travel_m)
     d = np.linspace(-span, span, int(n_points))
-    s0 = susp.static_strut_compression_m()
-    s = s0 + mr * d
-    strut_force = np.asarray(susp.strut_force_n(s), dtype=float)
-    strut_k = np.asarray(susp.strut_stiffness_n_per_m(s), dtype=float) * np.ones_like(s)
-    band, others, kmin = None, [], float(np.min(strut_k))
-    if params.is_qzs:
-        mech = params.suspension.mechanism
+    wheel_force, wheel_rate = _wheel_force_and_rate(car, rest, d)
+    _, k_eq = _wheel_force_and_rate(car, rest, np.zeros(1))
+    s0 = _strut_reference(car, rest)
+    strut_k = wheel_rate / (mr * mr)
+    obl = _qzs_mechanism(car)
+    band, kmin = None, float(np.min(strut_k))
+    if obl is not None:
+        mech = obl.mechanism
         kmin = mech.minimum_stiffness_n_per_m
         lo, hi = mech.qzs_band(mech.vertical_stiffness_n_per_m)
         band = ((lo - s0) / mr, (hi - s0) / mr)
-        others = susp.other_stable_equilibria_m
     return StaticCharacteristics(
-        name=params.name, wheel_travel_m=d, wheel_force_n=mr * strut_force,
-        wheel_rate_n_per_m=mr * mr * strut_k, strut_compression_m=s, strut_force_n=strut_force,
-        strut_stiffness_n_per_m=strut_k, static_strut_compression_m=s0,
-        equilibrium_wheel_rate_n_per_m=susp.equilibrium_wheel_rate_n_per_m,
-        equilibrium_strut_stiffness_n_per_m=float(susp.strut_stiffness_n_per_m(s0)),
+        name=car.model.name, wheel_travel_m=d, wheel_force_n=wheel_force, wheel_rate_n_per_m=wheel_rate,
+        strut_compression_m=s0 + mr * d, strut_force_n=wheel_force / mr, strut_stiffness_n_per_m=strut_k,
+        static_strut_compression_m=s0, equilibrium_wheel_rate_n_per_m=float(k_eq[0]),
+        equilibrium_strut_stiffness_n_per_m=float(k_eq[0]) / (mr * mr),
         minimum_strut_stiffness_n_per_m=kmin, qzs_band_wheel_travel_m=band,
-        other_stable_equilibria_wheel_travel_m=list(others))
+        other_stable_equilibria_wheel_travel_m=list(_other_equilibria(car, rest)))
 
 
 # ------------------------------------------------------------------ linear modes
@@ -98,25 +188,32 @@ class LinearModes:
     A: np.ndarray
 
 
-def linear_modes(params) -> LinearModes:
-    """Linearise plant + suspension about rest (road input fixed at 0) with Drake's Linearize.
+def linear_modes(model_or_params) -> LinearModes:
+    """Linearise the quarter car about rest (road input fixed at 0) with Drake's Linearize.
 
     A = [[0, I], [-M^-1 K, -M^-1 C]]: the undamped frequencies are sqrt(eig(M^-1 K)) / 2 pi;
     an unstable (negative) eigenvalue is reported as NaN.
+
+    Raises
+    ------
+    ComputationError
+        The model is not at rest in its static state (its derivatives there are not zero).
     """
-    built = build_quarter_car_diagram(params, export_road_input=True, log_signals=())
+    model = as_quarter_car_model(model_or_params)
+    built = build_quarter_car_diagram(model, export_road_input=True, log_signals=())
     diagram = built.diagram
     context = diagram.CreateDefaultContext()
     set_rest(built, context)
     diagram.get_input_port(0).FixValue(context, np.zeros(2))
     residual = diagram.EvalTimeDerivatives(context).CopyToVector()
-    if np.max(np.abs(residual)) > 1e-8 * params.gravity_m_s2:
-        raise RuntimeError(f"linear_modes: {params.name} is not at rest in its static state "
-                           f"(residual {residual})")
+    if np.max(np.abs(residual)) > 1e-8 * max(model.gravity_m_s2, 1.0):
+        raise ComputationError(f"linear_modes: {model.name} is not at rest in its static state "
+                               f"(residual {residual})")
     lin = Linearize(diagram, context, input_port_index=diagram.get_input_port(0).get_index(),
                     output_port_index=OutputPortSelection.kNoOutput)
     A = np.asarray(lin.A())
-    w2 = np.sort(np.linalg.eigvals(-A[2:, :2]).real)
+    n = model.n_bodies
+    w2 = np.sort(np.linalg.eigvals(-A[n:2 * n, :n]).real)
     freqs = [math.sqrt(v) / (2.0 * math.pi) if v > 0 else float("nan") for v in w2]
     return LinearModes(freqs, modes_from_state_matrix(A), A)
 
@@ -138,8 +235,8 @@ class RideRecord:
     travel_m: np.ndarray
     dynamic_tyre_load_n: np.ndarray
     static_tyre_load_n: float
-    travel_limit_m: float | None = None  # params.wheel_travel_limit_m, for warnings
-    end_stops: object = None  # params.end_stops (EndStops or None), for warnings
+    travel_limit_m: float | None = None  # the model's wheel travel limit (QuarterCarLayout), for warnings
+    end_stops: object = None  # the suspension's end-stop law (physics.end_stops.EndStops or None), for warnings
 
     @property
     def sample_rate_hz(self) -> float:
@@ -171,36 +268,49 @@ class RideRecord:
         """Chassis and wheel acceleration and wheel travel against time
         (:func:`qzs_drake.plotting.ride.plot_time_histories`; ``axes``: three Axes, or None for a
         new Figure without pyplot); returns the three Axes."""
-        from qzs_drake.plotting.ride import plot_time_histories
-
         history = {"t_s": self.t_s, "a_s_m_s2": self.a_s_m_s2, "a_u_m_s2": self.a_u_m_s2, "travel_m": self.travel_m}
         return plot_time_histories({self.name: history}, self.road_name if title is None else title, axes=axes)
 
 
-def simulate_ride(params, road: RoadProfile, *, duration_s: float | None = None,
+def simulate_ride(model_or_params, road: RoadProfile, *, duration_s: float | None = None,
                   log_period_s: float = RIDE_LOG_PERIOD_S, integrator: str = RIDE_INTEGRATOR,
                   accuracy: float = RIDE_ACCURACY, road_dt_s: float | None = None) -> RideRecord:
-    """Run the quarter car over ``road`` from rest at static equilibrium."""
+    """Run the quarter car over ``road`` from rest at static equilibrium.
+
+    Logged every ``log_period_s``: the road, the bodies' state and accelerations; the tyre load is
+    the tyre elements' own law on the logged road and wheel motion (or, for a tyre with internal
+    states, the force system's logged output).  Positions and travel are from the static state.
+    """
+    model = as_quarter_car_model(model_or_params)
     T = road.duration_s if duration_s is None else float(duration_s)
     if not (T > 0 and math.isfinite(T)):
         raise ValueError(f"duration_s: must be > 0, got {duration_s!r}")
-    built = build_quarter_car_diagram(params, road, log_period_s=log_period_s, road_dt_s=road_dt_s,
-                                      log_signals=("road", "state", "accelerations", "suspension_travel",
-                                                   "dynamic_tyre_load"))
+    car = quarter_car_layout(model)
+    refuse_sensor_terms(model)
+    tyre_logged = any(e.N_STATES for e in car.tyre)
+    signals = ("excitation", "body_state", "body_accelerations") + (("element_forces",) if tyre_logged else ())
+    built = build_quarter_car_diagram(model, road, log_period_s=log_period_s, road_dt_s=road_dt_s,
+                                      log_signals=signals)
     sim = make_simulator(built.diagram, integrator=integrator, accuracy=accuracy, max_step_s=log_period_s)
     set_rest(built, sim.get_mutable_context())
     sim.Initialize()
-    advance_to(sim, T, f"{params.name} on {getattr(road, 'name', 'road')}")
+    road_name = getattr(road, "name", "road")
+    advance_to(sim, T, f"{model.name} on {road_name}")
     ctx = sim.get_context()
-    t, road_log = built.log(ctx, "road")
-    _, x = built.log(ctx, "state")
-    _, acc = built.log(ctx, "accelerations")
-    _, travel = built.log(ctx, "suspension_travel")
-    _, tyre = built.log(ctx, "dynamic_tyre_load")
-    return RideRecord(params.name, getattr(road, "name", "road"), np.asarray(t), road_log[0].copy(),
-                      x[0].copy(), x[1].copy(), x[2].copy(), acc[0].copy(), acc[1].copy(), travel[0].copy(),
-                      tyre[0].copy(), built.plant.static_tyre_force_n, params.wheel_travel_limit_m,
-                      getattr(params, "end_stops", None))
+    t, road_log = built.log(ctx, "excitation")
+    _, x = built.log(ctx, "body_state")
+    _, acc = built.log(ctx, "body_accelerations")
+    n, rest = model.n_bodies, built.static_state
+    i_s, i_u = model.body_index(car.sprung), model.body_index(car.unsprung)
+    q0 = rest.positions_m
+    if tyre_logged:
+        tyre = built.log(ctx, "element_forces")[1][list(car.tyre_indices)].sum(axis=0)
+    else:
+        tyre = tyre_forces_n(car.tyre, road_log[0], road_log[1], x[i_u], x[n + i_u])
+    static_tyre = float(sum(rest.forces_n[e.name] for e in car.tyre))
+    return RideRecord(model.name, road_name, np.asarray(t), road_log[0].copy(), x[i_s] - q0[i_s], x[i_u] - q0[i_u],
+                      x[n + i_s].copy(), acc[i_s].copy(), acc[i_u].copy(), (x[i_u] - x[i_s]) - (q0[i_u] - q0[i_s]),
+                      tyre - static_tyre, static_tyre, car.wheel_travel_limit_m, car.end_stops)
 
 
 def _rms(x) -> float:
@@ -303,7 +413,8 @@ class BumpResult:
         ``other_stable_equilibria_mm``."""
         import pandas as pd
 
-        return pd.DataFrame.from_records([{**self.metrics.record(), "returns_to_equilibrium": self.returns_to_equilibrium,
+        return pd.DataFrame.from_records([{**self.metrics.record(),
+                                           "returns_to_equilibrium": self.returns_to_equilibrium,
                                            "final_travel_mm": self.final_travel_mm,
                                            "final_body_speed_m_s": self.final_body_speed_m_s,
                                            "other_stable_equilibria_mm": list(self.other_stable_equilibria_mm)}])
@@ -320,13 +431,13 @@ def returned_to_equilibrium(record: RideRecord, tolerance_m: float = RETURN_TOLE
                 and abs(record.v_s_m_s[-1]) <= speed_tolerance_m_s)
 
 
-def bump_test(params, amplitude_m: float = 0.05, *, duration_s: float = 10.0, start_s: float = 0.5,
+def bump_test(model_or_params, amplitude_m: float = 0.05, *, duration_s: float = 10.0, start_s: float = 0.5,
               window_s: float = BUMP_WINDOW_S, tolerance_m: float = RETURN_TOLERANCE_M, **sim_kwargs) -> BumpResult:
     """Seed 001's bump (cubic up 0.1 s, flat 0.1 s, cubic down 0.1 s) of ``amplitude_m``."""
     road = BumpRoad(amplitude_m=amplitude_m, start_s=start_s, duration_s=duration_s,
                     name=f"bump {amplitude_m * 1e3:g} mm")
-    rec = simulate_ride(params, road, **sim_kwargs)
+    rec = simulate_ride(model_or_params, road, **sim_kwargs)
     metrics = ride_metrics(rec, start_s, start_s + window_s)
-    others = suspension_from_params(params).other_stable_equilibria_m if params.is_qzs else []
+    others = other_stable_equilibria_m(model_or_params)
     return BumpResult(metrics, returned_to_equilibrium(rec, tolerance_m), float(rec.travel_m[-1]) * 1e3,
                       float(rec.v_s_m_s[-1]), [o * 1e3 for o in others], rec)

@@ -1,6 +1,7 @@
 """``python -m qzs_drake.compare traditional dmax [paper] [my.json ...]``
 
-Side-by-side comparison of quarter-car suspensions (seed 001): statics, linear modes,
+Side-by-side comparison of quarter-car suspensions (seed 001), each a quarter-car model (a
+shipped ``qzs-quarter-car/1`` set or any ``qzs-model/1`` quarter car, read by ``load_model``): statics, linear modes,
 transmissibility from stepped-sine sweeps, ISO 8608 roads, the band-limited road, the
 bump, comfort, travel and road holding.  Prints a table, writes PNG plots to ``--out``
 and, with ``--json FILE``, the same table as JSON:
@@ -35,10 +36,14 @@ from qzs_drake.analyses.quarter_car_comparison import (  # noqa: F401  (the anal
     SWEEP_METHODS, Settings, compare_models, model_warnings, parse_road_key, run_comparison, summarise, _tasks)
 from qzs_drake.analyses.quarter_car_comparison_result import (  # noqa: F401  (re-exported)
     OUT_OF_RANGE_MARK, WARNING_MARK, format_table, warning_mark as _mark)
+from qzs_drake.analyses.quarter_car_rig import default_frequencies_hz
 from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, progress_bar, run_command
 from qzs_drake.errors import InputError
 from qzs_drake.output_paths import OutputTransaction, probe_output_dir, probe_output_file
-from qzs_drake.params.quarter_car_params import load_quarter_car_parameters, shipped_quarter_car_sets
+from qzs_drake.diagrams.quarter_car import quarter_car_layout
+from qzs_drake.params.model_file import load_model
+from qzs_drake.params.quarter_car_params import shipped_quarter_car_sets
+from qzs_drake.physics.road_profiles import iso8608_gd0_m3
 from qzs_drake.plotting.ride import write_comparison_plots as write_plots  # noqa: F401  (re-exported)
 
 PROG = "python -m qzs_drake.compare"
@@ -48,14 +53,19 @@ DEFAULT_OUT = "compare_out"
 
 
 def _load_models(names):
+    """{key: RigModel} of the named models (shipped names or files of any model schema), each
+    checked to be a quarter car (``quarter_car_layout``: InputError naming what it cannot place)."""
     models, seen = {}, {}
     for name in names:
-        params = load_quarter_car_parameters(name)
-        key = params.name
+        model = load_model(name)
+        if quarter_car_layout(model).hub_driven:
+            raise InputError(f"{name}: model {model.name!r} has one body ({model.body_names[0]!r}); a quarter car "
+                             f"has two, sprung and unsprung, on a tyre to the road")
+        key = model.name
         if key in models:
             seen[key] = seen.get(key, 1) + 1
             key = f"{key}#{seen[key]}"
-        models[key] = params
+        models[key] = model
     return models
 
 
@@ -65,7 +75,8 @@ def _parser():
         prog=PROG,
         description="Compare quarter-car suspensions (seed 001): statics, linear modes, transmissibility, "
                     "roads, bump, comfort.  Models are shipped parameter sets "
-                    f"({', '.join(shipped_quarter_car_sets())}) or paths to qzs-quarter-car/1 JSON files.",
+                    f"({', '.join(shipped_quarter_car_sets())}) or paths to quarter-car model files "
+                    "(qzs-quarter-car/1 or qzs-model/1 JSON).",
         epilog="example: python -m qzs_drake.compare traditional dmax --json out.json --out plots\n"
                "exit status: 0 done, 2 bad input or output path, 3 a simulation failed, 130 interrupted",
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -116,9 +127,6 @@ def _parser():
 
 def settings_from_args(args) -> Settings:
     """Checked ``Settings`` from parsed arguments (``InputError`` names the flag)."""
-    from qzs_drake.analyses.quarter_car_rig import default_frequencies_hz
-    from qzs_drake.physics.road_profiles import iso8608_gd0_m3
-
     for a in args.amplitudes_mm:
         if not (math.isfinite(a) and a > 0):
             raise InputError(f"--amplitudes-mm: every amplitude must be > 0, got {a:g}")
@@ -167,7 +175,7 @@ def _main(argv) -> int:
     say = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     settings = settings_from_args(args)
     models = _load_models(args.models)
-    inputs = [p.source_path for p in models.values() if p.source_path]
+    inputs = [m.source for m in models.values() if m.source]
     to_file = args.json and args.json != "-"
     if to_file:
         probe_output_file(args.json, "--json", inputs=inputs)

@@ -9,9 +9,29 @@ returns them; ``marks`` appends a text to a model's legend label (e.g. a warning
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from qzs_drake.plotting.figures import new_axes
+
+#: the legend mark of a curve whose model has warnings about it
+WARNING_MARK = " [!] outside the model's range (see warnings)"
+
+
+def warning_mark(result, key, subject) -> str:
+    """The legend mark of a curve whose model has warnings about ``subject`` (e.g. 'bump');
+    ``result``: a comparison result (``summaries[key].warnings``,
+    ``qzs_drake.analyses.quarter_car_comparison_result.ComparisonResult``) or its JSON document
+    (``["models"][key]["warnings"]``), or None: no mark."""
+    if result is None:
+        return ""
+    summaries = getattr(result, "summaries", None)
+    if summaries is not None:
+        warnings = summaries[key].warnings if key in summaries else []
+    else:
+        warnings = result["models"].get(key, {}).get("warnings", [])
+    return WARNING_MARK if any(w.startswith(subject) for w in warnings) else ""
 
 
 def model_colours(models) -> dict:
@@ -101,10 +121,6 @@ def write_comparison_plots(result, out_dir, path_for=None) -> list:
     ``path_for(final_path)`` gives the path to save each one to (an OutputTransaction's
     temporary; default the final path).  A curve whose model has warnings about it is marked
     in the legend.  Figures without pyplot (no backend chosen).  Returns the final paths."""
-    from pathlib import Path
-
-    from qzs_drake.analyses.quarter_car_comparison_result import warning_mark
-
     out_dir = Path(out_dir)
     path_for = path_for or (lambda final: final)
     models, settings, raw = result.models, result.settings, result.raw()
@@ -127,7 +143,8 @@ def write_comparison_plots(result, out_dir, path_for=None) -> list:
             histories = {key: (raw[key]["road"].get(rk) if kind == "road" else raw[key].get("bump"))
                          for key in models}
             subject = f"road {rk}" if kind == "road" else "bump"
-            title = f"{rk}: time histories" if kind == "road" else f"bump {settings.bump_amplitude_mm:g} mm: time histories"
+            title = (f"{rk}: time histories" if kind == "road"
+                     else f"bump {settings.bump_amplitude_mm:g} mm: time histories")
             axes = plot_time_histories({k: v["history"] for k, v in histories.items() if v is not None}, title,
                                        colours, marks={k: warning_mark(result, k, subject) for k in models})
             save(axes[0].figure, f"road_{rk}.png" if kind == "road" else "bump.png")
