@@ -1,7 +1,7 @@
 """Cross-check with Drake: start the Drake time domain from a harmonic-balance state and watch it.
 
 :func:`crosscheck` builds the model's stepped-sine rig (the same Drake diagram the stepped
-sine uses: ``disk_stack_rig`` or ``quarter_car_rig``), puts the plant in the HB orbit's state at
+sine uses: ``harmonic_rig``), puts the plant in the HB orbit's state at
 phase 0 (optionally displaced by ``perturbation`` x the excitation amplitude in position),
 excites it at the HB frequency with phase zero at that instant, and samples the rig's output
 for ``periods`` response periods.  It reports
@@ -25,46 +25,41 @@ import numpy as np
 from qzs_drake.analyses.harmonics import transmissibility_db
 from qzs_drake.analyses.hbm.floquet import floquet
 from qzs_drake.analyses.hbm.rows import transmissibility
+from qzs_drake.analyses.quarter_car_rig import QUARTER_CAR_SWEEP_SETTINGS
+from qzs_drake.analyses.rig_harmonic import harmonic_rig
+from qzs_drake.analyses.stepped_sine import SweepSettings
 
 
-def drake_rig(params, model):
-    """The Drake stepped-sine rig of the same system as ``model`` (built from ``params``)."""
-    from qzs_drake.analyses.hbm.quarter_car_model import HubDrivenModel, RoadDrivenModel
-
-    if isinstance(model, (HubDrivenModel, RoadDrivenModel)):
-        from qzs_drake.analyses.quarter_car_rig import quarter_car_rig
-
-        return quarter_car_rig(params, excitation="hub" if isinstance(model, HubDrivenModel) else "road",
-                               signal=model.output_signal.name.split("_", 1)[1])
-    from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
-
-    return disk_stack_rig(params, accuracy=1e-9, max_step_s=2e-3)
+def drake_rig(rig_model, model=None):
+    """The Drake stepped-sine rig of the same system as the HB ``model`` (its RigModel, hub- or
+    road-driven as the HB model is): :func:`~qzs_drake.analyses.rig_harmonic.harmonic_rig`, tight."""
+    return harmonic_rig(rig_model, accuracy=1e-9, max_step_s=2e-3)
 
 
 def drake_sweep_settings(model):
-    """The stepped-sine settings the apps use for this kind of model (``compare``'s for a quarter car)."""
-    from qzs_drake.analyses.hbm.quarter_car_model import HubDrivenModel, RoadDrivenModel
-    from qzs_drake.analyses.stepped_sine import SweepSettings
-
-    if isinstance(model, (HubDrivenModel, RoadDrivenModel)):
-        from qzs_drake.analyses.quarter_car_rig import QUARTER_CAR_SWEEP_SETTINGS
-
+    """The stepped-sine settings the apps use for this kind of model (``compare``'s for a quarter car,
+    hub- or road-driven)."""
+    rig_model = getattr(model, "model", None)
+    if rig_model is not None and rig_model.excitation.node in ("road", "hub") and rig_model.is_body("sprung"):
         return QUARTER_CAR_SWEEP_SETTINGS
     return SweepSettings()
 
 
-def crosscheck(params, hb, y, lam, periods: int = 20, samples_per_period: int = 64,
+def crosscheck(rig_model, hb, y, lam, periods: int = 20, samples_per_period: int = 64,
                perturbation: float = 0.0, rig=None) -> dict:
-    """Run Drake from the HB state (y, lambda) of ``hb`` (see the module docstring)."""
+    """Run Drake from the HB state (y, lambda) of ``hb`` (see the module docstring); ``rig_model``:
+    the RigModel the HB model was built from (``hb.model.model``)."""
     model = hb.model
-    rig = rig or drake_rig(params, model)
+    rig = rig or drake_rig(rig_model, model)
     rig.initialize()
     built = rig.parts
-    ctx = built.plant.GetMyMutableContextFromRoot(rig.context)
     q, qd, _, _ = hb.orbit(y, lam, np.zeros(1))
-    x0 = np.concatenate([q[0], qd[0]])
-    x0[0] += perturbation * hb.amplitude_m
-    ctx.SetContinuousState(x0)
+    q0 = np.array(q[0], dtype=float)
+    q0[0] += perturbation * hb.amplitude_m
+    internal = None
+    if getattr(hb, "s", 0):  # the elements' internal states (Bouc-Wen's z) on the orbit too
+        internal = model.internal_states_by_element(hb.internal_orbit(y, lam, np.zeros(1))[0])
+    built.set_state(rig.context, q0, qd[0], internal_states=internal)
     f = hb.frequency_hz(lam)
     t0 = rig.time_s()
     rig.set_excitation(f, hb.amplitude_m, t0)
