@@ -1,4 +1,4 @@
-"""Property-based tests of the parameter-file parsers (qzs-disk-stack/1 and qzs-quarter-car/1):
+"""Property-based tests of the model-file parsers (qzs-disk-stack/1, qzs-quarter-car/1 and qzs-model/1):
 generated valid files are accepted with their numbers; every mutation (a dropped key, NaN,
 inf, an overflowing number, a duplicate key, a wrong type, truncation, bad encoding, an
 unknown key) is refused naming the file and the culprit, and the command writes nothing."""
@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 
 from fuzz_mutations import MUTATIONS, mutate
 from qzs_drake.apps import sweep
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
 from qzs_drake.params.loading import ParameterError, resolve_parameter_file
+from qzs_drake.params.model_file import load_model, model_document
 from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
 
 # capsys is read (and so emptied) in every example
@@ -56,7 +56,7 @@ def test_valid_disk_stack_files_are_accepted(data, bom, shuffle):
     shuffle.shuffle(keys)  # key order does not matter
     text = json.dumps({k: data[k] for k in keys}, indent=1)
     path = _write((b"\xef\xbb\xbf" if bom else b"") + text.encode())
-    p = load_disk_stack_parameters(path)
+    p = load_model(path)
     assert p.mass_kg == pytest.approx(data["mass_kg"])
     assert len(p.stack.disks) == len(data["stack"]["springs"])
     d0 = data["stack"]["springs"][0]
@@ -73,7 +73,7 @@ def test_every_mutation_of_a_disk_stack_file_is_refused_naming_the_culprit(data,
     content, what = mutate(data, kind, lambda n: pick.draw(st.integers(0, n - 1)), REQUIRED_DISK_PATHS)
     path = _write(content)
     with pytest.raises(ParameterError) as info:
-        load_disk_stack_parameters(path)
+        load_model(path)
     message = str(info.value)
     assert "params.json" in message and what in message, (kind, message)
     # the command refuses it with exit 2 and writes nothing
@@ -127,3 +127,47 @@ def test_every_mutation_of_a_quarter_car_file_is_refused_naming_the_culprit(data
     message = str(info.value)
     assert "params.json" in message and (what in message or (what == "type" and "'type'" in message)), \
         (kind, message)
+
+
+# ------------------------------------------------------------------ qzs-model/1
+@st.composite
+def model_file(draw):
+    """A shipped model's document with its numbers scaled (each element's own keys, file units)."""
+    name = draw(st.sampled_from(["two-mass-isolator", "bouc-wen-isolator", "oblique-spring-isolator"]))
+    doc = model_document(load_model(name))
+    doc["name"] = "generated"
+    for body in doc["bodies"]:
+        body["mass_kg"] *= draw(st.floats(0.9, 1.1))
+    for element in doc["elements"]:
+        for key in ("c_n_s_per_mm", "k_n_per_mm", "yield_displacement_mm"):
+            if key in element:
+                element[key] *= draw(st.floats(0.5, 2.0))
+    return doc
+
+
+REQUIRED_MODEL_PATHS = [("schema",), ("name",), ("bodies",), ("elements",), ("bodies", 0, "mass_kg"),
+                        ("elements", 0, "type"), ("elements", 0, "between"), ("elements", 1, "name")]
+
+
+@FUZZ
+@given(data=model_file())
+def test_valid_model_files_are_accepted_and_round_trip(data):
+    path = _write(json.dumps(data).encode())
+    m = load_model(path)
+    assert [b.mass_kg for b in m.bodies] == pytest.approx([b["mass_kg"] for b in data["bodies"]])
+    # exact at the model's level: what it writes reads back to the same model and writes the same document
+    # (a file value may come back in fewer digits: both are the same SI number)
+    written = model_document(m)
+    again = load_model(_write(json.dumps(written).encode()))
+    assert again == m and model_document(again) == written
+
+
+@FUZZ
+@given(data=model_file(), kind=st.sampled_from(MUTATIONS), pick=st.data())
+def test_every_mutation_of_a_model_file_is_refused_naming_the_culprit(data, kind, pick):
+    content, what = mutate(data, kind, lambda n: pick.draw(st.integers(0, n - 1)), REQUIRED_MODEL_PATHS)
+    path = _write(content)
+    with pytest.raises(ParameterError) as info:
+        load_model(path)
+    message = str(info.value)
+    assert "params.json" in message and (what in message or repr(what) in message), (kind, what, message)

@@ -12,7 +12,7 @@ from qzs_drake.analyses.validity import (disk_deflections_from_positions, disk_s
                                          excitation_warnings, quarter_car_warnings)
 from qzs_drake.apps import compare, linearize, sweep
 from qzs_drake.errors import ComputationError
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.params.model_file import load_model
 from qzs_drake.params.loading import ParameterError, resolve_parameter_file
 from qzs_drake.physics.polynomial import real_cubic_roots_closed_form
 
@@ -22,7 +22,7 @@ SHORT = ["--settle-periods", "2", "--record-periods", "4", "--max-periods", "10"
 # ------------------------------------------------------------------ disk stack
 def test_disk_stack_warnings_name_tension_and_bottoming():
     # two disks, h0 0.705 mm each: flat at 1.41 mm, usable stroke flat + one cone height = 2.115 mm
-    stack = load_disk_stack_parameters("seed-000").stack
+    stack = load_model("seed-000").stack
     assert disk_stack_warnings(stack, np.array([0.2e-3, 1.0e-3, 2.1e-3])) == []  # around flat: the QZS range
     w = disk_stack_warnings(stack, np.array([-0.5e-3, 1.0e-3, 2.2e-3]))
     assert len(w) == 2 and "tension" in w[0] and "-0.5 mm" in w[0]
@@ -128,7 +128,7 @@ def test_absurd_geometry_is_refused_naming_the_key(tmp_path, capsys, key, value,
     path = tmp_path / "absurd.json"
     path.write_text(json.dumps(data))
     with pytest.raises(ParameterError, match=match):
-        load_disk_stack_parameters(path)
+        load_model(path)
     assert linearize.main([str(path)]) == 2
     assert "absurd.json" in capsys.readouterr().err
 
@@ -155,7 +155,7 @@ def test_budget_stops_a_simulation_that_crawls_and_reports_time_and_state():
     from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
     from qzs_drake.diagrams.simulation import SimulationBudget, advance_to, make_simulator
 
-    rig = disk_stack_rig(load_disk_stack_parameters("seed-000"))
+    rig = disk_stack_rig(load_model("seed-000"))
     sim = make_simulator(rig.simulator.get_system(), accuracy=1e-6, max_step_s=1e-2,
                          budget=SimulationBudget(max_steps_per_simulated_s=50.0, window_steps=200))
     rig.simulator = sim

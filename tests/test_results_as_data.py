@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
+from qzs_drake.analyses.rig_harmonic import harmonic_rig
 from qzs_drake.analyses.stepped_sine import SweepSettings, stepped_sine_sweep
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.params.model_file import load_model
 
 FAST = SweepSettings(settle_periods=4, record_periods=6)
 AMPLITUDE_M = 0.25e-3
@@ -39,13 +39,13 @@ def _same(a, b):
 
 @pytest.fixture(scope="module")
 def params():
-    return load_disk_stack_parameters("seed-000", mass_kg=11.2, c_n_s_per_m=200.0)
+    return load_model("seed-000", mass_kg=11.2, c_n_s_per_m=200.0)
 
 
 @pytest.fixture(scope="module")
 def sweep(params):
     calls = []
-    result = stepped_sine_sweep(disk_stack_rig(params), [6.0, 10.0], AMPLITUDE_M, "both", FAST,
+    result = stepped_sine_sweep(harmonic_rig(params), [6.0, 10.0], AMPLITUDE_M, "both", FAST,
                                 progress=lambda done, total, point: calls.append((done, total, point.frequency_hz)))
     return result, calls
 
@@ -118,7 +118,7 @@ def test_hbm_rows_are_the_same_list_with_a_dataframe(hbm_rows):
 
 
 def test_frequency_response_dataframe_is_the_frf_json(tmp_path):
-    from qzs_drake.analyses.hbm.models import hb_model, load_parameters
+    from qzs_drake.analyses.hbm.models import hb_model
     from qzs_drake.analyses.hbm.sweep import hbm_frequency_response
     from qzs_drake.apps.frf import main
 
@@ -126,7 +126,7 @@ def test_frequency_response_dataframe_is_the_frf_json(tmp_path):
     args = ["seed-000", "--mass-kg", "11.2", "--c-n-s-per-mm", "0.2", "--freqs-hz", "6:10:2", "--json", str(out), "-q"]
     assert main(args) == 0
     doc = json.loads(out.read_text())
-    model = hb_model(load_parameters("seed-000", mass_kg=11.2, mu=None, c_n_s_per_m=200.0), excitation="hub")
+    model = hb_model(load_model("seed-000", mass_kg=11.2, c_n_s_per_m=200.0))
     fr = hbm_frequency_response(model, [6.0, 8.0, 10.0], doc["excitation"]["amplitude_mm"] * 1e-3, 9)
     df = fr.to_dataframe()
     assert list(df.columns) == ["branch_id", "branch_kind", "f_hz", "transmissibility_db",
@@ -235,9 +235,7 @@ def test_comparison_plot_and_text(comparison):
 @pytest.fixture(scope="module")
 def bump():
     from qzs_drake.analyses.ride_metrics import bump_test
-    from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
-
-    return bump_test(load_quarter_car_parameters("traditional"), 0.02, duration_s=2.0)
+    return bump_test(load_model("traditional"), 0.02, duration_s=2.0)
 
 
 def test_ride_record_dataframe_and_plot(bump):

@@ -59,8 +59,9 @@ def load_model(args, parameters: str):
     try:
         model.static_equilibrium(0.0, choice)
     except (NoEquilibriumError, MechanismNoEquilibriumError) as exc:
-        raise ParameterError(f"{source}: {mass_text}: no static equilibrium of {model.name!r} under "
-                             f"{model.mass_kg:g} kg: {exc}") from None
+        what = "the stack" if model.elements_of_type("disk_stack") else f"{model.name!r}"
+        raise ParameterError(f"{source}: {mass_text}: {what} cannot carry {model.mass_kg:g} kg "
+                             f"({model.mass_kg * model.gravity_m_s2:.6g} N): {exc}") from None
     except ParameterError as exc:
         if isinstance(choice, int):
             raise ParameterError(f"--equilibrium {choice}: {source} with {mass_text}: {exc}") from None
