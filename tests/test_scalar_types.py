@@ -15,9 +15,7 @@ from qzs_drake.systems.base_excitation import (MeasuredBaseAcceleration, Measure
                                                SweptSineBaseExcitation, SweptSineBaseExcitation_)
 from qzs_drake.systems.body_plant import BodyPlant, BodyPlant_
 from qzs_drake.systems.element_forces import ElementForces, ElementForces_
-from qzs_drake.systems.quarter_car_plant import HubDrivenSprungMass_, QuarterCarPlant_
 from qzs_drake.systems.sensor_delay import SensorDelay, SensorDelay_
-from qzs_drake.systems.suspension_elements import LinearSuspension_, ObliqueSpringSuspension_
 
 
 def _every_damping_element_model():
@@ -35,14 +33,13 @@ def _systems():
         SineBaseExcitation(1e-4, 5.0), SweptSineBaseExcitation(1e-4, 2.0, 20.0, 1.0),
         MeasuredBaseAcceleration(t, np.sin(2 * np.pi * 5 * t)),
         ElementForces(load_model("seed-000")), ElementForces(_every_damping_element_model()),
+        ElementForces(load_model("dmax")), ElementForces(load_model("bouc-wen-isolator")),
         BodyPlant([10.7]), BodyPlant([10.7, 4.0]), SensorDelay(1e-3, 5e-4),
     ]
 
 
 @pytest.mark.parametrize("template", [SineBaseExcitation_, SweptSineBaseExcitation_, MeasuredBaseAcceleration_,
-                                      ElementForces_, BodyPlant_, SensorDelay_,
-                                      QuarterCarPlant_, HubDrivenSprungMass_, LinearSuspension_,
-                                      ObliqueSpringSuspension_])
+                                      ElementForces_, BodyPlant_, SensorDelay_])
 def test_templates_declare_float_and_autodiff_only(template):
     template[float]
     template[AutoDiffXd]

@@ -25,7 +25,7 @@ common case costs one closed-form cubic.
 Branch.  :meth:`TwoDiskNode.select` returns the internally stable root nearest a
 previous node deflection (the branch the node is on); with no previous one, the stable
 root of least strain energy.  When the branch has ended at a fold the nearest stable
-root is on another branch: the node snaps (see ``systems/disk_stack_plant.py``).
+root is on another branch: the node snaps (see ``elements/disk_stack.py``).
 
 API for vectorised users (calibration, static fits): :func:`solve_two_disk_node` takes
 arrays of total deflections and previous node deflections and returns node deflections,
