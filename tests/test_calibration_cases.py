@@ -76,11 +76,19 @@ def test_names_the_effect_recovers_its_parameter_and_reaches_the_noise_floor(nam
     want_refit = {k: v for k, v in want.items() if not isinstance(v, dict)}
     assert sorted(effects) == sorted(want_effects), report["effects_added"]
     assert sorted(refit) == sorted(want_refit), refit
+    model = json.loads((run_case(name, workdir)[3] / "model.json").read_text())
     for effect, params in want_effects.items():
         for key, (target, tol, rel) in params.items():
             got = effects[effect]["parameters"][key]
             assert close(got, target, tol, rel), f"{effect}.{key} = {got}, truth {target}"
         assert effects[effect]["evidence"]
+        # the effect names the element of model.json it added (a sensor term: of that sensor; a mass: the body)
+        element = effects[effect]["element"]
+        where = {"body": model["bodies"], "sensor_delay": model["sensors"], "sensor_gain": model["sensors"]}
+        found = [e for e in where.get(element["type"], model["elements"]) if e["name"] == element["name"]]
+        assert found, (element, model)
+        if element["type"] not in where:
+            assert found[0]["type"] == element["type"] and found[0]["between"] == element["between"]
     for key, (target, tol, rel) in want_refit.items():
         assert close(refit[key], target, tol, rel), f"{key} = {refit[key]}, truth {target}"
     floor = truth.noise_floor_nrmse(runs, CASES[name].rig.quantity)
@@ -186,8 +194,10 @@ def test_calibrated_model_json_is_a_model_the_sweep_accepts_and_it_reproduces_th
 
     report, _, meas, out = run_case("c_wrong", workdir)
     doc = json.loads((out / "model.json").read_text())
-    assert doc["schema"] == "qzs-calibrated-model/1"
-    assert doc["damping"]["c_n_s_per_mm"] == pytest.approx(report["parameters_refit"]["c_n_s_per_mm"])
+    assert doc["schema"] == "qzs-model/1"
+    damper = next(e for e in doc["elements"] if e["name"] == "damper")
+    assert damper["type"] == "viscous" and report["elements_refit"]["c_n_s_per_mm"]["name"] == "damper"
+    assert damper["c_n_s_per_mm"] == pytest.approx(report["parameters_refit"]["c_n_s_per_mm"])
     meta = json.loads((meas / "meta.json").read_text())
     freqs = [r["excitation"]["frequency_hz"] for r in meta["runs"]]
     proc = subprocess.run([sys.executable, "-m", "qzs_drake.sweep", str(out / "model.json"), "--freqs-hz",

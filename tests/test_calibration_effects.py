@@ -35,12 +35,29 @@ def _floor(name, runs):
     return truth.noise_floor_nrmse(runs, CASES[name].rig.quantity)
 
 
+def test_every_element_names_an_effect_that_exists_and_every_effect_names_its_element():
+    """docs/one_model.md: an element's CALIBRATION is the effect that adds or refits it (or None:
+    prediction-only), and each dynamic effect of the registry names the element it sets."""
+    from qzs_drake.analyses.calibration.effects import REGISTRY, effect_names
+    from qzs_drake.elements.registry import ELEMENTS, SENSOR_TERMS, discover
+
+    discover()
+    for cls in list(ELEMENTS.values()) + list(SENSOR_TERMS.values()):
+        assert cls.CALIBRATION is None or cls.CALIBRATION in effect_names(), (cls.TYPE, cls.CALIBRATION)
+    named = {ref.type for e in REGISTRY for ref in e.elements.values()}
+    for cls in list(ELEMENTS.values()) + list(SENSOR_TERMS.values()):
+        if cls.CALIBRATION is not None:
+            assert cls.TYPE in named, cls.TYPE
+
+
 def test_absolute_friction_below_resonance_is_found_on_the_mass(workdir):
     report, runs = run_case("absolute_friction", workdir)
     effects = [(e["effect"], e.get("acts_on")) for e in report["effects_added"]]
     assert effects == [("coulomb_friction", "absolute")], report["effects_added"]
     force = report["effects_added"][0]["parameters"]["force_n"]
     assert force == pytest.approx(CASES["absolute_friction"].truth.friction_abs_n, rel=0.10)
+    assert report["effects_added"][0]["element"] == {"type": "coulomb", "name": "ground_friction",
+                                                     "between": ["mass", "ground"]}
     assert report["error_after"]["waveform_nrmse"] <= 1.25 * _floor("absolute_friction", runs)
     assert report["error_before"]["waveform_nrmse"] > 2.0 * _floor("absolute_friction", runs)
 
@@ -50,6 +67,7 @@ def test_sensor_gain_is_found(workdir):
     report, runs = run_case("sensor_gain", workdir)
     assert [e["effect"] for e in report["effects_added"]] == ["sensor_gain"]
     assert report["effects_added"][0]["parameters"]["gain"] == pytest.approx(1.08, rel=0.01)
+    assert report["effects_added"][0]["element"] == {"type": "sensor_gain", "name": "mass_accelerometer"}
     assert report["parameters_refit"] == {}
     assert report["error_after"]["waveform_nrmse"] <= 1.25 * _floor("sensor_gain", runs)
 

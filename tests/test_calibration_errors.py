@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from qzs_drake.analyses.calibration.errors import run_error, summary
-from qzs_drake.analyses.calibration.model import ModelSpec
 from qzs_drake.analyses.calibration.residuals import Cycle, EquationError, describing_functions, phase_delay
 from qzs_drake.analyses.calibration.signals import fit_periodic
+
+from calibration_models import isolator_model
 
 FS = 1000.0
 
@@ -65,10 +66,10 @@ def _linear_cycle(k, c, m, f, delay_s=0.0, quantity="acceleration"):
 @pytest.mark.parametrize("quantity", ["acceleration", "displacement"])
 def test_restoring_force_surface_of_a_linear_rig_is_its_own_equation(quantity):
     k, c, m = 1190.0, 6.0, 1.0
-    spec = ModelSpec(mass_kg=m, linear_stiffness_n_per_m=k, c_n_s_per_m=c)
+    spec = isolator_model(m, linear_stiffness_n_per_m=k, c_n_s_per_m=c)
     ee = EquationError([_linear_cycle(k, c, m, f, quantity=quantity)[0] for f in (3.0, 5.5, 9.0)])
     assert ee.cost(spec) < 1e-18
-    assert ee.cost(spec.with_(c_n_s_per_m=2 * c)) > 1e-4
+    assert ee.cost(isolator_model(m, linear_stiffness_n_per_m=k, c_n_s_per_m=2 * c)) > 1e-4
     for row in describing_functions(ee, spec):
         assert row["k_eq_measured_n_per_m"] == pytest.approx(k, rel=1e-9)
         assert row["c_eq_measured_n_s_per_m"] == pytest.approx(c, rel=1e-6)
@@ -77,8 +78,9 @@ def test_restoring_force_surface_of_a_linear_rig_is_its_own_equation(quantity):
 def test_equation_error_undoes_a_sensor_delay_exactly():
     k, c, m, tau = 1190.0, 6.0, 1.0, 1.7e-3
     ee = EquationError([_linear_cycle(k, c, m, f, delay_s=tau)[0] for f in (4.0, 9.0, 20.0)])
-    spec = ModelSpec(mass_kg=m, linear_stiffness_n_per_m=k, c_n_s_per_m=c)
-    assert ee.cost(spec.with_(delay_s=tau)) < 1e-18 < 1e-6 < ee.cost(spec)
+    spec = isolator_model(m, linear_stiffness_n_per_m=k, c_n_s_per_m=c)
+    late = isolator_model(m, linear_stiffness_n_per_m=k, c_n_s_per_m=c, delay_s=tau)
+    assert ee.cost(late) < 1e-18 < 1e-6 < ee.cost(spec)
 
 
 def test_phase_delay_line():

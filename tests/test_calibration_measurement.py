@@ -76,7 +76,7 @@ def test_reads_acceleration_records_of_a_disk_stack_rig_in_si(tmp_path):
     m = read_measurement(write_small(tmp_path / "m", static=True))
     assert m.rig == "disk_stack" and len(m.stack) == 2
     assert m.stack.disks[0].cone_height_m == pytest.approx(0.65e-3)
-    assert m.damping.c_n_s_per_m == pytest.approx(150.0)
+    assert m.model.element("damper").value("c_n_s_per_m") == pytest.approx(150.0)
     assert [r.quantity for r in m.runs] == ["acceleration", "acceleration"]
     assert m.runs[0].time_s[0] == pytest.approx(12.5)
     assert m.runs[1].frequency_hz == 10.0

@@ -1,122 +1,97 @@
-"""The systems the calibration adds (linear-spring plant, combined damper, sensor delay), and
-the calibration's fast prediction path against the same diagram logged sample by sample."""
+"""The calibration's model on the one model of the rig (RigModel, ElementForces, BodyPlant): its
+forces on arrays against the Drake force system, the linear-spring rig's equations, the mass
+sensor's delay, the fast prediction path against the same diagram logged sample by sample,
+the stack on its loading path, model.json's round trip, and the reused run engine."""
 
 import math
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
+from pydrake.systems.primitives import Linearize, TrajectorySource
 
+from qzs_drake.analyses.calibration import model_forces as mf
 from qzs_drake.analyses.calibration.measurement import read_measurement
-from qzs_drake.analyses.calibration.model import ModelSpec
 from qzs_drake.analyses.calibration.run_input import prepare_run
-from qzs_drake.analyses.calibration.simulation import (base_trajectory, build_model_diagram, set_initial_state,
+from qzs_drake.analyses.calibration.simulation import (RunEngine, SimulationError, base_trajectory, set_initial_state,
                                                        simulate_run, simulation_window)
-from qzs_drake.analyses.calibration.stack_force import stack_force_n
+from qzs_drake.diagrams.rig import build_rig_diagram
 from qzs_drake.diagrams.simulation import make_simulator
 from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack
-from qzs_drake.systems.combined_damper import CombinedDamper
-from qzs_drake.systems.dampers import CoulombDamper, QuadraticDamper, SpringEdgeFriction, ViscousDamper
-from qzs_drake.systems.linear_spring_plant import LinearSpringPlant, LinearSpringPlant_
-from qzs_drake.systems.sensor_delay import SensorDelay
 
+from calibration_models import isolator_model
 from test_calibration_measurement import write_small
 
+DISK = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
 
-def test_combined_damper_is_the_sum_of_the_single_effect_dampers():
+
+def test_the_models_forces_on_arrays_are_the_drake_force_systems():
+    """One physics source: model_forces.restoring_force_n (the elements' laws on arrays, the
+    stack on its loading path) equals ElementForces' generalized force on the mass, and is the
+    sum of the single elements' laws, at random states of a model with every damping law."""
     rng = np.random.default_rng(3)
-    combined = CombinedDamper(120.0, 1.3, 0.025, 900.0, 4e-4)
-    parts = [ViscousDamper(120.0), CoulombDamper(1.3, 4e-4), SpringEdgeFriction(0.025, 4e-4), QuadraticDamper(900.0)]
+    model = isolator_model(11.0, stack=DiskStack([DISK, DISK]), c_n_s_per_m=120.0, mu=0.012, edge_friction=0.025,
+                           c2_n_s2_per_m2=900.0, velocity_scale_m_s=4e-4, c_abs_n_s_per_m=7.0, friction_abs_n=0.3,
+                           c2_abs_n_s2_per_m2=40.0)
+    built = build_rig_diagram(model, export_excitation_input=True, log_signals=())
+    ctx = built.diagram.CreateDefaultContext()
+    fctx = built.forces.GetMyContextFromRoot(ctx)
     for _ in range(20):
-        D, Dd, F = rng.uniform(0, 2e-3), rng.normal(0, 5e-3), rng.uniform(0, 150)
-        assert combined.force_n(D, Dd, F) == pytest.approx(sum(p.force_n(D, Dd, F) for p in parts), rel=1e-12)
-    ctx = combined.CreateDefaultContext()
-    combined.get_input_port().FixValue(ctx, [1e-3, -2e-3, 100.0])
-    assert combined.get_output_port().Eval(ctx)[0] == pytest.approx(combined.force_n(1e-3, -2e-3, 100.0))
+        x, v = rng.uniform(-1.5e-3, -0.5e-3), rng.normal(0, 5e-3)
+        xb, vb = rng.normal(0, 1e-4), rng.normal(0, 5e-3)
+        built.plant.GetMyMutableContextFromRoot(ctx).SetContinuousState([x, v])
+        built.diagram.get_input_port(0).FixValue(ctx, [xb, vb, 0.0])
+        drake = built.forces.GetOutputPort("generalized_forces").Eval(fctx)[0]
+        D, Dd = np.array([xb - x]), np.array([vb - v])
+        ours = mf.restoring_force_n(model, D, Dd, np.array([v]))[0]
+        assert ours == pytest.approx(drake, rel=1e-12, abs=1e-12)
+        stack_force = model.element("stack").loading_path_force(D)[0]
+        sigma = math.tanh(Dd[0] / 4e-4)
+        by_hand = (stack_force + 120.0 * Dd[0] + 0.012 * 11.0 * 9.81 * sigma
+                   + stack_force * (1.0 / (1.0 - 0.025 * sigma) - 1.0) + 900.0 * Dd[0] * abs(Dd[0])
+                   - (7.0 * v + 0.3 * math.tanh(v / 4e-4) + 40.0 * v * abs(v)))
+        assert ours == pytest.approx(by_hand, rel=1e-12)
 
 
-def test_linear_spring_plant_equations_ports_and_linearisation():
+def test_linear_spring_rig_equations_statics_and_linearisation():
     k, m = 1190.0, 1.0
-    plant = LinearSpringPlant(k, m)
-    x_eq, D_eq = plant.static_equilibrium()
-    assert D_eq == pytest.approx(m * 9.81 / k) and x_eq == pytest.approx(-D_eq)
-    ctx = plant.CreateDefaultContext()
-    ctx.SetContinuousState([-0.01, 0.02])
-    plant.GetInputPort("base_motion").FixValue(ctx, [0.001, 0.0, 0.0])
-    plant.GetInputPort("external_force").FixValue(ctx, [0.5])
-    D, Dd = 0.011, -0.02
-    assert plant.GetOutputPort("stack_kinematics").Eval(ctx) == pytest.approx([D, Dd, k * D])
-    deriv = plant.EvalTimeDerivatives(ctx).CopyToVector()
-    assert deriv == pytest.approx([0.02, (k * D + 0.5) / m - 9.81])
-    assert plant.GetOutputPort("mass_acceleration").Eval(ctx)[0] == pytest.approx(deriv[1])
-    assert plant.GetOutputPort("node_positions").size() == 0
-    # AutoDiff: the plant converts, and Drake's Linearize gives f_n = sqrt(k/m)/(2 pi)
-    from pydrake.systems.primitives import Linearize
-
-    ad = LinearSpringPlant_[None](k, m).ToAutoDiffXd()
-    assert ad is not None
-    lin_ctx = plant.CreateDefaultContext()
-    lin_ctx.SetContinuousState([x_eq, 0.0])
-    plant.GetInputPort("base_motion").FixValue(lin_ctx, [0.0, 0.0, 0.0])
-    plant.GetInputPort("external_force").FixValue(lin_ctx, [0.0])
-    lin = Linearize(plant, lin_ctx, input_port_index=plant.GetInputPort("external_force").get_index(),
-                    output_port_index=plant.GetOutputPort("mass_state").get_index())
+    model = isolator_model(m, linear_stiffness_n_per_m=k)
+    D_eq = mf.static_deflection_m(model)
+    assert D_eq == pytest.approx(m * 9.81 / k)
+    assert mf.tangent_stiffness_n_per_m(model, D_eq) == pytest.approx(k)
+    built = build_rig_diagram(model, export_excitation_input=True, log_signals=(), export_outputs=("body_state",))
+    ctx = built.diagram.CreateDefaultContext()
+    built.set_state(ctx, [-0.01], [0.02])
+    built.diagram.get_input_port(0).FixValue(ctx, [0.001, 0.0, 0.0])
+    D = 0.011
+    deriv = built.diagram.EvalTimeDerivatives(ctx).CopyToVector()
+    assert deriv == pytest.approx([0.02, k * D / m - 9.81])
+    assert mf.restoring_force_n(model, np.array([D]), np.array([-0.02]))[0] / m - 9.81 == pytest.approx(deriv[1])
+    # Drake's Linearize of the same diagram about the static equilibrium: f_n = sqrt(k/m)/(2 pi)
+    lin_ctx = built.diagram.CreateDefaultContext()
+    built.set_state(lin_ctx, [-D_eq], [0.0])
+    built.diagram.get_input_port(0).FixValue(lin_ctx, [0.0, 0.0, 0.0])
+    lin = Linearize(built.diagram, lin_ctx, input_port_index=built.diagram.get_input_port(0).get_index(),
+                    output_port_index=built.diagram.GetOutputPort("body_state").get_index())
     w = np.abs(np.linalg.eigvals(lin.A())).max()  # undamped: eigenvalues +-i w
     assert w / (2 * math.pi) == pytest.approx(math.sqrt(k / m) / (2 * math.pi), rel=1e-9)
 
 
-def test_sensor_delay_outputs_the_input_delay_seconds_ago():
-    f, tau, period = 7.0, 1.3e-3, 1e-3
-    builder = DiagramBuilder()
-    src = builder.AddSystem(Sine(1.0, 2 * math.pi * f, 0.0, 1))
-    delay = builder.AddSystem(SensorDelay(tau, period))
-    builder.Connect(src.get_output_port(0), delay.get_input_port())
-    log = LogVectorOutput(delay.get_output_port(), builder, period)
-    sim = Simulator(builder.Build())
-    sim.AdvanceTo(0.5)
-    data = log.FindLog(sim.get_context())
-    t, y = data.sample_times(), data.data()[0]
-    sel = t > 0.01
-    expected = np.sin(2 * math.pi * f * (t[sel] - tau))
-    # linear interpolation between 1 ms samples of a 7 Hz sine: error <= (w dt)^2 / 8
-    assert np.max(np.abs(y[sel] - expected)) < (2 * math.pi * f * period) ** 2 / 8 + 1e-9
-    assert np.max(np.abs(y[sel] - np.sin(2 * math.pi * f * t[sel]))) > 0.03  # it is delayed
-
-
-def test_sensor_delay_of_zero_passes_the_input_through():
-    builder = DiagramBuilder()
-    src = builder.AddSystem(ConstantVectorSource([2.5]))
-    delay = builder.AddSystem(SensorDelay(0.0, 1e-3))
-    builder.Connect(src.get_output_port(), delay.get_input_port())
-    diagram = builder.Build()
-    ctx = diagram.CreateDefaultContext()
-    assert delay.get_output_port().Eval(delay.GetMyContextFromRoot(ctx))[0] == 2.5
-
-
-def _logged_prediction(spec, ri, delay_block):
-    """The same model diagram, simulated with a logger at every record sample (slow path)."""
+def _logged_prediction(model, ri):
+    """The same model's diagram, simulated with a logger of the mass acceleration four times
+    per record sample (slow path); the mass sensor's delay applied by interpolating that log
+    at t - delay, its gain as a factor."""
     traj = base_trajectory(ri)
-    inner, plant, _ = build_model_diagram(spec.with_(delay_s=0.0), traj)
-    builder = DiagramBuilder()
-    builder.AddSystem(inner)
-    port = inner.GetOutputPort("mass_acceleration")
+    source = TrajectorySource(traj, output_derivative_order=2)
     dt = float(ri.time_s[1] - ri.time_s[0])
-    if delay_block:
-        delay = builder.AddSystem(SensorDelay(spec.delay_s, dt / 4))
-        builder.Connect(port, delay.get_input_port())
-        port = delay.get_output_port()
-    log = LogVectorOutput(port, builder, dt)
-    diagram = builder.Build()
-    first, t_start, t_end, query = simulation_window(spec, ri)
-    sim = make_simulator(diagram, "runge_kutta5", 1e-9, max_step_s=dt / 4)
+    built = build_rig_diagram(model, source=source, log_signals=("body_accelerations",), log_period_s=dt / 4)
+    first, t_start, t_end, query = simulation_window(model, ri)
+    sim = make_simulator(built.diagram, "runge_kutta5", 1e-9, max_step_s=dt / 4)
     ctx = sim.get_mutable_context()
-    set_initial_state(spec.with_(delay_s=0.0), ri, plant, ctx, traj, t_start)
+    set_initial_state(model, ri, built, ctx, traj, t_start)
     sim.AdvanceTo(float(ri.time_s[-1]) + 1e-9)
-    data = log.FindLog(ctx)
-    return np.interp(ri.time_s, data.sample_times(), data.data()[0])
+    t, a = built.log(ctx, "body_accelerations")
+    return np.interp(ri.time_s - mf.sensor_delay_s(model), t, a[0]) * mf.sensor_gain(model)
 
 
 @pytest.fixture(scope="module")
@@ -125,33 +100,55 @@ def linear_run(tmp_path_factory):
     return prepare_run(m.runs[1], m.sample_rate_hz)
 
 
-def test_fast_prediction_path_equals_the_logged_diagram_with_a_sensor_delay_block(linear_run):
-    spec = ModelSpec(mass_kg=1.0, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0, delay_s=1.5e-3)
-    fast = simulate_run(spec, linear_run).values
-    slow = _logged_prediction(spec, linear_run, delay_block=True)
+def test_fast_prediction_path_equals_the_logged_diagram_with_a_sensor_delay(linear_run):
+    model = isolator_model(1.0, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0, delay_s=1.5e-3)
+    fast = simulate_run(model, linear_run).values
+    slow = _logged_prediction(model, linear_run)
     sel = linear_run.time_s > linear_run.time_s[0] + 0.05
     scale = np.sqrt(np.mean(fast ** 2))
     assert np.max(np.abs(fast[sel] - slow[sel])) < 5e-4 * scale
 
 
-def test_fast_prediction_path_equals_the_plant_output_port_with_friction(tmp_path):
+def test_the_mass_sensors_delay_shifts_the_prediction_by_its_frequency_factor(linear_run):
+    """The ``sensor_delay`` term of ``mass_accelerometer``: the prediction with delay tau is the
+    one without, late by tau; on the first harmonic, its factor exp(-i w tau) (the element's
+    frequency_factor)."""
+    tau = 1.3e-3
+    plain = isolator_model(1.0, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0)
+    late = isolator_model(1.0, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0, delay_s=tau, sensor_gain=1.05)
+    t = linear_run.time_s
+    y0, y1 = simulate_run(plain, linear_run).values, simulate_run(late, linear_run).values
+    w = 2 * math.pi * linear_run.frequency_hz
+    h0 = 2 * np.mean(y0 * np.exp(-1j * w * t))
+    h1 = 2 * np.mean(y1 * np.exp(-1j * w * t))
+    factor = late.sensor("mass_accelerometer").frequency_factor(w)
+    assert factor == pytest.approx(1.05 * np.exp(-1j * w * tau))
+    assert h1 / h0 == pytest.approx(factor, rel=2e-3)
+    assert abs(h1 / h0 - 1.05) > 0.005  # it is delayed
+
+
+def test_fast_prediction_path_equals_the_logged_diagram_with_friction(tmp_path):
     m = read_measurement(write_small(tmp_path / "m"))
     ri = prepare_run(m.runs[0], m.sample_rate_hz)
-    disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
-    spec = ModelSpec(mass_kg=11.0, stack=DiskStack([disk, disk]), c_n_s_per_m=150.0, mu=0.005,
-                     edge_friction=0.02, c2_n_s2_per_m2=2000.0, velocity_scale_m_s=5e-4)
-    fast = simulate_run(spec, ri).values
-    slow = _logged_prediction(spec, ri, delay_block=False)
+    model = isolator_model(11.0, stack=DiskStack([DISK, DISK]), c_n_s_per_m=150.0, mu=0.005, edge_friction=0.02,
+                           c2_n_s2_per_m2=2000.0, velocity_scale_m_s=5e-4)
+    fast = simulate_run(model, ri).values
+    slow = _logged_prediction(model, ri)
     scale = np.sqrt(np.mean(fast ** 2))
     assert np.max(np.abs(fast - slow)) < 5e-4 * scale
 
 
+def _elastic(stack, D, with_stiffness=False):
+    """The calibration's elastic force of a stack model on arrays (model_forces.spring_force_n)."""
+    return mf.spring_force_n(isolator_model(1.0, stack=stack), D, with_stiffness)
+
+
 def test_vectorised_stack_force_matches_the_stack_physics():
-    a = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
+    a = DISK
     b = a.with_changes(cone_height_m=0.60e-3)
     stack = DiskStack([a, b])
     D = np.linspace(0.0, 1.6e-3, 41)
-    F, k = stack_force_n(stack, D, with_stiffness=True)
+    F, k = _elastic(stack, D, with_stiffness=True)
     states = stack.track_path(D)
     assert F == pytest.approx([s.force_n for s in states], rel=1e-9, abs=1e-9)
     assert k == pytest.approx([s.stack_stiffness_n_per_m for s in states], rel=1e-6)
@@ -164,7 +161,7 @@ def test_vectorised_stack_force_follows_the_loading_path_of_snapping_disks(h0_mm
     assert a.stationary_deflections_m()  # the disk has a falling branch
     stack = DiskStack([a, a.with_changes(cone_height_m=(h0_mm - 0.02) * 1e-3)])
     D = np.linspace(0.0, 2.2e-3, 111)
-    assert stack_force_n(stack, D) == pytest.approx([s.force_n for s in stack.track_path(D)], abs=1e-9)
+    assert _elastic(stack, D) == pytest.approx([s.force_n for s in stack.track_path(D)], abs=1e-9)
 
 
 @pytest.mark.parametrize("h0_mm, second_mm", [(0.65, 0.60), (0.75, 0.73), (0.705, 0.705)])
@@ -176,103 +173,118 @@ def test_vectorised_stack_force_is_the_stack_tracking_at_many_points_past_the_se
     stops = sum(d.stop_deflection_m for d in stack.disks)
     D = np.linspace(0.0, 1.02 * stops, 601)
     states = stack.track_path(D)
-    F, k = stack_force_n(stack, D, with_stiffness=True)
+    F, k = _elastic(stack, D, with_stiffness=True)
     scale = max(s.force_n for s in states[:300])
     assert F == pytest.approx([s.force_n for s in states], rel=1e-9, abs=1e-9 * scale)
     assert k == pytest.approx([s.stack_stiffness_n_per_m for s in states], rel=1e-6, abs=1e-6)
 
 
 def test_single_disk_stack_force_includes_the_seat():
-    disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
-    D = np.linspace(0.0, 1.05 * disk.stop_deflection_m, 50)
-    F = stack_force_n(DiskStack([disk]), D)
-    assert F == pytest.approx([s.force_n for s in DiskStack([disk]).track_path(D)], rel=1e-12)
+    D = np.linspace(0.0, 1.05 * DISK.stop_deflection_m, 50)
+    F = _elastic(DiskStack([DISK]), D)
+    assert F == pytest.approx([s.force_n for s in DiskStack([DISK]).track_path(D)], rel=1e-12)
 
 
 def test_a_model_that_cannot_be_simulated_says_which_run_and_why(linear_run):
-    from qzs_drake.analyses.calibration.model import SimulationError
-
-    disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
-    spec = ModelSpec(mass_kg=60.0, stack=DiskStack([disk, disk]), c_n_s_per_m=150.0)
+    model = isolator_model(60.0, stack=DiskStack([DISK, DISK]), c_n_s_per_m=150.0)
     with pytest.raises(SimulationError, match=r"sine_10Hz\.csv: the model has no static equilibrium"):
-        simulate_run(spec, linear_run)
+        simulate_run(model, linear_run)
+
+
+def test_an_element_the_calibration_cannot_evaluate_is_refused_by_name():
+    from qzs_drake.elements.registry import make_element
+    from qzs_drake.errors import InputError
+
+    model = isolator_model(1.0, linear_stiffness_n_per_m=1190.0)
+    hysteretic = model.with_element(make_element("bouc_wen", "wire_rope", ("mass", "base"), stiffness_n_per_m=500.0,
+                                                 yield_displacement_m=1e-4))
+    with pytest.raises(InputError, match=r"'wire_rope' of type 'bouc_wen'"):
+        mf.check_calibratable(hysteretic)
+    grounded = model.with_element(make_element("linear_spring", "wall", ("mass", "ground"), stiffness_n_per_m=10.0))
+    with pytest.raises(InputError, match=r"'wall' of type 'linear_spring' between the mass and the ground"):
+        mf.check_calibratable(grounded)
 
 
 def test_calibrated_model_file_round_trips_every_parameter(tmp_path):
-    """model.json (qzs_drake.params.calibrated_model) written from a ModelSpec and read back."""
+    """model.json (a qzs-model/1 document, params.model_file.model_document) of a model with every
+    effect the calibration adds, read back by load_model: every element and sensor term."""
     import json
-    import math
 
-    from qzs_drake.params.calibrated_model import load_model_spec, model_document
+    from qzs_drake.params.model_file import load_model, model_document
 
-    spec = ModelSpec(mass_kg=1.3, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0, mu=0.01, edge_friction=0.0,
-                     c2_n_s2_per_m2=40.0, delay_s=1.5e-3, c_abs_n_s_per_m=2.0, friction_abs_n=0.03,
-                     c2_abs_n_s2_per_m2=5.0, sensor_gain=1.08, k3_n_per_m3=2e7, velocity_scale_m_s=5e-4)
+    model = isolator_model(1.3, linear_stiffness_n_per_m=1190.0, c_n_s_per_m=6.0, mu=0.01, c2_n_s2_per_m2=40.0,
+                           delay_s=1.5e-3, c_abs_n_s_per_m=2.0, friction_abs_n=0.03, c2_abs_n_s2_per_m2=5.0,
+                           sensor_gain=1.08, k3_n_per_m3=2e7, velocity_scale_m_s=5e-4)
     path = tmp_path / "model.json"
-    path.write_text(json.dumps(model_document(spec, "x")))
-    back = load_model_spec(path)
-    for name in ("mass_kg", "linear_stiffness_n_per_m", "c_n_s_per_m", "mu", "c2_n_s2_per_m2", "delay_s",
-                 "c_abs_n_s_per_m", "friction_abs_n", "c2_abs_n_s2_per_m2", "sensor_gain", "k3_n_per_m3",
-                 "velocity_scale_m_s"):
-        assert math.isclose(getattr(back, name), getattr(spec, name), rel_tol=1e-12), name
+    path.write_text(json.dumps(model_document(model, provenance={"calibration": {"measurement": "x"}})))
+    back = load_model(path)
+    assert back.provenance == {"calibration": {"measurement": "x"}}
+    assert [e.name for e in back.elements] == [e.name for e in model.elements]
+    for e in model.elements:
+        for name, value in e.p.items():
+            assert math.isclose(back.element(e.name).value(name), value, rel_tol=1e-12, abs_tol=1e-300), (e.name, name)
+    assert back.mass_kg == model.mass_kg
+    assert mf.sensor_delay_s(back) == pytest.approx(1.5e-3, rel=1e-12)
+    assert mf.sensor_gain(back) == pytest.approx(1.08, rel=1e-12)
 
 
-def test_absolute_damper_opposes_the_mass_velocity():
-    """F = -(c v + F_a tanh(v / v_s) + c2 v |v|): by hand at v = 0.1 m/s."""
-    import math
+def test_damping_to_the_ground_opposes_the_mass_velocity():
+    """F = -(c v + F_a tanh(v / v_s) + c2 v |v|): by hand at v = 0.1 m/s (elements between the
+    mass and ``ground``: D = -x, dD/dt = -v)."""
+    model = isolator_model(1.0, linear_stiffness_n_per_m=1.0, c_abs_n_s_per_m=2.0, friction_abs_n=0.5,
+                           c2_abs_n_s2_per_m2=3.0, velocity_scale_m_s=0.01, damper=False)
+    v = np.array([0.1, -0.1])
+    F = mf.damping_force_n(model, np.zeros(2), np.zeros(2), {}, v)
+    assert F[0] == pytest.approx(-(2.0 * 0.1 + 0.5 * math.tanh(0.1 / 0.01) + 3.0 * 0.1 * 0.1))
+    assert F[1] == pytest.approx(-F[0])
+    with pytest.raises(ValueError, match="mass velocity"):
+        mf.damping_force_n(model, np.zeros(2), np.zeros(2), {})
 
-    from qzs_drake.systems.absolute_damper import AbsoluteDamper
 
-    d = AbsoluteDamper(2.0, 0.5, 3.0, 0.01)
-    v = 0.1
-    assert d.force_n(v) == pytest.approx(-(2.0 * v + 0.5 * math.tanh(v / 0.01) + 3.0 * v * v))
-    assert d.force_n(-v) == pytest.approx(-d.force_n(v))
-
-
-def test_damper_parameters_live_in_the_context():
-    """Drake numeric parameters: one system, several parameter sets, each in its own context;
-    the force output is recomputed when they change (its cache depends on them)."""
-    damper = CombinedDamper(120.0, 1.3, 0.025, 900.0, 4e-4)
-    ctx = damper.CreateDefaultContext()
-    damper.get_input_port().FixValue(ctx, [1e-3, -2e-3, 100.0])
-    assert damper.parameters_in(ctx) == pytest.approx((120.0, 1.3, 0.025, 900.0, 4e-4))
-    before = damper.get_output_port().Eval(ctx)[0]
-    damper.set_parameters(ctx, (60.0, 0.0, 0.0, 0.0, 4e-4))
-    assert damper.get_output_port().Eval(ctx)[0] == pytest.approx(60.0 * -2e-3, rel=1e-12) != before
-    assert CombinedDamper(60.0).force_n(1e-3, -2e-3, 100.0) == pytest.approx(60.0 * -2e-3)
+def test_element_parameters_live_in_the_context():
+    """Drake numeric parameters: one force system, several parameter sets, each in its own
+    context; the force output is recomputed when they change (its cache depends on them)."""
+    model = isolator_model(1.0, linear_stiffness_n_per_m=1000.0, c_n_s_per_m=120.0, mu=0.13 / 9.81,
+                           velocity_scale_m_s=4e-4)
+    built = build_rig_diagram(model, export_excitation_input=True, log_signals=())
+    ctx = built.diagram.CreateDefaultContext()
+    built.set_state(ctx, [-1e-3], [2e-3])
+    built.diagram.get_input_port(0).FixValue(ctx, [0.0, 0.0, 0.0])
+    fctx = built.forces.GetMyMutableContextFromRoot(ctx)
+    assert built.forces.element_values_in(fctx, "damper") == pytest.approx((120.0,))
+    port = built.forces.GetOutputPort("generalized_forces")
+    before = port.Eval(fctx)[0]
+    values = [v for e in model.elements for v in e.values]
+    values[2] = 60.0  # the damper's c (after the spring's k and preload)
+    values[3] = 0.0  # no friction
+    built.forces.set_parameter_vector(fctx, values)
+    assert port.Eval(fctx)[0] == pytest.approx(1000.0 * 1e-3 + 60.0 * -2e-3, rel=1e-12) != before
     with pytest.raises(ValueError, match="c_n_s_per_m"):
-        damper.set_parameters(ctx, (-1.0, 0.0, 0.0, 0.0, 4e-4))
-    from qzs_drake.systems.absolute_damper import AbsoluteDamper
-
-    ground = AbsoluteDamper(10.0, 0.0, 0.0, 1e-3)
-    gctx = ground.CreateDefaultContext()
-    ground.get_input_port().FixValue(gctx, [0.0, 0.02])
-    assert ground.get_output_port().Eval(gctx)[0] == pytest.approx(-0.2)
-    ground.set_parameters(gctx, (30.0, 0.0, 0.0, 1e-3))
-    assert ground.get_output_port().Eval(gctx)[0] == pytest.approx(-0.6)
-    assert damper.ToAutoDiffXd() is not None and ground.ToAutoDiffXd() is not None
+        built.set_element_values(ctx, "damper", [-1.0])
+    built.set_masses(ctx, [1.7])
+    assert built.plant.masses_in(built.plant.GetMyContextFromRoot(ctx)) == (1.7,)
 
 
 def test_a_reused_run_engine_predicts_exactly_what_a_fresh_diagram_does(tmp_path):
-    """One diagram and Simulator per run, reused (parameters in the context): every
-    prediction is bit-identical to a fresh build, whatever was simulated before, and the
-    diagram is rebuilt only when the plant or the set of dampers changes."""
-    from qzs_drake.analyses.calibration.simulation import RunEngine
-
+    """Built diagrams and Simulators per run, reused (parameters in the context): every
+    prediction is bit-identical to a fresh build, whatever was simulated before, and a diagram
+    is built only for a new structure (an element added): the mass and the sensor delay
+    reuse the declared model's, and the return to a structure reuses its diagram."""
     m = read_measurement(write_small(tmp_path / "m"))
     ri = prepare_run(m.runs[0], m.sample_rate_hz)
-    disk = ConedDisk.from_mm(34.5, 22.4, 0.5, 0.65, 200.0)
-    base = ModelSpec(mass_kg=11.0, stack=DiskStack([disk, disk]), c_n_s_per_m=150.0)
-    specs = [base, base.with_(mu=0.005, velocity_scale_m_s=5e-4), base.with_(c_n_s_per_m=90.0, c2_n_s2_per_m2=2000.0),
-             base.with_(c_abs_n_s_per_m=30.0, friction_abs_n=0.2), base.with_(mass_kg=11.3), base.with_(delay_s=1e-3),
-             base.with_(mu=0.005, velocity_scale_m_s=5e-4)]
+    stack = DiskStack([DISK, DISK])
+    base = isolator_model(11.0, stack=stack, c_n_s_per_m=150.0)
+    models = [base, isolator_model(11.0, stack=stack, c_n_s_per_m=150.0, mu=0.005, velocity_scale_m_s=5e-4),
+              isolator_model(11.0, stack=stack, c_n_s_per_m=90.0, c2_n_s2_per_m2=2000.0),
+              isolator_model(11.0, stack=stack, c_n_s_per_m=150.0, c_abs_n_s_per_m=30.0, friction_abs_n=0.2),
+              isolator_model(11.3, stack=stack, c_n_s_per_m=150.0),
+              isolator_model(11.0, stack=stack, c_n_s_per_m=150.0, delay_s=1e-3),
+              isolator_model(11.0, stack=stack, c_n_s_per_m=150.0, mu=0.005, velocity_scale_m_s=5e-4)]
     engine = RunEngine(ri)
-    for spec in specs:
+    for model in models:
         for window in (None, 0.3):
-            fresh = simulate_run(spec, ri, window_s=window)
-            again = engine.simulate(spec, window_s=window)
+            fresh = simulate_run(model, ri, window_s=window)
+            again = engine.simulate(model, window_s=window)
             assert np.array_equal(fresh.values, again.values)
             assert (fresh.steps, fresh.derivative_evaluations) == (again.steps, again.derivative_evaluations)
-    # damping changes reuse the diagram; the ground damper (structure) and the mass (plant)
-    # rebuild it, and so does the return from them
-    assert engine.builds == 4
+    assert engine.builds == 4  # declared, + friction, + quadratic damping, + the two ground elements

@@ -70,7 +70,7 @@ def calibration_out(tmp_path_factory):
 
 
 @pytest.mark.parametrize("file, fmt", [("report.json", "qzs-calibration-report/1"),
-                                       ("model.json", "qzs-calibrated-model/1")])
+                                       ("model.json", "qzs-model/1")])
 def test_a_calibrations_report_and_model_validate(calibration_out, file, fmt):
     doc = json.loads((calibration_out / file).read_text())
     assert _format(doc) == fmt
@@ -78,22 +78,42 @@ def test_a_calibrations_report_and_model_validate(calibration_out, file, fmt):
 
 
 def _model_document_with_every_effect():
-    from qzs_drake.analyses.calibration.model import ModelSpec
-    from qzs_drake.params.calibrated_model import model_document
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+    """A calibration's model.json (qzs-model/1) with every element and sensor term the loop adds."""
+    from calibration_models import isolator_model
+    from qzs_drake.params.model_file import load_model, model_document
 
-    stack = load_disk_stack_parameters("seed-000").stack
-    spec = ModelSpec(mass_kg=1.3, stack=stack, c_n_s_per_m=6.0, mu=0.01, edge_friction=0.02, c2_n_s2_per_m2=40.0,
-                     delay_s=1.5e-3, c_abs_n_s_per_m=2.0, friction_abs_n=0.03, c2_abs_n_s2_per_m2=5.0,
-                     sensor_gain=1.08, k3_n_per_m3=2e7, velocity_scale_m_s=5e-4)
-    return model_document(spec, "every-effect", static_params={"w": 0.02}, calibration={"measurement": "x"})
+    stack = load_model("seed-000").stack
+    model = isolator_model(1.3, stack=stack, c_n_s_per_m=6.0, mu=0.01, edge_friction=0.02, c2_n_s2_per_m2=40.0,
+                           delay_s=1.5e-3, c_abs_n_s_per_m=2.0, friction_abs_n=0.03, c2_abs_n_s2_per_m2=5.0,
+                           sensor_gain=1.08, velocity_scale_m_s=5e-4).with_(name="every-effect")
+    return model_document(model, provenance={"static_model": {"w": 0.02}, "calibration": {"measurement": "x"}})
+
+
+def _calibrated_model_document_of_the_older_format():
+    """A model.json of the older format qzs-calibrated-model/1 (which load_model still reads) with
+    every effect it could hold."""
+    disk = {"outer_diameter_mm": 34.5, "inner_diameter_mm": 22.4, "thickness_mm": 0.5, "cone_height_mm": 0.65,
+            "youngs_modulus_gpa": 200.0, "poisson_ratio": 0.3}
+    return {"schema": "qzs-calibrated-model/1", "name": "every-effect", "description": "older format",
+            "mass_kg": 1.3, "gravity_m_s2": 9.81, "force_form": "din",
+            "stack": {"arrangement": "series", "springs": [disk, dict(disk)]},
+            "damping": {"model": "viscous+coulomb", "c_n_s_per_mm": 0.006, "mu": 0.01, "velocity_scale_mm_s": 0.5},
+            "effects": {"spring_edge_friction": {"w": 0.02}, "quadratic_damping": {"c2_n_s2_per_m2": 40.0},
+                        "absolute": {"c_n_s_per_mm": 0.002, "friction_force_n": 0.03, "c2_n_s2_per_m2": 5.0},
+                        "sensor_delay": {"delay_ms": 1.5}, "sensor_gain": {"gain": 1.08}},
+            "static_model": {"w": 0.02}, "calibration": {"measurement": "x"}}
 
 
 def test_a_model_document_with_every_effect_validates():
     doc = _model_document_with_every_effect()
-    assert set(doc["effects"]) == {"spring_edge_friction", "quadratic_damping", "absolute", "sensor_delay",
-                                   "sensor_gain", "nonlinear_stiffness"}
-    assert schemas.problems(doc, "qzs-calibrated-model/1") == []
+    assert {e["name"] for e in doc["elements"]} == {"stack", "damper", "friction", "edge_friction", "quadratic_damping",
+                                                    "ground_damper", "ground_friction", "ground_quadratic_damping"}
+    assert {t["type"] for s in doc["sensors"] for t in s.get("terms", [])} == {"sensor_delay", "sensor_gain"}
+    assert schemas.problems(doc, "qzs-model/1") == []
+    old = _calibrated_model_document_of_the_older_format()
+    assert set(old["effects"]) == {"spring_edge_friction", "quadratic_damping", "absolute", "sensor_delay",
+                                   "sensor_gain"}
+    assert schemas.problems(old, "qzs-calibrated-model/1") == []
 
 
 # ------------------------------------------------------------- messages
@@ -136,17 +156,24 @@ def test_a_departure_only_the_schema_catches_names_file_line_and_key(tmp_path):
 
 
 def test_model_json_with_a_wrong_type_is_refused_before_it_is_used(tmp_path):
-    """The calibrated-model reader converts with float(); the schema refuses a text first."""
-    from qzs_drake.params.calibrated_model import load_model_spec
+    """The older calibrated-model reader converts with float(); the schema refuses a text first.
+    A qzs-model/1 model.json: its own parser refuses it, naming the key."""
+    from qzs_drake.params.model_file import load_model
 
-    doc = _model_document_with_every_effect()
+    doc = _calibrated_model_document_of_the_older_format()
     doc["effects"]["sensor_gain"]["gain"] = "1.08"
     text = json.dumps(doc, indent=1)
     path = tmp_path / "model.json"
     path.write_text(text)
     line = next(i + 1 for i, s in enumerate(text.splitlines()) if '"gain"' in s)
     with pytest.raises(InputError, match=rf"model\.json: line {line}: effects\.sensor_gain\.gain: expected a number"):
-        load_model_spec(path)
+        load_model(path)
+    doc = _model_document_with_every_effect()
+    term = next(t for s in doc["sensors"] for t in s.get("terms", []) if t["type"] == "sensor_gain")
+    term["gain"] = "1.08"
+    path.write_text(json.dumps(doc, indent=1))
+    with pytest.raises(InputError, match=r"gain.*'1\.08'"):
+        load_model(path)
 
 
 # ------------------------------------------------------- schema and parser agree
@@ -213,11 +240,11 @@ def _quarter_car(doc, tmp):
 
 
 def _calibrated(doc, tmp):
-    from qzs_drake.params.calibrated_model import load_model_spec
+    from qzs_drake.params.model_file import load_model
 
     path = tmp / "model.json"
     path.write_text(json.dumps(doc, indent=1))
-    return load_model_spec(path)
+    return load_model(path)
 
 
 def _study(doc, tmp):
@@ -254,7 +281,8 @@ CASES = {
     "quarter-car dmax": (lambda f: _shipped("params/dmax.json"), _quarter_car),
     "study dmax-damping-kh": (lambda f: _shipped("studies/dmax-damping-kh.json"), _study),
     "study seed-000-tolerance": (lambda f: _shipped("studies/seed-000-tolerance.json"), _study),
-    "calibrated model": (lambda f: _model_document_with_every_effect(), _calibrated),
+    "study two-mass-mount-stiffness": (lambda f: _shipped("studies/two-mass-mount-stiffness.json"), _study),
+    "calibrated model": (lambda f: _calibrated_model_document_of_the_older_format(), _calibrated),
     "measurement, disk stack": (lambda f: _small_meta(f, "stack"), _measurement),
     "measurement, linear spring": (lambda f: _small_meta(f, "linear"), _measurement),
 }

@@ -6,8 +6,9 @@ residual to the missing physics, add the effects the data support, refit with th
 simulation in the loop (error_after), and write OUT_DIR/report.json, the final predictions
 (OUT_DIR/<run file>), the declared model's predictions (OUT_DIR/before/<run file>), the
 static test's predictions (OUT_DIR/static.csv, OUT_DIR/before/static.csv), the calibrated
-model (OUT_DIR/model.json: sweep and linearize take it as their model argument) and PNG
-plots.  A static-only measurement ("runs": []) is calibrated on its static test alone.
+model (OUT_DIR/model.json, a qzs-model/1 document: every effect added is an element of it;
+sweep, frf, linearize and study take it as their model argument) and PNG plots.  A
+static-only measurement ("runs": []) is calibrated on its static test alone.
 Progress goes to stderr.  The format is documented in the project's
 docs/measurement-format.md (the qzs_drake repository).
 
@@ -128,7 +129,9 @@ def summary_text(report: dict, out_dir) -> str:
     added = report.get("effects_added") or []
     lines.append("  effects added: " + ("; ".join(
         f"{e['effect']}" + (f" ({e['acts_on']})" if e.get("acts_on") else "") + " "
-        + ", ".join(f"{k} {_number(v)}" for k, v in (e.get("parameters") or {}).items()) for e in added) or "none"))
+        + ", ".join(f"{k} {_number(v)}" for k, v in (e.get("parameters") or {}).items())
+        + (f" [{e['element']['type']} {e['element']['name']!r}]" if e.get("element") else "") for e in added)
+        or "none"))
     lines.append(f"  written to {out_dir} (report.json, model.json, predictions, plots)")
     return "\n".join(lines)
 

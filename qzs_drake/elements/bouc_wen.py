@@ -28,7 +28,7 @@ class BoucWen(Element):
     ROLE = "hysteresis"
     DESCRIPTION = "Bouc-Wen hysteresis F = alpha k D + (1 - alpha) k z, one internal state z"
     CITATION = "Wen 1976; Ismail, Ikhouane & Rodellar 2009, Eqs. 1-2"
-    CALIBRATION = "hysteresis"
+    CALIBRATION = None  # prediction-only: the calibration has no hysteresis effect yet (docs/calibration.md)
     N_STATES = 1
     STATE_NAMES = ("z_m",)
     PARAMETERS = (

@@ -530,7 +530,10 @@ class DiskStackElement(Element):
     def _loading_path(self):
         if self._table is None:
             h_sum = sum(d.cone_height_m for d in self.stack.disks)
-            grid = np.linspace(-0.5 * h_sum, 3.0 * h_sum, TABLE_POINTS)
+            # more than two disks: DiskStack.enumerate_states has configurations up to every disk
+            # inverted (2 sum h0), none beyond (track_path raises there)
+            top = 3.0 if len(self.stack.disks) <= 2 else 2.0
+            grid = np.linspace(-0.5 * h_sum, top * h_sum, TABLE_POINTS)
             states = self.stack.track_path(grid)
             self._table = (grid, np.array([st.disk_deflections_m for st in states]))
         return self._table

@@ -19,7 +19,7 @@ class LinearSpring(Element):
     TYPE = "linear_spring"
     ROLE = "spring"
     DESCRIPTION = "linear spring F = k (D + D0)"
-    CALIBRATION = "k_n_per_mm"
+    CALIBRATION = "declared_stiffness"  # refit k_n_per_mm
     PARAMETERS = (
         Parameter("stiffness_n_per_m", "N/m", "k_n_per_mm", 1e3, low=0.0, low_inclusive=False, high=1e12),
         Parameter("preload_compression_m", "m", "preload_compression_mm", 1e-3, low=-1e3, high=1e3, default=0.0,

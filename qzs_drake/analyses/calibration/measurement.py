@@ -12,6 +12,15 @@ Read more than the contract (allowed by it): ``stack.force_form`` ("din", defaul
 "seed"; see qzs_drake.physics.coned_disk) and an optional ``direction`` column in
 ``static.csv`` (``loading``/``unloading``).  Unknown top-level keys of ``meta.json`` are
 kept as warnings, not refused, so that extra bookkeeping does not stop a calibration.
+
+The declared model (``Measurement.model``) is a :class:`~qzs_drake.params.model.RigModel`
+(:func:`declared_model`): the isolator (:func:`qzs_drake.params.model.isolator`: body
+``mass``, excitation node ``base``, sensors ``base_accelerometer`` / ``mass_accelerometer``,
+reading displacements for displacement records) with the elements ``stack`` (a
+``disk_stack``, :func:`~qzs_drake.params.disk_stack_params.parse_stack_element`) or
+``spring`` (a ``linear_spring``), and the declared damping ``damper`` (viscous) and
+``friction`` (coulomb, F_c = mu m g;
+:func:`~qzs_drake.params.disk_stack_params.parse_damping_elements`).
 """
 
 from __future__ import annotations
@@ -26,10 +35,12 @@ from pathlib import Path, PurePosixPath
 
 import numpy as np
 
-from qzs_drake.params.disk_stack_params import DampingSpec, parse_damping, parse_spring
+from qzs_drake.elements.registry import make_element
+from qzs_drake.params.disk_stack_params import ISOLATOR_BETWEEN, parse_damping_elements, parse_stack_element
 from qzs_drake.params.loading import JsonContentError, ParameterError, json_value_positions, loads_strict
+from qzs_drake.params.model import ISOLATOR_SENSORS, Sensor, isolator
 from qzs_drake.physics.coned_disk import FORCE_FORMS
-from qzs_drake.physics.disk_stack import DiskStack
+from qzs_drake.schemas import first_problem
 
 FORMAT = "qzs-measurement/1"
 ACC_COLUMNS = ("base_acc_m_s2", "mass_acc_m_s2")
@@ -127,12 +138,15 @@ class StaticTest:
         return 0.05 <= up <= 0.95
 
 
+DEFAULT_VELOCITY_SCALE_M_S = 1e-3  # declared_damping.velocity_scale_mm_s when absent (1 mm/s)
+
+
 @dataclass(frozen=True)
 class Measurement:
-    """A validated measurement folder.  What meta.json *declares* (the nominal model):
-
-    ``mass_kg``, ``stack`` (DiskStack, top first) or ``linear_stiffness_n_per_m``, and
-    ``damping`` (DampingSpec, SI).  ``runs`` in meta.json order.
+    """A validated measurement folder.  What meta.json *declares* is ``model`` (the nominal
+    RigModel, :func:`declared_model`), with ``damping_model`` (declared_damping.model:
+    "none", "viscous", "coulomb", "viscous+coulomb") and ``velocity_scale_m_s`` (its smoothed
+    sgn's scale, shared by every friction law the loop adds).  ``runs`` in meta.json order.
     """
 
     root: Path
@@ -141,10 +155,10 @@ class Measurement:
     sample_rate_hz: float
     mass_kg: float
     gravity_m_s2: float
-    damping: DampingSpec
+    model: object  # the declared RigModel
     runs: tuple
-    stack: DiskStack | None = None
-    linear_stiffness_n_per_m: float | None = None
+    damping_model: str = "none"
+    velocity_scale_m_s: float = DEFAULT_VELOCITY_SCALE_M_S
     force_form: str = "din"
     static_test: StaticTest | None = None
     warnings: tuple = ()
@@ -153,6 +167,28 @@ class Measurement:
     @property
     def rig(self) -> str:
         return "disk_stack" if self.stack is not None else "linear_spring"
+
+    @property
+    def stack(self):
+        """The declared ``DiskStack`` (top first), or None for a linear-spring rig."""
+        stacks = self.model.elements_of_type("disk_stack")
+        return stacks[0].stack if stacks else None
+
+    @property
+    def linear_stiffness_n_per_m(self) -> float | None:
+        """The declared linear spring's k (N/m), or None for a disk-stack rig."""
+        springs = self.model.elements_of_type("linear_spring")
+        return springs[0].value("stiffness_n_per_m") if springs else None
+
+
+def declared_model(name: str, mass_kg: float, gravity_m_s2: float, spring_element, damping_elements,
+                   quantity: str = "acceleration", description: str = ""):
+    """The declared isolator: body ``mass`` on ``spring_element`` (``stack`` or ``spring``) and the
+    declared damping, excited at ``base``; its sensors read ``quantity`` (the records')."""
+    sensors = ISOLATOR_SENSORS if quantity == "acceleration" else tuple(
+        Sensor(s.name, s.node, "displacement") for s in ISOLATOR_SENSORS)
+    return isolator(name, mass_kg, [spring_element] + list(damping_elements), gravity_m_s2, description,
+                    sensors=sensors)
 
 
 class _Meta:
@@ -230,21 +266,26 @@ def read_measurement(folder) -> Measurement:
     mass_kg = meta.number(d, (), "mass_kg", 0.0, 1e4)
     gravity = meta.number(d, (), "gravity_m_s2", 0.0, 100.0, default=9.81)
 
-    stack, k_lin, force_form = None, None, "din"
+    force_form = "din"
     if ("stack" in d) == ("spring" in d):
         raise meta.error((), "give exactly one of 'stack' (coned disks) or 'spring' (linear spring)")
     if "stack" in d:
-        stack, force_form = _read_stack(meta, d["stack"])
+        spring, force_form = _read_stack(meta, d["stack"])
     else:
-        k_lin = _read_linear_spring(meta, d["spring"])
+        spring = make_element("linear_spring", "spring", ISOLATOR_BETWEEN,
+                              stiffness_n_per_m=_read_linear_spring(meta, d["spring"]))
 
+    damping_model, vs = "none", DEFAULT_VELOCITY_SCALE_M_S
+    damping = []
     if "declared_damping" in d:
+        obj = d["declared_damping"]
         try:
-            damping = parse_damping(d["declared_damping"], "declared_damping")
+            damping = parse_damping_elements(obj, "declared_damping", mass_kg, gravity)
         except ParameterError as exc:
             raise MeasurementError(meta.path, str(exc), line=meta.line(("declared_damping",))) from None
+        damping_model = obj["model"]
+        vs = float(obj.get("velocity_scale_mm_s", DEFAULT_VELOCITY_SCALE_M_S * 1e3)) * 1e-3
     else:
-        damping = DampingSpec("none")
         warnings.append("meta.json: no declared_damping; the declared model has no damping")
 
     runs_meta = d.get("runs")
@@ -269,18 +310,19 @@ def read_measurement(folder) -> Measurement:
     if static_meta is not None:
         static = _read_static_entry(meta, root, static_meta)
     _check_schema(meta)
+    quantity = runs[0].quantity if runs else "acceleration"
+    model = declared_model(f"declared-{root.resolve().name}", mass_kg, gravity, spring, damping, quantity,
+                           "the model meta.json declares")
     return Measurement(root=root, name=root.resolve().name, description=str(d.get("description", "")),
-                       sample_rate_hz=fs, mass_kg=mass_kg, gravity_m_s2=gravity, damping=damping,
-                       runs=tuple(runs), stack=stack, linear_stiffness_n_per_m=k_lin,
-                       force_form=force_form, static_test=static, warnings=tuple(warnings), meta=d)
+                       sample_rate_hz=fs, mass_kg=mass_kg, gravity_m_s2=gravity, model=model, runs=tuple(runs),
+                       damping_model=damping_model, velocity_scale_m_s=vs, force_form=force_form,
+                       static_test=static, warnings=tuple(warnings), meta=d)
 
 
 def _check_schema(meta: _Meta) -> None:
     """meta.json against the shipped JSON Schema (qzs_drake/schemas/measurement.schema.json),
     after the checks above, whose messages come first; a departure they missed is refused
     naming the line and the key path."""
-    from qzs_drake.schemas import first_problem
-
     problem = first_problem(meta.data, FORMAT)
     if problem is not None:
         raise meta.error(problem.keypath, f"{problem.message} (schema {FORMAT})")
@@ -301,14 +343,16 @@ def _read_stack(meta: _Meta, obj):
     if not isinstance(springs, list) or not springs:
         raise meta.error(("stack", "springs") if "springs" in obj else ("stack",),
                          "expected a non-empty list of disks, top (mass side) first")
-    disks = []
     for i, s in enumerate(springs):
-        where = f"stack.springs[{i}]"
-        try:
-            disks.append(parse_spring(s, where, force_form))
-        except (ParameterError, ValueError) as exc:
-            raise MeasurementError(meta.path, str(exc), line=meta.line(("stack", "springs", i))) from None
-    return DiskStack(disks), force_form
+        if not isinstance(s, dict):
+            raise meta.error(("stack", "springs", i), f"expected a disk object, got {s!r}")
+    try:
+        element = parse_stack_element({k: v for k, v in obj.items() if k != "force_form"}, "stack", force_form)
+    except (ParameterError, ValueError) as exc:
+        found = re.search(r"springs\[(\d+)\]", str(exc))
+        keypath = ("stack", "springs", int(found.group(1))) if found else ("stack",)
+        raise MeasurementError(meta.path, str(exc), line=meta.line(keypath)) from None
+    return element, force_form
 
 
 def _read_linear_spring(meta: _Meta, obj):

@@ -16,8 +16,14 @@
    with held-out runs and a noise-level threshold (selection.forward_selection), each
    refit with the simulation in the loop (refit.OutputErrorCost);
 5. write report.json, the final and the declared model's predictions (runs and static
-   test), model.json (qzs_drake.params.calibrated_model) and the plots, atomically
-   (report.write_atomically).
+   test), model.json (a ``qzs-model/1`` document, qzs_drake.params.model_file.model_document,
+   with the calibration's provenance: ``load_model`` reads it, and so sweep, frf,
+   linearize and study) and the plots, atomically (report.write_atomically).
+
+The model is the one model of the rig (a :class:`~qzs_drake.params.model.RigModel`, see
+docs/one_model.md): meta.json's declared isolator (measurement.declared_model), to which
+the selection adds elements (effects/: each names its element) and whose parameters it
+refits.
 """
 
 from __future__ import annotations
@@ -30,13 +36,15 @@ from pathlib import Path
 import numpy as np
 
 from qzs_drake.analyses.calibration import report as rep
-from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, candidates_for, cone_height_candidate,
-                                                    coulomb_candidate, edge_friction_candidate, effect_of,
-                                                    evidence_text, mismatch_candidate, modulus_candidate,
-                                                    report_parameters)
+from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, Candidate, candidates_for,
+                                                    cone_height_candidate, coulomb_candidate, edge_friction_candidate,
+                                                    effect_of, element_value, evidence_text, mismatch_candidate,
+                                                    modulus_candidate, report_parameters)
+from qzs_drake.analyses.calibration.effects.base import shared_velocity_scale_m_s
 from qzs_drake.analyses.calibration.errors import run_error, summary
 from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementError, read_measurement
-from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec
+from qzs_drake.analyses.calibration.model_forces import (check_calibratable, sensor_delay_s, stack_of,
+                                                         static_deflection_m, tangent_stiffness_n_per_m)
 from qzs_drake.analyses.calibration.pool import Predictor
 from qzs_drake.analyses.calibration.run_input import prepare_runs
 from qzs_drake.analyses.calibration.refit import OutputErrorCost
@@ -46,37 +54,48 @@ from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from
                                                       time_block_cycles)
 from qzs_drake.analyses.calibration.selection import (REFIT_RUN_IN_S, REFIT_WINDOW_S, forward_selection,
                                                       refit_and_score)
-from qzs_drake.analyses.calibration.static_fit import fit_static, hysteresis_split
+from qzs_drake.analyses.calibration.refit import correlation_matrix
+from qzs_drake.analyses.calibration.simulation import DEFAULT_ACCURACY
+from qzs_drake.analyses.calibration.static_fit import fit_static
+from qzs_drake.analyses.calibration.static_split import hysteresis_split
 from qzs_drake.analyses.harmonics import first_harmonic
+from qzs_drake.params.model_file import model_document
 
 UNEXPLAINED_RATIO = 1.5  # a run's NRMSE above this many noise floors is reported as unexplained
 
 
-def declared_spec(m: Measurement) -> ModelSpec:
-    """The nominal model, meta.json as written."""
-    return ModelSpec(mass_kg=m.mass_kg, gravity_m_s2=m.gravity_m_s2, stack=m.stack,
-                     linear_stiffness_n_per_m=m.linear_stiffness_n_per_m, c_n_s_per_m=m.damping.c_n_s_per_m,
-                     mu=m.damping.mu, velocity_scale_m_s=m.damping.velocity_scale_m_s)
+def declared_spec(m: Measurement):
+    """The nominal model, meta.json as written (a RigModel; InputError, naming the element,
+    for one the calibration cannot evaluate)."""
+    check_calibratable(m.model)
+    return m.model
 
 
-def spec_summary(spec: ModelSpec) -> dict:
-    out = {"mass_kg": spec.mass_kg, "gravity_m_s2": spec.gravity_m_s2,
-           "c_n_s_per_mm": spec.c_n_s_per_m * 1e-3, "mu": spec.mu, "edge_friction_w": spec.edge_friction,
-           "c2_n_s2_per_m2": spec.c2_n_s2_per_m2, "delay_ms": spec.delay_s * 1e3,
-           "velocity_scale_mm_s": spec.velocity_scale_m_s * 1e3}
-    if spec.stack is not None:
+def spec_summary(model, declared_velocity_scale_m_s: float = 1e-3) -> dict:
+    """The report's ``model_before`` / ``model_after``: the isolator's parameters by the keys of
+    the report (mass, c, mu, w, c2, delay, v_s; the stack or k), read from its elements."""
+    mg = model.mass_kg * model.gravity_m_s2
+    out = {"mass_kg": model.mass_kg, "gravity_m_s2": model.gravity_m_s2,
+           "c_n_s_per_mm": element_value(model, "damper", "c_n_s_per_m") * 1e-3,
+           "mu": element_value(model, "friction", "friction_force_n") / mg,
+           "edge_friction_w": element_value(model, "edge_friction", "friction_coefficient"),
+           "c2_n_s2_per_m2": element_value(model, "quadratic_damping", "c2_n_s2_per_m2"),
+           "delay_ms": sensor_delay_s(model) * 1e3,
+           "velocity_scale_mm_s": shared_velocity_scale_m_s(model, declared_velocity_scale_m_s) * 1e3}
+    stack = stack_of(model)
+    if stack is not None:
         out["stack"] = [{"outer_diameter_mm": d.outer_diameter_m * 1e3, "inner_diameter_mm": d.inner_diameter_m * 1e3,
                          "thickness_mm": d.thickness_m * 1e3, "cone_height_mm": d.cone_height_m * 1e3,
                          "youngs_modulus_gpa": d.youngs_modulus_pa * 1e-9, "poisson_ratio": d.poisson_ratio,
-                         "force_form": d.force_form} for d in spec.stack.disks]
+                         "force_form": d.force_form} for d in stack.disks]
         try:
-            D = spec.static_deflection_m()
+            D = static_deflection_m(model)
             out["static_deflection_mm"] = D * 1e3
-            out["tangent_stiffness_n_per_mm"] = spec.tangent_stiffness_n_per_m(D) * 1e-3
+            out["tangent_stiffness_n_per_mm"] = tangent_stiffness_n_per_m(model, D) * 1e-3
         except ValueError:
             pass
     else:
-        out["k_n_per_mm"] = spec.linear_stiffness_n_per_m * 1e-3
+        out["k_n_per_mm"] = element_value(model, "spring", "stiffness_n_per_m") * 1e-3
     return out
 
 
@@ -84,8 +103,8 @@ def spec_summary(spec: ModelSpec) -> dict:
 class CalibrationResult(_ReportResult):  # the report as a mapping, to_dataframe, plot (result.py)
     report: dict
     measurement: Measurement
-    spec_before: ModelSpec
-    spec_after: ModelSpec
+    spec_before: object  # the declared RigModel
+    spec_after: object  # the calibrated RigModel
     predictions_before: list = field(default_factory=list)  # file units, at the record's times
     predictions_after: list = field(default_factory=list)
     static: object = None
@@ -123,7 +142,7 @@ def calibrate(measurement_dir, out_dir=None, jobs=None, progress=None, plots=Tru
         say(f"warning: {w}")
     spec0 = declared_spec(m)
     try:
-        spec0.static_deflection_m()
+        static_deflection_m(spec0)
     except ValueError as exc:
         raise MeasurementError(m.root / "meta.json", f"mass_kg: the declared stack cannot carry the declared "
                                f"mass: {exc}") from None
@@ -132,7 +151,8 @@ def calibrate(measurement_dir, out_dir=None, jobs=None, progress=None, plots=Tru
     if m.static_test is not None:
         say(f"static test {m.static_test.file}: fitting the {'stack' if m.stack is not None else 'spring'}'s "
             "static model")
-        static = fit_static(m.static_test, m.stack, progress=say, linear_stiffness_n_per_m=m.linear_stiffness_n_per_m)
+        stack = spec0.elements_by_name().get("stack") if m.stack is not None else None
+        static = fit_static(m.static_test, stack, progress=say, linear_stiffness_n_per_m=m.linear_stiffness_n_per_m)
         result.static = static
     if m.runs:
         _dynamic(m, spec0, static, result, jobs, accuracy, say)
@@ -164,20 +184,23 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
         say(f"declared model: output error S = {S0:.6g} for N = {oe.n_samples} samples (noise floor S ~ N)")
         spec1, S1, preds1, fixed = spec0, S0, preds0, []
         include_geometry, include_edge = True, True
-        if static is not None and spec0.stack is not None:
+        if static is not None and m.stack is not None:
             # the static test settles the stack's structure; its parameters that matter in
             # the dynamics are refit with the simulation, and stay free in every later refit
             include_geometry = False
-            spec1 = spec1.with_(stack=static.final.stack)
-            by_name = {c.name: c for c in static_dynamic_candidates(spec0, _typical_velocity(ee))}
+            spec1 = spec1.with_element(static.final.element("stack"))
+            by_name = {c.name: c for c in static_dynamic_candidates(spec0, _typical_velocity(ee),
+                                                                    m.velocity_scale_m_s)}
+            declared_mu = element_value(spec0, "friction", "friction_force_n") > 0
             for name in static.accepted:
-                if name in by_name and not (name == "coulomb_friction" and spec0.mu > 0):
+                if name in by_name and not (name == "coulomb_friction" and declared_mu):
                     fixed += list(by_name[name].params)
-            if "spring_edge_friction" in static.accepted:
-                spec1 = spec1.with_(edge_friction=static.final.edge_friction)
-            if "coulomb_friction" in static.accepted and spec0.mu == 0:
+            if "spring_edge_friction" in static.accepted:  # the edge_friction element, at the static w
+                spec1 = by_name["spring_edge_friction"].params[0].set(spec1, static.final.edge_friction)
+            if "coulomb_friction" in static.accepted and not declared_mu:
                 # the static test's constant friction force, as mu m g in the dynamic model
-                spec1 = spec1.with_(mu=static.final.friction_force_n / (spec0.mass_kg * spec0.gravity_m_s2))
+                spec1 = by_name["coulomb_friction"].params[0].set(
+                    spec1, static.final.friction_force_n / (spec0.mass_kg * spec0.gravity_m_s2))
             # friction in the disks shows in a static test of the stack: if it is not there (or is
             # in the model already), it is not a dynamic candidate
             include_edge = False
@@ -190,8 +213,9 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
             if static.accepted:
                 say(f"with the static test's findings ({', '.join(static.accepted)}): S = {S1:.6g}")
         v_typ = _typical_velocity(ee)
-        candidates = candidates_for(spec0, m.damping.model, v_typ, include_geometry, include_edge)
-        if static is not None and spec0.stack is not None:
+        candidates = candidates_for(spec0, m.damping_model, v_typ, include_geometry, include_edge,
+                                    m.velocity_scale_m_s)
+        if static is not None and m.stack is not None:
             candidates = [c for c in candidates if c.name not in static.accepted]
         diag = _diagnostics(m, ee, spec1, preds0, candidates, ee_select)
         result.diagnostics.update(diag)
@@ -247,12 +271,15 @@ def _typical_velocity(ee) -> float:
     return float(np.median(np.max(np.abs(zd), axis=1)))
 
 
-def static_dynamic_candidates(spec, velocity_scale_m_s):
-    """The static test's candidates whose parameters also act in the dynamic model."""
-    out = [cone_height_candidate(spec), modulus_candidate(spec),
-           edge_friction_candidate(velocity_scale_m_s=velocity_scale_m_s), coulomb_candidate(velocity_scale_m_s)]
-    if len(spec.stack.disks) > 1:
-        out.append(mismatch_candidate(spec))
+def static_dynamic_candidates(model, velocity_scale_m_s, declared_velocity_scale_m_s: float = 1e-3):
+    """The static test's candidates whose parameters also act in the dynamic model (its
+    elements: the stack's disks, ``edge_friction``, ``friction``)."""
+    keep = frozenset(e.name for e in model.elements)
+    out = [cone_height_candidate(model), modulus_candidate(model),
+           edge_friction_candidate(velocity_scale_m_s, declared_velocity_scale_m_s, keep),
+           coulomb_candidate(velocity_scale_m_s, declared_velocity_scale_m_s, keep)]
+    if len(stack_of(model).disks) > 1:
+        out.append(mismatch_candidate(model))
     return out
 
 
@@ -276,12 +303,13 @@ def _report(m, result, static, say) -> dict:
     else:
         before, after = [], []
         report["error_before"] = summary([])
-    refit, effects, not_added = {}, [], []
+    refit, refit_elements, effects, not_added = {}, {}, [], []
     sel = result.selection
     accepted = [] if sel is None else sel.accepted
     if static is not None:
-        dyn = ({c.name: c for c in static_dynamic_candidates(spec0, _typical_velocity(result.equation_error))}
-               if (sel is not None and spec0.stack) else {})
+        dyn = ({c.name: c for c in static_dynamic_candidates(spec0, _typical_velocity(result.equation_error),
+                                                              m.velocity_scale_m_s)}
+               if (sel is not None and m.stack is not None) else {})
         for name in static.accepted:
             step = next(s for s in static.steps if s.candidate == name)
             if name in dyn:
@@ -295,14 +323,17 @@ def _report(m, result, static, say) -> dict:
                 keys = list(static.effect_keys.get(name, ()))
                 values = [static.params_final[k] for k in keys]
                 note, source = "", "static test"
-            static_only_model = bool(m.runs) and spec0.stack is None  # not carried into the dynamic model
+            static_only_model = bool(m.runs) and m.stack is None  # not carried into the dynamic model
+            element = _static_element(dyn.get(name), name, m)
             if step.kind == "refit":
                 if not static_only_model:
                     refit.update(dict(zip(keys, values)))
+                    if element is not None:
+                        refit_elements.update({k: element for k in keys})
                 continue
             entry = {"effect": name, "parameters": report_parameters(name, dict(zip(keys, values)), spec1, spec0),
                      "evidence": evidence_text(name, "relative", None, diag, static) + (f" ({note})" if note else ""),
-                     "source": source}
+                     "source": source, "element": element}
             if effect_of(dyn.get(name) or _named(name)).velocity_dependent:
                 entry = {"effect": name, "acts_on": "relative", **{k: v for k, v in entry.items() if k != "effect"}}
             if static_only_model:
@@ -317,15 +348,19 @@ def _report(m, result, static, say) -> dict:
         c = dec.candidate
         keys = [p.key for p in c.params]
         values = [p.get(spec1) for p in c.params]
+        element = c.element.as_dict() if c.element is not None else None
         if c.kind == "refit":
             refit.update(dict(zip(keys, values)))
+            if element is not None:
+                refit_elements.update({k: element for k in keys})
         else:
             entry = {"effect": c.name}
             if effect_of(c).velocity_dependent:
                 entry["acts_on"] = c.acts_on
             entry.update({"parameters": report_parameters(c.name, dict(zip(keys, values)), spec1, spec0),
                           "standard_errors": dict(zip(keys, dec.std_errors or [])),
-                          "evidence": evidence_text(c, c.acts_on, dec, diag, static), "source": "dynamic runs"})
+                          "evidence": evidence_text(c, c.acts_on, dec, diag, static), "source": "dynamic runs",
+                          "element": element})
             if effect_of(c).velocity_dependent:
                 entry["why_acts_on"] = _why_acts_on(c, sel)
             effects.append(entry)
@@ -341,6 +376,7 @@ def _report(m, result, static, say) -> dict:
                                           f"units is within the noise (threshold {s.threshold:.4g})"})
     report["parameters_refit"] = refit
     report["effects_added"] = effects
+    report["elements_refit"] = refit_elements
     report["error_after"] = summary(after)
     runs = []
     floors, broadband_floors, noise_rows = {}, {}, []
@@ -402,7 +438,7 @@ def _report(m, result, static, say) -> dict:
             "steps": [s.as_dict() for s in static.steps],
             "rejected_on_physics": static.rejected,
             "both_directions": static.both_directions}
-        if "nonlinear_stiffness" in static.accepted and m.runs and spec0.stack is None:
+        if "nonlinear_stiffness" in static.accepted and m.runs and m.stack is None:
             unexplained.append("the static test's force law is not the declared linear spring (nonlinear_stiffness "
                                "in the static fit); the dynamic model keeps a linear spring (its tangent stiffness "
                                "refit at most): fine for small motions about the operating point only")
@@ -414,8 +450,8 @@ def _report(m, result, static, say) -> dict:
             report["fitted_parameters"] = fitted_parameter_statistics(sel)
     report["unexplained"] = unexplained
     report["vocabulary"] = {"contract": list(VOCABULARY), "added_by_this_project": list(ADDED_NAMES)}
-    report["model_before"] = spec_summary(spec0)
-    report["model_after"] = spec_summary(spec1)
+    report["model_before"] = spec_summary(spec0, m.velocity_scale_m_s)
+    report["model_after"] = spec_summary(spec1, m.velocity_scale_m_s)
     if m.runs:
         report["diagnostics"] = {k: diag[k] for k in ("signature_regression", "describing_functions", "damping_law",
                                                       "phase", "held_out") if k in diag}
@@ -476,8 +512,6 @@ def residual_whiteness(runs, run_inputs, predictions, max_lag=20) -> list:
 def fitted_parameter_statistics(sel) -> dict:
     """Every parameter of the final joint refit: value, standard error (scaled by the residual
     variance in noise units, S / (N - p), when the model is not at its floor) and correlations."""
-    from qzs_drake.analyses.calibration.refit import correlation_matrix
-
     res = sel.final_refit
     keys = [p.key for p in sel.params]
     J = res.jacobian
@@ -491,31 +525,56 @@ def fitted_parameter_statistics(sel) -> dict:
                     "from (J^T J)^-1 scaled by S / (N - p) when above 1 (the misfit, not only the noise)"}
 
 
-def calibrated_model_document(result) -> dict:
-    """OUT_DIR/model.json (qzs_drake.params.calibrated_model): the final model, usable by sweep and linearize."""
-    from qzs_drake.params.calibrated_model import model_document
-
+def calibrated_model(result):
+    """The final RigModel of OUT_DIR/model.json: the selection's, or for a static-only test the
+    declared one with the static test's spring (its k, or its stack's disks)."""
     m = result.measurement
-    spec = result.spec_after
+    model = result.spec_after
     static = result.static
-    if static is not None and not m.runs and spec.stack is None and static.final.linear_stiffness_n_per_m:
-        spec = spec.with_(linear_stiffness_n_per_m=max(static.final.linear_stiffness_n_per_m, 1e-9))
-    elif static is not None and not m.runs and spec.stack is not None:
-        spec = spec.with_(stack=static.final.stack)
+    if static is not None and not m.runs and m.stack is None and static.final.linear_stiffness_n_per_m:
+        model = model.with_element(model.element("spring").with_values(
+            stiffness_n_per_m=max(static.final.linear_stiffness_n_per_m, 1e-9)))
+    elif static is not None and not m.runs and m.stack is not None:
+        model = model.with_element(static.final.element("stack"))
+    note = ("mass_kg is the measurement's placeholder (a static-only test)" if not m.runs else "")
+    return model.with_(name=f"calibrated-{m.name}",
+                       description=f"calibrated from {m.name} by qzs_drake.calibrate. {note}".strip())
+
+
+def calibrated_model_document(result) -> dict:
+    """OUT_DIR/model.json: the final model as a ``qzs-model/1`` document
+    (qzs_drake.params.model_file.model_document), which ``load_model`` reads (sweep, frf,
+    linearize, study), with the provenance: ``static_model`` (the static test's fitted
+    parameters, report units) and ``calibration`` (measurement, errors after, what was added
+    and refit)."""
+    m = result.measurement
+    static = result.static
     r = result.report
     calibration = {"measurement": m.name, "report": "report.json", "error_after": r.get("error_after"),
                    "effects_added": [e["effect"] for e in r.get("effects_added", [])],
                    "parameters_refit": r.get("parameters_refit", {})}
     if "static_error_after" in r:
         calibration["static_error_after"] = r["static_error_after"]
-    note = ("mass_kg is the measurement's placeholder (a static-only test)" if not m.runs else "")
-    return model_document(spec, f"calibrated-{m.name}", f"calibrated from {m.name} by qzs_drake.calibrate. {note}".strip(),
-                          m.force_form, static.params_final if static is not None else None, calibration)
+    provenance = {"calibration": calibration}
+    if static is not None:
+        provenance["static_model"] = static.params_final
+    return model_document(calibrated_model(result), provenance=provenance)
+
+
+def _static_element(candidate, name, m):
+    """The element a static test's effect or refit sets in the calibrated model: the dynamic
+    candidate's, or for a static-only test the spring it carries into model.json (its k, or
+    its stack's disks); None: the static model only (friction, backlash, contact, and every
+    finding of a linear-spring rig's static test, which the dynamic model does not take over)."""
+    if candidate is not None:
+        return candidate.element.as_dict()
+    if m.runs or name not in ("k_n_per_mm", "cone_height_mm", "youngs_modulus_gpa", "spring_mismatch"):
+        return None
+    return {"type": "disk_stack" if m.stack is not None else "linear_spring",
+            "name": "stack" if m.stack is not None else "spring", "between": ["mass", "base"]}
 
 
 def _named(name):
-    from qzs_drake.analyses.calibration.effects import Candidate
-
     return Candidate(name, "", ())
 
 
@@ -555,7 +614,7 @@ def _runs_below_contact(result, static) -> bool:
     z = result.equation_error.states(0.0)[0]
     Dc = static.final.contact_deflection_m - static.final.zero_offset_m
     try:
-        D0 = result.spec_after.static_deflection_m()
+        D0 = static_deflection_m(result.spec_after)
     except ValueError:
         return False
     return bool(D0 + np.max(z) < Dc)

@@ -1,8 +1,9 @@
 """The one process pool of the calibration: simulations of independent runs in parallel.
 
 Each process keeps one :class:`~qzs_drake.analyses.calibration.simulation.RunEngine` per
-run it has simulated (a built diagram and Simulator, damping parameters in the context),
-so a refit's simulations of a run reuse one diagram instead of building one each."""
+run it has simulated (built diagrams and Simulators, every parameter in the context), so a
+refit's simulations of a run reuse one diagram instead of building one each.  The models
+(RigModel) travel to the workers pickled with each task."""
 
 from __future__ import annotations
 
@@ -10,8 +11,7 @@ import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 
-from qzs_drake.analyses.calibration.model import DEFAULT_ACCURACY, ModelSpec, SimulationError
-from qzs_drake.analyses.calibration.simulation import Prediction, RunEngine
+from qzs_drake.analyses.calibration.simulation import DEFAULT_ACCURACY, Prediction, RunEngine, SimulationError
 
 _WORKER_RUNS = None
 _WORKER_ENGINES = {}  # run index -> RunEngine, in a worker process
@@ -129,7 +129,7 @@ class Predictor:
                 self._cost[(i, window_s, run_in_s)] = p.derivative_evaluations
         return out
 
-    def predict(self, spec: ModelSpec, runs=None, accuracy: float | None = None):
+    def predict(self, spec, runs=None, accuracy: float | None = None):
         """Predictions of ``spec`` for the runs (indices; default all); raises the first failure."""
         idx = range(len(self.run_inputs)) if runs is None else runs
         out = self.predict_many([(spec, i) for i in idx], accuracy)

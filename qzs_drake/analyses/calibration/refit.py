@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from qzs_drake.analyses.calibration.model import ModelSpec, SimulationError
 from qzs_drake.analyses.calibration.noise_model import offset_and_drift_columns
+from qzs_drake.analyses.calibration.simulation import SimulationError, window_start
 
 MIN_GAIN = 2.0  # S is a sum of squared noise sigmas: a gain of a few units is within the noise
 REL_GAIN = 5e-3  # ... and a gain of 0.5 % of S changes no decision (thresholds are 1 % of N), while an
@@ -87,7 +87,7 @@ def nuisance_basis(time_s, frequency_hz: float, masked_orders=()) -> np.ndarray:
 
 @dataclass
 class RefitResult:
-    spec: ModelSpec
+    spec: object  # the refit RigModel
     values: list  # report units, one per parameter
     std_errors: list
     S: float
@@ -108,8 +108,6 @@ class OutputErrorCost:
     """
 
     def __init__(self, predictor, runs, run_inputs, window_s=None, run_in_s=None):
-        from qzs_drake.analyses.calibration.simulation import window_start
-
         self.predictor = predictor
         self.runs = list(runs)
         self.run_inputs = list(run_inputs)
@@ -174,14 +172,23 @@ class OutputErrorCost:
         return np.column_stack(cols)
 
     def evaluate(self, specs, strict: bool = False):
-        """[(S, predictions)] for several specs, all simulations in one parallel batch.
+        """[(S, predictions)] for several models, all simulations in one parallel batch.
 
-        A spec whose simulation fails on some run gets (inf, SimulationError) -- or, with
-        ``strict``, the error is raised (naming the run, the time and the reason).
+        A model whose simulation fails on some run gets (inf, SimulationError) -- or, with
+        ``strict``, the error is raised (naming the run, the time and the reason).  An entry
+        that is a SimulationError already (a parameter vector no model has, ``model_at``) is
+        not simulated and counts as such a failure.
         """
         n = len(self.runs)
-        preds = self.predictor.predict_many([(spec, i) for spec in specs for i in range(n)],
-                                            window_s=self.window_s, run_in_s=self.run_in_s)
+        valid = [j for j, spec in enumerate(specs) if not isinstance(spec, SimulationError)]
+        simulated = self.predictor.predict_many([(specs[j], i) for j in valid for i in range(n)],
+                                                window_s=self.window_s, run_in_s=self.run_in_s)
+        preds = [None] * (len(specs) * n)
+        for k, j in enumerate(valid):
+            preds[j * n:(j + 1) * n] = simulated[k * n:(k + 1) * n]
+        for j, spec in enumerate(specs):
+            if isinstance(spec, SimulationError):
+                preds[j * n:(j + 1) * n] = [spec] * n
         out = []
         for j in range(len(specs)):
             p = preds[j * n:(j + 1) * n]
@@ -195,7 +202,7 @@ class OutputErrorCost:
             out.append((float(r @ r), p))
         return out
 
-    def refit(self, spec: ModelSpec, params, max_iterations: int = 8, start=None, progress=None) -> RefitResult:
+    def refit(self, spec, params, max_iterations: int = 8, start=None, progress=None) -> RefitResult:
         """Levenberg-Marquardt on ``params`` (effects.Param) from ``spec`` (or ``start`` values)."""
         params = list(params)
         x = np.array([p.get(spec) for p in params] if start is None else start, dtype=float)
@@ -205,9 +212,15 @@ class OutputErrorCost:
         x = np.clip(x, lo, hi)
 
         def make(xv):
+            """The model at parameter values ``xv``, or the SimulationError of values no element
+            takes (a cone height past its disk's annulus: the element refuses it)."""
             s = spec
-            for p, v in zip(params, xv):
-                s = p.set(s, float(v))
+            try:
+                for p, v in zip(params, xv):
+                    s = p.set(s, float(v))
+            except ValueError as exc:
+                return SimulationError(f"no model at {', '.join(f'{p.key} = {v:.6g}' for p, v in zip(params, xv))}: "
+                                       f"{exc}")
             return s
 
         sims0 = self.predictor.simulations

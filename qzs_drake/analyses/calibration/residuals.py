@@ -14,8 +14,9 @@ the relation (1) is sampled on one period.
 
 * ``EquationError``: the residual force e = m (a + g) - F_model(D, dz/dt) on that grid,
   divided by m and by the run's RMS mass acceleration (so every run weighs alike), for
-  any ModelSpec.  The mean compression of each run is the model's own: the mean of (1)
-  over a period, mean F_model = m g (a periodic steady state has no mean acceleration).
+  any RigModel of the isolator (model_forces: the elements' own laws on arrays).  The mean
+  compression of each run is the model's own: the mean of (1) over a period, mean F_model =
+  m g (a periodic steady state has no mean acceleration).
   A sensor delay tau (mass channel late) is applied exactly in the harmonic domain:
   a_true(t) = a_measured(t + tau).
 * ``signature_regression``: the residual of a model regressed on each candidate effect's
@@ -40,7 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from qzs_drake.analyses.calibration.model import ModelSpec
+from qzs_drake.analyses.calibration.model_forces import (restoring_force_n, sensor_delay_s, sensor_gain,
+                                                         static_deflection_m)
 from qzs_drake.analyses.calibration.signals import Periodic, fit_periodic
 
 GRID_POINTS = 128
@@ -99,12 +101,12 @@ class Cycle:
 
 
 
-def mean_deflection_m(spec: ModelSpec, z, zdot, v=None) -> np.ndarray:
+def mean_deflection_m(model, z, zdot, v=None) -> np.ndarray:
     """Per run (rows of ``z``), the mean compression D0 (m) of a periodic orbit: Newton on
     mean_t F_model(D0 + z, dz/dt) = m g, since the mass's mean acceleration is zero.
 
     ``z``, ``zdot``: the zero-mean relative motion (m, m/s) on one period, runs x points;
-    ``v``: the mass velocity (m/s), needed by absolute damping.  With an asymmetric spring
+    ``v``: the mass velocity (m/s), needed by damping to the ground.  With an asymmetric spring
     (a disk stack near its flat) D0 differs from the static compression: the orbit drifts
     (for F = k D + k2 D^2, D0 - D_static ~ -k2 <z^2> / k).  The slope is the mean spring
     stiffness (the dampers' dependence on D, through the edge friction's F_spring, is
@@ -112,13 +114,12 @@ def mean_deflection_m(spec: ModelSpec, z, zdot, v=None) -> np.ndarray:
     """
     z = np.atleast_2d(np.asarray(z, dtype=float))
     zdot = np.atleast_2d(np.asarray(zdot, dtype=float))
-    load = spec.mass_kg * spec.gravity_m_s2
-    D0 = np.full(z.shape[0], spec.static_deflection_m())
+    load = model.mass_kg * model.gravity_m_s2
+    D0 = np.full(z.shape[0], static_deflection_m(model))
     tol = 1e-12 + 1e-10 * abs(float(D0[0]))
     for _ in range(40):
         D = D0[:, None] + z
-        F, k = spec.spring_force_n(D, with_stiffness=True)
-        total = F + spec.damping_force_n(D, zdot, F, v)
+        total, k = restoring_force_n(model, D, zdot, v, with_stiffness=True)
         slope = np.maximum(k.mean(axis=1), 1e-3)
         step = np.clip((total.mean(axis=1) - load) / slope, -2e-4, 2e-4)
         D0 = D0 - step
@@ -179,42 +180,37 @@ class EquationError:
             self._states[key] = (np.array(z), np.array(zd), np.array(a), np.array(v))
         return self._states[key]
 
-    def mean_deflection_m(self, spec: ModelSpec, z, zdot, v=None) -> np.ndarray:
+    def mean_deflection_m(self, model, z, zdot, v=None) -> np.ndarray:
         """Per run, the orbit's mean compression (module function ``mean_deflection_m``)."""
-        return mean_deflection_m(spec, z, zdot, v)
+        return mean_deflection_m(model, z, zdot, v)
 
-    @staticmethod
-    def _total_force(spec, D, zdot, v=None):
-        F = spec.spring_force_n(D)
-        return F + spec.damping_force_n(D, zdot, F, v)
-
-    def residual_force(self, spec: ModelSpec):
+    def residual_force(self, model):
         """(e in N (runs x points), z, dz/dt, measured restoring force m(a+g) - m g in N)."""
-        z, zd, a, v = self.states(spec.delay_s, spec.sensor_gain)
-        D0 = self.mean_deflection_m(spec, z, zd, v)
-        model = self._total_force(spec, D0[:, None] + z, zd, v) - spec.mass_kg * spec.gravity_m_s2
-        measured = spec.mass_kg * a
-        return measured - model, z, zd, measured
+        z, zd, a, v = self.states(sensor_delay_s(model), sensor_gain(model))
+        D0 = self.mean_deflection_m(model, z, zd, v)
+        predicted = restoring_force_n(model, D0[:, None] + z, zd, v) - model.mass_kg * model.gravity_m_s2
+        measured = model.mass_kg * a
+        return measured - predicted, z, zd, measured
 
-    def residuals(self, spec: ModelSpec, runs=None) -> np.ndarray:
+    def residuals(self, model, runs=None) -> np.ndarray:
         """Normalised residual (runs x points): e / (m rms(a_measured)) per run."""
-        e, _, _, measured = self.residual_force(spec)
+        e, _, _, measured = self.residual_force(model)
         scale = np.sqrt(np.mean(measured ** 2, axis=1))[:, None]
         r = e / scale
         return r if runs is None else r[list(runs)]
 
-    def cost(self, spec: ModelSpec, runs=None) -> float:
+    def cost(self, model, runs=None) -> float:
         """Mean over runs of the mean squared normalised residual."""
-        return float(np.mean(self.residuals(spec, runs) ** 2))
+        return float(np.mean(self.residuals(model, runs) ** 2))
 
 
 # ------------------------------------------------------------ signatures
-def signature_regression(ee: EquationError, spec: ModelSpec, candidates, folds=2) -> list:
-    """Regress the residual of ``spec`` on each candidate's signature.
+def signature_regression(ee: EquationError, spec, candidates, folds=2) -> list:
+    """Regress the residual of the model ``spec`` on each candidate's signature.
 
-    ``candidates``: objects with ``name`` and ``signature_spec(spec, step)`` -> (spec
+    ``candidates``: objects with ``name`` and ``signature_spec(model)`` -> (the model
     with the candidate's parameter moved by one finite step, step size in report units)
-    (selection.Candidate).  For each: the least-squares coefficient (report units, a
+    (effects.Candidate).  For each: the least-squares coefficient (report units, a
     first-order estimate of the parameter change), the share of the residual sum of
     squares it removes on all runs, and on held-out runs (fit on the other folds).
     """
@@ -249,7 +245,7 @@ def signature_regression(ee: EquationError, spec: ModelSpec, candidates, folds=2
 
 
 # -------------------------------------------------------- describing functions
-def describing_functions(ee: EquationError, spec: ModelSpec) -> list:
+def describing_functions(ee: EquationError, spec) -> list:
     """Per run: first-harmonic equivalent stiffness (N/m) and damping (N s/m), measured and model.
 
     K_eq + i w C_eq = R_1 / Z_1, with R_1, Z_1 the first-harmonic complex amplitudes of

@@ -6,13 +6,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from dataclasses import replace as _replace
 
 import numpy as np
 
-from qzs_drake.analyses.calibration.noise_model import LINE_SIGMAS, Basis, decompose, detect_mains
+from qzs_drake.analyses.calibration.model_forces import MAX_RUN_IN_S
+from qzs_drake.analyses.calibration.noise_model import LINE_SIGMAS, Basis, _top, decompose, detect_mains
 from qzs_drake.analyses.calibration.signals import Periodic, fit_periodic, n_harmonics, uniform_times
-
-from qzs_drake.analyses.calibration.model import MAX_RUN_IN_S  # noqa: E402
+from qzs_drake.analyses.harmonics import harmonic_fit
+from qzs_drake.systems.base_excitation import integrate_measured_acceleration
 
 @dataclass(frozen=True)
 class RunInput:
@@ -61,8 +63,6 @@ def _hum_prior(decompositions, line_hz: float) -> float | None:
 
 def _line_amplitude(time_s, y, line_hz: float) -> float:
     """Amplitude of the sinusoid at ``line_hz`` in ``y`` (least squares with a mean)."""
-    from qzs_drake.analyses.harmonics import harmonic_fit
-
     return float(harmonic_fit(time_s, y, line_hz, orders=(1,)).amplitudes[0])
 
 
@@ -75,10 +75,6 @@ def mask_hum_on_harmonics(run_inputs, mains_hz: float, sample_rate_hz: float) ->
     state) and masked in the output error (refit.OutputErrorCost), in the model and the
     measurement alike.  Larger, the response owns it and it stays (the noise model's rule).
     A single run, or a line no other run fits, has no prior: nothing is masked."""
-    from dataclasses import replace as _replace
-
-    from qzs_drake.analyses.calibration.noise_model import _top
-
     out = []
     for ri in run_inputs:
         f = ri.frequency_hz
@@ -126,8 +122,6 @@ def prepare_run(run, sample_rate_hz: float, mains_hz: float | None = None, basis
     drift, broadband), harmonic fits of their cleaned signals (noise: the broadband part),
     and the extended base motion to play back (the measured base acceleration without its
     mains lines and drift)."""
-    from qzs_drake.systems.base_excitation import integrate_measured_acceleration
-
     f = run.frequency_hz
     K = n_harmonics(f, sample_rate_hz)
     t = run.time_s

@@ -56,7 +56,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import least_squares
 
-from qzs_drake.analyses.calibration.model import ModelSpec, SimulationError
+from qzs_drake.analyses.calibration import physics_checks as pc
+from qzs_drake.analyses.calibration.model_forces import sensor_delay_s, sensor_gain
+from qzs_drake.analyses.calibration.residuals import damping_law_fit, describing_functions
+from qzs_drake.analyses.calibration.simulation import SimulationError
 
 MIN_HELD_OUT_SHARE = 0.0  # a candidate must remove something from the held-out equation error
 MAX_TRIALS_PER_ROUND = 3
@@ -85,7 +88,7 @@ def _apply(params, spec, x):
     return spec
 
 
-def ee_fit(ee, spec: ModelSpec, params, runs=None, scan: bool = True, max_evaluations: int = 15):
+def ee_fit(ee, spec, params, runs=None, scan: bool = True, max_evaluations: int = 15):
     """Fit ``params`` (effects.Param) to the equation error on ``runs``; (spec, cost).
 
     The first parameter is scanned on a grid over its ``scan`` range (if any) first.
@@ -157,7 +160,7 @@ def ee_size(ee, runs) -> int:
     return n * ee.n_points
 
 
-def held_out_share(ee, spec: ModelSpec, params, folds: int = 2, start_spec: ModelSpec | None = None,
+def held_out_share(ee, spec, params, folds: int = 2, start_spec=None,
                    baseline_params=()) -> float:
     """Share of the held-out equation error a candidate removes (fit on the other folds).
 
@@ -352,9 +355,6 @@ def joint_params(first, then) -> list:
 
 def physics_check(cand, spec_before, res, preds_null, oe, ee) -> tuple:
     """(passes, note): the candidate's signature across runs (physics_checks)."""
-    from qzs_drake.analyses.calibration import physics_checks as pc
-    from qzs_drake.analyses.calibration.residuals import damping_law_fit, describing_functions
-
     n = len(cand.params)
     bound = pc.at_bound(cand.params, res.values[:n], cand.values(spec_before))
     if bound:
@@ -364,12 +364,12 @@ def physics_check(cand, spec_before, res, preds_null, oe, ee) -> tuple:
         if isinstance(preds_null, Exception):
             return False, "the model without the delay cannot be simulated"
         fd = pc.phase_errors(oe.runs, preds_null)
-        ok, note, _ = pc.delay_signature([a for a, _ in fd], [b for _, b in fd], res.spec.delay_s)
+        ok, note, _ = pc.delay_signature([a for a, _ in fd], [b for _, b in fd], sensor_delay_s(res.spec))
         return ok, note
     if kind == "gain":
         if isinstance(preds_null, Exception):
             return False, "the model without the gain cannot be simulated"
-        return pc.gain_signature(oe.runs, preds_null, res.spec.sensor_gain)
+        return pc.gain_signature(oe.runs, preds_null, sensor_gain(res.spec))
     if kind == "resonance":
         ok, note, _ = pc.resonance_signature(describing_functions(ee, spec_before), describing_functions(ee, res.spec),
                                              spec_before.mass_kg, res.spec.mass_kg)
@@ -445,7 +445,7 @@ def _round(v, digits=6):
 
 @dataclass
 class SelectionResult:
-    spec: ModelSpec
+    spec: object  # the selected RigModel
     S: float
     predictions: list
     accepted: list = field(default_factory=list)  # Decisions, in order of acceptance
@@ -457,7 +457,7 @@ class SelectionResult:
     held_out: str = ""  # what decisions were judged on (_Score.describe)
 
 
-def forward_selection(ee, oe, spec: ModelSpec, candidates, S_start: float, predictions_start,
+def forward_selection(ee, oe, spec, candidates, S_start: float, predictions_start,
                       fixed_params=(), progress=lambda msg: None, max_rounds: int = MAX_ROUNDS) -> SelectionResult:
     """Add candidates one at a time while the simulation's gain exceeds the noise threshold.
 

@@ -5,9 +5,12 @@ while the deflection grows, -1 while it falls: measurement.motion_direction):
 
     D = d - d0                                   (the rig's zero need not be the unloaded height)
     F_el(D) = stack force F_s(max(D, 0))         a disk stack: Almen-Laszlo, DIN EN 16983 per disk,
-                                                 series, massless node (stack_force.stack_force_n)
-            = k D + k2 D^2 + k3 D^3              a spring declared linear; k2, k3 are the
-                                                 ``nonlinear_stiffness`` effect (polynomial terms)
+                                                 series, massless node (the ``disk_stack`` element's
+                                                 DiskStackElement.loading_path_force)
+            = k D + k2 D^2 + k3 D^3              a spring declared linear (the ``polynomial_spring``
+                                                 ``spring``: k of either sign); k2, k3 are the
+                                                 ``nonlinear_stiffness`` effect (in the dynamic
+                                                 model the polynomial_spring of that name)
     F(d) = F_el(D) / (1 - w sigma)               DIN EN 16984 edge friction (F/(1-w) up, F/(1+w) down)
          + F_f                                   a constant friction force (coulomb_friction):
                                                  F_f = F_c sigma, or, with ``backlash``, the force
@@ -38,6 +41,10 @@ candidate in (sigma^2 = SSR / (n - p)); a candidate is added when it lowers
 SSR / sigma^2 by more than max(p ln n, 0.01 n) (the Bayesian information criterion with
 the noise known, Schwarz 1978, and a 1 %-of-the-noise floor: the same rule as the dynamic
 selection, selection.gain_threshold).
+
+The spring laws are the elements' own (StaticState.elements, the ones of the dynamic model);
+the rest of the state is the static test's alone: the rig's zero, and the friction a
+quasi-static path slides through (no velocity: no v_s), backlash and contact.
 """
 
 from __future__ import annotations
@@ -49,9 +56,12 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from qzs_drake.analyses.calibration.effects import Param, static_candidates
+from qzs_drake.analyses.calibration.model_forces import RELATIVE, element_elastic_force, stack_of
 from qzs_drake.analyses.calibration.refit import standard_errors
-from qzs_drake.analyses.calibration.selection import gain_threshold
-from qzs_drake.analyses.calibration.stack_force import stack_force_n
+from qzs_drake.analyses.calibration.selection import gain_threshold, scan_grid
+from qzs_drake.analyses.calibration.static_split import hysteresis_split  # noqa: F401  (re-exported)
+from qzs_drake.elements.disk_stack import DiskStackElement
+from qzs_drake.elements.registry import make_element
 from qzs_drake.physics.disk_stack import DiskStack
 
 
@@ -92,31 +102,69 @@ def backlash_friction_n(d_m, direction, friction_force_n: float, gap_m: float, c
 
 @dataclass(frozen=True)
 class StaticState:
-    """Parameters of the static model (SI).  Exactly one of ``stack`` and
-    ``linear_stiffness_n_per_m``."""
+    """Parameters of the static model (SI).  ``elements``: the spring law, an element of the one
+    model (the ``disk_stack`` ``stack``, or the ``polynomial_spring`` ``spring``: k D + k2 D^2 +
+    k3 D^3, k of either sign, k2 and k3 the nonlinear_stiffness effect); the rest is the static
+    test's own.  Reads and changes its elements as a RigModel does (``element``,
+    ``with_element``), so the stack and spring candidates serve both fits."""
 
-    stack: DiskStack | None = None
-    linear_stiffness_n_per_m: float | None = None
+    elements: tuple = ()
     zero_offset_m: float = 0.0
-    k2_n_per_m2: float = 0.0  # nonlinear_stiffness (linear springs): k2 D^2 + k3 D^3
-    k3_n_per_m3: float = 0.0
     edge_friction: float = 0.0
     friction_force_n: float = 0.0  # a constant (Coulomb) friction force in the rig
     backlash_m: float = 0.0  # gap in series with the friction element
     engagement_stiffness_n_per_m: float = math.inf  # contact stiffness k_e of that element
     contact_deflection_m: float = math.inf
     contact_stiffness_n_per_m2: float = 0.0
-    _cache: dict = field(default_factory=dict, compare=False, repr=False)
+
+    @classmethod
+    def of_stack(cls, stack) -> "StaticState":
+        """The declared disk stack (a ``DiskStack`` or its ``disk_stack`` element)."""
+        element = (stack if isinstance(stack, DiskStackElement)
+                   else DiskStackElement.from_stack("stack", RELATIVE, stack))
+        return cls((element,))
+
+    @classmethod
+    def of_linear_spring(cls, stiffness_n_per_m: float) -> "StaticState":
+        return cls((make_element("polynomial_spring", "spring", RELATIVE, stiffness_n_per_m=float(stiffness_n_per_m)),))
+
+    # the RigModel's ways of reading and changing elements
+    def elements_by_name(self) -> dict:
+        return {e.name: e for e in self.elements}
+
+    def element(self, name: str):
+        return self.elements_by_name()[name]
+
+    def with_element(self, element) -> "StaticState":
+        names = [e.name for e in self.elements]
+        if element.name in names:
+            return replace(self, elements=tuple(element if e.name == element.name else e for e in self.elements))
+        return replace(self, elements=self.elements + (element,))
+
+    def without_element(self, name: str) -> "StaticState":
+        return replace(self, elements=tuple(e for e in self.elements if e.name != name))
 
     def with_(self, **changes) -> "StaticState":
-        return replace(self, _cache={} if "stack" in changes else self._cache, **changes)
+        return replace(self, **changes)
+
+    @property
+    def stack(self) -> DiskStack | None:
+        return stack_of(self)
+
+    @property
+    def linear_stiffness_n_per_m(self) -> float | None:
+        """The spring's linear k (N/m); None for a disk stack."""
+        spring = self.elements_by_name().get("spring")
+        return None if spring is None else spring.value("stiffness_n_per_m")
 
     def elastic_force_n(self, D_m) -> np.ndarray:
-        """F_el(D) (N) at compressions D (m) from the unloaded spring."""
+        """F_el(D) (N) at compressions D (m) from the unloaded spring: the elements' laws (a disk
+        stack on its loading path, carrying nothing in tension)."""
         D = np.asarray(D_m, dtype=float)
-        if self.stack is not None:
-            return stack_force_n(self.stack, np.maximum(D, 0.0), self._cache)
-        return (self.linear_stiffness_n_per_m + (self.k2_n_per_m2 + self.k3_n_per_m3 * D) * D) * D
+        F = np.zeros(D.shape)
+        for e in self.elements:
+            F = F + element_elastic_force(e, np.maximum(D, 0.0) if e.TYPE == "disk_stack" else D)
+        return F
 
     def force_n(self, deflection_m, direction, initial_force_n: float | None = None) -> np.ndarray:
         """Model force (N) at the rig deflections (m) along the measured path.  ``direction``:
@@ -185,8 +233,6 @@ def _fit(state, params, d, F, loading, scan_first=True):
 
     x0 = np.array([p.get(state) for p in params], dtype=float)
     if scan_first and params[0].scan:
-        from qzs_drake.analyses.calibration.selection import scan_grid
-
         grid = np.unique(np.concatenate([np.linspace(*params[0].scan, 21), scan_grid(*params[0].scan, 9)]))
         # a second scanned parameter of the same candidate (e.g. backlash's contact stiffness,
         # which trades against the gap): a grid over both
@@ -283,11 +329,12 @@ class StaticFit:
         return float(np.sqrt(np.mean(self.residual_n(state) ** 2)))
 
 
-def fit_static(static_test, declared_stack: DiskStack | None = None, progress=lambda msg: None,
+def fit_static(static_test, declared_stack=None, progress=lambda msg: None,
                linear_stiffness_n_per_m: float | None = None) -> StaticFit:
     """Fit the static model to ``static_test`` (measurement.StaticTest), forward selection.
 
-    The declared spring: ``declared_stack`` (a disk stack) or ``linear_stiffness_n_per_m``.
+    The declared spring: ``declared_stack`` (a ``DiskStack`` or a ``disk_stack`` element) or
+    ``linear_stiffness_n_per_m``.
     """
     progress = progress or (lambda msg: None)
     d = np.asarray(static_test.deflection_m, dtype=float)
@@ -295,9 +342,9 @@ def fit_static(static_test, declared_stack: DiskStack | None = None, progress=la
     direction = np.asarray(static_test.direction, dtype=float)
     d_max, d_min = float(np.max(d)), float(np.min(d))
     if declared_stack is not None:
-        declared = StaticState(declared_stack)
+        declared = StaticState.of_stack(declared_stack)
     else:
-        declared = StaticState(linear_stiffness_n_per_m=float(linear_stiffness_n_per_m))
+        declared = StaticState.of_linear_spring(linear_stiffness_n_per_m)
     off = offset_param(d_min, d_max)
     if declared.stack is None:
         # a linear spring's zero: the offset that centres the declared line on the data (closed form)
@@ -383,28 +430,3 @@ def fit_static(static_test, declared_stack: DiskStack | None = None, progress=la
     effect_keys = {c.name: [p.key for p in c.params] for c in cands if c.name in accepted}
     return StaticFit(declared, baseline, final, d, F, direction > 0, math.sqrt(sigma2), steps, accepted,
                      dict(zip(keys, vals)), dict(zip(keys, ses)), direction, both, effect_keys, rejected)
-
-
-def hysteresis_split(deflection_m, force_n, loading) -> dict:
-    """Loading minus unloading force at the deflections both branches cover.
-
-    Returns the deflections (m), the split (N), the mean force (N) and the edge-friction
-    factor each point implies under DIN EN 16984: F_load / F_unload = (1 + w)/(1 - w), so
-    w = (F_load - F_unload) / (F_load + F_unload).
-    """
-    d = np.asarray(deflection_m, dtype=float)
-    F = np.asarray(force_n, dtype=float)
-    up = np.asarray(loading, dtype=bool)
-    du, Fu = d[up], F[up]
-    dd, Fd = d[~up], F[~up]
-    if du.size < 2 or dd.size < 2:
-        return {"deflection_m": np.array([]), "split_n": np.array([]), "w": np.array([]), "mean_n": np.array([])}
-    order = np.argsort(dd)
-    dd, Fd = dd[order], Fd[order]
-    lo, hi = max(du.min(), dd.min()), min(du.max(), dd.max())
-    sel = (du > lo) & (du < hi) & (Fu > 0.05 * np.max(F))
-    x = du[sel]
-    f_up = Fu[sel]
-    f_down = np.interp(x, dd, Fd)
-    return {"deflection_m": x, "split_n": f_up - f_down, "mean_n": 0.5 * (f_up + f_down),
-            "w": (f_up - f_down) / (f_up + f_down)}

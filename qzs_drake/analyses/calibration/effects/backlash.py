@@ -11,7 +11,7 @@ from qzs_drake.analyses.calibration.effects.base import Candidate, Effect, Param
 
 class Backlash(Effect):
     name = "backlash"
-    system = "static model only (no dynamic system yet)"
+    elements = {}  # the static model only (no element of the dynamic model yet)
 
     def static_candidates(self, ctx):
         if not ctx.both_directions:

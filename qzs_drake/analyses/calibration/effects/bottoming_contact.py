@@ -13,7 +13,7 @@ from qzs_drake.analyses.calibration.effects.base import Candidate, Effect, Param
 class BottomingContact(Effect):
     name = "bottoming_contact"
     vocabulary = "project"
-    system = "static model only (no contact system)"
+    elements = {}  # the static model only (the end_stops element has another law)
 
     def static_candidates(self, ctx):
         d_min, d_max = ctx.d_min_m, ctx.d_max_m

@@ -1,38 +1,49 @@
 """``coulomb_friction``: a friction force of constant size, F_c sgn(velocity) (seed 000 Fig. 5).
 
-Relative (in the isolator): F_c = mu m g, on dD/dt, in systems.combined_damper.CombinedDamper.
-Absolute (a guide or wall fixed to the floor): F_a on the mass velocity, in
-systems.absolute_damper.AbsoluteDamper.  Static test: the loading and unloading branches
-split by 2 F_c at every load.  Signature: the equivalent viscous damping 4 F_c / (pi w |Z|)
-falls with amplitude (physics_checks.friction_signature).  ``force_n`` is always reported.
+Relative (in the isolator): the ``coulomb`` element ``friction`` between the mass and the
+base, F_c = mu m g on dD/dt (refit ``mu`` when meta.json declares it).  Absolute (a guide or
+wall fixed to the floor): the ``coulomb`` element ``ground_friction`` between the mass and
+the ground, F_a on the mass velocity.  Static test: the loading and unloading branches
+split by 2 F_c at every load (static_fit.StaticState.friction_force_n).  Signature: the
+equivalent viscous damping 4 F_c / (pi w |Z|) falls with amplitude
+(physics_checks.friction_signature).  ``force_n`` is always reported, and ``mu`` with it.
 """
 
 from __future__ import annotations
 
 from qzs_drake.analyses.calibration.effects import _evidence as ev
-from qzs_drake.analyses.calibration.effects.base import Candidate, Effect, Param, coulomb_candidate, mu_param, \
-    velocity_scale_param
+from qzs_drake.analyses.calibration.effects.base import (FRICTION, GROUND_FRICTION, Candidate, Effect, Param,
+                                                         coulomb_candidate, element_value, mu_param,
+                                                         shared_velocity_scale_m_s, velocity_scale_param,
+                                                         with_element_value)
 
 
 class CoulombFriction(Effect):
     name = "coulomb_friction"
     velocity_dependent = True
-    system = "CombinedDamper (relative) / AbsoluteDamper (absolute)"
+    elements = {"relative": FRICTION, "absolute": GROUND_FRICTION}
     description = "dry friction of constant size"
 
     def dynamic_candidates(self, ctx):
         load = ctx.declared.mass_kg * ctx.declared.gravity_m_s2
+        vs0 = ctx.declared_velocity_scale_m_s
         if ctx.damping_model in ("coulomb", "viscous+coulomb"):
-            rel = Candidate("mu", "refit", (mu_param(),), "declared Coulomb mu re-estimated", signature="friction")
+            rel = Candidate("mu", "refit", (mu_param(vs0, ctx.keep),), "declared Coulomb mu re-estimated",
+                            signature="friction", element=FRICTION)
         else:
-            rel = coulomb_candidate(ctx.velocity_scale_m_s)
+            rel = coulomb_candidate(ctx.velocity_scale_m_s, vs0, ctx.keep)
+
+        def set_force(s, v):
+            return with_element_value(s, GROUND_FRICTION, "friction_force_n", max(v, 0.0), ctx.keep,
+                                      velocity_scale_m_s=shared_velocity_scale_m_s(s, vs0))
+
         absolute = Candidate(
             self.name, "effect",
-            (Param("force_n", lambda s: s.friction_abs_n, lambda s, v: s.with_(friction_abs_n=max(v, 0.0)),
+            (Param("force_n", lambda s: element_value(s, GROUND_FRICTION.name, "friction_force_n"), set_force,
                    0.0, 2.0 * load, step=1e-3 * load, scan=(0.0, 0.1 * load)),
-             velocity_scale_param(ctx.velocity_scale_m_s)),
+             velocity_scale_param(ctx.velocity_scale_m_s, vs0)),
             "dry friction between the mass and the ground (a guide, a wall): F_a tanh(v / v_s) against the "
-            "mass velocity", acts_on="absolute")
+            "mass velocity", acts_on="absolute", element=GROUND_FRICTION)
         return [rel, absolute]
 
     def static_candidates(self, ctx):
@@ -42,11 +53,12 @@ class CoulombFriction(Effect):
         return [Candidate(self.name, "effect", (
             Param("friction_force_n", lambda s: s.friction_force_n, lambda s, v: s.with_(friction_force_n=max(v, 0.0)),
                   0.0, F, step=max(0.01, 1e-4 * F), scan=(0.0, 0.8 * F)),),
-            "a constant friction force: the curves split by 2 F_c at every load, independent of the spring force")]
+            "a constant friction force: the curves split by 2 F_c at every load, independent of the spring force",
+            element=FRICTION)]
 
-    def report_parameters(self, params, spec_after, spec_declared):
+    def report_parameters(self, params, model_after, model_declared):
         params = dict(params)
-        mg = spec_after.mass_kg * spec_after.gravity_m_s2
+        mg = model_after.mass_kg * model_after.gravity_m_s2
         if "friction_force_n" in params:
             return {"force_n": params.pop("friction_force_n"), **params}
         if "force_n" in params:

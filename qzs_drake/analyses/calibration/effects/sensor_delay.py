@@ -1,25 +1,24 @@
-"""``sensor_delay``: a time skew between the channels (the mass channel late), applied to the
-model's output (systems.sensor_delay.SensorDelay; in the harmonic domain for the equation
-error).  Bounded to [0, 5] ms, and accepted only when the phase error it removes is
-2 pi f tau, the same in every run (physics_checks.delay_signature)."""
+"""``sensor_delay``: a time skew between the channels (the mass channel late): the
+``sensor_delay`` term of the model's ``mass_accelerometer`` (elements.sensor_delay), applied
+to the model's output (simulation: its output at t - delay; in the harmonic domain for the
+equation error).  Bounded to [0, 5] ms, and accepted only when the phase error it removes
+is 2 pi f tau, the same in every run (physics_checks.delay_signature)."""
 
 from __future__ import annotations
 
 from qzs_drake.analyses.calibration.effects import _evidence as ev
-from qzs_drake.analyses.calibration.effects.base import Candidate, Effect, Param
+from qzs_drake.analyses.calibration.effects.base import DELAY, Candidate, Effect, delay_param
 from qzs_drake.analyses.calibration.physics_checks import DELAY_MAX_S
 
 
 class SensorDelay(Effect):
     name = "sensor_delay"
-    system = "SensorDelay (on the mass channel)"
+    elements = {"relative": DELAY}
 
     def dynamic_candidates(self, ctx):
-        return [Candidate(self.name, "effect",
-                          (Param("delay_ms", lambda s: s.delay_s * 1e3, lambda s, v: s.with_(delay_s=v * 1e-3),
-                                 0.0, DELAY_MAX_S * 1e3, step=0.05, scan=(0.0, DELAY_MAX_S * 1e3)),),
+        return [Candidate(self.name, "effect", (delay_param(DELAY_MAX_S),),
                           f"time skew between the channels (mass channel late; physically bounded to "
-                          f"[0, {DELAY_MAX_S * 1e3:g}] ms)", signature="delay")]
+                          f"[0, {DELAY_MAX_S * 1e3:g}] ms)", signature="delay", element=DELAY)]
 
     def evidence(self, ctx):
         out = ev.regression(ctx, self.name)

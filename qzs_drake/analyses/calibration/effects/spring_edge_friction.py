@@ -1,28 +1,38 @@
 """``spring_edge_friction``: friction in the disks, proportional to the spring force (DIN EN 16984:
-F/(1 - w) loading, F/(1 + w) unloading), in systems.combined_damper.CombinedDamper.  Static
-signature: the branches split by 2 w F at every load (a split that grows with the force)."""
+F/(1 - w) loading, F/(1 + w) unloading): the ``edge_friction`` element ``edge_friction`` on the
+force of the ``stack``, between the mass and the base.  Static signature: the branches split
+by 2 w F at every load (a split that grows with the force; static_fit.StaticState.edge_friction)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from qzs_drake.analyses.calibration.effects import _evidence as ev
-from qzs_drake.analyses.calibration.effects.base import Effect, edge_friction_candidate
+from qzs_drake.analyses.calibration.effects.base import EDGE_FRICTION, Candidate, Effect, Param, edge_friction_candidate
+from qzs_drake.analyses.calibration.static_split import hysteresis_split
+
+
+def static_edge_friction_candidate() -> Candidate:
+    """w alone, on the static state (a quasi-static test has no velocity to set v_s)."""
+    w = Param("w", lambda s: s.edge_friction, lambda s, v: s.with_(edge_friction=min(max(v, 0.0), 0.5)),
+              0.0, 0.5, step=1e-3, scan=(0.0, 0.08))
+    return Candidate("spring_edge_friction", "effect", (w,),
+                     "friction in the disks (DIN EN 16984): F/(1 - w) loading, F/(1 + w) unloading",
+                     element=EDGE_FRICTION)
 
 
 class SpringEdgeFriction(Effect):
     name = "spring_edge_friction"
     velocity_dependent = True
-    system = "CombinedDamper"
+    elements = {"relative": EDGE_FRICTION}
 
     def dynamic_candidates(self, ctx):
-        if ctx.declared.stack is None or not ctx.include_edge_friction:
+        if not ctx.has_stack or not ctx.include_edge_friction:
             return []
-        c = edge_friction_candidate(velocity_scale_m_s=ctx.velocity_scale_m_s)
-        return [c]
+        return [edge_friction_candidate(ctx.velocity_scale_m_s, ctx.declared_velocity_scale_m_s, ctx.keep)]
 
     def static_candidates(self, ctx):
-        return [edge_friction_candidate(static_only=True)] if ctx.both_directions else []
+        return [static_edge_friction_candidate()] if ctx.both_directions else []
 
     def evidence(self, ctx):
         out = ev.regression(ctx, self.name)
@@ -33,8 +43,6 @@ class SpringEdgeFriction(Effect):
         out += ev.static_step(ctx, self.name)
         st = ctx.static
         if st is not None and self.name in st.accepted:
-            from qzs_drake.analyses.calibration.static_fit import hysteresis_split
-
             h = hysteresis_split(st.deflection_m, st.force_n, st.loading)
             if h["w"].size:
                 out.append(f"loading and unloading curves split by {np.mean(h['split_n']):.3g} N on average "

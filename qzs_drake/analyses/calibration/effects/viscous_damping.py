@@ -1,35 +1,39 @@
 """Viscous damping: the declared c re-estimated (``c_n_s_per_mm``, parameters_refit), or
-``viscous_damping`` (this project's name) when the declared model has none; relative (on
-dD/dt, CombinedDamper) or absolute (a dashpot to the ground on the mass velocity,
-AbsoluteDamper).  Signature: the same equivalent damping at every amplitude and frequency."""
+``viscous_damping`` (this project's name) when the declared model has none; relative (the
+``viscous`` element ``damper`` between the mass and the base, on dD/dt) or absolute (the
+``viscous`` element ``ground_damper`` between the mass and the ground: F = -c_a v on the
+mass velocity).  Signature: the same equivalent damping at every amplitude and frequency."""
 
 from __future__ import annotations
 
 from qzs_drake.analyses.calibration.effects import _evidence as ev
-from qzs_drake.analyses.calibration.effects.base import Candidate, Effect, Param
+from qzs_drake.analyses.calibration.effects.base import (DAMPER, GROUND_DAMPER, Candidate, Effect, Param,
+                                                         element_value, with_element_value)
+
+
+def c_param(key: str, ref, c_ref_n_s_per_m: float, keep=()) -> Param:
+    """c (N s/mm in the report) of the viscous element ``ref``."""
+    return Param(key, lambda s: element_value(s, ref.name, "c_n_s_per_m") * 1e-3,
+                 lambda s, v: with_element_value(s, ref, "c_n_s_per_m", max(v, 0.0) * 1e3, keep), 0.0, 1e3,
+                 step=0.02 * c_ref_n_s_per_m * 1e-3, scan=(0.0, 6.0 * c_ref_n_s_per_m * 1e-3))
 
 
 class ViscousDamping(Effect):
     name = "viscous_damping"
     vocabulary = "project"
     velocity_dependent = True
-    system = "CombinedDamper (relative) / AbsoluteDamper (absolute)"
+    elements = {"relative": DAMPER, "absolute": GROUND_DAMPER}
 
     def dynamic_candidates(self, ctx):
         c_ref = ctx.c_ref_n_s_per_m
-        c_param = Param("c_n_s_per_mm", lambda s: s.c_n_s_per_m * 1e-3,
-                        lambda s, v: s.with_(c_n_s_per_m=max(v, 0.0) * 1e3), 0.0, 1e3, step=0.02 * c_ref * 1e-3,
-                        scan=(0.0, 6.0 * c_ref * 1e-3))
+        c = c_param("c_n_s_per_mm", DAMPER, c_ref, ctx.keep)
         if ctx.damping_model in ("viscous", "viscous+coulomb"):
-            rel = Candidate("c_n_s_per_mm", "refit", (c_param,), "declared viscous c re-estimated")
+            rel = Candidate("c_n_s_per_mm", "refit", (c,), "declared viscous c re-estimated", element=DAMPER)
         else:
-            rel = Candidate(self.name, "effect", (c_param,), "viscous damping the declared model lacks")
-        absolute = Candidate(self.name, "effect",
-                             (Param("c_abs_n_s_per_mm", lambda s: s.c_abs_n_s_per_m * 1e-3,
-                                    lambda s, v: s.with_(c_abs_n_s_per_m=max(v, 0.0) * 1e3), 0.0, 1e3,
-                                    step=0.02 * c_ref * 1e-3, scan=(0.0, 6.0 * c_ref * 1e-3)),),
+            rel = Candidate(self.name, "effect", (c,), "viscous damping the declared model lacks", element=DAMPER)
+        absolute = Candidate(self.name, "effect", (c_param("c_abs_n_s_per_mm", GROUND_DAMPER, c_ref, ctx.keep),),
                              "viscous damping between the mass and the ground (air, a bearing): c_a v",
-                             acts_on="absolute")
+                             acts_on="absolute", element=GROUND_DAMPER)
         return [rel, absolute]
 
     def evidence(self, ctx):
