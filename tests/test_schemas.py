@@ -56,7 +56,7 @@ def test_shipped_and_real_files_validate(path):
 
 def test_every_shipped_format_has_files_here():
     formats = {_format(json.loads(p.read_text(encoding="utf-8-sig"))) for p in SHIPPED + REAL_METAS}
-    assert formats == {"qzs-disk-stack/1", "qzs-quarter-car/1", "qzs-study/1", "qzs-measurement/1"}
+    assert formats == {"qzs-disk-stack/1", "qzs-quarter-car/1", "qzs-study/1", "qzs-measurement/1", "qzs-model/1"}
 
 
 @pytest.fixture(scope="module")
@@ -224,11 +224,11 @@ def mutation(draw, doc):
 
 
 def _disk_stack(doc, tmp):
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+    from qzs_drake.params.model_file import load_model
 
     path = tmp / "params.json"
     path.write_text(json.dumps(doc, indent=1))
-    return load_disk_stack_parameters(path)
+    return load_model(path)
 
 
 def _quarter_car(doc, tmp):
@@ -283,6 +283,9 @@ CASES = {
     "study seed-000-tolerance": (lambda f: _shipped("studies/seed-000-tolerance.json"), _study),
     "study two-mass-mount-stiffness": (lambda f: _shipped("studies/two-mass-mount-stiffness.json"), _study),
     "calibrated model": (lambda f: _calibrated_model_document_of_the_older_format(), _calibrated),
+    "model two-mass-isolator": (lambda f: _shipped("params/two-mass-isolator.json"), _calibrated),
+    "model oblique-spring-isolator": (lambda f: _shipped("params/oblique-spring-isolator.json"), _calibrated),
+    "model bouc-wen-isolator": (lambda f: _shipped("params/bouc-wen-isolator.json"), _calibrated),
     "measurement, disk stack": (lambda f: _small_meta(f, "stack"), _measurement),
     "measurement, linear spring": (lambda f: _small_meta(f, "linear"), _measurement),
 }

@@ -192,6 +192,8 @@ class Element:
         where = where or f"element {name!r}"
         if not isinstance(name, str) or not name:
             raise ParameterError(f"{where}: name must be a non-empty text, got {name!r}")
+        if isinstance(between, (str, bytes)) or not isinstance(between, (list, tuple)):
+            raise ParameterError(f"{where}.between: two node names [top, bottom], got {between!r}")
         between = tuple(between)
         if len(between) != 2 or not all(isinstance(b, str) and b for b in between):
             raise ParameterError(f"{where}.between: two node names [top, bottom], got {list(between)!r}")

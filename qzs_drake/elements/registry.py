@@ -62,14 +62,14 @@ def sensor_term_types() -> list:
 def element_class(type_name: str, where: str = "element"):
     """The class of element type ``type_name``; ParameterError naming the known types."""
     discover()
-    if type_name not in ELEMENTS:
+    if not isinstance(type_name, str) or type_name not in ELEMENTS:
         raise ParameterError(f"{where}.type: unknown element type {type_name!r}; known: {sorted(ELEMENTS)}")
     return ELEMENTS[type_name]
 
 
 def sensor_term_class(type_name: str, where: str = "sensor term"):
     discover()
-    if type_name not in SENSOR_TERMS:
+    if not isinstance(type_name, str) or type_name not in SENSOR_TERMS:
         raise ParameterError(f"{where}.type: unknown sensor term {type_name!r}; known: {sorted(SENSOR_TERMS)}")
     return SENSOR_TERMS[type_name]
 

@@ -63,11 +63,14 @@ def parse_model_document(data: dict, where: str, source_path: str = "") -> RigMo
     excitation = data.get("excitation", {"node": "base"})
     check_keys(excitation, f"{where}.excitation", required=("node",), optional=("description",))
     sensors = []
-    for i, s in enumerate(data.get("sensors", [])):
+    sensor_list = data.get("sensors", [])
+    if not isinstance(sensor_list, list):
+        raise ParameterError(f"{where}.sensors: expected a list of sensors, got {sensor_list!r}")
+    for i, s in enumerate(sensor_list):
         at = f"{where}.sensors[{i}]"
         check_keys(s, at, required=("name", "node"), optional=("quantity", "terms", "notes"))
         quantity = s.get("quantity", "acceleration")
-        if quantity not in QUANTITIES:
+        if not isinstance(quantity, str) or quantity not in QUANTITIES:
             raise ParameterError(f"{at}.quantity: must be one of {list(QUANTITIES)}, got {quantity!r}")
         terms = s.get("terms", [])
         if not isinstance(terms, list):
@@ -79,6 +82,8 @@ def parse_model_document(data: dict, where: str, source_path: str = "") -> RigMo
         t = data["transmissibility"]
         check_keys(t, f"{where}.transmissibility", required=("input", "output"))
         trans = (string(t, "input", f"{where}.transmissibility"), string(t, "output", f"{where}.transmissibility"))
+    if "excitation" in data and "description" in excitation and not isinstance(excitation["description"], str):
+        raise ParameterError(f"{where}.excitation.description: expected a text")
     description = data.get("description", "")
     citations = data.get("citations", [])
     if not isinstance(description, str) or not (isinstance(citations, list) and all(isinstance(c, str)
@@ -247,7 +252,7 @@ def load_model(name_or_path, **overrides) -> RigModel:
     path = resolve_model_file(name_or_path)
     data = read_json(path)
     schema = data.get("schema")
-    reader = READERS.get(schema)
+    reader = READERS.get(schema) if isinstance(schema, str) else None
     if reader is None:
         raise ParameterError(f"{path}: schema {schema!r} is not a model format; known: {sorted(READERS)}")
     overrides = {k: v for k, v in overrides.items() if v is not None}
