@@ -15,7 +15,6 @@ from qzs_drake.systems.base_excitation import (MeasuredBaseAcceleration, Measure
                                                SweptSineBaseExcitation, SweptSineBaseExcitation_)
 from qzs_drake.systems.body_plant import BodyPlant, BodyPlant_
 from qzs_drake.systems.element_forces import ElementForces, ElementForces_
-from qzs_drake.systems.sensor_delay import SensorDelay, SensorDelay_
 
 
 def _every_damping_element_model():
@@ -34,12 +33,12 @@ def _systems():
         MeasuredBaseAcceleration(t, np.sin(2 * np.pi * 5 * t)),
         ElementForces(load_model("seed-000")), ElementForces(_every_damping_element_model()),
         ElementForces(load_model("dmax")), ElementForces(load_model("bouc-wen-isolator")),
-        BodyPlant([10.7]), BodyPlant([10.7, 4.0]), SensorDelay(1e-3, 5e-4),
+        BodyPlant([10.7]), BodyPlant([10.7, 4.0]),
     ]
 
 
 @pytest.mark.parametrize("template", [SineBaseExcitation_, SweptSineBaseExcitation_, MeasuredBaseAcceleration_,
-                                      ElementForces_, BodyPlant_, SensorDelay_])
+                                      ElementForces_, BodyPlant_])
 def test_templates_declare_float_and_autodiff_only(template):
     template[float]
     template[AutoDiffXd]
