@@ -17,9 +17,10 @@ Cases (a Monte Carlo over the mass, no cache, so every design is computed):
 
 "CPU in the worker" is the worker process's CPU time per design (``cpu_s``): the work,
 independent of how loaded the machine is; wall time per design above it means the
-worker waited for a core.  Each executor is warmed up first (its workers spawned, Drake imported, a diagram built) with
-two designs per worker that are not timed; the timed run is then ``DEFAULT_N[case]`` designs.  The machine these numbers were
-measured on is shared (2 cores, other jobs running): numbers are noisy; re-run with
+worker waited for a core.  Each executor is warmed up first (its workers spawned, Drake imported,
+a diagram built) with two designs per worker that are not timed; the timed run is then
+``DEFAULT_N[case]`` designs.  The machine these numbers were measured on is shared (2 cores,
+other jobs running): numbers are noisy; re-run with
 
     python benchmarks/study_throughput.py [--cases statics linear frequency_response
                                            frequency_response_small frequency_response_hbm time_domain]

@@ -11,7 +11,7 @@ import pytest
 
 from qzs_drake.analyses.study import parse_study, run_study
 from qzs_drake.analyses.study.frequency_response import FREQUENCY_RESPONSE_BACKENDS, resolve_backend
-from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
+from qzs_drake.params.model_file import load_model
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -84,7 +84,7 @@ def test_a_design_harmonic_balance_cannot_answer_falls_back_to_the_stepped_sine(
     from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 
     freqs = [7.0, 7.5, 8.0]
-    params = load_disk_stack_parameters("seed-000", mass_kg=10.7)
+    params = load_model("seed-000", mass_kg=10.7)
     rows = hbm_sweep_rows(params, freqs, 0.1e-3, "up")
     assert all(r["fallback"] == "time_domain" for r in rows)
     assert all(any("no periodic solution" in w for w in r["warnings"]) for r in rows)
@@ -102,7 +102,8 @@ def test_quarter_car_agrees_with_the_stepped_sine():
             "schema": "qzs-study/1", "name": "qc", "model": "dmax",
             "variables": [{"path": "sprung_mass_kg", "values": [99.0]}], "sampling": {"method": "grid"},
             "outputs": {"frequency_response": {"backend": backend, "amplitude_mm_0_pk": 10.0,
-                                               "frequencies_hz": [0.8, 1.0, 1.2, 1.5, 2.0, 3.0, 5.0, 8.0]}}}), "qc.json")
+                                               "frequencies_hz": [0.8, 1.0, 1.2, 1.5, 2.0, 3.0, 5.0, 8.0]}}}),
+            "qc.json")
 
     hb = run_study(study("harmonic_balance")).table.iloc[0]
     ss = run_study(study("stepped_sine")).table.iloc[0]

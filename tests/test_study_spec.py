@@ -56,7 +56,8 @@ def test_json_errors_name_line_and_column():
 @pytest.mark.parametrize("changes, fragments", [
     ({"schema": "qzs-study/2"}, ["line 2", "schema"]),
     ({"model": "no-such-model"}, ["model", "no-such-model"]),
-    ({"variables": [{"path": "stack.springs[5].thickness_mm", "values": [0.5]}]}, ["variables[0].path", "out of range"]),
+    ({"variables": [{"path": "stack.springs[5].thickness_mm", "values": [0.5]}]},
+     ["variables[0].path", "out of range"]),
     ({"variables": [{"path": "mass_kgg", "values": [1.0]}]}, ["variables[0].path", "no key 'mass_kgg'"]),
     ({"variables": [{"path": "mass_kg", "range": [10, 11]}]}, ["variables[0]", "steps"]),
     ({"variables": [{"path": "mass_kg", "values": [10, 11], "colour": 1}]}, ["variables[0].colour", "unknown key"]),
@@ -110,6 +111,36 @@ def test_paths_expand_get_apply():
     for bad in ("", "a..b", ".a", "a.", "a[x]", "[0]", "a[1]b"):
         with pytest.raises(InputError):
             P.parse_path(bad)
+
+
+def test_paths_name_list_objects():
+    """[name=...] picks the object of a list by its "name" (a qzs-model/1 document's elements, bodies)."""
+    doc = read_json(resolve_parameter_file("two-mass-isolator", "qzs-model/1"))
+    assert P.parse_path("elements[name=stack].springs[1].cone_height_mm") == [
+        "elements", P.Named("stack"), "springs", 1, "cone_height_mm"]
+    assert P.expand("elements[name=stack].springs[*].thickness_mm", doc) == [
+        "elements[name=stack].springs[0].thickness_mm", "elements[name=stack].springs[1].thickness_mm"]
+    assert P.get_value(doc, "bodies[name=frame].mass_kg") == 4.0
+    assert P.get_value(doc, "elements[name=stack].springs.count") == 2
+    new = P.apply_values(doc, {"elements[name=mount].k_n_per_mm": 90.0,
+                               "elements[name=stack].springs[0].free_height_mm": 1.3})
+    mount = next(e for e in new["elements"] if e["name"] == "mount")
+    assert mount["k_n_per_mm"] == 90.0 and new["elements"][0]["springs"][0]["cone_height_mm"] == pytest.approx(0.8)
+    assert next(e for e in doc["elements"] if e["name"] == "mount")["k_n_per_mm"] == 150.0  # a copy
+    with pytest.raises(InputError, match="no object named 'spring'.*'stack'"):
+        P.expand("elements[name=spring].springs[0].thickness_mm", doc)
+    for bad in ("elements[name=].x", "[name=a].b", "elements[name=a b].x"):
+        with pytest.raises(InputError):
+            P.parse_path(bad)
+    # tolerances and columns keep the name
+    study = parse_study(json.dumps({"schema": "qzs-study/1", "name": "t", "model": "two-mass-isolator",
+                                    "variables": [{"path": "elements[name=stack].springs[*].thickness_mm",
+                                                   "tolerance": "DIN EN 16983"}],
+                                    "sampling": {"method": "monte_carlo", "n": 2}, "outputs": {"statics": {}}}),
+                        "my.json")
+    assert [v.column for v in study.variables] == ["elements[name=stack].springs[0].thickness_mm",
+                                                   "elements[name=stack].springs[1].thickness_mm"]
+    assert study.variables[0].marginal.low == pytest.approx(0.44) and study.variables[0].marginal.high == 0.52
 
 
 # --------------------------------------------------------------- tolerances

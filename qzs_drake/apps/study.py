@@ -1,7 +1,9 @@
 """``python -m qzs_drake.study STUDY --out DIR``: run a design study or Monte Carlo.
 
 STUDY is a study file (schema qzs-study/1) or the name of a shipped one
-(``qzs_drake/studies/*.json``).  Runs on a local process pool by default (``--workers``),
+(``qzs_drake/studies/*.json``); its model is any model file (``qzs-model/1`` -- the shipped
+``two-mass-isolator``, ``bouc-wen-isolator``, ``oblique-spring-isolator``, a calibration's
+``model.json`` -- or an older format: ``seed-000``, ``dmax``).  Runs on a local process pool by default (``--workers``),
 on a Dask cluster with ``--scheduler tcp://HOST:PORT`` or on a LocalCluster of N
 single-threaded workers with ``--dask-local N`` (extra ``[dask]``).  Resumable: rerun the
 same command and the designs already in DIR/cache are not recomputed.  Writes
@@ -19,9 +21,12 @@ import sys
 import time
 from pathlib import Path
 
+from qzs_drake.analyses.study import load_study, run_study, shipped_studies
+from qzs_drake.analyses.study.executors import DaskStudyExecutor, ProcessPoolStudyExecutor, SerialExecutor
 from qzs_drake.apps.cli import (add_common_flags, add_output_flags, probe_output_flags, run_command,
                                 show_progress_bar, write_json_flag)
 from qzs_drake.errors import EXIT_INTERRUPTED, EXIT_OK, InputError
+from qzs_drake.plotting.study import write_study_plots
 
 
 def build_parser():
@@ -50,8 +55,6 @@ def build_parser():
 
 def make_executor(args):
     """The executor the flags ask for (``qzs_drake.analyses.study.executors``)."""
-    from qzs_drake.analyses.study.executors import DaskStudyExecutor, ProcessPoolStudyExecutor, SerialExecutor
-
     if args.scheduler:
         return DaskStudyExecutor(address=args.scheduler)
     if args.dask_local is not None:
@@ -102,8 +105,6 @@ class ProgressBar:
 
 
 def body(args) -> int:
-    from qzs_drake.analyses.study import load_study, run_study, shipped_studies
-
     if args.list:
         for name, path in shipped_studies().items():
             print(f"{name}: {path}")
@@ -130,8 +131,6 @@ def body(args) -> int:
     bar.close()
     files = list(result.files)
     if not args.no_plots:
-        from qzs_drake.plotting.study import write_study_plots
-
         files += write_study_plots(result, result.out_dir / "plots")
     s = result.summary
     write_json_flag(args, {"study": study.name, "out_dir": str(result.out_dir), "files": [str(f) for f in files],

@@ -5,9 +5,11 @@ computation fails is ``failed``; both carry the error, and the study goes on.
 Output groups run in order; ``groups_computed`` lists those that finished, so the outputs
 of a design whose later group failed are still usable (``results.valid_rows``).
 
-A task is plain data (JSON-able): the design's parameter-file JSON with the design's values
-set, its schema, and the output groups' options; its ``key`` is the SHA-256 of exactly
-that (text fields removed) plus ``CACHE_VERSION``, so the cache is keyed by the inputs.
+A task is plain data (JSON-able): the design's model document (its model file's JSON with the
+design's values set, top-level text left out), its schema, and the output groups' options; its
+``key`` is the SHA-256 of exactly that (without the model's name) plus ``CACHE_VERSION``, so
+the cache is keyed by everything that defines the design: the document and its schema are the
+design's RigModel (``models.read_design``, the format's own reader, parses it in the worker).
 """
 
 from __future__ import annotations
@@ -19,9 +21,12 @@ import time
 import traceback
 from dataclasses import dataclass
 
+from qzs_drake.analyses.study.models import read_design, without_text
+from qzs_drake.analyses.study.outputs import output_group
 from qzs_drake.errors import InputError
+from qzs_drake.physics.disk_stack import NoEquilibriumError
 
-CACHE_VERSION = "qzs-study-result/2"
+CACHE_VERSION = "qzs-study-result/3"
 STATUSES = ("ok", "invalid", "failed")
 
 
@@ -31,27 +36,18 @@ class DesignTask:
     key: str
     schema: str
     where: str  # names the design in error messages
-    parameters: dict  # the parameter file's JSON with the design's values
+    parameters: dict  # the model file's JSON with the design's values (top-level text left out)
     outputs: dict  # group -> options
 
     def as_dict(self):
         return dict(self.__dict__)
 
 
-def strip_text(obj, text_keys):
-    """``obj`` without the keys ``text_keys`` at any depth."""
-    if isinstance(obj, dict):
-        return {k: strip_text(v, text_keys) for k, v in obj.items() if k not in text_keys}
-    if isinstance(obj, list):
-        return [strip_text(v, text_keys) for v in obj]
-    return obj
-
-
-def design_key(schema: str, parameters: dict, outputs: dict, text_keys=()) -> str:
-    """SHA-256 (hex) of the inputs that decide a design's result."""
-    blob = json.dumps({"version": CACHE_VERSION, "schema": schema,
-                       "parameters": strip_text(parameters, set(text_keys)), "outputs": outputs},
-                      sort_keys=True, separators=(",", ":"), allow_nan=False)
+def design_key(schema: str, document: dict, outputs: dict) -> str:
+    """SHA-256 (hex) of the inputs that decide a design's result: the model document with its
+    schema (``models.without_text``: all but the top-level text) and the output options."""
+    blob = json.dumps({"version": CACHE_VERSION, "schema": schema, "model": without_text(document),
+                       "outputs": outputs}, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
@@ -69,22 +65,22 @@ def _clean(value, name):
 
 def evaluate_design(task) -> dict:
     """Evaluate ``task`` (a DesignTask or its dict); returns the result record (JSON-able)."""
-    from qzs_drake.analyses.study.models import model_kind
-
     t = task if isinstance(task, DesignTask) else DesignTask(**task)
     t0, c0 = time.perf_counter(), time.process_time()
     record = {"index": t.index, "key": t.key, "status": "ok", "error": None, "outputs": {}, "groups_computed": []}
     try:
-        kind = model_kind(t.schema)
-        params = kind.parse(t.parameters, t.where)
-    except InputError as exc:
+        model = read_design(t.parameters, t.schema, t.where)
+    except (InputError, NoEquilibriumError) as exc:  # the format's reader refuses the design
         record.update(status="invalid", error=f"{type(exc).__name__}: {exc}")
+    except Exception as exc:  # noqa: BLE001 - a reader that fails otherwise fails one design
+        record.update(status="failed", error=f"model: {type(exc).__name__}: {exc}")
     else:
         group = None
         try:
             for group, options in t.outputs.items():
-                values = kind.groups[group].evaluate(params, options)
-                record["outputs"].update({f"{group}.{name}": _clean(v, f"{group}.{name}") for name, v in values.items()})
+                values = output_group(group).evaluate(model, options)
+                record["outputs"].update({f"{group}.{name}": _clean(v, f"{group}.{name}")
+                                          for name, v in values.items()})
                 record["groups_computed"].append(group)
         except Exception as exc:  # noqa: BLE001 - a failed design is recorded, not fatal
             tb = traceback.extract_tb(exc.__traceback__)

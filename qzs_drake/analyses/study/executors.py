@@ -16,7 +16,9 @@ raised.
 
 from __future__ import annotations
 
+import multiprocessing
 from collections import deque
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from qzs_drake.errors import InputError
 
@@ -75,9 +77,6 @@ class ProcessPoolStudyExecutor(_WindowedExecutor):
     """A local process pool of ``workers`` processes (spawned: Drake is not fork-safe)."""
 
     def __init__(self, workers: int = 2, window: int | None = None):
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
         if not isinstance(workers, int) or workers < 1:
             raise InputError(f"--workers: must be an integer >= 1, got {workers!r}")
         super().__init__(window or 4 * workers)
@@ -90,8 +89,6 @@ class ProcessPoolStudyExecutor(_WindowedExecutor):
 
     @staticmethod
     def _wait_any(futures):
-        from concurrent.futures import FIRST_COMPLETED, wait
-
         return wait(futures, return_when=FIRST_COMPLETED).done
 
     @staticmethod
@@ -138,9 +135,9 @@ class DaskStudyExecutor(_WindowedExecutor):
 
     @staticmethod
     def _wait_any(futures):
-        from distributed import wait
+        from distributed import wait as dask_wait  # optional extra [dask]: imported when used
 
-        return wait(futures, return_when="FIRST_COMPLETED").done
+        return dask_wait(futures, return_when="FIRST_COMPLETED").done
 
     @staticmethod
     def _result(fut):

@@ -1,9 +1,10 @@
 """Frequency-response outputs of a design, from a pluggable backend.
 
-A backend is ``backend(model: str, params, options) -> (frequency_hz, transmissibility_db)``
-(ascending frequencies; ``model`` is ``"disk stack"`` or ``"quarter car"``; ``options`` as
-parsed below).  ``FREQUENCY_RESPONSE_BACKENDS`` is the registry; two are built in, registered when this
-module is imported (so every pool or Dask worker that evaluates a design has them):
+A backend is ``backend(kind: str, model: RigModel, options) -> (frequency_hz, transmissibility_db)``
+(ascending frequencies; ``kind`` is ``"rig"`` or ``"quarter car"``, as ``options["model"]``;
+``options`` as parsed below).  ``FREQUENCY_RESPONSE_BACKENDS`` is the registry; two are built in,
+registered when this module is imported (so every pool or Dask worker that evaluates a design
+has them):
 
 * ``"stepped_sine"``: the time-domain stepped sine of ``qzs_drake.analyses.stepped_sine``;
 * ``"harmonic_balance"``: harmonic balance with continuation and Floquet stability
@@ -14,6 +15,17 @@ module is imported (so every pool or Dask worker that evaluates a design has the
   grid (the continuation stopped short) is swept by the stepped sine (a logged warning).
 
 ``"auto"`` (the default) takes ``harmonic_balance`` when registered, else ``stepped_sine``.
+
+Two kinds of sweep, by what the model is (``features.quarter_car_reason``):
+
+* ``"rig"``, any model with a transmissibility (its input and output sensors): a sine
+  displacement of its excitation node, amplitude ``amplitude_mm_pk_pk`` (as seed 000's
+  experiments), the stepped sine of ``qzs_drake.analyses.rig_harmonic.harmonic_rig`` and
+  harmonic balance's ``hbm_sweep_rows`` of the model; first-harmonic transmissibility by
+  default (``measure``: first_harmonic, peak_to_peak, rms);
+* ``"quarter car"``: seed 001's hub-driven test (the wheel hub driven, ``amplitude_mm_0_pk``),
+  RMS chassis / RMS wheel displacement by default (``quarter_car_rig.transmissibility_curves``
+  and harmonic balance's ``hbm_transmissibility_curves``).
 
 Summary of the curve (``summarise``):
 
@@ -33,11 +45,19 @@ import math
 
 import numpy as np
 
+from qzs_drake.analyses.hbm import sweep as hbm_sweep
+from qzs_drake.analyses.quarter_car_rig import transmissibility_curves
+from qzs_drake.analyses.rig_harmonic import harmonic_rig
+from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
+from qzs_drake.analyses.study.features import NO_EQUILIBRIUM_ERRORS, no_equilibrium
 from qzs_drake.analyses.study.jsonpos import join_path
+from qzs_drake.errors import ComputationError
 
 _log = logging.getLogger(__name__)
 FREQUENCY_RESPONSE_BACKENDS: dict = {}
 MEASURES = ("first_harmonic", "peak_to_peak", "rms")
+QUARTER_CAR_MEASURES = ("rms", "first_harmonic")
+KINDS = ("rig", "quarter car")
 DIRECTIONS = ("up", "down", "both")
 
 
@@ -60,10 +80,12 @@ def frequency_label(f_hz: float) -> str:
     return f"{f_hz:g}".replace(".", "p") + "hz"
 
 
-def parse_options(obj, where, path, *, amplitude_key, measures, model):
-    """Checked options; ``amplitude_key`` names the amplitude key of this model, ``measures``
-    the transmissibility measures it offers (the first is the default).  ``auto`` is resolved
-    here, so the backend that runs is part of each design's hash."""
+def parse_options(obj, where, path, *, kind):
+    """Checked options of a sweep of ``kind`` ("rig" or "quarter car", see the module docstring):
+    the amplitude key and the measures follow from it (the first measure is the default).
+    ``auto`` is resolved here, so the backend that runs is part of each design's hash."""
+    amplitude_key = "amplitude_mm_0_pk" if kind == "quarter car" else "amplitude_mm_pk_pk"
+    measures = QUARTER_CAR_MEASURES if kind == "quarter car" else MEASURES
     where.keys(obj, path, required=("frequencies_hz", amplitude_key),
                optional=("backend", "direction", "t_at_hz", "measure"))
     fr = obj["frequencies_hz"]
@@ -85,7 +107,7 @@ def parse_options(obj, where, path, *, amplitude_key, measures, model):
             amplitude_key: where.number(obj, amplitude_key, path, low=0.0, low_inclusive=False, high=1e3),
             "direction": where.choice(obj, "direction", path, DIRECTIONS, default="up"),
             "measure": where.choice(obj, "measure", path, measures, default=measures[0]),
-            "model": model}
+            "model": kind}
 
 
 def columns(options) -> list:
@@ -122,38 +144,33 @@ def summarise(frequency_hz, transmissibility_db, t_at_hz) -> dict:
     return out
 
 
-def evaluate(params, options) -> dict:
-    from qzs_drake.physics.disk_stack import NoEquilibriumError
-
+def evaluate(model, options) -> dict:
+    """The summary columns of the design ``model`` (a RigModel) by the options' backend."""
     name, backend = resolve_backend(options["backend"])
     try:
-        freqs, tdb = backend(options["model"], params, options)
-    except NoEquilibriumError:  # the stack cannot carry the load: no operating point (statics says so)
-        return dict(dict.fromkeys(columns(options)), backend=name)
+        freqs, tdb = backend(options["model"], model, options)
+    except NO_EQUILIBRIUM_ERRORS:
+        if no_equilibrium(model) is None:
+            raise
+        return dict(dict.fromkeys(columns(options)), backend=name)  # no operating point (statics says so)
     out = summarise(freqs, tdb, options["t_at_hz"])
     out["backend"] = name
     return out
 
 
-def _stepped_sine(model, params, options):
-    """The stepped sine: disk stack through ``disk_stack_rig``, quarter car through
-    ``quarter_car_rig.transmissibility_curves`` (hub-driven, seed 001).  With
+def _stepped_sine(kind, model, options):
+    """The stepped sine: a rig through ``harmonic_rig`` (its excitation node driven), a quarter
+    car through ``quarter_car_rig.transmissibility_curves`` (hub-driven, seed 001).  With
     ``direction: both`` the larger of the up and down values at each frequency."""
-    from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
-
     freqs = options["frequencies_hz"]
-    if model == "disk stack":
-        from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
-
-        res = stepped_sine_sweep(disk_stack_rig(params), freqs, options["amplitude_mm_pk_pk"] * 0.5e-3,
-                                 direction=options["direction"], analyse_components=False)
-        key = {"first_harmonic": "first_harmonic_db", "peak_to_peak": "peak_to_peak_db", "rms": "rms_db"}
-        return _larger_per_frequency((p.frequency_hz, getattr(p.transmissibility, key[options["measure"]]))
-                                     for p in res.points)
-    from qzs_drake.analyses.quarter_car_rig import transmissibility_curves
-
-    return _curves_db(transmissibility_curves(params, options["amplitude_mm_0_pk"], freqs, options["direction"]),
-                      options["measure"])
+    if kind == "quarter car":
+        return _curves_db(transmissibility_curves(model, options["amplitude_mm_0_pk"], freqs, options["direction"]),
+                          options["measure"])
+    res = stepped_sine_sweep(harmonic_rig(model), freqs, options["amplitude_mm_pk_pk"] * 0.5e-3,
+                             direction=options["direction"], analyse_components=False)
+    key = {"first_harmonic": "first_harmonic_db", "peak_to_peak": "peak_to_peak_db", "rms": "rms_db"}
+    return _larger_per_frequency((p.frequency_hz, getattr(p.transmissibility, key[options["measure"]]))
+                                 for p in res.points)
 
 
 def _larger_per_frequency(pairs):
@@ -173,33 +190,27 @@ def _curves_db(curves, measure):
                                  for fq, r in zip(c.frequency_hz, getattr(c, attr)))
 
 
-def _harmonic_balance(model, params, options):
-    """Harmonic balance (``qzs_drake.analyses.hbm.sweep``), the stepped sine's drop-in: the disk
-    stack through ``hbm_sweep_rows`` (base displacement ``amplitude_mm_pk_pk`` / 2, 0-pk), the
+def _harmonic_balance(kind, model, options):
+    """Harmonic balance (``qzs_drake.analyses.hbm.sweep``), the stepped sine's drop-in: a rig
+    through ``hbm_sweep_rows`` (excitation displacement ``amplitude_mm_pk_pk`` / 2, 0-pk), a
     quarter car through ``hbm_transmissibility_curves`` (hub-driven, ``amplitude_mm_0_pk``), in
     the study's ``direction``; with ``both`` the larger of the up and down values at each
     frequency, as ``_stepped_sine``."""
-    from qzs_drake.errors import ComputationError
-
     try:
-        return _harmonic_balance_curve(model, params, options)
+        return _harmonic_balance_curve(kind, model, options)
     except ComputationError as exc:
         _log.warning("frequency response of %s: harmonic balance could not answer (%s); stepped sine instead",
-                     getattr(params, "name", model), exc)
-        return _stepped_sine(model, params, options)
+                     model.name, exc)
+        return _stepped_sine(kind, model, options)
 
 
-def _harmonic_balance_curve(model, params, options):
+def _harmonic_balance_curve(kind, model, options):
     freqs = options["frequencies_hz"]
-    if model == "disk stack":
-        from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
-
-        rows = hbm_sweep_rows(params, freqs, options["amplitude_mm_pk_pk"] * 0.5e-3, options["direction"])
-        return _larger_per_frequency((r["frequency_hz"], r["transmissibility_db"][options["measure"]]) for r in rows)
-    from qzs_drake.analyses.hbm.sweep import hbm_transmissibility_curves
-
-    return _curves_db(hbm_transmissibility_curves(params, options["amplitude_mm_0_pk"], freqs, options["direction"]),
-                      options["measure"])
+    if kind == "quarter car":
+        return _curves_db(hbm_sweep.hbm_transmissibility_curves(model, options["amplitude_mm_0_pk"], freqs,
+                                                                options["direction"]), options["measure"])
+    rows = hbm_sweep.hbm_sweep_rows(model, freqs, options["amplitude_mm_pk_pk"] * 0.5e-3, options["direction"])
+    return _larger_per_frequency((r["frequency_hz"], r["transmissibility_db"][options["measure"]]) for r in rows)
 
 
 register_frequency_response_backend("stepped_sine", _stepped_sine)

@@ -8,6 +8,7 @@ twice in one object.  Key paths read ``outputs.statics.threshold_n_per_mm`` and
 
 from __future__ import annotations
 
+import bisect
 import json
 import re
 from json.decoder import scanstring
@@ -38,8 +39,6 @@ class _Parser:
         self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
 
     def where(self, pos):
-        import bisect
-
         i = bisect.bisect_right(self._line_starts, pos) - 1
         return i + 1, pos - self._line_starts[i] + 1
 

@@ -1,116 +1,66 @@
-"""The models a study can run, by parameter-file schema (a registry), and the output groups
-each offers.
+"""A study's model: a model file of any format, and each design read from it as a RigModel.
 
-A model kind is registered with its schema, a parser from the parameter file's JSON to the
-parameter object (the project's own loaders, so every design is re-checked exactly as a
-file would be) and its output groups.  ``register_model_kind`` adds another (e.g. a
-calibrated model's schema).
+The study names a shipped model (``seed-000``, ``dmax``, ``two-mass-isolator``, ...) or a model
+file of any schema :data:`qzs_drake.params.model_file.READERS` reads (``qzs-model/1``, including
+a calibration's ``model.json`` with its ``provenance``; ``qzs-disk-stack/1``;
+``qzs-quarter-car/1``; ``qzs-calibrated-model/1``).  Design variables are paths into that
+file's document (``paths.py``); a design is the document with its values set, read by the
+file's own reader (:func:`read_design`), so every design is re-checked exactly as a file would
+be, and is a :class:`~qzs_drake.params.model.RigModel` whatever the format.  What the study
+computes for it depends on what that model has (``outputs.py``), not on the format.
+
+The design's document, with its schema, defines the design: the reader turns it into the
+RigModel and nothing else goes in.  Only its top-level text (:data:`TEXT_KEYS`: name,
+description, citations, notes, derivation) is left out of a design's hash (``evaluate.py``);
+everything below the top level -- element names, their nodes, a quarter car's recorded motion
+ratio in ``provenance`` -- is in it.
 """
 
 from __future__ import annotations
 
-import json
 import os
-import tempfile
-from dataclasses import dataclass, field
-from typing import Callable
 
 from qzs_drake.errors import InputError
-from qzs_drake.params.loading import resolve_parameter_file, shipped_parameter_sets
+from qzs_drake.params.loading import read_json
+from qzs_drake.params.model_file import READERS, shipped_models
+
+#: top-level keys of a model document that change no number (left out of a design's hash)
+TEXT_KEYS = ("name", "description", "citations", "notes", "derivation")
 
 
-@dataclass(frozen=True)
-class OutputGroup:
-    """One group of outputs.  ``parse(obj, where, path) -> options`` (JSON-able, part of a
-    design's hash); ``columns(options) -> [name]``; ``evaluate(params, options) -> {name: value}``
-    (values: float, int, bool, str or None for "not defined")."""
-
-    name: str
-    parse: Callable
-    columns: Callable
-    evaluate: Callable
-    description: str = ""
-
-
-@dataclass(frozen=True)
-class ModelKind:
-    schema: str
-    name: str
-    parse: Callable  # (data: dict, where: str) -> parameters
-    groups: dict = field(default_factory=dict)  # name -> OutputGroup
-    text_keys: tuple = ("description", "citations", "derivation", "notes", "name")
-
-
-MODEL_KINDS: dict[str, ModelKind] = {}
-CALIBRATED_SCHEMA = "qzs-calibrated-model/1"
-
-
-def register_model_kind(kind: ModelKind) -> None:
-    MODEL_KINDS[kind.schema] = kind
-
-
-def model_kind(schema: str) -> ModelKind:
-    _load_builtin()
-    if schema not in MODEL_KINDS:
-        raise InputError(f"model schema {schema!r} has no study support; known: {sorted(MODEL_KINDS)}")
-    return MODEL_KINDS[schema]
-
-
-def _parse_disk_stack(data: dict, where: str):
-    """Through ``load_disk_stack_parameters`` itself (it reads files), so a design is checked
-    exactly as a parameter file; the temporary file's name is replaced by ``where``."""
-    from qzs_drake.params.disk_stack_params import load_disk_stack_parameters
-
-    fd, tmp = tempfile.mkstemp(suffix=".json", prefix="qzs_study_")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(data, fh)
-        try:
-            return load_disk_stack_parameters(tmp)
-        except InputError as exc:
-            raise type(exc)(str(exc).replace(tmp, where)) from None
-    finally:
-        os.unlink(tmp)
-
-
-def _parse_quarter_car(data: dict, where: str):
-    from qzs_drake.params.quarter_car_params import parse_quarter_car
-
-    return parse_quarter_car(data, where, where)
-
-
-_BUILTIN_DONE = False
-
-
-def _load_builtin():
-    global _BUILTIN_DONE
-    if _BUILTIN_DONE:
-        return
-    _BUILTIN_DONE = True
-    from qzs_drake.analyses.study import outputs_disk_stack, outputs_quarter_car
-
-    register_model_kind(ModelKind("qzs-disk-stack/1", "disk stack", _parse_disk_stack, outputs_disk_stack.GROUPS))
-    # A calibration's OUT_DIR/model.json: load_disk_stack_parameters reads it (dropping what a
-    # disk-stack rig cannot represent, with a warning), so it is a disk stack here too.
-    register_model_kind(ModelKind(CALIBRATED_SCHEMA, "disk stack (calibrated model.json)", _parse_disk_stack,
-                                  outputs_disk_stack.GROUPS, text_keys=ModelKind.text_keys + ("calibration",)))
-    register_model_kind(ModelKind("qzs-quarter-car/1", "quarter car", _parse_quarter_car, outputs_quarter_car.GROUPS))
+def model_formats() -> list:
+    """The schemas a study's model file may have."""
+    return sorted(READERS)
 
 
 def resolve_model(name_or_path: str, base_dir) -> tuple:
-    """(path, data, schema) of a shipped parameter set's name or a file (relative to ``base_dir``)."""
-    from qzs_drake.params.loading import read_json
-
-    _load_builtin()
-    for schema in MODEL_KINDS:
-        if name_or_path in shipped_parameter_sets(schema):
-            path = resolve_parameter_file(name_or_path, schema)
-            return path, read_json(path), schema
+    """(path, document, schema) of a shipped model's name or a model file (relative to ``base_dir``
+    first, then to the current folder)."""
+    shipped = shipped_models()
+    if name_or_path in shipped:
+        path = shipped[name_or_path]
+        data = read_json(path)
+        return path, data, data.get("schema")
     candidates = [os.path.join(base_dir, name_or_path), name_or_path] if base_dir else [name_or_path]
     for c in candidates:
         if os.path.isfile(c):
             data = read_json(c)
+            if not isinstance(data, dict):
+                raise InputError(f"{c}: a model file holds a JSON object, got {type(data).__name__}")
             return c, data, data.get("schema")
-    shipped = sorted(n for s in MODEL_KINDS for n in shipped_parameter_sets(s))
-    raise InputError(f"model {name_or_path!r}: neither a shipped parameter set ({shipped}) nor a file "
+    raise InputError(f"model {name_or_path!r}: neither a shipped model ({sorted(shipped)}) nor a file "
                      f"(looked in {candidates})")
+
+
+def read_design(data: dict, schema: str, where: str, path: str = ""):
+    """The RigModel of a model document of ``schema`` (the format's own reader); ``where`` starts
+    every message, ``path`` is the file to find a line in (none for a design)."""
+    reader = READERS.get(schema)
+    if reader is None:
+        raise InputError(f"{where}: schema {schema!r} is not a model format; a study reads {model_formats()}")
+    return reader(data, where, path)
+
+
+def without_text(data: dict, keep=()) -> dict:
+    """``data`` without its top-level :data:`TEXT_KEYS` (but ``keep``)."""
+    return {k: v for k, v in data.items() if k not in TEXT_KEYS or k in keep}

@@ -1,7 +1,10 @@
-"""Output groups of a disk-stack isolator design (schema qzs-disk-stack/1).
+"""The disk-stack outputs of a design whose model has one disk stack (``features.disk_stack_support``):
+seed 000's isolator, the two-mass isolator, a calibrated stack, the Bouc-Wen isolator.
 
-statics (``qzs_drake.physics.disk_stack``), at the static load F = m g:
+statics (``qzs_drake.physics.disk_stack``), the stack under the load it carries at rest, F =
+the weight of the body on top of it and of every body resting on that one (m g for seed 000):
 
+* ``load_n``: that load;
 * ``n_stable_equilibria``: stable equilibria under the dead load (0: the stack cannot carry it);
 * ``equilibrium_deflection_mm``, ``tangent_stiffness_n_per_mm``: of the lowest one,
   k = 1 / sum(1/k_i) (seed 000 Fig. 6);
@@ -16,41 +19,45 @@ statics (``qzs_drake.physics.disk_stack``), at the static load F = m g:
 * ``max_h_over_t``: the largest h0/t of the disks (zero stiffness at flat: sqrt 2 in DIN
   form, 1.4164 in the seed's form).
 
-linear (``qzs_drake.analyses.linearization.linearize_disk_stack``, Drake ``Linearize``):
-f_n and zeta of the lowest mode, the undamped f_n and the tangent stiffness; empty when the
-stack cannot carry the load (``statics.n_stable_equilibria`` 0).
-
-frequency_response: see ``frequency_response.py`` (amplitude ``amplitude_mm_pk_pk`` of the
-base displacement, as the seed's experiments; first-harmonic transmissibility by default).
+linear of seed 000's rig (``features.is_disk_stack_isolator``: one body on one disk stack to
+the excitation node; ``qzs_drake.analyses.linearization.linearize_disk_stack``, Drake
+``Linearize``): f_n and zeta of the lowest mode, the undamped f_n and the tangent stiffness
+(``outputs_rig.ONE_BODY_LINEAR_COLUMNS``); empty when the stack cannot carry the load
+(``statics.n_stable_equilibria`` 0).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from qzs_drake.analyses.study import frequency_response as fr
-from qzs_drake.analyses.study.models import OutputGroup
+from qzs_drake.analyses.linearization import linearize_disk_stack
+from qzs_drake.analyses.study.features import disk_stack_support
+from qzs_drake.analyses.study.outputs_rig import ONE_BODY_LINEAR_COLUMNS, one_body_linear
+from qzs_drake.errors import InputError
+from qzs_drake.physics.disk_stack import NoEquilibriumError
 
 STATICS_COLUMNS = ("load_n", "n_stable_equilibria", "equilibrium_deflection_mm", "tangent_stiffness_n_per_mm",
                    "min_stiffness_n_per_mm", "qzs_load_n", "qzs_band_force_min_n", "qzs_band_force_max_n",
                    "qzs_band_deflection_min_mm", "qzs_band_deflection_max_mm", "load_in_qzs_band",
                    "n_snap_through", "snap_through_load_n", "max_h_over_t")
-LINEAR_COLUMNS = ("natural_frequency_hz", "damping_ratio", "undamped_natural_frequency_hz",
-                  "tangent_stiffness_n_per_mm")
+LINEAR_COLUMNS = ONE_BODY_LINEAR_COLUMNS
 
 
-def _parse_statics(obj, where, path):
-    where.keys(obj, path, optional=("qzs_threshold_n_per_mm", "n_points"))
+def parse_statics_options(obj, where, path) -> dict:
+    """``qzs_threshold_n_per_mm`` (default 2) and ``n_points`` of the loading path (default 801)."""
     return {"qzs_threshold_n_per_mm": where.number(obj, "qzs_threshold_n_per_mm", path, low=0.0,
                                                    low_inclusive=False, default=2.0),
             "n_points": where.number(obj, "n_points", path, low=51, high=20001, integer=True, default=801)}
 
 
-def statics(params, options) -> dict:
-    from qzs_drake.physics.disk_stack import NoEquilibriumError
-
-    stack = params.stack
-    load = params.mass_kg * params.gravity_m_s2
+def statics(model, options) -> dict:
+    """The columns :data:`STATICS_COLUMNS` of the model's disk stack (see the module docstring)."""
+    support = disk_stack_support(model)
+    if support is None:
+        raise InputError(f"model {model.name!r}: the disk-stack statics need one disk stack carrying a determinate "
+                         f"load")
+    element, load = support
+    stack = element.stack
     out = dict.fromkeys(STATICS_COLUMNS)
     out["load_n"] = load
     out["max_h_over_t"] = max(d.height_to_thickness for d in stack.disks)
@@ -86,36 +93,10 @@ def statics(params, options) -> dict:
     return out
 
 
-def linear(params, options) -> dict:
-    from qzs_drake.analyses.linearization import linearize_disk_stack
-    from qzs_drake.physics.disk_stack import NoEquilibriumError
-
+def linear(model, options) -> dict:
+    """The columns :data:`LINEAR_COLUMNS` of seed 000's rig by ``linearize_disk_stack``."""
     try:
-        rep = linearize_disk_stack(params)
+        rep = linearize_disk_stack(model)
     except NoEquilibriumError:  # the stack cannot carry the load: no linearisation (statics says so)
         return dict.fromkeys(LINEAR_COLUMNS)
-    mode = rep.modes[0]
-    return {"natural_frequency_hz": mode["frequency_hz"], "damping_ratio": mode["damping_ratio"],
-            "undamped_natural_frequency_hz": rep.undamped_natural_frequency_hz,
-            "tangent_stiffness_n_per_mm": rep.tangent_stiffness_n_per_mm}
-
-
-def no_options(obj, where, path) -> dict:
-    """A group without options: only ``{}`` is accepted."""
-    where.keys(obj, path)
-    return {}
-
-
-def _parse_fr(obj, where, path):
-    return fr.parse_options(obj, where, path, amplitude_key="amplitude_mm_pk_pk", measures=fr.MEASURES,
-                            model="disk stack")
-
-
-GROUPS = {
-    "statics": OutputGroup("statics", _parse_statics, lambda o: list(STATICS_COLUMNS), statics,
-                           "equilibria, tangent stiffness, QZS band and snap-through at the static load"),
-    "linear": OutputGroup("linear", no_options,
-                          lambda o: list(LINEAR_COLUMNS), linear, "f_n and zeta (Drake Linearize)"),
-    "frequency_response": OutputGroup("frequency_response", _parse_fr, fr.columns, fr.evaluate,
-                                      "peak transmissibility, its frequency, isolation start, T at f"),
-}
+    return one_body_linear(rep)

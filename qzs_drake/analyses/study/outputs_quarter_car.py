@@ -1,6 +1,7 @@
-"""Output groups of a quarter-car design (schema qzs-quarter-car/1), the metrics
-``python -m qzs_drake.compare`` reports, from the same analyses functions
-(``qzs_drake.analyses.ride_metrics``, ``quarter_car_rig``).
+"""The quarter-car outputs of a design whose model is a quarter car (``features.quarter_car_reason``:
+``dmax.json``, ``traditional.json``, a ``qzs-model/1`` car), the metrics ``python -m
+qzs_drake.compare`` reports, from the same analyses functions (``qzs_drake.analyses.ride_metrics``,
+``quarter_car_rig``), on the design's RigModel.
 
 * statics: wheel rate and strut stiffness at the static equilibrium, the strut's minimum
   stiffness, the QZS band in wheel travel (None for a linear strut), the number of stable
@@ -18,10 +19,9 @@
 
 from __future__ import annotations
 
-from qzs_drake.analyses.study import frequency_response as fr
+from qzs_drake.analyses.ride_metrics import bump_test, linear_modes, ride_metrics, simulate_ride, static_characteristics
 from qzs_drake.analyses.study.jsonpos import join_path
-from qzs_drake.analyses.study.models import OutputGroup
-from qzs_drake.analyses.study.outputs_disk_stack import no_options
+from qzs_drake.physics.road_profiles import band_limited_road, iso8608_road
 
 ROAD_WARMUP_S = 2.0  # as compare: after the 1 s fade-in and 1 s more
 STATICS_COLUMNS = ("equilibrium_wheel_rate_n_per_mm", "equilibrium_strut_stiffness_n_per_mm",
@@ -33,10 +33,8 @@ FIRST_ROAD_COLUMNS = ("comfort_wk_rms_m_s2", "suspension_travel_rms_mm", "suspen
 BUMP_COLUMNS = ("bump_attenuation", "returns_to_equilibrium_after_bump", "bump_final_travel_mm")
 
 
-def statics(params, options) -> dict:
-    from qzs_drake.analyses.ride_metrics import static_characteristics
-
-    sc = static_characteristics(params)
+def statics(model, options) -> dict:
+    sc = static_characteristics(model)
     band = sc.qzs_band_wheel_travel_m
     return {"equilibrium_wheel_rate_n_per_mm": sc.equilibrium_wheel_rate_n_per_m * 1e-3,
             "equilibrium_strut_stiffness_n_per_mm": sc.equilibrium_strut_stiffness_n_per_m * 1e-3,
@@ -46,10 +44,8 @@ def statics(params, options) -> dict:
             "n_stable_equilibria": 1 + len(sc.other_stable_equilibria_wheel_travel_m)}
 
 
-def linear(params, options) -> dict:
-    from qzs_drake.analyses.ride_metrics import linear_modes
-
-    lm = linear_modes(params)
+def linear(model, options) -> dict:
+    lm = linear_modes(model)
     f = list(lm.undamped_frequencies_hz) + [None, None]
     z = [m.damping_ratio for m in lm.modes] + [None, None]
     return {"f1_hz": f[0], "f2_hz": f[1], "zeta1": z[0], "zeta2": z[1]}
@@ -62,7 +58,7 @@ def road_name(road: dict) -> str:
     return f"iso_{road['iso_class']}_{num(road['speed_m_s'])}mps"
 
 
-def _parse_ride(obj, where, path):
+def parse_ride(obj, where, path, model=None):
     where.keys(obj, path, optional=("roads", "road_length_m", "road_seed", "bump_amplitude_mm"))
     roads = []
     if not isinstance(obj.get("roads", []), list):
@@ -95,7 +91,7 @@ def _parse_ride(obj, where, path):
             "bump_amplitude_mm": bump}
 
 
-def _ride_columns(options):
+def ride_columns(options):
     cols = [f"attenuation_{road_name(r)}" for r in options["roads"]]
     if options["roads"]:
         cols += list(FIRST_ROAD_COLUMNS)
@@ -104,10 +100,7 @@ def _ride_columns(options):
     return cols
 
 
-def ride(params, options) -> dict:
-    from qzs_drake.analyses.ride_metrics import bump_test, ride_metrics, simulate_ride
-    from qzs_drake.physics.road_profiles import band_limited_road, iso8608_road
-
+def ride(model, options) -> dict:
     out = {}
     for k, r in enumerate(options["roads"]):
         if "band_hz" in r:
@@ -115,29 +108,12 @@ def ride(params, options) -> dict:
                                      options["road_length_m"], seed=options["road_seed"])
         else:
             road = iso8608_road(r["iso_class"], r["speed_m_s"], options["road_length_m"], seed=options["road_seed"])
-        m = ride_metrics(simulate_ride(params, road), ROAD_WARMUP_S)
+        m = ride_metrics(simulate_ride(model, road), ROAD_WARMUP_S)
         out[f"attenuation_{road_name(r)}"] = m.attenuation
         if k == 0:
             out.update({c: getattr(m, c) for c in FIRST_ROAD_COLUMNS})
     if options["bump_amplitude_mm"] is not None:
-        b = bump_test(params, options["bump_amplitude_mm"] * 1e-3)
+        b = bump_test(model, options["bump_amplitude_mm"] * 1e-3)
         out.update({"bump_attenuation": b.attenuation, "returns_to_equilibrium_after_bump": b.returns_to_equilibrium,
                     "bump_final_travel_mm": b.final_travel_mm})
     return out
-
-
-def _parse_fr(obj, where, path):
-    return fr.parse_options(obj, where, path, amplitude_key="amplitude_mm_0_pk", measures=("rms", "first_harmonic"),
-                            model="quarter car")
-
-
-GROUPS = {
-    "statics": OutputGroup("statics", no_options, lambda o: list(STATICS_COLUMNS), statics,
-                           "wheel rate, strut stiffness, QZS band, stable equilibria"),
-    "linear": OutputGroup("linear", no_options, lambda o: list(LINEAR_COLUMNS), linear,
-                          "two undamped frequencies and damping ratios (Drake Linearize)"),
-    "frequency_response": OutputGroup("frequency_response", _parse_fr, fr.columns, fr.evaluate,
-                                      "hub-driven transmissibility: peak, its frequency, isolation start, T at f"),
-    "ride": OutputGroup("ride", _parse_ride, _ride_columns, ride,
-                        "road attenuation, comfort, travel, tyre load and the bump, as compare"),
-}

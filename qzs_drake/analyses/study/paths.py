@@ -1,7 +1,12 @@
-"""Design variables as paths into a parameter file's JSON.
+"""Design variables as paths into a model file's JSON document.
 
 A path is keys and list indices: ``mass_kg``, ``stack.springs[1].cone_height_mm``,
-``suspension.oblique_stiffness_n_per_mm`` (seed 001's K_h).  ``[*]`` stands for every
+``suspension.oblique_stiffness_n_per_mm`` (seed 001's K_h), and in a ``qzs-model/1`` document
+``bodies[0].mass_kg``, ``elements[0].springs[1].cone_height_mm``.  ``[name=stack]`` picks the
+object of a list whose ``"name"`` is ``stack`` (exactly one must be), so a path into a
+``qzs-model/1`` document can name the element or body instead of counting:
+``elements[name=stack].springs[1].cone_height_mm``, ``bodies[name=frame].mass_kg`` (names of
+letters, digits, ``_`` and ``-``; the concrete path keeps the name).  ``[*]`` stands for every
 element of a list (``expand`` lists the concrete paths).  Two derived keys exist:
 
 * ``<list>.count`` (e.g. ``stack.springs.count``): the number of elements; setting it
@@ -18,16 +23,29 @@ from __future__ import annotations
 
 import copy
 import re
+from dataclasses import dataclass
 
 from qzs_drake.errors import InputError
 
-_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+|\*)\]")
+_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+|\*)\]|\[name=([A-Za-z0-9_-]+)\]")
 COUNT_KEY = "count"
 FREE_HEIGHT_KEY = "free_height_mm"
+NAME_KEY = "name"
+
+
+@dataclass(frozen=True)
+class Named:
+    """The token ``[name=<name>]``: the object of a list whose ``"name"`` is ``name``."""
+
+    name: str
+
+    def __str__(self):
+        return f"[{NAME_KEY}={self.name}]"
 
 
 def parse_path(path: str) -> list:
-    """``"a.b[2].c"`` -> ``["a", "b", 2, "c"]``; ``[*]`` -> ``"*"``.  InputError if malformed."""
+    """``"a.b[2].c"`` -> ``["a", "b", 2, "c"]``; ``[*]`` -> ``"*"``; ``[name=x]`` -> ``Named("x")``.
+    InputError if malformed."""
     if not isinstance(path, str) or not path:
         raise InputError(f"a design variable's path must be a non-empty string, got {path!r}")
     tokens, pos = [], 0
@@ -35,21 +53,31 @@ def parse_path(path: str) -> list:
         if tokens and path[pos] == ".":
             pos += 1
         m = _TOKEN.match(path, pos) if pos < len(path) else None
-        if not m or (m.group(1) and tokens and path[pos - 1] not in ".") or (m.group(2) and not tokens):
+        if not m or (m.group(1) and tokens and path[pos - 1] not in ".") or (not m.group(1) and not tokens):
             raise InputError(f"path {path!r}: cannot read it at character {pos + 1} "
-                             "(write keys and [index], e.g. stack.springs[1].cone_height_mm)")
-        tokens.append(m.group(1) if m.group(1) else ("*" if m.group(2) == "*" else int(m.group(2))))
+                             "(write keys, [index] and [name=...], e.g. stack.springs[1].cone_height_mm or "
+                             "elements[name=stack].springs[1].cone_height_mm)")
+        if m.group(1):
+            tokens.append(m.group(1))
+        elif m.group(3):
+            tokens.append(Named(m.group(3)))
+        else:
+            tokens.append("*" if m.group(2) == "*" else int(m.group(2)))
         pos = m.end()
     return tokens
+
+
+def _is_key(t) -> bool:
+    return isinstance(t, str) and t != "*"
 
 
 def format_path(tokens) -> str:
     out = ""
     for t in tokens:
-        if isinstance(t, int) or t == "*":
-            out += f"[{t}]"
-        else:
+        if _is_key(t):
             out += ("." if out else "") + t
+        else:
+            out += f"[{t}]" if not isinstance(t, Named) else str(t)
     return out
 
 
@@ -69,7 +97,7 @@ def expand(path: str, data: dict) -> list[str]:
             for k in range(len(node)):
                 walk(node[k], i + 1, done + [k])
             return
-        if i == len(tokens) - 1 and isinstance(t, str):
+        if i == len(tokens) - 1 and _is_key(t):
             if t == COUNT_KEY and isinstance(node, list):
                 out.append(format_path(done + [t]))
                 return
@@ -84,6 +112,15 @@ def expand(path: str, data: dict) -> list[str]:
 
 def _child(node, t, path, done):
     here = format_path(done) or "the top level"
+    if isinstance(t, Named):
+        if not isinstance(node, list):
+            raise InputError(f"path {path!r}: {here} is not a list")
+        found = [x for x in node if isinstance(x, dict) and x.get(NAME_KEY) == t.name]
+        if len(found) != 1:
+            names = [x.get(NAME_KEY) for x in node if isinstance(x, dict) and NAME_KEY in x]
+            raise InputError(f"path {path!r}: {here} has {len(found) or 'no'} "
+                             f"object{'s' if len(found) > 1 else ''} named {t.name!r} (names: {names})")
+        return found[0]
     if isinstance(t, int):
         if not isinstance(node, list):
             raise InputError(f"path {path!r}: {here} is not a list")

@@ -5,9 +5,10 @@ Columns of the table: ``design``, ``block`` and ``row`` (a Saltelli design's mat
 every variable (its path, units in the name, e.g. ``stack.springs[0].thickness_mm``),
 every output (``group.name``, units in the name), ``status`` (ok / invalid / failed),
 ``error``, ``groups_computed`` (the output groups that finished: a design whose linear
-group failed keeps its statics), ``time_s`` and ``cpu_s`` (the design's evaluation time, wall and CPU), ``cached`` (taken from the cache by
-this run) and ``key`` (the hash of its inputs).  An output that is not defined for a
-design (no QZS band, no isolation within the sweep) is empty (NaN).
+group failed keeps its statics), ``time_s`` and ``cpu_s`` (the design's evaluation time, wall
+and CPU), ``cached`` (taken from the cache by this run) and ``key`` (the hash of its inputs).
+An output that is not defined for a design (no QZS band, no isolation within the sweep) is
+empty (NaN).
 """
 
 from __future__ import annotations
@@ -34,7 +35,8 @@ def build_table(study, designs, records: dict, cached_keys=frozenset(), keys=Non
         row = {"design": d.index, "block": d.block, "row": d.row}
         row.update({c: d.values[c] for c in var_cols})
         row.update({c: rec["outputs"].get(c) for c in out_cols})
-        row.update(status=rec["status"], error=rec.get("error"), groups_computed=" ".join(rec.get("groups_computed", [])),
+        row.update(status=rec["status"], error=rec.get("error"),
+                   groups_computed=" ".join(rec.get("groups_computed", [])),
                    time_s=rec.get("time_s"), cpu_s=rec.get("cpu_s"), cached=key in cached_keys, key=key)
         rows.append(row)
     table = pd.DataFrame(rows, columns=list(FIXED_LEFT) + var_cols + out_cols + list(FIXED_RIGHT))
@@ -91,9 +93,10 @@ def target_probabilities(study, table) -> list[dict]:
 
 def sensitivity(study, table) -> dict:
     """First-order and total Sobol' indices of every numeric output, per variable (or per
-    study-file entry, ``"groups": "entries"``), when the sampling is ``saltelli``; ``{}`` otherwise.  ``{output: {"first_order": {var: S1},
-    "total": {var: ST}, "first_order_ci95": {var: [lo, hi]}, "total_ci95": ..., "n": rows used}}``
-    (a row j counts when A_j, B_j and every AB_i,j were computed)."""
+    study-file entry, ``"groups": "entries"``), when the sampling is ``saltelli``; ``{}``
+    otherwise.  ``{output: {"first_order": {var: S1}, "total": {var: ST}, "first_order_ci95":
+    {var: [lo, hi]}, "total_ci95": ..., "n": rows used}}`` (a row j counts when A_j, B_j and every
+    AB_i,j were computed)."""
     if study.method != "saltelli":
         return {}
     names = [label for label, _ in study.sensitivity_groups]

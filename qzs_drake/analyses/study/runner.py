@@ -19,8 +19,9 @@ from typing import Callable
 from qzs_drake.errors import InputError
 from qzs_drake.analyses.study import paths as P
 from qzs_drake.analyses.study.cache import ResultCache
-from qzs_drake.analyses.study.evaluate import DesignTask, design_key, evaluate_batch, evaluate_design, strip_text
+from qzs_drake.analyses.study.evaluate import DesignTask, design_key, evaluate_batch, evaluate_design
 from qzs_drake.analyses.study.executors import SerialExecutor
+from qzs_drake.analyses.study.models import without_text
 from qzs_drake.analyses.study.results import (build_table, output_statistics, sensitivity,
                                               target_probabilities)
 from qzs_drake.analyses.study.spec import Study, load_study
@@ -73,7 +74,6 @@ def prepare_out_dir(out_dir, study: Study) -> Path:
 def make_tasks(study: Study):
     """(designs, keys, {key: task dict}, {key: record} of designs refused before evaluation)."""
     designs = study.designs()
-    text_keys = study.model_kind.text_keys
     keys, tasks, refused = [], {}, {}
     for d in designs:
         where = f"{study.source}: design {d.index} ({study.model_source} with " + \
@@ -86,10 +86,10 @@ def make_tasks(study: Study):
                             "error": f"InputError: {where}: {exc}"}
             keys.append(key)
             continue
-        key = design_key(study.model_schema, params, study.outputs, text_keys)
+        key = design_key(study.model_schema, params, study.outputs)
         keys.append(key)
         if key not in tasks:  # the text (description, citations) stays home: a task carries numbers
-            sent = strip_text(params, set(text_keys) - {"name"})
+            sent = without_text(params, keep=("name",))
             tasks[key] = DesignTask(d.index, key, study.model_schema, where, sent, study.outputs).as_dict()
     return designs, keys, tasks, refused
 

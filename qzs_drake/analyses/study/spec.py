@@ -3,7 +3,7 @@
 ::
 
     {"schema": "qzs-study/1", "name": "...", "description": "...",
-     "model": "seed-000",                       # shipped parameter set, or a file (relative to the study)
+     "model": "seed-000",                       # a shipped model, or a model file (relative to the study)
      "variables": [
        {"path": "mass_kg", "range": [10.7, 11.2]},                       # uniform (grid: + "steps")
        {"path": "mass_kg", "values": [10.7, 11.0, 11.2]},                # grid only
@@ -18,8 +18,12 @@
                   "conditions": [{"output": "statics.qzs_load_n", "near": 110, "rel_tol": 0.05},
                                  {"output": "statics.min_stiffness_n_per_mm", "min": 0, "max": 2}]}]}
 
-Variables: ``[*]`` expands to one independent variable per list element, or, with
-``"tied": true``, one variable whose value every element takes.  Distributions: ``uniform``
+The model is a model file of any format (``models.py``); variables are paths into its document
+(``paths.py``: ``stack.springs[1].cone_height_mm`` of ``seed-000.json``,
+``elements[0].springs[1].cone_height_mm`` or ``elements[name=stack].springs[1].cone_height_mm``
+and ``bodies[0].mass_kg`` of a ``qzs-model/1`` file); the outputs offered are those of what the
+model has (``outputs.py``).  Variables: ``[*]`` expands to one independent variable per list
+element, or, with ``"tied": true``, one variable whose value every element takes.  Distributions: ``uniform``
 (``low``/``high`` or ``low_rel``/``high_rel`` x nominal), ``normal`` (``mean`` or
 ``mean_rel``, default the nominal; ``std`` or ``std_rel``; optional truncation
 ``low``/``high``), ``triangular`` (``low``, ``mode`` (default nominal), ``high``).
@@ -34,13 +38,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from qzs_drake.errors import InputError
 from qzs_drake.analyses.study import paths as P
 from qzs_drake.analyses.study import tolerances
 from qzs_drake.analyses.study.checks import Where
 from qzs_drake.analyses.study.jsonpos import JsonSyntaxError, join_path, loads_with_lines
-from qzs_drake.analyses.study.models import model_kind, resolve_model
+from qzs_drake.analyses.study.models import read_design, resolve_model
+from qzs_drake.analyses.study.outputs import OUTPUT_GROUPS, offered_groups, output_group
 from qzs_drake.analyses.study.sampling import SAMPLERS, Marginal, sample
+from qzs_drake.errors import InputError
+from qzs_drake.params.loading import keypath_name
+from qzs_drake.physics.disk_stack import NoEquilibriumError
+from qzs_drake.schemas import first_problem
 
 SCHEMA = "qzs-study/1"
 STUDIES_DIR = Path(__file__).resolve().parents[2] / "studies"
@@ -97,7 +105,8 @@ class Study:
     source: str  # the study file
     model_source: str
     model_schema: str
-    model_data: dict
+    model_data: dict  # the model file's document (design variables are paths into it)
+    model: object  # its RigModel (the nominal design)
     variables: list
     method: str
     n: int | None
@@ -118,12 +127,12 @@ class Study:
         return list(out.items())
 
     @property
-    def model_kind(self):
-        return model_kind(self.model_schema)
+    def groups(self) -> dict:
+        """{name: OutputGroup} of the output groups the model gets (``outputs.offered_groups``)."""
+        return offered_groups(self.model)
 
     def output_columns(self) -> list[str]:
-        groups = self.model_kind.groups
-        return [f"{g}.{c}" for g, opts in self.outputs.items() for c in groups[g].columns(opts)]
+        return [f"{g}.{c}" for g, opts in self.outputs.items() for c in output_group(g).columns(opts)]
 
     def designs(self) -> list[Design]:
         points = sample(self.method, [v.marginal for v in self.variables], self.n, self.seed,
@@ -142,7 +151,7 @@ def shipped_studies() -> dict[str, Path]:
     Examples
     --------
     >>> sorted(shipped_studies())
-    ['dmax-damping-kh', 'seed-000-tolerance']
+    ['dmax-damping-kh', 'seed-000-tolerance', 'two-mass-mount-stiffness']
     """
     return {p.stem: p for p in sorted(STUDIES_DIR.glob("*.json"))}
 
@@ -201,9 +210,10 @@ def parse_study(text: str, file: str = "<study>", base_dir: str | None = None) -
     """Parse and check the text of a ``qzs-study/1`` file (module docstring; schema
     ``qzs_drake/schemas/study.schema.json``).
 
-    Strict JSON; the model is resolved and parsed by its own loader; every variable's path
-    must exist in it and be a number; the outputs are those its model kind offers; last,
-    the document is validated against the shipped JSON Schema.
+    Strict JSON; the model is resolved and read by its format's own reader (a RigModel);
+    every variable's path must exist in its document and be a number; the outputs are those
+    offered for what the model has; last, the document is validated against the shipped JSON
+    Schema.
 
     Parameters
     ----------
@@ -251,12 +261,11 @@ def parse_study(text: str, file: str = "<study>", base_dir: str | None = None) -
     if not isinstance(data["name"], str) or not data["name"]:
         raise w.error("name", "expected a non-empty string")
     if not isinstance(data["model"], str):
-        raise w.error("model", "expected a shipped parameter set's name or a path to a parameter file")
+        raise w.error("model", "expected a shipped model's name or a path to a model file")
     try:
         model_path, model_data, schema = resolve_model(data["model"], base_dir)
-        kind = model_kind(schema)
-        kind.parse(model_data, str(model_path))
-    except InputError as exc:
+        model = read_design(model_data, schema, str(model_path), str(model_path))
+    except (InputError, NoEquilibriumError) as exc:
         raise w.error("model", str(exc)) from None
     samp = w.keys(data["sampling"], "sampling", required=("method",), optional=("n", "seed", "groups"))
     method = w.choice(samp, "method", "sampling", SAMPLERS)
@@ -271,9 +280,9 @@ def parse_study(text: str, file: str = "<study>", base_dir: str | None = None) -
     group_by = w.choice(samp, "groups", "sampling", ("variables", "entries"), default="variables")
     if group_by == "entries" and method != "saltelli":
         raise w.error("sampling.groups", "groups of variables are for Sobol' indices: method 'saltelli'")
-    outputs = _parse_outputs(data["outputs"], w, kind)
+    outputs = _parse_outputs(data["outputs"], w, model)
     study = Study(name=data["name"], description=w.text(data, "description", ""), source=file,
-                  model_source=str(model_path), model_schema=schema, model_data=model_data,
+                  model_source=str(model_path), model_schema=schema, model_data=model_data, model=model,
                   variables=variables, method=method, n=n, seed=seed, outputs=outputs, group_by=group_by)
     study.targets = _parse_targets(data.get("targets", []), w, study.output_columns())
     if method == "grid":
@@ -289,9 +298,6 @@ def parse_study(text: str, file: str = "<study>", base_dir: str | None = None) -
 def _check_schema(data: dict, w: Where) -> None:
     """The study file against the shipped JSON Schema (qzs_drake/schemas/study.schema.json),
     after the checks above, whose messages come first."""
-    from qzs_drake.params.loading import keypath_name
-    from qzs_drake.schemas import first_problem
-
     problem = first_problem(data, SCHEMA)
     if problem is not None:
         raise w.error(keypath_name(problem.keypath), f"{problem.message} (schema {SCHEMA})")
@@ -428,11 +434,18 @@ def _marginal(item, w: Where, p, method, model_data, path, nominal):
     return Marginal("triangular", low=lo, high=hi, mode=mode), "distribution"
 
 
-def _parse_outputs(obj, w: Where, kind):
-    w.keys(obj, "outputs", optional=tuple(kind.groups))
+def _parse_outputs(obj, w: Where, model):
+    offered = offered_groups(model)
+    if isinstance(obj, dict):
+        for g in obj:
+            if g in OUTPUT_GROUPS and g not in offered:
+                raise w.error(join_path("outputs", g), f"unknown key {g!r} for this model: "
+                                                       f"{OUTPUT_GROUPS[g].offered(model)}; its outputs are "
+                                                       f"{sorted(offered)}")
+    w.keys(obj, "outputs", optional=tuple(offered))
     if not obj:
-        raise w.error("outputs", f"choose at least one of {list(kind.groups)} ({kind.name} model)")
-    return {g: kind.groups[g].parse(opts, w, join_path("outputs", g)) for g, opts in obj.items()}
+        raise w.error("outputs", f"choose at least one of {list(offered)} (model {model.name!r})")
+    return {g: offered[g].parse(opts, w, join_path("outputs", g), model) for g, opts in obj.items()}
 
 
 def _parse_targets(items, w: Where, columns):
