@@ -23,9 +23,11 @@ A Newton result is checked: every body's net force below 1e-6 of the largest wei
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import brentq
 
 from qzs_drake.checks import ParameterError
 from qzs_drake.elements.base import NODE_GROUND
@@ -162,33 +164,42 @@ def _scale_m(elements, load_n) -> float:
     return max(lengths + [1e-3]) + max(offsets + [0.0])
 
 
+def _upper_bound_m(elements) -> float:
+    """The largest compression the group's laws hold at: a stack of more than two disks has no
+    configuration past every disk inverted onto its seat (2 sum h0; ``DiskStack.enumerate_states``)."""
+    top = math.inf
+    for e in elements:
+        if e.TYPE == "disk_stack" and e.n_disks > 2:
+            top = min(top, 2.0 * sum(d.cone_height_m for d in e.stack.disks) * (1.0 - 1e-9))
+    return top
+
+
 def _group_force(elements, D):
     return sum(e.rest_force(D) for e in elements)
 
 
 def _scan_roots(elements, load_n, where, points: int = 4001):
-    """Stable roots of sum F_qs(D) = load (positive slope crossings), refined by bisection."""
+    """Stable roots of sum F_rest(D) = load (positive slope crossings on a scan), each refined by
+    Brent's method (scipy.optimize.brentq) to 1e-15 m."""
     L = _scale_m(elements, load_n)
+    top = _upper_bound_m(elements)
+
+    def residual(x):
+        return float(_group_force(elements, np.array([x]))[0]) - load_n
+
     for _ in range(6):
-        D = np.linspace(-L, L, points)
+        D = np.linspace(-L, min(L, top), points)
         r = _group_force(elements, D) - load_n
         cross = np.flatnonzero((r[:-1] < 0.0) & (r[1:] >= 0.0))
         if cross.size:
-            roots = []
-            for i in cross:
-                lo, hi = D[i], D[i + 1]
-                for _ in range(80):
-                    mid = 0.5 * (lo + hi)
-                    if _group_force(elements, np.array([mid]))[0] - load_n < 0.0:
-                        lo = mid
-                    else:
-                        hi = mid
-                roots.append(0.5 * (lo + hi))
-            return roots
+            return [D[i + 1] if r[i + 1] == 0.0 else brentq(residual, D[i], D[i + 1], xtol=1e-15, rtol=1e-15)
+                    for i in cross]
+        if L >= top:
+            break
         L *= 4.0
     names = ", ".join(e.name for e in elements)
     raise NoEquilibriumError(f"{where}: {names} cannot carry {load_n:.6g} N (no equilibrium within "
-                             f"+/-{L * 1e3:.4g} mm)")
+                             f"+/-{min(L, top) * 1e3:.4g} mm)")
 
 
 def static_equilibrium(model, excitation_position_m: float = 0.0, which="lowest") -> StaticState:
@@ -208,8 +219,9 @@ def static_equilibrium(model, excitation_position_m: float = 0.0, which="lowest"
 
     Raises
     ------
-    NoEquilibriumError (a ParameterError)
-        A support that cannot carry its load, naming the elements and the load.
+    NoEquilibriumError (``qzs_drake.physics.disk_stack``; a ParameterError)
+        A support that cannot carry its load, naming the elements and the load (an oblique-spring
+        mechanism's own NoEquilibriumError, also a ParameterError, for a load past its stroke).
     """
     g = model.gravity_m_s2
     positions = np.zeros(model.n_bodies)

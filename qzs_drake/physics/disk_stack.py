@@ -37,6 +37,8 @@ would ring at a very high frequency and be damped).
 
 from __future__ import annotations
 
+from qzs_drake.checks import ParameterError
+
 import itertools
 import math
 from dataclasses import dataclass
@@ -51,8 +53,9 @@ from qzs_drake.physics.two_disk_node import TwoDiskNode
 _MAX_ROOTS_PER_COMBINATION = 16
 
 
-class NoEquilibriumError(ValueError):
-    """A load that the stack cannot carry in any configuration."""
+class NoEquilibriumError(ParameterError):
+    """A load that the stack cannot carry in any configuration.  A ParameterError (an InputError, exit 2: the
+    load or the geometry asked for is not one the rig can take), and so a ValueError."""
 
 
 @dataclass(frozen=True)

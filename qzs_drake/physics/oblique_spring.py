@@ -48,14 +48,17 @@ numpy arrays and Drake's AutoDiffXd.
 
 from __future__ import annotations
 
+from qzs_drake.checks import ParameterError
+
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 
-class NoEquilibriumError(ValueError):
-    """A load that the mechanism cannot carry in a stable configuration within its stroke."""
+class NoEquilibriumError(ParameterError):
+    """A load that the mechanism cannot carry in a stable configuration within its stroke.  A ParameterError (an InputError, exit 2: the
+    load or the geometry asked for is not one the rig can take), and so a ValueError."""
 
 
 @dataclass(frozen=True)
