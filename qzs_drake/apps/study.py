@@ -26,7 +26,7 @@ from qzs_drake.analyses.study.executors import DaskStudyExecutor, ProcessPoolStu
 from qzs_drake.apps.cli import (add_common_flags, add_output_flags, probe_output_flags, run_command,
                                 show_progress_bar, write_json_flag)
 from qzs_drake.errors import EXIT_INTERRUPTED, EXIT_OK, InputError
-from qzs_drake.plotting.study import write_study_plots
+from qzs_drake.analyses.study.plots import write_study_plots
 
 
 def build_parser():

@@ -9,11 +9,16 @@ import math
 import numpy as np
 
 
+def valid_rows(table, columns):
+    """Boolean mask: rows whose output groups of ``columns`` were all computed (status aside); the
+    table's ``groups_computed`` column names them (``qzs_drake.analyses.study.results``)."""
+    groups = {c.split(".", 1)[0] for c in columns}
+    done = table["groups_computed"].fillna("").str.split()
+    return done.map(lambda g: groups <= set(g)).to_numpy(dtype=bool)
+
 
 def _valid(table, columns):
     """Rows whose output groups among ``columns`` were computed (variables need nothing)."""
-    from qzs_drake.analyses.study.results import valid_rows
-
     groups = set(" ".join(table["groups_computed"].fillna("")).split())
     outs = [c for c in columns if c.split(".", 1)[0] in groups]
     return table[valid_rows(table, outs)] if outs else table[table["status"] == "ok"]
@@ -133,54 +138,3 @@ def plot_sobol_indices(entry, ax=None, title=None):
     if title:
         ax.set_title(title, fontsize=9)
     return ax
-
-
-def write_study_plots(result, folder) -> list:
-    """Every plot of a ``StudyResult`` as PNG files in ``folder`` (matplotlib Figures without
-    pyplot, so no backend is needed or chosen)."""
-    from pathlib import Path
-
-    from matplotlib.figure import Figure
-
-    from qzs_drake.analyses.study.results import sample_rows
-
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    study, table = result.study, result.table
-    variables = [v.column for v in study.variables]
-    outputs = numeric_columns(table, study.output_columns())
-    files = []
-
-    def save(fig, name):
-        files.append(folder / name)
-        fig.savefig(files[-1], dpi=100)
-
-    nv = len(numeric_columns(table, variables))
-    for k in range(0, len(outputs) if nv else 0, 6):
-        chunk = outputs[k:k + 6]
-        fig = Figure(figsize=(2.6 * max(1, nv) + 0.8, 2.2 * len(chunk) + 0.6), layout="constrained")
-        save(plot_outputs_vs_variables(table, variables, chunk, fig=fig), f"outputs_vs_variables_{k // 6}.png")
-    if outputs and nv:
-        cols = (variables[:5] + outputs[:5])
-        n = len(numeric_columns(table, cols))
-        save(plot_scatter_matrix(table, cols, fig=Figure(figsize=(1.9 * n + 0.5, 1.9 * n + 0.5), layout="constrained")),
-             "scatter_matrix.png")
-    if study.method in ("monte_carlo", "lhs", "sobol", "saltelli"):
-        rows = sample_rows(study, table)
-        for k, (t, tp) in enumerate(zip(study.targets, result.summary.get("targets", []))):
-            fig = Figure(figsize=(4.5 * len(t.conditions), 3.6), layout="constrained")
-            axes = fig.subplots(1, len(t.conditions), squeeze=False)[0]
-            for ax, c in zip(axes, t.conditions):
-                plot_output_distribution(rows, c.output, c, tp["probability"], ax=ax)
-            fig.suptitle(f"{t.label}: P = {tp['probability']:.3f} (95 % {tp['ci95'][0]:.3f}-{tp['ci95'][1]:.3f}, "
-                         f"n = {tp['n_ok']})", fontsize=9)
-            save(fig, f"target_{k}.png")
-        for j, out in enumerate(outputs):
-            fig = Figure(figsize=(5, 3.6), layout="constrained")
-            plot_output_distribution(rows, out, ax=fig.add_subplot())
-            save(fig, f"distribution_{out.replace('.', '_')}.png")
-    for out, entry in result.summary.get("sobol_indices", {}).items():
-        fig = Figure(figsize=(6, 4), layout="constrained")
-        plot_sobol_indices(entry, ax=fig.add_subplot(), title=f"{out} (n = {entry['n']})")
-        save(fig, f"sobol_{out.replace('.', '_')}.png")
-    return files

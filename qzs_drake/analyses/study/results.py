@@ -17,6 +17,8 @@ import math
 
 import numpy as np
 
+from qzs_drake.plotting.study import valid_rows  # noqa: F401  (the table's own test, re-exported)
+
 from qzs_drake.analyses.study.sampling import sobol_indices
 
 FIXED_LEFT = ("design", "block", "row")
@@ -53,13 +55,6 @@ def sample_rows(study, table):
     if study.method == "saltelli":
         return table[table["block"].isin(["A", "B"])]
     return table
-
-
-def valid_rows(table, columns):
-    """Boolean mask: rows whose output groups of ``columns`` were all computed (status aside)."""
-    groups = {c.split(".", 1)[0] for c in columns}
-    done = table["groups_computed"].fillna("").str.split()
-    return done.map(lambda g: groups <= set(g)).to_numpy(dtype=bool)
 
 
 def wilson_interval(k: int, n: int, z: float = 1.959964) -> tuple:
