@@ -42,7 +42,9 @@ from qzs_drake.analyses.harmonics import (ComponentAnalysis, SteadyState, Transm
                                           first_harmonic, identify_components, steady_state,
                                           transmissibility_db)
 from qzs_drake.diagrams.simulation import advance_to, guarded
+from qzs_drake.analyses.sweep_rows import sweep_rows_dataframe
 from qzs_drake.errors import ComputationError
+from qzs_drake.plotting.frequency_response import plot_sweep
 
 DIRECTIONS = ("up", "down", "both")
 _log = logging.getLogger(__name__)
@@ -328,16 +330,12 @@ class SweepResult:
         -------
         pandas.DataFrame
         """
-        from qzs_drake.analyses.sweep_rows import sweep_rows_dataframe
-
         return sweep_rows_dataframe(self.as_dicts(), self.amplitude_unit or "m", self.signal_unit)
 
     def plot(self, ax=None):
         """Transmissibility (dB) against frequency, three definitions, up solid and down dashed
         (:func:`qzs_drake.plotting.frequency_response.plot_sweep`); draws on ``ax`` (a new
         Figure without pyplot if None) and returns it."""
-        from qzs_drake.plotting.frequency_response import plot_sweep
-
         return plot_sweep({"rows": self.as_dicts(), "complete": self.complete}, ax=ax)
 
 

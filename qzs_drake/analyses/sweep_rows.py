@@ -28,6 +28,8 @@ Columns (in this order; the harmonic-balance ones only when a row has them):
 
 from __future__ import annotations
 
+from qzs_drake.plotting.frequency_response import plot_sweep
+
 # rig signal units -> column-name suffixes
 UNIT_SUFFIXES = {"m/s^2": "m_s2", "m/s2": "m_s2", "m/s": "m_s", "m": "m"}
 HBM_KEYS = ("method", "stability", "branch_id", "branch_kind", "largest_multiplier", "n_harmonics",
@@ -121,6 +123,4 @@ class SweepRows(list):
     def plot(self, ax=None):
         """Transmissibility against frequency
         (:func:`qzs_drake.plotting.frequency_response.plot_sweep`); returns the Axes drawn on."""
-        from qzs_drake.plotting.frequency_response import plot_sweep
-
         return plot_sweep({"rows": list(self)}, ax=ax)

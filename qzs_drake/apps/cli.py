@@ -53,7 +53,10 @@ import sys
 import traceback
 import warnings
 
+from qzs_drake import __version__
 from qzs_drake.errors import EXIT_COMPUTATION, EXIT_INPUT, EXIT_INTERRUPTED, QzsError
+from qzs_drake.json_data import json_ready
+from qzs_drake.output_paths import OutputTransaction, probe_output_file
 
 DEBUG_FLAG = "--debug"
 PROGRESS_FLAG = "--progress"
@@ -63,8 +66,6 @@ def add_common_flags(parser: argparse.ArgumentParser, *, progress: bool = False)
     """Add the flags every command shares (``--debug``: show tracebacks; ``-v``; ``--version``)
     and, with ``progress=True`` (commands with long runs), ``--progress``: a progress bar even
     when stderr is not a terminal; returns ``parser``."""
-    from qzs_drake import __version__
-
     parser.add_argument(DEBUG_FLAG, action="store_true",
                         help="on an error, print the Python traceback as well as the message")
     parser.add_argument("-v", "--verbose", action="count", default=0,
@@ -122,9 +123,6 @@ def write_json_flag(args: argparse.Namespace, doc: dict, indent: int = 1) -> Non
     says: a file, written whole or not at all, or stdout for ``'-'``; nothing without it."""
     import json
 
-    from qzs_drake.json_data import json_ready
-    from qzs_drake.output_paths import OutputTransaction
-
     if not getattr(args, "json", None):
         return
     text = json.dumps(json_ready(doc), indent=indent, allow_nan=False) + "\n"
@@ -139,8 +137,6 @@ def probe_output_flags(args: argparse.Namespace, inputs=()) -> None:
     """Refuse, before anything is computed, a ``--json`` or ``--plot`` path that cannot be
     written or would overwrite one of ``inputs`` (:func:`qzs_drake.output_paths.probe_output_file`:
     an :class:`~qzs_drake.errors.InputError` naming the flag); ``--json -`` is stdout."""
-    from qzs_drake.output_paths import probe_output_file
-
     if args.json and args.json != "-":
         probe_output_file(args.json, "--json", inputs=list(inputs))
     if getattr(args, "plot", None):

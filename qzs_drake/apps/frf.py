@@ -28,10 +28,18 @@ import sys
 import time
 from pathlib import Path
 
+from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
+from qzs_drake.analyses.hbm.models import hb_model, is_quarter_car
+from qzs_drake.analyses.hbm.rows import branch_curves, branch_rows, sweep_rows
+from qzs_drake.analyses.hbm.sweep import apply_sensor_terms, apply_sensor_terms_to_curves, hbm_frequency_response
 from qzs_drake.apps.cli import (add_common_flags, add_output_flags, finite_float, positive_int,
                                 probe_output_flags, run_command)
+from qzs_drake.apps.sweep import parse_frequencies
 from qzs_drake.errors import ComputationError, InputError
 from qzs_drake.output_paths import OutputTransaction
+from qzs_drake.params.model_file import load_model
+from qzs_drake.plotting.figures import new_axes
+from qzs_drake.plotting.hbm import plot_branches
 
 FORMAT = "qzs-frf/1"
 DIRECTIONS = ("branches", "up", "down", "both")
@@ -77,8 +85,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _check(args):
-    from qzs_drake.apps.sweep import parse_frequencies
-
     try:
         freqs = parse_frequencies(args.freqs_hz)
     except ValueError as exc:
@@ -97,9 +103,6 @@ def _check(args):
 
 def _model(args):
     """The NetworkModel of the model argument with the overrides (InputError naming the flag)."""
-    from qzs_drake.analyses.hbm.models import hb_model, is_quarter_car
-    from qzs_drake.params.model_file import load_model
-
     rig = load_model(args.model, mass_kg=args.mass_kg, mu=args.mu,
                      c_n_s_per_m=None if args.c_n_s_per_mm is None else args.c_n_s_per_mm * 1e3)
     excitation = args.excitation
@@ -113,10 +116,6 @@ def _model(args):
 
 def run(args) -> dict:
     """Compute the document the parsed ``args`` describe."""
-    from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
-    from qzs_drake.analyses.hbm.rows import branch_curves, branch_rows, sweep_rows
-    from qzs_drake.analyses.hbm.sweep import apply_sensor_terms, apply_sensor_terms_to_curves, hbm_frequency_response
-
     freqs, amplitude_m = _check(args)
     model = _model(args)
     t0 = time.perf_counter()
@@ -147,9 +146,6 @@ def run(args) -> dict:
 
 
 def plot(doc: dict, path) -> None:
-    from qzs_drake.plotting.figures import new_axes
-    from qzs_drake.plotting.hbm import plot_branches
-
     fig, ax = new_axes(figsize=(8, 5))
     plot_branches(doc["branches"], doc["bifurcations"], ax=ax)
     e = doc["excitation"]

@@ -22,10 +22,13 @@ import contextlib
 import json
 import math
 import sys
+import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
+from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 from qzs_drake.analyses.rig_harmonic import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, harmonic_rig
 from qzs_drake.analyses.stepped_sine import DIRECTIONS, SweepPoint, SweepSettings, check_frequencies, stepped_sine_sweep
 from qzs_drake.apps.cli import (add_common_flags, add_output_flags, finite_float, positive_int,
@@ -259,11 +262,6 @@ def run(args) -> dict:
 def _harmonic_balance_document(args, model, rig, settings, amplitude_m, freqs, equilibrium) -> dict:
     """``--method hbm``: the same document, its rows from ``hbm_sweep_rows`` (same schema, plus
     stability, branch and multiplier keys)."""
-    import time
-    from types import SimpleNamespace
-
-    from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
-
     start = time.perf_counter()
     rows = hbm_sweep_rows(model, freqs, amplitude_m, args.direction, equilibrium=equilibrium)
     result = SimpleNamespace(as_dicts=lambda: rows, complete=True, wall_time_s=time.perf_counter() - start,

@@ -161,6 +161,14 @@ class OrbitVerdict:
 NODE_GROUND = "ground"
 
 
+def check_document_keys(obj: dict, where: str, keys, required_identity=("type", "name", "between")) -> None:
+    """Refuse keys that are neither the identity keys, ``notes`` nor ``keys`` (naming them)."""
+    allowed = set(required_identity) | {"notes"} | set(keys)
+    unknown = sorted(set(obj) - allowed)
+    if unknown:
+        raise ParameterError(f"{where}: unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+
+
 # ------------------------------------------------------------------ the element
 class Element:
     """Base class of every element (see the module docstring).
@@ -273,8 +281,6 @@ class Element:
     def from_document(cls, obj: dict, where: str) -> "Element":
         """From its ``qzs-model/1`` object: ``type``, ``name``, ``between`` and the parameters in
         file units (``Parameter.file_key``), options as texts."""
-        from qzs_drake.elements.registry import check_document_keys
-
         keys = [p.key for p in cls.PARAMETERS] + list(cls.OPTIONS)
         check_document_keys(obj, where, keys)
         values = {p.name: p.from_file(obj, where) for p in cls.PARAMETERS if p.key in obj or p.default is not None}
@@ -418,8 +424,6 @@ class SensorTerm:
 
     @classmethod
     def from_document(cls, obj: dict, where: str) -> "SensorTerm":
-        from qzs_drake.elements.registry import check_document_keys
-
         check_document_keys(obj, where, [p.key for p in cls.PARAMETERS], required_identity=("type",))
         return cls({p.name: p.from_file(obj, where) for p in cls.PARAMETERS if p.key in obj or p.default is not None},
                    where)

@@ -34,7 +34,8 @@ from __future__ import annotations
 import numpy as np
 
 from qzs_drake.checks import ParameterError
-from qzs_drake.elements.base import ARRAY, Element, OrbitVerdict, Parameter, file_value, value_of
+from qzs_drake.elements.base import (ARRAY, Element, OrbitVerdict, Parameter, check_document_keys, file_value,
+                                     value_of)
 from qzs_drake.elements.registry import register
 from qzs_drake.physics.coned_disk import FORCE_FORMS, ConedDisk
 from qzs_drake.physics.disk_stack import DiskStack, stack_force_on_mass_n
@@ -197,8 +198,6 @@ class DiskStackElement(Element):
 
     @classmethod
     def from_document(cls, obj, where):
-        from qzs_drake.elements.registry import check_document_keys
-
         check_document_keys(obj, where, ["springs", "force_form", "arrangement"])
         if obj.get("arrangement", "series") != "series":
             raise ParameterError(f"{where}.arrangement: only 'series' is supported, got {obj['arrangement']!r}")

@@ -12,6 +12,7 @@ import importlib
 import pkgutil
 
 from qzs_drake.checks import ParameterError
+from qzs_drake.elements.base import check_document_keys  # noqa: F401  (the element documents' key check)
 
 ELEMENTS: dict = {}
 SENSOR_TERMS: dict = {}
@@ -95,11 +96,3 @@ def sensor_term_from_document(obj, where: str):
     if not isinstance(obj, dict) or "type" not in obj:
         raise ParameterError(f"{where}: expected a sensor term object with a 'type', got {obj!r}")
     return sensor_term_class(obj["type"], where).from_document(obj, where)
-
-
-def check_document_keys(obj: dict, where: str, keys, required_identity=("type", "name", "between")) -> None:
-    """Refuse keys that are neither the identity keys, ``notes`` nor ``keys`` (naming them)."""
-    allowed = set(required_identity) | {"notes"} | set(keys)
-    unknown = sorted(set(obj) - allowed)
-    if unknown:
-        raise ParameterError(f"{where}: unknown key(s) {unknown}; allowed: {sorted(allowed)}")

@@ -10,6 +10,8 @@ import math
 import re
 from pathlib import Path
 
+from qzs_drake.schemas import first_problem
+
 PARAMS_DIR = Path(__file__).resolve().parent
 
 
@@ -339,8 +341,6 @@ def check_schema(data: dict, format_name: str, where: str | Path, path: str | Pa
     ParameterError
         ``"<file>: line <n>: <key path>: <what is wrong>"``.
     """
-    from qzs_drake.schemas import first_problem
-
     problem = first_problem(data, format_name)
     if problem is None:
         return

@@ -58,6 +58,8 @@ from functools import cached_property
 
 import numpy as np
 
+from qzs_drake.physics.polynomial import real_cubic_roots
+
 FORCE_FORMS = ("din", "seed")
 
 
@@ -230,8 +232,6 @@ class ConedDisk:
 
     def deflections_at_force_m(self, force_n: float) -> list[float]:
         """Every real deflection s with F(s) = force_n, ascending (1 or 3 roots)."""
-        from qzs_drake.physics.polynomial import real_cubic_roots
-
         c3, c2, c1, _ = self.polynomial_coefficients()
         return real_cubic_roots(c3, c2, c1, -float(force_n))
 

@@ -6,6 +6,8 @@ functions draw on the axes they are given, for notebooks and scripts, and return
 
 from __future__ import annotations
 
+from qzs_drake.plotting.figures import new_axes
+
 
 def plot_run_errors(report, ax=None):
     """Each run's transmissibility error (dB, model over measured) against its frequency:
@@ -13,8 +15,6 @@ def plot_run_errors(report, ax=None):
     ``report``: the calibration report (a mapping).  Draws into ``ax`` (a new Figure without
     pyplot if None); returns the Axes."""
     if ax is None:
-        from qzs_drake.plotting.figures import new_axes
-
         _, ax = new_axes(figsize=(6.4, 4.0))
     runs = sorted(report.get("runs") or [], key=lambda r: r["frequency_hz"])
     f = [r["frequency_hz"] for r in runs]

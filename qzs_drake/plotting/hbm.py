@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from qzs_drake.plotting.figures import new_axes
+
 KIND_LABELS = {"first_harmonic": "first harmonic", "peak_to_peak": "peak-to-peak", "rms": "RMS"}
 BIFURCATION_MARKERS = {"fold": ("o", "k"), "period_doubling": ("s", "C3"), "neimark_sacker": ("D", "C4"),
                        "period_tripling": ("^", "C5")}
@@ -28,8 +30,6 @@ def plot_branches(curves, bifurcations=(), ax=None, kind: str = "first_harmonic"
     """Draw each branch of ``curves`` (``branch_curves``): solid where stable, dashed where unstable;
     mark each bifurcation (``as_dict`` form) at its frequency on its branch.  Returns ``ax``."""
     if ax is None:
-        from qzs_drake.plotting.figures import new_axes
-
         _, ax = new_axes(figsize=(8, 5))
     for i, c in enumerate(curves):
         colour = (colours or {}).get(c["branch_id"], f"C{i % 10}")

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from qzs_drake.plotting.figures import new_axes
+
 
 def plot_bode(model, frequency_hz, *, ax=None, phase_ax=None, input_name: str = "base_displacement",
               output_name: str = "mass_acceleration_m_s2", transmissibility: bool = True,
@@ -22,8 +24,6 @@ def plot_bode(model, frequency_hz, *, ax=None, phase_ax=None, input_name: str = 
     transmissibility) drawn as markers on the magnitude axes.  Returns ``(ax, phase_ax)``.
     """
     if ax is None:
-        from qzs_drake.plotting.figures import new_axes
-
         _, ax = new_axes()
     f = np.asarray(frequency_hz, dtype=float)
     G = model.transmissibility(f) if transmissibility else model.frequency_response(f, input_name, output_name)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from qzs_drake.json_data import json_ready  # noqa: F401  (re-exported: the report's converter)
+from qzs_drake.output_paths import check_replaceable_folder, replace_folder
 
 REPORT_FORMAT = "qzs-calibration-report/1"
 TIME_FORMAT = "{:.12g}"
@@ -30,8 +31,6 @@ def check_out_dir(out_dir, measurement_dir) -> Path:
     ``--out`` (:func:`qzs_drake.output_paths.check_replaceable_folder`: no overlap with the
     measurement, not the current folder, a writable parent, and an existing folder only if it
     holds nothing but a calibration's files).  Returns it as a Path (not created)."""
-    from qzs_drake.output_paths import check_replaceable_folder
-
     return check_replaceable_folder(out_dir, "calibrate", flag="out_dir", inputs=[measurement_dir],
                                     legacy_report_format=REPORT_FORMAT, legacy_patterns=CALIBRATION_OUTPUT_PATTERNS)
 
@@ -73,8 +72,6 @@ def write_atomically(out_dir: Path, writer) -> Path:
     else (a measurement, user files) is refused with an InputError naming it, before the
     swap, so nothing is lost.  Folders get the normal mode under the umask.
     """
-    from qzs_drake.output_paths import replace_folder
-
     return replace_folder(out_dir, writer, "calibrate", flag="--out", legacy_report_format=REPORT_FORMAT,
                           legacy_patterns=CALIBRATION_OUTPUT_PATTERNS)
 

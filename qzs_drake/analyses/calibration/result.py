@@ -18,6 +18,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
+from qzs_drake.plotting.calibration import plot_run_errors
+
 PHASES = ("before", "after")
 COLUMNS = ("kind", "file", "f_hz", "phase", "transmissibility_error_db", "nrmse", "noise_floor_nrmse",
            "broadband_floor_nrmse", "rms_residual_n")
@@ -95,6 +97,4 @@ class CalibrationResult(Mapping):
     def plot(self, ax=None):
         """Each run's transmissibility error (dB) against frequency, before and after
         (:func:`qzs_drake.plotting.calibration.plot_run_errors`); returns the Axes drawn on."""
-        from qzs_drake.plotting.calibration import plot_run_errors
-
         return plot_run_errors(self.report, ax=ax)

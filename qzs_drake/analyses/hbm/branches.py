@@ -23,6 +23,8 @@ from qzs_drake.analyses.hbm.bifurcations import (Bifurcation, classify, locate, 
 from qzs_drake.analyses.hbm.continuation import ContinuationSettings, continue_curve, correct
 from qzs_drake.analyses.hbm.floquet import floquet
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, solve_at, solve_from_rest
+from qzs_drake.analyses.hbm.rows import branch_curves
+from qzs_drake.plotting.hbm import plot_branches
 
 log = logging.getLogger(__name__)
 
@@ -109,8 +111,6 @@ class FrequencyResponse:
     def curves(self) -> list:
         """Every continued point of every branch as JSON-able curves
         (:func:`qzs_drake.analyses.hbm.rows.branch_curves`; ``python -m qzs_drake.frf``'s ``branches``)."""
-        from qzs_drake.analyses.hbm.rows import branch_curves
-
         return branch_curves(self)
 
     def to_dataframe(self):
@@ -148,8 +148,6 @@ class FrequencyResponse:
     def plot(self, ax=None, kind: str = "first_harmonic"):
         """The branches, solid where stable and dashed where not, bifurcations marked
         (:func:`qzs_drake.plotting.hbm.plot_branches`); returns the Axes drawn on."""
-        from qzs_drake.plotting.hbm import plot_branches
-
         return plot_branches(self.curves(), [b.as_dict() for b in self.bifurcations], ax=ax, kind=kind)
 
 
