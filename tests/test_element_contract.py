@@ -62,6 +62,8 @@ CASES = {
     "quadratic_damping": (lambda: _seed(make_element("quadratic_damping", "quadratic", BETWEEN, c2_n_s2_per_m2=2e3)),
                           0.25e-3, (6.0, 9.0, 14.0), 9),
     "bouc_wen": (lambda: load_model("bouc-wen-isolator"), 0.25e-3, (6.0, 9.0, 14.0), 15),
+    "maxwell": (lambda: _spring_rig(make_element("maxwell", "mount", BETWEEN, stiffness_n_per_m=1e4, c_n_s_per_m=60.0)),
+                1e-3, (10.0, 16.0, 24.0), 5),
     "sensor_gain": (lambda: _seed().with_sensor_term("mass_accelerometer", SensorGain({"gain": 1.05})), 0.25e-3,
                     (6.0, 9.0, 14.0), 9),
     "sensor_delay": (lambda: _seed().with_sensor_term("mass_accelerometer", SensorDelay({"delay_s": 1e-3})), 0.25e-3,

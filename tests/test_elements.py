@@ -38,6 +38,7 @@ def examples():
         "quadratic_damping": make_element("quadratic_damping", "q", MASS_BASE, c2_n_s2_per_m2=400.0),
         "bouc_wen": make_element("bouc_wen", "h", MASS_BASE, stiffness_n_per_m=2e4, alpha=0.1,
                                  yield_displacement_m=5e-5, shape_fraction=0.7, exponent=1.0),
+        "maxwell": make_element("maxwell", "m", MASS_BASE, stiffness_n_per_m=1e4, c_n_s_per_m=60.0),
     }
 
 
@@ -212,3 +213,19 @@ def test_sensor_terms():
     g = SensorGain({"gain": 1.05})
     assert g.frequency_factor(10.0) == 1.05 and not g.is_identity() and SensorGain().is_identity()
     assert SensorDelay.from_document(d.to_document(), "t") == d
+
+
+def test_maxwell_complex_stiffness_is_ferrys():
+    """A mass on a Maxwell element only: the linear transmissibility is K*/(K* - m w^2) with the complex
+    stiffness K* = k i w tau / (1 + i w tau), tau = c / k (Ferry 1980, Ch. 3)."""
+    from qzs_drake.analyses.linearization import linearize
+    from qzs_drake.params.model import isolator
+
+    k, c, m = 1e4, 60.0, 2.0
+    rig = isolator("maxwell", m, [make_element("linear_spring", "s", MASS_BASE, stiffness_n_per_m=1e3),
+                                  make_element("maxwell", "mount", MASS_BASE, stiffness_n_per_m=k, c_n_s_per_m=c)])
+    ss = linearize(rig).state_space
+    f = np.array([3.0, 11.0, 40.0])
+    w = 2 * np.pi * f
+    K = 1e3 + k * 1j * w * (c / k) / (1 + 1j * w * (c / k))
+    assert np.allclose(ss.transmissibility(f), K / (K - m * w ** 2), rtol=1e-9)
