@@ -9,7 +9,7 @@ produced."""
 import numpy as np
 import pytest
 
-from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
+from qzs_drake.analyses.rig_harmonic import harmonic_rig
 from qzs_drake.analyses.hbm.branches import frequency_response
 from qzs_drake.analyses.hbm.crosscheck import crosscheck
 from qzs_drake.analyses.hbm.models import hb_model
@@ -41,7 +41,7 @@ def test_period_doubling_points_located_and_confirmed_in_the_time_domain(case):
     assert 8.0 < pd[0] < 10.0 and 15.5 < pd[1] < 17.5  # where the stepped sine shows f/2 (notes, issue)
     assert all(b.bracket_hz < 1e-3 for b in fr.bifurcations)
     main = fr.branches[0]
-    rig = disk_stack_rig(params, accuracy=1e-9, max_step_s=2e-3)
+    rig = harmonic_rig(params, accuracy=1e-9, max_step_s=2e-3)
     for f, unstable in ((pd[0] - 0.3, False), (pd[0] + 0.3, True), (pd[1] - 0.3, True), (pd[1] + 0.3, False)):
         (y, lam, _), = main.solutions_at(f)
         r = crosscheck(params, main.hb, y, lam, periods=14, perturbation=1e-3, rig=rig)
@@ -58,7 +58,7 @@ def test_period_two_answers_at_12_and_14_hz_match_the_stepped_sine(case):
     the unstable period-1 orbit there is 0.5 dB or more off (a plain HB would be confidently wrong)."""
     params, fr = case
     rows = sweep_rows(fr, [12.0, 14.0], "up")
-    td = stepped_sine_sweep(disk_stack_rig(params), [12.0, 14.0], AMPLITUDE_M, "up").as_dicts()
+    td = stepped_sine_sweep(harmonic_rig(params), [12.0, 14.0], AMPLITUDE_M, "up").as_dicts()
     for r, t in zip(rows, td):
         assert r["branch_kind"] == "period-2" and r["stability"] == "stable"
         assert t["period_multiple"] == 2 and r["period_multiple"] == 2
@@ -76,7 +76,7 @@ def test_stable_orbits_started_in_drake_stay_periodic_and_match(case):
     """Drake started on a stable HB orbit stays on it: the deviation never grows, and the last
     period's transmissibility equals HB's within 0.05 dB (period-1 at 6 and 22 Hz, period-2 at 13 Hz)."""
     params, fr = case
-    rig = disk_stack_rig(params, accuracy=1e-9, max_step_s=2e-3)
+    rig = harmonic_rig(params, accuracy=1e-9, max_step_s=2e-3)
     for br_id, f in ((0, 6.0), (1, 13.0), (0, 22.0)):
         br = fr.branches[br_id]
         (y, lam, _), = br.solutions_at(f)
@@ -92,7 +92,7 @@ def test_warnings_for_rows_outside_the_valid_range():
     method warns; past the stroke both say so; at 10.7 kg and 22 Hz the orbit stays inside."""
     p112 = load_model("seed-000", mass_kg=11.2, c_n_s_per_m=200.0)
     rows = hbm_sweep_rows(p112, [4.0, 26.0], AMPLITUDE_M, "up")
-    td = stepped_sine_sweep(disk_stack_rig(p112), [4.0, 26.0], AMPLITUDE_M, "up").as_dicts()
+    td = stepped_sine_sweep(harmonic_rig(p112), [4.0, 26.0], AMPLITUDE_M, "up").as_dicts()
     assert [r["warnings"] for r in rows] == [r["warnings"] for r in td] == [[], []]
     model = hb_model(p112)
     stroke_m = sum(d.cone_height_m for d in p112.stack.disks) + max(d.cone_height_m for d in p112.stack.disks)
@@ -116,7 +116,7 @@ def test_non_identical_stack_matches_the_stepped_sine():
     params = _with_stack(stack)
     freqs = [5.0, 9.0, 15.0]
     rows = hbm_sweep_rows(params, freqs, AMPLITUDE_M, "up")
-    td = stepped_sine_sweep(disk_stack_rig(params), freqs, AMPLITUDE_M, "up").as_dicts()
+    td = stepped_sine_sweep(harmonic_rig(params), freqs, AMPLITUDE_M, "up").as_dicts()
     for r, t in zip(rows, td):
         for k in ("first_harmonic", "peak_to_peak", "rms"):
             assert abs(r["transmissibility_db"][k] - t["transmissibility_db"][k]) < DB, (r["frequency_hz"], k)
@@ -144,7 +144,7 @@ def test_rows_on_a_seat_or_lifting_off_are_flagged_and_answered_in_the_time_doma
     [0, stops] and is pure harmonic balance."""
     params = _two_disk_params(top_cone_height_mm)
     rows = hbm_sweep_rows(params, freqs, AMPLITUDE_M, "up")
-    td = stepped_sine_sweep(disk_stack_rig(params), freqs, AMPLITUDE_M, "up").as_dicts()
+    td = stepped_sine_sweep(harmonic_rig(params), freqs, AMPLITUDE_M, "up").as_dicts()
     inside, hit = rows
     assert inside["method"] == "hbm" and inside["fallback"] is None and inside["converged_in_h"]
     assert not any("seat" in w or "lifts off" in w for w in inside["warnings"])

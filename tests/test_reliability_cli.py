@@ -160,12 +160,12 @@ def test_ctrl_c_in_calibrate_with_two_jobs_prints_one_line_and_writes_nothing(tm
 
 
 def test_library_is_silent_and_verbose_flags_show_its_log(capsys):
-    from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
+    from qzs_drake.analyses.rig_harmonic import harmonic_rig
     from qzs_drake.analyses.stepped_sine import SweepSettings, stepped_sine_sweep
     from qzs_drake.params.model_file import load_model
 
     short = SweepSettings(settle_periods=2, record_periods=4, max_periods=10)
-    stepped_sine_sweep(disk_stack_rig(load_model("seed-000")), [20.0], 0.25e-3, settings=short)
+    stepped_sine_sweep(harmonic_rig(load_model("seed-000")), [20.0], 0.25e-3, settings=short)
     assert capsys.readouterr() == ("", "")
     assert sweep.main(["seed-000", "--freqs-hz", "20", "--settle-periods", "2", "--record-periods", "4",
                        "--max-periods", "10", "-q", "-vv"]) == 0

@@ -152,10 +152,10 @@ def test_closed_form_cubic_matches_numpy_at_any_scale(scale):
 
 # ------------------------------------------------------------ budget (point 6)
 def test_budget_stops_a_simulation_that_crawls_and_reports_time_and_state():
-    from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
+    from qzs_drake.analyses.rig_harmonic import harmonic_rig
     from qzs_drake.diagrams.simulation import SimulationBudget, advance_to, make_simulator
 
-    rig = disk_stack_rig(load_model("seed-000"))
+    rig = harmonic_rig(load_model("seed-000"))
     sim = make_simulator(rig.simulator.get_system(), accuracy=1e-6, max_step_s=1e-2,
                          budget=SimulationBudget(max_steps_per_simulated_s=50.0, window_steps=200))
     rig.simulator = sim

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
+from qzs_drake.analyses.rig_harmonic import harmonic_rig
 from qzs_drake.analyses.stepped_sine import (DrakeHarmonicRig, SweepSettings, check_frequencies,
                                              stepped_sine_sweep)
 from qzs_drake.diagrams.simulation import make_simulator
@@ -230,7 +230,7 @@ def test_disk_stack_small_amplitude_matches_its_linearisation():
     fn = math.sqrt(k / m) / (2 * math.pi)
     zeta = c / (2 * math.sqrt(k * m))
     freqs = [0.5 * fn, 0.9 * fn, 1.2 * fn, 2.0 * fn]
-    res = stepped_sine_sweep(disk_stack_rig(params), freqs, 1e-7, "up",
+    res = stepped_sine_sweep(harmonic_rig(params), freqs, 1e-7, "up",
                              SweepSettings(settle_periods=40, record_periods=8))
     for p in res.points:
         H = exact_base_transmissibility(p.frequency_hz / fn, zeta)
@@ -241,7 +241,7 @@ def test_disk_stack_small_amplitude_matches_its_linearisation():
 def test_seed_000_sweep_reproduces_the_digest_values():
     # digest: a plain scipy stepped-sine of 11.2 kg, c 0.2 N s/mm, 0.5 mm pk-pk gives
     # first-harmonic transmissibility +3.4 dB at 4 Hz falling to -19.0 dB at 26 Hz
-    res = stepped_sine_sweep(disk_stack_rig(seed_params(11.2, 0.2)), [4.0, 26.0], 0.25e-3)
+    res = stepped_sine_sweep(harmonic_rig(seed_params(11.2, 0.2)), [4.0, 26.0], 0.25e-3)
     got = [p.transmissibility.first_harmonic_db for p in res.points]
     assert got[0] == pytest.approx(3.4, abs=0.05)
     assert got[1] == pytest.approx(-19.0, abs=0.05)
@@ -257,7 +257,7 @@ def test_nonlinear_resonance_jumps_up_and_down_sweeps_differ_only_at_large_ampli
     settings = SweepSettings(settle_periods=24, record_periods=8)
 
     def both(amplitude_m):
-        res = stepped_sine_sweep(disk_stack_rig(params), freqs, amplitude_m, "both", settings)
+        res = stepped_sine_sweep(harmonic_rig(params), freqs, amplitude_m, "both", settings)
         up = {p.frequency_hz: p.transmissibility.first_harmonic_db for p in res.direction("up")}
         down = {p.frequency_hz: p.transmissibility.first_harmonic_db for p in res.direction("down")}
         return np.array([down[f] - up[f] for f in freqs])

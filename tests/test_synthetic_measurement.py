@@ -96,8 +96,8 @@ def test_transmissibility_equals_drake_stepped_sine(tmp_path):
 
     The response is nonlinear (2nd harmonic 30 % of the first at 7.5 Hz), so the record
     holds whole periods (2 s), as the stepped sine's does.  Tolerance 0.005 dB: 25 times
-    the measured difference (0.0002 dB, the stepped sine's accuracy, disk_stack_rig)."""
-    from qzs_drake.analyses.disk_stack_rig import disk_stack_rig
+    the measured difference (0.0002 dB, the stepped sine's accuracy, harmonic_rig)."""
+    from qzs_drake.analyses.rig_harmonic import harmonic_rig
     from qzs_drake.analyses.stepped_sine import stepped_sine_sweep
     from qzs_drake.params.model_file import load_model
 
@@ -109,7 +109,7 @@ def test_transmissibility_equals_drake_stepped_sine(tmp_path):
     write_synthetic_measurement(cfg, tmp_path / "rig")
     m = read_measurement(tmp_path / "rig")
     params = load_model("seed-000", c_n_s_per_m=200.0)
-    sweep = stepped_sine_sweep(disk_stack_rig(params), freqs, 0.1e-3, analyse_components=False)
+    sweep = stepped_sine_sweep(harmonic_rig(params), freqs, 0.1e-3, analyse_components=False)
     for run, point in zip(m.runs, sweep.points):
         t_db = 20.0 * math.log10(harmonic(run, "mass_acc_m_s2", run.frequency_hz)[0]
                                  / harmonic(run, "base_acc_m_s2", run.frequency_hz)[0])
