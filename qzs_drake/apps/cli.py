@@ -62,6 +62,25 @@ DEBUG_FLAG = "--debug"
 PROGRESS_FLAG = "--progress"
 
 
+def add_amplitude_flags(group, default_mm_pk_pk: float = 0.5, what: str = "excitation"):
+    """``--amplitude-mm-pk-pk`` / ``--amplitude-mm`` (one or the other) of a sine displacement of the
+    excitation node, each a finite number checked at the flag; :func:`amplitude_m_from_flags` reads them."""
+    amp = group.add_mutually_exclusive_group()
+    amp.add_argument("--amplitude-mm-pk-pk", type=finite_float(low=0.0, high=1e4),
+                     help=f"{what} displacement, peak-to-peak (mm); default {default_mm_pk_pk:g}")
+    amp.add_argument("--amplitude-mm", type=finite_float(low=0.0, high=5e3),
+                     help=f"{what} displacement amplitude, 0-to-peak (mm)")
+    return amp
+
+
+def amplitude_m_from_flags(args, default_mm_pk_pk: float = 0.5) -> float:
+    """The 0-pk amplitude (m) the flags of :func:`add_amplitude_flags` give."""
+    if args.amplitude_mm is not None:
+        return args.amplitude_mm * 1e-3
+    pk_pk = default_mm_pk_pk if args.amplitude_mm_pk_pk is None else args.amplitude_mm_pk_pk
+    return 0.5 * pk_pk * 1e-3
+
+
 def add_common_flags(parser: argparse.ArgumentParser, *, progress: bool = False) -> argparse.ArgumentParser:
     """Add the flags every command shares (``--debug``: show tracebacks; ``-v``; ``--version``)
     and, with ``progress=True`` (commands with long runs), ``--progress``: a progress bar even

@@ -32,8 +32,8 @@ from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
 from qzs_drake.analyses.hbm.models import hb_model, is_quarter_car
 from qzs_drake.analyses.hbm.rows import branch_curves, branch_rows, sweep_rows
 from qzs_drake.analyses.hbm.sweep import apply_sensor_terms, apply_sensor_terms_to_curves, hbm_frequency_response
-from qzs_drake.apps.cli import (add_common_flags, add_output_flags, finite_float, positive_int,
-                                probe_output_flags, run_command)
+from qzs_drake.apps.cli import (add_amplitude_flags, add_common_flags, add_output_flags, amplitude_m_from_flags,
+                                finite_float, positive_int, probe_output_flags, run_command)
 from qzs_drake.apps.sweep import parse_frequencies
 from qzs_drake.errors import ComputationError, InputError
 from qzs_drake.output_paths import OutputTransaction
@@ -66,11 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--excitation", choices=("hub", "road"), default=None,
                    help="quarter car: hub- or road-driven (default hub)")
     g = ap.add_argument_group("excitation")
-    amp = g.add_mutually_exclusive_group()
-    amp.add_argument("--amplitude-mm-pk-pk", type=finite_float(low=0.0, high=1e4),
-                     help="excitation displacement, peak-to-peak (mm); default 0.5")
-    amp.add_argument("--amplitude-mm", type=finite_float(low=0.0, high=5e3),
-                     help="excitation displacement amplitude, 0-to-peak (mm)")
+    add_amplitude_flags(g)
     g.add_argument("--freqs-hz", default="4:26:0.1",
                    help="start:stop:step (inclusive) or a comma list, Hz (default 4:26:0.1)")
     g.add_argument("--direction", choices=DIRECTIONS, default="branches",
@@ -89,16 +85,12 @@ def _check(args):
         freqs = parse_frequencies(args.freqs_hz)
     except ValueError as exc:
         raise InputError(str(exc)) from None
-    if args.amplitude_mm is not None:
-        amplitude_m = args.amplitude_mm * 1e-3  # finite and > 0: checked at the flag
-    else:
-        pk = 0.5 if args.amplitude_mm_pk_pk is None else args.amplitude_mm_pk_pk
-        amplitude_m = 0.5e-3 * pk
+    amplitude = amplitude_m_from_flags(args)  # finite and > 0: checked at the flags
     if not 1 <= args.harmonics <= 60:
         raise InputError(f"--harmonics: must be an integer in 1..60, got {args.harmonics!r}")
     inputs = [args.model] if Path(args.model).suffix == ".json" else []
     probe_output_flags(args, inputs)
-    return freqs, amplitude_m
+    return freqs, amplitude
 
 
 def _model(args):

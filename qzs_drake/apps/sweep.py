@@ -31,8 +31,8 @@ import numpy as np
 from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 from qzs_drake.analyses.rig_harmonic import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, harmonic_rig
 from qzs_drake.analyses.stepped_sine import DIRECTIONS, SweepPoint, SweepSettings, check_frequencies, stepped_sine_sweep
-from qzs_drake.apps.cli import (add_common_flags, add_output_flags, finite_float, positive_int,
-                                probe_output_flags, progress_bar, run_command)
+from qzs_drake.apps.cli import (add_amplitude_flags, add_common_flags, add_output_flags, amplitude_m_from_flags,
+                                finite_float, positive_int, probe_output_flags, progress_bar, run_command)
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.diagrams.simulation import SimulationBudget
 from qzs_drake.errors import ComputationError, InputError
@@ -108,11 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
                                        "(qzs-model/1, qzs-disk-stack/1, qzs-quarter-car/1, qzs-calibrated-model/1)")
     add_model_flags(ap)
     g = ap.add_argument_group("excitation")
-    amp = g.add_mutually_exclusive_group()
-    amp.add_argument("--amplitude-mm-pk-pk", type=finite_float(low=0.0, high=1e4),
-                     help="excitation (base) displacement, peak-to-peak (mm); default 0.5")
-    amp.add_argument("--amplitude-mm", type=finite_float(low=0.0, high=5e3),
-                     help="excitation (base) displacement amplitude, 0-to-peak (mm)")
+    add_amplitude_flags(g, what="excitation (base)")
     g.add_argument("--freqs-hz", default="4:26:2",
                    help="start:stop:step (inclusive) or a comma list, Hz (default 4:26:2)")
     g.add_argument("--direction", choices=DIRECTIONS, default="up",
@@ -190,13 +186,6 @@ def estimate_wall_time_s(freqs, settings: SweepSettings, directions: int, max_st
     return total * directions
 
 
-def _amplitude_m(args):
-    if args.amplitude_mm is not None:
-        return args.amplitude_mm * 1e-3
-    pk_pk = 0.5 if args.amplitude_mm_pk_pk is None else args.amplitude_mm_pk_pk
-    return 0.5 * pk_pk * 1e-3
-
-
 def _natural_frequency_hz(model, equilibrium) -> float:
     """The highest undamped natural frequency (Hz) of the static tangent (M, K) at the equilibrium."""
     state = model.static_equilibrium(0.0, equilibrium)
@@ -225,7 +214,7 @@ def prepare(args):
                          f"{estimate / 3600:.1f} h (estimate); pass --yes to run it anyway, or use fewer "
                          f"frequencies (--freqs-hz)")
     args.wall_budget_s = args.max_wall_s if args.max_wall_s is not None else max(600.0, 10.0 * estimate)
-    return model, equilibrium, freqs, settings, _amplitude_m(args)
+    return model, equilibrium, freqs, settings, amplitude_m_from_flags(args)
 
 
 def _input_path(args):

@@ -147,6 +147,24 @@ class Parameter:
         return file_value(value_si, self.file_scale)
 
 
+def checked_values(parameters, values, where: str, what: str) -> tuple:
+    """The SI values of ``parameters`` from ``values`` (by SI name; a missing one takes its default),
+    each checked (:meth:`Parameter.check`); ParameterError naming an unknown or missing one."""
+    values = dict(values or {})
+    unknown = sorted(set(values) - {p.name for p in parameters})
+    if unknown:
+        raise ParameterError(f"{where}: unknown parameter(s) {unknown} of {what}; known: {[p.name for p in parameters]}")
+    out = []
+    for p in parameters:
+        if p.name in values:
+            out.append(p.check(values[p.name], where))
+        elif p.default is not None:
+            out.append(float(p.default))
+        else:
+            raise ParameterError(f"{where}: missing parameter {p.name!r} ({p.unit}) of {what}")
+    return tuple(out)
+
+
 @dataclass(frozen=True)
 class OrbitVerdict:
     """What an element says about a periodic orbit of its compression: ``warnings``;
@@ -209,20 +227,7 @@ class Element:
             raise ParameterError(f"{where}.between: an element joins two different nodes, got {list(between)!r}")
         self.name = name
         self.between = between
-        values = dict(values or {})
-        unknown = sorted(set(values) - {p.name for p in self.parameters()})
-        if unknown:
-            raise ParameterError(f"{where}: unknown parameter(s) {unknown} of element type {self.TYPE!r}; known: "
-                                 f"{[p.name for p in self.parameters()]}")
-        checked = []
-        for p in self.parameters():
-            if p.name in values:
-                checked.append(p.check(values[p.name], where))
-            elif p.default is not None:
-                checked.append(float(p.default))
-            else:
-                raise ParameterError(f"{where}: missing parameter {p.name!r} ({p.unit}) of element type {self.TYPE!r}")
-        self.values = tuple(checked)
+        self.values = checked_values(self.parameters(), values, where, f"element type {self.TYPE!r}")
         self.options = self._check_options(dict(options or {}), where)
         self.check(where)
 
@@ -401,19 +406,7 @@ class SensorTerm:
     CALIBRATION: ClassVar[str | None] = None
 
     def __init__(self, values: dict | None = None, where: str = "sensor term"):
-        values = dict(values or {})
-        unknown = sorted(set(values) - {p.name for p in self.PARAMETERS})
-        if unknown:
-            raise ParameterError(f"{where}: unknown parameter(s) {unknown} of sensor term {self.TYPE!r}")
-        out = []
-        for p in self.PARAMETERS:
-            if p.name in values:
-                out.append(p.check(values[p.name], where))
-            elif p.default is not None:
-                out.append(float(p.default))
-            else:
-                raise ParameterError(f"{where}: missing parameter {p.name!r} of sensor term {self.TYPE!r}")
-        self.values = tuple(out)
+        self.values = checked_values(self.PARAMETERS, values, where, f"sensor term {self.TYPE!r}")
 
     @property
     def p(self) -> dict:

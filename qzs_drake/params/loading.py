@@ -296,16 +296,23 @@ def resolve_parameter_file(name_or_path: str | Path, schema: str) -> Path:
     'seed-000.json'
     """
     shipped = shipped_parameter_sets(schema)
+    return resolve_named_file(name_or_path, shipped, "parameter file", f"unknown parameter set {str(name_or_path)!r}; "
+                              f"shipped {schema} sets are {sorted(shipped)} (or give a path to a .json file)")
+
+
+def resolve_named_file(name_or_path, shipped: dict, what: str, unknown_message: str) -> Path:
+    """``shipped[name]`` for a shipped name, else an existing file's path (a folder refused); a ``.json``
+    path that does not exist, or another name, is a ParameterError (``unknown_message`` for a name)."""
     if str(name_or_path) in shipped:
         return shipped[str(name_or_path)]
     path = Path(name_or_path)
     if path.suffix == ".json" or path.exists():
         if not path.exists():
-            raise ParameterError(f"{path}: no such parameter file")
+            raise ParameterError(f"{path}: no such {what}")
+        if path.is_dir():
+            raise ParameterError(f"{path}: is a folder, not a {what}")
         return path
-    raise ParameterError(
-        f"unknown parameter set {str(name_or_path)!r}; shipped {schema} sets are "
-        f"{sorted(shipped)} (or give a path to a .json file)")
+    raise ParameterError(unknown_message)
 
 
 def line_of(positions: dict, text: str, keypath: tuple) -> int | None:

@@ -32,7 +32,8 @@ from qzs_drake.checks import ParameterError, check_bounds
 from qzs_drake.elements.registry import element_from_document, make_element, sensor_term_from_document
 from qzs_drake.params.calibrated_model import parse_calibrated_model
 from qzs_drake.params.disk_stack_params import parse_disk_stack_document
-from qzs_drake.params.loading import check_keys, check_schema, number, read_json, shipped_parameter_sets, string
+from qzs_drake.params.loading import (check_keys, check_schema, number, read_json, resolve_named_file,
+                                      shipped_parameter_sets, string)
 from qzs_drake.params.model import QUANTITIES, Body, Excitation, RigModel, Sensor
 from qzs_drake.params.quarter_car_params import parse_quarter_car, quarter_car_model
 from qzs_drake.params.quarter_car_params import with_overrides as quarter_car_overrides
@@ -205,17 +206,8 @@ def shipped_models() -> dict:
 def resolve_model_file(name_or_path) -> Path:
     """A shipped model's name or a path to a model file (any known schema)."""
     shipped = shipped_models()
-    if str(name_or_path) in shipped:
-        return shipped[str(name_or_path)]
-    path = Path(name_or_path)
-    if path.suffix == ".json" or path.exists():
-        if not path.exists():
-            raise ParameterError(f"{path}: no such model file")
-        if path.is_dir():
-            raise ParameterError(f"{path}: is a folder, not a model file")
-        return path
-    raise ParameterError(f"unknown model {str(name_or_path)!r}; shipped models are {sorted(shipped)} "
-                         f"(or give a path to a .json file)")
+    return resolve_named_file(name_or_path, shipped, "model file", f"unknown model {str(name_or_path)!r}; shipped "
+                              f"models are {sorted(shipped)} (or give a path to a .json file)")
 
 
 def load_model(name_or_path, **overrides) -> RigModel:
