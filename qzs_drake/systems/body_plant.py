@@ -22,7 +22,7 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_, NumericParamete
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from qzs_drake.checks import check_bounds
-from qzs_drake.systems.element_forces import as_scalar_array
+from qzs_drake.systems.element_forces import as_scalar_array, vector_values
 
 
 @TemplateSystem.define("BodyPlant_", T_list=(float, AutoDiffXd))
@@ -85,7 +85,8 @@ def BodyPlant_(T):
 
         def set_masses(self, context, masses_kg=None, gravity_m_s2=None) -> None:
             """New masses (kg, model order) and/or g in this system's own ``context``."""
-            p = [float(v) if T is float else v.value() for v in context.get_numeric_parameter(self._param_index).get_value()]
+            p = [float(v) if T is float else v.value()
+                 for v in vector_values(context.get_numeric_parameter(self._param_index), T)]
             if masses_kg is not None:
                 masses = [float(check_bounds(m, "mass_kg", low=0.0)) for m in masses_kg]
                 if len(masses) != self.n:
@@ -96,11 +97,11 @@ def BodyPlant_(T):
             context.get_mutable_numeric_parameter(self._param_index).SetFromVector(as_scalar_array(T, p))
 
         def masses_in(self, context) -> tuple:
-            p = context.get_numeric_parameter(self._param_index).get_value()
+            p = vector_values(context.get_numeric_parameter(self._param_index), T)
             return tuple(float(v) if T is float else v.value() for v in p[:self.n])
 
         def gravity_in(self, context) -> float:
-            v = context.get_numeric_parameter(self._param_index).get_value()[self.n]
+            v = vector_values(context.get_numeric_parameter(self._param_index), T)[self.n]
             return float(v) if T is float else v.value()
 
     return Impl

@@ -138,7 +138,7 @@ def ElementForces_(T):
             element = next(e for e in self.elements if e.name == name)
             element.with_vector(values)  # bounds, as the element's constructor
             vec = context.get_mutable_numeric_parameter(self._param_index)
-            full = [value_of(v) for v in vec.get_value()]
+            full = [value_of(v) for v in vector_values(vec, T)]
             full[a:b] = [float(v) for v in values]
             vec.SetFromVector(as_scalar_array(T, full))
 
@@ -151,7 +151,7 @@ def ElementForces_(T):
 
         def element_values_in(self, context, name: str) -> tuple:
             a, b = self.element_slice(name)
-            vec = context.get_numeric_parameter(self._param_index).get_value()
+            vec = vector_values(context.get_numeric_parameter(self._param_index), T)
             return tuple(value_of(v) for v in vec[a:b])
 
         @property
@@ -181,8 +181,7 @@ def ElementForces_(T):
             lay = self._layout
             ops = self._ops
             pos, vel = self._kinematics(context)
-            params = context.get_numeric_parameter(self._param_index)
-            p_all = params.get_value()
+            p_all = vector_values(context.get_numeric_parameter(self._param_index), T)
             p_all = p_all.tolist() if T is float else list(p_all)  # a view for float: one copy to a list
             z_all = None
             if lay.n_states:
@@ -249,7 +248,7 @@ def ElementForces_(T):
             if not lay.n_states:
                 return
             D, Dd, _ = self._evaluate(context)
-            p_all = context.get_numeric_parameter(self._param_index).get_value()
+            p_all = vector_values(context.get_numeric_parameter(self._param_index), T)
             z_vec = context.get_continuous_state_vector().CopyToVector()
             rates = []
             for i, e in enumerate(lay.elements):
@@ -315,6 +314,12 @@ def ElementForces_(T):
 
 
 ElementForces = ElementForces_[None]
+
+
+def vector_values(vector, T):
+    """A BasicVector's values: a view for float (no copy), a copy for AutoDiffXd (drake 1.51.1 cannot
+    reference object arrays)."""
+    return vector.get_value() if T is float else vector.CopyToVector()
 
 
 def as_scalar_array(T, values) -> np.ndarray:
