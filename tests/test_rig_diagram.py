@@ -11,7 +11,8 @@ from pydrake.systems.primitives import Linearize
 
 from qzs_drake.diagrams.rig import build_rig_diagram
 from qzs_drake.diagrams.simulation import make_simulator
-from qzs_drake.elements.registry import make_element
+from qzs_drake.elements.registry import element_types, make_element
+from qzs_drake.params.model import isolator
 from qzs_drake.params.model_file import load_model
 
 G = 9.81
@@ -35,7 +36,16 @@ MODELS = {
     "bouc-wen-isolator": lambda: load_model("bouc-wen-isolator"),
     "oblique-spring-isolator": lambda: load_model("oblique-spring-isolator"),
     "dmax quarter car": lambda: load_model("dmax"),
+    "linear spring + cubic + Maxwell mount": lambda: isolator("viscoelastic", 2.0, [
+        make_element("linear_spring", "spring", ("mass", "base"), stiffness_n_per_m=2e4),
+        make_element("polynomial_spring", "cubic", ("mass", "base"), k2_n_per_m2=5e5, k3_n_per_m3=4e9),
+        make_element("maxwell", "mount", ("mass", "base"), stiffness_n_per_m=1e4, c_n_s_per_m=60.0)]),
 }
+
+
+def test_every_element_type_is_linearised_here():
+    types = {e.TYPE for factory in MODELS.values() for e in factory().elements}
+    assert types == set(element_types())
 
 
 def _linearization(model):
