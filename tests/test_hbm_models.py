@@ -182,6 +182,8 @@ ELEMENT_CASES = {
     "bouc_wen n 2": (lambda b: [make_element("bouc_wen", "e", b, stiffness_n_per_m=2e4, alpha=0.0,
                                              yield_displacement_m=5e-5, shape_fraction=0.3, exponent=2.0)],
                      (-1e-3, 1e-3), (-0.05, 0.05)),
+    "maxwell": (lambda b: [make_element("maxwell", "e", b, stiffness_n_per_m=1e4, c_n_s_per_m=60.0)],
+                (-1e-3, 1e-3), (-0.05, 0.05)),
 }
 
 
