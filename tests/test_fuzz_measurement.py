@@ -1,7 +1,9 @@
 """Property-based tests of the qzs-measurement/1 reader (meta.json, run CSVs, static.csv):
 generated valid folders are accepted; every mutation (a dropped column, NaN, inf, reordered
 or duplicated lines, a wrong type, truncation, bad encoding, an unknown or misspelt key) is
-refused naming the file and the culprit, and ``calibrate`` writes nothing."""
+refused naming the file and the culprit, and ``calibrate`` writes nothing.  The time column
+is checked on every line, whatever its printing: a jump of a fraction of a sample anywhere,
+or a sample rate that is off, is refused naming the line and ``time_s``."""
 
 import json
 import math
@@ -11,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from fuzz_mutations import MUTATIONS, mutate
@@ -182,3 +184,88 @@ def test_misspelt_and_unknown_keys_are_refused_free_keys_kept(entry, key, match,
     with pytest.raises(MeasurementError, match=match) as info:
         read_measurement(folder)
     assert "meta.json: line" in str(info.value)
+
+
+# ------------------------------------------------------------------ the time column, every line
+TIME_STYLES = ("fixed", "short", "exponent")
+
+
+@st.composite
+def time_column(draw):
+    """(sample rate, times, printing style): a uniform grid starting anywhere, printed with
+    enough digits to resolve 1 % of a step -- fixed decimals, shortest (trailing zeros
+    dropped: exact times print short), or exponent notation."""
+    fs = draw(st.sampled_from([100.0, 200.0, 250.0, 500.0, 1000.0, 2000.0, 5000.0]))
+    n = draw(st.integers(60, 400))
+    t0 = draw(st.one_of(st.just(0.0), st.integers(0, 10 ** 5).map(lambda k: k / fs), st.floats(0.0, 1000.0)))
+    style = draw(st.sampled_from(TIME_STYLES))
+    return fs, t0 + np.arange(n) / fs, style
+
+
+def _print_times(t, fs, style):
+    decimals = int(math.ceil(-math.log10(0.01 / fs))) + 1  # resolves 1 % of a step
+    if style == "fixed":
+        return [f"{x:.{decimals}f}" for x in t]
+    if style == "short":
+        return [repr(round(float(x), decimals)) for x in t]
+    digits = decimals + 4  # |t| < 10^4 s: exponent notation with as many decimals as fixed would have
+    return [f"{x:.{digits}e}" for x in t]
+
+
+def _frequency_hz(t):
+    """Two periods over the record (a record must span one)."""
+    return 2.0 / (t[-1] - t[0])
+
+
+def _run_text(cells, t):
+    w = 2 * math.pi * _frequency_hz(t)
+    return "time_s,base_acc_m_s2,mass_acc_m_s2\n" + "".join(
+        f"{c},{math.sin(w * x):.8g},{0.5 * math.sin(w * x - 0.3):.8g}\n" for c, x in zip(cells, t))
+
+
+def _read_times(tmp_dir, text, fs, t):
+    from qzs_drake.analyses.calibration.measurement import read_run_file
+
+    path = Path(tmp_dir) / "run.csv"
+    path.write_text(text)
+    return read_run_file(path, "run.csv", _frequency_hz(t), None, fs)
+
+
+@settings(max_examples=80, deadline=None)
+@given(column=time_column())
+def test_uniform_time_in_any_printing_is_accepted(column):
+    fs, t, style = column
+    with tempfile.TemporaryDirectory() as tmp:
+        run = _read_times(tmp, _run_text(_print_times(t, fs, style), t), fs, t)
+    assert run.time_s.size == t.size
+
+
+@settings(max_examples=80, deadline=None)
+@given(column=time_column(), where=st.floats(0.0, 1.0), jump=st.floats(0.05, 0.95), sign=st.sampled_from([1, -1]))
+@example(column=(1000.0, np.arange(400) / 1000.0, "short"), where=0.13, jump=0.3, sign=1)  # issue 18: line 53
+@example(column=(5000.0, 2.0 + np.arange(300) / 5000.0, "short"), where=0.5, jump=0.4, sign=-1)
+def test_a_clock_jump_anywhere_is_refused_at_its_line(column, where, jump, sign):
+    """A jump of a fraction of a sample, at any line (not only the first 49), in any printing:
+    refused naming that line and the time column.  The examples: times printed short where
+    they are exact (0.001, 0.002, ...), so the lines before the jump print fewer decimals
+    than the jumped ones."""
+    fs, t, style = column
+    k = 1 + int(where * (t.size - 2))  # data index of the first jumped time (file line k + 2)
+    jumped = t + np.where(np.arange(t.size) >= k, sign * jump / fs, 0.0)
+    with tempfile.TemporaryDirectory() as tmp:
+        with pytest.raises(MeasurementError) as info:
+            _read_times(tmp, _run_text(_print_times(jumped, fs, style), jumped), fs, t)
+    assert (info.value.line, info.value.column) == (k + 2, "time_s"), str(info.value)
+
+
+@settings(max_examples=40, deadline=None)
+@given(column=time_column(), error=st.floats(0.002, 0.02))
+def test_a_sample_rate_that_is_off_is_refused_naming_the_time_column(column, error):
+    """Times uniform at a rate 0.2-2 % off meta.json's: over >= 60 samples they drift more
+    than 5 % of a step (>= 0.12 steps), wherever that happens."""
+    fs, t, style = column
+    t = t[0] + (t - t[0]) * (1.0 + error)
+    with tempfile.TemporaryDirectory() as tmp:
+        with pytest.raises(MeasurementError) as info:
+            _read_times(tmp, _run_text(_print_times(t, fs, style), t), fs, t)
+    assert info.value.column == "time_s" and "non-uniform time" in str(info.value)

@@ -20,6 +20,8 @@ of it (or a term of its mass sensor), and model.json is its ``qzs-model/1`` docu
                     and what the model must explain (forcing harmonics, sub-harmonics): the floor
 * model_forces   -- the RigModel on arrays: every element's force on the mass (its own law; the
                     disk stack on its loading path), the static compression, the sensor terms
+* data_quality   -- checks of the measured channels before any fit (clipping, swapped or implausible
+                    channels, degenerate static tests, the time column of every line)
 * run_input      -- a run prepared for simulation (harmonic fits, cleaned base motion)
 * simulation     -- the Drake diagram driven by the measured base motion: RunEngine (built
                   diagrams per run and structure, every parameter in the context), simulate_run

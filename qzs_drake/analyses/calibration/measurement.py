@@ -35,6 +35,7 @@ from pathlib import Path, PurePosixPath
 
 import numpy as np
 
+from qzs_drake.analyses.calibration import data_quality as dq
 from qzs_drake.elements.registry import make_element
 from qzs_drake.params.disk_stack_params import ISOLATOR_BETWEEN, parse_damping_elements, parse_stack_element
 from qzs_drake.params.loading import JsonContentError, ParameterError, json_value_positions, loads_strict
@@ -91,6 +92,7 @@ class Run:
     mass: np.ndarray
     base_disp_m: np.ndarray | None = None
     mass_disp_m: np.ndarray | None = None
+    data_quality: tuple = ()  # data_quality.Finding s on this file's channels (clipping)
 
     @property
     def output_column(self) -> str:
@@ -124,6 +126,7 @@ class StaticTest:
     direction: np.ndarray | None = None  # +1 compressing, -1 releasing, per point (see motion_direction)
     time_s: np.ndarray | None = None  # the optional time_s column
     velocity_m_s: np.ndarray | None = None  # the optional velocity_mm_s column, in m/s
+    data_quality: tuple = ()  # data_quality.Finding s on this file (clipping, spread, directions)
 
     def __post_init__(self):
         if self.direction is None:
@@ -161,8 +164,9 @@ class Measurement:
     velocity_scale_m_s: float = DEFAULT_VELOCITY_SCALE_M_S
     force_form: str = "din"
     static_test: StaticTest | None = None
-    warnings: tuple = ()
+    warnings: tuple = ()  # every warning's text, the data-quality findings' among them
     meta: dict = field(default_factory=dict, repr=False)
+    data_quality: tuple = ()  # data_quality.Finding s of every file (data_quality module), in reading order
 
     @property
     def rig(self) -> str:
@@ -296,6 +300,7 @@ def read_measurement(folder) -> Measurement:
         raise meta.error(("runs",), "no runs and no static_test: nothing to calibrate")
     seen = {}
     runs = []
+    findings = []  # data_quality.Finding s: what the format allows but is suspicious
     for i, r in enumerate(runs_meta):
         run_file, freq, amp, extra = _read_run_entry(meta, r, i, fs)
         _check_run_name(meta, run_file, i, seen)
@@ -304,19 +309,32 @@ def read_measurement(folder) -> Measurement:
         if not path.is_file():
             raise MeasurementError(path, f"run file named in meta.json (runs[{i}].file, line "
                                    f"{meta.line(('runs', i, 'file'))}) does not exist")
-        runs.append(read_run_file(path, run_file, freq, amp, fs))
+        run = read_run_file(path, run_file, freq, amp, fs)
+        runs.append(run)
+        findings += list(run.data_quality) + dq.run_findings(
+            run, _declared_where(meta, ("runs", i, "excitation", "frequency_hz")),
+            _declared_where(meta, ("runs", i, "excitation", "amplitude_mm_pk_pk")))
 
     static = None
     if static_meta is not None:
         static = _read_static_entry(meta, root, static_meta)
+        findings += list(static.data_quality)
     _check_schema(meta)
     quantity = runs[0].quantity if runs else "acceleration"
     model = declared_model(f"declared-{root.resolve().name}", mass_kg, gravity, spring, damping, quantity,
                            "the model meta.json declares")
+    findings += dq.roles_findings(runs, model)
+    warnings += [f.text() for f in findings]
     return Measurement(root=root, name=root.resolve().name, description=str(d.get("description", "")),
                        sample_rate_hz=fs, mass_kg=mass_kg, gravity_m_s2=gravity, model=model, runs=tuple(runs),
                        damping_model=damping_model, velocity_scale_m_s=vs, force_form=force_form,
-                       static_test=static, warnings=tuple(warnings), meta=d)
+                       static_test=static, warnings=tuple(warnings), meta=d, data_quality=tuple(findings))
+
+
+def _declared_where(meta: _Meta, keypath) -> str:
+    """"runs[0].excitation.frequency_hz, meta.json line 18": where meta.json declares a value."""
+    line = meta.line(keypath)
+    return f"{_keypath_name(keypath)}, meta.json line {line}" if line is not None else _keypath_name(keypath)
 
 
 def _check_schema(meta: _Meta) -> None:
@@ -492,7 +510,9 @@ def read_csv_columns(path: Path, required_any, optional=()):
 
     ``required_any``: a list of alternative column sets; the first set fully present is
     required (e.g. [("time_s", "base_acc_m_s2", "mass_acc_m_s2"), ("time_s", ...disp)]).
-    Returns (header, {name: array}, raw text lines).  Every defect names line and column.
+    Returns (chosen columns, {name: array}, raw text lines, {name: printed resolution}): the
+    printed resolution of a numeric column is 10^-d for the most decimals d (the exponent
+    counted) of any of its cells, over every line.  Every defect names line and column.
     """
     try:
         text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is allowed
@@ -524,6 +544,7 @@ def read_csv_columns(path: Path, required_any, optional=()):
     idx = [header.index(c) for c in wanted]
     numeric = [c for c in wanted if c != "direction"]
     values = {c: np.empty(len(body)) for c in numeric}
+    decimals = {c: None for c in numeric}
     texts = {c: [] for c in wanted if c == "direction"}
     for i, line in enumerate(body):
         fields = line.split(",")
@@ -546,25 +567,22 @@ def read_csv_columns(path: Path, required_any, optional=()):
                 raise MeasurementError(path, f"{v:g} is out of physical range (|value| <= {limit:g} in the "
                                        f"column's unit; wrong units?)", line=i + 2, column=c)
             values[c][i] = v
+            d = dq.printed_decimals(cell)
+            if d is not None and (decimals[c] is None or d > decimals[c]):
+                decimals[c] = d
     out = dict(values)
     out.update({c: np.array(v) for c, v in texts.items()})
-    return chosen, out, lines
-
-
-def _time_resolution_s(lines, column_index: int) -> float:
-    """Resolution of the printed times (10^-decimals of the first data lines), s."""
-    decimals = 0
-    for line in lines[1:50]:
-        cell = line.split(",")[column_index].strip().lower()
-        if "e" in cell:
-            return 0.0
-        if "." in cell:
-            decimals = max(decimals, len(cell.split(".")[1]))
-    return 10.0 ** (-decimals) if decimals else 1.0
+    resolution = {c: 0.0 if d is None else 10.0 ** (-d) for c, d in decimals.items()}
+    return chosen, out, lines, resolution
 
 
 def check_time_column(path: Path, t: np.ndarray, sample_rate_hz: float, resolution_s: float):
-    """Strictly increasing and uniform at ``sample_rate_hz`` (to the printed resolution)."""
+    """Strictly increasing and uniform at ``sample_rate_hz``, every line: each step within
+    max(1 % of 1 / sample_rate_hz, 1.01 x ``resolution_s``) of 1 / sample_rate_hz, and every
+    time within max(5 % of a step, 0.51 x ``resolution_s``) of t0 + n / sample_rate_hz.
+    ``resolution_s``: the column's printed resolution over the whole file (read_csv_columns:
+    the finest any line prints), since a writer that drops trailing zeros prints exact
+    times short and the others in full."""
     steps = np.diff(t)
     bad = np.flatnonzero(steps <= 0.0)
     if bad.size:
@@ -590,32 +608,35 @@ def check_time_column(path: Path, t: np.ndarray, sample_rate_hz: float, resoluti
 
 
 def read_run_file(path: Path, name: str, frequency_hz: float, amplitude_mm_pk_pk, sample_rate_hz: float) -> Run:
-    """One run CSV; checks columns, numbers, ranges, time, and that it spans a period."""
+    """One run CSV; checks columns, numbers, ranges, time (every line), and that it spans a
+    period (refused otherwise); a clipped channel is kept as a finding in ``Run.data_quality``
+    (data_quality.clipping_findings: every measured channel)."""
     acc = ("time_s",) + ACC_COLUMNS
     disp = ("time_s",) + DISP_COLUMNS
-    chosen, cols, lines = read_csv_columns(path, [acc, disp], optional=DISP_COLUMNS)
+    chosen, cols, lines, resolution = read_csv_columns(path, [acc, disp], optional=DISP_COLUMNS)
     t = cols["time_s"]
     if t.size < MIN_SAMPLES:
         raise MeasurementError(path, f"only {t.size} samples; need at least {MIN_SAMPLES}", line=t.size + 1)
-    header = [h.strip() for h in lines[0].split(",")]
-    check_time_column(path, t, sample_rate_hz, _time_resolution_s(lines, header.index("time_s")))
+    check_time_column(path, t, sample_rate_hz, resolution["time_s"])
     duration = float(t[-1] - t[0]) * t.size / (t.size - 1)
     if duration * frequency_hz < 1.0:
         raise MeasurementError(path, f"record spans {duration:.4g} s, less than one period of the "
                                f"excitation ({1.0 / frequency_hz:.4g} s at {frequency_hz:g} Hz)", column="time_s")
     base_disp = cols["base_disp_mm"] * 1e-3 if "base_disp_mm" in cols else None
     mass_disp = cols["mass_disp_mm"] * 1e-3 if "mass_disp_mm" in cols else None
-    if chosen == acc:
-        for c in ACC_COLUMNS:
-            if np.ptp(cols[c]) == 0.0:
-                raise MeasurementError(path, "the signal is constant (dead channel?)", column=c)
-        return Run(name, frequency_hz, amplitude_mm_pk_pk, t, "acceleration",
-                   cols["base_acc_m_s2"], cols["mass_acc_m_s2"], base_disp, mass_disp)
-    for c in DISP_COLUMNS:
+    for c in chosen[1:]:
         if np.ptp(cols[c]) == 0.0:
             raise MeasurementError(path, "the signal is constant (dead channel?)", column=c)
+    findings = []  # every measured channel, the displacements kept beside accelerations too
+    for c in ACC_COLUMNS + DISP_COLUMNS:
+        if c in cols:
+            findings += dq.clipping_findings(name, c, cols[c], resolution[c], sample_rate_hz,
+                                             "m/s^2" if c in ACC_COLUMNS else "mm")
+    if chosen == acc:
+        return Run(name, frequency_hz, amplitude_mm_pk_pk, t, "acceleration",
+                   cols["base_acc_m_s2"], cols["mass_acc_m_s2"], base_disp, mass_disp, tuple(findings))
     return Run(name, frequency_hz, amplitude_mm_pk_pk, t, "displacement", base_disp, mass_disp,
-               base_disp, mass_disp)
+               base_disp, mass_disp, tuple(findings))
 
 
 def motion_direction(deflection_m, velocity_m_s=None) -> np.ndarray:
@@ -664,11 +685,16 @@ def motion_direction(deflection_m, velocity_m_s=None) -> np.ndarray:
 def read_static_file(path: Path, name: str, note: str = "") -> StaticTest:
     """static.csv: deflection_mm, force_n in the order measured (loading only, or one or more
     load/unload cycles; signed force; any zero); optional ``time_s``, ``velocity_mm_s`` and
-    ``direction`` (``loading``/``unloading``, this project's addition) columns."""
-    _, cols, _ = read_csv_columns(path, [STATIC_COLUMNS], optional=("direction", "time_s", "velocity_mm_s"))
+    ``direction`` (``loading``/``unloading``, this project's addition) columns.
+
+    A test with no spread in deflection or force is refused, and one whose path goes one way
+    where both are claimed (by ``note`` or the direction column) is warned (data_quality)."""
+    _, cols, _, resolution = read_csv_columns(path, [STATIC_COLUMNS], optional=("direction", "time_s", "velocity_mm_s"))
     d = cols["deflection_mm"]
     if d.size < 3:
         raise MeasurementError(path, f"only {d.size} points; a static test needs at least 3", line=d.size + 1)
+    for problem in dq.static_degeneracy(name, d, cols["force_n"], resolution["deflection_mm"], resolution["force_n"]):
+        raise MeasurementError(path, problem.message, column=problem.column)
     t = cols.get("time_s")
     if t is not None:
         bad = np.flatnonzero(np.diff(t) <= 0.0)
@@ -685,7 +711,10 @@ def read_static_file(path: Path, name: str, note: str = "") -> StaticTest:
         loading = dirs == "loading"
         direction = np.where(loading, 1.0, -1.0)
     else:
+        dirs = None
         direction = motion_direction(d * 1e-3, vel)
         loading = direction > 0
+    findings = dq.static_findings(name, d, cols["force_n"], motion_direction(d * 1e-3, vel),
+                                  resolution["deflection_mm"], resolution["force_n"], dirs, note)
     return StaticTest(name, d * 1e-3, cols["force_n"].copy(), loading, note, direction,
-                      None if t is None else t.copy(), vel)
+                      None if t is None else t.copy(), vel, tuple(findings))

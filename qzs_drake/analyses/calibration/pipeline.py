@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -41,6 +42,7 @@ from qzs_drake.analyses.calibration.effects import (ADDED_NAMES, VOCABULARY, Can
                                                     effect_of, element_value, evidence_text, mismatch_candidate,
                                                     modulus_candidate, report_parameters)
 from qzs_drake.analyses.calibration.effects.base import shared_velocity_scale_m_s
+from qzs_drake.analyses.calibration.data_quality import DataQualityWarning, suspect_runs
 from qzs_drake.analyses.calibration.errors import run_error, summary
 from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementError, read_measurement
 from qzs_drake.analyses.calibration.model_forces import (check_calibratable, sensor_delay_s, stack_of,
@@ -138,8 +140,12 @@ def calibrate(measurement_dir, out_dir=None, jobs=None, progress=None, plots=Tru
         rep.check_out_dir(out_dir, measurement_dir)
     say(f"read {m.root}: {len(m.runs)} run(s), {m.rig}, "
         f"{'static test, ' if m.static_test else ''}{m.runs[0].quantity + ' records' if m.runs else 'no runs'}")
+    doubts = {f.text() for f in m.data_quality}
     for w in m.warnings:
-        say(f"warning: {w}")
+        if w in doubts:  # the data's own doubts go to the caller's stderr even when quiet
+            warnings.warn(w, DataQualityWarning, stacklevel=2)
+        else:
+            say(f"warning: {w}")
     spec0 = declared_spec(m)
     try:
         static_deflection_m(spec0)
@@ -412,10 +418,13 @@ def _report(m, result, static, say) -> dict:
             "treated_as_measurement_noise": noise_rows}
     report["effects_not_added"] = not_added
     unexplained = []
+    suspect = suspect_runs(m.data_quality)
     for r in runs:
         if r["nrmse_after"] > UNEXPLAINED_RATIO * r["noise_floor_nrmse"]:
             unexplained.append(f"{r['file']}: NRMSE after {r['nrmse_after']:.3g} is {r['nrmse_after'] / r['noise_floor_nrmse']:.2g} "
-                               f"x its noise floor {r['noise_floor_nrmse']:.3g}")
+                               f"x its noise floor {r['noise_floor_nrmse']:.3g}"
+                               + (f" (suspect data: {suspect[r['file']]}; see warnings)"
+                                  if r["file"] in suspect else ""))
     if static is not None:
         report["static_error_before"] = static_error(static, result.static_before_n)
         report["static_error_after"] = static_error(static, result.static_after_n)
@@ -443,7 +452,7 @@ def _report(m, result, static, say) -> dict:
                                "in the static fit); the dynamic model keeps a linear spring (its tangent stiffness "
                                "refit at most): fine for small motions about the operating point only")
     if m.runs:
-        unexplained += missing_resonances(m.runs, before, after)
+        unexplained += missing_resonances(m.runs, before, after, suspect=suspect)
         report["residual_whiteness"] = residual_whiteness(m.runs, result.run_inputs, result.predictions_after)
         sel = result.selection
         if sel is not None and sel.final_refit is not None and sel.final_refit.jacobian is not None:
@@ -460,16 +469,20 @@ def _report(m, result, static, say) -> dict:
                             "output_error_before": diag.get("S_before"), "output_error_after": diag.get("S_after"),
                             "samples": diag.get("n_samples")}
     report["warnings"] = list(m.warnings)
+    report["data_quality"] = [f.as_dict() for f in m.data_quality]
     say(f"error before: {report['error_before']}; after: {report['error_after']}")
     say(f"parameters refit: {refit}; effects added: {[e['effect'] for e in effects]}")
     return rep.json_ready(report)
 
 
-def missing_resonances(runs, before, after, min_error_db=1.5, min_peak_db=2.0) -> list:
+def missing_resonances(runs, before, after, min_error_db=1.5, min_peak_db=2.0, suspect=None) -> list:
     """Sentences on peaks of the measured transmissibility (a local maximum in frequency, at
     least min_peak_db above one neighbour) where the calibrated model stays more than
-    min_error_db off: a resonance the model lacks; and every run still more than 3 dB off."""
-    order = sorted(range(len(runs)), key=lambda i: runs[i].frequency_hz)
+    min_error_db off: a resonance the model lacks; and every run still more than 3 dB off.
+    ``suspect``: {run file: why its data are doubted} (data_quality.suspect_runs); those runs
+    are no evidence about the model: left out of the peaks, and said so."""
+    suspect = suspect or {}
+    order = sorted((i for i in range(len(runs)) if runs[i].file not in suspect), key=lambda i: runs[i].frequency_hz)
     T = [20 * math.log10(before[i].transmissibility_measured) for i in order]
     out = []
     for j in range(len(order)):
@@ -482,10 +495,16 @@ def missing_resonances(runs, before, after, min_error_db=1.5, min_peak_db=2.0) -
                        f"{T[j] - lower:.1f} dB above a neighbour) where the calibrated model is "
                        f"{after[i].error_db:+.1f} dB off: a resonance the single-degree-of-freedom model lacks "
                        "(a second mode, a mounting resonance)")
-    off = [i for i in order if abs(after[i].error_db) > 3.0]
+    for i in sorted(range(len(runs)), key=lambda i: runs[i].frequency_hz):
+        if runs[i].file in suspect and abs(after[i].error_db) > min_error_db:
+            out.append(f"the calibrated model is {after[i].error_db:+.1f} dB off at {runs[i].frequency_hz:g} Hz, but "
+                       f"{runs[i].file}'s data are suspect ({suspect[runs[i].file]}; see warnings): not evidence "
+                       "about the model")
+    off = [i for i in sorted(range(len(runs)), key=lambda i: runs[i].frequency_hz) if abs(after[i].error_db) > 3.0]
     if off:
         out.append("the calibrated model stays more than 3 dB off at " + ", ".join(
-            f"{runs[i].frequency_hz:g} Hz ({after[i].error_db:+.1f} dB)" for i in off))
+            f"{runs[i].frequency_hz:g} Hz ({after[i].error_db:+.1f} dB"
+            + (f"; suspect data: {suspect[runs[i].file]}" if runs[i].file in suspect else "") + ")" for i in off))
     return out
 
 

@@ -55,6 +55,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import least_squares
 
+from qzs_drake.analyses.calibration.data_quality import static_degeneracy
 from qzs_drake.analyses.calibration.effects import Param, static_candidates
 from qzs_drake.analyses.calibration.model_forces import RELATIVE, element_elastic_force, stack_of
 from qzs_drake.analyses.calibration.refit import standard_errors
@@ -62,6 +63,7 @@ from qzs_drake.analyses.calibration.selection import gain_threshold, scan_grid
 from qzs_drake.analyses.calibration.static_split import hysteresis_split  # noqa: F401  (re-exported)
 from qzs_drake.elements.disk_stack import DiskStackElement
 from qzs_drake.elements.registry import make_element
+from qzs_drake.errors import InputError
 from qzs_drake.physics.disk_stack import DiskStack
 
 
@@ -334,11 +336,14 @@ def fit_static(static_test, declared_stack=None, progress=lambda msg: None,
     """Fit the static model to ``static_test`` (measurement.StaticTest), forward selection.
 
     The declared spring: ``declared_stack`` (a ``DiskStack`` or a ``disk_stack`` element) or
-    ``linear_stiffness_n_per_m``.
+    ``linear_stiffness_n_per_m``.  A test with no spread in deflection or force is refused
+    (InputError naming the file and column: data_quality.static_degeneracy).
     """
     progress = progress or (lambda msg: None)
     d = np.asarray(static_test.deflection_m, dtype=float)
     F = np.asarray(static_test.force_n, dtype=float)
+    for problem in static_degeneracy(static_test.file, d * 1e3, F):  # also a StaticTest made by hand
+        raise InputError(problem.text())
     direction = np.asarray(static_test.direction, dtype=float)
     d_max, d_min = float(np.max(d)), float(np.min(d))
     if declared_stack is not None:
