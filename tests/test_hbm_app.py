@@ -12,7 +12,8 @@ from qzs_drake.params.model_file import load_model
 
 SWEEP_KEYS = {"frequency_hz", "direction", "transmissibility_db", "phase_deg", "periodic_at_forcing_period",
               "steady", "period_multiple", "steady_tolerance", "periods_simulated", "periods_analysed",
-              "amplitude", "input_first_harmonic", "output_first_harmonic", "components"}
+              "amplitude_mm", "amplitude_mm_pk_pk", "input_first_harmonic_m_s2", "output_first_harmonic_m_s2",
+              "components"}
 
 
 def test_frf_writes_rows_bifurcations_and_a_plot(tmp_path, capsys):
@@ -20,7 +21,7 @@ def test_frf_writes_rows_bifurcations_and_a_plot(tmp_path, capsys):
     assert main(["seed-000", "--mass-kg", "10.7", "--c-n-s-per-mm", "0.2", "--amplitude-mm-pk-pk", "0.5",
                  "--freqs-hz", "6,12,20", "--json", str(out), "--plot", str(png), "--quiet"]) == 0
     doc = json.loads(out.read_text())
-    assert doc["format"] == "qzs-frf/1"
+    assert doc["format"] == "qzs-frf/2"
     rows = doc["rows"]
     assert all(SWEEP_KEYS <= set(r) for r in rows)
     assert all({"stability", "branch_id", "largest_multiplier", "warnings"} <= set(r) for r in rows)

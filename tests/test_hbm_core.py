@@ -261,7 +261,7 @@ def test_up_and_down_sweeps_follow_the_stable_branch_and_jump_at_the_folds():
     up = sweep_rows(fr, freqs, "up")
     down = sweep_rows(fr, freqs, "down")[::-1]
     for f, u, d in zip(freqs, up, down):
-        a_up, a_down = u["output_first_harmonic"], d["output_first_harmonic"]
+        a_up, a_down = u["output_first_harmonic_m"], d["output_first_harmonic_m"]
         assert u["stability"] == d["stability"] == "stable"
         if f_up < f < f_down:
             assert a_up > 1.5 * a_down, f  # hysteresis: the two stable branches

@@ -472,8 +472,8 @@ def test_sensor_gain_and_delay_are_applied_to_the_rows():
             assert r["transmissibility_db"][k] == pytest.approx(shifted, abs=1e-12)
         lag = math.remainder(r["phase_deg"] - p["phase_deg"] + 360.0 * r["frequency_hz"] * 3e-3, 360.0)
         assert abs(lag) < 1e-9
-        assert r["output_first_harmonic"] == pytest.approx(1.07 * p["output_first_harmonic"], rel=1e-12)
-        assert r["input_first_harmonic"] == pytest.approx(0.98 * p["input_first_harmonic"], rel=1e-12)
+        assert r["output_first_harmonic_m_s2"] == pytest.approx(1.07 * p["output_first_harmonic_m_s2"], rel=1e-12)
+        assert r["input_first_harmonic_m_s2"] == pytest.approx(0.98 * p["input_first_harmonic_m_s2"], rel=1e-12)
         assert r["sensor_terms"]["output"] == {"sensor": "mass_accelerometer", "gain": 1.07, "delay_s": 3e-3}
         assert "sensor_terms" not in p
 

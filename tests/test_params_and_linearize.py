@@ -66,7 +66,7 @@ def test_load_beyond_capacity_is_a_clear_error():
 
 
 def test_linearize_app_json_matches_seed(capsys):
-    assert linearize_main(["seed-000", "--mass-kg", "10.7", "--json"]) == 0
+    assert linearize_main(["seed-000", "--mass-kg", "10.7", "--json", "-"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["tangent_stiffness_n_per_mm"] == pytest.approx(24.5, rel=0.01)
     assert report["equilibrium_deflection_mm"] == pytest.approx(0.956, abs=2e-3)
@@ -77,7 +77,7 @@ def test_linearize_app_json_matches_seed(capsys):
 
 
 def test_linearize_app_qzs_side_has_the_lower_frequency(capsys):
-    linearize_main(["seed-000", "--mass-kg", "11.1", "--json"])
+    linearize_main(["seed-000", "--mass-kg", "11.1", "--json", "-"])
     f_qzs = json.loads(capsys.readouterr().out)["modes"][0]["frequency_hz"]
     assert f_qzs == pytest.approx(1.26, rel=0.02)  # digest table
 

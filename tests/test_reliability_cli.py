@@ -57,7 +57,7 @@ def test_finite_float_refuses_nan_inf_and_bounds_naming_the_flag(capsys):
 def test_qzs_dispatches_to_every_command(capsys):
     from qzs_drake.apps import qzs
 
-    assert qzs.main(["linearize", "seed-000", "--json"]) == 0
+    assert qzs.main(["linearize", "seed-000", "--json", "-"]) == 0
     assert json.loads(capsys.readouterr().out)["tangent_stiffness_n_per_mm"] > 0
     assert qzs.main(["frobnicate"]) == 2 and "unknown command 'frobnicate'" in capsys.readouterr().err
     assert qzs.main(["--version"]) == 0 and capsys.readouterr().out.startswith("qzs_drake ")
@@ -179,3 +179,61 @@ def test_wall_budget_stops_a_sweep_and_keeps_its_rows(tmp_path, capsys):
     assert "wall-clock budget of 1.5 s used up" in err and "gave up at t = " in err and "Traceback" not in err
     doc = json.loads(out.read_text())
     assert doc["complete"] is False and 1 <= len(doc["rows"]) < 45
+
+
+# --------------------------------------------------------------- SIGTERM and warnings (issue 18 points 5, 9)
+def test_sigterm_is_handled_like_ctrl_c_with_exit_143(capsys):
+    def body(argv):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(5.0)  # the handler interrupts this at once
+        return 0
+
+    before = signal.getsignal(signal.SIGTERM)
+    t0 = time.perf_counter()
+    assert run_command(body, [], prog="demo") == 143
+    assert time.perf_counter() - t0 < 4.0
+    assert capsys.readouterr().err == "demo: terminated\n"
+    assert signal.getsignal(signal.SIGTERM) is before  # the caller's handler is back
+
+
+def test_an_interrupt_note_is_part_of_the_one_line(capsys):
+    def body(argv):
+        exc = KeyboardInterrupt()
+        exc.add_note("rerun to resume")
+        raise exc
+
+    assert run_command(body, [], prog="demo") == 130
+    assert capsys.readouterr().err == "demo: interrupted; rerun to resume\n"
+
+
+def test_warnings_print_once_each_as_prog_warning(capsys):
+    import warnings
+
+    def body(argv):
+        for _ in range(3):
+            warnings.warn("n = 16 is too small")
+        warnings.warn("another thing", UserWarning)
+        return 0
+
+    assert run_command(body, [], prog="demo") == 0
+    err = capsys.readouterr().err
+    assert err.splitlines() == ["demo: warning: n = 16 is too small", "demo: warning: another thing"], err
+    assert run_command(body, [], prog="demo") == 0  # a second run shows them again, once each
+    assert capsys.readouterr().err.count("demo: warning: n = 16 is too small") == 1
+
+
+def test_a_warning_raised_in_a_loop_is_shown_a_few_times_then_counted(capsys):
+    import warnings
+
+    def body(argv):
+        for k in range(10):
+            warnings.warn(f"deflection[{k}] out of range")
+        return 0
+
+    assert run_command(body, [], prog="demo") == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[:3] == [f"demo: warning: deflection[{k}] out of range" for k in range(3)]
+    assert len(lines) == 4 and lines[3].startswith("demo: warning: and 7 more UserWarning like the last from ")
+    assert run_command(body, ["--debug"], prog="demo") == 0  # --debug: all of them, with where they came from
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 10 and all("(UserWarning at " in ln for ln in lines)

@@ -176,7 +176,7 @@ def test_json_to_a_path_or_stdout_in_every_command(tmp_path, capsys):
 
     assert linearize.main(["seed-000", "--json", str(tmp_path / "lin.json")]) == 0
     assert json.loads((tmp_path / "lin.json").read_text())["mass_kg"] == 10.7
-    assert linearize.main(["seed-000", "--json"]) == 0
+    assert linearize.main(["seed-000", "--json", "-"]) == 0
     assert json.loads(capsys.readouterr().out)["mass_kg"] == 10.7
     assert compare.main(["dmax", "--no-sweep", "--no-roads", "--no-bump", "--no-plots", "--json", "-", "--quiet"]) == 0
     assert "dmax" in json.loads(capsys.readouterr().out)["models"]

@@ -111,8 +111,12 @@ def test_quarter_car_warnings_and_compare_row_warnings():
     assert any(r.startswith("sweep at 100 mm") for r in rows) and not any(r.startswith("sweep at 5 mm") for r in rows)
     # the plots mark the curves whose row warns about them
     table = {"models": {"heavy": {"warnings": rows}}}
-    assert compare._mark(table, "heavy", "sweep at 100 mm") == compare.WARNING_MARK
-    assert compare._mark(table, "heavy", "sweep at 5 mm") == ""
+    # ... naming the cause (issue 18 item 2), under either spelling of the subject
+    for subject in ("sweep at 100 mm", "sweep 100 mm"):
+        assert compare._mark(table, "heavy", subject) == " [!] amplitude beyond the travel"
+    assert compare._mark(table, "heavy", "sweep at 5 mm") == compare._mark(table, "heavy", "sweep 5 mm") == ""
+    # a warning no cause names keeps the general mark
+    assert compare._mark({"models": {"x": {"warnings": ["bump: something odd"]}}}, "x", "bump") == compare.WARNING_MARK
 
 
 # -------------------------------------------------------- geometry (point 8)

@@ -56,20 +56,20 @@ def test_sweep_dataframe_is_the_json_rows(sweep):
     df = result.to_dataframe()
     rows = result.as_dicts()
     assert len(df) == len(rows) == 4
-    for col in ("f_hz", "direction", "transmissibility_db", "transmissibility_peak_to_peak_db",
+    for col in ("frequency_hz", "direction", "transmissibility_db", "transmissibility_peak_to_peak_db",
                 "transmissibility_rms_db", "phase_deg", "amplitude_mm", "amplitude_mm_pk_pk",
                 "input_first_harmonic_m_s2", "output_first_harmonic_m_s2", "components", "warnings"):
         assert col in df.columns, col
     for (_, rec), row in zip(df.iterrows(), rows):
-        assert rec["f_hz"] == row["frequency_hz"] and rec["direction"] == row["direction"]
+        assert rec["frequency_hz"] == row["frequency_hz"] and rec["direction"] == row["direction"]
         assert rec["transmissibility_db"] == row["transmissibility_db"]["first_harmonic"]
         assert rec["transmissibility_peak_to_peak_db"] == row["transmissibility_db"]["peak_to_peak"]
         assert rec["transmissibility_rms_db"] == row["transmissibility_db"]["rms"]
         assert rec["phase_deg"] == row["phase_deg"]
-        # the unit conversion of the column name: the row's amplitude is 0-pk metres
-        assert rec["amplitude_mm"] == pytest.approx(row["amplitude"] * 1e3, rel=1e-15)
+        # the row's amplitude is 0-pk mm, the column's too
+        assert rec["amplitude_mm"] == pytest.approx(AMPLITUDE_M * 1e3, rel=1e-15) == row["amplitude_mm"]
         assert rec["amplitude_mm_pk_pk"] == pytest.approx(2 * AMPLITUDE_M * 1e3, rel=1e-15)
-        assert rec["output_first_harmonic_m_s2"] == row["output_first_harmonic"]
+        assert rec["output_first_harmonic_m_s2"] == row["output_first_harmonic_m_s2"]
         assert list(rec["components"]) == [c["label"] for c in row["components"]]
         assert list(rec["warnings"]) == row["warnings"]
         assert rec["periodic_at_forcing_period"] == row["periodic_at_forcing_period"]
@@ -109,7 +109,7 @@ def test_hbm_rows_are_the_same_list_with_a_dataframe(hbm_rows):
                 "output_first_harmonic_m_s2"):
         assert col in df.columns, col
     for (_, rec), row in zip(df.iterrows(), hbm_rows):
-        assert rec["f_hz"] == row["frequency_hz"]
+        assert rec["frequency_hz"] == row["frequency_hz"]
         assert rec["transmissibility_db"] == row["transmissibility_db"]["first_harmonic"]
         assert _same(rec["largest_multiplier"], row["largest_multiplier"])
         assert rec["stability"] == row["stability"] and list(rec["warnings"]) == row["warnings"]
@@ -129,21 +129,21 @@ def test_frequency_response_dataframe_is_the_frf_json(tmp_path):
     model = hb_model(load_model("seed-000", mass_kg=11.2, c_n_s_per_m=200.0))
     fr = hbm_frequency_response(model, [6.0, 8.0, 10.0], doc["excitation"]["amplitude_mm"] * 1e-3, 9)
     df = fr.to_dataframe()
-    assert list(df.columns) == ["branch_id", "branch_kind", "f_hz", "transmissibility_db",
+    assert list(df.columns) == ["branch_id", "branch_kind", "frequency_hz", "transmissibility_db",
                                 "transmissibility_peak_to_peak_db", "transmissibility_rms_db", "stable",
                                 "largest_multiplier"]
     assert len(df) == sum(len(b["frequency_hz"]) for b in doc["branches"])
-    expected = [(b["branch_id"], b["kind"], f, b["transmissibility_db"]["first_harmonic"][i],
+    expected = [(b["branch_id"], b["branch_kind"], f, b["transmissibility_db"]["first_harmonic"][i],
                  b["transmissibility_db"]["rms"][i], b["stable"][i], b["largest_multiplier"][i])
                 for b in doc["branches"] for i, f in enumerate(b["frequency_hz"])]
-    got = list(zip(df.branch_id, df.branch_kind, df.f_hz, df.transmissibility_db, df.transmissibility_rms_db,
+    got = list(zip(df.branch_id, df.branch_kind, df.frequency_hz, df.transmissibility_db, df.transmissibility_rms_db,
                    df.stable, df.largest_multiplier))
     assert len(got) == len(expected)
     for g, e in zip(got, expected):
         assert all(_same(x, y) for x, y in zip(g, e)), (g, e)
     bif = fr.bifurcations_dataframe()
     assert list(bif.kind) == [b["kind"] for b in doc["bifurcations"]]
-    assert list(bif.f_hz) == [b["frequency_hz"] for b in doc["bifurcations"]]
+    assert list(bif.frequency_hz) == [b["frequency_hz"] for b in doc["bifurcations"]]
     ax = _axes()
     assert fr.plot(ax=ax) is ax and len(ax.get_lines()) >= len(doc["branches"])
 
@@ -206,14 +206,15 @@ def test_comparison_dataframes_hold_the_json_values(comparison):
         band = m["qzs_band_wheel_travel_mm"]
         assert _same(rec["qzs_band_low_wheel_travel_mm"], None if band is None else band[0])
     tr = result.to_dataframe("transmissibility")
-    assert set(tr.columns) >= {"model", "amplitude_mm", "direction", "f_hz", "rms_ratio", "first_harmonic_ratio",
+    assert set(tr.columns) >= {"model", "amplitude_mm", "direction", "frequency_hz", "rms_ratio",
+                               "first_harmonic_ratio",
                                "periodic", "warnings"}
     assert len(tr) == sum(len(c["frequency_hz"]) for m in doc.values() for c in m["transmissibility"]) == 2 * 3
-    for (name, a, f, ratio) in zip(tr.model, tr.amplitude_mm, tr.f_hz, tr.rms_ratio):
+    for (name, a, f, ratio) in zip(tr.model, tr.amplitude_mm, tr.frequency_hz, tr.rms_ratio):
         curve = next(c for c in doc[name]["transmissibility"] if c["amplitude_mm"] == a)
         assert ratio == curve["rms_ratio"][curve["frequency_hz"].index(f)]
     res = result.to_dataframe("resonance")
-    assert list(res.f_hz) == [doc[n]["resonance"]["5"]["frequency_hz"] for n in res.model]
+    assert list(res.frequency_hz) == [doc[n]["resonance"]["5"]["frequency_hz"] for n in res.model]
     roads = result.to_dataframe("roads")
     assert len(roads) == 2 and "comfort_wk_rms_m_s2" in roads.columns and "window_start_s" in roads.columns
     assert list(roads.attenuation) == [doc[n]["roads"]["iso_E_15mps"]["attenuation"] for n in roads.model]
@@ -392,4 +393,5 @@ def test_empty_sweep_rows_have_the_columns():
     from qzs_drake.analyses.sweep_rows import SweepRows
 
     df = SweepRows([], signal_unit="m/s^2").to_dataframe()
-    assert len(df) == 0 and {"f_hz", "transmissibility_db", "output_first_harmonic_m_s2", "warnings"} <= set(df.columns)
+    assert len(df) == 0
+    assert {"frequency_hz", "transmissibility_db", "output_first_harmonic_m_s2", "warnings"} <= set(df.columns)

@@ -133,8 +133,8 @@ def test_two_body_model_runs_through_both_commands(tmp_path, capsys):
     assert sweep_main([str(path), "--amplitude-mm", "0.001", "--freqs-hz", "15", "--settle-periods", "40",
                        "--record-periods", "8", "--json", str(sweep_out), "--quiet"]) == 0
     sweep = json.loads(sweep_out.read_text())
-    assert [b["name"] for b in sweep["parameters"]["bodies"]] == ["mass", "frame"]
-    assert sweep["parameters"]["model"]["schema"] == "qzs-model/1"
+    assert [b["name"] for b in sweep["model"]["bodies"]] == ["mass", "frame"]
+    assert sweep["model"]["schema"] == "qzs-model/1"
     row = sweep["rows"][0]
     assert row["transmissibility_db"]["first_harmonic"] == pytest.approx(20 * math.log10(abs(_closed_form(15.0)[0])),
                                                                         abs=0.01)
@@ -179,7 +179,7 @@ def test_bouc_wen_model_runs_through_both_commands(tmp_path):
     assert doc["outputs"] == ["mass_acceleration_m_s2", "stack_force_n", "travel_m"]
     assert "hysteresis_force_n" in doc["full_state_space"]["outputs"]
     assert sweep_main([str(path), "--freqs-hz", "6", "--json", str(tmp_path / "s.json"), "--quiet"]) == 0
-    assert json.loads((tmp_path / "s.json").read_text())["parameters"]["damping_model"] == "viscous+bouc_wen"
+    assert json.loads((tmp_path / "s.json").read_text())["model"]["damping_model"] == "viscous+bouc_wen"
 
 
 # ------------------------------------------------------------------ Linearize = finite differences
@@ -322,7 +322,7 @@ def test_a_calibrated_model_with_every_effect_goes_through_sweep_and_linearize(t
     assert sweep_main([str(path), "--freqs-hz", "4,20", "--json", str(out), "--quiet"]) == 0
     assert "leave" not in capsys.readouterr().err
     doc = json.loads(out.read_text())
-    assert [e["type"] for e in doc["parameters"]["elements"]] == [e.TYPE for e in model.elements]
+    assert [e["type"] for e in doc["model"]["elements"]] == [e.TYPE for e in model.elements]
     assert doc["signals"]["output_gain"] == pytest.approx(1.03)
     assert doc["signals"]["phase_delay_s"] == pytest.approx(1e-3)
     # the same rig without the effects answers differently

@@ -85,3 +85,36 @@ def test_grouped_saltelli_indices_are_closed_indices():
     arr = {k: np.array([v[j] for j in range(4096)]) for k, v in by.items()}
     res = sobol_indices(arr["A"], arr["B"], np.array([arr["AB0"], arr["AB1"]]))
     assert res["first_order"] == pytest.approx([0.5576, 0.4424], abs=0.03)
+
+
+def test_the_estimator_is_scipys_on_the_ishigami_function():
+    """Issue 18 point 15: ``sobol_indices`` against ``scipy.stats.sobol_indices`` (the same
+    Saltelli 2010 estimators, Table 2 (b) and (f), on outputs centred on their mean).  Given the
+    same A, B and AB_i outputs both give the same first-order and total indices to rounding; on
+    scipy's own sample both are near the closed form.  scipy's is not used in the study because
+    it needs every row finite and n a power of 2, and its bootstrap is not seeded."""
+    from scipy.stats import sobol_indices as scipy_sobol_indices, uniform
+
+    n, d = 1024, 3
+    pts = sample("saltelli", [Marginal("uniform", low=-math.pi, high=math.pi)] * d, n, seed=4)
+    by = {}
+    for p in pts:
+        by.setdefault(p.block, {})[p.row] = p.values
+
+    def f(x):  # x: (d, m), scipy's convention
+        return np.sin(x[0]) + 7.0 * np.sin(x[1]) ** 2 + 0.1 * x[2] ** 4 * np.sin(x[0])
+
+    out = {k: f(np.array([v[j] for j in range(n)]).T) for k, v in by.items()}
+    f_AB = np.array([out[f"AB{i}"] for i in range(d)])
+    ours = sobol_indices(out["A"], out["B"], f_AB)
+    theirs = scipy_sobol_indices(func={"f_A": out["A"][None, :], "f_B": out["B"][None, :],
+                                       "f_AB": f_AB[:, None, :]}, n=n)
+    assert ours["first_order"] == pytest.approx(np.ravel(theirs.first_order), abs=1e-12)
+    assert ours["total"] == pytest.approx(np.ravel(theirs.total_order), abs=1e-12)
+    closed_first, closed_total = [0.3139, 0.4424, 0.0], [0.5576, 0.4424, 0.2437]
+    scipy_own = scipy_sobol_indices(func=f, n=n, dists=[uniform(loc=-math.pi, scale=2 * math.pi)] * d,
+                                    rng=np.random.default_rng(4))
+    for res_first, res_total in ((ours["first_order"], ours["total"]),
+                                 (scipy_own.first_order, scipy_own.total_order)):
+        assert np.ravel(res_first) == pytest.approx(closed_first, abs=0.05)
+        assert np.ravel(res_total) == pytest.approx(closed_total, abs=0.05)

@@ -31,8 +31,8 @@ def test_app_writes_json_rows_and_a_png(tmp_path, capsys):
                "--freqs-hz", "12,26", "--direction", "both", "--json", str(out), "--plot", str(png)])
     assert rc == 0
     doc = json.loads(out.read_text())
-    assert doc["format"] == "qzs-sweep/1"
-    assert doc["parameters"]["mass_kg"] == 11.2 and doc["parameters"]["c_n_s_per_mm"] == pytest.approx(0.2)
+    assert doc["format"] == "qzs-sweep/2"
+    assert doc["model"]["mass_kg"] == 11.2 and doc["model"]["c_n_s_per_mm"] == pytest.approx(0.2)
     assert doc["excitation"]["amplitude_mm"] == pytest.approx(0.25)
     rows = doc["rows"]
     assert [(r["frequency_hz"], r["direction"]) for r in rows] == [(12.0, "up"), (26.0, "up"), (26.0, "down"),
@@ -59,7 +59,7 @@ def test_app_reads_any_parameter_file_of_the_schema(tmp_path):
     out = tmp_path / "o.json"
     assert main([str(path), "--mass-kg", "11.2", "--freqs-hz", "20", "--json", str(out), "--quiet"]) == 0
     doc = json.loads(out.read_text())
-    assert doc["parameters"]["name"] == "heavier-damped" and doc["parameters"]["c_n_s_per_mm"] == pytest.approx(0.5)
+    assert doc["model"]["name"] == "heavier-damped" and doc["model"]["c_n_s_per_mm"] == pytest.approx(0.5)
     # more damping passes more at 20 Hz (above resonance) than c = 0.2
     out2 = tmp_path / "o2.json"
     main(["seed-000", "--mass-kg", "11.2", "--c-n-s-per-mm", "0.2", "--freqs-hz", "20", "--json", str(out2), "--quiet"])

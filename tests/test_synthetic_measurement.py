@@ -351,7 +351,7 @@ def test_cli_writes_and_reports_errors_with_exit_codes(tmp_path, capsys):
 
     config = tmp_path / "config.json"
     config.write_text(json.dumps(linear_dict(runs={"frequencies_hz": [7.0], "record_s": 0.2, "settle_s": 0.1})))
-    assert main([str(config), "--out", str(tmp_path / "rig"), "--quiet"]) == 0
+    assert main([str(config), "--out", str(tmp_path / "rig")]) == 0  # -q prints nothing (issue 18 item 11)
     assert "wrote" in capsys.readouterr().out
     assert read_measurement(tmp_path / "rig").runs[0].file == "sine_0070dHz.csv"
     assert main([str(config), "--out", str(tmp_path / "rig"), "--quiet"]) == 2  # not empty

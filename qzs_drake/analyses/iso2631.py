@@ -15,6 +15,12 @@ Wk = H_h H_l H_t H_s, with p = j 2 pi f (ISO 2631-1 Annex A, Table A.2; seed dig
 Checked against the standard's tabulated values (digest): |Wk| about 0.482 at 1 Hz,
 1.054 at 6.3 Hz, 0.132 at 80 Hz.
 
+A record is weighted in the time domain (issue 18): :func:`wk_filter_sos` is the bilinear transform
+of each section (pre-warped at its corner), :func:`weighted_signal` runs it causally
+(``scipy.signal.sosfilt``) at 4 kHz or more, as a vibration meter (ISO 8041) does.  An FFT product
+treats the record as periodic: a transient at its end wraps around to its start, and the weighted
+signal rings before the transient has happened.
+
 Comfort (ISO 2631-1 Annex C.2.3, public transport): the overall weighted r.m.s.
 acceleration a_w is read against overlapping ranges,
   < 0.315 m/s^2 not uncomfortable; 0.315-0.63 a little uncomfortable;
@@ -46,10 +52,16 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from qzs_drake.checks import ParameterError, check_physical_range, finite_number
+
 CREST_FACTOR_LIMIT = 9.0  # ISO 2631-1:1997 clause 6.2.1
 MTVV_RATIO_LIMIT = 1.5  # clause 6.3.3, Eq. 9
 VDV_RATIO_LIMIT = 1.75  # clause 6.3.3, Eq. 10
 RUNNING_RMS_INTEGRATION_S = 1.0  # clause 6.3.1: tau = 1 s recommended for MTVV
+FILTER_RATE_HZ = 4000.0  # the Wk filter runs at this rate or more (weighted_signal interpolates up to it)
+LEAD_IN_S = 5.0  # weighted_signal's reflected lead-in (initial="reflect")
+MIN_SAMPLE_RATE_HZ = 300.0  # weighted_signal warns below: 80 Hz is then attenuated by the oversampling
+INTERPOLATION_CUTOFF = 0.4  # x the record's rate: the oversampling's anti-image low-pass (Butterworth, 8th order)
 
 WK_CORNERS = {"f1_hz": 0.4, "q1": 1.0 / math.sqrt(2.0), "f2_hz": 100.0, "q2": 1.0 / math.sqrt(2.0),
               "f3_hz": 12.5, "f4_hz": 12.5, "q4": 0.63, "f5_hz": 2.37, "q5": 0.91,
@@ -83,23 +95,135 @@ def wk_weighting(frequency_hz):
     return hh * hl * ht * hs
 
 
-def weighted_signal(acceleration_m_s2, sample_rate_hz: float):
-    """The Wk-weighted acceleration (m/s^2), by multiplying the FFT of the (mean-removed,
-    uniformly sampled) signal by Wk.  The record is treated as periodic: use records many
-    times longer than the 0.4 Hz high-pass time constant."""
-    a = np.asarray(acceleration_m_s2, dtype=float)
-    if a.ndim != 1 or len(a) < 4:
-        raise ValueError("weighted_signal: expected a 1-D signal of at least 4 samples")
-    if not (sample_rate_hz > 0 and math.isfinite(sample_rate_hz)):
-        raise ValueError(f"sample_rate_hz: must be > 0, got {sample_rate_hz!r}")
-    spectrum = np.fft.rfft(a - a.mean())
-    f = np.fft.rfftfreq(len(a), 1.0 / sample_rate_hz)
-    return np.fft.irfft(spectrum * wk_weighting(f), n=len(a))
+def _wk_sections():
+    """The four analog sections of Wk as (numerator, denominator) in s (highest power first) and the
+    frequency (rad/s) at which the bilinear transform is pre-warped: each section's own corner
+    (the band limits f1, f2, the transition f4, the step's geometric mean sqrt(f5 f6))."""
+    c = WK_CORNERS
+    w = {k: 2.0 * math.pi * c[k] for k in ("f1_hz", "f2_hz", "f3_hz", "f4_hz", "f5_hz", "f6_hz")}
+    step = (w["f5_hz"] / w["f6_hz"]) ** 2
+    return (
+        ([1.0, 0.0, 0.0], [1.0, w["f1_hz"] / c["q1"], w["f1_hz"] ** 2], w["f1_hz"]),  # H_h
+        ([w["f2_hz"] ** 2], [1.0, w["f2_hz"] / c["q2"], w["f2_hz"] ** 2], w["f2_hz"]),  # H_l
+        ([1.0 / w["f3_hz"], 1.0], [1.0 / w["f4_hz"] ** 2, 1.0 / (c["q4"] * w["f4_hz"]), 1.0], w["f4_hz"]),  # H_t
+        ([step / w["f5_hz"] ** 2, step / (c["q5"] * w["f5_hz"]), step],
+         [1.0 / w["f6_hz"] ** 2, 1.0 / (c["q6"] * w["f6_hz"]), 1.0], math.sqrt(w["f5_hz"] * w["f6_hz"])),  # H_s
+    )
 
 
-def weighted_rms(acceleration_m_s2, sample_rate_hz: float) -> float:
-    """a_w: r.m.s. of the Wk-weighted acceleration (m/s^2), ISO 2631-1 Eq. 1."""
-    aw = weighted_signal(acceleration_m_s2, sample_rate_hz)
+def wk_filter_sos(sample_rate_hz: float):
+    """The digital Wk filter at ``sample_rate_hz`` (Hz) as second-order sections (``scipy.signal``
+    ``sos``, one per analog section): the bilinear transform of each section of :func:`wk_weighting`,
+    pre-warped at its own corner (``scipy.signal.bilinear``).
+
+    Its magnitude follows the analog |Wk| to 0.1 % over 0.5-80 Hz from 4 kHz up (0.35 % at 2 kHz,
+    1.4 % at 1 kHz, 5.7 % at 500 Hz, all at 80 Hz, where the bilinear transform compresses the band
+    towards Nyquist); :func:`weighted_signal` runs it at 4 kHz or more.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.signal import sosfreqz
+    >>> _, h = sosfreqz(wk_filter_sos(4000.0), worN=[1.0, 6.3, 80.0], fs=4000.0)
+    >>> [round(float(v), 3) for v in np.abs(h)]   # ISO 2631-1 Annex A: 0.482, 1.054, 0.132
+    [0.482, 1.054, 0.132]
+    """
+    from scipy.signal import bilinear, tf2sos
+
+    fs = finite_number(sample_rate_hz, "sample_rate_hz", low=0.0, unit="Hz")
+    sections = []
+    for num, den, w0 in _wk_sections():
+        if w0 >= math.pi * fs:
+            raise ParameterError(f"sample_rate_hz: {fs:g} Hz has its Nyquist frequency below the Wk corner "
+                                 f"{w0 / (2 * math.pi):.4g} Hz")
+        fs_warped = w0 / (2.0 * math.tan(w0 / (2.0 * fs)))  # the section's corner lands where it belongs
+        b, a = bilinear(num, den, fs=fs_warped)
+        sections.append(tf2sos(b, a)[0])
+    return np.array(sections)
+
+
+def weighted_signal(acceleration_m_s2, sample_rate_hz: float, initial: str = "rest"):
+    """The Wk-weighted acceleration a_w(t) (m/s^2) of a uniformly sampled record: the causal Wk filter
+    in the time domain (:func:`wk_filter_sos`, ``scipy.signal.sosfilt``), as a vibration meter
+    (ISO 8041) applies it; nothing of the record's end comes back at its start (an FFT product would
+    treat the record as periodic and wrap a late transient around).
+
+    Parameters
+    ----------
+    acceleration_m_s2 : array_like
+        The record (m/s^2), 1-D, finite, at least 4 samples.
+    sample_rate_hz : float
+        Samples per second.  Below 4 kHz the record is oversampled by an integer factor to 4 kHz
+        or more (zero-stuffed, its images removed by a causal 8th-order Butterworth low-pass at 0.4
+        x the record's rate: flat to 1e-6 over the Wk band from 300 Hz up), filtered there and taken
+        back at its own samples, so the bilinear transform's compression near Nyquist stays out of
+        the band (a_w within 0.1 % of the analog Wk over 0.5-80 Hz from 500 Hz sampling up, 0.2 % at
+        300 Hz; a RangeWarning below 300 Hz).
+    initial : {"rest", "reflect"}, optional
+        The filter's state at the first sample.  "rest" (default): a meter switched on at the first
+        sample, as ISO 8041 instruments are: its start-up transient (the 0.4 Hz high-pass settles in
+        about 3 s) is part of a_w, and every step is causal (a_w at a sample depends on no later
+        sample); right for a record that starts at rest (a simulation from its static equilibrium, a
+        bump), -0.4 % on the r.m.s. of a 20 s, 1 Hz sine.  "reflect": the filter first runs over a lead-in, the
+        record's first 5 s (at most half of it; about 9 time constants of the 0.4 Hz high-pass)
+        point-reflected about its first sample (as ``scipy.signal.filtfilt``'s odd padding), from the
+        steady state under its first value, so a stationary record (or a constant offset: Wk has no
+        DC gain) starts in its steady state; nothing of the record's second half reaches its start,
+        but an event in its first seconds is mirrored into the lead-in (+9 % on a bump record that
+        starts with the bump): for pieces of stationary vibration.
+
+    Returns
+    -------
+    numpy.ndarray
+        a_w at the record's samples (m/s^2).
+
+    Examples
+    --------
+    A 6.3 Hz sine: |Wk(6.3 Hz)| = 1.054 (ISO 2631-1 Annex A); a burst at the end of a short record
+    leaves its start at rest.
+
+    >>> import numpy as np
+    >>> fs = 1000.0
+    >>> t = np.arange(0.0, 20.0, 1.0 / fs)
+    >>> aw = weighted_signal(np.sin(2 * np.pi * 6.3 * t), fs)
+    >>> round(float(np.sqrt(np.mean(aw ** 2)) * np.sqrt(2)), 3)
+    1.054
+    >>> burst = np.zeros(2000); burst[1800:] = np.sin(2 * np.pi * 16.0 * np.arange(200) / fs)
+    >>> float(np.max(np.abs(weighted_signal(burst, fs, initial="rest")[:1800])))
+    0.0
+    """
+    from scipy.signal import butter, sosfilt, sosfilt_zi
+
+    a = _signal(acceleration_m_s2, sample_rate_hz, "weighted_signal", "acceleration_m_s2", min_samples=4)
+    if initial not in ("reflect", "rest"):
+        raise ParameterError(f"initial: must be 'reflect' or 'rest', got {initial!r}")
+    fs = float(sample_rate_hz)
+    check_physical_range(fs, "sample_rate_hz", MIN_SAMPLE_RATE_HZ, math.inf, unit="Hz", action="warn",
+                         what="the rates that hold the Wk band to 80 Hz",
+                         hint="components above 0.4 x the rate are attenuated (80 Hz by 1.5 % at 250 Hz, 31 % at "
+                              "200 Hz)")
+    lead = min(len(a) // 2, int(round(LEAD_IN_S * fs))) if initial == "reflect" else 0
+    x = np.concatenate([2.0 * a[0] - a[lead:0:-1], a]) if lead else a
+    x0 = float(x[0]) if initial == "reflect" else 0.0  # the states: steady under x0, or at rest
+
+    def run(sos, u):
+        return sosfilt(sos, u, zi=sosfilt_zi(sos) * x0)[0] if x0 else sosfilt(sos, u)
+
+    up = max(1, int(math.ceil(FILTER_RATE_HZ / fs)))
+    if up > 1:  # a meter's oversampling: zero-stuffed, images removed by a causal low-pass, Wk at up * fs
+        stuffed = np.zeros(len(x) * up)
+        stuffed[::up] = up * x
+        x = run(butter(8, INTERPOLATION_CUTOFF * fs, fs=fs * up, output="sos"), stuffed)
+    y = run(wk_filter_sos(fs * up), x)[::up]
+    return y[lead:]
+
+
+def weighted_rms(acceleration_m_s2, sample_rate_hz: float, initial: str = "reflect") -> float:
+    """a_w: r.m.s. of the Wk-weighted acceleration (m/s^2), ISO 2631-1 Eq. 1: the basic method, for
+    stationary vibration, so by default the record starts in its steady state (``initial="reflect"``,
+    :func:`weighted_signal`); ``initial="rest"``: the meter from the first sample, as
+    :func:`comfort_metrics` does."""
+    aw = weighted_signal(acceleration_m_s2, sample_rate_hz, initial)
     return float(np.sqrt(np.mean(aw * aw)))
 
 
@@ -119,15 +243,27 @@ def comfort_classes(a_w_m_s2: float) -> list[str]:
 
 
 # ------------------------------------------------- beyond the r.m.s. (clause 6.3)
-def _signal(a, sample_rate_hz, where):
-    a = np.asarray(a, dtype=float)
-    if a.ndim != 1 or len(a) < 2:
-        raise ValueError(f"{where}: expected a 1-D signal of at least 2 samples")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{where}: the signal has NaN or inf samples")
-    if not (isinstance(sample_rate_hz, (int, float)) and math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
-        raise ValueError(f"{where}: sample_rate_hz must be a finite number > 0, got {sample_rate_hz!r}")
-    return a
+def _signal(a, sample_rate_hz, where, name="weighted_m_s2", min_samples=2):
+    """The checked record (float ndarray) of a public function: 1-D, numbers, finite, long enough;
+    ``sample_rate_hz`` a finite number > 0.  ParameterError (a ValueError) naming ``where`` and the
+    argument."""
+    if isinstance(a, (str, bytes)) or a is None:
+        raise ParameterError(f"{where}: {name} must be an array of numbers, got {a!r}")
+    arr = np.asarray(a)
+    if arr.dtype.kind not in "iuf":
+        raise ParameterError(f"{where}: {name} must be an array of numbers, got an array of {arr.dtype}")
+    arr = arr.astype(float)
+    if arr.ndim != 1 or len(arr) < min_samples:
+        raise ParameterError(f"{where}: expected a 1-D signal of at least {min_samples} samples ({name}, shape "
+                             f"{arr.shape})")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ParameterError(f"{where}: the signal has NaN or inf samples ({name}[{i}] = {arr[i]!r})")
+    if isinstance(sample_rate_hz, bool) or not (isinstance(sample_rate_hz, (int, float, np.floating, np.integer))
+                                                and math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+        raise ParameterError(f"{where}: sample_rate_hz must be a finite number > 0, got {sample_rate_hz!r}")
+    return arr
 
 
 def crest_factor(weighted_m_s2) -> float:
@@ -228,7 +364,7 @@ def assess_rms_sufficiency(weighted_rms_m_s2: float, vdv_m_s1_75: float, mtvv_m_
 
 
 def comfort_metrics(acceleration_m_s2, sample_rate_hz: float, *, weighted: bool = False,
-                    integration_time_s: float = RUNNING_RMS_INTEGRATION_S) -> ComfortMetrics:
+                    integration_time_s: float = RUNNING_RMS_INTEGRATION_S, initial: str = "rest") -> ComfortMetrics:
     """Every ISO 2631-1 measure of a vertical acceleration record (m/s^2, uniform samples).
 
     Parameters
@@ -238,10 +374,15 @@ def comfort_metrics(acceleration_m_s2, sample_rate_hz: float, *, weighted: bool 
     sample_rate_hz : float
         Samples per second.
     weighted : bool, optional
-        False: the record is Wk-weighted first (:func:`weighted_signal`); True: it
+        False: the record is Wk-weighted first (:func:`weighted_signal`: the causal filter); True: it
         already is a_w(t).
     integration_time_s : float, optional
         tau of the running r.m.s. (1 s, clause 6.3.1).
+    initial : {"rest", "reflect"}, optional
+        The weighting filter's start (:func:`weighted_signal`): "rest", a meter switched on at the
+        first sample (default: clause 6.3's measures are for shocks and transients, which a
+        reflected lead-in would mirror before the record; a ride from its static equilibrium starts
+        at rest), or "reflect" for a piece of stationary vibration.
 
     Returns
     -------
@@ -257,8 +398,8 @@ def comfort_metrics(acceleration_m_s2, sample_rate_hz: float, *, weighted: bool 
     >>> round(m.crest_factor, 6), m.rms_sufficient
     (20.0, False)
     """
-    a = _signal(acceleration_m_s2, sample_rate_hz, "comfort_metrics")
-    aw = a if weighted else weighted_signal(a, sample_rate_hz)
+    a = _signal(acceleration_m_s2, sample_rate_hz, "comfort_metrics", "acceleration_m_s2")
+    aw = a if weighted else weighted_signal(a, sample_rate_hz, initial)
     rms = float(np.sqrt(np.mean(aw * aw)))
     if rms == 0.0:
         raise ValueError("comfort_metrics: the weighted signal is zero")

@@ -38,6 +38,10 @@ The linear model (issue 11 point 3) is :class:`StateSpaceModel` ``x' = A x + B u
 ``frequency_response(f, "<node>_displacement", ...)`` drives the three excitation inputs of
 one displacement X (V = jw X, A = -w^2 X); ``transmissibility`` is the model's output sensor
 over its input sensor (mass over base acceleration for seed 000's accelerometers).
+The three excitation inputs are one motion, not three signals (no shipped element reads the
+acceleration: its B and D columns are zero); :meth:`StateSpaceModel.transmissibility_system` is
+the transmissibility as one minimal SISO system (base acceleration -> mass acceleration for seed
+000; ``"displacement"``: base position -> mass position), for python-control and scipy.
 
 :func:`linearize_disk_stack` is the same linearisation of a one-body isolator on a disk stack
 with the names its users know (``STATE_NAMES``, ``INPUT_NAMES``, ``OUTPUT_NAMES``: mass
@@ -56,9 +60,12 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, Linearize, Multiplexer
 
+from qzs_drake.checks import finite_number, finite_values
 from qzs_drake.diagrams.rig import build_rig_diagram
 from qzs_drake.errors import ComputationError, InputError
 from qzs_drake.params.statics import ELASTIC_ROLES
+from qzs_drake.plotting.figures import pyplot_axes
+from qzs_drake.plotting.linear import plot_bode
 
 STATE_NAMES = ("mass_position_m", "mass_velocity_m_s")
 INPUT_NAMES = ("base_position_m", "base_velocity_m_s", "base_acceleration_m_s2", "external_force_n")
@@ -91,6 +98,13 @@ class StateSpaceModel:
         {output name: delay (s)}: a sensor's delay, applied as exp(-i w tau) by
         :meth:`frequency_response` (no finite state space holds it; A, B, C, D and the
         scipy / python-control exports leave it out).
+    transmissibility_signals : tuple
+        What ``transmissibility_input`` and ``transmissibility_output`` read, for
+        :meth:`transmissibility_system`: ``((node, derivative, gain), (node, derivative, gain))``,
+        node the excitation node or a body (whose state ``<body>_position_m`` is its position),
+        derivative 0, 1, 2 (displacement, velocity, acceleration), gain the factor already in that
+        row.  Empty: read from the names (``<node>_position_m`` / ``_velocity_m_s`` /
+        ``_acceleration_m_s2``, gain 1).
 
     Examples
     --------
@@ -120,6 +134,7 @@ class StateSpaceModel:
     transmissibility_input: str = "base_acceleration_m_s2"
     transmissibility_gain: float = 1.0
     output_delays_s: dict = field(default_factory=dict)
+    transmissibility_signals: tuple = ()
 
     def to_dict(self) -> dict:
         """Plain lists: keys ``A``, ``B``, ``C``, ``D``, ``states``, ``inputs``, ``outputs`` (and
@@ -138,7 +153,10 @@ class StateSpaceModel:
         return StateSpace(self.A, self.B, self.C, self.D)
 
     def to_control(self):
-        """``control.StateSpace`` with named signals (needs python-control: extra ``control``)."""
+        """``control.StateSpace`` with named signals (needs python-control: extra ``control``).
+
+        The excitation's three inputs are one motion (see :meth:`transmissibility_system`, whose
+        ``to_control()`` is the SISO transmissibility)."""
         try:
             import control
         except ImportError:
@@ -169,8 +187,14 @@ class StateSpaceModel:
         ``input_name``: one of ``input_names``, or ``"<node>_displacement"`` (``"base_displacement"``,
         ``"excitation_displacement"``): the node moved by X with V = jw X and A = -w^2 X
         (units: output unit per m).  An output with a delay (``output_delays_s``) carries its
-        exp(-i w tau).
+        exp(-i w tau).  ``frequency_hz`` >= 0, a number or an array of them (a string, NaN, inf or a
+        negative frequency is refused, naming it).
         """
+        return self._response(finite_values(frequency_hz, "frequency_hz", low=0.0, low_inclusive=True, unit="Hz"),
+                              input_name, output_name)
+
+    def _response(self, frequency_hz, input_name, output_name):
+        """:meth:`frequency_response` of checked frequencies (the public methods check them)."""
         f = np.asarray(frequency_hz, dtype=float)
         s = 2j * np.pi * f.reshape(-1)
         out = self._index(self.output_names, output_name, "output")
@@ -193,20 +217,293 @@ class StateSpaceModel:
 
     def transmissibility(self, frequency_hz):
         """``transmissibility_output`` over ``transmissibility_input`` for a displacement of the
-        excitation node (complex, dimensionless; mass over base acceleration for seed 000)."""
-        f = np.asarray(frequency_hz, dtype=float)
+        excitation node (complex, dimensionless; mass over base acceleration for seed 000).
+
+        ``frequency_hz``: Hz, > 0, a number or an array of them.  Of a system from
+        :meth:`transmissibility_system` (its one input is the denominator): its own response.
+        """
+        f = finite_values(frequency_hz, "frequency_hz", low=0.0, unit="Hz")
         drive = f"{self.excitation_node}_displacement"
-        num = self.frequency_response(f, drive, self.transmissibility_output)
+        if self._displacement_inputs(drive) is None and self.transmissibility_input in self.input_names:
+            return self.transmissibility_gain * self._response(f, self.transmissibility_input,
+                                                               self.transmissibility_output)
+        num = self._response(f, drive, self.transmissibility_output)
         inputs = {f"{self.excitation_node}_{suffix}": k for k, suffix in enumerate(_EXCITATION_SUFFIX)}
         if self.transmissibility_input in inputs:
-            den = (2j * np.pi * f) ** inputs[self.transmissibility_input]
+            den = (2j * np.pi * np.asarray(f)) ** inputs[self.transmissibility_input]
         else:
-            den = self.frequency_response(f, drive, self.transmissibility_input)
+            den = self._response(f, drive, self.transmissibility_input)
         return self.transmissibility_gain * num / den
 
     def transmissibility_db(self, frequency_hz):
         """20 log10 |transmissibility| (dB)."""
         return 20.0 * np.log10(np.abs(self.transmissibility(frequency_hz)))
+
+    def plot(self, frequency_hz=None, ax=None, phase_ax=None, **kw):
+        """Bode plot of :meth:`transmissibility` (:func:`qzs_drake.plotting.linear.plot_bode`, its
+        keywords in ``kw``) on ``ax`` (pyplot's current Axes if None, as pandas and python-control do:
+        it shows in Jupyter); ``frequency_hz`` default: a decade beyond each end of the modes.
+        Returns ``(ax, phase_ax)``."""
+        f = _check_frequencies(self) if frequency_hz is None else frequency_hz
+        return plot_bode(self, f, ax=pyplot_axes() if ax is None else ax, phase_ax=phase_ax, **kw)
+
+    def transmissibility_system(self, quantity: str | None = None) -> "StateSpaceModel":
+        """The transmissibility as one SISO linear system, minimal (ready for python-control, scipy).
+
+        The three excitation inputs (``<node>_position_m``, ``_velocity_m_s``, ``_acceleration_m_s2``)
+        are one motion, not three signals: no shipped element reads the acceleration, so its B and D
+        columns are zero and a Bode plot of that input alone is zero.  This system is what
+        :meth:`transmissibility` evaluates, as a state space of its own: input
+        ``transmissibility_input``, output ``transmissibility_output``.
+
+        Parameters
+        ----------
+        quantity : {None, "displacement", "velocity", "acceleration"}, optional
+            None: the model's own signals (the sensors, their gain ratio; mass over base
+            acceleration for seed 000).  Otherwise the motion of the input signal's node to that of
+            the output signal's node (``base_position_m`` -> ``mass_position_m`` for
+            ``"displacement"``), gain 1.  A linear rig moves the same ratio in displacement,
+            velocity and acceleration: the transfer function is the same, the names differ.
+
+        Returns
+        -------
+        StateSpaceModel
+            One input, one output; states ``state_0``, ... (coordinates of a minimal realization, no
+            physical meaning).  A sensor delay stays in ``output_delays_s`` (as tau_out - tau_in;
+            :meth:`frequency_response` applies it, A, B, C, D and the exports cannot).
+
+        Raises
+        ------
+        InputError
+            An unknown ``quantity``; a ratio that no finite system realises (an output of higher
+            derivative order than its input: improper).
+        ComputationError
+            The realization does not reproduce :meth:`transmissibility` to 1e-6.
+
+        Notes
+        -----
+        The node motions are realised for a displacement x_e of the excitation node (the inputs
+        B0 x_e + B1 x_e' + B2 x_e'', made proper by z = x - B2 x_e' - (A B2 + B1) x_e); a body's
+        motion over the excitation node's is then a system of the model's order, and a body's over
+        another body's (a quarter car's chassis over its wheel) the first driven by the inverse
+        of the second (its input the r-th derivative of the denominator, r its relative degree).
+        Modes the input does not move or the output does not see (the base's integrators, a
+        hysteretic state's neutral offset) are removed (orthogonal Krylov reduction after balancing).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> k, m = 1.0e4, 1.0
+        >>> A = np.array([[0.0, 1.0], [-k / m, 0.0]])
+        >>> B = np.array([[0.0, 0.0, 0.0, 0.0], [k / m, 0.0, 0.0, 1.0 / m]])
+        >>> C = np.array([[-k / m, 0.0], [-k, 0.0], [-1.0, 0.0]])
+        >>> D = np.array([[k / m, 0.0, 0.0, 1.0 / m], [k, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]])
+        >>> T = StateSpaceModel(A, B, C, D).transmissibility_system()
+        >>> T.input_names, T.output_names, T.A.shape
+        (('base_acceleration_m_s2',), ('mass_acceleration_m_s2',), (2, 2))
+        >>> round(float((T.C @ np.linalg.solve(-T.A, T.B) + T.D).item()), 9)  # static gain
+        1.0
+        """
+        return _transmissibility_system(self, quantity)
+
+
+# ------------------------------------------------------------------ the transmissibility as a system
+_QUANTITY_DERIVATIVE = {"displacement": 0, "velocity": 1, "acceleration": 2}
+_MOTION_SUFFIX = ("position_m", "velocity_m_s", "acceleration_m_s2")
+_KRYLOV_TOL = 1e-9  # a Krylov vector this small against ||A|| (balanced): the subspace is complete
+_VERIFY_RTOL = 1e-6
+
+
+def _signals(ss: StateSpaceModel) -> tuple:
+    """((node, derivative, gain), (node, derivative, gain)) of the transmissibility's input and output."""
+    if ss.transmissibility_signals:
+        return tuple(tuple(x) for x in ss.transmissibility_signals)
+    out = []
+    for name in (ss.transmissibility_input, ss.transmissibility_output):
+        found = None
+        for d, suffix in enumerate(_MOTION_SUFFIX):
+            if name.endswith("_" + suffix):
+                node = name[: -len(suffix) - 1]
+                if node == ss.excitation_node and name in ss.input_names:
+                    found = (node, d, 1.0)
+                elif f"{node}_position_m" in ss.state_names and (name in ss.output_names or name in ss.state_names):
+                    found = (node, d, 1.0)
+        if found is None:
+            raise InputError(f"transmissibility_system: {name!r} is neither a motion of the excitation node "
+                             f"{ss.excitation_node!r} nor of a body (<body>_position_m / _velocity_m_s / "
+                             f"_acceleration_m_s2); give StateSpaceModel.transmissibility_signals")
+        out.append(found)
+    return tuple(out)
+
+
+def _node_row(ss: StateSpaceModel, node: str, P0: np.ndarray):
+    """(c, d): the node's position c z + d x_e in the displacement-driven coordinates z (x = z + P0 x_e + ...)."""
+    n = ss.A.shape[0]
+    if node == ss.excitation_node:
+        return np.zeros(n), 1.0
+    k = ss.state_names.index(f"{node}_position_m")
+    c = np.zeros(n)
+    c[k] = 1.0
+    return c, float(P0[k])
+
+
+def _markov_tol(A, b, c, k) -> float:
+    return 1e-10 * max(np.linalg.norm(c) * np.linalg.norm(b), 1e-300) * max(np.linalg.norm(A, 2), 1.0) ** k
+
+
+def _divide(A, b, c_o, d_o, c_i, d_i):
+    """(A, b, c, d, r): the output driven by the inverse of the input (its input v = y_in^(r), r the
+    relative degree of y_in), so that y_out / y_in = s^r (c (sI - A)^-1 b + d)."""
+    n = A.shape[0]
+    if abs(d_i) > 1e-12 * max(1.0, np.linalg.norm(c_i) * np.linalg.norm(b)):
+        r, beta, cAr = 0, d_i, c_i
+    else:
+        v, r = b.copy(), None
+        for k in range(1, n + 1):
+            m = float(c_i @ v)
+            if abs(m) > _markov_tol(A, b, c_i, k - 1):
+                r, beta = k, m
+                break
+            v = A @ v
+        if r is None:
+            raise InputError("transmissibility_system: the input signal does not move with the excitation (zero "
+                             "transfer function): no transmissibility")
+        cAr = c_i @ np.linalg.matrix_power(A, r)
+    return (A - np.outer(b, cAr) / beta, b / beta, c_o - d_o * cAr / beta, d_o / beta, r)
+
+
+def _times_s_power(A, b, c, d, m: int, what: str):
+    """s^m (c (sI - A)^-1 b + d) as a proper system: m > 0 needs the first Markov parameters to vanish
+    (c (sI - A)^-1 b s^m = c A^m (sI - A)^-1 b + sum s^(m-1-k) c A^k b); m < 0 adds |m| integrators."""
+    if m == 0:
+        return A, b, c, d
+    if m > 0:
+        improper = abs(d) > 1e-12 * max(abs(d), 1.0) if m >= 1 else False
+        v = b.copy()
+        for k in range(m - 1):
+            improper = improper or abs(float(c @ v)) > _markov_tol(A, b, c, k)
+            v = A @ v
+        if improper:
+            raise InputError(f"transmissibility_system: {what} grows without bound with frequency (improper): no "
+                             f"finite system realises it; use frequency_response")
+        return A, b, c @ np.linalg.matrix_power(A, m), float(c @ v)
+    n, q = A.shape[0], -m  # series: the system, then q integrators
+    Aa = np.zeros((n + q, n + q))
+    Aa[:n, :n] = A
+    Aa[n, :n] = c
+    for j in range(1, q):
+        Aa[n + j, n + j - 1] = 1.0
+    ba = np.concatenate([b, [d], np.zeros(q - 1)])
+    ca = np.zeros(n + q)
+    ca[-1] = 1.0
+    return Aa, ba, ca, 0.0
+
+
+def _krylov_basis(A, b):
+    """Orthonormal basis of span{b, A b, A^2 b, ...} (Arnoldi, reorthogonalised)."""
+    n = A.shape[0]
+    nb = np.linalg.norm(b)
+    if n == 0 or nb == 0.0:
+        return np.zeros((n, 0))
+    scale = max(np.linalg.norm(A, 2), 1e-300)
+    V = [b / nb]
+    for _ in range(1, n):
+        w = A @ V[-1]
+        for _ in range(2):
+            for v in V:
+                w = w - (v @ w) * v
+        h = np.linalg.norm(w)
+        if h <= _KRYLOV_TOL * scale:
+            break
+        V.append(w / h)
+    return np.column_stack(V)
+
+
+def _minimal(A, b, c, d):
+    """A minimal realization of the SISO (A, b, c, d): balanced, then the controllable part, then its
+    observable part (orthogonal Krylov bases)."""
+    from scipy.linalg import matrix_balance
+
+    if A.shape[0]:
+        _, (scale, _) = matrix_balance(A, permute=False, separate=True)
+        A, b, c = A * scale[None, :] / scale[:, None], b / scale, c * scale
+    V = _krylov_basis(A, b)
+    A, b, c = V.T @ A @ V, V.T @ b, c @ V
+    W = _krylov_basis(A.T, c)
+    return W.T @ A @ W, W.T @ b, c @ W, float(d)
+
+
+def _node_response(ss: StateSpaceModel, node: str, f):
+    """The node's position per unit displacement of the excitation node, at f (Hz): the reference."""
+    if node == ss.excitation_node:
+        return np.ones(len(f), dtype=complex)
+    k = ss.state_names.index(f"{node}_position_m")
+    cols = ss._displacement_inputs(f"{ss.excitation_node}_displacement")
+    n = ss.A.shape[0]
+    out = np.empty(len(f), dtype=complex)
+    for i, fi in enumerate(f):
+        s = 2j * np.pi * fi
+        u = ss.B[:, cols] @ np.array([1.0, s, s * s])
+        out[i] = np.linalg.solve(s * np.eye(n) - ss.A, u)[k]
+    return out
+
+
+def _check_frequencies(*systems) -> np.ndarray:
+    """Frequencies (Hz) around every mode of the systems (a decade beyond each end)."""
+    lam = np.concatenate([np.abs(np.linalg.eigvals(sys_.A)) for sys_ in systems if sys_.A.size] or [np.ones(1)])
+    lam = lam[lam > 1e-9 * max(1.0, float(lam.max()))]
+    if not lam.size:
+        lam = np.ones(1)
+    return np.geomspace(lam.min() / (2 * np.pi) / 10.0, lam.max() / (2 * np.pi) * 10.0, 64)
+
+
+def _transmissibility_system(ss: StateSpaceModel, quantity) -> StateSpaceModel:
+    """:meth:`StateSpaceModel.transmissibility_system` (see there)."""
+    if quantity is not None and quantity not in _QUANTITY_DERIVATIVE:
+        raise InputError(f"transmissibility_system: quantity must be None or one of {sorted(_QUANTITY_DERIVATIVE)}, "
+                         f"got {quantity!r}")
+    cols = ss._displacement_inputs(f"{ss.excitation_node}_displacement")
+    if cols is None:
+        if quantity is None and ss.input_names == (ss.transmissibility_input,) and len(ss.output_names) == 1:
+            return ss  # already the transmissibility system
+        raise InputError(f"transmissibility_system: the model has no excitation inputs "
+                         f"{ss.excitation_node}_position_m / _velocity_m_s / _acceleration_m_s2")
+    (node_in, der_in, gain_in), (node_out, der_out, gain_out) = _signals(ss)
+    A = np.asarray(ss.A, dtype=float)
+    B0, B1, B2 = (np.asarray(ss.B[:, k], dtype=float) for k in cols)
+    P0 = A @ B2 + B1  # z = x - B2 x_e' - P0 x_e: z' = A z + Bx x_e
+    Bx = A @ P0 + B0
+    c_o, d_o = _node_row(ss, node_out, P0)
+    c_i, d_i = _node_row(ss, node_in, P0)
+    At, bt, ct, dt, r = _divide(A, Bx, c_o, d_o, c_i, d_i)
+    if quantity is None:
+        der = None
+        m, gain = r + der_out - der_in, ss.transmissibility_gain * gain_out / gain_in
+        in_name, out_name = ss.transmissibility_input, ss.transmissibility_output
+        tau = ss.output_delays_s.get(out_name, 0.0) - ss.output_delays_s.get(in_name, 0.0)
+    else:
+        der = _QUANTITY_DERIVATIVE[quantity]
+        m, gain, tau = r, 1.0, 0.0
+        in_name, out_name = (f"{node}_{_MOTION_SUFFIX[der]}" for node in (node_in, node_out))
+    At, bt, ct, dt = _times_s_power(At, bt, ct, dt, m, f"{out_name} over {in_name}")
+    Am, bm, cm, dm = _minimal(At, bt, gain * ct, gain * dt)
+    signals = ((node_in, der_in, 1.0), (node_out, der_out, 1.0)) if der is None else \
+        ((node_in, der, 1.0), (node_out, der, 1.0))
+    siso = StateSpaceModel(Am, bm[:, None], cm[None, :], np.array([[dm]]),
+                           tuple(f"state_{i}" for i in range(Am.shape[0])), (in_name,), (out_name,),
+                           ss.excitation_node, out_name, in_name, 1.0, {out_name: tau} if tau else {}, signals)
+    f = _check_frequencies(ss, siso)
+    got = siso.transmissibility(f)
+    if quantity is None:
+        ref = ss.transmissibility(f)
+    else:
+        ref = _node_response(ss, node_out, f) / _node_response(ss, node_in, f)
+    err = np.abs(got - ref)
+    if not np.all(err <= _VERIFY_RTOL * np.abs(ref) + 1e-9 * float(np.max(np.abs(ref)))):
+        raise ComputationError(f"transmissibility_system: the realization of {out_name} over {in_name} departs "
+                               f"from the model's transmissibility by {float(np.max(err / np.abs(ref))):.3g} (rel.); "
+                               f"use frequency_response")
+    return siso
 
 
 @dataclass
@@ -283,7 +580,10 @@ def modes_from_state_matrix(A, drop_zero: bool = False) -> list[Mode]:
     omega_n = |lambda| and zeta = 1.  ``drop_zero``: real eigenvalues below 1e-9 of the
     largest are left out (the neutral offset of a hysteretic state, not a mode).
     """
-    eig = np.linalg.eigvals(np.asarray(A, dtype=float))
+    A = finite_values(A, "A")
+    if np.ndim(A) != 2 or A.shape[0] != A.shape[1]:
+        raise InputError(f"modes_from_state_matrix: A must be a square matrix, got shape {np.shape(A)}")
+    eig = np.linalg.eigvals(A)
     scale = max(1.0, float(np.max(np.abs(eig)))) if len(eig) else 1.0
     complex_up = [lam for lam in eig if lam.imag > 1e-12 * scale]
     reals = sorted(float(lam.real) for lam in eig if abs(lam.imag) <= 1e-12 * scale)
@@ -439,6 +739,7 @@ def operating_point(model, equilibrium="lowest", excitation_position_m: float = 
     ComputationError
         The diagram is not at rest there (a residual rate above 1e-9 g).
     """
+    excitation_position_m = finite_number(excitation_position_m, "excitation_position_m", unit="m")
     state = model.static_equilibrium(excitation_position_m, equilibrium)
     frozen = {e.name: tuple(state.splits[e.name]) for e in model.elements_of_type("disk_stack")
               if e.has_branch_state}
@@ -525,10 +826,13 @@ def _full_state_space(model, A, B, C_raw, D_raw) -> StateSpaceModel:
     rows_C.append(C_raw[n:n + 2 * m])
     rows_D.append(D_raw[n:n + 2 * m])
     trans_out = trans_in = "mass_acceleration_m_s2"
+    signals = ()
     if model.transmissibility:
-        trans_in, trans_out = (sensor_output_name(s) for s in (model.input_sensor, model.output_sensor))
+        pair = (model.input_sensor, model.output_sensor)
+        trans_in, trans_out = (sensor_output_name(s) for s in pair)
+        signals = tuple((s.node, s.derivative, s.gain) for s in pair)  # the rows carry the gains
     return StateSpaceModel(A, B, np.vstack(rows_C), np.vstack(rows_D), state_names(model), input_names(model),
-                           output_names(model), model.excitation.node, trans_out, trans_in, 1.0, delays)
+                           output_names(model), model.excitation.node, trans_out, trans_in, 1.0, delays, signals)
 
 
 def _report(model, state, frozen, view, full) -> LinearizationReport:
@@ -545,7 +849,7 @@ def _report(model, state, frozen, view, full) -> LinearizationReport:
                    if model.output_body in e.between and e.ROLE in ELASTIC_ROLES)
     eig = np.linalg.eigvals(np.linalg.solve(M, K))
     natural = sorted(float(np.sqrt(max(v.real, 0.0)) / (2 * math.pi)) for v in eig)
-    notes = _notes(model, state, frozen)
+    notes = _notes(model, state, frozen) + [_excitation_note(model, full)]
     modes = modes_from_state_matrix(A, drop_zero=bool(model.n_internal_states))
     if model.n_internal_states:
         lam = np.linalg.eigvals(A)
@@ -577,6 +881,19 @@ def _report(model, state, frozen, view, full) -> LinearizationReport:
         internal_states={k_: list(v) for k_, v in state.internal_states.items()},
         mass_matrix_kg=M.tolist(), stiffness_matrix_n_per_m=K.tolist(), damping_matrix_n_s_per_m=Cd.tolist(),
         natural_frequencies_hz=natural, notes=notes, full_state_space=full)
+
+
+def _excitation_note(model, full: StateSpaceModel) -> str:
+    """What the three excitation inputs are (issue 18: a Bode plot of the acceleration input alone is zero)."""
+    node = model.excitation.node
+    k = full.input_names.index(f"{node}_acceleration_m_s2")
+    dead = not np.any(full.B[:, k])
+    return (f"inputs {node}_position_m, {node}_velocity_m_s, {node}_acceleration_m_s2 are one motion of {node!r}, not "
+            f"three signals" + (f" ({node}_acceleration_m_s2: no element of this model reads it, its B column is "
+                                f"zero, so alone it moves no body; only a sensor on {node!r} sees it)" if dead else "")
+            + f": drive them together (frequency_response(f, '{node}_displacement', ...)), or take "
+              f"state_space.transmissibility_system() (one input, one output, minimal; 'displacement' for the "
+              f"node positions)")
 
 
 def _other_equilibria(model, state, stack) -> list:

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import multiprocessing
 import re
-import signal
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -29,6 +28,7 @@ from qzs_drake.analyses.quarter_car_rig import (default_frequencies_hz, refuse_s
                                                 transmissibility_curves)
 from qzs_drake.analyses.ride_metrics import bump_test, linear_modes, ride_metrics, simulate_ride, static_characteristics
 from qzs_drake.analyses.validity import excitation_warnings
+from qzs_drake.analyses.worker_pools import quiet_worker, starting_workers, stop_pool
 from qzs_drake.diagrams.quarter_car import as_quarter_car_model, quarter_car_layout, rest_state
 from qzs_drake.errors import InputError
 from qzs_drake.physics.road_profiles import band_limited_road, iso8608_road
@@ -279,16 +279,15 @@ def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> 
             store(*_run(task))
     else:
         pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_quiet_worker)
+                                   initializer=quiet_worker)
         try:
-            futures = [pool.submit(_run, t) for t in tasks]
+            with starting_workers():
+                futures = [pool.submit(_run, t) for t in tasks]
             for fut in as_completed(futures):
                 store(*fut.result())
         except BaseException:
-            # Ctrl-C or a failed task: stop now (the workers ignore SIGINT; do not wait for them)
-            for proc in list(getattr(pool, "_processes", {}).values()):
-                proc.terminate()
-            pool.shutdown(wait=False, cancel_futures=True)
+            # Ctrl-C, SIGTERM or a failed task: stop the workers now (they ignore SIGINT; do not wait for them)
+            stop_pool(pool)
             raise
         pool.shutdown()
     table = summarise(models, {k: r.as_dict() for k, r in runs.items()}, settings)
@@ -461,8 +460,3 @@ def model_warnings(model_or_params, raw_model: dict, settings: Settings, row: di
     for k, v in raw_model["road"].items():
         out += [f"road {k}: {w}" for w in v["metrics"].get("warnings", [])]
     return out
-
-
-def _quiet_worker() -> None:
-    """Pool initializer: workers ignore Ctrl-C; the parent stops them."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)

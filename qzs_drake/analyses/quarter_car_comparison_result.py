@@ -19,8 +19,14 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from qzs_drake.analyses.documents import model_block
 from qzs_drake.json_data import json_ready
+from qzs_drake.plotting.figures import pyplot_axes
+from qzs_drake.plotting.marks import causes_footnote, warning_causes
 from qzs_drake.plotting.ride import WARNING_MARK, plot_transmissibility, warning_mark  # noqa: F401  (re-exported)
+
+#: the ``format`` of the document ``python -m qzs_drake.compare --json`` writes (compare-result.schema.json)
+FORMAT = "qzs-compare/1"
 
 
 # ------------------------------------------------------------------ task results
@@ -125,7 +131,57 @@ class ModelSummary:
     warnings: list
 
     def to_json_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        out["marks"] = model_marks(out)
+        return out
+
+
+def _amplitude_key(a) -> str:
+    return f"{float(a):g}"
+
+
+def _resonance_point_warnings(model: dict, amplitude: str) -> list:
+    """The warnings of the sweep point that gives the resonance at ``amplitude`` (the point nearest
+    the interpolated peak, on the peak's direction)."""
+    res = (model.get("resonance") or {}).get(amplitude)
+    if not res:
+        return []
+    for c in model.get("transmissibility") or []:
+        if _amplitude_key(c["amplitude_mm"]) == _amplitude_key(amplitude) and c["direction"] == res["direction"]:
+            warnings = c.get("warnings") or []
+            if warnings:
+                i = min(range(len(c["frequency_hz"])), key=lambda k: abs(c["frequency_hz"][k] - res["frequency_hz"]))
+                return list(warnings[i])
+    return []
+
+
+def model_marks(model: dict) -> dict:
+    """Why each part of one model's row left the model's range: ``{subject: [cause, ...]}``
+    (:func:`qzs_drake.plotting.marks.warning_causes`; only subjects with a cause), subjects
+    ``"resonance <a> mm"`` (the sweep point the resonance comes from), ``"sweep <a> mm"`` (any
+    point of the sweep), ``"road <key>"``, ``"bump"`` and ``"statics"``; ``model``: the row
+    (:class:`ModelSummary`'s JSON form, or a hand-written one with its ``warnings``)."""
+    warnings = list(model.get("warnings") or [])
+    marks = {}
+
+    def put(subject, texts):
+        causes = warning_causes(texts)
+        if causes:
+            marks[subject] = causes
+
+    for a in sorted(model.get("resonance") or {}, key=float):
+        put(f"resonance {a} mm", _resonance_point_warnings(model, a))
+    amplitudes = {_amplitude_key(c["amplitude_mm"]) for c in model.get("transmissibility") or []}
+    for a in sorted(amplitudes | set(model.get("resonance") or {}), key=float):
+        put(f"sweep {a} mm", [w for w in warnings if w.startswith(f"sweep at {a} mm")]
+            + [w for c in model.get("transmissibility") or [] if _amplitude_key(c["amplitude_mm"]) == a
+               for ws in c.get("warnings") or [] for w in ws])
+    for k in list(model.get("road_attenuation") or {}) + list(model.get("roads") or {}):
+        if f"road {k}" not in marks:
+            put(f"road {k}", [w for w in warnings if w.startswith(f"road {k}:")])
+    put("bump", [w for w in warnings if w.startswith("bump")])
+    put("statics", [w for w in warnings if w.startswith("static sag")])
+    return marks
 
 
 jsonable = json_ready  # plain JSON data (qzs_drake.json_data)
@@ -154,14 +210,15 @@ def _transmissibility_records(models: dict) -> list:
     for name, s in models.items():
         for c in s["transmissibility"]:
             for i, f in enumerate(c["frequency_hz"]):
-                out.append({"model": name, "amplitude_mm": c["amplitude_mm"], "direction": c["direction"], "f_hz": f,
+                out.append({"model": name, "amplitude_mm": c["amplitude_mm"], "direction": c["direction"],
+                            "frequency_hz": f,
                             "rms_ratio": c["rms_ratio"][i], "first_harmonic_ratio": c["first_harmonic_ratio"][i],
                             "periodic": c["periodic"][i], "warnings": list(c["warnings"][i])})
     return out
 
 
 def _resonance_records(models: dict) -> list:
-    return [{"model": name, "amplitude_mm": float(a), "f_hz": r["frequency_hz"], "peak_ratio": r["peak"],
+    return [{"model": name, "amplitude_mm": float(a), "frequency_hz": r["frequency_hz"], "peak": r["peak"],
              "direction": r["direction"]} for name, s in models.items() for a, r in s["resonance"].items()]
 
 
@@ -201,9 +258,14 @@ class ComparisonResult:
         return {k: r.as_dict() for k, r in self.runs.items()}
 
     def to_json_dict(self) -> dict:
-        """The document ``python -m qzs_drake.compare --json`` writes."""
-        return jsonable({"models": {k: s.to_json_dict() for k, s in self.summaries.items()},
-                         "settings": self.settings_summary})
+        """The document ``python -m qzs_drake.compare --json`` writes (``compare-result.schema.json``):
+        ``format``, per model its row with its ``model`` block
+        (:func:`qzs_drake.analyses.documents.model_block`) and its ``marks``, and the settings."""
+        models = {}
+        for k, s in self.summaries.items():
+            row = s.to_json_dict()
+            models[k] = {"model": model_block(self.models[k]) if k in self.models else None, **row}
+        return jsonable({"format": FORMAT, "models": models, "settings": self.settings_summary})
 
     def to_dataframe(self, table: str = "summary"):
         """A tidy ``pandas.DataFrame`` of one of the result's tables (``TABLES``), units in the
@@ -212,9 +274,9 @@ class ComparisonResult:
         * ``"summary"``: one row per model (``model``, ``equilibrium_stiffness_n_per_mm``,
           ``comfort_wk_rms_m_s2``, ``qzs_band_low_wheel_travel_mm`` ..., ``warnings``);
         * ``"transmissibility"``: one row per model, amplitude, direction and frequency
-          (``amplitude_mm``, ``direction``, ``f_hz``, ``rms_ratio``, ``first_harmonic_ratio``,
+          (``amplitude_mm``, ``direction``, ``frequency_hz``, ``rms_ratio``, ``first_harmonic_ratio``,
           ``periodic``, ``warnings``);
-        * ``"resonance"``: one row per model and amplitude (``f_hz``, ``peak_ratio``, ``direction``);
+        * ``"resonance"``: one row per model and amplitude (``frequency_hz``, ``peak``, ``direction``);
         * ``"roads"``: one row per model and road (the ride metrics, ``window_start_s``, ``window_end_s``).
 
         Returns
@@ -229,13 +291,15 @@ class ComparisonResult:
 
     def plot(self, ax=None, amplitude_mm: float | None = None):
         """Transmissibility against frequency of every model at one amplitude (default the first
-        swept) (:func:`qzs_drake.plotting.ride.plot_transmissibility`); returns the Axes drawn on."""
+        swept) (:func:`qzs_drake.plotting.ride.plot_transmissibility`) on ``ax`` (pyplot's current Axes
+        if None); returns the Axes drawn on."""
         swept = [a for a in self.settings.amplitudes_mm if any(a in r.sweep for r in self.runs.values())]
         if not swept:
             raise ValueError("plot: this comparison ran no sweep (settings.sweep is False)")
         a = swept[0] if amplitude_mm is None else float(amplitude_mm)
+        ax = pyplot_axes() if ax is None else ax
         return plot_transmissibility(list(self.models), self.raw(), a, self.settings.excitation, ax=ax,
-                                     marks={k: warning_mark(self, k, f"sweep at {a:g} mm") for k in self.models})
+                                     marks={k: warning_mark(self, k, f"sweep {a:g} mm") for k in self.models})
 
 
 # ------------------------------------------------------------------- as text
@@ -254,28 +318,39 @@ def _cell(v, fmt="{:.3f}"):
 
 def resonance_out_of_range(model: dict, amplitude: str) -> bool:
     """True when the sweep point that gives the resonance at ``amplitude`` carries warnings."""
-    res = model["resonance"].get(amplitude)
-    if not res:
-        return False
-    for c in model.get("transmissibility") or []:
-        if f"{float(c['amplitude_mm']):g}" == f"{float(amplitude):g}" and c["direction"] == res["direction"]:
-            warnings = c.get("warnings") or []
-            if warnings:  # the sweep point nearest the (interpolated) peak
-                i = min(range(len(c["frequency_hz"])), key=lambda k: abs(c["frequency_hz"][k] - res["frequency_hz"]))
-                return bool(warnings[i])
-    return False
+    return bool(_resonance_point_warnings(model, amplitude))
+
+
+def _marks_of(model: dict) -> dict:
+    return model["marks"] if "marks" in model else model_marks(model)
+
+
+def marked(text: str, causes) -> str:
+    """A table cell with the mark of ``causes`` (``"0.130 (!) tyre lift-off"``), or the cell as it is."""
+    return f"{text}{OUT_OF_RANGE_MARK} {', '.join(causes)}" if causes else text
 
 
 def format_table(table) -> str:
-    """The comparison as a text table; ``table``: a :class:`ComparisonResult` or its JSON document."""
+    """The comparison as a text table; ``table``: a :class:`ComparisonResult` or its JSON document.
+
+    A number from a run that left the model's range carries ``(!)`` and the causes
+    (:func:`model_marks`: tyre lift-off, stop contact, ...), and a footnote says what each cause
+    means: the resonance (its sweep point), each road's attenuation, the bump's, and comfort,
+    travel and tyre load (of the primary road)."""
     if isinstance(table, ComparisonResult):
         table = table.to_json_dict()
     models = table["models"]
     names = list(models)
     rows = [("", names)]
+    used = []
 
     def row(label, fn):
         rows.append((label, [fn(models[n]) for n in names]))
+
+    def mark(m, subject, text):
+        causes = _marks_of(m).get(subject, [])
+        used.extend(c for c in causes if c not in used)
+        return marked(text, causes)
 
     row("equilibrium stiffness, wheel (N/mm)", lambda m: _cell(m["equilibrium_stiffness_n_per_mm"]))
     row("  at the strut (N/mm)", lambda m: _cell(m["equilibrium_strut_stiffness_n_per_mm"]))
@@ -287,21 +362,27 @@ def format_table(table) -> str:
     row("linearised frequencies (Hz)", lambda m: ", ".join(_cell(f, "{:.3f}") for f in m["linear_frequencies_hz"]))
     amps = sorted({a for m in models.values() for a in m["resonance"]}, key=float)
     for a in amps:
-        row(f"resonance @{a} mm: f (Hz) / peak", lambda m, a=a: "-" if a not in m["resonance"] else
-            "{:.3f} / {:.3f} {}{}".format(m["resonance"][a]["frequency_hz"], m["resonance"][a]["peak"],
-                                         m["resonance"][a]["direction"],
-                                         OUT_OF_RANGE_MARK if resonance_out_of_range(m, a) else ""))
+        row(f"resonance @{a} mm: f (Hz) / peak", lambda m, a=a: "-" if a not in m["resonance"] else mark(
+            m, f"resonance {a} mm", "{:.3f} / {:.3f} {}".format(m["resonance"][a]["frequency_hz"],
+                                                               m["resonance"][a]["peak"],
+                                                               m["resonance"][a]["direction"])))
     roads = [k for m in models.values() for k in m["road_attenuation"]]
     for k in dict.fromkeys(roads):
-        row(f"attenuation {k}", lambda m, k=k: _cell(m["road_attenuation"].get(k)))
-    row("bump attenuation", lambda m: _cell(m["bump_attenuation"]))
+        row(f"attenuation {k}", lambda m, k=k: "-" if m["road_attenuation"].get(k) is None else
+            mark(m, f"road {k}", _cell(m["road_attenuation"][k])))
+    row("bump attenuation", lambda m: "-" if m["bump_attenuation"] is None else
+        mark(m, "bump", _cell(m["bump_attenuation"])))
     row("returns to equilibrium after bump", lambda m: _cell(m["returns_to_equilibrium_after_bump"]))
     row("  final travel after bump (mm)", lambda m: _cell(None if m["bump"] is None else m["bump"]["final_travel_mm"],
                                                            "{:+.2f}"))
-    row("comfort Wk rms (m/s^2)", lambda m: _cell(m["comfort_wk_rms_m_s2"]))
+
+    def primary(m, text):
+        return text if text == "-" or not m.get("primary_road") else mark(m, f"road {m['primary_road']}", text)
+
+    row("comfort Wk rms (m/s^2)", lambda m: primary(m, _cell(m["comfort_wk_rms_m_s2"])))
     row("  ISO 2631-1 class", lambda m: m["comfort_class"] or "-")
-    row("suspension travel rms (mm)", lambda m: _cell(m["suspension_travel_rms_mm"], "{:.1f}"))
-    row("tyre load rms (N)", lambda m: _cell(m["tyre_load_rms_n"], "{:.0f}"))
+    row("suspension travel rms (mm)", lambda m: primary(m, _cell(m["suspension_travel_rms_mm"], "{:.1f}")))
+    row("tyre load rms (N)", lambda m: primary(m, _cell(m["tyre_load_rms_n"], "{:.0f}")))
     w0 = max(len(r[0]) for r in rows)
     widths = [max(len(str(r[1][i])) for r in rows) for i in range(len(names))]
     lines = []
@@ -309,9 +390,8 @@ def format_table(table) -> str:
         lines.append(label.ljust(w0) + "  " + "  ".join(str(c).rjust(w) for c, w in zip(cells, widths)))
         if j == 0:
             lines.append("-" * len(lines[0]))
-    if any(resonance_out_of_range(m, a) for m in models.values() for a in m["resonance"]):
-        lines.append(f"({OUT_OF_RANGE_MARK.strip()}: that point of the sweep left the model's range, e.g. the end "
-                     "stops beyond their usable compression; see the warnings)")
+    if used:
+        lines.append(causes_footnote(used, OUT_OF_RANGE_MARK))
     primary = next((m["primary_road"] for m in models.values() if m["primary_road"]), None)
     if primary:
         lines.append(f"(comfort, travel and tyre load on {primary}; attenuation = a_rms chassis / a_rms wheel)")

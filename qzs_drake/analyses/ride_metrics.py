@@ -36,6 +36,7 @@ from qzs_drake.diagrams.simulation import advance_to, make_simulator
 from qzs_drake.errors import ComputationError
 from qzs_drake.params.statics import group_static_deflections
 from qzs_drake.physics.road_profiles import BumpRoad, RoadProfile
+from qzs_drake.plotting.figures import pyplot_axes
 from qzs_drake.plotting.ride import plot_time_histories
 
 RIDE_INTEGRATOR = "runge_kutta5"
@@ -266,8 +267,10 @@ class RideRecord:
 
     def plot(self, axes=None, title: str | None = None):
         """Chassis and wheel acceleration and wheel travel against time
-        (:func:`qzs_drake.plotting.ride.plot_time_histories`; ``axes``: three Axes, or None for a
-        new Figure without pyplot); returns the three Axes."""
+        (:func:`qzs_drake.plotting.ride.plot_time_histories`; ``axes``: three Axes, or None for
+        pyplot's current figure, a new one if it has Axes already); returns the three Axes."""
+        if axes is None:
+            axes = pyplot_axes(3, 1, figsize=(9, 7.5), sharex=True)
         history = {"t_s": self.t_s, "a_s_m_s2": self.a_s_m_s2, "a_u_m_s2": self.a_u_m_s2, "travel_m": self.travel_m}
         return plot_time_histories({self.name: history}, self.road_name if title is None else title, axes=axes)
 

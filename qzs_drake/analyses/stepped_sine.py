@@ -42,8 +42,9 @@ from qzs_drake.analyses.harmonics import (ComponentAnalysis, SteadyState, Transm
                                           first_harmonic, identify_components, steady_state,
                                           transmissibility_db)
 from qzs_drake.diagrams.simulation import advance_to, guarded
-from qzs_drake.analyses.sweep_rows import sweep_rows_dataframe
+from qzs_drake.analyses.sweep_rows import amplitude_fields, first_harmonic_keys, sweep_rows_dataframe
 from qzs_drake.errors import ComputationError
+from qzs_drake.plotting.figures import pyplot_axes
 from qzs_drake.plotting.frequency_response import plot_sweep
 
 DIRECTIONS = ("up", "down", "both")
@@ -284,7 +285,13 @@ class SweepPoint:
         lines_ok = self.components is None or self.components.periodic_at_forcing_period
         return self.steady.periodic_at_forcing_period and lines_ok
 
-    def as_dict(self) -> dict:
+    def as_dict(self, amplitude_unit: str = "", signal_unit: str = "") -> dict:
+        """The JSON row (``qzs-sweep/2``; the same names as the DataFrame's columns): the amplitude as
+        ``amplitude_mm`` / ``amplitude_mm_pk_pk`` when ``amplitude_unit`` is metres (``"m ..."``, the
+        rig's ``amplitude_unit``; else ``amplitude`` in that unit), the first harmonics as
+        ``input_first_harmonic_<unit>`` / ``output_first_harmonic_<unit>`` (``signal_unit``: ``m/s^2``
+        gives ``_m_s2``; none if unknown)."""
+        input_key, output_key = first_harmonic_keys(signal_unit)
         return {
             "frequency_hz": self.frequency_hz,
             "direction": self.direction,
@@ -296,9 +303,9 @@ class SweepPoint:
             "steady_tolerance": self.steady.tolerance,
             "periods_simulated": self.periods_simulated,
             "periods_analysed": self.transmissibility.periods,
-            "amplitude": self.amplitude,
-            "input_first_harmonic": self.input_first_harmonic,
-            "output_first_harmonic": self.output_first_harmonic,
+            **amplitude_fields(self.amplitude, amplitude_unit),
+            input_key: self.input_first_harmonic,
+            output_key: self.output_first_harmonic,
             "components": [] if self.components is None else [c.as_dict() for c in self.components.components],
             "warnings": list(self.warnings),
         }
@@ -318,25 +325,25 @@ class SweepResult:
         return [p for p in self.points if p.direction == direction]
 
     def as_dicts(self) -> list:
-        """The JSON rows (``SweepPoint.as_dict``), in the order simulated."""
-        return [p.as_dict() for p in self.points]
+        """The JSON rows (``SweepPoint.as_dict`` in the rig's units), in the order simulated."""
+        return [p.as_dict(self.amplitude_unit, self.signal_unit) for p in self.points]
 
     def to_dataframe(self):
-        """One row per frequency and direction, units in the column names
-        (:func:`qzs_drake.analyses.sweep_rows.sweep_rows_dataframe`: ``f_hz``, ``direction``,
+        """One row per frequency and direction, units in the column names, the names of the JSON rows
+        (:func:`qzs_drake.analyses.sweep_rows.sweep_rows_dataframe`: ``frequency_hz``, ``direction``,
         ``transmissibility_db`` ..., ``warnings``); the values are those of :meth:`as_dicts`.
 
         Returns
         -------
         pandas.DataFrame
         """
-        return sweep_rows_dataframe(self.as_dicts(), self.amplitude_unit or "m", self.signal_unit)
+        return sweep_rows_dataframe(self.as_dicts(), self.amplitude_unit, self.signal_unit)
 
     def plot(self, ax=None):
         """Transmissibility (dB) against frequency, three definitions, up solid and down dashed
-        (:func:`qzs_drake.plotting.frequency_response.plot_sweep`); draws on ``ax`` (a new
-        Figure without pyplot if None) and returns it."""
-        return plot_sweep({"rows": self.as_dicts(), "complete": self.complete}, ax=ax)
+        (:func:`qzs_drake.plotting.frequency_response.plot_sweep`); draws on ``ax`` (pyplot's current
+        Axes if None, as pandas does: it shows in Jupyter) and returns it."""
+        return plot_sweep({"rows": self.as_dicts(), "complete": self.complete}, ax=pyplot_axes() if ax is None else ax)
 
 
 def check_frequencies(frequencies_hz: Sequence[float], name: str = "frequencies_hz") -> list[float]:

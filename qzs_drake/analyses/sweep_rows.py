@@ -2,18 +2,20 @@
 
 A sweep row is one frequency of one sweep direction, in the schema of
 ``SweepPoint.as_dict`` (:mod:`qzs_drake.analyses.stepped_sine`; harmonic balance adds its
-keys, :mod:`qzs_drake.analyses.hbm.rows`).  :func:`sweep_rows_dataframe` gives one table row
-per sweep row, units in the column names; :class:`SweepRows` is a list of rows (what
-``hbm_sweep_rows`` returns; JSON-identical to a plain list) with ``to_dataframe`` and ``plot``.
+keys, :mod:`qzs_drake.analyses.hbm.rows`; ``qzs_drake/schemas/sweep-result.schema.json``).
+:func:`sweep_rows_dataframe` gives one table row per sweep row, units in the column names and
+the same names as the JSON rows (a nested object flattened as below); :class:`SweepRows` is a
+list of rows (what ``hbm_sweep_rows`` returns; JSON-identical to a plain list) with
+``to_dataframe`` and ``plot``.
 
 Columns (in this order; the harmonic-balance ones only when a row has them):
 
-* ``f_hz``: excitation frequency (Hz); ``direction``: ``up`` or ``down`` (``branch`` for a
+* ``frequency_hz``: excitation frequency (Hz); ``direction``: ``up`` or ``down`` (``branch`` for a
   branch's solutions);
 * ``transmissibility_db``: first-harmonic transmissibility (dB), the measurement contract's
-  definition; ``transmissibility_peak_to_peak_db`` (seed 000's definition);
-  ``transmissibility_rms_db`` (RMS ratio, means removed; seed 001's); ``phase_deg``
-  (first-harmonic phase, output minus input);
+  definition (the row's ``transmissibility_db.first_harmonic``); ``transmissibility_peak_to_peak_db``
+  (seed 000's definition); ``transmissibility_rms_db`` (RMS ratio, means removed; seed 001's);
+  ``phase_deg`` (first-harmonic phase, output minus input);
 * ``periodic_at_forcing_period``, ``steady``, ``period_multiple``, ``steady_tolerance``,
   ``periods_simulated``, ``periods_analysed``: the steady-state check, as in the JSON rows;
 * ``amplitude_mm`` and ``amplitude_mm_pk_pk`` (0-pk and pk-pk, mm) when the rig's amplitude is
@@ -28,6 +30,7 @@ Columns (in this order; the harmonic-balance ones only when a row has them):
 
 from __future__ import annotations
 
+from qzs_drake.plotting.figures import pyplot_axes
 from qzs_drake.plotting.frequency_response import plot_sweep
 
 # rig signal units -> column-name suffixes
@@ -53,21 +56,52 @@ def signal_unit_from_name(name: str) -> str:
     return ""
 
 
+def is_metres(amplitude_unit: str) -> bool:
+    """A rig amplitude unit in metres (``"m (0-pk base displacement)"``)."""
+    return str(amplitude_unit or "").split(" ")[0] == "m"
+
+
+def amplitude_fields(amplitude, amplitude_unit: str = "m") -> dict:
+    """A row's amplitude keys: ``amplitude_mm`` (0-pk) and ``amplitude_mm_pk_pk`` for an amplitude
+    in metres, else ``amplitude`` (the rig's unit)."""
+    if is_metres(amplitude_unit):
+        return {"amplitude_mm": amplitude * 1e3, "amplitude_mm_pk_pk": amplitude * 2e3}
+    return {"amplitude": amplitude}
+
+
+def first_harmonic_keys(signal_unit: str = "") -> tuple:
+    """The names of a row's first-harmonic amplitudes in ``signal_unit``:
+    (``input_first_harmonic_m_s2``, ``output_first_harmonic_m_s2``) for ``"m/s^2"``."""
+    s = unit_suffix(signal_unit)
+    return f"input_first_harmonic{s}", f"output_first_harmonic{s}"
+
+
+def row_first_harmonic_keys(row: dict) -> tuple:
+    """The first-harmonic keys a row has (input, output), whatever their unit suffix."""
+    def find(prefix):
+        return next((k for k in row if k == prefix or k.startswith(prefix + "_")), prefix)
+
+    return find("input_first_harmonic"), find("output_first_harmonic")
+
+
 def sweep_row_record(row: dict, amplitude_unit: str = "m", signal_unit: str = "") -> dict:
-    """One sweep row (JSON schema) as one flat table record (see the module docstring)."""
+    """One sweep row (JSON schema) as one flat table record (see the module docstring).  The units
+    name only the columns of a row written without them (an ``amplitude`` in ``amplitude_unit``,
+    first harmonics without a unit suffix, in ``signal_unit``)."""
     t = row["transmissibility_db"]
-    out = {"f_hz": row["frequency_hz"], "direction": row["direction"],
+    out = {"frequency_hz": row["frequency_hz"], "direction": row["direction"],
            "transmissibility_db": t["first_harmonic"], "transmissibility_peak_to_peak_db": t["peak_to_peak"],
            "transmissibility_rms_db": t["rms"], "phase_deg": row["phase_deg"]}
     out.update({k: row[k] for k in _STEADY_KEYS})
-    if str(amplitude_unit).split(" ")[0] == "m":
-        out["amplitude_mm"] = row["amplitude"] * 1e3
-        out["amplitude_mm_pk_pk"] = row["amplitude"] * 2e3
+    if "amplitude_mm" in row:
+        out["amplitude_mm"] = row["amplitude_mm"]
+        out["amplitude_mm_pk_pk"] = row.get("amplitude_mm_pk_pk", 2.0 * row["amplitude_mm"])
     else:
-        out["amplitude"] = row["amplitude"]
-    s = unit_suffix(signal_unit)
-    out[f"input_first_harmonic{s}"] = row["input_first_harmonic"]
-    out[f"output_first_harmonic{s}"] = row["output_first_harmonic"]
+        out.update(amplitude_fields(row["amplitude"], amplitude_unit))
+    names = first_harmonic_keys(signal_unit)
+    for key, name in zip(row_first_harmonic_keys(row), names):
+        bare = key in ("input_first_harmonic", "output_first_harmonic")  # a row without the unit in its names
+        out[name if bare else key] = row[key]
     out["components"] = [c["label"] for c in row.get("components") or []]
     out.update({k: row[k] for k in HBM_KEYS if k in row})
     out["warnings"] = list(row.get("warnings") or [])
@@ -96,9 +130,11 @@ def sweep_rows_dataframe(rows, amplitude_unit: str = "m", signal_unit: str = "")
     records = [sweep_row_record(r, amplitude_unit, signal_unit) for r in rows]
     if records:
         return pd.DataFrame.from_records(records)
-    empty = sweep_row_record({"frequency_hz": 0.0, "direction": "", "phase_deg": 0.0, "amplitude": 0.0,
+    input_key, output_key = first_harmonic_keys(signal_unit)
+    empty = sweep_row_record({"frequency_hz": 0.0, "direction": "", "phase_deg": 0.0,
+                              **amplitude_fields(0.0, amplitude_unit),
                               "transmissibility_db": {"first_harmonic": 0.0, "peak_to_peak": 0.0, "rms": 0.0},
-                              "input_first_harmonic": 0.0, "output_first_harmonic": 0.0,
+                              input_key: 0.0, output_key: 0.0,
                               **{k: None for k in _STEADY_KEYS}}, amplitude_unit, signal_unit)
     return pd.DataFrame(columns=list(empty))
 
@@ -122,5 +158,6 @@ class SweepRows(list):
 
     def plot(self, ax=None):
         """Transmissibility against frequency
-        (:func:`qzs_drake.plotting.frequency_response.plot_sweep`); returns the Axes drawn on."""
-        return plot_sweep({"rows": list(self)}, ax=ax)
+        (:func:`qzs_drake.plotting.frequency_response.plot_sweep`) on ``ax`` (pyplot's current Axes if
+        None); returns the Axes drawn on."""
+        return plot_sweep({"rows": list(self)}, ax=pyplot_axes() if ax is None else ax)

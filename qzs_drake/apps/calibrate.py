@@ -25,7 +25,7 @@ import json
 import sys
 from pathlib import Path
 
-from qzs_drake.apps.cli import add_common_flags, positive_int, progress_bar, run_command
+from qzs_drake.apps.cli import add_common_flags, add_output_flags, positive_int, progress_bar, run_command
 from qzs_drake.errors import InputError
 from qzs_drake.output_paths import OutputTransaction, check_no_overlap, check_replaceable_folder, probe_output_file
 
@@ -44,9 +44,8 @@ def build_parser():
     p.add_argument("--jobs", type=positive_int(1), default=None,
                    help="worker processes for the simulations (default: the available cores)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    p.add_argument("--json", metavar="PATH",
-                   help="also write the report as JSON to PATH ('-': to stdout, instead of the summary)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages or bar")
+    add_output_flags(p, json_what="the report too (qzs-calibration-report/1; '-': instead of the summary)",
+                     quiet_help="no progress messages or bar, no summary")
     add_common_flags(p, progress=True)
     return p
 
@@ -89,22 +88,36 @@ def _main(argv):
             return 0
         with OutputTransaction() as tx:
             tx.write_text(args.json, text + "\n")
-    print(summary_text(r, args.out))
+    if not args.quiet:
+        print(summary_text(r, args.out))
     return 0
 
 
 def _bar_progress(bar):
     """Calibration messages on a :class:`~qzs_drake.apps.cli.ProgressBar`: each message a line above
-    the bar, which counts the steps and the time (the pipeline states no total, so no ETA)."""
+    the bar, which counts the steps, shows the elapsed time and the stage the pipeline is in (its
+    last top-level message; the pipeline states no total, so no ETA)."""
     steps = 0
+    stage = ""
 
     def progress(msg: str) -> None:
-        nonlocal steps
+        nonlocal steps, stage
         steps += 1
         bar.write(msg)
-        bar(steps, None)
+        text = _stage(msg)
+        stage = text or stage
+        bar(steps, None, stage)
 
     return progress
+
+
+def _stage(msg: str) -> str:
+    """The stage a pipeline message starts (a top-level message, its time stamp dropped), or ''
+    for a detail line (indented)."""
+    text = msg.split("] ", 1)[1] if msg.startswith("[") and "] " in msg else msg
+    if text.startswith(" "):
+        return ""
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _number(v, fmt="{:.4g}") -> str:

@@ -9,12 +9,24 @@ Exit status (the same for every command; classes in :mod:`qzs_drake.errors`):
 3     the computation failed (:class:`~qzs_drake.errors.ComputationError`): what, where,
       the simulation time and the state; also any unexpected error (a bug), reported as
       "internal error" with its type
-130   interrupted (Ctrl-C): one line ``<prog>: interrupted``; whatever the command had
+130   interrupted (Ctrl-C, SIGINT): one line ``<prog>: interrupted``; whatever the command had
       finished and promised to keep (e.g. the sweep's finished rows) is written first
+143   terminated (SIGTERM, ``kill PID``; 128 + 15, as a shell reports it): handled as Ctrl-C is,
+      one line ``<prog>: terminated``
 ====  =====================================================================================
 
+On 130 and 143 the command's worker processes are ended (not drained), no output file is
+left half-written and no temporary is left; a second signal while it stops ends it at once.
+Warnings (``warnings.warn`` in the library) print once each as ``<prog>: warning: <text>``
+on stderr, also with ``-q``.
+
+``-q`` / ``--quiet`` means one thing for every command: nothing on stdout or stderr but errors
+and warnings, and the document asked for with ``--json -`` (:func:`add_output_flags`,
+:func:`add_common_flags`; a command whose own code prints runs its body in :func:`quiet_output`).
 Long runs show a tqdm progress bar with an ETA on stderr when stderr is a terminal or with
-``--progress`` (:func:`progress_bar`; ``-q`` turns it off; without tqdm installed, no bar).
+``--progress`` (:func:`progress_bar`; ``-q`` turns it off; without tqdm installed, no bar);
+:func:`progress_reporter` gives the bar, or whole progress lines (:class:`ProgressLines`) for a
+log or a pipe, or nothing with ``-q``.
 ``-v`` / ``-vv`` send the library's ``qzs_drake`` logger to stderr (info / debug); the
 library itself never prints and is silent by default.  No traceback is printed unless
 ``--debug`` is on the command line (numpy's RuntimeWarnings,
@@ -27,7 +39,7 @@ API (small on purpose; new commands use exactly this)::
     def build_parser():
         p = argparse.ArgumentParser(prog="python -m qzs_drake.mycmd")
         p.add_argument("--mass-kg", type=finite_float(low=0.0))   # refuses nan/inf/<=0, names the flag
-        add_common_flags(p, progress=True)                         # --debug, -v, --version (--progress)
+        add_common_flags(p, progress=True)                         # --debug, -v, -q, --version (--progress)
         return p
 
     def _main(argv):                 # parse, compute, write; raise InputError / ComputationError
@@ -38,22 +50,27 @@ API (small on purpose; new commands use exactly this)::
     def main(argv=None) -> int:
         return run_command(_main, argv, prog="python -m qzs_drake.mycmd")
 
-``run_command`` also makes Ctrl-C quiet in worker processes (a forked worker inherits a
-SIGINT handler that exits it silently; give spawned pools ``initializer=quiet_worker``).
+``run_command`` also makes Ctrl-C and SIGTERM quiet in worker processes (a forked worker
+inherits a handler that exits it silently; give pools ``initializer=quiet_worker`` and stop
+them with :func:`qzs_drake.analyses.worker_pools.stop_pool` when they are left by an exception).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import math
+import multiprocessing
 import os
 import signal
 import sys
+import time
 import traceback
 import warnings
 
 from qzs_drake import __version__
+from qzs_drake.analyses.worker_pools import quiet_worker  # noqa: F401  (re-exported: the pools' initializer)
 from qzs_drake.errors import EXIT_COMPUTATION, EXIT_INPUT, EXIT_INTERRUPTED, QzsError
 from qzs_drake.json_data import json_ready
 from qzs_drake.output_paths import OutputTransaction, probe_output_file
@@ -81,10 +98,22 @@ def amplitude_m_from_flags(args, default_mm_pk_pk: float = 0.5) -> float:
     return 0.5 * pk_pk * 1e-3
 
 
+QUIET_HELP = ("quiet: nothing on stdout or stderr but errors and warnings (and the document asked for with "
+              "--json -)")
+
+
+def add_quiet_flag(parser) -> None:
+    """``-q`` / ``--quiet`` (:data:`QUIET_HELP`), unless the parser has it already."""
+    if "-q" not in getattr(parser, "_option_string_actions", {}):
+        parser.add_argument("-q", "--quiet", action="store_true", help=QUIET_HELP)
+
+
 def add_common_flags(parser: argparse.ArgumentParser, *, progress: bool = False) -> argparse.ArgumentParser:
-    """Add the flags every command shares (``--debug``: show tracebacks; ``-v``; ``--version``)
-    and, with ``progress=True`` (commands with long runs), ``--progress``: a progress bar even
-    when stderr is not a terminal; returns ``parser``."""
+    """Add the flags every command shares (``--debug``: show tracebacks; ``-v``; ``--version``;
+    ``-q`` when the command has not added it with :func:`add_output_flags`) and, with
+    ``progress=True`` (commands with long runs), ``--progress``: a progress bar even when stderr
+    is not a terminal; returns ``parser``."""
+    add_quiet_flag(parser)
     parser.add_argument(DEBUG_FLAG, action="store_true",
                         help="on an error, print the Python traceback as well as the message")
     parser.add_argument("-v", "--verbose", action="count", default=0,
@@ -98,12 +127,13 @@ def add_common_flags(parser: argparse.ArgumentParser, *, progress: bool = False)
 
 
 def add_output_flags(parser: argparse.ArgumentParser, *, json_what: str, plot_what: str | None = None,
-                     quiet_help: str = "no table"):
+                     quiet_help: str | None = None):
     """The "output" group of a command that writes one document and maybe one figure.
 
-    ``--json OUT.json`` (``'-'``: stdout), ``--plot OUT.png`` (when ``plot_what`` is given;
-    the suffix picks the format) and ``-q`` / ``--quiet``.  Check them before computing with
-    :func:`probe_output_flags`.
+    ``--json OUT.json`` (a PATH is required, ``'-'``: stdout), ``--plot OUT.png`` (when
+    ``plot_what`` is given; the suffix picks the format) and ``-q`` / ``--quiet`` (the same for
+    every command: nothing on stdout or stderr but errors and warnings, and the document of
+    ``--json -``).  Check them before computing with :func:`probe_output_flags`.
 
     Parameters
     ----------
@@ -113,8 +143,8 @@ def add_output_flags(parser: argparse.ArgumentParser, *, json_what: str, plot_wh
         What the JSON holds, for the help ("the rows": "write the rows as JSON ('-': stdout)").
     plot_what : str, optional
         What the plot draws, for the help; None: no ``--plot`` flag.
-    quiet_help : str
-        The help of ``--quiet`` (what it silences).
+    quiet_help : str, optional
+        What ``--quiet`` silences in this command, appended to :data:`QUIET_HELP`.
 
     Returns
     -------
@@ -133,7 +163,8 @@ def add_output_flags(parser: argparse.ArgumentParser, *, json_what: str, plot_wh
     g.add_argument("--json", metavar="OUT.json", help=f"write {json_what} as JSON ('-': stdout)")
     if plot_what is not None:
         g.add_argument("--plot", metavar="OUT.png", help=f"draw {plot_what} (.png, .pdf, .svg ...)")
-    g.add_argument("-q", "--quiet", action="store_true", help=quiet_help)
+    g.add_argument("-q", "--quiet", action="store_true",
+                   help=QUIET_HELP + (f"; here: {quiet_help}" if quiet_help else ""))
     return g
 
 
@@ -231,6 +262,133 @@ def progress_bar(args, unit: str = "step", desc: str | None = None) -> ProgressB
     return ProgressBar(unit, desc) if show_progress_bar(args) else None
 
 
+class ProgressLines:
+    """Progress as whole lines on stderr, for logs and pipes (no bar): ``bar(done, total, text)``
+    prints ``"<desc>: [done/total] text (rate <unit>/s, ETA s)"``, newline-terminated, at the first
+    call, at the last (done == total) and at most every ``interval_s`` in between; ``write(line)``
+    prints a line.  The same calls as :class:`ProgressBar` (a context manager too)."""
+
+    def __init__(self, unit: str = "step", desc: str | None = None, interval_s: float = 2.0, stream=None):
+        self.unit, self.desc, self.interval_s = unit, desc, interval_s
+        self.stream = stream
+        self.t0 = self.last = None
+
+    def __call__(self, done: int, total: int | None = None, text: str = "") -> None:
+        now = time.perf_counter()
+        if self.t0 is None:
+            self.t0 = now
+        final = total is not None and done >= total
+        if self.last is not None and not final and now - self.last < self.interval_s:
+            return
+        self.last = now
+        rate = done / (now - self.t0) if now > self.t0 else None
+        count = f"[{done}/{total}]" if total is not None else f"[{done}]"
+        timing = []
+        if rate:
+            timing.append(f"{rate:.3g} {self.unit}/s")
+            if total is not None and not final:
+                timing.append(f"ETA {(total - done) / rate:.0f} s")
+        line = " ".join(x for x in (f"{self.desc}:" if self.desc else "", count, text,
+                                    f"({', '.join(timing)})" if timing else "") if x)
+        self.write(line)
+
+    def write(self, line: str) -> None:
+        stream = self.stream or sys.stderr
+        stream.write(line.rstrip("\n") + "\n")
+        stream.flush()
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def progress_reporter(args, unit: str = "step", desc: str | None = None):
+    """What a command reports its progress through: a :class:`ProgressBar` when one is to be shown
+    (:func:`show_progress_bar`), None with ``-q``, else :class:`ProgressLines` (one newline-terminated
+    line per update, at most every 2 s: logs and pipes never get lines run together)."""
+    if getattr(args, "quiet", False):
+        return None
+    return ProgressBar(unit, desc) if show_progress_bar(args) else ProgressLines(unit, desc)
+
+
+class _KeepLines:
+    """A text stream that passes on only the whole lines ``keep(line)`` accepts (the rest dropped)."""
+
+    def __init__(self, stream, keep):
+        self.stream, self.keep, self.pending = stream, keep, ""
+
+    def write(self, text: str) -> int:
+        self.pending += text
+        *lines, self.pending = self.pending.split("\n")
+        for line in lines:
+            if self.keep(line):
+                self.stream.write(line + "\n")
+        return len(text)
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+    def finish(self) -> None:
+        if self.pending and self.keep(self.pending):
+            self.stream.write(self.pending)
+        self.pending = ""
+        self.flush()
+
+    def isatty(self) -> bool:
+        return False
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
+
+
+def _is_error_or_warning(line: str) -> bool:
+    low = line.lower()
+    return "error" in low or "warning" in low or "interrupted" in low
+
+
+@contextlib.contextmanager
+def quiet_output(args):
+    """With ``-q`` (``args.quiet``): inside the block nothing reaches stdout (but the document of
+    ``--json -``) and only the lines of stderr that are errors, warnings or the interruption notice
+    (``prog: error: ...``, ``prog: warning: ...``); without ``-q`` it does nothing.  For a command whose
+    own code prints: ``with quiet_output(args): return body(args)``."""
+    if not getattr(args, "quiet", False):
+        yield
+        return
+    out, err = sys.stdout, sys.stderr
+    new_out = None if getattr(args, "json", None) == "-" else _KeepLines(out, lambda line: False)
+    new_err = _KeepLines(err, _is_error_or_warning)
+    if new_out is not None:
+        sys.stdout = new_out
+    sys.stderr = new_err
+    try:
+        yield
+    finally:
+        for stream in (new_out, new_err):
+            if stream is not None:
+                try:
+                    stream.finish()
+                except (OSError, ValueError):
+                    pass
+        sys.stdout, sys.stderr = out, err
+
+
+def info(args, line: str) -> None:
+    """A line for the user on stderr (what was written, how long it took), unless ``-q``."""
+    if not getattr(args, "quiet", False):
+        print(line, file=sys.stderr, flush=True)
+
+
+def warn(prog: str, text: str) -> None:
+    """``<prog>: warning: <text>`` on stderr (shown with ``-q`` too)."""
+    print(f"{prog}: warning: {text}", file=sys.stderr, flush=True)
+
+
 def finite_float(low: float | None = None, high: float | None = None, *, low_inclusive: bool = False,
                  high_inclusive: bool = True):
     """An argparse ``type``: a finite float within (low, high] (inclusiveness as given).
@@ -282,23 +440,98 @@ def _bound_text(low, high, low_inclusive, high_inclusive) -> str:
     return (" " + " and ".join(parts)) if parts else ""
 
 
-def quiet_worker() -> None:
-    """Pool initializer: a worker ignores Ctrl-C (the parent handles it and stops the pool)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+EXIT_TERMINATED = 143  # 128 + SIGTERM (15), as a shell reports a process ended by SIGTERM
 
 
-def _install_interrupt_handler():
-    main_pid = os.getpid()
+class Terminated(KeyboardInterrupt):
+    """Raised in the main process by SIGTERM (``kill PID``), so that a command stops as it does
+    on Ctrl-C: every ``except KeyboardInterrupt`` and ``finally`` runs (pools stopped, finished
+    work kept, temporaries removed); :func:`run_command` exits 143."""
 
-    def handler(signum, frame):
-        if os.getpid() != main_pid:  # a forked worker: leave without a traceback
-            os._exit(EXIT_INTERRUPTED)
-        raise KeyboardInterrupt
 
-    try:
-        return signal.signal(signal.SIGINT, handler)
-    except ValueError:  # not the main thread (e.g. called from a thread in a test)
-        return None
+class _Signals:
+    """The handlers of SIGINT and SIGTERM while a command runs (the main process only).
+
+    The first signal raises KeyboardInterrupt (SIGINT) or :class:`Terminated` (SIGTERM) in the
+    main thread; a second one while the command stops ends its worker processes and the
+    process at once (``os._exit``: the user asked twice).  A forked worker that inherited the
+    handler leaves silently with the signal's exit code."""
+
+    def __init__(self, prog: str):
+        self.prog, self.main_pid, self.received, self.previous = prog, os.getpid(), None, {}
+
+    def install(self) -> None:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self.previous[signum] = signal.signal(signum, self.handle)
+            except ValueError:  # not the main thread (e.g. called from a thread in a test)
+                return
+
+    def restore(self) -> None:
+        for signum, previous in self.previous.items():
+            try:
+                signal.signal(signum, previous if previous is not None else signal.SIG_DFL)
+            except (ValueError, TypeError):
+                pass
+        self.previous = {}
+
+    @staticmethod
+    def exit_code(signum) -> int:
+        return EXIT_TERMINATED if signum == signal.SIGTERM else EXIT_INTERRUPTED
+
+    def handle(self, signum, frame):
+        if os.getpid() != self.main_pid:  # a forked worker: leave without a traceback
+            os._exit(self.exit_code(signum))
+        if self.received is not None:  # a second signal while stopping: stop now
+            _end_children(set(), grace_s=0.5)
+            _say(f"{self.prog}: {'terminated' if signum == signal.SIGTERM else 'interrupted'} again: stopped at once")
+            os._exit(self.exit_code(signum))
+        self.received = signum
+        raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def _end_children(keep, grace_s: float = 2.0) -> None:
+    """End the multiprocessing children of this process not in ``keep`` (a safety net behind the
+    pools' own :func:`~qzs_drake.analyses.worker_pools.stop_pool`): SIGTERM, SIGKILL after ``grace_s``."""
+    children = [p for p in multiprocessing.active_children() if p not in keep]
+    for p in children:
+        p.terminate()
+    for p in children:
+        p.join(grace_s)
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
+
+
+class _WarningPrinter:
+    """``warnings.showwarning`` for a command: ``<prog>: warning: <text>`` on stderr, each text
+    once, at most :attr:`PER_PLACE` different texts from one place in the code (a warning raised
+    in a loop with a number in it); :meth:`finish` then counts the rest in one line.  With
+    ``--debug``: every text, with its category and where it was raised."""
+
+    PER_PLACE = 3
+
+    def __init__(self, prog: str, debug: bool):
+        self.prog, self.debug, self.shown, self.per_place, self.held = prog, debug, set(), {}, {}
+
+    def __call__(self, message, category, filename, lineno, file=None, line=None):
+        text = str(message)
+        if text in self.shown:
+            return
+        self.shown.add(text)
+        place = (category.__name__, filename, lineno)
+        self.per_place[place] = self.per_place.get(place, 0) + 1
+        if self.per_place[place] > self.PER_PLACE and not self.debug:
+            self.held[place] = self.held.get(place, 0) + 1
+            return
+        where = f" ({category.__name__} at {filename}:{lineno})" if self.debug else ""
+        _say(f"{self.prog}: warning: {text}{where}")
+
+    def finish(self) -> None:
+        for (category, filename, lineno), n in self.held.items():
+            _say(f"{self.prog}: warning: and {n} more {category} like the last from {os.path.basename(filename)}:"
+                 f"{lineno} (--debug shows them)")
+        self.held = {}
 
 
 def run_command(main_fn, argv=None, *, prog: str) -> int:
@@ -306,18 +539,29 @@ def run_command(main_fn, argv=None, *, prog: str) -> int:
 
     ``main_fn`` returns 0 (or None) on success and raises :class:`~qzs_drake.errors.InputError`
     or :class:`~qzs_drake.errors.ComputationError` otherwise.  ``argv``: the arguments
-    (default ``sys.argv[1:]``); ``--debug`` among them turns tracebacks on.
+    (default ``sys.argv[1:]``); ``--debug`` among them turns tracebacks on.  A note added to
+    the KeyboardInterrupt (``exc.add_note("rerun to resume")``) ends the line of 130 / 143.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = DEBUG_FLAG in argv
-    previous = _install_interrupt_handler()
+    signals = _Signals(prog)
+    children = set(multiprocessing.active_children())
+    signals.install()
     handler = _log_handler(argv)
+    printer = _WarningPrinter(prog, debug)
     try:
         with warnings.catch_warnings():
             if not debug:  # numpy overflow noise from a diverging model: the error says what happened
                 warnings.simplefilter("ignore", RuntimeWarning)
-            rc = main_fn(argv)
-        return 0 if rc is None else int(rc)
+            warnings.showwarning = printer
+            try:
+                rc = main_fn(argv)
+            finally:
+                printer.finish()
+        rc = 0 if rc is None else int(rc)
+        if rc == EXIT_INTERRUPTED and signals.received == signal.SIGTERM:
+            return EXIT_TERMINATED
+        return rc
     except SystemExit as exc:  # argparse usage errors (2) and --help (0)
         code = exc.code
         return code if isinstance(code, int) else (0 if code is None else EXIT_INPUT)
@@ -327,11 +571,14 @@ def run_command(main_fn, argv=None, *, prog: str) -> int:
         except OSError:
             pass
         return 0
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         if debug:
             traceback.print_exc()
-        _say(f"{prog}: interrupted")
-        return EXIT_INTERRUPTED
+        _end_children(children)
+        terminated = isinstance(exc, Terminated) or signals.received == signal.SIGTERM
+        notes = "".join(f"; {n}" for n in getattr(exc, "__notes__", ()))
+        _say(f"{prog}: {'terminated' if terminated else 'interrupted'}{notes}")
+        return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
     except QzsError as exc:
         if debug:
             traceback.print_exc()
@@ -345,11 +592,7 @@ def run_command(main_fn, argv=None, *, prog: str) -> int:
     finally:
         if handler is not None:
             logging.getLogger("qzs_drake").removeHandler(handler)
-        if previous is not None:
-            try:
-                signal.signal(signal.SIGINT, previous)
-            except ValueError:
-                pass
+        signals.restore()
 
 
 def _log_handler(argv):

@@ -4,13 +4,21 @@ Side-by-side comparison of quarter-car suspensions (seed 001), each a quarter-ca
 shipped ``qzs-quarter-car/1`` set or any ``qzs-model/1`` quarter car, read by ``load_model``): statics, linear modes,
 transmissibility from stepped-sine sweeps, ISO 8608 roads, the band-limited road, the
 bump, comfort, travel and road holding.  Prints a table, writes PNG plots to ``--out``
-and, with ``--json FILE``, the same table as JSON:
+and, with ``--json FILE``, the same table as JSON (``qzs-compare/1``,
+``qzs_drake/schemas/compare-result.schema.json``):
 
-    {"models": {"<name>": {"equilibrium_stiffness_n_per_mm": .., "linear_frequencies_hz": [..],
+    {"format": "qzs-compare/1",
+     "models": {"<name>": {"model": {the model block every command's document has},
+      "equilibrium_stiffness_n_per_mm": .., "linear_frequencies_hz": [..],
       "resonance": {"<amplitude_mm>": {"frequency_hz": .., "peak": .., "direction": "up|down"}},
       "road_attenuation": {"iso_E_15mps": .., "iso_E_25mps": .., "band_1_3p5hz": ..},
       "bump_attenuation": .., "returns_to_equilibrium_after_bump": true|false,
-      "comfort_wk_rms_m_s2": .., "suspension_travel_rms_mm": .., "tyre_load_rms_n": .., ...}}}
+      "comfort_wk_rms_m_s2": .., "suspension_travel_rms_mm": .., "tyre_load_rms_n": .., ...,
+      "warnings": [..], "marks": {"road iso_E_15mps": ["tyre lift-off"], ...}}}, "settings": {..}}
+
+A number from a run that left the model's range is marked in the table (``(!)`` and the causes:
+tyre lift-off, stop contact, stack on its seats ...), in the JSON (``marks``) and in the plots'
+legends alike (``qzs_drake.plotting.marks``).
 
 Attenuation is a_rms chassis / a_rms wheel (lower is better).  The equilibrium stiffness
 is the wheel rate at the static equilibrium (what the body feels).  Comfort, travel and
@@ -37,7 +45,8 @@ from qzs_drake.analyses.quarter_car_comparison import (  # noqa: F401  (the anal
 from qzs_drake.analyses.quarter_car_comparison_result import (  # noqa: F401  (re-exported)
     OUT_OF_RANGE_MARK, WARNING_MARK, format_table, warning_mark as _mark)
 from qzs_drake.analyses.quarter_car_rig import default_frequencies_hz
-from qzs_drake.apps.cli import add_common_flags, finite_float, positive_int, progress_bar, run_command
+from qzs_drake.apps.cli import (add_common_flags, add_output_flags, finite_float, info, positive_int, progress_bar,
+                                run_command)
 from qzs_drake.errors import InputError
 from qzs_drake.output_paths import OutputTransaction, probe_output_dir, probe_output_file
 from qzs_drake.diagrams.quarter_car import quarter_car_layout
@@ -83,8 +92,6 @@ def _parser():
     p.add_argument("models", nargs="*", default=list(DEFAULT_MODELS),
                    help=f"models to compare (default: {' '.join(DEFAULT_MODELS)})")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"folder for PNG plots (default: ./{DEFAULT_OUT})")
-    p.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE ('-': to stdout, "
-                                                  "instead of the text table)")
     p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     p.add_argument("--no-sweep", action="store_true", help="skip the transmissibility sweeps")
     p.add_argument("--no-roads", action="store_true", help="skip the road runs")
@@ -120,7 +127,8 @@ def _parser():
                    help=f"bump height (default {DEFAULT_BUMP_AMPLITUDE_MM:g} mm)")
     p.add_argument("--jobs", type=positive_int(1), default=os.cpu_count() or 1,
                    help=f"worker processes (default: {os.cpu_count() or 1}, the CPU count)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines or bar")
+    add_output_flags(p, json_what="the table (qzs-compare/1), instead of the text table with '-'",
+                     quiet_help="no progress lines or bar, no table")
     add_common_flags(p, progress=True)
     return p
 
@@ -172,7 +180,9 @@ def prepare(argv=None):
 
 def _main(argv) -> int:
     args = _parser().parse_args(argv)
-    say = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+    def say(msg):
+        info(args, msg)
+
     settings = settings_from_args(args)
     models = _load_models(args.models)
     inputs = [m.source for m in models.values() if m.source]
@@ -213,7 +223,7 @@ def _main(argv) -> int:
         raise
     if args.json == "-":
         print(text)
-    else:
+    elif not args.quiet:
         print(format_table(result))
     for key, summary in result.summaries.items():
         for w in summary.warnings:

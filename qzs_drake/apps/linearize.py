@@ -1,11 +1,13 @@
-"""``python -m qzs_drake.linearize MODEL [--mass-kg M] [--json]``
+"""``python -m qzs_drake.linearize MODEL [--mass-kg M] [--json PATH|-] [-q]``
 
 Static equilibrium, Drake ``Linearize`` and the natural frequencies and damping ratios of
 a rig.  MODEL is a shipped model (``seed-000``, ...) or a model file of any schema
 (qzs-model/1, qzs-disk-stack/1, qzs-quarter-car/1, qzs-calibrated-model/1); every element
 of it is linearised (``qzs_drake.analyses.linearization``).  A one-body isolator on a disk
 stack keeps the isolator's signal names in ``A``..``outputs``; ``full_state_space`` has
-every body, sensor and element of any model.
+every body, sensor and element of any model.  ``--json PATH`` writes the report as a
+``qzs-linearize/1`` document (``qzs_drake/schemas/linearize-result.schema.json``: ``format``, the
+``model`` block every command's document has, and the report's keys); ``--json -`` prints it.
 """
 
 from __future__ import annotations
@@ -13,23 +15,24 @@ from __future__ import annotations
 import argparse
 import sys
 
+from qzs_drake.analyses.documents import model_block
 from qzs_drake.analyses.linearization import has_isolator_view, linearize, linearize_disk_stack
-from qzs_drake.apps.cli import add_common_flags, probe_output_flags, run_command, write_json_flag
+from qzs_drake.apps.cli import add_common_flags, add_output_flags, probe_output_flags, run_command, write_json_flag
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.params.model_file import resolve_model_file
 
 PROG = "python -m qzs_drake.linearize"
+FORMAT = "qzs-linearize/1"  # linearize-result.schema.json
 
 
 def build_parser():
     p = argparse.ArgumentParser(prog=PROG, description=__doc__,
-                                epilog="example: python -m qzs_drake.linearize seed-000 --mass-kg 10.7 --json\n"
+                                epilog="example: python -m qzs_drake.linearize seed-000 --mass-kg 10.7 --json -\n"
                                        "exit status: 0 done, 2 bad input, 3 the computation failed, 130 interrupted",
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("params", help="shipped model (e.g. seed-000) or path to a model .json file (any schema)")
     add_model_flags(p, group_title=None)
-    p.add_argument("--json", nargs="?", const="-", metavar="PATH",
-                   help="the report as JSON: to PATH, or to stdout when no PATH (or '-') is given")
+    add_output_flags(p, json_what="the report (qzs-linearize/1)", quiet_help="no report text")
     add_common_flags(p)
     return p
 
@@ -42,8 +45,10 @@ def _main(argv):
         report = linearize_disk_stack(model, which=equilibrium)
     else:
         report = linearize(model, equilibrium)
-    if args.json:
-        write_json_flag(args, report.to_dict(), indent=2)
+    if args.json:  # the document instead of the text
+        write_json_flag(args, document(report, model, args.params), indent=2)
+        return 0
+    if args.quiet:
         return 0
     print(f"{report.parameter_set}: m = {report.mass_kg:g} kg"
           + (f" ({', '.join(report.bodies)}: {', '.join(f'{m:g}' for m in model.masses_kg)} kg)"
@@ -66,6 +71,12 @@ def _main(argv):
     for note in report.notes:
         print(f"  note: {note}")
     return 0
+
+
+def document(report, model, given: str) -> dict:
+    """The ``qzs-linearize/1`` document: ``format``, the ``model`` block
+    (:func:`qzs_drake.analyses.documents.model_block`) and the report's keys (``to_dict``)."""
+    return {"format": FORMAT, "model": model_block(model, given), **report.to_dict()}
 
 
 def main(argv=None) -> int:

@@ -9,8 +9,17 @@ single-threaded workers with ``--dask-local N`` (extra ``[dask]``).  Resumable: 
 same command and the designs already in DIR/cache are not recomputed.  Writes
 DIR/results.csv (and results.parquet with pyarrow), DIR/summary.json and DIR/plots/*.png.
 
+``--n`` and ``--seed`` override the study file's sample size and seed (a warning says when the
+Sobol' indices need a larger n: the negative ones, their 95 % intervals, the n that would
+narrow them).  Warnings print as ``python -m qzs_drake.study: warning: ...``, also with ``-q``.
+An output folder holds one study: another study's folder is refused (exit 2, naming both).
+A corrupt cache entry is recomputed, with a warning counting them; a cache that cannot be
+written is refused before anything is computed (exit 2, naming the path).
+
 Exit codes: 0 done (failed designs are recorded in the table, not fatal), 2 bad input (the
-message names the file, line, key or flag), 3 the study could not run, 130 interrupted.
+message names the file, line, key or flag), 3 the study could not run, 130 interrupted
+(Ctrl-C), 143 terminated (SIGTERM); after 130 or 143 the workers are ended, the finished
+designs are in the cache, nothing else is written: rerun the same command to resume.
 """
 
 from __future__ import annotations
@@ -18,22 +27,23 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from pathlib import Path
 
 from qzs_drake.analyses.study import load_study, run_study, shipped_studies
 from qzs_drake.analyses.study.executors import DaskStudyExecutor, ProcessPoolStudyExecutor, SerialExecutor
-from qzs_drake.apps.cli import (add_common_flags, add_output_flags, probe_output_flags, run_command,
-                                show_progress_bar, write_json_flag)
-from qzs_drake.errors import EXIT_INTERRUPTED, EXIT_OK, InputError
 from qzs_drake.analyses.study.plots import write_study_plots
+from qzs_drake.analyses.study.spec import with_sampling
+from qzs_drake.apps.cli import (add_common_flags, add_output_flags, positive_int, probe_output_flags,
+                                progress_reporter, quiet_output, run_command, write_json_flag)
+from qzs_drake.errors import EXIT_OK, InputError
 
 
 def build_parser():
     p = argparse.ArgumentParser(prog="python -m qzs_drake.study", description=__doc__,
                                 epilog="example: python -m qzs_drake.study seed-000-tolerance --out tol_out "
                                        "--dask-local 2\nexit status: 0 done, 2 bad input or output path, "
-                                       "3 the study could not run, 130 interrupted (rerun to resume)",
+                                       "3 the study could not run, 130 interrupted, 143 terminated (SIGTERM); "
+                                       "rerun to resume",
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", nargs="?", help="a study file or a shipped study's name (see --list)")
     p.add_argument("--out", help="output folder (created; must be new, empty or an earlier run's)")
@@ -45,6 +55,10 @@ def build_parser():
     p.add_argument("--batch", type=int, default=1, metavar="K",
                    help="designs per task (default 1); for cheap designs on a cluster, e.g. 50 (see README)")
     p.add_argument("--retry-failed", action="store_true", help="recompute designs cached as failed")
+    p.add_argument("--n", type=positive_int(1), metavar="N",
+                   help="the sample size (sampling.n of the study file: Monte Carlo points, or the Saltelli design's "
+                        "N, which makes N (d + 2) designs); not for a grid")
+    p.add_argument("--seed", type=positive_int(0), metavar="SEED", help="the sample's seed (sampling.seed)")
     p.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     p.add_argument("--list", action="store_true", help="list the shipped studies and exit")
     add_output_flags(p, json_what="the summary (targets' probabilities, statistics, Sobol' indices, files)",
@@ -65,43 +79,23 @@ def make_executor(args):
     return SerialExecutor() if workers == 1 else ProcessPoolStudyExecutor(workers)
 
 
-class ProgressBar:
-    """A tqdm bar (``use_tqdm``: tqdm installed and stderr a terminal or ``--progress``;
-    ``qzs_drake.apps.cli.show_progress_bar``), else a line on stderr every few seconds, with rate and ETA."""
+class DesignProgress:
+    """The runner's ``progress(done, total, record)`` on the command's progress reporter
+    (``qzs_drake.apps.cli.progress_reporter``: a bar, whole lines, or nothing with ``-q``),
+    with the count of the designs that failed."""
 
-    def __init__(self, quiet=False, use_tqdm: bool = True):
-        self.quiet, self.bar, self.t0, self.last = quiet, None, time.perf_counter(), 0.0
-        self.failed = 0
-        self.use_tqdm = use_tqdm
+    def __init__(self, reporter):
+        self.reporter, self.failed = reporter, 0
 
     def __call__(self, done, total, record):
         if record["status"] != "ok" and not record.get("cached"):
             self.failed += 1
-        if self.quiet:
-            return
-        tqdm = None
-        if self.use_tqdm:
-            try:
-                from tqdm import tqdm
-            except ImportError:
-                pass
-        if tqdm is not None:
-            if self.bar is None:
-                self.bar = tqdm(total=total, unit="design", file=sys.stderr, dynamic_ncols=True)
-            self.bar.update(done - self.bar.n)
-            self.bar.set_postfix(failed=self.failed, refresh=False)
-            return
-        now = time.perf_counter()
-        if now - self.last > 2.0 or done == total:
-            self.last = now
-            rate = done / max(now - self.t0, 1e-9)
-            eta = (total - done) / rate if rate > 0 else float("inf")
-            print(f"\r[{done}/{total}] {rate:.2f} designs/s, ETA {eta:.0f} s, failed {self.failed}",
-                  end="\n" if done == total else "", file=sys.stderr, flush=True)
+        if self.reporter is not None:
+            self.reporter(done, total, f"failed {self.failed}")
 
     def close(self):
-        if self.bar is not None:
-            self.bar.close()
+        if self.reporter is not None:
+            self.reporter.close()
 
 
 def body(args) -> int:
@@ -114,20 +108,21 @@ def body(args) -> int:
     if not args.out:
         raise InputError("--out: give an output folder")
     probe_output_flags(args, inputs=[args.study] if Path(args.study).exists() else [])
-    study = load_study(args.study)
+    study = with_sampling(load_study(args.study), n=args.n, seed=args.seed)
     executor = make_executor(args)
-    bar = ProgressBar(args.quiet, show_progress_bar(args))
+    bar = DesignProgress(progress_reporter(args, unit="design", desc="study"))
     print(f"study {study.name}: {len(study.designs())} designs ({study.method}) of {study.model_source} "
           f"on {executor.description}", file=sys.stderr)
     try:
         with executor:
             result = run_study(study, args.out, executor=executor, progress=bar, retry_failed=args.retry_failed,
                                batch_size=args.batch)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: run_command says which, in one line
         bar.close()
-        print(f"\nstudy: interrupted; finished designs are cached in {args.out}/cache: rerun the same command "
-              "to resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        if Path(args.out, "cache").is_dir():
+            exc.add_note(f"finished designs are cached in {Path(args.out, 'cache')}: rerun the same command "
+                         "to resume")
+        raise
     bar.close()
     files = list(result.files)
     if not args.no_plots:
@@ -153,7 +148,9 @@ def body(args) -> int:
 
 
 def _main(argv) -> int:
-    return body(build_parser().parse_args(argv))
+    args = build_parser().parse_args(argv)
+    with quiet_output(args):
+        return body(args)
 
 
 def main(argv=None) -> int:

@@ -28,20 +28,22 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from qzs_drake.analyses.documents import (damping_summary, excitation_block, model_block,  # noqa: F401
+                                          signals_block, sweep_plan, unanswered_entry)
 from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 from qzs_drake.analyses.rig_harmonic import SWEEP_ACCURACY, SWEEP_INTEGRATOR, SWEEP_MAX_STEP_S, harmonic_rig
 from qzs_drake.analyses.stepped_sine import DIRECTIONS, SweepPoint, SweepSettings, check_frequencies, stepped_sine_sweep
 from qzs_drake.apps.cli import (add_amplitude_flags, add_common_flags, add_output_flags, amplitude_m_from_flags,
-                                finite_float, positive_int, probe_output_flags, progress_bar, run_command)
+                                finite_float, positive_int, probe_output_flags, progress_bar, run_command, warn)
 from qzs_drake.apps.disk_stack_options import add_model_flags, load_model
 from qzs_drake.diagrams.simulation import SimulationBudget
 from qzs_drake.errors import ComputationError, InputError
 from qzs_drake.output_paths import OutputTransaction
-from qzs_drake.params.model_file import model_document, resolve_model_file
+from qzs_drake.params.model_file import resolve_model_file
 from qzs_drake.params.statics import net_forces
 from qzs_drake.plotting.frequency_response import KINDS, plot_sweep  # noqa: F401  (KINDS: the rows' keys)
 
-FORMAT = "qzs-sweep/1"
+FORMAT = "qzs-sweep/2"  # sweep-result.schema.json
 PROG = "python -m qzs_drake.sweep"
 MAX_FREQUENCIES = 100_000  # a range that expands past this is refused before it is built
 LONG_RUN_S = 3600.0  # an estimate above this needs --yes
@@ -144,19 +146,29 @@ def build_parser() -> argparse.ArgumentParser:
                         "past it the sweep stops with exit 3 and keeps its finished rows")
     g.add_argument("--yes", action="store_true",
                    help=f"run even when the estimated time exceeds {LONG_RUN_S / 3600:g} h")
-    add_output_flags(ap, json_what="the rows", plot_what="the transmissibility curves",
-                     quiet_help="no progress line or bar, no table")
+    add_output_flags(ap, json_what="the document (qzs-sweep/2: model, excitation, signals, rows)",
+                     plot_what="the transmissibility curves", quiet_help="no progress line or bar, no table")
     add_common_flags(ap, progress=True)
     return ap
 
 
 def stderr_progress(done: int, total: int, point: SweepPoint) -> None:
-    """The sweep app's one-line progress report on stderr."""
+    """The sweep app's one-line progress report on stderr: rewritten in place on a terminal, one
+    whole line per frequency otherwise (a log or a pipe never gets lines run together)."""
     flag = "" if point.periodic_at_forcing_period else "  NOT periodic at f"
-    sys.stderr.write(f"\r[{done:>3}/{total}] {point.direction:>4} {point.frequency_hz:8.3f} Hz  "
+    terminal = _stderr_is_terminal()
+    sys.stderr.write(("\r" if terminal else "")
+                     + f"[{done:>3}/{total}] {point.direction:>4} {point.frequency_hz:8.3f} Hz  "
                      f"T1 {point.transmissibility.first_harmonic_db:+8.3f} dB{flag}"
-                     + ("\n" if done == total or flag else ""))
+                     + ("\n" if done == total or flag or not terminal else ""))
     sys.stderr.flush()
+
+
+def _stderr_is_terminal() -> bool:
+    try:
+        return bool(sys.stderr.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False
 
 
 def _bar_progress(bar):
@@ -243,9 +255,17 @@ def run(args) -> dict:
     except (KeyboardInterrupt, ComputationError) as exc:
         partial = getattr(exc, "partial_result", None)
         if partial is not None:
-            exc.partial_document = _document(args, model, rig, settings, amplitude_m, partial)
+            reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+            exc.partial_document = _document(args, model, rig, settings, amplitude_m, partial,
+                                             _unanswered(freqs, args.direction, partial.as_dicts(), reason))
         raise
     return _document(args, model, rig, settings, amplitude_m, result)
+
+
+def _unanswered(freqs, direction, rows, reason) -> list:
+    """The planned (direction, frequency) pairs without a row, each with ``reason``."""
+    done = {(r["direction"], r["frequency_hz"]) for r in rows}
+    return [unanswered_entry(f, way, reason) for way, f in sweep_plan(freqs, direction) if (way, f) not in done]
 
 
 def _harmonic_balance_document(args, model, rig, settings, amplitude_m, freqs, equilibrium) -> dict:
@@ -260,52 +280,26 @@ def _harmonic_balance_document(args, model, rig, settings, amplitude_m, freqs, e
     return doc
 
 
-def damping_summary(model) -> dict:
-    """The isolator's damping in the sweep document's terms: the elements between the suspended body
-    and the excitation node (``damping_model`` "none", "viscous", "coulomb", "viscous+coulomb", or
-    every dissipative type of the model joined by "+"), c (N s/mm, the viscous element's) and mu
-    (F_c / (m g), the Coulomb element's)."""
-    between = model.elements_between(model.output_body, model.excitation.node)
-    viscous = [e for e in between if e.TYPE == "viscous"]
-    coulomb = [e for e in between if e.TYPE == "coulomb"]
-    types = ["viscous"] if viscous else []
-    types += ["coulomb"] if coulomb else []
-    for e in model.elements:
-        if e.ROLE in ("damper", "hysteresis") and e not in viscous + coulomb and e.TYPE not in types:
-            types.append(e.TYPE)
-    weight = model.mass_kg * model.gravity_m_s2
-    return {"damping_model": "+".join(types) or "none",
-            "c_n_s_per_mm": sum(e.p["c_n_s_per_m"] for e in viscous) * 1e-3,
-            "mu": sum(e.p["friction_force_n"] for e in coulomb) / weight if weight > 0 else 0.0}
-
-
-def _document(args, model, rig, settings, amplitude_m, result) -> dict:
+def _document(args, model, rig, settings, amplitude_m, result, unanswered=()) -> dict:
+    """The ``qzs-sweep/2`` document (``qzs_drake/schemas/sweep-result.schema.json``): the shared
+    blocks of every command's document (:mod:`qzs_drake.analyses.documents`), the settings, the
+    rows and the frequencies left unanswered (with the reason)."""
     rows = result.as_dicts()
-    node = model.excitation.node
-    sensors = model.transmissibility or ("", "")
     return {
         "format": FORMAT,
-        "complete": result.complete,
-        "parameters": {"name": model.name, "source": str(args.parameters), "mass_kg": model.mass_kg,
-                       **damping_summary(model), "gravity_m_s2": model.gravity_m_s2,
-                       "bodies": [{"name": b.name, "mass_kg": b.mass_kg} for b in model.bodies],
-                       "elements": [{"name": e.name, "type": e.TYPE, "between": list(e.between)}
-                                    for e in model.elements],
-                       "model": model_document(model)},
-        "excitation": {"kind": "sine base displacement" if node == "base" else f"sine {node} displacement",
-                       "node": node, "amplitude_mm": amplitude_m * 1e3,
-                       "amplitude_mm_pk_pk": 2e3 * amplitude_m, "direction": args.direction},
-        "signals": {"input": rig.input_name, "output": rig.output_name, "input_sensor": sensors[0],
-                    "output_sensor": sensors[1], "input_gain": rig.input_gain, "output_gain": rig.output_gain,
-                    "phase_delay_s": rig.phase_delay_s},
-        "settings": {"settle_periods": settings.settle_periods, "record_periods": settings.record_periods,
-                     "samples_per_period": settings.samples_per_period, "max_periods": settings.max_periods,
-                     "steady_tolerance": settings.steady_tolerance, "integrator": args.integrator,
-                     "accuracy": args.accuracy, "max_step_s": args.max_step_s},
+        "complete": result.complete and not unanswered,
+        "model": model_block(model, str(args.parameters)),
+        "excitation": excitation_block(model.excitation.node, amplitude_m, args.direction),
+        "signals": signals_block(model, rig.input_name, rig.output_name),
+        "settings": {"method": "stepped_sine", "settle_periods": settings.settle_periods,
+                     "record_periods": settings.record_periods, "samples_per_period": settings.samples_per_period,
+                     "max_periods": settings.max_periods, "steady_tolerance": settings.steady_tolerance,
+                     "integrator": args.integrator, "accuracy": args.accuracy, "max_step_s": args.max_step_s},
         "wall_time_s": result.wall_time_s,
         "simulated_time_s": result.simulated_time_s,
         "warnings": sorted({w for r in rows for w in r["warnings"]}),
         "rows": rows,
+        "unanswered": list(unanswered),
     }
 
 
@@ -361,8 +355,9 @@ def _main(argv) -> int:
         if partial is not None and partial["rows"]:
             _write(args, partial)
             _report(args, partial)
-            print(f"{PROG}: kept the {len(partial['rows'])} finished row(s)"
-                  + (f" in {args.json}" if args.json and args.json != "-" else ""), file=sys.stderr)
+            warn(PROG, f"kept the {len(partial['rows'])} finished row(s)"
+                       + (f" in {args.json}" if args.json and args.json != "-" else "")
+                       + f"; {len(partial['unanswered'])} not answered")
         raise
     _write(args, doc)
     _report(args, doc)

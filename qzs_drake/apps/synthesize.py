@@ -16,7 +16,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from qzs_drake.analyses.documents import model_block
 from qzs_drake.apps.cli import add_common_flags, add_output_flags, probe_output_flags, run_command, write_json_flag
+
+FORMAT = "qzs-synthesize/1"  # synthesize-result.schema.json
 
 
 def build_parser():
@@ -25,8 +28,8 @@ def build_parser():
     p.add_argument("config", help="JSON configuration (model, effects, runs, sensors, hum, shaker, ...)")
     p.add_argument("--out", required=True, help="measurement folder to write (must be absent or empty)")
     p.add_argument("--overwrite", action="store_true", help="replace a non-empty output folder")
-    add_output_flags(p, json_what="what was written (folder, runs, static test, truth file)",
-                     quiet_help="no progress messages")
+    add_output_flags(p, json_what="what was written (qzs-synthesize/1: the declared model, folder, runs, static "
+                                   "test, truth file)", quiet_help="no progress messages, no summary")
     add_common_flags(p)
     return p
 
@@ -39,10 +42,11 @@ def _main(argv) -> int:
     progress = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     result = write_synthetic_measurement(load_config(args.config), args.out, overwrite=args.overwrite,
                                          progress=progress)
-    write_json_flag(args, {"folder": str(result.folder),
+    write_json_flag(args, {"format": FORMAT, "model": model_block(result.config.declared.model, args.config),
+                           "folder": str(result.folder),
                            "runs": [{"file": r.file, "frequency_hz": r.frequency_hz} for r in result.runs],
                            "static_test": result.static is not None, "truth": str(result.folder / "truth.json")})
-    if args.json == "-":
+    if args.json == "-" or args.quiet:
         return 0
     print(f"wrote {result.folder}: {len(result.runs)} run(s)"
           f"{', static test' if result.static is not None else ''}; truth in {result.folder / 'truth.json'}")

@@ -261,11 +261,11 @@ class DiskStackElement(Element):
         if n == 2 and stack.has_unique_split and T is float and branch is None and self.frozen_split is None:
             u = stack.node.contact_free_root(D_f)
             if u is not None:  # no contact: the plain cubic, no stop term (the hot path)
-                force = stack.disks[1].force_n(u)
+                force = stack.disks[1].law.force_n(u)
                 return NodeSolution(force if force > 0.0 else 0.0, [D_f - u, u], [D_f - u, u], force <= 0.0)
         s_f, snapped, two = self._solve_float(stack, D_f, self.reference_branch(branch))
         s = s_f if T is float else self._newton_step_in_T(stack, s_f, D)
-        force = stack.disks[-1].force_with_stop_n(s[-1])
+        force = stack.disks[-1].law.force_with_stop_n(s[-1])
         return NodeSolution(stack_force_on_mass_n(D, force), s, s_f, value_of(force) <= 0.0, snapped, two)
 
     @staticmethod
@@ -293,7 +293,7 @@ class DiskStackElement(Element):
         if n == 2:
             u = stack.node.newton_step(D, s_f[1])
             return [D - u, u]
-        disks = stack.disks
+        disks = stack.laws  # the unchecked laws: the inner loop
         # Unknowns s_1..s_{N-1}; s_N = D - sum.  r_i = P_i(s_i) - P_N(s_N).
         s_last_T = D - sum(s_f[:-1])
         fN_T = disks[-1].force_with_stop_n(s_last_T)
@@ -390,7 +390,7 @@ class DiskStackElement(Element):
         s[:, -1] = D - s[:, :-1].sum(axis=1)
         n = self.n_disks
         disk0 = self.stack.disks[0]
-        tol = 1e-9 * max(1.0, abs(float(disk0.force_n(disk0.cone_height_m))))
+        tol = 1e-9 * max(1.0, abs(float(disk0.law.force_n(disk0.cone_height_m))))
         with np.errstate(all="ignore"):
             for _ in range(25):
                 f, k = self._disk_laws(s)
@@ -507,8 +507,8 @@ class DiskStackElement(Element):
         stack = self.stack
         disks = stack.disks
         if len(disks) == 1:
-            F = disks[0].force_with_stop_n(D)
-            return (F, disks[0].stiffness_with_stop_n_per_m(D)) if with_stiffness else F
+            F = disks[0].law.force_with_stop_n(D)
+            return (F, disks[0].law.stiffness_with_stop_n_per_m(D)) if with_stiffness else F
         if len(disks) == 2:
             previous = None
             if not stack.has_unique_split:
@@ -561,8 +561,8 @@ def _disk_law(disk, s):
     """(F (N), dF/ds (N/m)) of ``disk`` with its seat contact at deflections ``s`` (array, m), or --
     where no sample reaches the stop, so the contact term is exactly 0 -- the plain law."""
     if s.size and np.max(s) <= disk.stop_deflection_m:
-        return disk.force_n(s), disk.stiffness_n_per_m(s)
-    return disk.force_with_stop_n(s), disk.stiffness_with_stop_n_per_m(s)
+        return disk.law.force_n(s), disk.law.stiffness_n_per_m(s)
+    return disk.law.force_with_stop_n(s), disk.law.stiffness_with_stop_n_per_m(s)
 
 
 # A deflection within this fraction of a cone height of a bound is not reported

@@ -58,6 +58,7 @@ from functools import cached_property
 
 import numpy as np
 
+from qzs_drake.checks import check_physical_range, finite_number, finite_values, is_autodiff
 from qzs_drake.physics.polynomial import real_cubic_roots
 
 FORCE_FORMS = ("din", "seed")
@@ -188,29 +189,75 @@ class ConedDisk:
         return math.sqrt(2.0 * B / A) / self.thickness_m
 
     # ------------------------------------------------------------------ law
+    @cached_property
+    def law(self) -> "DiskLaw":
+        """The same laws without argument checks (:class:`DiskLaw`): what the systems and solvers
+        evaluate in their inner loops."""
+        return DiskLaw(self)
+
+    @property
+    def geometric_range_m(self) -> tuple[float, float]:
+        """(h0 - b, h0 + b), b = (De - Di) / 2 (m): the deflections of the cone turned vertical, upward
+        and inverted.  No deflection of this disk lies outside; the public laws warn of one there
+        (:class:`~qzs_drake.checks.RangeWarning`)."""
+        b = 0.5 * (self.outer_diameter_m - self.inner_diameter_m)
+        return self.cone_height_m - b, self.cone_height_m + b
+
+    @cached_property
+    def _quiet_ranges(self) -> tuple:
+        """((lo, hi) without the seat, (lo, hi) with it): deflections no check speaks of (a float inside
+        passes at the cost of two comparisons; NaN fails them and takes the full check)."""
+        lo, hi = self.geometric_range_m
+        tol = 1e-3 * self.cone_height_m
+        quiet_lo = max(lo, -tol)
+        return (quiet_lo, min(hi, self.stop_deflection_m + tol)), (quiet_lo, hi)
+
+    def _deflection(self, deflection_m, seat: bool):
+        """The checked argument of a public law (``seat``: the law includes the seat contact)."""
+        if type(deflection_m) is float:
+            lo, hi = self._quiet_ranges[seat]
+            if lo <= deflection_m <= hi:
+                return deflection_m
+        if is_autodiff(deflection_m):
+            return deflection_m  # the systems' own values: checked where they come from
+        s = finite_values(deflection_m, "deflection_m", unit="m")
+        lo, hi = self.geometric_range_m
+        if not check_physical_range(s, "deflection_m", lo, hi, what="the disk's geometric range", action="warn",
+                                    hint=_geometry_hint(s, lo, hi), stacklevel=4):
+            return s  # one warning: the geometric one says more
+        top = math.inf if seat else self.stop_deflection_m
+        if seat:
+            hint = "below 0 the disk is stretched above its free height: a disk on its seats lifts off"
+        else:
+            hint = (f"below 0 the disk is stretched above its free height (a disk on its seats lifts off); past "
+                    f"{top * 1e3:.6g} mm it lies on its seat, which this law leaves out: force_with_stop_n, "
+                    f"stiffness_with_stop_n_per_m")
+        check_physical_range(s, "deflection_m", 0.0, top, what="the seated range", hint=hint, action="warn",
+                             tolerance=1e-3 * self.cone_height_m, stacklevel=4)
+        return s
+
     def force_n(self, deflection_m):
         """Almen-Laszlo axial force (N), without the seat contact.
 
         Parameters
         ----------
-        deflection_m : float, numpy.ndarray or AutoDiffXd
-            Compression s (m) from the free height.
+        deflection_m : float, array_like or AutoDiffXd
+            Compression s (m) from the free height.  A list or array is vectorised.  Refused
+            (ParameterError, naming it): a string, None, a bool, NaN or inf.  Warned
+            (:class:`~qzs_drake.checks.RangeWarning`, naming it and the bound): a deflection outside
+            :attr:`geometric_range_m`, which no disk reaches (0.675 for 0.675 mm: the message says
+            so); below 0 (a stretched disk) or past :attr:`stop_deflection_m` (on its seat:
+            :meth:`force_with_stop_n`), by more than 1e-3 h0.  AutoDiffXd passes unchecked.
 
         Returns
         -------
-        Same type as ``deflection_m``: F(s) (N).
+        float, numpy.ndarray of the shape of the argument, or AutoDiffXd: F(s) (N).
         """
-        A, B = self.cubic_coefficients
-        h = self.cone_height_m
-        s = deflection_m
-        return A * s * (h - s) * (h - 0.5 * s) + B * s
+        return self.law.force_n(self._deflection(deflection_m, seat=False))
 
     def stiffness_n_per_m(self, deflection_m):
-        """Tangent stiffness dF/ds (N/m) at compression ``deflection_m`` (m)."""
-        A, B = self.cubic_coefficients
-        h = self.cone_height_m
-        s = deflection_m
-        return A * (h * h - 3.0 * h * s + 1.5 * s * s) + B
+        """Tangent stiffness dF/ds (N/m) at compression ``deflection_m`` (m; checked as in :meth:`force_n`)."""
+        return self.law.stiffness_n_per_m(self._deflection(deflection_m, seat=False))
 
     def polynomial_coefficients(self) -> tuple[float, float, float, float]:
         """Force as c3 s^3 + c2 s^2 + c1 s + c0 (highest power first, SI)."""
@@ -231,9 +278,9 @@ class ConedDisk:
         return ((3.0 * A * h - root) / (3.0 * A), (3.0 * A * h + root) / (3.0 * A))
 
     def deflections_at_force_m(self, force_n: float) -> list[float]:
-        """Every real deflection s with F(s) = force_n, ascending (1 or 3 roots)."""
-        c3, c2, c1, _ = self.polynomial_coefficients()
-        return real_cubic_roots(c3, c2, c1, -float(force_n))
+        """Every real deflection s with F(s) = force_n, ascending (1 or 3 roots).  ``force_n``: a finite
+        number (N)."""
+        return self.law.deflections_at_force_m(finite_number(force_n, "force_n", unit="N"))
 
     # ------------------------------------------------------------- end stop
     @property
@@ -254,24 +301,25 @@ class ConedDisk:
         return self.thickness_m / 50.0
 
     def stop_force_n(self, deflection_m):
-        """Seat contact force (N) k_c p^2 / (p + w), p = s - s_stop > 0; float, array or AutoDiffXd."""
-        p = _positive_part(deflection_m - self.stop_deflection_m)
-        return self.contact_stiffness_n_per_m * p * p / (p + self.seating_depth_m)
+        """Seat contact force (N) k_c p^2 / (p + w), p = s - s_stop > 0; float, array or AutoDiffXd
+        (``deflection_m`` checked as in :meth:`force_n`, the seat included)."""
+        return self.law.stop_force_n(self._deflection(deflection_m, seat=True))
 
     def stop_stiffness_n_per_m(self, deflection_m):
         """d(stop force)/ds (N/m) = k_c p (p + 2 w) / (p + w)^2."""
-        p = _positive_part(deflection_m - self.stop_deflection_m)
-        w = self.seating_depth_m
-        return self.contact_stiffness_n_per_m * p * (p + 2.0 * w) / ((p + w) * (p + w))
+        return self.law.stop_stiffness_n_per_m(self._deflection(deflection_m, seat=True))
 
     def stop_energy_j(self, deflection_m):
         """Strain energy (J) stored in the seat contact: k_c [p^2/2 - w p + w^2 ln(1 + p/w)]."""
-        p = float(max(float(deflection_m) - self.stop_deflection_m, 0.0))
-        w = self.seating_depth_m
-        return self.contact_stiffness_n_per_m * (0.5 * p * p - w * p + w * w * math.log1p(p / w))
+        s = finite_number(deflection_m, "deflection_m", unit="m")
+        lo, hi = self.geometric_range_m
+        check_physical_range(s, "deflection_m", lo, hi, what="the disk's geometric range", action="warn",
+                             hint=_geometry_hint(s, lo, hi))
+        return self.law.stop_energy_j(s)
 
     def force_with_stop_n(self, deflection_m):
-        """Almen-Laszlo force plus the seat contact (N).  float, array or AutoDiffXd.
+        """Almen-Laszlo force plus the seat contact (N).  float, array_like or AutoDiffXd
+        (``deflection_m`` checked as in :meth:`force_n`; past the stop is what this law is for).
 
         Examples
         --------
@@ -283,23 +331,77 @@ class ConedDisk:
         >>> disk.force_with_stop_n(disk.stop_deflection_m + 1e-3) > 1e8
         True
         """
-        return self.force_n(deflection_m) + self.stop_force_n(deflection_m)
+        return self.law.force_with_stop_n(self._deflection(deflection_m, seat=True))
 
     def stiffness_with_stop_n_per_m(self, deflection_m):
         """Tangent stiffness (N/m) of ``force_with_stop_n``."""
-        return self.stiffness_n_per_m(deflection_m) + self.stop_stiffness_n_per_m(deflection_m)
+        return self.law.stiffness_with_stop_n_per_m(self._deflection(deflection_m, seat=True))
 
     def deflections_at_force_with_stop_m(self, force_n: float) -> list[float]:
         """Every deflection s (m) with ``force_with_stop_n(s) = force_n``, ascending.
 
         The cubic's roots short of the stop, plus the one on the seat past the stop when
         the force there is below ``force_n`` (the contact law rises without bound).
+        ``force_n``: a finite number (N).
         """
+        return self.law.deflections_at_force_with_stop_m(finite_number(force_n, "force_n", unit="N"))
+
+
+class DiskLaw:
+    """The law of one :class:`ConedDisk` without argument checks (``disk.law``).
+
+    The same methods as the disk's, for float, numpy arrays and AutoDiffXd: what Drake's systems,
+    the node solver and the stack's searches evaluate in their inner loops (millions of calls,
+    arguments of their own making).  A user calls the disk's methods, which check.
+    """
+
+    __slots__ = ("a", "b", "h", "stop", "k_c", "w", "c3", "c2", "c1")
+
+    def __init__(self, disk: ConedDisk):
+        self.a, self.b = disk.cubic_coefficients
+        self.h = disk.cone_height_m
+        self.stop = disk.stop_deflection_m
+        self.k_c = disk.contact_stiffness_n_per_m
+        self.w = disk.seating_depth_m
+        self.c3, self.c2, self.c1, _ = disk.polynomial_coefficients()
+
+    def force_n(self, s):
+        A, B, h = self.a, self.b, self.h
+        return A * s * (h - s) * (h - 0.5 * s) + B * s
+
+    def stiffness_n_per_m(self, s):
+        A, B, h = self.a, self.b, self.h
+        return A * (h * h - 3.0 * h * s + 1.5 * s * s) + B
+
+    def stop_force_n(self, s):
+        p = _positive_part(s - self.stop)
+        return self.k_c * p * p / (p + self.w)
+
+    def stop_stiffness_n_per_m(self, s):
+        p = _positive_part(s - self.stop)
+        w = self.w
+        return self.k_c * p * (p + 2.0 * w) / ((p + w) * (p + w))
+
+    def force_with_stop_n(self, s):
+        return self.force_n(s) + self.stop_force_n(s)
+
+    def stiffness_with_stop_n_per_m(self, s):
+        return self.stiffness_n_per_m(s) + self.stop_stiffness_n_per_m(s)
+
+    def stop_energy_j(self, s):
+        p = float(max(float(s) - self.stop, 0.0))
+        w = self.w
+        return self.k_c * (0.5 * p * p - w * p + w * w * math.log1p(p / w))
+
+    def deflections_at_force_m(self, force_n: float) -> list[float]:
+        return real_cubic_roots(self.c3, self.c2, self.c1, -float(force_n))
+
+    def deflections_at_force_with_stop_m(self, force_n: float) -> list[float]:
         F = float(force_n)
-        stop = self.stop_deflection_m
+        stop = self.stop
         roots = [s for s in self.deflections_at_force_m(F) if s <= stop]
         if math.isfinite(stop) and self.force_n(stop) < F:
-            lo, step = stop, self.seating_depth_m
+            lo, step = stop, self.w
             while self.force_with_stop_n(stop + step) < F:
                 lo, step = stop + step, 2.0 * step
             hi = stop + step
@@ -314,12 +416,22 @@ class ConedDisk:
                 new = s - r / k if k > 0.0 else 0.5 * (lo + hi)
                 if not (lo < new < hi):
                     new = 0.5 * (lo + hi)
-                if abs(new - s) <= 1e-15 * self.cone_height_m:
+                if abs(new - s) <= 1e-15 * self.h:
                     s = new
                     break
                 s = new
             roots.append(s)
         return roots
+
+
+def _geometry_hint(s, lo: float, hi: float) -> str:
+    """Why nothing lies outside the geometric range, and a unit slip when s is far out and s / 1000 fits."""
+    hint = "h0 -/+ (De - Di)/2, the cone turned vertical: no disk deflects so far"
+    v = np.asarray(s, dtype=float).reshape(-1)
+    outside = v[(v < lo) | (v > hi)]
+    if outside.size and abs(outside[0]) > 10.0 * max(abs(lo), abs(hi)) and lo <= outside[0] * 1e-3 <= hi:
+        hint += f"; a length in mm passed as m? ({outside[0]:.6g} mm is {outside[0] * 1e-3:.6g} m)"
+    return hint
 
 
 def _positive_part(p):

@@ -37,14 +37,13 @@ would ring at a very high frequency and be damped).
 
 from __future__ import annotations
 
-from qzs_drake.checks import ParameterError
-
 import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from qzs_drake.checks import ParameterError, check_physical_range, finite_number, finite_values
 from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.two_disk_node import TwoDiskNode
 
@@ -160,7 +159,10 @@ class DiskStack:
         self.disks = disks
         # Scales for tolerances.
         self._h_max = max(d.cone_height_m for d in disks)
-        self._force_scale = max(abs(d.force_n(d.cone_height_m)) for d in disks)
+        self._force_scale = max(abs(d.law.force_n(d.cone_height_m)) for d in disks)
+        self.laws = tuple(d.law for d in disks)  # unchecked: the inner loops below
+        #: the largest compression any configuration reaches: every disk inverted to vertical (m)
+        self._max_compression_m = sum(d.geometric_range_m[1] for d in disks)
         #: the two-disk node solver (None for other counts)
         self.node = TwoDiskNode(disks[0], disks[1]) if len(disks) == 2 else None
 
@@ -175,7 +177,7 @@ class DiskStack:
             return True
         if self.node is not None:
             return self.node.unique
-        return all(d.stiffness_n_per_m(d.cone_height_m) > 0.0 for d in self.disks)
+        return all(d.law.stiffness_n_per_m(d.cone_height_m) > 0.0 for d in self.disks)
 
     def __len__(self):
         return len(self.disks)
@@ -185,9 +187,23 @@ class DiskStack:
 
     # ------------------------------------------------------------ one state
     def state_from_disk_deflections(self, disk_deflections_m) -> StackState:
+        """The configuration with these disk deflections (m, top first; one per disk, each within its
+        disk's geometric range, else ParameterError naming it)."""
+        s = finite_values(disk_deflections_m, "disk_deflections_m", unit="m")
+        s = np.atleast_1d(s)
+        if s.shape != (len(self.disks),):
+            raise ParameterError(f"disk_deflections_m: expected {len(self.disks)} disk deflections, got shape "
+                                 f"{s.shape}")
+        for i, (d, si) in enumerate(zip(self.disks, s)):
+            lo, hi = d.geometric_range_m
+            check_physical_range(si, f"disk_deflections_m[{i}]", lo, hi, what="the disk's geometric range",
+                                 action="warn", hint="h0 -/+ (De - Di)/2, the cone turned vertical")
+        return self._state(s)
+
+    def _state(self, disk_deflections_m) -> StackState:
         s = tuple(float(v) for v in disk_deflections_m)
-        ks = tuple(float(d.stiffness_with_stop_n_per_m(si)) for d, si in zip(self.disks, s))
-        forces = [float(d.force_with_stop_n(si)) for d, si in zip(self.disks, s)]
+        ks = tuple(float(law.stiffness_with_stop_n_per_m(si)) for law, si in zip(self.laws, s))
+        forces = [float(law.force_with_stop_n(si)) for law, si in zip(self.laws, s)]
         return StackState(
             total_deflection_m=sum(s),
             disk_deflections_m=s,
@@ -198,6 +214,18 @@ class DiskStack:
             stable_under_dead_load=all(k > 0.0 for k in ks),
         )
 
+    def _compression(self, total_deflection_m, name: str = "total_deflection_m") -> float:
+        """A checked stack compression D (m): finite, 0 <= D <= every disk inverted to vertical."""
+        D = finite_number(total_deflection_m, name, unit="m")
+        if D < 0.0:
+            raise ParameterError(
+                f"{name}: {D:.6g} m ({D * 1e3:.6g} mm) is below 0: the stack is not bonded to the mass and does not "
+                f"pull; for D <= 0 the mass has left it (stack_force_on_mass_n gives 0 N); the bonded law in "
+                f"tension (a calibration's loading path): track_path")
+        check_physical_range(D, name, 0.0, self._max_compression_m, what="the stack's geometric range",
+                             hint="every disk inverted to vertical", action="warn", stacklevel=4)
+        return D
+
     # ------------------------------------------------------- enumeration
     def enumerate_states(self, total_deflection_m: float) -> list[StackState]:
         """Every configuration with total compression D, sorted by force.
@@ -207,15 +235,22 @@ class DiskStack:
         N > 2 is parametrised by the common force F: each disk's cubic is split into its
         monotone branches, and for every combination of branches the roots of
         sum_i s_i(F) = D are bracketed on a fine grid and refined.
+
+        ``total_deflection_m``: a finite number >= 0 (ParameterError otherwise: the stack does not pull,
+        so D < 0 has no configuration; the mass has lifted off); past every disk inverted to vertical a
+        RangeWarning.
         """
-        D = float(total_deflection_m)
+        return self._enumerate(self._compression(total_deflection_m))
+
+    def _enumerate(self, D: float) -> list[StackState]:
+        """:meth:`enumerate_states` of a float D, unchecked (the bonded law at any D: track_state)."""
         if not math.isfinite(D):
-            raise ValueError(f"enumerate_states: total_deflection_m must be finite, got {D!r}")
+            raise ParameterError(f"total_deflection_m: must be a finite number, got {D!r}")
         n = len(self.disks)
         if n == 1:
-            return [self.state_from_disk_deflections((D,))]
+            return [self._state((D,))]
         if n == 2:
-            states = [self.state_from_disk_deflections((D - u, u)) for u in self.node.roots(D)]
+            states = [self._state((D - u, u)) for u in self.node.roots(D)]
         else:
             states = self._enumerate_by_force(D)
         return _unique_states(sorted(states, key=lambda st: st.force_n), self._h_max)
@@ -239,7 +274,7 @@ class DiskStack:
         ends = [f for tab in tables for f_tab, _ in tab for f in (f_tab[0], f_tab[-1]) if f_lo <= f <= f_hi]
         # Past the stops the force climbs by orders of magnitude: a fine linear grid up to
         # a few times the force at the stops, geometric beyond.
-        f_cap = min(f_hi, 4.0 * max(abs(float(d.force_n(min(d.stop_deflection_m, span)))) for d in self.disks)
+        f_cap = min(f_hi, 4.0 * max(abs(float(d.law.force_n(min(d.stop_deflection_m, span)))) for d in self.disks)
                     + self._force_scale)
         grid = [np.linspace(f_lo, f_cap, 20001), np.asarray(ends)]
         if f_hi > f_cap:
@@ -249,7 +284,7 @@ class DiskStack:
         for d, tab in zip(self.disks, tables):
             turns = _turns(d)
             if len(turns) == 2:
-                lo, hi = sorted(float(d.force_with_stop_n(t)) for t in turns)
+                lo, hi = sorted(float(d.law.force_with_stop_n(t)) for t in turns)
                 margin = 0.05 * (hi - lo) + 1e-9 * self._force_scale
                 for f_tab, _ in tab:
                     grid.append(f_tab[(f_tab >= lo - margin) & (f_tab <= hi + margin)])
@@ -280,11 +315,11 @@ class DiskStack:
                 guess = self._combo_deflections(combo, F)
                 exact = abs(sum(guess) - D) <= 1e-9 * self._h_max
                 guess[-1] = D - sum(guess[:-1])
-                split = self.newton_split(D, guess, check_continuity=False)
+                split = self._newton_split(D, guess, check_continuity=False)
                 if split is None and exact:  # Newton fails only next to a fold: the branch values stand
                     split = guess
                 if split is not None:
-                    states.append(self.state_from_disk_deflections(split))
+                    states.append(self._state(split))
         return states
 
     def _combo_deflections(self, combo, F):
@@ -302,7 +337,7 @@ class DiskStack:
         tables = []
         for lo, hi in zip(edges[:-1], edges[1:]):
             s = np.linspace(lo, hi, n)
-            f = disk.force_with_stop_n(s)
+            f = disk.law.force_with_stop_n(s)
             if f[-1] < f[0]:
                 s, f = s[::-1], f[::-1]
             tables.append((f, s))
@@ -318,7 +353,7 @@ class DiskStack:
     @staticmethod
     def _deflection_on_branch(disk: ConedDisk, branch, F):
         lo, hi = branch
-        for s in disk.deflections_at_force_with_stop_m(F):
+        for s in disk.law.deflections_at_force_with_stop_m(F):
             if lo - 1e-12 <= s <= hi + 1e-12:
                 return s
         return None
@@ -329,14 +364,21 @@ class DiskStack:
         """The configuration at D on the branch of ``previous_disk_deflections_m``.
 
         Two disks: root counting between the previous D and this one
-        (:meth:`TwoDiskNode.follow`).  More disks: Newton from the previous split (predictor: share the change in D by compliance).
+        (:meth:`TwoDiskNode.follow`).  More disks: Newton from the previous split (predictor: share
+        the change in D by compliance).
         If it converges to a nearby, internally stable configuration, that is the branch.
         Otherwise the branch has ended at a fold (or there was no previous split): the
         nearest internally stable configuration among all of them is taken.
 
         Returns ``(StackState, snapped)``; ``snapped`` is True when the node jumped.
+
+        The bonded law at any finite D (a calibration's loading path starts in tension; a simulation
+        asks what its step asks): ``total_deflection_m`` a finite number (ParameterError naming it
+        otherwise); the range is reported by the rig's row warnings, not here.
         """
-        D = float(total_deflection_m)
+        D = total_deflection_m
+        if type(D) is not float or not math.isfinite(D):  # the checks off the hot path (a float, every step)
+            D = finite_number(D, "total_deflection_m", unit="m")
         if len(self.disks) == 2:  # exact branch following by root counting (TwoDiskNode.follow)
             prev_roots = prev_index = None
             if previous_disk_deflections_m is not None:
@@ -344,14 +386,14 @@ class DiskStack:
                 u_prev = float(previous_disk_deflections_m[1])
                 prev_index = min(range(len(prev_roots)), key=lambda i: abs(prev_roots[i] - u_prev))
             roots, index, snapped = self.node.follow(D, prev_roots, prev_index)
-            return self.state_from_disk_deflections((D - roots[index], roots[index])), snapped
+            return self._state((D - roots[index], roots[index])), snapped
         if previous_disk_deflections_m is not None:
-            s = self.newton_split(D, previous_disk_deflections_m, tol_force_n)
+            s = self._newton_split(D, previous_disk_deflections_m, tol_force_n)
             if s is not None:
-                state = self.state_from_disk_deflections(s)
+                state = self._state(s)
                 if state.internally_stable:
                     return state, False
-        candidates = [st for st in self.enumerate_states(D) if st.internally_stable]
+        candidates = [st for st in self._enumerate(D) if st.internally_stable]
         if not candidates:
             raise RuntimeError(
                 f"DiskStack.track_state: no internally stable configuration at "
@@ -369,9 +411,16 @@ class DiskStack:
 
         Fails (None) when it does not converge, or when it lands further than a quarter
         of the largest cone height from the previous split (a different branch).  One
-        disk: nothing to solve, the split is [D].
+        disk: nothing to solve, the split is [D].  ``D`` and the previous deflections: finite
+        numbers (m).
         """
-        disks = self.disks
+        D = finite_number(D, "D", unit="m")
+        prev = finite_values(previous_disk_deflections_m, "previous_disk_deflections_m", unit="m")
+        return self._newton_split(D, np.atleast_1d(prev).tolist(), tol_force_n, max_iterations, check_continuity)
+
+    def _newton_split(self, D, previous_disk_deflections_m, tol_force_n=None, max_iterations=30,
+                      check_continuity=True):
+        disks = self.laws
         n = len(disks)
         prev = [float(v) for v in previous_disk_deflections_m]
         if len(prev) != n:
@@ -431,7 +480,7 @@ class DiskStack:
         total = 0.0
         for d, s in zip(self.disks, state.disk_deflections_m):
             c3, c2, c1, _ = d.polynomial_coefficients()
-            total += c3 * s ** 4 / 4.0 + c2 * s ** 3 / 3.0 + c1 * s ** 2 / 2.0 + d.stop_energy_j(s)
+            total += c3 * s ** 4 / 4.0 + c2 * s ** 3 / 3.0 + c1 * s ** 2 / 2.0 + d.law.stop_energy_j(s)
         return total
 
     # ------------------------------------------------------------ statics
@@ -440,50 +489,62 @@ class DiskStack:
 
         Each disk's law P_i(s) = F (cubic, plus its seat contact) has 1 or 3 real roots; every combination is an
         equilibrium.  Each state carries its classification (stable / unstable).
-        Raises NoEquilibriumError (naming the load and the stack's range) if none is
-        stable under the dead load, e.g. a load the stack cannot carry.
+        ``force_n``: a finite number >= 0 (ParameterError naming it: the stack carries compression only).
         """
-        F = float(force_n)
-        if not math.isfinite(F):
-            raise ValueError(f"equilibria_for_load: force_n must be finite, got {force_n!r}")
-        root_sets = [d.deflections_at_force_with_stop_m(F) for d in self.disks]
-        states = [self.state_from_disk_deflections(combo) for combo in itertools.product(*root_sets)]
-        states = _unique_states(sorted(states, key=lambda st: st.total_deflection_m), self._h_max)
-        return states
+        return self._equilibria(finite_number(force_n, "force_n", low=0.0, low_inclusive=True, unit="N"))
+
+    def _equilibria(self, F: float) -> list[StackState]:
+        root_sets = [law.deflections_at_force_with_stop_m(F) for law in self.laws]
+        states = [self._state(combo) for combo in itertools.product(*root_sets)]
+        return _unique_states(sorted(states, key=lambda st: st.total_deflection_m), self._h_max)
 
     def stable_equilibria_for_load(self, force_n: float, max_deflection_m: float | None = None):
         """Stable equilibria for a dead load, within the usable stroke.
 
         ``max_deflection_m`` defaults to the stack's flat height (sum of cone heights)
         plus one cone height: beyond that the disks are inverted far past flat, which a
-        real stack cannot reach (they bottom out on each other or the seats).
+        real stack cannot reach (they bottom out on each other or the seats).  Raises
+        NoEquilibriumError (naming the load and the stack's range) if none is stable under the
+        dead load, e.g. a load the stack cannot carry or a tensile one; ParameterError for a load
+        or a length that is not a finite number (> 0 for the length).
         """
+        F = finite_number(force_n, "force_n", unit="N")
         if max_deflection_m is None:
             max_deflection_m = sum(d.cone_height_m for d in self.disks) + self._h_max
-        stable = [st for st in self.equilibria_for_load(force_n)
+        else:
+            max_deflection_m = finite_number(max_deflection_m, "max_deflection_m", low=0.0, unit="m")
+        if F < 0.0:
+            raise NoEquilibriumError(f"load {F:.6g} N: a tensile load; the stack carries compression only (it does "
+                                     f"not pull: {self!r})")
+        stable = [st for st in self._equilibria(F)
                   if st.stable_under_dead_load and 0.0 <= st.total_deflection_m <= max_deflection_m]
         if not stable:
-            f_max = self.max_force_within_n(max_deflection_m)
+            f_max = self._max_force_within(max_deflection_m)
             raise NoEquilibriumError(
-                f"load {force_n:.6g} N: the stack has no stable equilibrium within "
+                f"load {F:.6g} N: the stack has no stable equilibrium within "
                 f"0..{max_deflection_m * 1e3:.4g} mm deflection (it carries at most "
                 f"{f_max:.6g} N there; {self!r})")
         return stable
 
     def max_force_within_n(self, max_deflection_m: float) -> float:
-        """Largest force (N) on any internally stable configuration with 0 <= D <= max."""
+        """Largest force (N) on any internally stable configuration with 0 <= D <= max (m, finite, > 0)."""
+        return self._max_force_within(finite_number(max_deflection_m, "max_deflection_m", low=0.0, unit="m"))
+
+    def _max_force_within(self, max_deflection_m: float) -> float:
         D = np.linspace(0.0, max_deflection_m, 400)
-        return max(st.force_n for d in D for st in self.enumerate_states(d) if st.internally_stable)
+        return max(st.force_n for d in D for st in self._enumerate(float(d)) if st.internally_stable)
 
     def track_path(self, total_deflections_m):
         """States along a quasi-static displacement-controlled path (branch-following).
 
         Running D up then down shows the snap-through hysteresis of non-identical
-        disks or disks with h/t above the zero-stiffness ratio.
+        disks or disks with h/t above the zero-stiffness ratio.  ``total_deflections_m``: an array_like
+        of finite numbers (m; the bonded law, below 0 as well: see :meth:`track_state`).
         """
+        D_all = np.atleast_1d(finite_values(total_deflections_m, "total_deflections_m", unit="m"))
         states = []
         prev = None
-        for D in total_deflections_m:
+        for D in D_all.reshape(-1):
             st, _ = self.track_state(float(D), prev)
             states.append(st)
             prev = st.disk_deflections_m
@@ -495,8 +556,15 @@ class DiskStack:
         Returns a list of dicts with arrays ``deflection_m``, ``force_n``,
         ``stiffness_n_per_m`` and ``stable`` (under dead load), one per combination of
         disk branches.  Together they are the whole (possibly multi-valued) curve.
+        ``max_deflection_m`` (m): finite, > 0, within the stack's geometric range; ``n_points`` an
+        integer >= 2.
         """
-        f_top = max(abs(d.force_n(max_deflection_m)) for d in self.disks)
+        max_deflection_m = finite_number(max_deflection_m, "max_deflection_m", low=0.0, unit="m")
+        check_physical_range(max_deflection_m, "max_deflection_m", 0.0, self._max_compression_m,
+                             what="the stack's geometric range", hint="every disk inverted to vertical",
+                             action="warn")
+        n_points = _count(n_points, "n_points")
+        f_top = max(abs(d.law.force_n(min(max_deflection_m, d.geometric_range_m[1]))) for d in self.disks)
         f_grid = np.linspace(0.0, 1.2 * max(f_top, self._force_scale), n_points)
         branch_sets = [self._branches(d) for d in self.disks]
         out = []
@@ -506,7 +574,7 @@ class DiskStack:
                 s = [self._deflection_on_branch(d, b, F) for d, b in zip(self.disks, combo)]
                 if any(v is None for v in s):
                     continue
-                st = self.state_from_disk_deflections(s)
+                st = self._state(s)
                 if 0.0 <= st.total_deflection_m <= max_deflection_m:
                     rows.append(st)
             if rows:
@@ -525,11 +593,14 @@ class DiskStack:
 
         Returns a list of dicts ``{deflection_m: (lo, hi), force_n: (lo, hi)}``.  The
         stiffness is the series stiffness of the branch the loading path is on.
+        ``threshold_n_per_m`` > 0, ``max_deflection_m`` > 0 (m): finite numbers; ``n_points`` >= 2.
         """
-        if not threshold_n_per_m > 0:
-            raise ValueError(f"qzs_band: threshold_n_per_m must be > 0, got {threshold_n_per_m!r}")
+        threshold_n_per_m = finite_number(threshold_n_per_m, "threshold_n_per_m", low=0.0, unit="N/m")
+        n_points = _count(n_points, "n_points")
         if max_deflection_m is None:
             max_deflection_m = sum(d.cone_height_m for d in self.disks) + self._h_max
+        else:
+            max_deflection_m = finite_number(max_deflection_m, "max_deflection_m", low=0.0, unit="m")
         D = np.linspace(0.0, max_deflection_m, n_points)
         states = self.track_path(D)
         low = np.array([st.stack_stiffness_n_per_m < threshold_n_per_m for st in states])
@@ -547,6 +618,13 @@ class DiskStack:
             else:
                 i += 1
         return bands
+
+
+def _count(value, name: str) -> int:
+    """An integer >= 2 (a number of grid points), else ParameterError naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 2:
+        raise ParameterError(f"{name}: must be an integer >= 2, got {value!r}")
+    return int(value)
 
 
 def _turns(disk: ConedDisk):

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from qzs_drake.checks import ParameterError, finite_values
 from qzs_drake.physics.coned_disk import ConedDisk
 from qzs_drake.physics.polynomial import real_cubic_roots_closed_form
 
@@ -87,12 +88,14 @@ class TwoDiskNode:
         self._a = (a3, a2, a1)
         self._b = (b3, b2, b1)
         self.length_scale_m = max(top.cone_height_m, bottom.cone_height_m)
-        self.force_scale_n = max(abs(top.force_n(top.cone_height_m)), abs(bottom.force_n(bottom.cone_height_m)))
+        #: the disks' unchecked laws (this solver is the systems' inner loop)
+        self.top_law, self.bottom_law = top.law, bottom.law
+        self.force_scale_n = max(abs(top.law.force_n(top.cone_height_m)), abs(bottom.law.force_n(bottom.cone_height_m)))
         self.top_stop_m = top.stop_deflection_m
         self.bottom_stop_m = bottom.stop_deflection_m
         self._w = min(top.seating_depth_m, bottom.seating_depth_m)
-        kt_min = top.stiffness_n_per_m(top.cone_height_m)  # the cubic's stiffness is least at flat
-        kb_min = bottom.stiffness_n_per_m(bottom.cone_height_m)
+        kt_min = top.law.stiffness_n_per_m(top.cone_height_m)  # the cubic's stiffness is least at flat
+        kb_min = bottom.law.stiffness_n_per_m(bottom.cone_height_m)
         #: True when g is strictly decreasing for every D: one node solution, no branches.
         self.unique = bool(kt_min + kb_min > 0.0)
 
@@ -106,18 +109,17 @@ class TwoDiskNode:
 
     def residual_n(self, D, u):
         """g(u; D) (N), end stops included.  float or array."""
-        return self.top.force_with_stop_n(D - u) - self.bottom.force_with_stop_n(u)
+        return self.top_law.force_with_stop_n(D - u) - self.bottom_law.force_with_stop_n(u)
 
     def slope_n_per_m(self, D, u):
         """dg/du (N/m) = -(k_top + k_bottom), end stops included."""
-        return -(self.top.stiffness_with_stop_n_per_m(D - u) + self.bottom.stiffness_with_stop_n_per_m(u))
+        return -(self.top_law.stiffness_with_stop_n_per_m(D - u) + self.bottom_law.stiffness_with_stop_n_per_m(u))
 
     def strain_energy_j(self, D, u) -> float:
         """Strain energy (J) of both disks and their seat contacts at the split (D - u, u)."""
         total = 0.0
-        for disk, s in ((self.top, D - u), (self.bottom, u)):
-            c3, c2, c1, _ = disk.polynomial_coefficients()
-            total += c3 * s ** 4 / 4.0 + c2 * s ** 3 / 3.0 + c1 * s ** 2 / 2.0 + disk.stop_energy_j(s)
+        for law, s in ((self.top_law, D - u), (self.bottom_law, u)):
+            total += law.c3 * s ** 4 / 4.0 + law.c2 * s ** 3 / 3.0 + law.c1 * s ** 2 / 2.0 + law.stop_energy_j(s)
         return total
 
     # ------------------------------------------------------ scalar (float)
@@ -269,8 +271,15 @@ class TwoDiskNode:
 
         The contact-free closed form runs on the whole array; the elements where a cubic
         root falls in a contact interval are finished by :meth:`select` one by one.
+        ``D_m``: finite numbers (m), ``previous_node_deflection_m`` finite or NaN (ParameterError
+        naming them otherwise).  The scalar methods (:meth:`roots`, :meth:`select`, :meth:`follow`,
+        :meth:`contact_free_root`, :meth:`newton_step`) are the systems' inner loop: unchecked.
         """
-        D = np.asarray(D_m, dtype=float)
+        D = np.asarray(finite_values(D_m, "total_deflection_m", unit="m"), dtype=float)
+        if previous_node_deflection_m is not None:
+            p = np.asarray(previous_node_deflection_m, dtype=float)
+            if np.any(np.isinf(p)):
+                raise ParameterError("previous_node_deflection_m: must be finite (or NaN: none), got inf")
         shape = D.shape
         D = D.reshape(-1)
         if previous_node_deflection_m is None:
@@ -303,12 +312,12 @@ class TwoDiskNode:
             u[multi] = Rm[np.arange(multi.size), pick]
         for i in np.flatnonzero(~fast):
             u[i] = self.select(float(D[i]), None if np.isnan(prev[i]) else float(prev[i]))
-        kt = self.top.stiffness_with_stop_n_per_m(D - u)
-        kb = self.bottom.stiffness_with_stop_n_per_m(u)
+        kt = self.top_law.stiffness_with_stop_n_per_m(D - u)
+        kb = self.bottom_law.stiffness_with_stop_n_per_m(u)
         with np.errstate(divide="ignore", invalid="ignore"):
             k = np.where(kt + kb != 0.0, kt * kb / (kt + kb), 0.0)
         return NodeSolution(u.reshape(shape), (D - u).reshape(shape),
-                            self.bottom.force_with_stop_n(u).reshape(shape), k.reshape(shape),
+                            self.bottom_law.force_with_stop_n(u).reshape(shape), k.reshape(shape),
                             (kt + kb > 0.0).reshape(shape))
 
     def _energy_array(self, D, u):

@@ -27,7 +27,8 @@ def _runs(mask):
 
 def plot_branches(curves, bifurcations=(), ax=None, kind: str = "first_harmonic", colours=None,
                   label_prefix: str = ""):
-    """Draw each branch of ``curves`` (``branch_curves``): solid where stable, dashed where unstable;
+    """Draw each branch of ``curves`` (``branch_curves``: ``branch_id``, ``branch_kind``,
+    ``frequency_hz``, ``transmissibility_db``, ``stable``): solid where stable, dashed where unstable;
     mark each bifurcation (``as_dict`` form) at its frequency on its branch.  Returns ``ax``."""
     if ax is None:
         _, ax = new_axes(figsize=(8, 5))
@@ -38,7 +39,7 @@ def plot_branches(curves, bifurcations=(), ax=None, kind: str = "first_harmonic"
         first = True
         for s, e, stable in _runs(c["stable"]):
             ax.plot(f[s:e], v[s:e], "-" if stable else "--", color=colour, lw=1.6 if stable else 1.0,
-                    label=f"{label_prefix}branch {c['branch_id']} ({c['kind']})" if first else None)
+                    label=f"{label_prefix}branch {c['branch_id']} ({c['branch_kind']})" if first else None)
             first = False
     seen = set()
     for b in bifurcations:

@@ -14,24 +14,36 @@ from pathlib import Path
 import numpy as np
 
 from qzs_drake.plotting.figures import new_axes
+from qzs_drake.plotting.marks import UNCLASSIFIED, mark_text, warning_causes
 
-#: the legend mark of a curve whose model has warnings about it
+#: the legend mark of a curve whose model left its range for no cause :mod:`~qzs_drake.plotting.marks` names
 WARNING_MARK = " [!] outside the model's range (see warnings)"
 
 
 def warning_mark(result, key, subject) -> str:
-    """The legend mark of a curve whose model has warnings about ``subject`` (e.g. 'bump');
-    ``result``: a comparison result (``summaries[key].warnings``,
-    ``qzs_drake.analyses.quarter_car_comparison_result.ComparisonResult``) or its JSON document
-    (``["models"][key]["warnings"]``), or None: no mark."""
+    """The legend mark of a curve whose run left the model's range, naming the causes
+    (``" [!] tyre lift-off"``; :mod:`qzs_drake.plotting.marks`): the ``marks`` of model ``key``'s
+    row for ``subject`` (``"sweep 5 mm"``, ``"road iso_E_15mps"``, ``"bump"``); ``result``: a
+    comparison result (``summaries[key]``, ``qzs_drake.analyses.quarter_car_comparison_result.ComparisonResult``)
+    or its JSON document (``["models"][key]``); a row without ``marks`` is read from its warnings
+    (those starting with the subject).  None, or no cause: no mark."""
     if result is None:
         return ""
+    if subject.startswith("sweep at "):  # the warnings' spelling of a subject is the marks' too
+        subject = "sweep " + subject[len("sweep at "):]
     summaries = getattr(result, "summaries", None)
     if summaries is not None:
-        warnings = summaries[key].warnings if key in summaries else []
+        row = summaries[key].to_json_dict() if key in summaries else {}
     else:
-        warnings = result["models"].get(key, {}).get("warnings", [])
-    return WARNING_MARK if any(w.startswith(subject) for w in warnings) else ""
+        row = result["models"].get(key, {})
+    if "marks" in row:
+        causes = row["marks"].get(subject, [])
+    else:
+        prefix = subject.replace("sweep ", "sweep at ", 1) if subject.startswith("sweep ") else subject
+        causes = warning_causes([w for w in row.get("warnings", []) if w.startswith(prefix)])
+    if causes == [UNCLASSIFIED]:
+        return WARNING_MARK
+    return mark_text(causes)
 
 
 def model_colours(models) -> dict:
@@ -119,8 +131,9 @@ def write_comparison_plots(result, out_dir, path_for=None) -> list:
     ``qzs_drake.analyses.quarter_car_comparison.compare_models``) as PNG files in ``out_dir``:
     static curves, transmissibility per amplitude, each road's and the bump's time histories.
     ``path_for(final_path)`` gives the path to save each one to (an OutputTransaction's
-    temporary; default the final path).  A curve whose model has warnings about it is marked
-    in the legend.  Figures without pyplot (no backend chosen).  Returns the final paths."""
+    temporary; default the final path).  A curve whose run left the model's range is marked
+    in the legend with the causes (:func:`warning_mark`).  Figures without pyplot (no backend
+    chosen).  Returns the final paths."""
     out_dir = Path(out_dir)
     path_for = path_for or (lambda final: final)
     models, settings, raw = result.models, result.settings, result.raw()
@@ -135,7 +148,7 @@ def write_comparison_plots(result, out_dir, path_for=None) -> list:
     for a in settings.amplitudes_mm:
         if any(a in raw[k]["sweep"] for k in models):
             ax = plot_transmissibility(models, raw, a, settings.excitation, colours,
-                                       marks={k: warning_mark(result, k, f"sweep at {a:g} mm") for k in models})
+                                       marks={k: warning_mark(result, k, f"sweep {a:g} mm") for k in models})
             save(ax.figure, f"transmissibility_{a:g}mm.png")
     for kind, keys in (("road", [k for k in settings.roads if settings.run_roads]),
                        ("bump", ["bump"] if settings.bump else [])):

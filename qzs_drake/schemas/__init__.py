@@ -10,7 +10,20 @@ format (``schema``/``format``)  file                                 what
 ``qzs-calibration-report/1``    ``calibration-report.schema.json``   a calibration's ``report.json``
 ``qzs-calibrated-model/1``      ``calibrated-model.schema.json``     an older calibration's ``model.json``
 ``qzs-model/1``                 ``model.schema.json``                one model of a rig (every model file)
+``qzs-sweep/2``                 ``sweep-result.schema.json``         ``sweep --json`` (and the blocks
+                                                                     every command's document shares)
+``qzs-frf/2``                   ``frf-result.schema.json``           ``frf --json``
+``qzs-linearize/1``             ``linearize-result.schema.json``     ``linearize --json``
+``qzs-compare/1``               ``compare-result.schema.json``       ``compare --json``
+``qzs-synthesize/1``            ``synthesize-result.schema.json``    ``synthesize --json``
+``qzs-study-summary/1``         ``study-summary.schema.json``        a study's ``summary.json``
 ==============================  ===================================  =================================
+
+The command documents (``*-result``) share one shape: ``format``, the ``model`` block (name,
+source, schema, the elements as ``qzs-model/1`` objects: ``qzs-sweep/2``'s
+``#/$defs/model_block``), ``excitation``, ``signals``, rows with ``frequency_hz`` and
+``amplitude_mm`` / ``amplitude_mm_pk_pk``, ``unanswered``; the results' ``to_dataframe()`` use
+the same names.  Schemas refer to each other by ``$id`` (every schema here is registered).
 
 ``common.schema.json`` holds the definitions they share (a coned disk, damping, a linear
 spring, error summaries).  Each schema's ``$id`` is ``urn:qzs-drake:schema:<format>``.
@@ -45,6 +58,12 @@ FORMATS = {
     "qzs-calibration-report/1": "calibration-report.schema.json",
     "qzs-calibrated-model/1": "calibrated-model.schema.json",
     "qzs-model/1": "model.schema.json",
+    "qzs-sweep/2": "sweep-result.schema.json",
+    "qzs-frf/2": "frf-result.schema.json",
+    "qzs-linearize/1": "linearize-result.schema.json",
+    "qzs-compare/1": "compare-result.schema.json",
+    "qzs-synthesize/1": "synthesize-result.schema.json",
+    "qzs-study-summary/1": "study-summary.schema.json",
 }
 COMMON = "common.schema.json"
 
@@ -93,12 +112,17 @@ def schema(format_name: str) -> dict:
 @lru_cache(maxsize=None)
 def validator(format_name: str):
     """A ``jsonschema.Draft202012Validator`` of the format, with the shared definitions
-    (``common.schema.json``) registered (cached per format)."""
+    (``common.schema.json``) and every other format's schema registered, so that one may refer to
+    another by ``$id`` (cached per format)."""
     import jsonschema
     from referencing import Registry, Resource
 
     common = _read(COMMON)
     registry = Registry().with_resource(common["$id"], Resource.from_contents(common))
+    for other in FORMATS:
+        if other != format_name:
+            doc = schema(other)
+            registry = registry.with_resource(doc["$id"], Resource.from_contents(doc))
     doc = schema(format_name)
     jsonschema.Draft202012Validator.check_schema(doc)
     return jsonschema.Draft202012Validator(doc, registry=registry)

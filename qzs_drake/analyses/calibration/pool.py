@@ -3,7 +3,10 @@
 Each process keeps one :class:`~qzs_drake.analyses.calibration.simulation.RunEngine` per
 run it has simulated (built diagrams and Simulators, every parameter in the context), so a
 refit's simulations of a run reuse one diagram instead of building one each.  The models
-(RigModel) travel to the workers pickled with each task."""
+(RigModel) travel to the workers pickled with each task.  The workers ignore Ctrl-C and die on
+SIGTERM (``worker_pools.quiet_worker``); a Predictor left by an exception (an interrupt,
+SIGTERM) stops them at once (``worker_pools.stop_pool``) instead of waiting for their
+simulations."""
 
 from __future__ import annotations
 
@@ -12,6 +15,7 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 
 from qzs_drake.analyses.calibration.simulation import DEFAULT_ACCURACY, Prediction, RunEngine, SimulationError
+from qzs_drake.analyses.worker_pools import quiet_worker, stop_pool
 
 _WORKER_RUNS = None
 _WORKER_ENGINES = {}  # run index -> RunEngine, in a worker process
@@ -52,6 +56,7 @@ def limit_blas_threads(n: int = 1) -> list:
 
 def _init_worker(run_inputs):
     global _WORKER_RUNS
+    quiet_worker()  # a forked worker would otherwise keep the parent's handlers
     _WORKER_RUNS = run_inputs
     _WORKER_ENGINES.clear()
     limit_blas_threads(1)  # the pool is the parallelism
@@ -99,12 +104,16 @@ class Predictor:
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def __exit__(self, exc_type, exc, tb):
+        self.close(now=exc_type is not None)
 
-    def close(self):
+    def close(self, now: bool = False):
+        """Shut the workers down (``now``: stop them at once, their simulations abandoned)."""
         if self._pool is not None:
-            self._pool.shutdown(cancel_futures=True)
+            if now:
+                stop_pool(self._pool)
+            else:
+                self._pool.shutdown(cancel_futures=True)
             self._pool = None
 
     def predict_many(self, specs_and_runs, accuracy: float | None = None, window_s=None, run_in_s=None):

@@ -19,6 +19,7 @@ import math
 from collections.abc import Mapping
 
 from qzs_drake.plotting.calibration import plot_run_errors
+from qzs_drake.plotting.figures import pyplot_axes
 
 PHASES = ("before", "after")
 COLUMNS = ("kind", "file", "f_hz", "phase", "transmissibility_error_db", "nrmse", "noise_floor_nrmse",
@@ -96,5 +97,6 @@ class CalibrationResult(Mapping):
 
     def plot(self, ax=None):
         """Each run's transmissibility error (dB) against frequency, before and after
-        (:func:`qzs_drake.plotting.calibration.plot_run_errors`); returns the Axes drawn on."""
-        return plot_run_errors(self.report, ax=ax)
+        (:func:`qzs_drake.plotting.calibration.plot_run_errors`) on ``ax`` (pyplot's current Axes if
+        None); returns the Axes drawn on."""
+        return plot_run_errors(self.report, ax=pyplot_axes() if ax is None else ax)

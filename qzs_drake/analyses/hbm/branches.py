@@ -24,6 +24,7 @@ from qzs_drake.analyses.hbm.continuation import ContinuationSettings, continue_c
 from qzs_drake.analyses.hbm.floquet import floquet
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, solve_at, solve_from_rest
 from qzs_drake.analyses.hbm.rows import branch_curves
+from qzs_drake.plotting.figures import pyplot_axes
 from qzs_drake.plotting.hbm import plot_branches
 
 log = logging.getLogger(__name__)
@@ -32,6 +33,9 @@ SWITCH_STEP = 0.05  # scaled length of the first step onto a new branch
 MAX_SUB_POINTS = 400  # a period-2 / period-3 branch longer than this is in a cascade; stop it there
 MAX_BIFURCATIONS_PER_BRANCH = 24
 MIN_POINTS_IN_RANGE = 30  # the period-1 continuation's frequency step is at most 1/30 of the range
+# where no periodic solution is found from rest at the start of the range, try f_min / factor (lower
+# down the response is nearly quasi-static) and continue up into the range from there
+LOWER_STARTS = (1.5, 2.0, 3.0, 4.0, 8.0)
 
 
 @dataclass
@@ -116,7 +120,8 @@ class FrequencyResponse:
     def to_dataframe(self):
         """One row per continued point of every branch, units in the column names.
 
-        Columns: ``branch_id``, ``branch_kind`` (``period-1``, ``period-2`` ...), ``f_hz``,
+        Columns (the names of the JSON curves and rows): ``branch_id``, ``branch_kind`` (``period-1``,
+        ``period-2`` ...), ``frequency_hz``,
         ``transmissibility_db`` (first harmonic), ``transmissibility_peak_to_peak_db``,
         ``transmissibility_rms_db``, ``stable`` (Floquet), ``largest_multiplier`` (modulus; NaN
         where it overflows).  The values are those of :meth:`curves`.
@@ -127,28 +132,32 @@ class FrequencyResponse:
         """
         import pandas as pd
 
-        cols = ["branch_id", "branch_kind", "f_hz", "transmissibility_db", "transmissibility_peak_to_peak_db",
+        cols = ["branch_id", "branch_kind", "frequency_hz", "transmissibility_db",
+                "transmissibility_peak_to_peak_db",
                 "transmissibility_rms_db", "stable", "largest_multiplier"]
         records = []
         for c in self.curves():
             t = c["transmissibility_db"]
             for i, f in enumerate(c["frequency_hz"]):
                 mu = c["largest_multiplier"][i]
-                records.append((c["branch_id"], c["kind"], f, t["first_harmonic"][i], t["peak_to_peak"][i],
+                records.append((c["branch_id"], c["branch_kind"], f, t["first_harmonic"][i], t["peak_to_peak"][i],
                                 t["rms"][i], c["stable"][i], float("nan") if mu is None else mu))
         return pd.DataFrame.from_records(records, columns=cols)
 
     def bifurcations_dataframe(self):
-        """One row per located bifurcation: ``kind``, ``f_hz``, ``branch_id``, ``located_within_hz``."""
+        """One row per located bifurcation: ``kind``, ``frequency_hz``, ``branch_id``, ``located_within_hz``
+        (the names of ``Bifurcation.as_dict``)."""
         import pandas as pd
 
         return pd.DataFrame.from_records([(b.kind, b.frequency_hz, b.branch_id, b.bracket_hz) for b in self.bifurcations],
-                                         columns=["kind", "f_hz", "branch_id", "located_within_hz"])
+                                         columns=["kind", "frequency_hz", "branch_id", "located_within_hz"])
 
     def plot(self, ax=None, kind: str = "first_harmonic"):
         """The branches, solid where stable and dashed where not, bifurcations marked
-        (:func:`qzs_drake.plotting.hbm.plot_branches`); returns the Axes drawn on."""
-        return plot_branches(self.curves(), [b.as_dict() for b in self.bifurcations], ax=ax, kind=kind)
+        (:func:`qzs_drake.plotting.hbm.plot_branches`) on ``ax`` (pyplot's current Axes if None);
+        returns the Axes drawn on."""
+        return plot_branches(self.curves(), [b.as_dict() for b in self.bifurcations],
+                             ax=pyplot_axes() if ax is None else ax, kind=kind)
 
 
 def stability_steps(hb, base_dlam):
@@ -300,7 +309,7 @@ def _switch(fr: FrequencyResponse, parent: Branch, bif: Bifurcation, lam_min, la
 def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: float, n_harmonics: int = 9,
                        switch_branches: bool = True, tolerance_hz: float = 1e-4,
                        settings: ContinuationSettings | None = None, omega_ref_rad_s: float | None = None,
-                       start_y=None) -> FrequencyResponse:
+                       start_y=None, start_below: bool = False) -> FrequencyResponse:
     """Every branch of periodic responses of ``model`` at excitation amplitude ``amplitude_m`` (0-pk, m)
     between ``f_min_hz`` and ``f_max_hz`` (see the module docstring).
 
@@ -325,6 +334,13 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
         Frequency scale of the unknowns (default: the range's geometric mean).
     start_y : array, optional
         Starting unknowns at ``f_min_hz`` (default: solved from rest).
+    start_below : bool
+        Where no periodic solution is found from rest at ``f_min_hz`` (next to a resonance, a jump),
+        start at ``f_min_hz / factor`` for the factors of ``LOWER_STARTS`` (lower down the response is
+        nearly quasi-static) and continue up into the range: every branch through the range, its folds
+        included (``python -m qzs_drake.frf --direction branches``).  Off by default: a sweep's
+        rows then come from the time domain, which starts at ``f_min_hz`` as a stepped sine does
+        (a start below would follow the branch a sweep from lower down sees).
 
     Returns
     -------
@@ -368,16 +384,34 @@ def frequency_response(model, amplitude_m: float, f_min_hz: float, f_max_hz: flo
 
         settings = replace(settings, at_point=stability_steps(hb, (lam_max - lam_min) / MIN_POINTS_IN_RANGE))
     margin = 0.002 * (lam_max - lam_min)
+    lam_start = lam_min - margin
     try:
         if start_y is None:
-            y0, _ = solve_from_rest(hb, lam_min - margin)
+            y0, _ = solve_from_rest(hb, lam_start)
         else:
-            y0, _ = solve_at(hb, start_y, lam_min - margin)
+            y0, _ = solve_at(hb, start_y, lam_start)
     except NewtonFailure as exc:
-        raise NewtonFailure(f"harmonic balance of {getattr(model, 'name', 'the model')} at "
-                            f"{amplitude_m * 1e3:g} mm: no periodic solution found at {hb.frequency_hz(lam_min - margin):.6g} "
-                            f"Hz, the start of the range (from rest, amplitude ramped): {exc}") from None
-    curve = continue_curve(hb, y0, lam_min - margin, lam_min - 2 * margin, lam_max + margin, settings=settings)
+        # near a resonance (or a jump) the solution from rest may not be found; lower down the response
+        # is nearly quasi-static and it is: start there and continue up into the range
+        tried = [hb.frequency_hz(lam_start)]
+        y0 = None
+        if start_y is None and start_below:
+            for factor in LOWER_STARTS:
+                lam_try = lam_min / factor
+                tried.append(hb.frequency_hz(lam_try))
+                try:
+                    y0, _ = solve_from_rest(hb, lam_try)
+                except NewtonFailure:
+                    continue
+                lam_start = lam_try
+                log.info("no periodic solution from rest at %.4g Hz; the branch starts at %.4g Hz", tried[0], tried[-1])
+                break
+        if y0 is None:
+            where = "the start of the range and below it" if len(tried) > 1 else "the start of the range"
+            raise NewtonFailure(f"harmonic balance of {getattr(model, 'name', 'the model')} at "
+                                f"{amplitude_m * 1e3:g} mm: no periodic solution found from rest (amplitude ramped) "
+                                f"at {', '.join(f'{f:.4g}' for f in tried)} Hz, {where}: {exc}") from None
+    curve = continue_curve(hb, y0, lam_start, lam_start - margin, lam_max + margin, settings=settings)
     ys, lams = np.array(curve.y), np.array(curve.lam)
     fr = FrequencyResponse(model, amplitude_m, f_min_hz, f_max_hz)
     main = Branch(0, hb, ys, lams, curve.data, stopped=curve.stopped,

@@ -38,6 +38,7 @@ from fractions import Fraction
 import numpy as np
 
 from qzs_drake.analyses.harmonics import Component
+from qzs_drake.analyses.sweep_rows import first_harmonic_keys, signal_unit_from_name
 from qzs_drake.errors import ComputationError
 from qzs_drake.analyses.hbm.floquet import floquet
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance
@@ -104,6 +105,13 @@ def components(hb: HarmonicBalance, cy, frequency_hz, threshold) -> list:
     return out
 
 
+def row_first_harmonic_names(model) -> tuple:
+    """The rows' first-harmonic keys for an HB model (the unit from its output signal's name:
+    ``mass_acc_m_s2`` -> ``output_first_harmonic_m_s2``), as the stepped sine of the same rig names them."""
+    signal = getattr(model, "output_signal", None)
+    return first_harmonic_keys(signal_unit_from_name(getattr(signal, "name", "")))
+
+
 def _higher_h(hb: HarmonicBalance, extra: int) -> HarmonicBalance:
     """The same problem with ``extra`` x nu more harmonics, for the per-row convergence check (kept on
     the problem, built once)."""
@@ -148,6 +156,7 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
     if not np.isfinite(abs(mu)):
         warnings.append("the Floquet multipliers overflow (an extremely unstable orbit)")
     finite = bool(np.isfinite(abs(mu)))
+    input_key, output_key = row_first_harmonic_names(use.model)
     return {
         "frequency_hz": f,
         "direction": direction,
@@ -159,9 +168,10 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
         "steady_tolerance": settings.newton_tolerance,
         "periods_simulated": 0,
         "periods_analysed": use.subharmonic,
-        "amplitude": use.amplitude_m,
-        "input_first_harmonic": tr["input_first_harmonic"],
-        "output_first_harmonic": tr["output_first_harmonic"],
+        "amplitude_mm": use.amplitude_m * 1e3,
+        "amplitude_mm_pk_pk": use.amplitude_m * 2e3,
+        input_key: tr["input_first_harmonic"],
+        output_key: tr["output_first_harmonic"],
         "components": comps,
         "method": "hbm",
         "stability": "stable" if stable else "unstable",
@@ -208,6 +218,25 @@ def _coverage(fr) -> str:
     return ", ".join(f"{br.frequency_hz.min():.4g}-{br.frequency_hz.max():.4g} Hz" for br in fr.branches)
 
 
+def coverage_text(fr) -> str:
+    """Which frequencies the branches of ``fr`` cover and why each stopped, for the messages of
+    frequencies no branch reaches: ``"branch 0 (period-1) covers 0.481-1.276 Hz, stopped: step
+    length below ds_min"``."""
+    parts = []
+    for br in fr.branches:
+        f = br.frequency_hz
+        text = f"branch {br.id} ({br.kind}) covers {f.min():.4g}-{f.max():.4g} Hz"
+        if br.stopped and br.stopped != "left the frequency range":
+            text += f", stopped: {br.stopped}"
+        parts.append(text)
+    return "; ".join(parts) or "no branch was computed"
+
+
+def unreached_reason(fr, frequency_hz) -> str:
+    """Why harmonic balance has no solution at ``frequency_hz`` (no branch of ``fr`` reaches it)."""
+    return f"no harmonic-balance branch reaches {frequency_hz:g} Hz ({coverage_text(fr)})"
+
+
 def _first_harmonic_output(hb, y, lam):
     c = hb.signal_coefficients(hb.model.output_signal, y, lam)
     nu = hb.subharmonic
@@ -244,6 +273,11 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
         extra = []
         if not candidates:  # no stable periodic orbit: the least unstable one, flagged
             every = [((br, 0, len(br.lam) - 1), y, lam) for br in fr.branches for y, lam, _ in br.solutions_at(f)]
+            if not every and time_domain is not None:  # no branch reaches f: the stepped sine answers
+                row, state = time_domain(f, way, state)
+                rows.append(time_domain_row(row, f"{unreached_reason(fr, f)}; answered in the time domain"))
+                current = None
+                continue
             if not every:
                 raise ComputationError(f"harmonic balance, {fr.model.name} at {fr.amplitude_m * 1e3:g} mm: no "
                                        f"branch computed reaches {f:g} Hz (branches cover "
@@ -282,14 +316,25 @@ def sweep_rows(fr, frequencies_hz, direction: str = "up", settings: RowSettings 
     return rows
 
 
+def time_domain_row(row: dict, reason: str) -> dict:
+    """A stepped-sine row in place of a harmonic-balance one: ``method`` "stepped_sine", ``fallback``
+    "time_domain", the HB keys None, ``reason`` added to its warnings."""
+    row = dict(row)
+    row.update(method="stepped_sine", fallback="time_domain", branch_id=None, branch_kind=None, stability=None,
+               largest_multiplier=None, largest_multiplier_complex=None, n_harmonics=None, h_change_db=None,
+               converged_in_h=None, warnings=list(row.get("warnings") or []) + [reason])
+    return row
+
+
 def branch_curves(fr, settings: RowSettings = RowSettings()) -> list:
     """Every continued point of every branch as curves for plots and JSON: per branch ``branch_id``,
-    ``kind``, ``frequency_hz``, ``transmissibility_db`` {first_harmonic, peak_to_peak, rms} lists,
+    ``branch_kind``, ``parent``, ``stopped``, ``frequency_hz``, ``transmissibility_db``
+    {first_harmonic, peak_to_peak, rms} lists,
     ``stable`` and ``largest_multiplier`` lists (no Newton: the continuation's own points)."""
     out = []
     for br in fr.branches:
         t = [transmissibility(br.hb, y, lam, settings) for y, lam in zip(br.y, br.lam)]
-        out.append({"branch_id": br.id, "kind": br.kind, "parent": br.parent, "stopped": br.stopped,
+        out.append({"branch_id": br.id, "branch_kind": br.kind, "parent": br.parent, "stopped": br.stopped,
                     "frequency_hz": br.frequency_hz.tolist(),
                     "transmissibility_db": {k: [float(v[k]) for v in t] for k in ("first_harmonic", "peak_to_peak", "rms")},
                     "stable": [bool(s) for s in br.stable],

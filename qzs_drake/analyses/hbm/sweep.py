@@ -31,10 +31,10 @@ from qzs_drake.analyses.hbm.crosscheck import drake_rig, drake_sweep_settings
 from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
 from qzs_drake.analyses.hbm.models import hb_model
 from qzs_drake.analyses.hbm.network_model import NetworkModel
-from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows
+from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows, time_domain_row
 from qzs_drake.analyses.quarter_car_rig import TransmissibilityCurve
 from qzs_drake.analyses.stepped_sine import check_frequencies, stepped_sine_sweep
-from qzs_drake.analyses.sweep_rows import SweepRows, signal_unit_from_name
+from qzs_drake.analyses.sweep_rows import SweepRows, row_first_harmonic_keys, signal_unit_from_name
 from qzs_drake.params.model import RigModel
 
 _DB_KEYS = ("first_harmonic", "peak_to_peak", "rms")
@@ -54,7 +54,7 @@ def as_model(model, **options):
 
 
 def hbm_frequency_response(model, freqs_hz: Sequence[float], amplitude_m: float, n_harmonics: int = 9,
-                           **options) -> FrequencyResponse:
+                           start_below: bool = False, **options) -> FrequencyResponse:
     """The :class:`~qzs_drake.analyses.hbm.branches.FrequencyResponse` over the range of ``freqs_hz``.
 
     Parameters
@@ -68,6 +68,9 @@ def hbm_frequency_response(model, freqs_hz: Sequence[float], amplitude_m: float,
         Excitation amplitude, m (0-pk).
     n_harmonics : int
         H, harmonics of the forcing frequency.
+    start_below : bool
+        Where no solution is found from rest at the start of the range, start lower and continue up
+        into it (:func:`~qzs_drake.analyses.hbm.branches.frequency_response`).
 
     Returns
     -------
@@ -86,7 +89,8 @@ def hbm_frequency_response(model, freqs_hz: Sequence[float], amplitude_m: float,
     lo, hi = min(freqs), max(freqs)
     if hi <= lo:
         hi = lo * 1.05
-    return frequency_response(as_model(model, **options), float(amplitude_m), lo / 1.02, hi * 1.02, n_harmonics)
+    return frequency_response(as_model(model, **options), float(amplitude_m), lo / 1.02, hi * 1.02, n_harmonics,
+                              start_below=start_below)
 
 
 def stepped_sine_fallback(model: NetworkModel, amplitude_m):
@@ -139,8 +143,9 @@ def apply_sensor_terms(rows, model) -> list:
         factor = model.sensor_factor(2.0 * math.pi * f)
         row["transmissibility_db"] = {k: v + 20.0 * math.log10(gain) for k, v in row["transmissibility_db"].items()}
         row["phase_deg"] = _wrap_deg(row["phase_deg"] + math.degrees(math.atan2(factor.imag, factor.real)))
-        row["input_first_harmonic"] = row["input_first_harmonic"] * g_in
-        row["output_first_harmonic"] = row["output_first_harmonic"] * g_out
+        input_key, output_key = row_first_harmonic_keys(row)
+        row[input_key] = row[input_key] * g_in
+        row[output_key] = row[output_key] * g_out
         comps = []
         for c in row.get("components") or []:
             c = dict(c)
@@ -229,6 +234,17 @@ def hbm_sweep_rows(model, freqs_hz: Sequence[float], amplitude_m: float, directi
     >>> bool(np.allclose(got_db, closed_db, atol=1e-6)), [r["stability"] for r in rows]
     (True, ['stable', 'stable', 'stable'])
     """
+    return hbm_sweep(model, freqs_hz, amplitude_m, direction, n_harmonics, settings, time_domain_fallback,
+                     **options)[1]
+
+
+def hbm_sweep(model, freqs_hz: Sequence[float], amplitude_m: float, direction: str = "up", n_harmonics: int = 9,
+              settings: RowSettings = RowSettings(), time_domain_fallback: bool = True, **options):
+    """:func:`hbm_sweep_rows` and the frequency response it answered from: ``(fr, rows)``, ``fr`` the
+    :class:`~qzs_drake.analyses.hbm.branches.FrequencyResponse` (None when harmonic balance found no
+    periodic solution to start from and every row came from the time domain).  Every requested
+    frequency has a row: a frequency no branch reaches is answered in the time domain (its row says
+    why) when the fallback is on, else a :class:`~qzs_drake.errors.ComputationError` names it."""
     hb = as_model(model, **options)
     fallback = stepped_sine_fallback(hb, amplitude_m) if time_domain_fallback and isinstance(hb, NetworkModel) \
         else None
@@ -239,11 +255,11 @@ def hbm_sweep_rows(model, freqs_hz: Sequence[float], amplitude_m: float, directi
     except NewtonFailure as exc:
         if fallback is None:
             raise
-        return SweepRows(time_domain_rows(check_frequencies(freqs_hz), direction, fallback,
-                                          f"harmonic balance found no periodic solution to start from ({exc}); "
-                                          "answered in the time domain"), **units)
+        return None, SweepRows(time_domain_rows(check_frequencies(freqs_hz), direction, fallback,
+                                                f"harmonic balance found no periodic solution to start from ({exc}); "
+                                                "answered in the time domain"), **units)
     rows = sweep_rows(fr, check_frequencies(freqs_hz), direction, settings, fallback)
-    return SweepRows(apply_sensor_terms(rows, hb), **units)
+    return fr, SweepRows(apply_sensor_terms(rows, hb), **units)
 
 
 def time_domain_rows(freqs_hz, direction: str, time_domain, reason: str) -> list:
@@ -256,12 +272,7 @@ def time_domain_rows(freqs_hz, direction: str, time_domain, reason: str) -> list
     rows, state = [], None
     for way, f in plan:
         row, state = time_domain(f, way, state)
-        row = dict(row)
-        row.update(method="stepped_sine", fallback="time_domain", branch_id=None, branch_kind=None,
-                   stability=None, largest_multiplier=None, largest_multiplier_complex=None, n_harmonics=None,
-                   h_change_db=None, converged_in_h=None,
-                   warnings=list(row.get("warnings") or []) + [reason])
-        rows.append(row)
+        rows.append(time_domain_row(row, reason))
     return rows
 
 

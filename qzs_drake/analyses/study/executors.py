@@ -9,7 +9,9 @@ raised.
 
 * :class:`SerialExecutor`: in this process (tests, debugging, ``--workers 1``);
 * :class:`ProcessPoolStudyExecutor`: a local ``concurrent.futures`` process pool ("spawn"),
-  the default: no Dask needed;
+  the default: no Dask needed; its workers ignore Ctrl-C and die on SIGTERM
+  (``worker_pools.quiet_worker``), and a pool left by an exception (an interrupt, SIGTERM) is
+  stopped at once (``worker_pools.stop_pool``), not drained;
 * :class:`DaskStudyExecutor`: a ``dask.distributed`` cluster at a scheduler address, or a
   ``LocalCluster`` of N single-threaded worker processes (optional extra ``[dask]``).
 """
@@ -20,6 +22,7 @@ import multiprocessing
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
+from qzs_drake.analyses.worker_pools import quiet_worker, starting_workers, stop_pool
 from qzs_drake.errors import InputError
 
 
@@ -43,7 +46,14 @@ class SerialExecutor:
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+    def abort(self):
+        """Stop now (the block was left by an exception): by default, :meth:`close`."""
         self.close()
 
 
@@ -82,10 +92,12 @@ class ProcessPoolStudyExecutor(_WindowedExecutor):
         super().__init__(window or 4 * workers)
         self.workers = workers
         self.description = f"a local pool of {workers} process(es)"
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=quiet_worker)
 
     def _submit(self, fn, t):
-        return self._pool.submit(fn, t)
+        with starting_workers():
+            return self._pool.submit(fn, t)
 
     @staticmethod
     def _wait_any(futures):
@@ -97,6 +109,9 @@ class ProcessPoolStudyExecutor(_WindowedExecutor):
 
     def close(self):
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def abort(self):
+        stop_pool(self._pool)
 
 
 class DaskStudyExecutor(_WindowedExecutor):

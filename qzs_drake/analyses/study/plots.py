@@ -9,15 +9,22 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from qzs_drake.analyses.study.results import sample_rows
+from qzs_drake.output_paths import OutputTransaction
 from qzs_drake.plotting.study import (numeric_columns, plot_output_distribution, plot_outputs_vs_variables,
                                       plot_scatter_matrix, plot_sobol_indices)
 
 
 def write_study_plots(result, folder) -> list:
     """Every plot of a ``StudyResult`` as PNG files in ``folder`` (matplotlib Figures without
-    pyplot, so no backend is needed or chosen)."""
+    pyplot, so no backend is needed or chosen), written as one unit: an interrupt leaves no
+    half-written PNG (``output_paths.OutputTransaction``)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    with OutputTransaction() as tx:
+        return _draw(result, folder, tx)
+
+
+def _draw(result, folder: Path, tx) -> list:
     study, table = result.study, result.table
     variables = [v.column for v in study.variables]
     outputs = numeric_columns(table, study.output_columns())
@@ -25,7 +32,7 @@ def write_study_plots(result, folder) -> list:
 
     def save(fig, name):
         files.append(folder / name)
-        fig.savefig(files[-1], dpi=100)
+        fig.savefig(tx.path(files[-1]), dpi=100)
 
     nv = len(numeric_columns(table, variables))
     for k in range(0, len(outputs) if nv else 0, 6):

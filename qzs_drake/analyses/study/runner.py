@@ -1,17 +1,29 @@
 """Run a study: designs -> tasks -> (cache | executor) -> table, CSV/Parquet, summary.
 
 The output folder is probed before anything is computed: it is created if missing; an
-existing one must be empty or hold this package's ``study-manifest.json`` (a study output
-folder, resumed); nothing in it is ever deleted.  Identical designs (same hash) are
-computed once.  Progress goes to ``progress(done, total, record)`` after every design,
-cached ones included (``record["cached"]``).
+existing one must be empty or hold this package's ``study-manifest.json`` of the same study
+(its name and its model's content: a folder of another study is refused, naming both, and
+nothing of it changes); nothing in it is ever deleted.  The cache is checked before anything
+is computed too (``cache.ResultCache.check_writable``); a cache entry that does not verify
+(truncated, empty, edited) is recomputed, with one warning that counts them.  Identical
+designs (same hash) are computed once.  Progress goes to ``progress(done, total, record)``
+after every design, cached ones included (``record["cached"]``).  results.csv,
+results.parquet and summary.json are written as one unit (``output_paths.OutputTransaction``):
+an interrupt leaves the earlier ones or the new ones, never half of one.
+
+Warnings (``warnings.warn``, and in ``summary["warnings"]``): corrupt cache entries, a Sobol'
+or Saltelli n that is not a power of 2, and Sobol' indices that the study's n cannot resolve
+(``sampling.sobol_resolution``: the negative ones, the median and widest 95 % intervals,
+and the n that would narrow them).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -24,11 +36,14 @@ from qzs_drake.analyses.study.executors import SerialExecutor
 from qzs_drake.analyses.study.models import without_text
 from qzs_drake.analyses.study.results import (build_table, output_statistics, sensitivity,
                                               target_probabilities)
+from qzs_drake.analyses.study.sampling import sobol_resolution
 from qzs_drake.analyses.study.spec import Study, load_study
 from qzs_drake.json_data import json_ready
+from qzs_drake.output_paths import OutputTransaction
 
 MANIFEST = "study-manifest.json"
 MANIFEST_SCHEMA = "qzs-study-output/1"
+SUMMARY_FORMAT = "qzs-study-summary/1"
 
 
 @dataclass
@@ -41,10 +56,41 @@ class StudyResult:
     out_dir: Path | None
     summary: dict = field(default_factory=dict)
     files: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)  # what this run warned of (also summary["warnings"])
 
 
-def prepare_out_dir(out_dir, study: Study) -> Path:
-    """Create or check ``out_dir`` (InputError naming it if it is not usable)."""
+def model_checksum(study: Study) -> str:
+    """SHA-256 of the study's model document (its schema and all but its top-level text, as
+    a design's key has it): which model a folder's results are of, wherever its file lies."""
+    blob = json.dumps({"schema": study.model_schema, "model": without_text(study.model_data)}, sort_keys=True,
+                      separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _manifest(study: Study) -> dict:
+    return {"schema": MANIFEST_SCHEMA, "study": study.name, "source": study.source, "model": study.model_source,
+            "model_sha256": model_checksum(study)}
+
+
+def _refuse_another_study(out: Path, old: dict, study: Study) -> None:
+    """InputError if the manifest ``old`` of ``out`` is of another study (other name, or the same
+    name with another model), naming the folder and both studies."""
+    same_name = old.get("study") == study.name
+    if "model_sha256" in old:
+        same_model = old["model_sha256"] == model_checksum(study)
+    else:  # a manifest of an earlier version: the model as its file was named
+        same_model = old.get("model") == study.model_source
+    if same_name and same_model:
+        return
+    what = "another model" if same_name else "another study"
+    raise InputError(f"--out {out}: holds the results of study {old.get('study')!r} (model {old.get('model')}, "
+                     f"from {old.get('source')}); this is {what}: {study.name!r} (model {study.model_source}, "
+                     f"from {study.source}). Choose another folder for it (nothing was changed)")
+
+
+def prepare_out_dir(out_dir, study: Study, write_manifest: bool = True) -> Path:
+    """Create or check ``out_dir`` (InputError naming it if it is not usable, or if it holds
+    another study's results); ``write_manifest``: then write this study's manifest there."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a folder")
@@ -59,6 +105,7 @@ def prepare_out_dir(out_dir, study: Study) -> Path:
             raise InputError(f"--out {out}: {MANIFEST} is unreadable; choose another folder") from None
         if not isinstance(old, dict) or old.get("schema") != MANIFEST_SCHEMA:
             raise InputError(f"--out {out}: {MANIFEST} is not a qzs_drake study manifest")
+        _refuse_another_study(out, old, study)
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / f".write-probe-{os.getpid()}"
@@ -66,9 +113,15 @@ def prepare_out_dir(out_dir, study: Study) -> Path:
         probe.unlink()
     except OSError as exc:
         raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
-    manifest.write_text(json.dumps({"schema": MANIFEST_SCHEMA, "study": study.name, "source": study.source,
-                                    "model": study.model_source}, indent=1))
+    if write_manifest:
+        write_study_manifest(out, study)
     return out
+
+
+def write_study_manifest(out: Path, study: Study) -> None:
+    """``out/study-manifest.json``: whose results the folder holds (written whole)."""
+    with OutputTransaction() as tx:
+        tx.write_text(out / MANIFEST, json.dumps(_manifest(study), indent=1))
 
 
 def make_tasks(study: Study):
@@ -150,18 +203,29 @@ def run_study(study: Study | str | Path, out_dir: str | Path | None = None, exec
     if not isinstance(study, Study):
         study = load_study(study)
     t0 = time.perf_counter()
-    out = prepare_out_dir(out_dir, study) if out_dir is not None else None
+    out = prepare_out_dir(out_dir, study, write_manifest=False) if out_dir is not None else None
     cache = ResultCache(out / "cache") if out is not None else None
+    notes = sampling_warnings(study)
     designs, keys, tasks, records = make_tasks(study)
     cached = set()
     todo = []
+    corrupt = []  # (entry, what is wrong)
     for key, task in tasks.items():
-        rec = cache.get(key) if cache is not None else None
+        rec, problem = cache.lookup(key) if cache is not None else (None, None)
+        if problem is not None:
+            corrupt.append((cache.path(key), problem))
         if rec is not None and not (retry_failed and rec["status"] == "failed"):
             records[key] = rec
             cached.add(key)
         else:
             todo.append(task)
+    if cache is not None:  # before anything is computed: the results must have somewhere to go
+        cache.check_writable(t["key"] for t in todo)
+        write_study_manifest(out, study)
+    if corrupt:
+        notes.append(corrupt_cache_warning(cache.root, corrupt))
+    for text in notes:
+        warnings.warn(text, UserWarning, stacklevel=2)
     total, done = len(tasks), 0
     if progress is not None:
         for key in cached:
@@ -188,10 +252,35 @@ def run_study(study: Study | str | Path, out_dir: str | Path | None = None, exec
         results.close()
     table = build_table(study, designs, records, cached, keys)
     summary = summarise(study, table, computed, len(cached), time.perf_counter() - t0)
-    result = StudyResult(study, table, computed, len(cached), time.perf_counter() - t0, out, summary)
+    resolution = summary.get("sobol_resolution")
+    if resolution and resolution["warning"]:
+        warnings.warn(resolution["warning"], UserWarning, stacklevel=2)
+        notes.append(resolution["warning"])
+    summary["warnings"] = notes
+    result = StudyResult(study, table, computed, len(cached), time.perf_counter() - t0, out, summary,
+                         warnings=notes)
     if out is not None:
         result.files = write_results(result)
     return result
+
+
+def sampling_warnings(study: Study) -> list:
+    """A Sobol' or Saltelli sample of n points, n not a power of 2: the points lose the balance
+    that makes them better than random ones (``scipy.stats.qmc.Sobol``)."""
+    if study.method in ("sobol", "saltelli") and study.n and study.n & (study.n - 1):
+        up = 1 << (study.n - 1).bit_length()
+        return [f"sampling n = {study.n} is not a power of 2: scrambled Sobol' points keep their balance only at "
+                f"powers of 2; n = {up} (or {up // 2}) would"]
+    return []
+
+
+def corrupt_cache_warning(root, corrupt: list) -> str:
+    """One line counting the corrupt entries (recomputed), naming the first few and what is wrong."""
+    n = len(corrupt)
+    shown = "; ".join(f"{Path(p).name[:12]}...: {why}" for p, why in corrupt[:3])
+    more = f"; and {n - 3} more" if n > 3 else ""
+    return (f"{n} corrupt cache entr{'y' if n == 1 else 'ies'} in {root} {'was' if n == 1 else 'were'} recomputed "
+            f"({shown}{more})")
 
 
 def _unbatch(results):
@@ -208,28 +297,37 @@ def _unbatch(results):
 def summarise(study, table, computed, from_cache, wall_time_s) -> dict:
     counts = table["status"].value_counts().to_dict()
     failures = table[table["status"] != "ok"][["design", "status", "error"]].head(20).to_dict("records")
-    return {"study": study.name, "source": study.source, "model": study.model_source, "sampling": study.method,
-            "n_designs": int(len(table)), "status_counts": {k: int(v) for k, v in counts.items()},
-            "computed_this_run": computed, "from_cache": from_cache, "wall_time_s": wall_time_s,
-            "variables": [{"column": v.column, "distribution": v.marginal.describe(), "nominal": v.nominal,
-                           "source": v.source} for v in study.variables],
-            "outputs": study.output_columns(), "targets": target_probabilities(study, table),
-            "statistics": output_statistics(study, table), "sobol_indices": sensitivity(study, table),
-            "first_failures": failures}
+    indices = sensitivity(study, table)
+    out = {"format": SUMMARY_FORMAT, "study": study.name, "source": study.source, "model": study.model_source,
+           "sampling": study.method, "n": study.n, "seed": study.seed,
+           "n_designs": int(len(table)), "status_counts": {k: int(v) for k, v in counts.items()},
+           "computed_this_run": computed, "from_cache": from_cache, "wall_time_s": wall_time_s,
+           "variables": [{"column": v.column, "distribution": v.marginal.describe(), "nominal": v.nominal,
+                          "source": v.source} for v in study.variables],
+           "outputs": study.output_columns(), "targets": target_probabilities(study, table),
+           "statistics": output_statistics(study, table), "sobol_indices": indices,
+           "first_failures": failures}
+    if indices:
+        out["sobol_resolution"] = sobol_resolution(indices, study.n)
+    return out
 
 
 def write_results(result: StudyResult) -> list:
-    """results.csv, results.parquet (when pyarrow is installed) and summary.json."""
+    """results.csv, results.parquet (when pyarrow is installed) and summary.json, as one unit
+    (each written to a temporary beside it, all renamed into place at the end)."""
     out = result.out_dir
     files = [out / "results.csv"]
-    result.table.to_csv(files[0], index=False)
     try:
         import pyarrow  # noqa: F401
     except ImportError:
-        pass
+        parquet = False
     else:
+        parquet = True
         files.append(out / "results.parquet")
-        result.table.to_parquet(files[-1], index=False)
     files.append(out / "summary.json")
-    files[-1].write_text(json.dumps(json_ready(result.summary), indent=1))
+    with OutputTransaction() as tx:
+        result.table.to_csv(tx.path(files[0]), index=False)
+        if parquet:
+            result.table.to_parquet(tx.path(files[1]), index=False)
+        tx.write_text(files[-1], json.dumps(json_ready(result.summary), indent=1))
     return files

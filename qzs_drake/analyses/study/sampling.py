@@ -128,6 +128,13 @@ def sobol_indices(f_A, f_B, f_AB, n_bootstrap: int = 200, seed: int = 0) -> dict
     the estimators are unchanged in expectation, but (b)'s variance grows with the square of
     the output's mean otherwise.  95 % intervals by bootstrap over the rows (``n_bootstrap``
     resamples).  Returns ``{"first_order", "total", "first_order_ci95", "total_ci95", "n"}``.
+
+    These are the estimators, and the centring, of ``scipy.stats.sobol_indices`` (``method=
+    "saltelli_2010"``): given the same outputs both give the same indices to rounding
+    (``tests/test_study_sampling.py`` checks it on the Ishigami function, against the closed
+    form too).  This one is the study's because it takes any n and drops the rows that
+    failed, where scipy's needs n a power of 2 and every row finite, and its bootstrap is
+    seeded (the intervals in a summary are reproducible), where scipy's is not.
     """
     f_A, f_B, f_AB = (np.asarray(x, dtype=float) for x in (f_A, f_B, f_AB))
     ok = np.isfinite(f_A) & np.isfinite(f_B) & np.all(np.isfinite(f_AB), axis=0)
@@ -155,3 +162,77 @@ def sobol_indices(f_A, f_B, f_AB, n_bootstrap: int = 200, seed: int = 0) -> dict
             "first_order_ci95": [np.quantile(fb, 0.025, axis=0).tolist(), np.quantile(fb, 0.975, axis=0).tolist()],
             "total_ci95": [np.quantile(tb, 0.025, axis=0).tolist(), np.quantile(tb, 0.975, axis=0).tolist()],
             "n": n}
+
+
+SOBOL_HALF_WIDTH = 0.1  # the median 95 % half-width at which a study's indices are read as resolved
+
+
+def sobol_resolution(indices: dict, n: int, target_half_width: float = SOBOL_HALF_WIDTH) -> dict:
+    """Whether a study's Sobol' indices are resolved by its sample, from their own intervals.
+
+    ``indices``: ``results.sensitivity``'s ``{output: {"first_order": {name: S}, "total": ...,
+    "first_order_ci95": {name: [lo, hi]}, "total_ci95": ..., "n": rows}}``; ``n``: the study's
+    N (rows of A).  The indices are resolved when the median half-width of their 95 %
+    bootstrap intervals (those that are not a point: an output that does not change with a
+    variable has exact indices) is at most ``target_half_width`` and none is below
+    ``-target_half_width`` (a share of variance cannot be negative: an index that far below 0
+    is the sampling noise showing).  An interval narrows as 1 / sqrt(n), so the N that would
+    bring the median to the target is about N (median / target)^2, given as the next power of
+    2 (the Sobol' points keep their balance) and at least 2 N.  The median, not the widest:
+    at small n a few outputs (defined on a few rows, or with a heavy tail) get bootstrap
+    intervals that no sensible n would fix; the widest is reported as well.
+
+    Returns
+    -------
+    dict
+        ``resolved``, ``n``, ``target_half_width``, ``median_half_width``, ``widest_half_width``,
+        ``widest`` and ``most_negative`` (``[output, order, variable, estimate, [lo, hi]]``),
+        ``n_negative`` and ``n_indices``, ``n_needed`` (None when resolved) and ``warning``
+        (its text, None when resolved).
+
+    Examples
+    --------
+    >>> entry = {"first_order": {"a": -0.15, "b": 0.5}, "total": {"a": 0.2, "b": 0.6},
+    ...          "first_order_ci95": {"a": [-0.55, 0.25], "b": [0.2, 0.8]},
+    ...          "total_ci95": {"a": [0.0, 0.4], "b": [0.4, 0.8]}, "n": 16}
+    >>> r = sobol_resolution({"y": entry}, 16)
+    >>> r["resolved"], r["median_half_width"], r["n_needed"]
+    (False, 0.25, 128)
+    """
+    found = []  # (half-width, output, order, variable, estimate, [lo, hi])
+    for out, e in indices.items():
+        for order in ("first_order", "total"):
+            for name, est in e[order].items():
+                lo, hi = e[f"{order}_ci95"][name]
+                if math.isfinite(est) and math.isfinite(lo) and math.isfinite(hi):
+                    found.append((0.5 * (hi - lo), out, order, name, est, [lo, hi]))
+    res = {"resolved": True, "n": n, "target_half_width": target_half_width, "median_half_width": None,
+           "widest_half_width": None, "widest": None, "most_negative": None, "n_negative": 0,
+           "n_indices": len(found), "n_needed": None, "warning": None}
+    if not found:
+        return res
+    spread = [f[0] for f in found if f[0] > 1e-12]  # a point interval is an exact index (0 or 1): not a sample's
+    median = float(np.median(spread)) if spread else 0.0
+    widest = max(found, key=lambda f: f[0])
+    negative = sorted((f for f in found if f[4] < -1e-9), key=lambda f: f[4])
+    res.update(median_half_width=round(median, 12), widest_half_width=round(widest[0], 12),
+               widest=list(widest[1:]), most_negative=list(negative[0][1:]) if negative else None,
+               n_negative=len(negative))
+    if median <= target_half_width and not (negative and negative[0][4] < -target_half_width):
+        return res
+    need = max(n * (median / target_half_width) ** 2, 2 * n)
+    n_needed = 1 << max(0, math.ceil(need) - 1).bit_length()
+
+    def show(f):
+        return f"{f[1]} {f[2].replace('_', '-')} index of {f[3]}: {f[4]:.2f} [{f[5][0]:.2f}, {f[5][1]:.2f}]"
+
+    neg = ""
+    if negative:
+        neg = (f"{len(negative)} of the {len(found)} indices are negative, which a share of variance cannot be "
+               f"(the lowest: {show(negative[0])}); ")
+    res.update(resolved=False, n_needed=n_needed,
+               warning=(f"Sobol' indices: n = {n} is too small to resolve them: {neg}their 95 % intervals are "
+                        f"+/-{median:.2f} wide at the median and up to +/-{widest[0]:.2f} ({show(widest)}); "
+                        f"n = {n_needed} would narrow the median to about +/-{target_half_width:g} (--n {n_needed}; "
+                        f"intervals narrow as 1/sqrt(n))"))
+    return res

@@ -35,7 +35,7 @@ centre, a third of its half-width as std, truncated to the band.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from qzs_drake.analyses.study import paths as P
@@ -485,6 +485,39 @@ def _parse_targets(items, w: Where, columns):
     return out
 
 
+def with_sampling(study: Study, n: int | None = None, seed: int | None = None) -> Study:
+    """``study`` with its sample size and/or seed replaced (the command's ``--n`` and ``--seed``),
+    checked as the file's ``sampling.n`` and ``sampling.seed`` are; None keeps the file's.
+
+    Raises
+    ------
+    qzs_drake.errors.InputError
+        Naming ``--n`` or ``--seed``: an n for a grid (its size is the product of its
+        variables' values), an n out of its bounds (Saltelli >= 2, others >= 1; at most
+        1000000), a negative seed.
+
+    Examples
+    --------
+    >>> study = with_sampling(load_study("seed-000-tolerance"), n=16, seed=3)
+    >>> study.n, study.seed, len(study.designs())
+    (16, 3, 128)
+    """
+    changes = {}
+    if n is not None:
+        if study.method == "grid":
+            raise InputError(f"--n {n}: study {study.name!r} is a grid: its size is the product of its variables' "
+                             "values (it has no n)")
+        low = 2 if study.method == "saltelli" else 1
+        if isinstance(n, bool) or not isinstance(n, int) or not low <= n <= 1_000_000:
+            raise InputError(f"--n {n}: a {study.method} sample needs an integer n from {low} to 1000000")
+        changes["n"] = n
+    if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise InputError(f"--seed {seed}: must be an integer >= 0")
+        changes["seed"] = seed
+    return replace(study, **changes) if changes else study
+
+
 def nominal_design(study: Study) -> Design:
     """The model as given (every variable at its nominal value): the reference design."""
     values = {v.column: v.nominal for v in study.variables}
@@ -492,4 +525,4 @@ def nominal_design(study: Study) -> Design:
 
 
 __all__ = ["Study", "Variable", "Design", "Target", "Condition", "load_study", "parse_study", "shipped_studies",
-           "resolve_study", "nominal_design", "SCHEMA", "STUDIES_DIR"]
+           "resolve_study", "nominal_design", "with_sampling", "SCHEMA", "STUDIES_DIR"]
