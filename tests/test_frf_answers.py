@@ -128,9 +128,15 @@ def test_no_start_at_all_says_so_once_naming_what_was_tried(monkeypatch, tmp_pat
 
 def test_the_library_sweep_answers_a_frequency_no_branch_reaches(branch_stops_at_6p5_hz):
     """``hbm_sweep_rows`` (``sweep --method hbm``, ``compare --method hbm``): a frequency past the end of
-    every branch comes from the stepped sine instead of an error ("no branch computed reaches")."""
+    every branch comes from the stepped sine instead of an error ("no branch computed reaches").  The
+    branch path is the fallback of the stepped rows (issue 16), so it is asked for here; the stepped
+    rows themselves follow the orbit from row to row and are not stopped by the short branch."""
     from qzs_drake.analyses.hbm.sweep import hbm_sweep_rows
 
-    rows = hbm_sweep_rows(load_model("seed-000"), [5.0, 8.0], 0.25e-3, "up")
+    rows = hbm_sweep_rows(load_model("seed-000"), [5.0, 8.0], 0.25e-3, "up", stepped=False)
     assert [r["frequency_hz"] for r in rows] == [5.0, 8.0]
     assert rows[0]["method"] == "hbm" and rows[1]["method"] == "stepped_sine"
+    stepped = hbm_sweep_rows(load_model("seed-000"), [5.0, 8.0], 0.25e-3, "up")
+    assert [r["method"] for r in stepped] == ["hbm", "hbm"]
+    assert stepped[1]["transmissibility_db"]["first_harmonic"] == pytest.approx(
+        rows[1]["transmissibility_db"]["first_harmonic"], abs=0.05)  # the stepped sine's answer

@@ -129,10 +129,55 @@ def locate(hb: HarmonicBalance, z0, z1, kind, branch_id, tolerance_hz=1e-4, max_
                 g_lo *= 0.5
             side = 1
     z = z_lo if abs(g_lo) < abs(g_hi) else z_hi
-    fr = floquet(hb, z[:-1], z[-1])
-    crit = fr.multipliers[np.argmin(np.abs(np.abs(fr.multipliers) - 1.0))]
+    crit = None
+    for steps in CHECK_STEPS:  # the located point's multipliers, finer where they do not show its kind
+        mu = floquet(hb, z[:-1], z[-1], steps).multipliers
+        crit = critical_multiplier(kind, mu)
+        if consistent(kind, crit):
+            break
     return Bifurcation(kind, hb.frequency_hz(z[-1]), branch_id, z[:-1].copy(), float(z[-1]), complex(crit),
                        abs(hb.frequency_hz(z_hi[-1]) - hb.frequency_hz(z_lo[-1])))
+
+
+CHECK_STEPS = (64, 512)  # Magnus steps of the located point's monodromy: the default, then finer
+CONSISTENT = 0.05  # largest distance of the critical multiplier from where its kind puts it
+
+
+def critical_multiplier(kind, mu) -> complex:
+    """The multiplier of ``mu`` that ``kind`` is about: the one nearest -1 (period doubling), +1 (fold,
+    branch point), exp(+-2 pi i / 3) (period tripling), or the complex one nearest the unit circle
+    (Neimark-Sacker; any nearest the circle if none is complex)."""
+    mu = np.asarray(mu, dtype=complex)
+    finite = mu[np.isfinite(mu)]
+    if finite.size == 0:
+        return complex(mu[0])
+    target = {"period_doubling": -1.0, "fold": 1.0, "branch_point": 1.0,
+              "period_tripling": complex(math.cos(2 * math.pi / 3), math.sin(2 * math.pi / 3))}.get(kind)
+    if target is not None:
+        distance = np.abs(finite - target)
+        if kind == "period_tripling":  # either of the pair exp(+-2 pi i / 3)
+            distance = np.minimum(distance, np.abs(finite - np.conj(target)))
+        return complex(finite[np.argmin(distance)])
+    pool = finite[np.abs(finite.imag) > 1e-6 * np.maximum(1.0, np.abs(finite))]
+    pool = pool if pool.size else finite
+    return complex(pool[np.argmin(np.abs(np.abs(pool) - 1.0))])
+
+
+def consistent(kind, crit) -> bool:
+    """The critical multiplier is where a bifurcation of ``kind`` puts it (within ``CONSISTENT``): -1 for a
+    period doubling, +1 for a fold or branch point, on the unit circle and complex for Neimark-Sacker,
+    at exp(+-2 pi i / 3) for a period tripling (Seydel 2010, Sec. 7.4)."""
+    crit = complex(crit)
+    if not np.isfinite(abs(crit)):
+        return False
+    if kind == "period_doubling":
+        return abs(crit + 1.0) < CONSISTENT
+    if kind in ("fold", "branch_point"):
+        return abs(crit - 1.0) < CONSISTENT
+    on_circle = abs(abs(crit) - 1.0) < CONSISTENT and abs(crit.imag) > CONSISTENT
+    if kind == "period_tripling":
+        return on_circle and abs(abs(math.atan2(crit.imag, crit.real)) - 2.0 * math.pi / 3.0) < 0.1
+    return on_circle
 
 
 def switch_direction(hb_sub: HarmonicBalance, y_embedded, lam):

@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from qzs_drake.analyses.hbm.bifurcations import (Bifurcation, classify, locate, n_unstable, subharmonic_norm,
-                                                 switch_direction)
+from qzs_drake.analyses.hbm.bifurcations import (Bifurcation, classify, consistent, locate, n_unstable,
+                                                 subharmonic_norm, switch_direction)
 from qzs_drake.analyses.hbm.continuation import ContinuationSettings, continue_curve, correct
 from qzs_drake.analyses.hbm.floquet import floquet
 from qzs_drake.analyses.hbm.harmonic_balance import HarmonicBalance, NewtonFailure, solve_at, solve_from_rest
@@ -201,6 +201,13 @@ def _branch_bifurcations(br: Branch, tolerance_hz) -> list:
         try:
             bif = locate(br.hb, z[k], z[k + 1], kind, br.id, tolerance_hz)
         except NewtonFailure:
+            continue
+        if kind != "fold" and not consistent(bif.kind, bif.multiplier):
+            # the located point's multipliers do not show a bifurcation of this kind (e.g. a stiff contact orbit
+            # whose monodromy the steps do not resolve): not reported, nor switched at.  A fold is the curve
+            # turning (exact for the HB equations): kept, with the multiplier nearest +1
+            log.info("branch %d: a %s near %.4f Hz whose critical multiplier is %s is not reported", br.id, kind,
+                     bif.frequency_hz, bif.multiplier)
             continue
         found.append((k, bif))
     return found

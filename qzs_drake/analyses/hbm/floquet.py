@@ -5,9 +5,10 @@ phase tau = omega_b t,
 
     dPhi/dtau = A(tau) Phi,   A = (1/omega_b) [[0, I], [M^-1 dF/dq, M^-1 dF/dq']],   Phi(0) = I,
 
-is integrated over one base period (tau: 0 -> 2 pi) with the classical RK4 scheme.  All
-step matrices are formed at once (A at the 2 m + 1 stage phases, vectorised), and their
-product is taken pairwise in a log-depth tree.  The eigenvalues of Phi(2 pi) are the
+is integrated over one base period (tau: 0 -> 2 pi) with the fourth-order Magnus integrator
+(each step an exact matrix exponential: stable on stiff orbits, where explicit RK4 overflows;
+:func:`monodromy`).  All step matrices are formed at once (A at the 2 m + 1 half-step phases,
+vectorised), and their product is taken pairwise in a log-depth tree.  The eigenvalues of Phi(2 pi) are the
 Floquet multipliers (Peletan et al., Nonlinear Dyn 72:671, 2013; Krack & Gross 2019
 Sec. 5.3; the notes' comparison with Hill's method: no eigenvalue sorting, a multiplier
 at -1 shows directly).  The orbit is stable when every multiplier lies inside the unit
@@ -25,7 +26,7 @@ balance cannot solve for either); on a regular HB solution the internal states' 
 strictly inside (for Bouc-Wen a z perturbation alone changes by exp(int dG/dz dt) per period,
 dG/dz = -beta |D'| - gamma D' sgn z: close to 1 for small loops, not on the circle).  Fast or
 non-smooth internal states (a relaxation time short against the period; Bouc-Wen's kinks at the
-velocity reversals, where A jumps and RK4 converges only about linearly) make the default 64 steps
+velocity reversals, where A jumps and the integrator converges only about linearly) make the default 64 steps
 less accurate, ~1e-3 in the multipliers (tests/test_hbm_internal_states.py): pass ``steps``
 where that matters.
 """
@@ -106,20 +107,71 @@ def tree_product(P: np.ndarray) -> np.ndarray:
     return P[0]
 
 
-def monodromy(hb, y, lam, steps: int = DEFAULT_STEPS) -> np.ndarray:
-    """Phi(2 pi) by RK4 with ``steps`` uniform steps in tau."""
+# Pade [6/6] coefficients of exp (Higham 2005, SIAM J. Matrix Anal. Appl. 26:1179, Table 2.1 / Eq. 2.3)
+_PADE6 = (1.0, 0.5, 5.0 / 44.0, 1.0 / 66.0, 1.0 / 792.0, 1.0 / 15840.0, 1.0 / 665280.0)
+
+
+def expm_batch(X: np.ndarray) -> np.ndarray:
+    """exp(X_k) for a stack X (m, d, d): scaling and squaring with the [6/6] Pade approximant, each
+    matrix scaled to a 1-norm <= 1/2 (truncation error below 1e-16 there; Higham 2005) and squared back
+    on its own.  Vectorised over the stack (scipy's expm costs ~15 ms for 64 small matrices)."""
+    X = np.asarray(X, dtype=float)
+    m, d, _ = X.shape
+    norm = np.abs(X).sum(axis=1).max(axis=1)
+    if not np.all(np.isfinite(norm)):
+        return np.full(X.shape, np.nan)
+    with np.errstate(divide="ignore"):
+        s = np.where(norm > 0.5, np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.5)), 0.0).astype(int)
+    Xs = X * np.exp2(-s.astype(float))[:, None, None]
+    c = _PADE6
+    I = np.eye(d)
+    X2 = Xs @ Xs
+    X4 = X2 @ X2
+    X6 = X4 @ X2
+    U = Xs @ (c[1] * I + c[3] * X2 + c[5] * X4)
+    V = c[0] * I + c[2] * X2 + c[4] * X4 + c[6] * X6
+    R = np.linalg.solve(V - U, V + U)
+    for i in range(int(s.max()) if m else 0):
+        sel = s > i
+        R[sel] = R[sel] @ R[sel]
+    return R
+
+
+def step_matrices(hb, y, lam, steps: int = DEFAULT_STEPS) -> tuple:
+    """(A at the 2 ``steps`` + 1 half-step phases, h) of the variational equation over one base period."""
     h = 2.0 * math.pi / steps
     tau = np.arange(2 * steps + 1) * (0.5 * h)
-    A = state_matrices(hb, y, lam, tau, hb.basis.uniform_synthesis(2 * steps, half_steps=True))
+    return state_matrices(hb, y, lam, tau, hb.basis.uniform_synthesis(2 * steps, half_steps=True)), h
+
+
+def monodromy(hb, y, lam, steps: int = DEFAULT_STEPS) -> np.ndarray:
+    """Phi(2 pi) by the fourth-order Magnus integrator with Simpson's rule, ``steps`` uniform steps in tau:
+
+        Phi_k = exp(h/6 (A_0 + 4 A_1/2 + A_1) - h^2/12 [A_0, A_1])
+
+    (Blanes, Casas, Oteo & Ros, Phys. Rep. 470:151, 2009, Sec. 5.3; Iserles & Norsett 1999).  Each step
+    is an exact exponential, so a stiff orbit (a strongly damped quasi-static motion with multipliers
+    ~exp(-2300), a 1e-6 kg mass on a damper, a stuck tanh-friction contact) gives multipliers that decay
+    (to 0 when they underflow) instead of the explicit RK4 step's growth |1 + z + ... + z^4/24| >> 1
+    (:func:`monodromy_rk4`, kept for the tests' cross-check).  Same sampling of A as RK4: 2 steps + 1
+    force evaluations."""
+    A, h = step_matrices(hb, y, lam, steps)
+    A0, Am, A1 = A[0:-1:2], A[1::2], A[2::2]
+    Omega = (h / 6.0) * (A0 + 4.0 * Am + A1) - (h * h / 12.0) * (A0 @ A1 - A1 @ A0)
+    return tree_product(expm_batch(Omega))
+
+
+def monodromy_rk4(hb, y, lam, steps: int = DEFAULT_STEPS) -> np.ndarray:
+    """Phi(2 pi) by the classical RK4 scheme, ``steps`` uniform steps (explicit: unstable on stiff orbits,
+    h |lambda| > 2.8; the reference the tests hold :func:`monodromy` to on smooth orbits)."""
+    A, h = step_matrices(hb, y, lam, steps)
     A0, Am, A1 = A[0:-1:2], A[1::2], A[2::2]
     d = A.shape[1]
-    I = np.eye(d)
-    # RK4 step matrix, expanded: P = I + h A0/6 + h Am (2 I + h A0)/3 ... written as the stages
     K2 = Am + (0.5 * h) * (Am @ A0)
     K3 = Am + (0.5 * h) * (Am @ K2)
     K4 = A1 + h * (A1 @ K3)
     P = (h / 6.0) * (A0 + 2.0 * (K2 + K3) + K4)
-    P += I
+    P += np.eye(d)
     return tree_product(P)
 
 

@@ -16,7 +16,10 @@ plus ``method`` ("hbm"), ``stability`` ("stable"/"unstable"), ``branch_id``, ``b
 ``n_harmonics``, ``h_change_db`` (largest change of the three dB values when H grows by
 ``h_check_extra`` nu harmonics -- one Newton step at the larger H from the padded solution,
 which to first order is the whole change: the row's own convergence check in H; the row
-reports the larger H's answer), ``converged_in_h`` (h_change_db below ``h_tolerance_db``, and
+reports the larger H's answer; where the spectrum shows the series converged -- the output's
+top two harmonics below ``spectral_tail`` of its largest -- the step is skipped and the
+change bounded by 8.7 x that tail: the row answers at H, ``n_harmonics`` says which),
+``converged_in_h`` (h_change_db below ``h_tolerance_db``, and
 False on an orbit the model says cannot converge in H: a disk on its seat, the stack lifting
 off; a time-domain fallback row keeps that False, else None) and ``warnings`` (outside the
 model's valid range, seat contact, lift-off, node snaps, not converged in H, no stable
@@ -53,6 +56,10 @@ class RowSettings:
     h_check_extra: int = 4  # harmonics of the forcing frequency added for the convergence check
     h_tolerance_db: float = 0.01
     newton_tolerance: float = 1e-10
+    # skip the H step where the spectrum says it is not needed: the output's top two harmonics (of the base
+    # frequency) below this fraction of its largest one (their whole dB weight 8.7 x that: 1e-5 -> 9e-5 dB);
+    # None: always take the step
+    spectral_tail: float | None = 1e-5
 
 
 def _wrap_deg(phase):
@@ -122,13 +129,17 @@ def _higher_h(hb: HarmonicBalance, extra: int) -> HarmonicBalance:
     return cache[extra]
 
 
-def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_id: int = 0,
-                 settings: RowSettings = RowSettings(), extra_warnings=(), frequency_hz=None) -> dict:
-    """One row (see the module docstring) for the HB solution (y, lambda) of ``hb``; ``frequency_hz``:
-    the requested frequency, reported as given (lambda carries it to rounding)."""
-    f = hb.frequency_hz(lam) if frequency_hz is None else float(frequency_hz)
-    warnings = list(extra_warnings)
-    base = transmissibility(hb, y, lam, settings)
+def spectral_tail(hb: HarmonicBalance, c) -> float:
+    """The largest amplitude of the top two harmonics of the coefficients ``c`` (2 H + 1,) over their largest
+    amplitude (harmonics >= 1): how far the truncated series has decayed (0 for a zero signal)."""
+    amps = hb.basis.amplitudes(c)[1:]
+    top = float(np.max(amps)) if amps.size else 0.0
+    return float(np.max(amps[-2:]) / top) if top > 0.0 else 0.0
+
+
+def _h_step(hb, y, lam, settings, base):
+    """(problem, unknowns, transmissibility, change in dB) after one Newton step at H + ``h_check_extra`` nu
+    from the padded solution (the convergence check in H; the larger H's answer)."""
     hb2 = _higher_h(hb, settings.h_check_extra)
     y2 = hb2.unknowns_from(hb, y)  # padded with zero harmonics (Z with Q for a model with internal states)
     # one Newton step at the larger H from the padded solution: the change it makes estimates the
@@ -136,18 +147,33 @@ def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_
     r2, J2, _ = hb2.residual(y2, lam)
     try:
         y2 = y2 - np.linalg.solve(J2, r2)
-        use, y_use = hb2, y2
-        tr = transmissibility(hb2, y2, lam, settings)
-        change = max(abs(tr[k] - base[k]) for k in ("first_harmonic", "peak_to_peak", "rms"))
     except np.linalg.LinAlgError:
-        use, y_use, tr, change = hb, y, base, math.inf
+        return hb, y, base, math.inf
+    tr = transmissibility(hb2, y2, lam, settings)
+    return hb2, y2, tr, max(abs(tr[k] - base[k]) for k in ("first_harmonic", "peak_to_peak", "rms"))
+
+
+def solution_row(hb: HarmonicBalance, y, lam, direction: str = "branch", branch_id: int = 0,
+                 settings: RowSettings = RowSettings(), extra_warnings=(), frequency_hz=None,
+                 floquet_result=None) -> dict:
+    """One row (see the module docstring) for the HB solution (y, lambda) of ``hb``; ``frequency_hz``:
+    the requested frequency, reported as given (lambda carries it to rounding); ``floquet_result``: the
+    multipliers of (y, lambda) on ``hb`` if at hand (used when the row answers at that H)."""
+    f = hb.frequency_hz(lam) if frequency_hz is None else float(frequency_hz)
+    warnings = list(extra_warnings)
+    base = transmissibility(hb, y, lam, settings)
+    tail = spectral_tail(hb, base["output_coefficients"])
+    if settings.spectral_tail is not None and tail < settings.spectral_tail:
+        use, y_use, tr, change = hb, y, base, 8.7 * tail
+    else:
+        use, y_use, tr, change = _h_step(hb, y, lam, settings, base)
     check = use.model.check_orbit(*use.orbit(y_use, lam, use.basis.tau, use.basis.E))
     # a seat contact or lift-off on the orbit: the series does not converge in H, whatever one step says
     converged = change <= settings.h_tolerance_db and check.converges_in_h
     if change > settings.h_tolerance_db:
         warnings.append(f"not converged in H: the transmissibility changes by {change:.3g} dB from H = "
-                        f"{hb.n_harmonics} to {hb2.n_harmonics}")
-    fl = floquet(use, y_use, lam)
+                        f"{hb.n_harmonics} to {use.n_harmonics}")
+    fl = floquet_result if floquet_result is not None and use is hb else floquet(use, y_use, lam)
     stable = fl.stable()
     warnings.extend(check.warnings)
     comps = components(use, tr["output_coefficients"], f, settings.component_threshold)

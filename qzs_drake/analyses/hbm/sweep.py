@@ -31,7 +31,8 @@ from qzs_drake.analyses.hbm.crosscheck import drake_rig, drake_sweep_settings
 from qzs_drake.analyses.hbm.harmonic_balance import NewtonFailure
 from qzs_drake.analyses.hbm.models import hb_model
 from qzs_drake.analyses.hbm.network_model import NetworkModel
-from qzs_drake.analyses.hbm.rows import RowSettings, sweep_rows, time_domain_row
+from qzs_drake.analyses.hbm.rows import DIRECTIONS, RowSettings, sweep_rows, time_domain_row
+from qzs_drake.analyses.hbm.stepping import stepped_sweep_rows
 from qzs_drake.analyses.quarter_car_rig import TransmissibilityCurve
 from qzs_drake.analyses.stepped_sine import check_frequencies, stepped_sine_sweep
 from qzs_drake.analyses.sweep_rows import SweepRows, row_first_harmonic_keys, signal_unit_from_name
@@ -181,12 +182,18 @@ def _wrap_rad(phase):
 
 
 def hbm_sweep_rows(model, freqs_hz: Sequence[float], amplitude_m: float, direction: str = "up", n_harmonics: int = 9,
-                   settings: RowSettings = RowSettings(), time_domain_fallback: bool = True,
+                   settings: RowSettings = RowSettings(), time_domain_fallback: bool = True, stepped: bool = True,
                    **options) -> SweepRows:
     """Rows of an up / down / both sweep by harmonic balance (see the module docstring).  Rows HB
     cannot answer (node snaps, seat contact, lift-off, no stable periodic orbit) come from the Drake
     stepped sine of the same rig at that frequency when ``time_domain_fallback`` and the model is a
     NetworkModel (a RigModel is made into one).
+
+    With ``stepped`` (the default) the sweep is first answered as a stepped sine would be, one Newton
+    solve and one monodromy per row, switching onto the period-2 orbit or jumping where the followed one
+    loses stability (:func:`~qzs_drake.analyses.hbm.stepping.stepped_sweep_rows`: about the cost of the
+    bare solve); where that cannot answer every row (no stable periodic orbit, a time-domain row) the
+    rows come from the continued branches (:func:`hbm_sweep`), as with ``stepped=False``.
 
     Parameters
     ----------
@@ -203,6 +210,8 @@ def hbm_sweep_rows(model, freqs_hz: Sequence[float], amplitude_m: float, directi
         What each row reports (components threshold, peak-to-peak sampling, H check).
     time_domain_fallback : bool
         Answer the rows HB cannot with the Drake stepped sine (NetworkModels only).
+    stepped : bool
+        Try the stepped harmonic-balance sweep first (above).
     **options
         For :func:`~qzs_drake.analyses.hbm.models.hb_model`: ``equilibrium``, ``excitation``
         ("hub"/"road", a quarter car), ``signal`` (the sensors' quantity).
@@ -234,8 +243,36 @@ def hbm_sweep_rows(model, freqs_hz: Sequence[float], amplitude_m: float, directi
     >>> bool(np.allclose(got_db, closed_db, atol=1e-6)), [r["stability"] for r in rows]
     (True, ['stable', 'stable', 'stable'])
     """
+    if stepped:
+        if direction not in DIRECTIONS:
+            raise ValueError(f"direction: must be one of {DIRECTIONS}, got {direction!r}")
+        freqs = check_frequencies(freqs_hz)
+        if not (isinstance(amplitude_m, (int, float)) and math.isfinite(amplitude_m) and amplitude_m > 0):
+            raise ValueError(f"amplitude_m: must be a finite number > 0 (m, 0-pk), got {amplitude_m!r}")
+        hb = as_model(model, **options)
+        fallback = _lazy(lambda: stepped_sine_fallback(hb, float(amplitude_m))) \
+            if time_domain_fallback and isinstance(hb, NetworkModel) else None
+        rows = stepped_sweep_rows(hb, freqs, float(amplitude_m), direction, n_harmonics, settings, fallback)
+        if rows is not None:
+            signal = getattr(hb, "output_signal", None)
+            return SweepRows(apply_sensor_terms(rows, hb), amplitude_unit="m",
+                             signal_unit=signal_unit_from_name(getattr(signal, "name", "")))
+        model, options = hb, {}
     return hbm_sweep(model, freqs_hz, amplitude_m, direction, n_harmonics, settings, time_domain_fallback,
                      **options)[1]
+
+
+def _lazy(make):
+    """A time-domain fallback built on its first call (building the Drake rig costs ~0.5 s; most sweeps never
+    call it)."""
+    built = []
+
+    def answer(*args):
+        if not built:
+            built.append(make())
+        return built[0](*args)
+
+    return answer
 
 
 def hbm_sweep(model, freqs_hz: Sequence[float], amplitude_m: float, direction: str = "up", n_harmonics: int = 9,
