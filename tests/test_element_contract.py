@@ -49,6 +49,7 @@ CASES = {
     "polynomial_spring": (lambda: _spring_rig(make_element("polynomial_spring", "cubic", BETWEEN, k3_n_per_m3=4e9)),
                           1.5e-3, (10.0, 16.0, 24.0), 9),
     "oblique_spring": (lambda: load_model("oblique-spring-isolator"), 5e-3, (0.5, 1.0, 2.0), 9),
+    "linkage_strut": (lambda: load_model("paper"), 5e-3, (1.0, 2.0, 4.0), 9),  # spring and damper through MR(z)
     "end_stops": (lambda: _spring_rig(make_element(
         "end_stops", "stops", BETWEEN, bump_clearance_m=1e-3, bump_rate_n_per_m=2e4, bump_progressive_n_per_m3=1e9,
         bump_usable_compression_m=5e-3, rebound_clearance_m=1e-3, rebound_rate_n_per_m=2e4,

@@ -28,7 +28,8 @@ def examples():
                                       preload_compression_m=1e-3),
         "polynomial_spring": make_element("polynomial_spring", "p", MASS_BASE, stiffness_n_per_m=1e3,
                                           k2_n_per_m2=3e5, k3_n_per_m3=2e8),
-        "oblique_spring": dmax.element("suspension"),
+        "oblique_spring": load_model("dmax", constant_motion_ratio=True).element("suspension"),
+        "linkage_strut": dmax.element("suspension"),  # the oblique springs through the double wishbone's MR(z)
         "end_stops": dmax.element("end_stops"),
         "tyre": dmax.element("tyre"),
         "viscous": make_element("viscous", "c", MASS_BASE, c_n_s_per_m=50.0),

@@ -144,7 +144,7 @@ def _seed_stack(between):
 
 
 def _oblique(between):
-    return load_model("dmax").element("suspension").renamed(between=between)
+    return load_model("dmax", constant_motion_ratio=True).element("suspension").renamed(between=between)
 
 
 def _end_stops(between):
@@ -171,6 +171,10 @@ ELEMENT_CASES = {
                                                               velocity_scale_m_s=1e-3, spring="stack"),
                                                  _seed_stack(b)], (0.2e-3, 1.3e-3), (-0.01, 0.01)),
     "oblique_spring": (lambda b: [_oblique(b)], (-0.04, 0.04), (-0.1, 0.1)),
+    "linkage_strut": (lambda b: [load_model("dmax").element("suspension").renamed(between=b)], (-0.04, 0.04),
+                      (-0.1, 0.1)),
+    "linkage_strut damper": (lambda b: [load_model("traditional").element("strut_damper").renamed(between=b)],
+                             (-0.04, 0.04), (-0.1, 0.1)),
     "end_stops": (lambda b: [_end_stops(b)], (0.05, 0.07), (-0.1, 0.1)),  # in bump contact
     "end_stops in rebound": (lambda b: [_end_stops(b)], (-0.07, -0.05), (-0.1, 0.1)),
     "tyre": (lambda b: [make_element("tyre", "e", b, stiffness_n_per_m=2e5, damping_n_s_per_m=150.0,

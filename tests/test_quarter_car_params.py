@@ -9,16 +9,21 @@ import numpy as np
 import pytest
 
 from pydrake.autodiffutils import AutoDiffXd
+from scipy.optimize import brentq
 
 from qzs_drake.analyses.ride_metrics import static_characteristics
 from qzs_drake.diagrams.quarter_car import quarter_car_layout
 from qzs_drake.elements.base import AUTODIFF, FLOAT
+from qzs_drake.elements.linkage_strut import LinkageStrut
 from qzs_drake.elements.oblique_spring import ObliqueSpring
 from qzs_drake.params.loading import ParameterError
 from qzs_drake.params.model_file import load_model
 from qzs_drake.params.quarter_car_params import (load_quarter_car_parameters, quarter_car_model,
                                                  shipped_quarter_car_sets, with_overrides)
+from qzs_drake.params.wishbone_params import load_wishbone
 from qzs_drake.physics.oblique_spring import ObliqueSpringMechanism
+
+LINK = load_wishbone("wishbone-seed001").linkage  # the exact solver of the shipped corner
 
 
 def _wheel_force(model, d, d_dot):
@@ -58,11 +63,16 @@ def test_paper_has_the_seed_minimum_stiffness_and_two_wells():
 
 def test_motion_ratio_convention():
     """One convention, MR = dL/dz: strut compression MR d, wheel force MR F_strut (virtual work), wheel
-    rate MR^2 K and wheel damping MR^2 c (seed 001 Eq. 24), for both suspension types."""
-    linear = quarter_car_model(with_overrides(load_quarter_car_parameters("traditional"), motion_ratio=0.75))
+    rate MR^2 K and wheel damping MR^2 c (seed 001 Eq. 24), for both suspension types.  The constant
+    ratio is the reduction (``constant_motion_ratio=True``); the shipped cars reach the wheel through
+    their linkage's MR(z) (issue 19), which fixes the ratio: an override without it is refused."""
+    with pytest.raises(ParameterError, match="constant_motion_ratio=True"):
+        with_overrides(load_quarter_car_parameters("traditional"), motion_ratio=0.75)
+    linear = quarter_car_model(with_overrides(load_quarter_car_parameters("traditional"), motion_ratio=0.75,
+                                              constant_motion_ratio=True))
     assert linear.element("suspension").p["stiffness_n_per_m"] == pytest.approx(0.75 ** 2 * 14200.0)
     assert linear.element("strut_damper").p["c_n_s_per_m"] == pytest.approx(0.75 ** 2 * 1312.0)
-    params = with_overrides(load_quarter_car_parameters("dmax"), motion_ratio=0.75)
+    params = with_overrides(load_quarter_car_parameters("dmax"), motion_ratio=0.75, constant_motion_ratio=True)
     oblique = quarter_car_model(params).element("suspension")
     assert oblique.strut_compression(0.02) - oblique.strut_compression(0.0) == pytest.approx(0.015)
     mech = params.suspension.mechanism
@@ -76,7 +86,8 @@ def test_motion_ratio_convention():
 
 
 def test_linear_element_force_and_static_state():
-    model = load_model("traditional")
+    """The constant-ratio reduction's closed form (``constant_motion_ratio=True``)."""
+    model = load_model("traditional", constant_motion_ratio=True)
     assert _wheel_force(model, 0.0, 0.0) == pytest.approx(981.0)
     spring = model.element("suspension")  # at the wheel: its compression from the free length at rest
     assert spring.p["preload_compression_m"] * 0.74627 == pytest.approx(981.0 / 0.74627 / 14200.0)  # at the strut
@@ -85,8 +96,9 @@ def test_linear_element_force_and_static_state():
 
 
 def test_oblique_element_uses_the_exact_law():
-    p = load_quarter_car_parameters("dmax")
-    model = load_model("dmax")
+    """The constant-ratio reduction (``constant_motion_ratio=True``): MR f(s0 + MR d)."""
+    p = with_overrides(load_quarter_car_parameters("dmax"), constant_motion_ratio=True)
+    model = load_model("dmax", constant_motion_ratio=True)
     el = model.element("suspension")
     assert isinstance(el, ObliqueSpring)
     mech, mr = p.suspension.mechanism, p.motion_ratio
@@ -101,6 +113,43 @@ def test_oblique_element_uses_the_exact_law():
         assert ad.derivatives()[0] == pytest.approx(mr * mr * mech.stiffness_n_per_m(s0 + mr * d), rel=1e-9)
 
 
+def _exact(z):
+    """(s, MR) from the exact minimal-coordinate solution of the shipped corner at wheel travel z from
+    design (not the fitted polynomial the element evaluates)."""
+    pose = LINK.pose_at_travel(z)
+    return LINK.design_strut_length_m - pose.strut_length_m, pose.motion_ratio
+
+
+def _exact_rest_travel(mech, load_n):
+    """The first stable root from full extension of MR(z) f(s(z)) = m_s g, by brentq on the exact solution."""
+    z = np.linspace(-0.12, 0.12, 241)
+    r = np.array([_exact(x)[1] * mech.force_n(_exact(x)[0]) - load_n for x in z])
+    i = int(np.flatnonzero((r[:-1] < 0) & (r[1:] >= 0))[0])
+    return brentq(lambda x: _exact(x)[1] * mech.force_n(_exact(x)[0]) - load_n, z[i], z[i + 1], xtol=1e-13)
+
+
+def test_the_shipped_cars_reach_the_wheel_through_mr_z():
+    """Issue 19: every shipped car's strut acts at the wheel as MR(z) f(s(z)) (virtual work), with s and MR
+    from the exact kinematics; the linear strut rests at the linkage's design position, the QZS strut
+    where MR(z) f(s(z)) = m_s g."""
+    trad = load_model("traditional")
+    assert isinstance(trad.element("suspension"), LinkageStrut)
+    k, f0 = 14200.0, 981.0 / _exact(0.0)[1]
+    for d, v in ((0.0, 0.0), (0.03, -0.1), (-0.05, 0.4)):
+        s, mr = _exact(d)
+        assert _wheel_force(trad, d, v) == pytest.approx(mr * (f0 + k * s) + mr * mr * 1312.0 * v, rel=1e-7)
+    p = load_quarter_car_parameters("dmax")
+    mech = p.suspension.mechanism
+    z0 = _exact_rest_travel(mech, 981.0)
+    dmax = load_model("dmax")
+    # within 1e-4 mm: the fit's 2e-8 in MR is 3e-5 N of force, over K_eq ~ 660 N/m near the QZS point
+    assert dmax.provenance["quarter_car"]["rest_travel_from_design_mm"] == pytest.approx(z0 * 1e3, abs=1e-4)
+    for d, v in ((0.0, 0.0), (0.03, -0.1), (-0.05, 0.4)):
+        s, mr = _exact(z0 + d)
+        # rel 1e-6: the rest travels differ by ~2e-8 m (above), times the wheel rate away from the flat
+        assert _wheel_force(dmax, d, v) == pytest.approx(mr * mech.force_n(s) + mr * mr * 750.0 * v, rel=1e-6)
+
+
 def test_static_characteristics():
     sc = static_characteristics(load_quarter_car_parameters("dmax"))
     mid = len(sc.wheel_travel_m) // 2
@@ -110,9 +159,23 @@ def test_static_characteristics():
     assert slope[mid] == pytest.approx(sc.equilibrium_wheel_rate_n_per_m, rel=1e-3)
     lo, hi = sc.qzs_band_wheel_travel_m
     assert lo < 0 < hi
+    mech = load_quarter_car_parameters("dmax").suspension.mechanism
+    lo_s, hi_s = mech.qzs_band(mech.vertical_stiffness_n_per_m)  # the band's ends in strut compression, exact
+    z0 = _exact_rest_travel(mech, 981.0)
+    assert _exact(z0 + lo)[0] == pytest.approx(lo_s, abs=2e-6) and _exact(z0 + hi)[0] == pytest.approx(hi_s, abs=2e-6)
     tr = static_characteristics(load_quarter_car_parameters("traditional"))
     assert tr.qzs_band_wheel_travel_m is None
-    assert np.allclose(tr.wheel_rate_n_per_m, 14200.0 * 0.74627 ** 2)
+    assert np.allclose(tr.strut_stiffness_n_per_m, 14200.0, rtol=1e-6)  # the strut's own rate, recovered
+    # the wheel rate with MR(z): MR^2 K + MR' f (MR' by central differences of the exact ratio)
+    for i in (0, len(tr.wheel_travel_m) // 2, len(tr.wheel_travel_m) - 1):
+        z = tr.wheel_travel_m[i]
+        s, mr = _exact(z)
+        slope = (_exact(z + 1e-5)[1] - _exact(z - 1e-5)[1]) / 2e-5
+        assert tr.wheel_rate_n_per_m[i] == pytest.approx(mr * mr * 14200.0 + slope * (981.0 / _exact(0.0)[1]
+                                                                                       + 14200.0 * s), rel=1e-5)
+    const = static_characteristics(with_overrides(load_quarter_car_parameters("traditional"),
+                                                  constant_motion_ratio=True))
+    assert np.allclose(const.wheel_rate_n_per_m, 14200.0 * 0.74627 ** 2)
 
 
 def _write(tmp_path, name, mutate):
@@ -160,3 +223,24 @@ def test_user_file_and_overrides(tmp_path):
     q = with_overrides(p, damping_n_s_per_m=600.0)
     assert q.suspension.damping_n_s_per_m == 600.0 and p.suspension.damping_n_s_per_m == 750.0
     assert isinstance(q.suspension.mechanism, ObliqueSpringMechanism)
+
+
+@pytest.mark.parametrize("name", ["dmax", "paper"])
+def test_seed_figs_17_to_20_static_shapes_with_mr_z(name):
+    """Seed 001 Figs. 17-20 (static curves at the wheel over the +/-80 mm stroke) with the linkage's MR(z):
+    a QZS flat near static (the wheel rate there below a tenth of the vertical spring's alone, MR^2 K_v,
+    and the force within 2 % of m_s g over +/-10 mm), and "K_eq < K_v between +/-65 mm" (Sec. 5, Fig. 17:
+    the wheel rate below K_v = 14.24 N/mm, Table 2).  The Paper model's rate goes negative (Fig. 20)."""
+    p = load_quarter_car_parameters(name)
+    k_v = p.suspension.mechanism.vertical_stiffness_n_per_m
+    assert k_v == pytest.approx(14.24e3)  # Table 2
+    sc = static_characteristics(p, travel_m=0.08, n_points=161)
+    d, F, K = sc.wheel_travel_m, sc.wheel_force_n, sc.wheel_rate_n_per_m
+    if name == "dmax":  # the Paper model rests in one of its two wells, off the flat (Fig. 20)
+        mr0 = _exact(_exact_rest_travel(p.suspension.mechanism, 981.0))[1]
+        assert 0.0 < sc.equilibrium_wheel_rate_n_per_m < 0.1 * mr0 ** 2 * k_v
+        near = np.abs(d) <= 0.01
+        assert np.all(np.abs(F[near] - 981.0) < 0.02 * 981.0)
+    assert np.all(K[np.abs(d) <= 0.065] < k_v)
+    if name == "paper":
+        assert np.min(K) < 0.0  # a negative-stiffness band (Fig. 20: -4.42 N/mm at the strut's minimum)

@@ -18,8 +18,10 @@ from qzs_drake.elements.registry import make_element
 from qzs_drake.errors import InputError
 from qzs_drake.params.loading import ParameterError
 from qzs_drake.params.model_file import load_model, model_document, parse_model_document
-from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+from qzs_drake.params.quarter_car_params import load_quarter_car_parameters, with_overrides
 from qzs_drake.physics.road_profiles import BumpRoad
+
+from linkage_exact import exact_linkage, exact_rest_travel, strut_force_and_rate, wheel_rate_at_rest
 
 MS, MU, KT, G = 100.0, 15.0, 80000.0, 9.81  # the shipped cars' masses and tyre (the files)
 MR = 0.74627
@@ -36,13 +38,18 @@ def closed_form_modes_hz(ms, mn, k, p):
 def seed001_eq10(params, x, road):
     """Seed 001 Eq. 10 with gravity, from the parameter file (physics laws, not the elements):
     m_s z_s'' = F_s - m_s g, m_u z_u'' = F_t - F_s - m_u g, positions from static; F_s the strut at
-    the wheel (MR f(s_0 + MR d) + MR^2 c d' + the stops' force), F_t = max(0, k_t c + c_t c')."""
+    the wheel (MR f(s_0 + MR d) + MR^2 c d' + the stops' force; with the linkage MR(z) f(s(z)) +
+    MR(z)^2 c d', z = z_rest + d, from the exact kinematics), F_t = max(0, k_t c + c_t c')."""
     zs, zu, vs, vu = x
     zr, vr = road
     p = params
     mr, d, dd = p.motion_ratio, zu - zs, vu - vs
     load = p.sprung_mass_kg * p.gravity_m_s2
-    if p.is_qzs:
+    if p.linkage is not None:
+        z = exact_rest_travel(p) + d
+        mr = exact_linkage(z)[1]
+        fs = mr * strut_force_and_rate(p, z)[0]
+    elif p.is_qzs:
         mech = p.suspension.mechanism
         s0 = mech.static_equilibrium(load / mr).compression_m
         fs = mr * mech.force_n(s0 + mr * d)
@@ -64,12 +71,15 @@ def test_the_diagram_is_seed_001_eq_10(name):
     ctx = built.diagram.CreateDefaultContext()
     rng = np.random.default_rng(7)
     for _ in range(300):
-        x = np.concatenate([rng.uniform(-0.12, 0.12, 2), rng.uniform(-2.0, 2.0, 2)])
+        # wheel travel up to +/-0.11 m: past the stops (80 mm), inside the linkage's fitted +/-130 mm
+        x = np.concatenate([rng.uniform(-0.055, 0.055, 2), rng.uniform(-2.0, 2.0, 2)])
         road = [rng.uniform(-0.05, 0.05), rng.uniform(-2.0, 2.0)]
         built.diagram.get_input_port(0).FixValue(ctx, road)
         ctx.SetContinuousState(x)
         got = built.diagram.EvalTimeDerivatives(ctx).CopyToVector()
-        np.testing.assert_allclose(got, seed001_eq10(params, x, road), rtol=1e-12, atol=1e-10)
+        # the element's MR(z) is a polynomial fitted to the exact solution (2e-8 in MR: ~3e-5 N on 1.3 kN)
+        # and the rest travels differ by ~2e-8 m (times the stops' rate, over 15 kg: ~1e-4 m/s^2)
+        np.testing.assert_allclose(got, seed001_eq10(params, x, road), rtol=1e-6, atol=1e-4)
 
 
 @pytest.mark.parametrize("name", ["traditional", "dmax", "paper"])
@@ -87,7 +97,13 @@ def test_at_rest_in_the_static_state(name):
 
 
 def test_linearize_matches_the_2dof_closed_form_traditional():
-    modes = linear_modes(load_model("traditional", damping_n_s_per_m=0.0))
+    """The constant-ratio reduction against the closed form; then the shipped car (MR(z)) against the
+    closed form with its wheel rate at rest MR^2 K + MR' f (issue 19: the ratio varies with travel)."""
+    mrz = linear_modes(load_model("traditional", damping_n_s_per_m=0.0))
+    params = load_quarter_car_parameters("traditional")
+    assert mrz.undamped_frequencies_hz == pytest.approx(
+        closed_form_modes_hz(MS, MU, wheel_rate_at_rest(params), KT), rel=1e-6)
+    modes = linear_modes(load_model("traditional", damping_n_s_per_m=0.0, constant_motion_ratio=True))
     expected = closed_form_modes_hz(MS, MU, K_WHEEL, KT)
     assert modes.undamped_frequencies_hz == pytest.approx(expected, rel=1e-6)
     # undamped: the eigenvalues of A themselves are the modes
@@ -101,25 +117,32 @@ def test_linearize_matches_the_2dof_closed_form_traditional():
 
 @pytest.mark.parametrize("name", ["dmax", "paper"])
 def test_linearize_matches_the_closed_form_with_the_qzs_tangent_stiffness(name):
-    params = load_quarter_car_parameters(name)
+    params = with_overrides(load_quarter_car_parameters(name), constant_motion_ratio=True)
     mech = params.suspension.mechanism
     eq = mech.static_equilibrium(params.static_strut_load_n)
     k = params.motion_ratio ** 2 * eq.stiffness_n_per_m
     expected = closed_form_modes_hz(MS, MU, k, KT)
-    assert linear_modes(load_model(name)).undamped_frequencies_hz == pytest.approx(expected, rel=1e-6)
+    assert linear_modes(load_model(name, constant_motion_ratio=True)).undamped_frequencies_hz == pytest.approx(
+        expected, rel=1e-6)
     assert linear_modes(params).undamped_frequencies_hz == pytest.approx(expected, rel=1e-6)  # the parameter set
+    # with MR(z) (the shipped car): K_wheel = MR^2 K(s) + MR' f at its rest, from the exact kinematics; the
+    # rest travel carries ~2e-8 m from the fit, and K(s) varies fast near the QZS point: rel 1e-4
+    shipped = load_quarter_car_parameters(name)
+    expected = closed_form_modes_hz(MS, MU, wheel_rate_at_rest(shipped), KT)
+    assert linear_modes(load_model(name)).undamped_frequencies_hz == pytest.approx(expected, rel=1e-4)
 
 
 def test_damping_shows_in_the_linearisation():
     A = linear_modes(load_model("traditional")).A
-    assert -A[2, 2] * MS == pytest.approx(C_WHEEL, rel=1e-9)  # seed Eq. 24: c_t = c (dL/dz)^2
-    assert A[3, 3] * MU == pytest.approx(-C_WHEEL, rel=1e-9)
+    c_wheel = 1312.0 * exact_linkage(0.0)[1] ** 2  # seed Eq. 24: c_t = c (dL/dz)^2, MR(z) at rest (z = 0)
+    assert -A[2, 2] * MS == pytest.approx(c_wheel, rel=1e-7)
+    assert A[3, 3] * MU == pytest.approx(-c_wheel, rel=1e-7)
 
 
 def test_tyre_never_pulls():
     """The tyre pushes, never pulls: off the road (its compression used up, or recovering faster than
     it can follow) it carries nothing and the wheel falls under gravity and the suspension force."""
-    model = load_model("traditional", tyre_damping_n_s_per_m=500.0)
+    model = load_model("traditional", tyre_damping_n_s_per_m=500.0, constant_motion_ratio=True)  # K_WHEEL below
     built = build_quarter_car_diagram(model, export_road_input=True, log_signals=())
     ctx = built.diagram.CreateDefaultContext()
     forces_ctx = built.forces.GetMyContextFromRoot(ctx)
@@ -155,7 +178,8 @@ def test_wheel_leaves_a_road_that_drops_away():
 
 
 def test_autodiff_conversion_and_linearize_with_the_road_input():
-    built = build_quarter_car_diagram(load_model("traditional"), export_road_input=True, log_signals=())
+    built = build_quarter_car_diagram(load_model("traditional", constant_motion_ratio=True), export_road_input=True,
+                                      log_signals=())
     ad = built.diagram.ToAutoDiffXd()
     assert ad.num_continuous_states() == 4
     ctx = built.diagram.CreateDefaultContext()
@@ -175,8 +199,9 @@ def test_hub_driven_sprung_mass():
     set_rest(built, ctx)
     assert np.max(np.abs(built.diagram.EvalTimeDerivatives(ctx).CopyToVector())) < 1e-10
     lin = Linearize(built.diagram, ctx, output_port_index=OutputPortSelection.kNoOutput)
-    # only the sprung mass moves: omega^2 = MR^2 K / m_s
-    assert -lin.A()[1, 0] == pytest.approx(K_WHEEL / MS, rel=1e-9)
+    # only the sprung mass moves: omega^2 = K_wheel / m_s, K_wheel = MR^2 K + MR' f at rest (MR(z), exact)
+    assert -lin.A()[1, 0] == pytest.approx(wheel_rate_at_rest(load_quarter_car_parameters("traditional")) / MS,
+                                           rel=1e-6)
 
 
 def test_the_hub_driven_car_follows_the_hub():
@@ -187,15 +212,17 @@ def test_the_hub_driven_car_follows_the_hub():
     ctx = built.diagram.CreateDefaultContext()
     rng = np.random.default_rng(3)
     for _ in range(100):
-        A, f, phi, t = rng.uniform(0, 0.12), rng.uniform(0.1, 15.0), rng.uniform(0, 6.3), rng.uniform(0, 2)
+        # |y - z| up to 0.11 m: past the stops, inside the linkage's fitted +/-130 mm
+        A, f, phi, t = rng.uniform(0, 0.06), rng.uniform(0.1, 15.0), rng.uniform(0, 6.3), rng.uniform(0, 2)
         built.source.set_sine(ctx, amplitude_m=A, frequency_hz=f, phase_rad=phi)
         ctx.SetTime(t)
-        zs, vs = rng.uniform(-0.1, 0.1), rng.uniform(-2, 2)
+        zs, vs = rng.uniform(-0.05, 0.05), rng.uniform(-2, 2)
         ctx.SetContinuousState([zs, vs])
         w = 2 * math.pi * f
         y, vy = A * math.sin(w * t + phi), A * w * math.cos(w * t + phi)
         expected = seed001_eq10(params, [zs, y, vs, vy], [0.0, 0.0])[2]
-        assert built.diagram.EvalTimeDerivatives(ctx).CopyToVector()[1] == pytest.approx(expected, rel=1e-12, abs=1e-10)
+        # MR(z) fitted to the exact solution within 2e-8 (see test_the_diagram_is_seed_001_eq_10)
+        assert built.diagram.EvalTimeDerivatives(ctx).CopyToVector()[1] == pytest.approx(expected, rel=1e-6, abs=1e-4)
 
 
 def test_bad_car_parameters_are_refused():
@@ -227,7 +254,10 @@ def test_the_layout_refuses_what_it_cannot_place():
         quarter_car_layout(bad)
     lay = quarter_car_layout(car)
     assert (lay.sprung, lay.unsprung, lay.road) == ("sprung", "unsprung", "road")
-    assert lay.motion_ratio == MR and lay.wheel_travel_limit_m == pytest.approx(0.08)
+    # MR at rest through the linkage (issue 19): dMax rests 9.7 mm below the linkage's design position
+    assert lay.motion_ratio == pytest.approx(exact_linkage(exact_rest_travel(load_quarter_car_parameters("dmax")))[1],
+                                             rel=1e-7)
+    assert lay.wheel_travel_limit_m == pytest.approx(0.08)
     assert [e.name for e in lay.suspension] == ["suspension", "strut_damper", "end_stops"]
     assert [e.name for e in lay.tyre] == ["tyre"] and lay.suspension_type == "oblique_spring"
 

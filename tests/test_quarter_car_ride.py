@@ -18,8 +18,9 @@ def test_attenuation_is_the_ratio_of_rms_with_means_removed():
 
 def test_linear_car_on_a_harmonic_road_has_the_linear_steady_state():
     """Traditional quarter car, 2 Hz road of 5 mm: the chassis/road amplitude ratio equals the
-    closed-form |Z/H| of seed 001 Eq. 15 with the tyre damping zero."""
-    p = load_model("traditional")
+    closed-form |Z/H| of seed 001 Eq. 15 with the tyre damping zero: the constant-ratio car (linear; the
+    shipped one's MR(z) makes it slightly nonlinear, issue 19)."""
+    p = load_model("traditional", constant_motion_ratio=True)
     f, H = 2.0, 0.005
     rec = simulate_ride(p, HarmonicRoad(H, f, duration_s=20.0))
     w = rec.window(12.0, 20.0)

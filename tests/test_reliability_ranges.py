@@ -173,18 +173,23 @@ def test_budget_stops_a_simulation_that_crawls_and_reports_time_and_state():
 
 def test_quarter_car_sweeps_carry_range_warnings_per_frequency():
     from qzs_drake.analyses.quarter_car_comparison import _sweep_warnings
-    from qzs_drake.analyses.quarter_car_rig import quarter_car_rig
+    from qzs_drake.analyses.quarter_car_rig import quarter_car_rig, split_travel
     from qzs_drake.params.model_file import load_model
 
     rig = quarter_car_rig(load_model("dmax"))
-    assert rig.range_check({"travel_m": np.array([0.0, 0.05])}) == []
-    w = rig.range_check({"travel_m": np.array([-0.1, 0.0, 0.125])})
+
+    def check(rig, record):  # the range warnings, and the travel extremes the stroke row reads (issue 19)
+        return split_travel(rig.range_check(record))
+
+    assert check(rig, {"travel_m": np.array([0.0, 0.05])}) == ([], (0.0, 0.05))
+    w, extremes = check(rig, {"travel_m": np.array([-0.1, 0.0, 0.125])})
     assert len(w) == 2 and "45 mm into the stop" in w[0] and "20 mm into the stop" in w[1]
+    assert extremes == (-0.1, 0.125)
     # from the monitored samples themselves: travel = hub - chassis
-    assert rig.range_check({"wheel_m": np.array([0.0, 0.125]), "chassis_m": np.array([0.0, 0.0])}) == [w[0]]
+    assert check(rig, {"wheel_m": np.array([0.0, 0.125]), "chassis_m": np.array([0.0, 0.0])})[0] == [w[0]]
     road = quarter_car_rig(load_model("dmax"), excitation="road")  # the tyre's own law on the samples
     state = np.array([[0.0, 0.0, 0.0, 0.0], [0.0, 0.05, 0.0, 0.0]])  # z_s, z_u, v_s, v_u
-    lifted = road.range_check({"body_state": state, "road": np.zeros((2, 3))})
+    lifted, _ = check(road, {"body_state": state, "road": np.zeros((2, 3))})
     assert lifted == ["the tyre is off the ground 50 % of the time (no road holding then)"]
     curves = [{"frequency_hz": [1.0, 2.0, 3.0], "direction": "up", "warnings": [[], w, w]}]
     lines = _sweep_warnings(curves, "sweep at 50 mm")

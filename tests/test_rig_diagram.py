@@ -36,6 +36,7 @@ MODELS = {
     "bouc-wen-isolator": lambda: load_model("bouc-wen-isolator"),
     "oblique-spring-isolator": lambda: load_model("oblique-spring-isolator"),
     "dmax quarter car": lambda: load_model("dmax"),
+    "traditional quarter car (linear strut through MR(z))": lambda: load_model("traditional"),
     "linear spring + cubic + Maxwell mount": lambda: isolator("viscoelastic", 2.0, [
         make_element("linear_spring", "spring", ("mass", "base"), stiffness_n_per_m=2e4),
         make_element("polynomial_spring", "cubic", ("mass", "base"), k2_n_per_m2=5e5, k3_n_per_m3=4e9),

@@ -56,7 +56,8 @@ def test_shipped_and_real_files_validate(path):
 
 def test_every_shipped_format_has_files_here():
     formats = {_format(json.loads(p.read_text(encoding="utf-8-sig"))) for p in SHIPPED + REAL_METAS}
-    assert formats == {"qzs-disk-stack/1", "qzs-quarter-car/1", "qzs-study/1", "qzs-measurement/1", "qzs-model/1"}
+    assert formats == {"qzs-disk-stack/1", "qzs-quarter-car/1", "qzs-study/1", "qzs-measurement/1", "qzs-model/1",
+                       "qzs-wishbone/1"}
 
 
 @pytest.fixture(scope="module")

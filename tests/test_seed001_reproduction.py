@@ -46,9 +46,10 @@ def test_dmax_resonance_below_traditional(models, dmax_peak_5mm):
 
 @pytest.mark.xfail(strict=True, reason=(
     "seed 001 (MSC Adams, full double wishbone) puts dMax's 5 mm resonance at about 1 Hz; "
-    "with the exact oblique-spring law and a constant motion ratio the equilibrium wheel rate is "
-    "0.66 N/mm and the 5 mm peak is at 0.30 Hz.  About 1 Hz is reached only at 50 mm, where the "
-    "hardening of the law lifts it (next test).  See README, 'Differences from the seed'."))
+    "with the exact oblique-spring law through the wishbone-seed001 linkage's MR(z) (issue 19) the car "
+    "rests 9.7 mm below the linkage's design position, the equilibrium wheel rate is 0.47 N/mm and the "
+    "5 mm peak is at 0.24 Hz (0.66 N/mm and 0.30 Hz with the constant ratio).  About 1 Hz is reached only "
+    "at 50 mm, where the hardening of the law lifts it (next test).  See docs/quarter_car.md."))
 def test_dmax_resonance_at_5_mm_about_1_hz(dmax_peak_5mm):
     assert dmax_peak_5mm["frequency_hz"] == pytest.approx(1.0, abs=0.2)
 

@@ -17,6 +17,9 @@ from qzs_drake.analyses.study import runner as runner_module
 from qzs_drake.analyses.study.executors import DaskStudyExecutor, ProcessPoolStudyExecutor, SerialExecutor
 from qzs_drake.analyses.study.frequency_response import register_frequency_response_backend
 from qzs_drake.apps.study import main
+from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
+
+from linkage_exact import wheel_rate_at_rest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -219,5 +222,7 @@ def test_quarter_car_k_h_reaches_the_mechanism():
     for k_h in (4.2, 4.3):
         expected = 14.24 - 4 * k_h * (110.227 / 60.0 - 1.0)
         assert t.loc[k_h, "statics.minimum_strut_stiffness_n_per_mm"] == pytest.approx(expected, abs=1e-6)
-    assert t.loc[4.3, "statics.equilibrium_wheel_rate_n_per_mm"] == pytest.approx(0.66, abs=0.01)  # README
+    # at rest through the linkage's MR(z) (issue 19): MR^2 K(s) + MR' f from the exact kinematics
+    rate = wheel_rate_at_rest(load_quarter_car_parameters("dmax")) * 1e-3
+    assert t.loc[4.3, "statics.equilibrium_wheel_rate_n_per_mm"] == pytest.approx(rate, rel=1e-3)
     assert (t["status"] == "ok").all() and (t["linear.f1_hz"] > 0).all()

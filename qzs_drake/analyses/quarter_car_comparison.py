@@ -32,6 +32,7 @@ from qzs_drake.analyses.worker_pools import quiet_worker, starting_workers, stop
 from qzs_drake.diagrams.quarter_car import as_quarter_car_model, quarter_car_layout, rest_state
 from qzs_drake.errors import InputError
 from qzs_drake.physics.road_profiles import band_limited_road, iso8608_road
+from qzs_drake.plotting.ride import NO_STOPS_LABEL
 
 # the defaults of Settings and of ``python -m qzs_drake.compare``
 DEFAULT_ROADS = ("iso_E_15mps", "iso_E_25mps", "band_1_3p5hz")
@@ -43,6 +44,8 @@ DEFAULT_ROAD_LENGTH_M = 300.0
 DEFAULT_BAND_ROAD_CLASS = "E"
 DEFAULT_BAND_SPEED_M_S = 15.0
 DEFAULT_BUMP_AMPLITUDE_MM = 50.0
+DEFAULT_NO_STOPS_AMPLITUDES_MM = (50.0,)  # also swept without the end stops (seed 001 Fig. 24's setting)
+NO_STOPS = NO_STOPS_LABEL  # the key suffix of a model without its end stops (its legends' label too)
 
 ROAD_WARMUP_S = 2.0  # metrics of a road run start after the 1 s fade-in and 1 s more
 MIN_ROAD_METRIC_S = 3.0  # and need at least this long a record after it
@@ -133,6 +136,13 @@ class Settings:
         Which task kinds run.
     method : str
         How the sweeps are computed, a key of ``SWEEP_METHODS`` ("stepped_sine", "hbm").
+    no_stops : bool
+        Every model without its end stops (``compare --no-stops``: seed 001's setting, whose Fig. 24
+        compares the models at 50 mm and mentions no stops); the models' keys end in " (no stops)".
+    no_stops_amplitudes_mm : tuple of float
+        With stops (``no_stops`` False), the sweep amplitudes at which each model is *also* swept
+        without its stops, as the extra model "<key> (no stops)" (statics and those sweeps only):
+        the real car and the seed's side by side (issue 19).  Default (50,); () for none.
     """
 
     amplitudes_mm: tuple = DEFAULT_AMPLITUDES_MM
@@ -149,6 +159,8 @@ class Settings:
     run_roads: bool = True
     bump: bool = True
     method: str = "stepped_sine"  # a key of SWEEP_METHODS
+    no_stops: bool = False
+    no_stops_amplitudes_mm: tuple = DEFAULT_NO_STOPS_AMPLITUDES_MM
 
 
 def _stepped_sine_curves(model, amplitude_mm, frequencies_hz, direction, excitation):
@@ -171,7 +183,9 @@ def _task_static(model):
 
 def _task_sweep(model, amplitude_mm, frequencies_hz, direction, excitation, method="stepped_sine"):
     curves = SWEEP_METHODS[method](model, amplitude_mm, frequencies_hz, direction, excitation)
-    return SweepRun(tuple(curves), resonance(curves))
+    stops = quarter_car_layout(model).end_stops
+    clearances = None if stops is None else (stops.bump.clearance_m, stops.rebound.clearance_m)
+    return SweepRun(tuple(curves), resonance(curves, clearances))
 
 
 def _make_road(spec, settings: Settings):
@@ -206,10 +220,46 @@ def _run(task):
 
 
 # ----------------------------------------------------------------------- driver
+def without_stops(model):
+    """The quarter car without its end-stop elements, named "<name> (no stops)" (the seed's setting)."""
+    model = as_quarter_car_model(model)
+    for e in quarter_car_layout(model).suspension:
+        if e.TYPE == "end_stops":
+            model = model.without_element(e.name)
+    return model.with_(name=model.name + NO_STOPS)
+
+
+def comparison_models(models, s: Settings) -> dict:
+    """The models a comparison runs: each without its stops (``s.no_stops``), or each and, when it has
+    stops and ``s.no_stops_amplitudes_mm`` is set, also "<key> (no stops)" (statics and those sweeps)."""
+    models = {k: as_quarter_car_model(m) for k, m in models.items()}
+    if s.no_stops:
+        return {k + NO_STOPS: without_stops(m) for k, m in models.items()}
+    out = {}
+    for k, m in models.items():
+        out[k] = m
+        if s.sweep and _variant_amplitudes(s) and quarter_car_layout(m).end_stops is not None:
+            out[k + NO_STOPS] = without_stops(m)
+    return out
+
+
+def _variant_amplitudes(s: Settings) -> tuple:
+    return tuple(a for a in s.no_stops_amplitudes_mm if a in s.amplitudes_mm)
+
+
+def _is_variant(key: str, s: Settings) -> bool:
+    return not s.no_stops and key.endswith(NO_STOPS)
+
+
 def _tasks(models, s: Settings):
     tasks = []
     for key, p in models.items():
         tasks.append(("static", (key,), _task_static, (p,)))
+        if _is_variant(key, s):  # the seed's setting beside the real car: statics and those sweeps only
+            for a in (_variant_amplitudes(s) if s.sweep else ()):
+                tasks.append(("sweep", (key, a), _task_sweep, (p, a, s.frequencies_hz, s.directions, s.excitation,
+                                                                   s.method)))
+            continue
         if s.sweep:
             for a in s.amplitudes_mm:
                 tasks.append(("sweep", (key, a), _task_sweep, (p, a, s.frequencies_hz, s.directions, s.excitation,
@@ -255,6 +305,7 @@ def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> 
             raise InputError(f"model {m.name!r} has one body ({m.body_names[0]!r}) on the driven "
                              f"{m.excitation.node!r}; "
                              f"the comparison needs the whole car: sprung and unsprung on a tyre to the road")
+    models = comparison_models(models, settings)
     tasks = _tasks(models, settings)
     runs = {k: ModelRuns() for k in models}
     done = 0
@@ -330,12 +381,13 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
 
     Examples
     --------
-    Statics and linear modes only (no sweep, road or bump): the traditional car's two
-    frequencies are those of the undamped two-mass system with the wheel rate MR^2 k:
+    Statics and linear modes only (no sweep, road or bump): the traditional car with the constant
+    motion ratio (the shipped one has its linkage's MR(z)); its two frequencies are those of the
+    undamped two-mass system with the wheel rate MR^2 k:
 
     >>> import numpy as np
     >>> from qzs_drake.params.model_file import load_model
-    >>> car = load_model("traditional")
+    >>> car = load_model("traditional", constant_motion_ratio=True)
     >>> settings = Settings(amplitudes_mm=(), frequencies_hz=(1.0,), directions="up", excitation="hub",
     ...                     roads=(), road_length_m=100.0, road_seed=0, band_road_class="C",
     ...                     band_speed_m_s=20.0, bump_amplitude_mm=50.0, sweep=False, run_roads=False, bump=False)
@@ -357,7 +409,7 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
         r = raw[key]
         st = r["static"]["static"]
         first_road = settings.roads[0] if settings.run_roads and settings.roads else None
-        primary = r["road"][first_road]["metrics"] if first_road else None
+        primary = r["road"][first_road]["metrics"] if first_road in r["road"] else None  # none: a no-stops variant
         band = st["qzs_band_wheel_travel_m"]
         out[key] = {
             "equilibrium_stiffness_n_per_mm": st["equilibrium_wheel_rate_n_per_m"] * 1e-3,
@@ -372,7 +424,7 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
             "comfort_class": primary["comfort_class"] if primary else None,
             "suspension_travel_rms_mm": primary["suspension_travel_rms_mm"] if primary else None,
             "tyre_load_rms_n": primary["tyre_load_rms_n"] if primary else None,
-            "primary_road": first_road,
+            "primary_road": first_road if primary else None,
             "source": car.model.source,
             "suspension_type": car.suspension_type,
             "equilibrium_strut_stiffness_n_per_mm": st["equilibrium_strut_stiffness_n_per_m"] * 1e-3,
@@ -384,6 +436,11 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
             "transmissibility": [c for a in settings.amplitudes_mm if a in r["sweep"] for c in r["sweep"][a]["curves"]],
         }
         out[key]["warnings"] = model_warnings(p, r, settings, out[key])
+        out[key]["wheel_travel_limit_mm"] = car.wheel_travel_limit_m * 1e3
+        out[key]["end_stops"] = car.end_stops is not None
+        static_tyre_n = sum(car.model.masses_kg) * car.model.gravity_m_s2
+        out[key]["dynamic_tyre_load_ratio"] = primary["tyre_load_rms_n"] / static_tyre_n if primary else None
+        out[key]["suspension_travel_max_mm"] = primary["suspension_travel_max_mm"] if primary else None
     return {"models": out, "settings": {
         "amplitudes_mm": list(settings.amplitudes_mm), "frequencies_hz": [settings.frequencies_hz[0],
                                                                           settings.frequencies_hz[-1],
@@ -393,6 +450,9 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
         "roads": list(settings.roads), "road_length_m": settings.road_length_m, "road_seed": settings.road_seed,
         "band_road": {"class": settings.band_road_class, "speed_m_s": settings.band_speed_m_s},
         "bump_amplitude_mm": settings.bump_amplitude_mm,
+        "end_stops": ("none: every model without its end stops (--no-stops)" if settings.no_stops else
+                      "with the models' end stops; '<model> (no stops)' is the same model without them, swept at "
+                      + (", ".join(f"{a:g}" for a in _variant_amplitudes(settings)) or "no amplitude") + " mm"),
         "attenuation": "a_rms chassis / a_rms wheel (lower is better)",
         "equilibrium_stiffness": "wheel rate at the static equilibrium"}}
 
@@ -442,10 +502,15 @@ def model_warnings(model_or_params, raw_model: dict, settings: Settings, row: di
     out = []
     rest = None
     for e in car.suspension:
-        if e.TYPE != "linear_spring":
+        linked = e.TYPE == "linkage_strut" and e.law.TYPE == "linear_spring"
+        if e.TYPE != "linear_spring" and not linked:
             continue
         rest = rest or rest_state(car.model)
-        sag = rest.deflections_m[e.name] + e.p["preload_compression_m"]  # at the wheel, from its free length
+        D = rest.deflections_m[e.name]
+        if linked:  # the strut's compression from its free length, at the wheel through MR at rest (issue 19)
+            sag = (e.law.p["preload_compression_m"] + float(e.strut_compression(D))) / float(e.motion_ratio(D))
+        else:
+            sag = D + e.p["preload_compression_m"]  # at the wheel, from its free length
         if sag > MAX_PLAUSIBLE_SAG_M:
             out.append(f"static sag {sag:.4g} m (spring from its free length) is beyond any plausible "
                        f"suspension ({MAX_PLAUSIBLE_SAG_M:g} m): check sprung_mass_kg and stiffness_n_per_mm")

@@ -23,7 +23,8 @@ from qzs_drake.analyses.documents import model_block
 from qzs_drake.json_data import json_ready
 from qzs_drake.plotting.figures import pyplot_axes
 from qzs_drake.plotting.marks import causes_footnote, warning_causes
-from qzs_drake.plotting.ride import WARNING_MARK, plot_transmissibility, warning_mark  # noqa: F401  (re-exported)
+from qzs_drake.plotting.ride import (NO_STOPS_LABEL, WARNING_MARK, plot_transmissibility,  # noqa: F401  (re-exported)
+                                     warning_mark)
 
 #: the ``format`` of the document ``python -m qzs_drake.compare --json`` writes (compare-result.schema.json)
 FORMAT = "qzs-compare/1"
@@ -110,7 +111,7 @@ class ModelSummary:
 
     equilibrium_stiffness_n_per_mm: float
     linear_frequencies_hz: list
-    resonance: dict  # amplitude text ("5") -> {"frequency_hz", "peak", "direction"}
+    resonance: dict  # amplitude text ("5") -> quarter_car_rig.resonance (frequency_hz None: no peak, see note)
     road_attenuation: dict  # road key -> a_rms chassis / a_rms wheel
     bump_attenuation: float | None
     returns_to_equilibrium_after_bump: bool | None
@@ -129,6 +130,10 @@ class ModelSummary:
     roads: dict  # road key -> RideMetrics.as_dict()
     transmissibility: list  # TransmissibilityCurve.as_dict() of every amplitude
     warnings: list
+    wheel_travel_limit_mm: float | None = None  # +/- travel to the stops (the stroke), mm
+    end_stops: bool | None = None  # whether the model has end stops
+    dynamic_tyre_load_ratio: float | None = None  # primary road: r.m.s. dynamic tyre load / static tyre load
+    suspension_travel_max_mm: float | None = None  # primary road: largest |travel| from static (working space)
 
     def to_json_dict(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in fields(self)}
@@ -144,7 +149,7 @@ def _resonance_point_warnings(model: dict, amplitude: str) -> list:
     """The warnings of the sweep point that gives the resonance at ``amplitude`` (the point nearest
     the interpolated peak, on the peak's direction)."""
     res = (model.get("resonance") or {}).get(amplitude)
-    if not res:
+    if not res or res.get("frequency_hz") is None:  # no peak: the note says why (issue 19)
         return []
     for c in model.get("transmissibility") or []:
         if _amplitude_key(c["amplitude_mm"]) == _amplitude_key(amplitude) and c["direction"] == res["direction"]:
@@ -191,7 +196,8 @@ SUMMARY_COLUMNS = ("equilibrium_stiffness_n_per_mm", "equilibrium_strut_stiffnes
                    "minimum_strut_stiffness_n_per_mm", "bump_attenuation", "returns_to_equilibrium_after_bump",
                    "comfort_wk_rms_m_s2", "comfort_class", "suspension_travel_rms_mm", "tyre_load_rms_n",
                    "primary_road", "suspension_type", "source", "linear_frequencies_hz",
-                   "other_stable_equilibria_wheel_travel_mm", "warnings")
+                   "other_stable_equilibria_wheel_travel_mm", "warnings", "wheel_travel_limit_mm", "end_stops",
+                   "dynamic_tyre_load_ratio", "suspension_travel_max_mm")
 
 
 def _summary_records(models: dict) -> list:
@@ -213,13 +219,14 @@ def _transmissibility_records(models: dict) -> list:
                 out.append({"model": name, "amplitude_mm": c["amplitude_mm"], "direction": c["direction"],
                             "frequency_hz": f,
                             "rms_ratio": c["rms_ratio"][i], "first_harmonic_ratio": c["first_harmonic_ratio"][i],
-                            "periodic": c["periodic"][i], "warnings": list(c["warnings"][i])})
+                            "periodic": c["periodic"][i], "warnings": list(c["warnings"][i]),
+                            "travel_mm": (c.get("travel_mm") or [None] * len(c["frequency_hz"]))[i]})
     return out
 
 
 def _resonance_records(models: dict) -> list:
-    return [{"model": name, "amplitude_mm": float(a), "frequency_hz": r["frequency_hz"], "peak": r["peak"],
-             "direction": r["direction"]} for name, s in models.items() for a, r in s["resonance"].items()]
+    return [{"model": name, "amplitude_mm": float(a), **r} for name, s in models.items()
+            for a, r in s["resonance"].items()]
 
 
 def _road_records(models: dict) -> list:
@@ -330,6 +337,33 @@ def marked(text: str, causes) -> str:
     return f"{text}{OUT_OF_RANGE_MARK} {', '.join(causes)}" if causes else text
 
 
+def _iso_cell(m: dict) -> str:
+    """ISO 2631-1 clause 6.3 on the primary road: VDV / MTVV / crest factor."""
+    r = (m.get("roads") or {}).get(m.get("primary_road") or "")
+    if not r:
+        return "-"
+    return "{:.2f} / {:.2f} / {:.1f}".format(r["comfort_vdv_m_s1_75"], r["comfort_mtvv_m_s2"],
+                                             r["comfort_crest_factor"])
+
+
+def resonance_cell(res: dict) -> str:
+    """A resonance as the table shows it: "f / peak direction", or why there is none ("no peak in
+    0.1-15 Hz ..."), with the note (the sweep's edge, stop contact) after a semicolon (issue 19)."""
+    if res.get("frequency_hz") is None:
+        return res.get("note") or "no peak"
+    text = "{:.3f} / {:.3f} {}".format(res["frequency_hz"], res["peak"], res["direction"])
+    return f"{text}; {res['note']}" if res.get("note") else text
+
+
+def stroke_cell(res: dict, limit_mm) -> str:
+    """The wheel travel a sweep used, "-a .. +b of +/-L" (mm from static, compression +)."""
+    used = res.get("travel_used_mm")
+    if not used:
+        return "-"
+    text = f"{used[0]:+.1f} .. {used[1]:+.1f}"
+    return text if limit_mm is None else f"{text} of +/-{limit_mm:.0f}"
+
+
 def format_table(table) -> str:
     """The comparison as a text table; ``table``: a :class:`ComparisonResult` or its JSON document.
 
@@ -363,9 +397,9 @@ def format_table(table) -> str:
     amps = sorted({a for m in models.values() for a in m["resonance"]}, key=float)
     for a in amps:
         row(f"resonance @{a} mm: f (Hz) / peak", lambda m, a=a: "-" if a not in m["resonance"] else mark(
-            m, f"resonance {a} mm", "{:.3f} / {:.3f} {}".format(m["resonance"][a]["frequency_hz"],
-                                                               m["resonance"][a]["peak"],
-                                                               m["resonance"][a]["direction"])))
+            m, f"resonance {a} mm", resonance_cell(m["resonance"][a])))
+        row(f"  stroke used @{a} mm (mm)", lambda m, a=a: "-" if a not in m["resonance"] else
+            stroke_cell(m["resonance"][a], m.get("wheel_travel_limit_mm")))
     roads = [k for m in models.values() for k in m["road_attenuation"]]
     for k in dict.fromkeys(roads):
         row(f"attenuation {k}", lambda m, k=k: "-" if m["road_attenuation"].get(k) is None else
@@ -383,6 +417,11 @@ def format_table(table) -> str:
     row("  ISO 2631-1 class", lambda m: m["comfort_class"] or "-")
     row("suspension travel rms (mm)", lambda m: primary(m, _cell(m["suspension_travel_rms_mm"], "{:.1f}")))
     row("tyre load rms (N)", lambda m: primary(m, _cell(m["tyre_load_rms_n"], "{:.0f}")))
+    row("  / static tyre load", lambda m: primary(m, _cell(m.get("dynamic_tyre_load_ratio"), "{:.3f}")))
+    row("working space, max travel (mm)", lambda m: primary(m, "-" if m.get("suspension_travel_max_mm") is None else
+                                                              f"{m['suspension_travel_max_mm']:.1f} of +/-"
+                                                              f"{m.get('wheel_travel_limit_mm') or 0:.0f}"))
+    row("comfort VDV (m/s^1.75) / MTVV (m/s^2) / crest", lambda m: primary(m, _iso_cell(m)))
     w0 = max(len(r[0]) for r in rows)
     widths = [max(len(str(r[1][i])) for r in rows) for i in range(len(names))]
     lines = []
@@ -395,4 +434,8 @@ def format_table(table) -> str:
     primary = next((m["primary_road"] for m in models.values() if m["primary_road"]), None)
     if primary:
         lines.append(f"(comfort, travel and tyre load on {primary}; attenuation = a_rms chassis / a_rms wheel)")
+    if any(n.endswith(NO_STOPS_LABEL) for n in names):
+        lines.append("(no stops): the model without its end stops, seed 001's setting (its Fig. 24 mentions none); "
+                     "the others have their stops (the real car); stroke used: wheel travel from static against "
+                     "the +/- travel to the stops")
     return "\n".join(lines)

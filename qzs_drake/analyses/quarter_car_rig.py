@@ -172,7 +172,9 @@ def quarter_car_rig(model_or_params, *, excitation: str = "hub", signal: str = "
                 road = np.atleast_2d(signals["road"])
                 tyre = tyre_forces_n(lay.tyre, road[:, 0], road[:, 1], x[:, i_u], x[:, n + i_u])
             tyre_loaded = tyre > 0.0
-        return quarter_car_warnings(travel, car.wheel_travel_limit_m, tyre_loaded, car.end_stops)
+        d = np.asarray(travel, dtype=float)
+        extremes = [f"{TRAVEL_TAG}{float(d.min()):.9g} {float(d.max()):.9g}"] if d.size else []
+        return quarter_car_warnings(travel, car.wheel_travel_limit_m, tyre_loaded, car.end_stops) + extremes
 
     return DrakeHarmonicRig(
         simulator=simulator, set_excitation_in_context=set_excitation,
@@ -184,9 +186,27 @@ def quarter_car_rig(model_or_params, *, excitation: str = "hub", signal: str = "
         monitored_ports=monitored, range_check=range_check)
 
 
+#: how ``quarter_car_rig``'s range check passes a record's wheel-travel extremes (m, "min max") to
+#: :func:`transmissibility_curves`, which takes them out of the warnings (``TransmissibilityCurve.travel_m``)
+TRAVEL_TAG = "travel extremes (m): "
+
+
+def split_travel(warnings):
+    """(warnings without the travel line, (min, max) m or None) of one sweep point."""
+    rest, extremes = [], None
+    for w in warnings:
+        if w.startswith(TRAVEL_TAG):
+            lo, hi = w[len(TRAVEL_TAG):].split()
+            extremes = (float(lo), float(hi))
+        else:
+            rest.append(w)
+    return rest, extremes
+
+
 @dataclass
 class TransmissibilityCurve:
-    """One sweep direction at one amplitude: RMS ratio chassis / wheel (mean removed)."""
+    """One sweep direction at one amplitude: RMS ratio chassis / wheel (mean removed); ``travel_m``
+    the wheel travel's (min, max) per frequency (m from static, compression +; None when not recorded)."""
 
     name: str
     amplitude_mm: float
@@ -196,13 +216,17 @@ class TransmissibilityCurve:
     first_harmonic_ratio: np.ndarray
     periodic: np.ndarray  # bool: steady and periodic at the forcing period
     warnings: list = None  # per frequency: the record's range warnings (analyses.validity)
+    travel_m: list = None  # per frequency: (min, max) wheel travel, m, or None
 
     def as_dict(self) -> dict:
-        return {"amplitude_mm": self.amplitude_mm, "direction": self.direction,
-                "frequency_hz": self.frequency_hz.tolist(), "rms_ratio": self.ratio.tolist(),
-                "first_harmonic_ratio": self.first_harmonic_ratio.tolist(),
-                "periodic": self.periodic.astype(bool).tolist(),
-                "warnings": [list(w) for w in (self.warnings or [[] for _ in self.frequency_hz])]}
+        out = {"amplitude_mm": self.amplitude_mm, "direction": self.direction,
+               "frequency_hz": self.frequency_hz.tolist(), "rms_ratio": self.ratio.tolist(),
+               "first_harmonic_ratio": self.first_harmonic_ratio.tolist(),
+               "periodic": self.periodic.astype(bool).tolist(),
+               "warnings": [list(w) for w in (self.warnings or [[] for _ in self.frequency_hz])]}
+        if self.travel_m is not None:
+            out["travel_mm"] = [None if t is None else [t[0] * 1e3, t[1] * 1e3] for t in self.travel_m]
+        return out
 
 
 def default_frequencies_hz(f_min_hz: float = 0.1, f_max_hz: float = 15.0, n: int = 50) -> np.ndarray:
@@ -232,24 +256,63 @@ def transmissibility_curves(model_or_params, amplitude_mm: float, frequencies_hz
         pts = sorted(result.direction(way), key=lambda p: p.frequency_hz)
         if not pts:
             continue
+        split = [split_travel(p.warnings) for p in pts]
         curves.append(TransmissibilityCurve(
             model.name, float(amplitude_mm), way, np.array([p.frequency_hz for p in pts]),
             np.array([10.0 ** (p.transmissibility.rms_db / 20.0) for p in pts]),
             np.array([10.0 ** (p.transmissibility.first_harmonic_db / 20.0) for p in pts]),
-            np.array([p.periodic_at_forcing_period for p in pts]), [list(p.warnings) for p in pts]))
+            np.array([p.periodic_at_forcing_period for p in pts]), [w for w, _ in split], [t for _, t in split]))
     return curves
 
 
-def resonance(curves) -> dict:
-    """The highest peak over the given curves: {"frequency_hz", "peak", "direction"}.
+def _stop_contact_from_hz(curves, clearances_m):
+    """The lowest sweep frequency (Hz) whose record reaches a stop (wheel travel past the bump clearance
+    or the rebound one, m from static), or None (never, or no travel recorded)."""
+    if clearances_m is None:
+        return None
+    bump, rebound = clearances_m
+    hits = [float(f) for c in curves for f, t in zip(c.frequency_hz, c.travel_m or [])
+            if t is not None and (t[1] > bump or -t[0] > rebound)]
+    return min(hits) if hits else None
 
-    The peak frequency is refined by a parabola through the grid maximum and its two
-    neighbours in (log f, ratio).
+
+def _travel_used_m(curves):
+    """(min, max) wheel travel (m from static) over every record of the curves, or None."""
+    ts = [t for c in curves for t in (c.travel_m or []) if t is not None]
+    return (min(t[0] for t in ts), max(t[1] for t in ts)) if ts else None
+
+
+def resonance(curves, clearances_m=None) -> dict:
+    """The resonance over the given curves, or why there is none (issue 19: the sweep's edge is
+    not a resonance).
+
+    The resonance is the highest *interior* local maximum of the RMS ratio (a grid point above
+    both neighbours), its frequency refined by a parabola through it and its two neighbours in
+    (log f, ratio).  When no curve has one (the ratio keeps rising or falling to an end of the
+    sweep), ``frequency_hz`` is None, ``peak`` the highest ratio at the sweep's edge and ``note``
+    says so: "no peak in 0.1-15 Hz".  With the stops' ``clearances_m`` (bump, rebound; m of wheel
+    travel from static) and the curves' recorded travel, ``stop_contact_from_hz`` is the lowest
+    frequency whose record reaches a stop (the note adds "stop contact from X Hz").
+
+    Returns
+    -------
+    dict
+        ``{"frequency_hz", "peak", "direction", "edge_hz", "stop_contact_from_hz", "travel_used_mm",
+        "note"}``: ``edge_hz`` the frequency of the highest edge value when it exceeds the peak (or
+        when there is no peak), else None; ``travel_used_mm`` [min, max] wheel travel over the sweep
+        (mm, compression +) or None; ``note`` text or None.
     """
-    best = None
+    best, edge = None, None
     for c in curves:
-        i = int(np.argmax(c.ratio))
-        f, peak = float(c.frequency_hz[i]), float(c.ratio[i])
+        r = np.asarray(c.ratio, dtype=float)
+        for j in (0, len(r) - 1):
+            if edge is None or r[j] > edge["peak"] * (1.0 + 1e-3):
+                edge = {"frequency_hz": float(c.frequency_hz[j]), "peak": float(r[j]), "direction": c.direction}
+        interior = [k for k in range(1, len(r) - 1) if r[k] > r[k - 1] and r[k] >= r[k + 1]]
+        if not interior:
+            continue
+        i = max(interior, key=lambda k: r[k])
+        f, peak = float(c.frequency_hz[i]), float(r[i])
         if 0 < i < len(c.ratio) - 1:
             x = np.log(c.frequency_hz[i - 1:i + 2])
             y = c.ratio[i - 1:i + 2]
@@ -260,6 +323,25 @@ def resonance(curves) -> dict:
                     f, peak = float(np.exp(xv)), float(np.polyval(coef, xv))
         if best is None or peak > best["peak"] * (1.0 + 1e-3):  # within 0.1 %: a tie, keep the first (up)
             best = {"frequency_hz": f, "peak": peak, "direction": c.direction}
-    if best is None:
+    if edge is None:
         raise ValueError("resonance: no curves")
-    return best
+    contact = _stop_contact_from_hz(curves, clearances_m)
+    used = _travel_used_m(curves)
+    f_lo = min(float(c.frequency_hz[0]) for c in curves)
+    f_hi = max(float(c.frequency_hz[-1]) for c in curves)
+    notes = []
+    if best is None:
+        best = dict(edge, frequency_hz=None)
+        notes.append(f"no peak in {f_lo:.3g}-{f_hi:.3g} Hz (highest {edge['peak']:.3g} at "
+                     f"{edge['frequency_hz']:.3g} Hz, the sweep's edge)")
+        edge_hz = edge["frequency_hz"]
+    elif edge["peak"] > best["peak"] * (1.0 + 1e-3):
+        notes.append(f"rises to {edge['peak']:.3g} at {edge['frequency_hz']:.3g} Hz, the sweep's edge")
+        edge_hz = edge["frequency_hz"]
+    else:
+        edge_hz = None
+    if contact is not None:
+        notes.append(f"stop contact from {contact:.3g} Hz")
+    return dict(best, edge_hz=edge_hz, stop_contact_from_hz=contact,
+                travel_used_mm=None if used is None else [used[0] * 1e3, used[1] * 1e3],
+                note="; ".join(notes) or None)

@@ -161,6 +161,8 @@ def static_characteristics(model_or_params, n_points: int = 321,
     d = np.linspace(-span, span, int(n_points))
     wheel_force, wheel_rate = _wheel_force_and_rate(car, rest, d)
     _, k_eq = _wheel_force_and_rate(car, rest, np.zeros(1))
+    if car.linkage is not None:
+        return _linkage_static_characteristics(car, rest, d, wheel_force, wheel_rate, float(k_eq[0]))
     s0 = _strut_reference(car, rest)
     strut_k = wheel_rate / (mr * mr)
     obl = _qzs_mechanism(car)
@@ -175,6 +177,40 @@ def static_characteristics(model_or_params, n_points: int = 321,
         strut_compression_m=s0 + mr * d, strut_force_n=wheel_force / mr, strut_stiffness_n_per_m=strut_k,
         static_strut_compression_m=s0, equilibrium_wheel_rate_n_per_m=float(k_eq[0]),
         equilibrium_strut_stiffness_n_per_m=float(k_eq[0]) / (mr * mr),
+        minimum_strut_stiffness_n_per_m=kmin, qzs_band_wheel_travel_m=band,
+        other_stable_equilibria_wheel_travel_m=list(_other_equilibria(car, rest)))
+
+
+def _linkage_static_characteristics(car, rest, d, wheel_force, wheel_rate, k_eq) -> StaticCharacteristics:
+    """:func:`static_characteristics` of a strut reaching the wheel through a linkage (``linkage_strut``,
+    issue 19): strut compression s(z), strut force F / MR(z), strut stiffness (K_wheel - MR'(z) f) / MR(z)^2
+    (the virtual work of ``qzs_drake.elements.linkage_strut``), the QZS band mapped through s(z)."""
+    e = car.linkage
+    D = rest.deflections_m[e.name] + d
+    mr = np.asarray(e.motion_ratio(D), dtype=float)
+    mr1 = np.asarray(e.motion_ratio_slope(D), dtype=float)
+    strut_force = wheel_force / mr
+    strut_k = (wheel_rate - mr1 * strut_force) / (mr * mr)
+    D0 = np.array([rest.deflections_m[e.name]])
+    mr0, mr10 = float(e.motion_ratio(D0)[0]), float(e.motion_ratio_slope(D0)[0])
+    f0 = float(e.law.quasi_static_force(e.strut_compression(D0))[0])
+    offset = float(e.law.p["preload_compression_m"]) if e.law.TYPE == "linear_spring" else 0.0
+    s = np.asarray(e.strut_compression(D), dtype=float) + offset  # from the law's own reference
+    s0 = float(e.strut_compression(D0)[0]) + offset
+    band, kmin = None, float(np.min(strut_k))
+    mech = e.mechanism
+    if mech is not None and [x for x in car.suspension_springs if x.ROLE == "spring"] == [e]:
+        kmin = mech.minimum_stiffness_n_per_m
+        lo, hi = mech.qzs_band(mech.vertical_stiffness_n_per_m)
+        zr = e.reference_travel_m
+        grid = np.linspace(-e.span_m, e.span_m, 2001) - zr  # compressions over the linkage's span; s(z) rises
+        sg = np.asarray(e.strut_compression(grid), dtype=float)
+        band = (float(np.interp(lo, sg, grid)) - D0[0], float(np.interp(hi, sg, grid)) - D0[0])
+    return StaticCharacteristics(
+        name=car.model.name, wheel_travel_m=d, wheel_force_n=wheel_force, wheel_rate_n_per_m=wheel_rate,
+        strut_compression_m=s, strut_force_n=strut_force, strut_stiffness_n_per_m=strut_k,
+        static_strut_compression_m=s0, equilibrium_wheel_rate_n_per_m=k_eq,
+        equilibrium_strut_stiffness_n_per_m=(k_eq - mr10 * f0) / (mr0 * mr0),
         minimum_strut_stiffness_n_per_m=kmin, qzs_band_wheel_travel_m=band,
         other_stable_equilibria_wheel_travel_m=list(_other_equilibria(car, rest)))
 

@@ -40,8 +40,9 @@ from pathlib import Path
 
 from qzs_drake.analyses.quarter_car_comparison import (  # noqa: F401  (the analysis' API, re-exported)
     DEFAULT_AMPLITUDES_MM, DEFAULT_BAND_ROAD_CLASS, DEFAULT_BAND_SPEED_M_S, DEFAULT_BUMP_AMPLITUDE_MM, DEFAULT_F_MAX_HZ,
-    DEFAULT_F_MIN_HZ, DEFAULT_N_FREQUENCIES, DEFAULT_ROAD_LENGTH_M, DEFAULT_ROADS, MIN_ROAD_METRIC_S, ROAD_WARMUP_S,
-    SWEEP_METHODS, Settings, compare_models, model_warnings, parse_road_key, run_comparison, summarise, _tasks)
+    DEFAULT_F_MIN_HZ, DEFAULT_N_FREQUENCIES, DEFAULT_NO_STOPS_AMPLITUDES_MM, DEFAULT_ROAD_LENGTH_M, DEFAULT_ROADS,
+    MIN_ROAD_METRIC_S, ROAD_WARMUP_S, SWEEP_METHODS, Settings, comparison_models, compare_models, model_warnings,
+    parse_road_key, run_comparison, summarise, _tasks)
 from qzs_drake.analyses.quarter_car_comparison_result import (  # noqa: F401  (re-exported)
     OUT_OF_RANGE_MARK, WARNING_MARK, format_table, warning_mark as _mark)
 from qzs_drake.analyses.quarter_car_rig import default_frequencies_hz
@@ -125,6 +126,13 @@ def _parser():
                    help=f"speed on the band road (default {DEFAULT_BAND_SPEED_M_S:g})")
     p.add_argument("--bump-amplitude-mm", type=finite_float(low=0.0, high=1000.0), default=DEFAULT_BUMP_AMPLITUDE_MM,
                    help=f"bump height (default {DEFAULT_BUMP_AMPLITUDE_MM:g} mm)")
+    p.add_argument("--no-stops", action="store_true",
+                   help="every model without its end stops (seed 001's setting; keys end in ' (no stops)')")
+    p.add_argument("--no-stops-amplitudes-mm", type=finite_float(low=0.0, high=1000.0), nargs="*",
+                   default=list(DEFAULT_NO_STOPS_AMPLITUDES_MM), metavar="MM",
+                   help="with stops, the sweep amplitudes at which each model is also swept without them, as "
+                        "'<model> (no stops)' (default: "
+                        f"{' '.join(f'{a:g}' for a in DEFAULT_NO_STOPS_AMPLITUDES_MM)}; none: give the flag alone)")
     p.add_argument("--jobs", type=positive_int(1), default=os.cpu_count() or 1,
                    help=f"worker processes (default: {os.cpu_count() or 1}, the CPU count)")
     add_output_flags(p, json_what="the table (qzs-compare/1), instead of the text table with '-'",
@@ -169,7 +177,8 @@ def settings_from_args(args) -> Settings:
         road_length_m=float(args.road_length_m), road_seed=int(args.road_seed),
         band_road_class=args.band_class.upper(), band_speed_m_s=float(args.band_speed_mps),
         bump_amplitude_mm=float(args.bump_amplitude_mm), sweep=not args.no_sweep, run_roads=not args.no_roads,
-        bump=not args.no_bump, method=args.method)
+        bump=not args.no_bump, method=args.method, no_stops=bool(args.no_stops),
+        no_stops_amplitudes_mm=tuple(dict.fromkeys(float(a) for a in args.no_stops_amplitudes_mm)))
 
 
 def prepare(argv=None):
@@ -192,8 +201,9 @@ def _main(argv) -> int:
     if not args.no_plots:  # only fixed .png names are written there, never over a model file
         probe_output_dir(args.out, "--out")
     t0 = time.perf_counter()
-    jobs = min(args.jobs, max(1, len(_tasks(models, settings))))
-    say(f"compare: {', '.join(models)}; {len(_tasks(models, settings))} tasks on {jobs} process(es)")
+    n_tasks = len(_tasks(comparison_models(models, settings), settings))
+    jobs = min(args.jobs, max(1, n_tasks))
+    say(f"compare: {', '.join(models)}; {n_tasks} tasks on {jobs} process(es)")
     bar = progress_bar(args, unit="task", desc="compare")
     if bar is None:
         progress = None if args.quiet else (lambda done, total, msg: say(f"[{done:>2}/{total}] {msg}"))

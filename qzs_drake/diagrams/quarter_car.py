@@ -68,7 +68,9 @@ class QuarterCarLayout:
     the node under the suspension (the unsprung body, or the hub node); ``road``: the excitation
     node under the tyre (None when the hub is driven); ``suspension`` and ``tyre``: the elements
     between sprung and wheel and between wheel and road (model order); ``motion_ratio``
-    MR = d(strut)/d(wheel) (strut values are wheel values / MR, rates / MR^2, seed 001 Eq. 24);
+    MR = d(strut)/d(wheel) (strut values are wheel values / MR, rates / MR^2, seed 001 Eq. 24;
+    with a ``linkage_strut`` spring, its MR(z) at rest: ``linkage`` is that element, MR(z) its
+    ``motion_ratio(D)``);
     ``wheel_travel_limit_m`` (m, either side of static); ``end_stops``: the
     ``qzs_drake.physics.end_stops.EndStops`` law of the suspension's stops, or None;
     ``suspension_type``: "linear", "oblique_spring" or the spring types joined by "+".
@@ -112,6 +114,12 @@ class QuarterCarLayout:
     def oblique_spring(self):
         """The suspension's one ``oblique_spring`` element (seed 001's QZS mechanism), or None."""
         found = [e for e in self.suspension if e.TYPE == "oblique_spring"]
+        return found[0] if len(found) == 1 else None
+
+    @property
+    def linkage(self):
+        """The suspension's one spring reaching the wheel through a linkage (``linkage_strut``), or None."""
+        found = [e for e in self.suspension if e.TYPE == "linkage_strut" and e.ROLE == "spring"]
         return found[0] if len(found) == 1 else None
 
 
@@ -204,8 +212,11 @@ def quarter_car_layout(model_or_params) -> QuarterCarLayout:
         raise InputError(f"{where}: no tyre element between {wheel!r} and the road node {road!r}")
     record = _recorded(model, where)
     obliques = [e for e in suspension if e.TYPE == "oblique_spring"]
+    linked = [e for e in suspension if e.TYPE == "linkage_strut" and e.ROLE == "spring"]
     if len(obliques) == 1:
         mr = obliques[0].p["motion_ratio"]
+    elif len(linked) == 1:
+        mr = float(linked[0].motion_ratio(0.0))
     else:
         mr = record.get("motion_ratio", 1.0)
     stops = [e for e in suspension if e.TYPE == "end_stops"]
@@ -226,6 +237,9 @@ def quarter_car_layout(model_or_params) -> QuarterCarLayout:
         kind = str(record["suspension_type"])
     elif obliques:
         kind = "oblique_spring"
+    elif linked:
+        kind = {"oblique_spring": "oblique_spring", "linear_spring": "linear"}.get(linked[0].law.TYPE,
+                                                                                linked[0].law.TYPE)
     elif springs and all(e.TYPE == "linear_spring" for e in springs):
         kind = "linear"
     else:

@@ -177,7 +177,7 @@ def _read_disk_stack_file(data, where, path, **overrides):
 
 def _read_quarter_car_file(data, where, path, **overrides):
     keys = ("sprung_mass_kg", "unsprung_mass_kg", "tyre_stiffness_n_per_m", "tyre_damping_n_s_per_m",
-            "motion_ratio", "damping_n_s_per_m", "name")
+            "motion_ratio", "damping_n_s_per_m", "name", "constant_motion_ratio")
     params = parse_quarter_car(data, where, path)
     car_changes = {k: v for k, v in overrides.items() if k in keys and v is not None}
     rest = {k: v for k, v in overrides.items() if k not in keys}

@@ -17,6 +17,11 @@ and citations in the file.  Keys (units in every name):
              or {"type": "oblique_spring", vertical_stiffness_n_per_mm, vertical_preload_n,
                  oblique_stiffness_n_per_mm, oblique_free_length_mm, half_span_mm,
                  n_oblique, damping_n_s_per_mm}
+    linkage                   optional: a qzs-wishbone/1 linkage (a shipped name such as
+                              "wishbone-seed001", or a path relative to this file): the strut
+                              reaches the wheel through its exact motion ratio MR(z)
+                              (qzs_drake.params.wishbone_params); motion_ratio must then be its
+                              value at the linkage's design position (within 0.5 %)
 
 Motion-ratio convention (one for both suspension types): ``motion_ratio`` = dL/dz, the
 strut (link) compression per unit of wheel travel relative to the body.  Strut
@@ -24,6 +29,15 @@ compression = MR x wheel travel; wheel force = MR x strut force (virtual work); 
 rate = MR^2 x strut stiffness and wheel damping = MR^2 x strut damping (seed 001 Eq. 24,
 c_t = c (dL/dz)^2).  Every stiffness, damping and preload in a file is a *strut* value,
 as in seed 001's Tables 2-4.
+
+With a ``linkage`` the ratio is a function of the wheel travel z from the linkage's design
+position: strut compression s(z), MR(z) = ds/dz, wheel force MR(z) f(s) (virtual work), wheel
+damping MR(z)^2 c.  The linkage's design position is the car's design ride height: a linear strut
+is preloaded so that the car rests there; the QZS strut has its oblique springs horizontal there
+(seed 001 Sec. 3: the QZS point at the design position) and the car rests where
+MR(z) f(s(z)) = m_s g (the first stable root from full extension).  ``constant_motion_ratio=True``
+(:func:`with_overrides`, ``load_model(..., constant_motion_ratio=True)``) gives the car with the
+constant ``motion_ratio`` instead.
 """
 
 from __future__ import annotations
@@ -33,17 +47,21 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from qzs_drake.elements.end_stops import EndStops as EndStopsElement
+from qzs_drake.elements.linkage_strut import LinkageStrut
 from qzs_drake.elements.oblique_spring import ObliqueSpring
 from qzs_drake.elements.registry import make_element
 from qzs_drake.params.loading import (ParameterError, check_keys, check_schema, number, read_json, string,
                                       resolve_parameter_file, shipped_parameter_sets)
 from qzs_drake.params.model import Body, Excitation, RigModel, Sensor
 from qzs_drake.physics.end_stops import EndStops, StopSide
+from qzs_drake.params.wishbone_params import WishboneLinkage, load_wishbone
 from qzs_drake.physics.oblique_spring import NoEquilibriumError, ObliqueSpringMechanism
 
 SCHEMA = "qzs-quarter-car/1"
 SUSPENSION_TYPES = ("linear", "oblique_spring")
 TEXT_KEYS = ("description", "citations", "derivation", "notes")
+#: how far a file's motion_ratio may differ from its linkage's at design (relative)
+LINKAGE_RATIO_TOLERANCE = 5e-3
 
 
 @dataclass(frozen=True)
@@ -86,6 +104,7 @@ class QuarterCarParameters:
     source_path: str = ""
     extras: dict = field(default_factory=dict)
     end_stops: EndStops | None = None  # bump and rebound stops at the wheel; None: none modelled
+    linkage: WishboneLinkage | None = None  # the strut's transmission MR(z); None: the constant motion_ratio
 
     @property
     def static_wheel_load_n(self) -> float:
@@ -173,8 +192,17 @@ def parse_end_stops(obj: dict, where: str) -> EndStops:
 
 
 def check_static_equilibrium(params: QuarterCarParameters, where: str = "") -> None:
-    """Refuse a QZS geometry that has no stable static equilibrium under the load."""
+    """Refuse a QZS geometry that has no stable static equilibrium under the load (with a linkage:
+    MR(z) f(s(z)) = m_s g somewhere in the linkage's range)."""
     if not params.is_qzs:
+        return
+    if params.linkage is not None:
+        try:
+            _linkage_suspension(params)
+        except ParameterError as exc:
+            prefix = f"{where}: " if where else ""
+            raise ParameterError(f"{prefix}suspension.vertical_preload_n: {exc} (sprung_mass_kg "
+                                 f"{params.sprung_mass_kg:g}, linkage {params.linkage.name})") from None
         return
     try:
         params.suspension.mechanism.static_equilibrium(params.static_strut_load_n)
@@ -186,6 +214,24 @@ def check_static_equilibrium(params: QuarterCarParameters, where: str = "") -> N
             f"{params.wheel_travel_limit_m * 1e3:g})") from None
 
 
+def _parse_linkage(data: dict, where: str, source_path: str, motion_ratio: float) -> WishboneLinkage:
+    """The file's ``linkage`` (a shipped name or a path, relative to the file first), read and checked
+    against its ``motion_ratio`` (the ratio at the linkage's design position)."""
+    name = data["linkage"]
+    if not isinstance(name, str) or not name.strip():
+        raise ParameterError(f"{where}.linkage: expected the name or path of a qzs-wishbone/1 file, got {name!r}")
+    try:
+        link = load_wishbone(name, relative_to=source_path or None)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}.linkage: {exc}") from None
+    mr0 = link.design_motion_ratio
+    if abs(mr0 - motion_ratio) > LINKAGE_RATIO_TOLERANCE * motion_ratio:
+        raise ParameterError(f"{where}.motion_ratio: {motion_ratio:g} is not the linkage's motion ratio at its design "
+                             f"position ({mr0:.6g}, linkage {name!r}); they must agree within "
+                             f"{LINKAGE_RATIO_TOLERANCE * 100:g} %")
+    return link
+
+
 def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterCarParameters:
     """A parsed qzs-quarter-car/1 document -> QuarterCarParameters (``where`` starts every
     message; ``source_path``, the file, gives the schema check its lines).  What
@@ -193,7 +239,7 @@ def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterC
     check_keys(data, where,
                required=("schema", "name", "sprung_mass_kg", "unsprung_mass_kg", "tyre", "motion_ratio",
                          "suspension"),
-               optional=TEXT_KEYS + ("gravity_m_s2", "wheel_travel_limit_mm", "end_stops"))
+               optional=TEXT_KEYS + ("gravity_m_s2", "wheel_travel_limit_mm", "end_stops", "linkage"))
     if data["schema"] != SCHEMA:
         raise ParameterError(f"{where}: schema must be {SCHEMA!r}, got {data['schema']!r}")
     tyre = data["tyre"]
@@ -218,6 +264,7 @@ def parse_quarter_car(data: dict, where: str, source_path: str = "") -> QuarterC
         derivation=_text(data.get("derivation", []), f"{where}: derivation"),
         source_path=source_path,
         end_stops=parse_end_stops(data["end_stops"], f"{where}: end_stops") if "end_stops" in data else None,
+        linkage=_parse_linkage(data, where, source_path, mr) if "linkage" in data else None,
     )
     check_static_equilibrium(params, where)
     check_schema(data, SCHEMA, where, source_path or None)  # after the checks above, whose messages come first
@@ -276,7 +323,8 @@ def shipped_quarter_car_sets() -> list[str]:
 def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg: float | None = None,
                    unsprung_mass_kg: float | None = None, tyre_stiffness_n_per_m: float | None = None,
                    tyre_damping_n_s_per_m: float | None = None, motion_ratio: float | None = None,
-                   damping_n_s_per_m: float | None = None, name: str | None = None) -> QuarterCarParameters:
+                   damping_n_s_per_m: float | None = None, name: str | None = None,
+                   constant_motion_ratio: bool | None = None) -> QuarterCarParameters:
     """A copy with numbers replaced (SI), each checked; a QZS set is re-checked for equilibrium.
 
     Parameters
@@ -293,6 +341,10 @@ def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg: float | None
     damping_n_s_per_m : float, optional
         The strut's damping, N s/m (>= 0).
     name : str, optional
+    constant_motion_ratio : bool, optional
+        True: drop the file's ``linkage`` (the strut reaches the wheel through the constant
+        ``motion_ratio``, the reduction of issue 15).  A ``motion_ratio`` override needs it when the
+        set has a linkage (the linkage fixes the ratio).
 
     Returns
     -------
@@ -313,6 +365,10 @@ def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg: float | None
     ...
     qzs_drake.checks.ParameterError: motion_ratio: must be a finite number > 0, got -1.0
     """
+    if constant_motion_ratio is not None and not isinstance(constant_motion_ratio, bool):
+        raise ParameterError(f"constant_motion_ratio: must be True or False, got {constant_motion_ratio!r}")
+    if constant_motion_ratio:
+        params = replace(params, linkage=None)
     changes = {}
     for key, value, low_inclusive in (("sprung_mass_kg", sprung_mass_kg, False),
                                       ("unsprung_mass_kg", unsprung_mass_kg, False),
@@ -325,6 +381,11 @@ def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg: float | None
                 or value < 0 or (value == 0 and not low_inclusive):
             raise ParameterError(f"{key}: must be a finite number {'>=' if low_inclusive else '>'} 0, got {value!r}")
         changes[key] = float(value)
+    if "motion_ratio" in changes and params.linkage is not None:
+        raise ParameterError(f"motion_ratio: {params.name!r} reaches the wheel through the linkage "
+                             f"{params.linkage.name!r}, whose geometry fixes the ratio; give "
+                             f"constant_motion_ratio=True "
+                             f"to override it with a constant")
     suspension = params.suspension
     if "motion_ratio" in changes and params.is_qzs:
         suspension = replace(suspension, mechanism=replace(
@@ -342,14 +403,43 @@ def with_overrides(params: QuarterCarParameters, *, sprung_mass_kg: float | None
 
 
 # ------------------------------------------------------------------ the quarter car as a rig model
+def _linkage_suspension(p: QuarterCarParameters):
+    """The suspension spring through the linkage (``linkage_strut``) with its reference at the static
+    equilibrium: (element, wheel travel of the linkage from design at rest)."""
+    link = p.linkage
+    tr = link.transmission
+    between = ("sprung", "unsprung")
+    if p.suspension.type == "linear":
+        k = p.suspension.stiffness_n_per_m
+        law = {"stiffness_n_per_m": k, "preload_compression_m": p.static_wheel_load_n / (tr.ratio(0.0) * k)}
+        return LinkageStrut.from_transmission("suspension", between, "linear_spring", law, tr, 0.0, link.name), 0.0
+    m = p.suspension.mechanism
+    law = {"vertical_stiffness_n_per_m": m.vertical_stiffness_n_per_m, "vertical_preload_n": m.vertical_preload_n,
+           "oblique_stiffness_n_per_m": m.oblique_stiffness_n_per_m, "oblique_free_length_m": m.oblique_free_length_m,
+           "half_span_m": m.half_span_m, "n_oblique": float(m.n_oblique), "stroke_limit_m": m.stroke_limit_m,
+           "motion_ratio": 1.0, "reference_compression_m": 0.0}
+    trial = LinkageStrut.from_transmission("suspension", between, "oblique_spring", law, tr, 0.0, link.name)
+    z_rest = trial.static_deflections(p.static_wheel_load_n)[0]  # lowered from full extension: the first root
+    s_rest = float(trial.strut_compression(z_rest))
+    if abs(s_rest) > m.stroke_limit_m:  # as the constant-ratio reduction (ObliqueSpringMechanism.static_equilibrium)
+        raise ParameterError(f"no stable static equilibrium under a wheel load of {p.static_wheel_load_n:.1f} N "
+                             f"within the stroke limit +/-{m.stroke_limit_m * 1e3:.1f} mm (the first is at a strut "
+                             f"compression of {s_rest * 1e3:.1f} mm from the horizontal position, wheel travel "
+                             f"{z_rest * 1e3:.1f} mm from design); vertical_preload_n = {m.vertical_preload_n:.1f} N "
+                             f"is too far from the load")
+    return trial.with_values(reference_travel_m=z_rest), z_rest
+
+
 def quarter_car_model(params: QuarterCarParameters) -> RigModel:
     """The quarter car as a network (seed 001 Eq. 10): bodies ``sprung`` and ``unsprung``, the
     excitation node ``road``, and the elements
 
     * ``suspension`` between sprung and unsprung: the strut's spring at the wheel, through the
       motion ratio MR (``linear_spring`` of rate MR^2 K, or the ``oblique_spring`` mechanism with
-      MR); positions from the static equilibrium, so its compression there is the static one;
-    * ``strut_damper``: the strut's damper at the wheel, MR^2 c (seed 001 Eq. 24);
+      MR); with a ``linkage``, a ``linkage_strut`` (the strut's law through the linkage's MR(z));
+      positions from the static equilibrium, so its compression there is the static one;
+    * ``strut_damper``: the strut's damper at the wheel, MR^2 c (seed 001 Eq. 24); with a linkage
+      a ``linkage_strut`` of law ``viscous``: MR(z)^2 c;
     * ``end_stops`` (when the file has them), at the wheel;
     * ``tyre`` between unsprung and road: unilateral, its static compression (m_s + m_u) g / k_t,
       the lift-off kink smoothed by 1e-3 of the static tyre load on arrays (harmonic balance).
@@ -361,7 +451,13 @@ def quarter_car_model(params: QuarterCarParameters) -> RigModel:
     p = params
     mr = p.motion_ratio
     between = ("sprung", "unsprung")
-    if p.suspension.type == "linear":
+    z_rest = 0.0
+    if p.linkage is not None:
+        suspension, z_rest = _linkage_suspension(p)
+        damper = LinkageStrut.from_transmission("strut_damper", between, "viscous",
+                                                {"c_n_s_per_m": p.suspension.damping_n_s_per_m},
+                                                p.linkage.transmission, z_rest, p.linkage.name)
+    elif p.suspension.type == "linear":
         k_wheel = mr * mr * p.suspension.stiffness_n_per_m
         suspension = make_element("linear_spring", "suspension", between, stiffness_n_per_m=k_wheel,
                                   preload_compression_m=p.static_wheel_load_n / k_wheel)
@@ -369,8 +465,9 @@ def quarter_car_model(params: QuarterCarParameters) -> RigModel:
         mech = p.suspension.mechanism
         delta = mech.static_equilibrium(p.static_strut_load_n).compression_m
         suspension = ObliqueSpring.from_mechanism("suspension", between, mech, mr, delta)
-    elements = [suspension, make_element("viscous", "strut_damper", between,
-                                         c_n_s_per_m=mr * mr * p.suspension.damping_n_s_per_m)]
+    if p.linkage is None:
+        damper = make_element("viscous", "strut_damper", between, c_n_s_per_m=mr * mr * p.suspension.damping_n_s_per_m)
+    elements = [suspension, damper]
     if p.end_stops is not None:
         s = p.end_stops
         values = {}
@@ -389,6 +486,9 @@ def quarter_car_model(params: QuarterCarParameters) -> RigModel:
     provenance = {"quarter_car": {"motion_ratio": mr, "wheel_travel_limit_mm": p.wheel_travel_limit_m * 1e3,
                                   "suspension_type": p.suspension.type,
                                   "strut_damping_n_s_per_mm": p.suspension.damping_n_s_per_m * 1e-3}}
+    if p.linkage is not None:
+        provenance["quarter_car"].update({"linkage": p.linkage.name, "rest_travel_from_design_mm": z_rest * 1e3,
+                                          "motion_ratio_at_rest": float(suspension.motion_ratio(0.0))})
     return RigModel(p.name, (Body("sprung", p.sprung_mass_kg), Body("unsprung", p.unsprung_mass_kg)),
                     tuple(elements), Excitation("road"), sensors, ("wheel", "chassis"), p.gravity_m_s2,
                     p.description, tuple(p.citations) + tuple(p.derivation), provenance, p.source_path, SCHEMA)

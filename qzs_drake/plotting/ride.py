@@ -78,6 +78,10 @@ def plot_static_curves(models, raw, colours=None, axes=None):
     return ax1, ax2
 
 
+#: the key suffix of a model compared without its end stops (qzs_drake.analyses.quarter_car_comparison.NO_STOPS)
+NO_STOPS_LABEL = " (no stops)"
+
+
 def plot_transmissibility(models, raw, amplitude_mm, excitation="hub", colours=None, ax=None, marks=None):
     """RMS chassis / RMS wheel against frequency (log-log) at one amplitude; returns the Axes."""
     colours = colours or model_colours(models)
@@ -85,10 +89,12 @@ def plot_transmissibility(models, raw, amplitude_mm, excitation="hub", colours=N
     fig = None
     if ax is None:
         fig, ax = new_axes(figsize=(7, 4.5))
+    paired = {k for k in models if f"{k}{NO_STOPS_LABEL}" in models}  # the real car beside the seed's setting
     for key in models:
+        name = f"{key} (with stops)" if key in paired else key  # say which is which (issue 19)
         for c in raw[key]["sweep"].get(amplitude_mm, {}).get("curves", []):
             ax.loglog(c["frequency_hz"], c["rms_ratio"], ls="-" if c["direction"] == "up" else "--",
-                      color=colours[key], label=f"{key} {c['direction']}" + marks.get(key, ""))
+                      color=colours[key], label=f"{name} {c['direction']}" + marks.get(key, ""))
     ax.axhline(1.0, color="k", lw=0.6)
     ax.set(xlabel="frequency (Hz)", ylabel="RMS chassis / RMS wheel",
            title=f"transmissibility, {amplitude_mm:g} mm {'hub' if excitation == 'hub' else 'road'} amplitude")

@@ -5,6 +5,7 @@ format (``schema``/``format``)  file                                 what
 ==============================  ===================================  =================================
 ``qzs-disk-stack/1``            ``disk-stack.schema.json``           disk-stack parameter files
 ``qzs-quarter-car/1``           ``quarter-car.schema.json``          quarter-car parameter files
+``qzs-wishbone/1``              ``wishbone.schema.json``             double-wishbone hardpoint files
 ``qzs-measurement/1``           ``measurement.schema.json``          a measurement's ``meta.json``
 ``qzs-study/1``                 ``study.schema.json``                study files
 ``qzs-calibration-report/1``    ``calibration-report.schema.json``   a calibration's ``report.json``
@@ -14,6 +15,7 @@ format (``schema``/``format``)  file                                 what
                                                                      every command's document shares)
 ``qzs-frf/2``                   ``frf-result.schema.json``           ``frf --json``
 ``qzs-linearize/1``             ``linearize-result.schema.json``     ``linearize --json``
+``qzs-kinematics/1``            ``kinematics-result.schema.json``    ``linearize LINKAGE --json``
 ``qzs-compare/1``               ``compare-result.schema.json``       ``compare --json``
 ``qzs-synthesize/1``            ``synthesize-result.schema.json``    ``synthesize --json``
 ``qzs-study-summary/1``         ``study-summary.schema.json``        a study's ``summary.json``
@@ -53,6 +55,7 @@ from importlib import resources
 FORMATS = {
     "qzs-disk-stack/1": "disk-stack.schema.json",
     "qzs-quarter-car/1": "quarter-car.schema.json",
+    "qzs-wishbone/1": "wishbone.schema.json",
     "qzs-measurement/1": "measurement.schema.json",
     "qzs-study/1": "study.schema.json",
     "qzs-calibration-report/1": "calibration-report.schema.json",
@@ -61,6 +64,7 @@ FORMATS = {
     "qzs-sweep/2": "sweep-result.schema.json",
     "qzs-frf/2": "frf-result.schema.json",
     "qzs-linearize/1": "linearize-result.schema.json",
+    "qzs-kinematics/1": "kinematics-result.schema.json",
     "qzs-compare/1": "compare-result.schema.json",
     "qzs-synthesize/1": "synthesize-result.schema.json",
     "qzs-study-summary/1": "study-summary.schema.json",
