@@ -9,8 +9,10 @@ friction (mu 0.01) that the declared model lacks, and the declared c is half the
 one -- so the loop must refit c and add one effect.  Generating the data is not timed;
 the calibration is timed end to end as a user runs it (``python -m qzs_drake.calibrate``
 in a fresh process: imports, worker start-up, simulations, plots, files).
-Target (issue 7): under 60 s wall on 2 cores.  It also prints the user + sys CPU time of the
-command and its worker processes, which other load on the machine disturbs less.
+Target (issue 17 point 1): under 5 s wall on 2 cores (issue 7's was 60 s), with the same
+answers: mu and c within 1 % of the time-domain loop's (mu 0.010002, c 0.149999 N s/mm).  It
+also prints the user + sys CPU time of the command and its worker processes, which other load
+on the machine disturbs less.
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import calibration_truth as truth  # noqa: E402
 
-TARGET_S = 60.0  # issue 7 point 12: the whole command under 60 s wall on 2 cores
+TARGET_S = 5.0  # issue 17 point 1: the whole command under 5 s wall on 2 cores (issue 7: 60 s)
+REFERENCE = {"mu": 0.010002, "c_n_s_per_mm": 0.149999}  # the time-domain loop's answers (README, issue 7)
 
 
 def benchmark_case():
@@ -75,7 +78,16 @@ def main(argv=None):
     print(f"  error after  {report['error_after']} (noise floor NRMSE {report['noise_floor']['waveform_nrmse']:.4g})")
     print(f"  parameters refit {report['parameters_refit']}")
     print(f"  effects added {[(e['effect'], e['parameters']) for e in report['effects_added']]}")
-    print(f"  target (issue 7): < 60 s on 2 cores -> {'met' if elapsed < TARGET_S else 'NOT met'}")
+    mu = next((e["parameters"].get("mu") for e in report["effects_added"] if e["effect"] == "coulomb_friction"), None)
+    c = report["parameters_refit"].get("c_n_s_per_mm")
+    for name, v in (("mu", mu), ("c_n_s_per_mm", c)):
+        off = None if v is None else 100.0 * (v / REFERENCE[name] - 1.0)
+        print(f"  {name} {v} against the time-domain loop's {REFERENCE[name]}: "
+              + ("missing" if off is None else f"{off:+.3f} % ({'within' if abs(off) <= 1.0 else 'NOT within'} 1 %)"))
+    val = report.get("validation", {}).get("total", {})
+    print(f"  output error S/N: declared {val.get('declared_output_error')}, fit {val.get('fit_output_error')}, "
+          f"held out {val.get('held_out_output_error')}")
+    print(f"  target (issue 17): < {TARGET_S:g} s on 2 cores -> {'met' if elapsed < TARGET_S else 'NOT met'}")
     return 0 if elapsed < TARGET_S else 1
 
 

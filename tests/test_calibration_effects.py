@@ -97,10 +97,12 @@ def test_single_run_measurement(workdir):
     assert p["force_n"] == pytest.approx(0.01 * truth.STACK_MASS_KG * truth.G, rel=0.10)
     assert report["effects_added"][0]["acts_on"] == "relative"
     assert report["error_after"]["waveform_nrmse"] <= 1.25 * _floor("single_run", runs)
-    # one run: the data held out are blocks of time, in the equation error and in simulation
+    # one run: the data held out are blocks of time, in the equation error and in the frequency domain
     held = report["diagnostics"]["held_out"]
     assert held["equation_error"].startswith("alternate blocks of time (4 blocks")
-    assert held["simulation"].startswith("the record's first ")
+    # issue 17: the refit is judged on the record's blocks of whole periods after its start-up, in the
+    # frequency domain (held-out evidence never comes from the start-up transient)
+    assert "cross-validation by blocks of the record" in held["simulation"]
     # a delay cannot be tested across runs with one run: it is never added
     assert all(e["effect"] != "sensor_delay" for e in report["effects_added"])
     assert math.isfinite(report["error_after"]["transmissibility_error_db"])

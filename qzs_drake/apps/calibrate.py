@@ -145,6 +145,14 @@ def summary_text(report: dict, out_dir) -> str:
         + ", ".join(f"{k} {_number(v)}" for k, v in (e.get("parameters") or {}).items())
         + (f" [{e['element']['type']} {e['element']['name']!r}]" if e.get("element") else "") for e in added)
         or "none"))
+    val = report.get("validation") or {}
+    tot = val.get("total") or {}
+    if tot.get("fit_output_error") is not None:
+        lines.append(f"  output error S/N (1 = noise floor): declared {_number(tot.get('declared_output_error'))}, fit "
+                     f"{_number(tot.get('fit_output_error'))}, held out {_number(tot.get('held_out_output_error'))} "
+                     f"({val.get('method', '')})")
+    for w in val.get("made_worse_by_refit") or []:
+        lines.append(f"  made worse by the refit: {w['file']} ({w['note']})")
     lines.append(f"  written to {out_dir} (report.json, model.json, predictions, plots)")
     return "\n".join(lines)
 

@@ -24,6 +24,7 @@ the elements' own laws (``Element.force(ARRAY, ...)``, the disk stack's
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 
 import numpy as np
 
@@ -122,13 +123,93 @@ def elastic_elements(model) -> list:
 
 
 # ------------------------------------------------------------------ forces
+TABLE_POINTS = 2049  # a stack's loading path tabulated on this many compressions ...
+TABLE_TOLERANCE = 1e-12  # ... interpolated (cubic Hermite, exact slopes) where that is this close (of the local |F|)
+_TABLES = OrderedDict()  # element -> _LoadingPathTable
+MAX_TABLES = 32
+# where in each interval the interpolant is checked: the midpoint, where a cubic Hermite's error in F
+# peaks, and 1/2 -+ 1/(2 sqrt 3), where its error in the slope peaks (that error vanishes at the midpoint)
+CHECK_POINTS = (0.5 - 0.5 / math.sqrt(3.0), 0.5, 0.5 + 0.5 / math.sqrt(3.0))
+
+
+class _LoadingPathTable:
+    """A disk stack's loading-path force on a grid of compressions, with its exact stiffness, as a
+    cubic Hermite interpolant: the node solve runs once per grid point instead of once per sample
+    and evaluation (the equation error evaluates the same stack thousands of times).  Every grid
+    interval is checked at its midpoint against the exact law; an interval where the interpolant
+    is off by more than TABLE_TOLERANCE of the largest force (a snap of the node, a seat) is
+    evaluated exactly."""
+
+    def __init__(self, element, lo: float, hi: float):
+        self.element = element
+        self.lo, self.hi = float(lo), float(hi)
+        x = np.linspace(self.lo, self.hi, TABLE_POINTS)
+        F, K = element.loading_path_force(x, True)
+        self.x, self.F, self.K = x, np.asarray(F, dtype=float), np.asarray(K, dtype=float)
+        self.h = float(x[1] - x[0])
+        f_floor = 1e-3 * max(float(np.max(np.abs(self.F))), 1e-12)
+        k_floor = 1e-12 * max(float(np.max(np.abs(self.K))), 1e-12)
+        self.exact = np.zeros(x.size - 1, dtype=bool)
+        for share in CHECK_POINTS:
+            probe = x[:-1] + share * self.h
+            Fm, Km = element.loading_path_force(probe, True)
+            Fi, Ki = self._interpolate(probe)
+            self.exact |= (np.abs(Fi - Fm) > TABLE_TOLERANCE * np.maximum(np.abs(Fm), f_floor)) | ~np.isfinite(Fi) \
+                | (np.abs(Ki - Km) > 1e4 * TABLE_TOLERANCE * np.maximum(np.abs(Km), k_floor))
+
+    def covers(self, D) -> bool:
+        return bool(D.size == 0 or (np.min(D) >= self.lo and np.max(D) <= self.hi))
+
+    def _interpolate(self, D):
+        i = np.clip(((D - self.lo) / self.h).astype(int), 0, self.x.size - 2)
+        t = (D - self.x[i]) / self.h
+        t2, t3 = t * t, t * t * t
+        F0, F1, K0, K1, h = self.F[i], self.F[i + 1], self.K[i], self.K[i + 1], self.h
+        F = (2 * t3 - 3 * t2 + 1) * F0 + (t3 - 2 * t2 + t) * h * K0 + (-2 * t3 + 3 * t2) * F1 + (t3 - t2) * h * K1
+        K = ((6 * t2 - 6 * t) * F0 + (-6 * t2 + 6 * t) * F1) / h + (3 * t2 - 4 * t + 1) * K0 + (3 * t2 - 2 * t) * K1
+        return F, K
+
+    def __call__(self, D, with_stiffness: bool):
+        flat = D.reshape(-1)
+        F, K = self._interpolate(flat)
+        i = np.clip(((flat - self.lo) / self.h).astype(int), 0, self.x.size - 2)
+        bad = self.exact[i]
+        if np.any(bad):
+            Fe, Ke = self.element.loading_path_force(flat[bad], True)
+            F[bad], K[bad] = Fe, Ke
+        F, K = F.reshape(D.shape), K.reshape(D.shape)
+        return (F, K) if with_stiffness else F
+
+
+def stack_loading_path_force(element, D, with_stiffness: bool = False):
+    """``element.loading_path_force(D, with_stiffness)`` through its table (_LoadingPathTable), built
+    over the compressions asked for and widened when a later call reaches outside."""
+    D = np.asarray(D, dtype=float)
+    if D.size < 64 or not np.all(np.isfinite(D)):
+        return element.loading_path_force(D, with_stiffness)
+    table = _TABLES.get(element)
+    if table is None or not table.covers(D):
+        lo, hi = float(np.min(D)), float(np.max(D))
+        if table is not None:
+            lo, hi = min(lo, table.lo), max(hi, table.hi)
+        width = max(hi - lo, 1e-5)
+        table = _LoadingPathTable(element, lo - 0.25 * width, hi + 0.25 * width)
+        _TABLES[element] = table
+        while len(_TABLES) > MAX_TABLES:
+            _TABLES.popitem(last=False)
+    else:
+        _TABLES.move_to_end(element)
+    return table(D, with_stiffness)
+
+
 def element_elastic_force(element, D, with_stiffness: bool = False):
     """An elastic element's force (N) at its compressions D (m), compression positive, and its
     stiffness dF/dD (N/m): a disk stack on its loading path (``loading_path_force``: the disks'
-    own force, tension negative, no lift-off), any other element by its law on arrays."""
+    own force, tension negative, no lift-off; through its table, stack_loading_path_force), any
+    other element by its law on arrays."""
     D = np.asarray(D, dtype=float)
     if element.TYPE == "disk_stack":
-        return element.loading_path_force(D, with_stiffness)
+        return stack_loading_path_force(element, D, with_stiffness)
     zero = np.zeros(D.shape)
     F = element.force(ARRAY, element.values, D, zero)
     if not with_stiffness:

@@ -67,16 +67,30 @@ def at_bound(params, values, null_values) -> list:
     return out
 
 
-def phase_errors(runs, predictions, quantity_scale=None):
-    """Per run (frequency Hz, model-minus-measured first-harmonic phase rad) on each prediction's window."""
+def first_harmonics(runs, predictions) -> list:
+    """Per prediction (frequency Hz, measured and model first-harmonic complex amplitudes): a
+    frequency-domain prediction (harmonic_cost.HarmonicPrediction) carries its observation's
+    measured line; a time-domain one is fitted on its window of the run."""
     out = []
+    if predictions and hasattr(predictions[0], "observation"):
+        for p in predictions:
+            o = p.observation
+            hit = np.flatnonzero(o.orders == o.nu)
+            if hit.size:
+                out.append((o.frequency_hz, complex(o.measured[hit[0]]), p.first_harmonic()))
+        return out
     for run, p in zip(runs, predictions):
         t = run.time_s[p.first_index:]
-        y = run.mass[p.first_index:]
-        hm = first_harmonic(t, y, run.frequency_hz)
+        hm = first_harmonic(t, run.mass[p.first_index:], run.frequency_hz)
         hp = first_harmonic(t, p.values, run.frequency_hz)
-        out.append((run.frequency_hz, math.remainder(hp.phase_rad - hm.phase_rad, 2.0 * math.pi)))
+        out.append((run.frequency_hz, hm.amplitude * np.exp(1j * hm.phase_rad), hp.amplitude * np.exp(1j * hp.phase_rad)))
     return out
+
+
+def phase_errors(runs, predictions, quantity_scale=None):
+    """Per run (frequency Hz, model-minus-measured first-harmonic phase rad)."""
+    return [(f, math.remainder(float(np.angle(p)) - float(np.angle(m)), 2.0 * math.pi))
+            for f, m, p in first_harmonics(runs, predictions)]
 
 
 def delay_signature(freqs_hz, dphi_rad, delay_s: float) -> tuple:
@@ -111,12 +125,8 @@ def gain_signature(runs, predictions_without_gain, gain: float) -> tuple:
     (relative spread <= GAIN_MAX_SPREAD) and their mean is the fitted gain within that spread."""
     if len(runs) < 2:
         return False, "one run only: a gain cannot be told from a model error"
-    ratios = []
-    for run, p in zip(runs, predictions_without_gain):
-        t = run.time_s[p.first_index:]
-        hm = first_harmonic(t, run.mass[p.first_index:], run.frequency_hz).amplitude
-        hp = first_harmonic(t, p.values, run.frequency_hz).amplitude
-        ratios.append(hm / hp if hp > 0 else math.inf)
+    ratios = [abs(m) / abs(p) if abs(p) > 0 else math.inf
+              for _, m, p in first_harmonics(runs, predictions_without_gain)]
     r = np.asarray(ratios)
     spread = float(np.std(r) / np.mean(r)) if np.all(np.isfinite(r)) else math.inf
     if spread > GAIN_MAX_SPREAD:

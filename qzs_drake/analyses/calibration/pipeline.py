@@ -47,6 +47,9 @@ from qzs_drake.analyses.calibration.errors import run_error, summary
 from qzs_drake.analyses.calibration.measurement import Measurement, MeasurementError, read_measurement
 from qzs_drake.analyses.calibration.model_forces import (check_calibratable, sensor_delay_s, stack_of,
                                                          static_deflection_m, tangent_stiffness_n_per_m)
+from qzs_drake.analyses.calibration.harmonic_cost import (HarmonicCost, TimeDomainFallback, block_observations,
+                                                          observations_from_runs)
+from qzs_drake.analyses.calibration.physics_checks import first_harmonics
 from qzs_drake.analyses.calibration.pool import Predictor
 from qzs_drake.analyses.calibration.run_input import prepare_runs
 from qzs_drake.analyses.calibration.refit import OutputErrorCost
@@ -57,10 +60,10 @@ from qzs_drake.analyses.calibration.residuals import (EquationError, cycles_from
 from qzs_drake.analyses.calibration.selection import (REFIT_RUN_IN_S, REFIT_WINDOW_S, forward_selection,
                                                       refit_and_score)
 from qzs_drake.analyses.calibration.refit import correlation_matrix
-from qzs_drake.analyses.calibration.simulation import DEFAULT_ACCURACY
+from qzs_drake.analyses.calibration.simulation import DEFAULT_ACCURACY, SimulationError
 from qzs_drake.analyses.calibration.static_fit import fit_static
 from qzs_drake.analyses.calibration.static_split import hysteresis_split
-from qzs_drake.analyses.harmonics import first_harmonic
+from qzs_drake.analyses.calibration.validation import validation_table
 from qzs_drake.params.model_file import model_document
 
 UNEXPLAINED_RATIO = 1.5  # a run's NRMSE above this many noise floors is reported as unexplained
@@ -114,6 +117,12 @@ class CalibrationResult(_ReportResult):  # the report as a mapping, to_dataframe
     equation_error: object = None
     run_inputs: list = field(default_factory=list)
     diagnostics: dict = field(default_factory=dict)
+    observations: list = field(default_factory=list)  # each run's measured harmonics (harmonic_cost.Observation)
+    harmonic_cost: object = None
+    hb_predictions_before: list = field(default_factory=list)  # harmonic balance of each whole run
+    hb_predictions_after: list = field(default_factory=list)
+    hb_values_after: list = field(default_factory=list)  # file units
+    validation_inputs: tuple = ()  # (HarmonicCost, CrossValidation, S declared, fit, held out per observation)
     static_before_n: object = None  # the static test's predictions (N) at the measured points
     static_after_n: object = None
 
@@ -181,70 +190,141 @@ def _dynamic(m, spec0, static, result, jobs, accuracy, say):
     result.equation_error = ee
     # the selection's held-out folds alternate runs; a single run is cut into blocks of time
     ee_select = ee if len(m.runs) > 1 else EquationError(time_block_cycles(m.runs[0], run_inputs[0]))
+    # every steady-state run is its measured harmonics (harmonic_cost); a single run's blocks are its held-out data
+    whole = observations_from_runs(m.runs, run_inputs, m.sample_rate_hz)
+    fit_obs = whole
+    if len(m.runs) == 1:
+        fit_obs = block_observations(m.runs[0], run_inputs[0], 0, m.sample_rate_hz, whole[0].span[0]) or whole
+    fallback = TimeDomainFallback(run_inputs, accuracy)
+    hc = HarmonicCost(fit_obs, m.runs, run_inputs, fallback=fallback)
+    result.observations = whole
+    trimmed = [(o.file, float(o.time_s[0] - run_inputs[o.run_index].time_s[0])) for o in whole if o.span[0] > 0]
+    if trimmed:
+        say("start-up transients trimmed by the data: " + ", ".join(f"{f} (first {s:.3g} s)" for f, s in trimmed))
+    say(f"frequency domain: {len(fit_obs)} observation(s) of {sum(o.lines for o in fit_obs)} measured lines "
+        f"(harmonics k f{', f/2' if any(o.nu == 2 for o in fit_obs) else ''}), harmonic balance on the measured base")
+    (S0, preds0), = hc.evaluate([spec0], strict=True)
+    result.diagnostics["S_before"] = S0
+    result.diagnostics["n_samples"] = hc.n_samples
+    say(f"declared model: output error S = {S0:.6g} for N = {hc.n_samples} samples (noise floor S ~ N)")
+    spec1, S1, preds1, fixed = spec0, S0, preds0, []
+    include_geometry, include_edge = True, True
+    if static is not None and m.stack is not None:
+        # the static test settles the stack's structure; its parameters that matter in
+        # the dynamics are refit with the simulation, and stay free in every later refit
+        include_geometry = False
+        spec1 = spec1.with_element(static.final.element("stack"))
+        by_name = {c.name: c for c in static_dynamic_candidates(spec0, _typical_velocity(ee),
+                                                                m.velocity_scale_m_s)}
+        declared_mu = element_value(spec0, "friction", "friction_force_n") > 0
+        for name in static.accepted:
+            if name in by_name and not (name == "coulomb_friction" and declared_mu):
+                fixed += list(by_name[name].params)
+        if "spring_edge_friction" in static.accepted:  # the edge_friction element, at the static w
+            spec1 = by_name["spring_edge_friction"].params[0].set(spec1, static.final.edge_friction)
+        if "coulomb_friction" in static.accepted and not declared_mu:
+            # the static test's constant friction force, as mu m g in the dynamic model
+            spec1 = by_name["coulomb_friction"].params[0].set(
+                spec1, static.final.friction_force_n / (spec0.mass_kg * spec0.gravity_m_s2))
+        # friction in the disks shows in a static test of the stack: if it is not there (or is
+        # in the model already), it is not a dynamic candidate
+        include_edge = False
+        if fixed:
+            say(f"refitting the static test's {', '.join(p.key for p in fixed)} with the runs")
+            res = refit_and_score(hc, hc, spec1, fixed, progress=say)
+            spec1, S1, preds1 = res.spec, res.S, res.predictions
+        elif static.accepted:
+            (S1, preds1), = hc.evaluate([spec1], strict=True)
+        if static.accepted:
+            say(f"with the static test's findings ({', '.join(static.accepted)}): S = {S1:.6g}")
+    v_typ = _typical_velocity(ee)
+    candidates = candidates_for(spec0, m.damping_model, v_typ, include_geometry, include_edge,
+                                m.velocity_scale_m_s)
+    if static is not None and m.stack is not None:
+        candidates = [c for c in candidates if c.name not in static.accepted]
+    diag = _diagnostics(m, ee, spec1, preds0, candidates, ee_select)
+    result.diagnostics.update(diag)
+    say("tracing the residual: signature regression on the declared model's restoring-force residual")
+    for r in diag["signature_regression"]:
+        say(f"  {r['candidate']:22s} held-out share {r['held_out_share']:+.3f} coefficient {r['coefficient']:+.4g}")
+    say("selecting effects (equation error with held-out runs; harmonic-balance refit; noise threshold; "
+        "held-out runs)")
+    if ee_select is not ee:
+        say(f"one run: held-out data are blocks of time ({len(ee_select.cycles)} blocks in the equation error, "
+            f"{len(fit_obs)} in the frequency domain)")
+    sel = forward_selection(ee_select, hc, spec1, candidates, S1, preds1, fixed_params=fixed, progress=say)
+    sel.offset = hc.offset
+    result.selection = sel
+    result.harmonic_cost = hc
+    n_ee = len(ee_select.cycles)
+    result.diagnostics["held_out"] = {
+        "equation_error": (f"alternate runs ({n_ee} runs, 2 folds)" if ee_select is ee else
+                           f"alternate blocks of time ({n_ee} blocks of whole periods, 2 folds)"),
+        "simulation": sel.held_out}
+    result.spec_after = sel.spec
+    result.diagnostics["S_after"] = sel.S
+    # validation on unseen runs: the chosen model's free parameters refit without each fold
+    cv = sel.cross_validation
+    S_fit = hc.observation_S(sel.predictions)
+    S_held = None
+    if cv is not None and cv.available:
+        ho = cv.held_out(sel.spec, sel.params, sel.predictions)
+        S_held = list(ho.S)
+    result.validation_inputs = (hc, cv, hc.observation_S(preds0), S_fit, S_held)
+    result.diagnostics["harmonic_balance_solves"] = hc.evaluations
+    result.diagnostics["time_domain_fallbacks"] = hc.fallbacks
+    # the Drake time domain checks the chosen model once, on the whole records, started on its
+    # harmonic-balance orbit (no run-in: the simulation shows whether that orbit is the model's
+    # steady state); the declared model's errors are its harmonic-balance orbit's (the report says so)
+    whole_cost = hc if fit_obs is whole else HarmonicCost(whole, m.runs, run_inputs, fallback=fallback)
+    hb_before = whole_cost.predict(spec0)
+    hb_after = hb_before if sel.spec is spec0 else whole_cost.predict(sel.spec)
+    result.hb_predictions_before, result.hb_predictions_after = hb_before, hb_after
+    n = len(run_inputs)
+    say(f"checking the chosen model in the Drake time domain on the whole records ({n} run(s), each started on "
+        "its harmonic-balance orbit)")
+    starts = [None if isinstance(p, SimulationError) else p.orbit_start(sel.spec) for p in hb_after]
     with Predictor(run_inputs, jobs=jobs, accuracy=accuracy) as predictor:
-        say(f"simulating the declared model on {len(run_inputs)} run(s) ({predictor.jobs} process(es))")
-        oe = OutputErrorCost(predictor, m.runs, run_inputs)
-        (S0, preds0), = oe.evaluate([spec0], strict=True)
-        result.diagnostics["S_before"] = S0
-        result.diagnostics["n_samples"] = oe.n_samples
-        say(f"declared model: output error S = {S0:.6g} for N = {oe.n_samples} samples (noise floor S ~ N)")
-        spec1, S1, preds1, fixed = spec0, S0, preds0, []
-        include_geometry, include_edge = True, True
-        if static is not None and m.stack is not None:
-            # the static test settles the stack's structure; its parameters that matter in
-            # the dynamics are refit with the simulation, and stay free in every later refit
-            include_geometry = False
-            spec1 = spec1.with_element(static.final.element("stack"))
-            by_name = {c.name: c for c in static_dynamic_candidates(spec0, _typical_velocity(ee),
-                                                                    m.velocity_scale_m_s)}
-            declared_mu = element_value(spec0, "friction", "friction_force_n") > 0
-            for name in static.accepted:
-                if name in by_name and not (name == "coulomb_friction" and declared_mu):
-                    fixed += list(by_name[name].params)
-            if "spring_edge_friction" in static.accepted:  # the edge_friction element, at the static w
-                spec1 = by_name["spring_edge_friction"].params[0].set(spec1, static.final.edge_friction)
-            if "coulomb_friction" in static.accepted and not declared_mu:
-                # the static test's constant friction force, as mu m g in the dynamic model
-                spec1 = by_name["coulomb_friction"].params[0].set(
-                    spec1, static.final.friction_force_n / (spec0.mass_kg * spec0.gravity_m_s2))
-            # friction in the disks shows in a static test of the stack: if it is not there (or is
-            # in the model already), it is not a dynamic candidate
-            include_edge = False
-            if fixed:
-                say(f"refitting the static test's {', '.join(p.key for p in fixed)} with the simulation")
-                res = refit_and_score(oe, oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S), spec1, fixed, progress=say)
-                spec1, S1, preds1 = res.spec, res.S, res.predictions
-            elif static.accepted:
-                (S1, preds1), = oe.evaluate([spec1], strict=True)
-            if static.accepted:
-                say(f"with the static test's findings ({', '.join(static.accepted)}): S = {S1:.6g}")
-        v_typ = _typical_velocity(ee)
-        candidates = candidates_for(spec0, m.damping_model, v_typ, include_geometry, include_edge,
-                                    m.velocity_scale_m_s)
-        if static is not None and m.stack is not None:
-            candidates = [c for c in candidates if c.name not in static.accepted]
-        diag = _diagnostics(m, ee, spec1, preds0, candidates, ee_select)
-        result.diagnostics.update(diag)
-        say("tracing the residual: signature regression on the declared model's restoring-force residual")
-        for r in diag["signature_regression"]:
-            say(f"  {r['candidate']:22s} held-out share {r['held_out_share']:+.3f} coefficient {r['coefficient']:+.4g}")
-        say("selecting effects (equation error with held-out runs; simulation refit; noise threshold)")
-        if ee_select is not ee:
-            say(f"one run: held-out data are blocks of time ({len(ee_select.cycles)} blocks in the equation error; "
-                "in simulation, parameters fitted on the record's end are judged on its beginning)")
-        sel = forward_selection(ee_select, oe, spec1, candidates, S1, preds1, fixed_params=fixed, progress=say)
-        result.selection = sel
-        n_ee = len(ee_select.cycles)
-        result.diagnostics["held_out"] = {
-            "equation_error": (f"alternate runs ({n_ee} runs, 2 folds)" if ee_select is ee else
-                               f"alternate blocks of time ({n_ee} blocks of whole periods, 2 folds)"),
-            "simulation": sel.held_out}
-        result.spec_after = sel.spec
-        result.diagnostics["S_after"] = sel.S
+        td = predictor.predict_many([(sel.spec, i) for i in range(n)], starts=starts)
         result.diagnostics["simulations"] = predictor.simulations
         result.diagnostics["jobs"] = predictor.jobs
-        result.predictions_after = [_to_file_units(p.values, r) for p, r in zip(sel.predictions, m.runs)]
-        result.predictions_before = [_to_file_units(p.values, r) for p, r in zip(preds0, m.runs)]
+    failed = {m.runs[i].file: str(p) for i, p in enumerate(td) if isinstance(p, SimulationError)}
+    if failed:
+        say(f"the time domain failed on {', '.join(failed)}: their files hold the harmonic-balance prediction")
+    result.diagnostics["time_domain_failed"] = failed
+    td_values = _time_domain_values(td, hb_after, run_inputs)
+    before_values = (td_values if sel.spec is spec0 else
+                     _time_domain_values([SimulationError("not simulated")] * n, hb_before, run_inputs))
+    result.diagnostics["predictions_before"] = "time_domain" if sel.spec is spec0 else "harmonic_balance"
+    oe = OutputErrorCost(_NoPredictor(), m.runs, run_inputs)
+    result.diagnostics["S_after_time_domain"] = float(np.sum(oe.residual([_Values(v) for v in td_values]) ** 2))
+    result.predictions_after = [_to_file_units(v, r) for v, r in zip(td_values, m.runs)]
+    result.predictions_before = [_to_file_units(v, r) for v, r in zip(before_values, m.runs)]
+    result.hb_values_after = [None if isinstance(p, SimulationError) else _to_file_units(p.at(ri.time_s), r)
+                              for p, ri, r in zip(hb_after, run_inputs, m.runs)]
+
+
+def _time_domain_values(td, hb, run_inputs) -> list:
+    """Each run's time-domain prediction (SI, on the whole record); where the simulation failed, the
+    harmonic-balance orbit on the record's times; SimulationError when both failed."""
+    out = []
+    for p, h, ri in zip(td, hb, run_inputs):
+        if not isinstance(p, SimulationError):
+            out.append(np.asarray(p.values, dtype=float))
+        elif not isinstance(h, SimulationError):
+            out.append(h.at(ri.time_s))
+        else:
+            raise p
+    return out
+
+
+class _NoPredictor:
+    simulations = 0
+
+
+@dataclass
+class _Values:
+    values: np.ndarray
 
 
 def _to_file_units(values, run) -> np.ndarray:
@@ -260,11 +340,9 @@ def _diagnostics(m, ee, spec, preds_before, candidates, ee_select=None) -> dict:
     rows = describing_functions(ee, spec)
     law = damping_law_fit(rows)
     freqs, dphi = [], []
-    for run, p in zip(m.runs, preds_before):
-        hm = first_harmonic(run.time_s, run.mass, run.frequency_hz)
-        hp = first_harmonic(run.time_s, p.values, run.frequency_hz)
-        freqs.append(run.frequency_hz)
-        dphi.append(math.remainder(hp.phase_rad - hm.phase_rad, 2 * math.pi))
+    for f, measured, model in first_harmonics(m.runs, preds_before):
+        freqs.append(f)
+        dphi.append(math.remainder(float(np.angle(model)) - float(np.angle(measured)), 2 * math.pi))
     fit = phase_delay(freqs, dphi) if len(freqs) >= 2 else {"delay_s": 0.0, "intercept_rad": 0.0, "r2": 0.0}
     return {"signature_regression": [{k: v for k, v in r.items() if k != "signature"} for r in reg],
             "describing_functions": rows, "damping_law": law,
@@ -384,6 +462,11 @@ def _report(m, result, static, say) -> dict:
     report["effects_added"] = effects
     report["elements_refit"] = refit_elements
     report["error_after"] = summary(after)
+    hb_after = result.hb_values_after
+    if m.runs and hb_after and all(v is not None for v in hb_after):
+        # the same errors of the calibrated model's harmonic-balance orbit (what the refit saw),
+        # beside the time domain's (error_after: the Drake simulation of the whole records)
+        report["error_after_harmonic_balance"] = summary(_errors(m, hb_after))
     runs = []
     floors, broadband_floors, noise_rows = {}, {}, []
     for run, ri, b, a in zip(m.runs, result.run_inputs, before, after):
@@ -398,6 +481,15 @@ def _report(m, result, static, say) -> dict:
                      "broadband_floor_nrmse": mn.broadband_rms / ac, "frequency_hz": run.frequency_hz})
         noise_rows.append({"file": run.file, "mass": mn.as_dict(), "base": ri.base_noise.as_dict()})
     report["runs"] = runs
+    if result.validation_inputs:
+        report["validation"] = validation_table(*result.validation_inputs, m.runs, runs)
+        by_file = {r["file"]: r for r in report["validation"]["runs"]}
+        for row in runs:
+            v = by_file.get(row["file"])
+            if v is not None:
+                row.update({"fit_output_error": v["fit_output_error"],
+                            "held_out_output_error": v["held_out_output_error"],
+                            "at_noise_floor": v["at_noise_floor"]})
     # ---- beyond the contract
     if floors:
         mains = sorted({r["mass"]["mains_hz"] for r in noise_rows if r["mass"]["mains_hz"]})
@@ -535,10 +627,14 @@ def fitted_parameter_statistics(sel) -> dict:
     keys = [p.key for p in sel.params]
     J = res.jacobian
     n, p = J.shape
-    scale = math.sqrt(max(1.0, res.S / max(n - p, 1)))
+    # the frequency domain's S counts the record's noise outside the lines too (harmonic_cost): the
+    # residual variance is that of the lines' residual
+    offset = getattr(sel, "offset", 0.0)
+    variance = (res.S - offset) / max(n - p, 1)
+    scale = math.sqrt(max(1.0, variance))
     return {"keys": keys, "values": dict(zip(keys, res.values)),
             "standard_errors": dict(zip(keys, [v * scale for v in res.std_errors])),
-            "residual_variance_in_noise_units": res.S / max(n - p, 1),
+            "residual_variance_in_noise_units": variance,
             "correlation": correlation_matrix(J),
             "note": "from the last joint refit of every accepted parameter (windowed records); standard errors "
                     "from (J^T J)^-1 scaled by S / (N - p) when above 1 (the misfit, not only the noise)"}
@@ -678,6 +774,7 @@ def _write(tmp: Path, result: CalibrationResult, plots: bool):
         rep.plot_waveforms(tmp / "waveforms.png", m.runs, result.predictions_before, result.predictions_after,
                            m.runs[0].output_scale, unit, [ri.mass_target for ri in result.run_inputs])
         rep.plot_residual_spectra(tmp / "residual_spectrum.png", m.runs, result.predictions_after,
-                                  result.report["noise_floor"]["treated_as_measurement_noise"], m.runs[0].output_scale)
+                                  result.report["noise_floor"]["treated_as_measurement_noise"], m.runs[0].output_scale,
+                                  result.predictions_before)
     if result.static is not None:
         rep.plot_static(tmp / "static.png", result.static)

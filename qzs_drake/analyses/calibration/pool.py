@@ -116,12 +116,15 @@ class Predictor:
                 self._pool.shutdown(cancel_futures=True)
             self._pool = None
 
-    def predict_many(self, specs_and_runs, accuracy: float | None = None, window_s=None, run_in_s=None):
+    def predict_many(self, specs_and_runs, accuracy: float | None = None, window_s=None, run_in_s=None,
+                     starts=None):
         """Predictions for a list of (spec, run index) pairs, in order (see simulate_run).
 
+        ``starts``: per pair, a periodic orbit to start on (simulation.OrbitStart) or None.
         A simulation that fails gives its SimulationError in its place (not raised)."""
         acc = self.accuracy if accuracy is None else accuracy
-        tasks = [(spec, i, acc, window_s, run_in_s) for spec, i in specs_and_runs]
+        starts = [None] * len(specs_and_runs) if starts is None else list(starts)
+        tasks = [(spec, i, acc, window_s, run_in_s, st) for (spec, i), st in zip(specs_and_runs, starts)]
         self.simulations += len(tasks)
         if self._pool is None:
             out = [_simulate_local(self.run_inputs, t, self._engines) for t in tasks]
@@ -152,11 +155,11 @@ def _simulate_local(run_inputs, task, engines):
     """A Prediction, or the SimulationError (returned, not raised: the caller decides).
 
     ``engines``: this process's RunEngine per run index (filled as runs are first seen)."""
-    spec, index, accuracy, window_s, run_in_s = task
+    spec, index, accuracy, window_s, run_in_s, start = task
     try:
         engine = engines.get(index)
         if engine is None:
             engine = engines[index] = RunEngine(run_inputs[index])
-        return engine.simulate(spec, accuracy, window_s, run_in_s)
+        return engine.simulate(spec, accuracy, window_s, run_in_s, start)
     except SimulationError as exc:
         return exc

@@ -99,56 +99,11 @@ class RefitResult:
     jacobian: object = None  # the last Jacobian of the normalised residual (for the report's statistics)
 
 
-class OutputErrorCost:
-    """The output-error objective of a measurement, evaluated by simulation.
-
-    ``window_s``/``run_in_s``: score only each record's last max(window_s, 4 periods),
-    after a run-in of ``run_in_s`` (a cheaper objective for the iterations of a refit;
-    a steady-state record repeats itself, so its end carries the same information).
-    """
-
-    def __init__(self, predictor, runs, run_inputs, window_s=None, run_in_s=None):
-        self.predictor = predictor
-        self.runs = list(runs)
-        self.run_inputs = list(run_inputs)
-        self.window_s, self.run_in_s = window_s, run_in_s
-        self.sigma = []
-        self.targets = []
-        self.nuisance = []  # per run: orthonormal columns the residual is blind to (nuisance_basis)
-        for run, ri in zip(self.runs, self.run_inputs):
-            # the target is the mass signal without what its sensor adds (mains lines, drift);
-            # sigma its broadband noise (noise_model): S ~ N means the floor, whatever the hum
-            full = run.mass if ri.mass_target is None else ri.mass_target
-            y = np.asarray(full, dtype=float)[window_start(ri, window_s):]
-            if run.quantity == "displacement":
-                y = y - y.mean()
-            self.targets.append(y)
-            sigma = ri.mass.noise_rms
-            floor = 1e-6 * float(np.sqrt(np.mean((y - y.mean()) ** 2)))  # a noise-free record
-            self.sigma.append(max(sigma, floor))
-            self.nuisance.append(nuisance_basis(ri.time_s[window_start(ri, window_s):], ri.frequency_hz,
-                                                getattr(ri, "masked_orders", ())))
-        self.n_samples = int(sum(y.size for y in self.targets))
-
-    def windowed(self, window_s: float, run_in_s: float) -> "OutputErrorCost":
-        return OutputErrorCost(self.predictor, self.runs, self.run_inputs, window_s, run_in_s)
-
-    def residual(self, predictions) -> np.ndarray:
-        """Normalised residual of every run, blind to what the sensors own (nuisance_basis)."""
-        parts = []
-        for y, s, p, Q in zip(self.targets, self.sigma, predictions, self.nuisance):
-            r = (p.values - y) / s
-            parts.append(r - Q @ (Q.T @ r))
-        return np.concatenate(parts)
-
-    def run_statistics(self, predictions) -> list:
-        """Per run: sum of squared normalised residuals and number of samples."""
-        r = self.residual(predictions)
-        out, i = [], 0
-        for y in self.targets:
-            out.append((float(np.sum(r[i:i + y.size] ** 2)), y.size))
-            i += y.size
-        return out
+class LeastSquaresRefit:
+    """Levenberg-Marquardt with Broyden updates (module docstring) on an objective that has
+    ``evaluate(models, strict)`` -> [(S, predictions)], ``residual(predictions)`` (the normalised
+    residual whose squares sum to S less a constant) and ``evaluation_count()`` (its simulations
+    so far): the time domain's OutputErrorCost and the frequency domain's HarmonicCost."""
 
     def _jacobian(self, make, x, r, steps, hi):
         """Forward differences, all p perturbed simulations of every run in one batch."""
@@ -171,37 +126,6 @@ class OutputErrorCost:
             cols.append((self.residual(p) - r) / h)
         return np.column_stack(cols)
 
-    def evaluate(self, specs, strict: bool = False):
-        """[(S, predictions)] for several models, all simulations in one parallel batch.
-
-        A model whose simulation fails on some run gets (inf, SimulationError) -- or, with
-        ``strict``, the error is raised (naming the run, the time and the reason).  An entry
-        that is a SimulationError already (a parameter vector no model has, ``model_at``) is
-        not simulated and counts as such a failure.
-        """
-        n = len(self.runs)
-        valid = [j for j, spec in enumerate(specs) if not isinstance(spec, SimulationError)]
-        simulated = self.predictor.predict_many([(specs[j], i) for j in valid for i in range(n)],
-                                                window_s=self.window_s, run_in_s=self.run_in_s)
-        preds = [None] * (len(specs) * n)
-        for k, j in enumerate(valid):
-            preds[j * n:(j + 1) * n] = simulated[k * n:(k + 1) * n]
-        for j, spec in enumerate(specs):
-            if isinstance(spec, SimulationError):
-                preds[j * n:(j + 1) * n] = [spec] * n
-        out = []
-        for j in range(len(specs)):
-            p = preds[j * n:(j + 1) * n]
-            failed = [e for e in p if isinstance(e, SimulationError)]
-            if failed:
-                if strict:
-                    raise failed[0]
-                out.append((math.inf, failed[0]))
-                continue
-            r = self.residual(p)
-            out.append((float(r @ r), p))
-        return out
-
     def refit(self, spec, params, max_iterations: int = 8, start=None, progress=None) -> RefitResult:
         """Levenberg-Marquardt on ``params`` (effects.Param) from ``spec`` (or ``start`` values)."""
         params = list(params)
@@ -223,7 +147,7 @@ class OutputErrorCost:
                                        f"{exc}")
             return s
 
-        sims0 = self.predictor.simulations
+        sims0 = self.evaluation_count()
         (S, preds), = self.evaluate([make(x)], strict=True)
         r = self.residual(preds)
         lam = 1e-3
@@ -287,4 +211,90 @@ class OutputErrorCost:
                 break
         se = standard_errors(J) if J is not None else [math.nan] * len(params)
         return RefitResult(make(x), [float(v) for v in x], se,
-                           S, preds, it, self.predictor.simulations - sims0, converged, history, J)
+                           S, preds, it, self.evaluation_count() - sims0, converged, history, J)
+
+
+class OutputErrorCost(LeastSquaresRefit):
+    """The output-error objective of a measurement, evaluated by simulation.
+
+    ``window_s``/``run_in_s``: score only each record's last max(window_s, 4 periods),
+    after a run-in of ``run_in_s`` (a cheaper objective for the iterations of a refit;
+    a steady-state record repeats itself, so its end carries the same information).
+    """
+
+    def __init__(self, predictor, runs, run_inputs, window_s=None, run_in_s=None):
+        self.predictor = predictor
+        self.runs = list(runs)
+        self.run_inputs = list(run_inputs)
+        self.window_s, self.run_in_s = window_s, run_in_s
+        self.sigma = []
+        self.targets = []
+        self.nuisance = []  # per run: orthonormal columns the residual is blind to (nuisance_basis)
+        for run, ri in zip(self.runs, self.run_inputs):
+            # the target is the mass signal without what its sensor adds (mains lines, drift);
+            # sigma its broadband noise (noise_model): S ~ N means the floor, whatever the hum
+            full = run.mass if ri.mass_target is None else ri.mass_target
+            y = np.asarray(full, dtype=float)[window_start(ri, window_s):]
+            if run.quantity == "displacement":
+                y = y - y.mean()
+            self.targets.append(y)
+            sigma = ri.mass.noise_rms
+            floor = 1e-6 * float(np.sqrt(np.mean((y - y.mean()) ** 2)))  # a noise-free record
+            self.sigma.append(max(sigma, floor))
+            self.nuisance.append(nuisance_basis(ri.time_s[window_start(ri, window_s):], ri.frequency_hz,
+                                                getattr(ri, "masked_orders", ())))
+        self.n_samples = int(sum(y.size for y in self.targets))
+
+    def windowed(self, window_s: float, run_in_s: float) -> "OutputErrorCost":
+        return OutputErrorCost(self.predictor, self.runs, self.run_inputs, window_s, run_in_s)
+
+    def residual(self, predictions) -> np.ndarray:
+        """Normalised residual of every run, blind to what the sensors own (nuisance_basis)."""
+        parts = []
+        for y, s, p, Q in zip(self.targets, self.sigma, predictions, self.nuisance):
+            r = (p.values - y) / s
+            parts.append(r - Q @ (Q.T @ r))
+        return np.concatenate(parts)
+
+    def run_statistics(self, predictions) -> list:
+        """Per run: sum of squared normalised residuals and number of samples."""
+        r = self.residual(predictions)
+        out, i = [], 0
+        for y in self.targets:
+            out.append((float(np.sum(r[i:i + y.size] ** 2)), y.size))
+            i += y.size
+        return out
+
+    def evaluate(self, specs, strict: bool = False):
+        """[(S, predictions)] for several models, all simulations in one parallel batch.
+
+        A model whose simulation fails on some run gets (inf, SimulationError) -- or, with
+        ``strict``, the error is raised (naming the run, the time and the reason).  An entry
+        that is a SimulationError already (a parameter vector no model has, ``model_at``) is
+        not simulated and counts as such a failure.
+        """
+        n = len(self.runs)
+        valid = [j for j, spec in enumerate(specs) if not isinstance(spec, SimulationError)]
+        simulated = self.predictor.predict_many([(specs[j], i) for j in valid for i in range(n)],
+                                                window_s=self.window_s, run_in_s=self.run_in_s)
+        preds = [None] * (len(specs) * n)
+        for k, j in enumerate(valid):
+            preds[j * n:(j + 1) * n] = simulated[k * n:(k + 1) * n]
+        for j, spec in enumerate(specs):
+            if isinstance(spec, SimulationError):
+                preds[j * n:(j + 1) * n] = [spec] * n
+        out = []
+        for j in range(len(specs)):
+            p = preds[j * n:(j + 1) * n]
+            failed = [e for e in p if isinstance(e, SimulationError)]
+            if failed:
+                if strict:
+                    raise failed[0]
+                out.append((math.inf, failed[0]))
+                continue
+            r = self.residual(p)
+            out.append((float(r @ r), p))
+        return out
+
+    def evaluation_count(self) -> int:
+        return self.predictor.simulations

@@ -88,12 +88,26 @@ def _subplots(nrows=1, ncols=1, figsize=(6.4, 4.0), squeeze=True):
     return fig, fig.subplots(nrows, ncols, squeeze=squeeze)
 
 
-def _finish(fig, axes, path, dpi=110):
-    """Grid on every axis, tight layout, write the PNG."""
+def _finish(fig, axes, path, dpi=110, grid_layout=False):
+    """Grid on every axis, the layout, write the PNG.  ``grid_layout``: a grid of small panels gets
+    fixed margins (tight_layout measures every label of every panel: seconds for a 12-run grid)."""
     for a in np.ravel(axes):
         a.grid(True, alpha=0.3)
-    fig.tight_layout()
+    if grid_layout:
+        rows, cols = np.shape(axes) if np.ndim(axes) == 2 else (1, np.size(axes))
+        w, h = fig.get_size_inches()
+        fig.subplots_adjust(left=0.75 / w, right=1.0 - 0.15 / w, bottom=0.55 / h, top=1.0 - 0.35 / h,
+                            wspace=0.9 / (w / cols), hspace=1.05 / (h / rows))
+    else:
+        fig.tight_layout()
     fig.savefig(path, dpi=dpi)
+
+
+def _plain_log_labels(ax):
+    """Log-axis tick labels as plain text (the default's mathtext costs most of a spectrum grid's time)."""
+    from matplotlib.ticker import LogFormatter
+
+    ax.yaxis.set_major_formatter(LogFormatter(labelOnlyBase=True))
 
 
 def plot_transmissibility(path, freqs, T_meas, T_before, T_after, quantity):
@@ -200,17 +214,29 @@ def plot_static(path, fit):
     _finish(fig, axes, path)
 
 
-def draw_residual_spectrum(ax, time_s, residual, frequency_hz, mains_lines_hz=(), max_hz=None, title=""):
-    """Amplitude spectrum (Hann window, amplitude-corrected) of a residual, with the forcing
-    harmonics k f (grey dashed) and the mains lines treated as sensor noise (red dotted)."""
+def residual_spectrum(time_s, residual):
+    """(frequencies Hz, amplitude spectrum) of a residual: Hann window, amplitude-corrected."""
     t = np.asarray(time_s, dtype=float)
     r = np.asarray(residual, dtype=float) - np.mean(residual)
     w = np.hanning(r.size)
-    spec = np.abs(np.fft.rfft(r * w)) * 2.0 / np.sum(w)
-    fr = np.fft.rfftfreq(r.size, d=float(np.median(np.diff(t))))
+    return np.fft.rfftfreq(r.size, d=float(np.median(np.diff(t)))), np.abs(np.fft.rfft(r * w)) * 2.0 / np.sum(w)
+
+
+def draw_residual_spectrum(ax, time_s, residual, frequency_hz, mains_lines_hz=(), max_hz=None, title="",
+                           before=None):
+    """Amplitude spectrum (Hann window, amplitude-corrected) of a residual (black; ``before``: the
+    declared model's residual too, red), with the forcing harmonics k f (grey dashed) and the mains
+    lines treated as sensor noise (red dotted)."""
+    fr, spec = residual_spectrum(time_s, residual)
     top = max_hz or min(fr[-1], 12.0 * frequency_hz, 1000.0)
     sel = fr <= top
-    ax.semilogy(fr[sel], np.maximum(spec[sel], 1e-12), "-", color="k", lw=0.7)
+    if before is not None:
+        _, spec_b = residual_spectrum(time_s, before)
+        ax.semilogy(fr[sel], np.maximum(spec_b[sel], 1e-12), "-", color="tab:red", lw=0.6, alpha=0.8,
+                    label="before (declared model)")
+    ax.semilogy(fr[sel], np.maximum(spec[sel], 1e-12), "-", color="k", lw=0.7,
+                label="after (calibrated model)" if before is not None else None)
+    _plain_log_labels(ax)
     k = np.arange(1, int(top / frequency_hz) + 1)
     for i, fk in enumerate(k * frequency_hz):
         ax.axvline(fk, color="0.6", ls="--", lw=0.6, label="forcing harmonics k f" if i == 0 else None)
@@ -223,7 +249,9 @@ def draw_residual_spectrum(ax, time_s, residual, frequency_hz, mains_lines_hz=()
         ax.set_title(title, fontsize=8)
 
 
-def plot_residual_spectra(path, runs, predictions_after, noise_rows, scale):
+def plot_residual_spectra(path, runs, predictions_after, noise_rows, scale, predictions_before=None):
+    """Per run, the amplitude spectrum of the residual (model - measured) after, and before when
+    ``predictions_before`` are given (issue 17 point 7)."""
     n = len(runs)
     cols = min(3, n)
     rows = int(math.ceil(n / cols))
@@ -231,13 +259,14 @@ def plot_residual_spectra(path, runs, predictions_after, noise_rows, scale):
     for k, (run, pred, noise) in enumerate(zip(runs, predictions_after, noise_rows)):
         ax = axes[k // cols][k % cols]
         y = run.mass * scale
+        before = None if predictions_before is None else np.asarray(predictions_before[k]) - y
         draw_residual_spectrum(ax, run.time_s, np.asarray(pred) - y, run.frequency_hz,
-                               noise["mass"]["mains_lines_hz"], title=f"{run.file}: after - measured")
+                               noise["mass"]["mains_lines_hz"], title=f"{run.file}: model - measured", before=before)
         if k == 0:
             ax.legend(fontsize=6)
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].axis("off")
-    _finish(fig, axes, path, dpi=100)
+    _finish(fig, axes, path, dpi=100, grid_layout=n > 3)
 
 
 def plot_waveforms(path, runs, before, after, scale, unit, targets=None):
@@ -271,4 +300,4 @@ def plot_waveforms(path, runs, before, after, scale, unit, targets=None):
             ax.legend(fontsize=7)
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].axis("off")
-    _finish(fig, axes, path, dpi=100)
+    _finish(fig, axes, path, dpi=100, grid_layout=n > 3)

@@ -57,6 +57,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from qzs_drake.analyses.calibration import physics_checks as pc
+from qzs_drake.analyses.calibration.cross_validation import CrossValidation
 from qzs_drake.analyses.calibration.model_forces import sensor_delay_s, sensor_gain
 from qzs_drake.analyses.calibration.residuals import damping_law_fit, describing_functions
 from qzs_drake.analyses.calibration.simulation import SimulationError
@@ -74,6 +75,12 @@ KAPPA = 0.01
 SCAN_POINTS = 17
 MAX_ROUNDS = 4
 MIN_HELD_OUT_S = 1.0  # a single run's held-out beginning (see _Score)
+
+
+def _evaluations(cost) -> int:
+    """Simulations (or harmonic-balance solves) an objective has made so far."""
+    count = getattr(cost, "evaluation_count", None)
+    return count() if count is not None else cost.predictor.simulations
 
 
 def gain_threshold(n_samples: int, n_new_params: int) -> float:
@@ -213,7 +220,8 @@ class _Screen:
         return max(self.S0 - S1, line) * self.scale
 
 
-def _backward_elimination(oe, score, spec_start, spec, S, preds, accepted, final_refit, final_params, progress):
+def _backward_elimination(oe, score, spec_start, spec, S, preds, accepted, final_refit, final_params, progress,
+                          held_out=None):
     """After the joint refit, take out every accepted candidate the model no longer needs.
 
     An effect accepted early can lose its job once later ones are in (a viscous force that
@@ -222,7 +230,9 @@ def _backward_elimination(oe, score, spec_start, spec, S, preds, accepted, final
     in the order of the smallest loss, is put back to its value in the starting model (the
     parameters it shares with another accepted effect stay) and removed when the loss in S
     is within max(p ln N, KAPPA N).  Returns the (possibly smaller) model and its refit
-    statistics without the removed parameters."""
+    statistics without the removed parameters.  ``held_out``: (model, params, predictions) -> the
+    cross-validation's HeldOut; an effect whose removal leaves the held-out error no worse is
+    removed too (it must lower the error on runs it was not fitted to)."""
     while len(accepted) > 1:
         trials = []
         for dec in accepted:
@@ -243,15 +253,19 @@ def _backward_elimination(oe, score, spec_start, spec, S, preds, accepted, final
             break
         loss, dec, own, trial, S_w, preds_w = min(trials, key=lambda t: t[0])
         thr = gain_threshold(score.N, len(own))
-        if not (math.isfinite(loss) and loss <= thr):
+        held_loss = None
+        if held_out is not None and math.isfinite(loss) and loss > thr:
+            keep = [p for p in final_params if p.key not in {q.key for q in own}]
+            held_loss = held_out(trial, keep, preds_w).total - held_out(spec, final_params, preds).total
+        if not (math.isfinite(loss) and (loss <= thr or (held_loss is not None and held_loss <= 0.0))):
             break
-        progress(f"  {dec.candidate.key}: the joint refit no longer needs it (without it S changes by {loss:+.4g}, "
-                 f"threshold {thr:.4g}): removed")
+        why = (f"without it S changes by {loss:+.4g}, threshold {thr:.4g}" if held_loss is None else
+               f"without it the held-out S changes by {held_loss:+.4g} (on all runs by {loss:+.4g})")
+        progress(f"  {dec.candidate.key}: the joint refit no longer needs it ({why}): removed")
         accepted.remove(dec)
         dec.accepted = False
         dec.note = (f"added, then removed: after the joint refit of every accepted parameter the model without it "
-                    f"is as good (S changes by {loss:+.4g}, within the threshold {thr:.4g}); the effects added after "
-                    "it explain what it stood in for")
+                    f"is as good ({why}); the effects added after it explain what it stood in for")
         spec, S, preds = trial, S_w, preds_w
         keep = [i for i, p in enumerate(final_params) if p.key not in {q.key for q in own}]
         if final_refit is not None and len(keep) < len(final_params):
@@ -340,6 +354,24 @@ class _Score:
                                                  else ""))
 
 
+class _WholeScore:
+    """Decisions of the frequency-domain selection: S on every observation (a steady state has no
+    window the refits leave out); what is held out is whole runs (cross_validation)."""
+
+    held_out = False
+
+    def __init__(self, cost, cv):
+        self.cost, self.cv = cost, cv
+        self.N = cost.n_samples
+
+    def S(self, S_whole: float, predictions) -> float:
+        return S_whole
+
+    def describe(self) -> str:
+        return ("the frequency domain (each run's measured harmonics against harmonic balance); held out: "
+                + self.cv.describe())
+
+
 def joint_params(first, then) -> list:
     """``first`` followed by the parameters of ``then`` not already in it, by key: two effects
     that share a parameter (relative and absolute friction share the smoothed sgn's
@@ -388,6 +420,8 @@ def refit_and_score(oe, oe_fast, spec, params, start=None, progress=None):
     Returns the RefitResult with ``S`` and ``predictions`` replaced by the whole-record ones.
     """
     res = oe_fast.refit(spec, params, start=start, progress=progress)
+    if oe_fast is oe:  # the frequency domain: the refit's objective is the whole one
+        return res
     (S, preds), = oe.evaluate([res.spec], strict=True)
     res.S, res.predictions = S, preds
     return res
@@ -411,6 +445,14 @@ class Decision:
     note: str = ""
     screen_gain: float | None = None
     physics: str = ""  # what the physics check found (physics_checks)
+    held_out_S_before: float | None = None  # cross-validation by whole runs: held-out S without it ...
+    held_out_S_after: float | None = None  # ... and with it (each fold's parameters refit on the other folds)
+
+    @property
+    def held_out_gain(self):
+        if self.held_out_S_before is None or self.held_out_S_after is None:
+            return None
+        return self.held_out_S_before - self.held_out_S_after
 
     @property
     def gain(self):
@@ -428,6 +470,10 @@ class Decision:
                       "gain": _round(self.gain), "threshold": _round(self.threshold)})
             d["parameters"] = {p.key: v for p, v in zip(c.params, self.values)}
             d["standard_errors"] = {p.key: v for p, v in zip(c.params, self.std_errors)}
+            if self.held_out_gain is not None:
+                d.update({"held_out_output_error_before": _round(self.held_out_S_before),
+                          "held_out_output_error_after": _round(self.held_out_S_after),
+                          "held_out_gain": _round(self.held_out_gain)})
         elif self.ee_values is not None:
             d["equation_error_estimate"] = {p.key: v for p, v in zip(c.params, self.ee_values)}
         if self.note:
@@ -455,6 +501,7 @@ class SelectionResult:
     params: list = field(default_factory=list)  # the Params of that refit, in its order
     held_out_samples: int | None = None  # the held-out samples decisions were judged on (None: whole records)
     held_out: str = ""  # what decisions were judged on (_Score.describe)
+    cross_validation: object = None  # the CrossValidation of the frequency-domain selection (None: time domain)
 
 
 def forward_selection(ee, oe, spec, candidates, S_start: float, predictions_start,
@@ -475,10 +522,19 @@ def forward_selection(ee, oe, spec, candidates, S_start: float, predictions_star
     S_cur, preds_cur = S_start, predictions_start
     params_in_model = list(fixed_params)
     N = oe.n_samples
-    sims0 = oe.predictor.simulations
+    sims0 = _evaluations(oe)
     oe_fast = oe.windowed(REFIT_WINDOW_S, REFIT_RUN_IN_S)
-    score = _Score(oe, oe_fast)
+    cv = CrossValidation(oe) if hasattr(oe, "observations") else None
+    score = _WholeScore(oe, cv) if cv is not None else _Score(oe, oe_fast)
     progress(f"  decisions are judged on {score.describe()}")
+    held_cache = {}
+
+    def held_out(model, params, predictions):
+        """Held-out S (cross-validation) of ``model`` with ``params`` refit without each fold."""
+        key = (id(model), tuple(p.key for p in params))
+        if key not in held_cache:
+            held_cache[key] = cv.held_out(model, params, predictions)
+        return held_cache[key]
     stop_note = ""
     final_refit, final_params = None, []
     for _ in range(max_rounds):
@@ -566,14 +622,23 @@ def forward_selection(ee, oe, spec, candidates, S_start: float, predictions_star
                 dec.threshold = gain_threshold(score.N, len(cand.params))
                 dec.values = res.values[:len(cand.params)]
                 dec.std_errors = res.std_errors[:len(cand.params)]
+                if cv is not None and cv.available:
+                    without = held_out(spec, params_in_model, preds_cur)
+                    with_it = held_out(res.spec, params, res.predictions)
+                    dec.held_out_S_before, dec.held_out_S_after = without.total, with_it.total
                 results.append((res, cand))
                 progress(f"  {cand.name}: S {dec.S_before:.6g} -> {dec.S_after:.6g} (gain {dec.gain:.6g}, threshold "
-                         f"{dec.threshold:.6g}; N = {score.N}{', held-out time' if score.held_out else ''})")
+                         f"{dec.threshold:.6g}; N = {score.N}{', held-out time' if score.held_out else ''})"
+                         + (f"; held out {dec.held_out_S_before:.6g} -> {dec.held_out_S_after:.6g}"
+                            if dec.held_out_gain is not None else ""))
             if not results:
                 for _, cand, _ in contenders:
                     remaining.remove(cand)
                 continue
-            results.sort(key=lambda rc: decisions[rc[1].key].S_after)
+            # rivals are compared on held-out runs where there are any
+            results.sort(key=lambda rc: (decisions[rc[1].key].held_out_S_after
+                                         if decisions[rc[1].key].held_out_gain is not None
+                                         else decisions[rc[1].key].S_after))
             best_res, best_cand = results[0]
             dec = decisions[best_cand.key]
             for res, cand in results:
@@ -582,7 +647,11 @@ def forward_selection(ee, oe, spec, candidates, S_start: float, predictions_star
                     d.note = (f"not added: its gain {d.gain:.6g} is within the noise (threshold {d.threshold:.6g} "
                               f"= max(p ln N, {KAPPA:g} N), N = {score.N}"
                               f"{' samples of held-out time' if score.held_out else ''})")
-            if dec.gain > dec.threshold:
+                elif d.held_out_gain is not None and d.held_out_gain <= 0.0:
+                    d.note = (f"not added: it does not lower the held-out error (runs it was not fitted to: S "
+                              f"{d.held_out_S_before:.6g} without it, {d.held_out_S_after:.6g} with it; "
+                              f"{score.cv.describe()})")
+            if dec.gain > dec.threshold and (dec.held_out_gain is None or dec.held_out_gain > 0.0):
                 added = True
                 dec.accepted = True
                 dec.note = ""
@@ -613,7 +682,8 @@ def forward_selection(ee, oe, spec, candidates, S_start: float, predictions_star
             break
     if len(accepted) > 1:
         spec, S_cur, preds_cur, final_refit, final_params = _backward_elimination(
-            oe, score, spec_start, spec, S_cur, preds_cur, accepted, final_refit, final_params, progress)
+            oe, score, spec_start, spec, S_cur, preds_cur, accepted, final_refit, final_params, progress,
+            held_out if cv is not None and cv.available else None)
     for d in decisions.values():
         if d.tested and not d.accepted and not d.note:
             d.note = (f"not added: in simulation it reached S {d.S_after:.6g}, behind the candidate added in its "
@@ -626,5 +696,5 @@ def forward_selection(ee, oe, spec, candidates, S_start: float, predictions_star
             else:
                 d.note = "not added: candidates ranked higher failed the noise test and the selection stopped"
     return SelectionResult(spec, S_cur, preds_cur, accepted, list(decisions.values()),
-                           oe.predictor.simulations - sims0, final_refit, final_params,
-                           score.N if score.held_out else None, score.describe())
+                           _evaluations(oe) - sims0, final_refit, final_params,
+                           score.N if score.held_out else None, score.describe(), cv)

@@ -147,9 +147,67 @@ def initial_state(model, ri: RunInput, traj, t_start: float, branching: bool = F
     return q, v, splits
 
 
-def set_initial_state(model, ri: RunInput, built, context, traj, t_start: float):
-    """Time t_start and :func:`initial_state` in the root ``context`` of ``built`` (a RigDiagram)."""
+@dataclass(frozen=True)
+class OrbitStart:
+    """A periodic orbit to start a simulation on, without a run-in (the frequency domain's answer:
+    harmonic_cost.HarmonicPrediction.orbit_start): the real Fourier coefficients
+    [a0, a1, b1, ...] in the phase 2 pi ``base_frequency_hz`` t of every body's position
+    (``positions``, (2 H + 1, bodies), m), of the base motion it was solved for (``base``,
+    (2 H + 1,)) and of the internal states (``internal``, (2 H + 1, s), or None)."""
+
+    base_frequency_hz: float
+    positions: np.ndarray
+    base: np.ndarray
+    internal: np.ndarray | None = None
+
+    def _synthesis(self, t: float):
+        H = (self.base.size - 1) // 2
+        k = np.arange(1, H + 1)
+        w = 2.0 * np.pi * self.base_frequency_hz
+        E = np.concatenate([[1.0], np.ravel(np.column_stack([np.cos(k * w * t), np.sin(k * w * t)]))])
+        dE = np.concatenate([[0.0], np.ravel(np.column_stack([-k * w * np.sin(k * w * t), k * w * np.cos(k * w * t)]))])
+        return E, dE
+
+    def state(self, t: float):
+        """(positions (n,), velocities (n,), x_b, v_b, internal states (s,) or None) at time t."""
+        E, dE = self._synthesis(t)
+        z = None if self.internal is None else E @ self.internal
+        return E @ self.positions, dE @ self.positions, float(E @ self.base), float(dE @ self.base), z
+
+
+def internal_states_by_element(model, z) -> dict:
+    """{element name: its internal states} of a state vector (model order of the elements)."""
+    out, i = {}, 0
+    for e in model.elements:
+        if e.N_STATES:
+            out[e.name] = tuple(float(v) for v in z[i:i + e.N_STATES])
+            i += e.N_STATES
+    return out
+
+
+def orbit_initial_state(model, start: OrbitStart, traj, t_start: float, branching: bool = False):
+    """(positions, velocities, internal states by element or None, splits or None) at t_start on the
+    orbit ``start``: the bodies where the orbit has them relative to the base, the played-back base
+    being where ``traj`` has it (its offset from the orbit's base is the integrated record's constant)."""
+    x, v, xb_o, vb_o, z = start.state(t_start)
+    xb = float(traj.value(t_start)[0, 0])
+    vb = float(traj.EvalDerivative(t_start, 1)[0, 0])
+    try:
+        splits = model.static_equilibrium(xb - xb_o).splits if branching else None
+    except ValueError as exc:
+        raise SimulationError(f"the model has no static equilibrium: {exc}") from None
+    internal = None if z is None else internal_states_by_element(model, z)
+    return x + (xb - xb_o), v + (vb - vb_o), internal, splits
+
+
+def set_initial_state(model, ri: RunInput, built, context, traj, t_start: float, start: OrbitStart | None = None):
+    """Time t_start and :func:`initial_state` (or, on an orbit ``start``, :func:`orbit_initial_state`)
+    in the root ``context`` of ``built`` (a RigDiagram)."""
     context.SetTime(t_start)
+    if start is not None:
+        q, v, internal, splits = orbit_initial_state(model, start, traj, t_start, built.forces.has_branch_state)
+        built.set_state(context, q, v, internal, splits)
+        return
     q, v, splits = initial_state(model, ri, traj, t_start, built.forces.has_branch_state)
     built.set_state(context, q, v, None, splits)
 
@@ -165,14 +223,14 @@ def structure_key(model) -> tuple:
 
 
 def simulate_run(model, run_input: RunInput, accuracy: float = DEFAULT_ACCURACY, window_s: float | None = None,
-                 run_in_s: float | None = None) -> Prediction:
+                 run_in_s: float | None = None, start=None) -> Prediction:
     """Simulate ``model`` driven by the run's measured base motion; predict the mass channel.
 
     ``window_s``: predict only the record's last max(window_s, 4 periods) (refits);
     ``run_in_s``: run-in before the first predicted sample (default model_forces.run_in_s).
     One simulation; to simulate many models on the same run, keep a :class:`RunEngine`.
     """
-    return RunEngine(run_input).simulate(model, accuracy, window_s, run_in_s)
+    return RunEngine(run_input).simulate(model, accuracy, window_s, run_in_s, start)
 
 
 class RunEngine:
@@ -209,9 +267,12 @@ class RunEngine:
         return built, simulator
 
     def simulate(self, model, accuracy: float = DEFAULT_ACCURACY, window_s: float | None = None,
-                 run_in_s: float | None = None) -> Prediction:
-        """As :func:`simulate_run`, on this engine's run."""
+                 run_in_s: float | None = None, start: OrbitStart | None = None) -> Prediction:
+        """As :func:`simulate_run`, on this engine's run; ``start``: begin on that periodic orbit
+        (no run-in unless ``run_in_s`` asks for one)."""
         ri, traj = self.run_input, self.trajectory
+        if start is not None and run_in_s is None:
+            run_in_s = 0.0
         first, t_start, t_end, query = simulation_window(model, ri, window_s, run_in_s)
         key = structure_key(model)
         built, simulator = self._engine(model, key)
@@ -226,7 +287,7 @@ class RunEngine:
         integrator.set_target_accuracy(accuracy)
         context.SetAccuracy(accuracy)
         reset_budget(simulator)
-        set_initial_state(model, ri, built, context, traj, t_start)
+        set_initial_state(model, ri, built, context, traj, t_start, start)
         try:
             simulator.Initialize()
             integrator.StartDenseIntegration()
