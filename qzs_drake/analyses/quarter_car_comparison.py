@@ -26,6 +26,7 @@ from qzs_drake.analyses.quarter_car_comparison_result import (BumpRun, Compariso
 from qzs_drake.analyses.hbm.sweep import hbm_transmissibility_curves
 from qzs_drake.analyses.quarter_car_rig import (default_frequencies_hz, refuse_sensor_terms, resonance,
                                                 transmissibility_curves)
+from qzs_drake.analyses.road_realisations import mean_ride_metrics
 from qzs_drake.analyses.ride_metrics import bump_test, linear_modes, ride_metrics, simulate_ride, static_characteristics
 from qzs_drake.analyses.validity import excitation_warnings
 from qzs_drake.analyses.worker_pools import quiet_worker, starting_workers, stop_pool
@@ -41,6 +42,7 @@ DEFAULT_F_MIN_HZ = 0.1
 DEFAULT_F_MAX_HZ = 15.0
 DEFAULT_N_FREQUENCIES = 50  # log-spaced over [DEFAULT_F_MIN_HZ, DEFAULT_F_MAX_HZ]
 DEFAULT_ROAD_LENGTH_M = 300.0
+DEFAULT_ROAD_SEEDS = 3  # random-phase realisations per road: the mean and a 95 % Student-t interval (issue 19)
 DEFAULT_BAND_ROAD_CLASS = "E"
 DEFAULT_BAND_SPEED_M_S = 15.0
 DEFAULT_BUMP_AMPLITUDE_MM = 50.0
@@ -125,7 +127,11 @@ class Settings:
     road_length_m : float
         Length of each road run, m.
     road_seed : int
-        Seed of the random roads.
+        Seed of the first realisation of each random road; realisation i has seed ``road_seed + i``.
+    road_seeds : int
+        Realisations (random-phase seeds) per road, >= 1, each a task of its own: the table's road
+        metrics are their means, with the 95 % Student-t interval when >= 2
+        (:mod:`qzs_drake.analyses.road_realisations`; issue 19 item 5). Default 3.
     band_road_class : str
         ISO 8608 class of the band-limited roads' spectrum level.
     band_speed_m_s : float
@@ -152,6 +158,7 @@ class Settings:
     roads: tuple = DEFAULT_ROADS
     road_length_m: float = DEFAULT_ROAD_LENGTH_M
     road_seed: int = 0
+    road_seeds: int = DEFAULT_ROAD_SEEDS
     band_road_class: str = DEFAULT_BAND_ROAD_CLASS
     band_speed_m_s: float = DEFAULT_BAND_SPEED_M_S
     bump_amplitude_mm: float = DEFAULT_BUMP_AMPLITUDE_MM
@@ -188,11 +195,11 @@ def _task_sweep(model, amplitude_mm, frequencies_hz, direction, excitation, meth
     return SweepRun(tuple(curves), resonance(curves, clearances))
 
 
-def _make_road(spec, settings: Settings):
+def _make_road(spec, settings: Settings, seed: int):
     if spec["kind"] == "iso":
-        return iso8608_road(spec["road_class"], spec["speed_m_s"], settings.road_length_m, seed=settings.road_seed)
+        return iso8608_road(spec["road_class"], spec["speed_m_s"], settings.road_length_m, seed=seed)
     return band_limited_road(spec["f_min_hz"], spec["f_max_hz"], settings.band_road_class,
-                             settings.band_speed_m_s, settings.road_length_m, seed=settings.road_seed)
+                             settings.band_speed_m_s, settings.road_length_m, seed=seed)
 
 
 def _history(rec, t_end_s=None, step=5):
@@ -202,9 +209,26 @@ def _history(rec, t_end_s=None, step=5):
             "travel_m": rec.travel_m[w][::step].tolist(), "z_s_m": rec.z_s_m[w][::step].tolist()}
 
 
-def _task_road(model, key, settings: Settings):
-    rec = simulate_ride(model, _make_road(parse_road_key(key), settings))
-    return RoadRun(ride_metrics(rec, ROAD_WARMUP_S), _history(rec, ROAD_WARMUP_S + 8.0, step=2))
+def _task_road(model, key, settings: Settings, seed: int):
+    """One realisation of one road; the history only for the first (the plots show one)."""
+    rec = simulate_ride(model, _make_road(parse_road_key(key), settings, seed))
+    history = _history(rec, ROAD_WARMUP_S + 8.0, step=2) if seed == settings.road_seed else {}
+    return RoadRun(ride_metrics(rec, ROAD_WARMUP_S), history)
+
+
+def _road_seeds(s: Settings) -> tuple:
+    if s.road_seeds < 1:
+        raise InputError(f"--road-seeds: must be >= 1, got {s.road_seeds}")
+    return tuple(range(s.road_seed, s.road_seed + s.road_seeds))
+
+
+def combine_realisations(parts: dict) -> RoadRun:
+    """One road's realisations ``{seed: RoadRun}`` as one ``RoadRun``: the mean metrics
+    (:func:`~qzs_drake.analyses.road_realisations.mean_ride_metrics`), the first seed's history,
+    every realisation's metrics and seed."""
+    seeds = tuple(sorted(parts))
+    metrics = tuple(parts[k].metrics for k in seeds)
+    return RoadRun(mean_ride_metrics(metrics), parts[seeds[0]].history, metrics, seeds)
 
 
 def _task_bump(model, amplitude_mm):
@@ -266,7 +290,8 @@ def _tasks(models, s: Settings):
                                                                    s.method)))
         if s.run_roads:
             for r in s.roads:
-                tasks.append(("road", (key, r), _task_road, (p, r, s)))
+                for seed in _road_seeds(s):
+                    tasks.append(("road", (key, r, seed), _task_road, (p, r, s, seed)))
         if s.bump:
             tasks.append(("bump", (key,), _task_bump, (p, s.bump_amplitude_mm)))
     # longest first, so the processes finish together
@@ -308,6 +333,7 @@ def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> 
     models = comparison_models(models, settings)
     tasks = _tasks(models, settings)
     runs = {k: ModelRuns() for k in models}
+    road_parts = {k: {} for k in models}  # model -> road -> {seed: RoadRun}
     done = 0
 
     def store(kind, label, result, seconds):
@@ -317,12 +343,13 @@ def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> 
         if kind == "sweep":
             runs[key].sweep[label[1]] = result
         elif kind == "road":
-            runs[key].road[label[1]] = result
+            road_parts[key].setdefault(label[1], {})[label[2]] = result
         else:
             setattr(runs[key], kind, result)
         if progress:
             what = " ".join(str(x) for x in label[1:])
             what = f"{what} mm" if kind == "sweep" else what
+            what = f"{label[1]} seed {label[2]}" if kind == "road" else what
             progress(done, len(tasks), f"{key}: {kind} {what} ({seconds:.1f} s)")
 
     if jobs <= 1:
@@ -341,6 +368,9 @@ def compare_models(models, settings: Settings, jobs: int = 1, progress=None) -> 
             stop_pool(pool)
             raise
         pool.shutdown()
+    for key, roads in road_parts.items():
+        for r in (r for r in settings.roads if r in roads):  # in the settings' order
+            runs[key].road[r] = combine_realisations(roads[r])
     table = summarise(models, {k: r.as_dict() for k, r in runs.items()}, settings)
     return ComparisonResult(dict(models), settings, runs,
                             {k: ModelSummary(**row) for k, row in table["models"].items()}, table["settings"],
@@ -389,7 +419,7 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
     >>> from qzs_drake.params.model_file import load_model
     >>> car = load_model("traditional", constant_motion_ratio=True)
     >>> settings = Settings(amplitudes_mm=(), frequencies_hz=(1.0,), directions="up", excitation="hub",
-    ...                     roads=(), road_length_m=100.0, road_seed=0, band_road_class="C",
+    ...                     roads=(), road_length_m=100.0, road_seed=0, road_seeds=1, band_road_class="C",
     ...                     band_speed_m_s=20.0, bump_amplitude_mm=50.0, sweep=False, run_roads=False, bump=False)
     >>> table = summarise({"traditional": car}, run_comparison({"traditional": car}, settings), settings)
     >>> row = table["models"]["traditional"]
@@ -433,6 +463,7 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
             "other_stable_equilibria_wheel_travel_mm": [x * 1e3 for x in st["other_stable_equilibria_wheel_travel_m"]],
             "bump": None if "bump" not in r else {k: v for k, v in r["bump"].items() if k != "history"},
             "roads": {k: v["metrics"] for k, v in r["road"].items()},
+            "road_intervals": {k: v["intervals"] for k, v in r["road"].items() if "intervals" in v},
             "transmissibility": [c for a in settings.amplitudes_mm if a in r["sweep"] for c in r["sweep"][a]["curves"]],
         }
         out[key]["warnings"] = model_warnings(p, r, settings, out[key])
@@ -441,6 +472,11 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
         static_tyre_n = sum(car.model.masses_kg) * car.model.gravity_m_s2
         out[key]["dynamic_tyre_load_ratio"] = primary["tyre_load_rms_n"] / static_tyre_n if primary else None
         out[key]["suspension_travel_max_mm"] = primary["suspension_travel_max_mm"] if primary else None
+        for iv in out[key]["road_intervals"].values():  # the ratio's interval: the tyre load's, scaled
+            if "tyre_load_rms_n" in iv:
+                t = iv["tyre_load_rms_n"]
+                iv["dynamic_tyre_load_ratio"] = {**{k: t[k] / static_tyre_n for k in ("mean", "ci95_low", "ci95_high")},
+                                                 "n": t["n"], "values": [v / static_tyre_n for v in t["values"]]}
     return {"models": out, "settings": {
         "amplitudes_mm": list(settings.amplitudes_mm), "frequencies_hz": [settings.frequencies_hz[0],
                                                                           settings.frequencies_hz[-1],
@@ -448,6 +484,9 @@ def summarise(models: dict, raw: dict, settings: Settings) -> dict:
         "directions": settings.directions, "sweep_excitation": settings.excitation, "sweep_method": settings.method,
         "transmissibility": "RMS(chassis displacement) / RMS(wheel displacement), means removed",
         "roads": list(settings.roads), "road_length_m": settings.road_length_m, "road_seed": settings.road_seed,
+        "road_seeds": settings.road_seeds,
+        "road_metrics": ("the mean over the realisations (seeds road_seed .. road_seed + road_seeds - 1); "
+                         "road_intervals: mean and two-sided 95 % Student-t interval of each"),
         "band_road": {"class": settings.band_road_class, "speed_m_s": settings.band_speed_m_s},
         "bump_amplitude_mm": settings.bump_amplitude_mm,
         "end_stops": ("none: every model without its end stops (--no-stops)" if settings.no_stops else

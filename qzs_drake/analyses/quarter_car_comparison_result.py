@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from qzs_drake.analyses.documents import model_block
+from qzs_drake.analyses.road_realisations import metric_intervals
 from qzs_drake.json_data import json_ready
 from qzs_drake.plotting.figures import pyplot_axes
 from qzs_drake.plotting.marks import causes_footnote, warning_causes
@@ -58,13 +59,21 @@ class SweepRun:
 
 @dataclass(frozen=True)
 class RoadRun:
-    """One road run: its metrics and a decimated time history (lists, SI)."""
+    """One road: its metrics (with several realisations, their means:
+    ``qzs_drake.analyses.road_realisations.mean_ride_metrics``), a decimated time history of the
+    first realisation (lists, SI), and each realisation's metrics with its road seed (issue 19)."""
 
     metrics: object  # RideMetrics
     history: dict  # t_s, road_m, a_s_m_s2, a_u_m_s2, travel_m, z_s_m
+    realisations: tuple = ()  # RideMetrics per realisation ((): the one run is ``metrics``)
+    seeds: tuple = ()  # the road seed of each realisation
 
     def as_dict(self) -> dict:
-        return {"metrics": self.metrics.as_dict(), "history": self.history}
+        out = {"metrics": self.metrics.as_dict(), "history": self.history}
+        if self.realisations:
+            out["seeds"] = list(self.seeds)
+            out["intervals"] = metric_intervals(self.realisations)
+        return out
 
 
 @dataclass(frozen=True)
@@ -134,6 +143,7 @@ class ModelSummary:
     end_stops: bool | None = None  # whether the model has end stops
     dynamic_tyre_load_ratio: float | None = None  # primary road: r.m.s. dynamic tyre load / static tyre load
     suspension_travel_max_mm: float | None = None  # primary road: largest |travel| from static (working space)
+    road_intervals: dict | None = None  # road key -> metric -> {mean, ci95_low, ci95_high, n, values} (seeds)
 
     def to_json_dict(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in fields(self)}
@@ -342,8 +352,26 @@ def _iso_cell(m: dict) -> str:
     r = (m.get("roads") or {}).get(m.get("primary_road") or "")
     if not r:
         return "-"
-    return "{:.2f} / {:.2f} / {:.1f}".format(r["comfort_vdv_m_s1_75"], r["comfort_mtvv_m_s2"],
-                                             r["comfort_crest_factor"])
+    road = m.get("primary_road")
+    return " / ".join(road_cell(m, road, k, r[k], fmt) for k, fmt in (
+        ("comfort_vdv_m_s1_75", "{:.2f}"), ("comfort_mtvv_m_s2", "{:.2f}"), ("comfort_crest_factor", "{:.1f}")))
+
+
+def _interval(m: dict, road, metric: str):
+    """The metric's interval on ``road`` when it has two realisations or more, else None."""
+    iv = ((m.get("road_intervals") or {}).get(road or "") or {}).get(metric)
+    return iv if iv and iv["n"] >= 2 else None
+
+
+def road_cell(m: dict, road, metric: str, value, fmt: str = "{:.3f}") -> str:
+    """A road metric as the table shows it: the mean, "± half-width" of its 95 % interval over
+    the road's realisations when there are two or more (issue 19)."""
+    if value is None:
+        return "-"
+    iv = _interval(m, road, metric)
+    if iv is None:
+        return fmt.format(value)
+    return f"{fmt.format(value)} ± {fmt.format((iv['ci95_high'] - iv['ci95_low']) / 2)}"
 
 
 def resonance_cell(res: dict) -> str:
@@ -403,7 +431,7 @@ def format_table(table) -> str:
     roads = [k for m in models.values() for k in m["road_attenuation"]]
     for k in dict.fromkeys(roads):
         row(f"attenuation {k}", lambda m, k=k: "-" if m["road_attenuation"].get(k) is None else
-            mark(m, f"road {k}", _cell(m["road_attenuation"][k])))
+            mark(m, f"road {k}", road_cell(m, k, "attenuation", m["road_attenuation"][k])))
     row("bump attenuation", lambda m: "-" if m["bump_attenuation"] is None else
         mark(m, "bump", _cell(m["bump_attenuation"])))
     row("returns to equilibrium after bump", lambda m: _cell(m["returns_to_equilibrium_after_bump"]))
@@ -413,14 +441,19 @@ def format_table(table) -> str:
     def primary(m, text):
         return text if text == "-" or not m.get("primary_road") else mark(m, f"road {m['primary_road']}", text)
 
-    row("comfort Wk rms (m/s^2)", lambda m: primary(m, _cell(m["comfort_wk_rms_m_s2"])))
+    def on_primary(metric, fmt="{:.3f}"):
+        return lambda m: primary(m, road_cell(m, m.get("primary_road"), metric, m.get(metric), fmt))
+
+    row("comfort Wk rms (m/s^2)", on_primary("comfort_wk_rms_m_s2"))
     row("  ISO 2631-1 class", lambda m: m["comfort_class"] or "-")
-    row("suspension travel rms (mm)", lambda m: primary(m, _cell(m["suspension_travel_rms_mm"], "{:.1f}")))
-    row("tyre load rms (N)", lambda m: primary(m, _cell(m["tyre_load_rms_n"], "{:.0f}")))
-    row("  / static tyre load", lambda m: primary(m, _cell(m.get("dynamic_tyre_load_ratio"), "{:.3f}")))
+    row("suspension travel rms (mm)", on_primary("suspension_travel_rms_mm", "{:.1f}"))
+    row("tyre load rms (N)", on_primary("tyre_load_rms_n", "{:.0f}"))
+    row("  / static tyre load", on_primary("dynamic_tyre_load_ratio"))
     row("working space, max travel (mm)", lambda m: primary(m, "-" if m.get("suspension_travel_max_mm") is None else
-                                                              f"{m['suspension_travel_max_mm']:.1f} of +/-"
-                                                              f"{m.get('wheel_travel_limit_mm') or 0:.0f}"))
+                                                              road_cell(m, m.get("primary_road"),
+                                                                        "suspension_travel_max_mm",
+                                                                        m["suspension_travel_max_mm"], "{:.1f}")
+                                                              + f" of +/-{m.get('wheel_travel_limit_mm') or 0:.0f}"))
     row("comfort VDV (m/s^1.75) / MTVV (m/s^2) / crest", lambda m: primary(m, _iso_cell(m)))
     w0 = max(len(r[0]) for r in rows)
     widths = [max(len(str(r[1][i])) for r in rows) for i in range(len(names))]
@@ -434,6 +467,11 @@ def format_table(table) -> str:
     primary = next((m["primary_road"] for m in models.values() if m["primary_road"]), None)
     if primary:
         lines.append(f"(comfort, travel and tyre load on {primary}; attenuation = a_rms chassis / a_rms wheel)")
+    n = max((iv["n"] for m in models.values() for r in (m.get("road_intervals") or {}).values()
+             for iv in r.values()), default=1)
+    if n >= 2:
+        lines.append(f"(road rows: mean ± half-width of the 95 % Student-t interval over {n} random-phase "
+                     f"realisations of each road)")
     if any(n.endswith(NO_STOPS_LABEL) for n in names):
         lines.append("(no stops): the model without its end stops, seed 001's setting (its Fig. 24 mentions none); "
                      "the others have their stops (the real car); stroke used: wheel travel from static against "

@@ -40,7 +40,8 @@ from pathlib import Path
 
 from qzs_drake.analyses.quarter_car_comparison import (  # noqa: F401  (the analysis' API, re-exported)
     DEFAULT_AMPLITUDES_MM, DEFAULT_BAND_ROAD_CLASS, DEFAULT_BAND_SPEED_M_S, DEFAULT_BUMP_AMPLITUDE_MM, DEFAULT_F_MAX_HZ,
-    DEFAULT_F_MIN_HZ, DEFAULT_N_FREQUENCIES, DEFAULT_NO_STOPS_AMPLITUDES_MM, DEFAULT_ROAD_LENGTH_M, DEFAULT_ROADS,
+    DEFAULT_F_MIN_HZ, DEFAULT_N_FREQUENCIES, DEFAULT_NO_STOPS_AMPLITUDES_MM, DEFAULT_ROAD_LENGTH_M, DEFAULT_ROAD_SEEDS,
+    DEFAULT_ROADS,
     MIN_ROAD_METRIC_S, ROAD_WARMUP_S, SWEEP_METHODS, Settings, comparison_models, compare_models, model_warnings,
     parse_road_key, run_comparison, summarise, _tasks)
 from qzs_drake.analyses.quarter_car_comparison_result import (  # noqa: F401  (re-exported)
@@ -119,7 +120,12 @@ def _parser():
                         f"(default: {' '.join(DEFAULT_ROADS)}); the first sets comfort, travel, tyre load")
     p.add_argument("--road-length-m", type=finite_float(low=0.0, high=1e5), default=DEFAULT_ROAD_LENGTH_M,
                    help=f"road length (default {DEFAULT_ROAD_LENGTH_M:g} m)")
-    p.add_argument("--road-seed", type=int, default=0, help="seed of the random road phases (default 0)")
+    p.add_argument("--road-seed", type=int, default=0,
+                   help="seed of the first realisation of each random road (default 0)")
+    p.add_argument("--road-seeds", type=int, default=DEFAULT_ROAD_SEEDS, metavar="N",
+                   help=f"random-phase realisations per road, seeds road-seed .. road-seed+N-1, each a task "
+                        f"(--jobs runs them side by side); the road rows show the mean ± the half-width of its "
+                        f"95 %% Student-t interval when N >= 2 (default {DEFAULT_ROAD_SEEDS})")
     p.add_argument("--band-class", default=DEFAULT_BAND_ROAD_CLASS,
                    help=f"ISO class of the band road's spectrum (default {DEFAULT_BAND_ROAD_CLASS})")
     p.add_argument("--band-speed-mps", type=finite_float(low=0.0, high=1e3), default=DEFAULT_BAND_SPEED_M_S,
@@ -168,13 +174,15 @@ def settings_from_args(args) -> Settings:
                              f"({ROAD_WARMUP_S:g} s warm-up + {MIN_ROAD_METRIC_S:g} s)")
     if not args.bump_amplitude_mm > 0:
         raise InputError(f"--bump-amplitude-mm: must be > 0, got {args.bump_amplitude_mm:g}")
+    if args.road_seeds < 1:
+        raise InputError(f"--road-seeds: must be >= 1, got {args.road_seeds}")
     if args.jobs < 1:
         raise InputError(f"--jobs: must be >= 1, got {args.jobs}")
     return Settings(
         amplitudes_mm=tuple(dict.fromkeys(float(a) for a in args.amplitudes_mm)),
         frequencies_hz=tuple(default_frequencies_hz(args.f_min_hz, args.f_max_hz, args.n_frequencies).tolist()),
         directions=args.direction, excitation=args.sweep_excitation, roads=tuple(dict.fromkeys(args.roads)),
-        road_length_m=float(args.road_length_m), road_seed=int(args.road_seed),
+        road_length_m=float(args.road_length_m), road_seed=int(args.road_seed), road_seeds=int(args.road_seeds),
         band_road_class=args.band_class.upper(), band_speed_m_s=float(args.band_speed_mps),
         bump_amplitude_mm=float(args.bump_amplitude_mm), sweep=not args.no_sweep, run_roads=not args.no_roads,
         bump=not args.no_bump, method=args.method, no_stops=bool(args.no_stops),
