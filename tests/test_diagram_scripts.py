@@ -1,5 +1,5 @@
 """The render scripts in diagrams/ (render_<name>.py) build every diagram with the builders of
-qzs_drake.diagrams and render it to SVG (needs Graphviz dot)."""
+qzs_drake.diagrams and render it to SVG (needs Graphviz dot); render_wishbone.py draws the linkage to a PNG."""
 
 import runpy
 import shutil
@@ -27,6 +27,9 @@ def test_diagram_script_renders_svg(script, tmp_path):
     paths = module["main"](tmp_path)
     assert paths
     for p in paths:
+        if Path(p).suffix == ".png":  # a picture drawn with matplotlib (render_wishbone.py: the linkage)
+            assert Path(p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+            continue
         text = Path(p).read_text()
         assert text.lstrip().startswith("<?xml") and "<svg" in text
         assert "disk_stack" in text or "quarter_car" in text or "suspension" in text
