@@ -19,7 +19,8 @@ from qzs_drake.params.quarter_car_params import load_quarter_car_parameters
 from linkage_exact import wheel_rate_at_rest
 
 SMALL = ["--n-frequencies", "5", "--f-min-hz", "0.5", "--f-max-hz", "3", "--amplitudes-mm", "5", "25",
-         "--roads", "band_1_3p5hz", "iso_C_25mps", "--road-length-m", "130", "--jobs", "2"]
+         "--roads", "band_1_3p5hz", "iso_C_25mps", "--road-length-m", "130", "--jobs", "2",
+         "--road-seeds", "1"]  # one realisation per road: tests/test_road_realisations.py runs several
 
 
 def test_small_run_writes_table_json_and_plots(tmp_path, capsys):
@@ -73,7 +74,7 @@ def test_a_users_qzs_model_quarter_car_runs_compare(tmp_path, capsys):
     js = tmp_path / "t.json"
     assert main(["dmax", str(path), "--n-frequencies", "4", "--f-min-hz", "0.3", "--f-max-hz", "2",
                  "--amplitudes-mm", "5", "--roads", "band_1_3p5hz", "--road-length-m", "75", "--no-plots",
-                 "--json", str(js), "--quiet", "--out", str(tmp_path / "none")]) == 0
+                 "--road-seeds", "1", "--json", str(js), "--quiet", "--out", str(tmp_path / "none")]) == 0
     models = json.loads(js.read_text())["models"]
     a, b = models["dmax"], models["dmax-as-model"]
     assert b["source"] == str(path) and b["suspension_type"] == "oblique_spring"

@@ -151,7 +151,7 @@ def test_frequency_response_dataframe_is_the_frf_json(tmp_path):
 # ------------------------------------------------------------------- the comparison
 COMPARE_ARGS = ["traditional", "dmax", "--amplitudes-mm", "5", "--n-frequencies", "3", "--f-min-hz", "1",
                 "--f-max-hz", "3", "--direction", "up", "--roads", "iso_E_15mps", "--road-length-m", "75",
-                "--jobs", "1", "--no-plots"]
+                "--jobs", "1", "--no-plots", "--road-seeds", "1"]  # several: tests/test_road_realisations.py
 
 
 @pytest.fixture(scope="module")
