@@ -66,15 +66,17 @@ def _check_parent(path: Path, flag: str | None) -> Path:
         raise InputError(f"{_name(flag, path)}: the folder {parent} does not exist (create it first)")
     if not parent.is_dir():
         raise InputError(f"{_name(flag, path)}: {parent} is a file, not a folder")
-    _check_writable(parent, f"{_name(flag, path)}: cannot write in {parent}")
+    check_writable(parent, f"{_name(flag, path)}: cannot write in {parent}")
     return parent
 
 
-def _check_writable(folder: Path, message: str) -> None:
+def check_writable(folder: Path, message: str, hint: str = "") -> None:
+    """Refuse a folder a file cannot be created in, before any work: ``InputError`` of
+    ``"<message> (<the OS's reason>) <hint>"``.  The probe file is removed."""
     try:
         fd, probe = tempfile.mkstemp(prefix=".qzs-probe-", dir=folder)
     except OSError as exc:
-        raise InputError(f"{message} ({exc.strerror or exc})") from None
+        raise InputError(f"{message} ({exc.strerror or exc})" + (f" {hint}" if hint else "")) from None
     os.close(fd)
     os.unlink(probe)
 
@@ -117,7 +119,7 @@ def probe_output_dir(path, flag: str | None = None, *, inputs=()) -> Path:
     if p.exists() and not p.is_dir():
         raise InputError(f"{_name(flag, path)}: exists and is a file, not a folder")
     if p.is_dir():
-        _check_writable(p, f"{_name(flag, path)}: cannot write in it")
+        check_writable(p, f"{_name(flag, path)}: cannot write in it")
     else:
         _check_parent(p, flag)
     check_no_overlap(p, inputs, flag)

@@ -20,11 +20,11 @@ import hashlib
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 
 from qzs_drake.analyses.study.evaluate import STATUSES
 from qzs_drake.errors import InputError
+from qzs_drake.output_paths import check_writable
 
 CHECKSUM = "sha256"
 
@@ -141,12 +141,7 @@ class ResultCache:
         except OSError as exc:
             raise InputError(f"study cache {self.root}: cannot create it ({exc.strerror or exc}) {fix}") from None
         for folder in sorted(folders):
-            try:
-                fd, probe = tempfile.mkstemp(prefix=".write-probe-", dir=folder)
-            except OSError as exc:
-                raise InputError(f"study cache {folder}: cannot write there ({exc.strerror or exc}) {fix}") from None
-            os.close(fd)
-            os.unlink(probe)
+            check_writable(folder, f"study cache {folder}: cannot write there", fix)
 
     def __len__(self):
         return sum(1 for _ in self.root.glob("*/*.json")) if self.root.exists() else 0

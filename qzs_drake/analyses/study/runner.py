@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -39,7 +38,7 @@ from qzs_drake.analyses.study.results import (build_table, output_statistics, se
 from qzs_drake.analyses.study.sampling import sobol_resolution
 from qzs_drake.analyses.study.spec import Study, load_study
 from qzs_drake.json_data import json_ready
-from qzs_drake.output_paths import OutputTransaction
+from qzs_drake.output_paths import OutputTransaction, check_writable
 
 MANIFEST = "study-manifest.json"
 MANIFEST_SCHEMA = "qzs-study-output/1"
@@ -108,11 +107,9 @@ def prepare_out_dir(out_dir, study: Study, write_manifest: bool = True) -> Path:
         _refuse_another_study(out, old, study)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        probe = out / f".write-probe-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
     except OSError as exc:
         raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
+    check_writable(out, f"--out {out}: cannot write there")
     if write_manifest:
         write_study_manifest(out, study)
     return out
